@@ -1,0 +1,8 @@
+include(${PROJECT_SOURCE_DIR}/cmake/PercasPlugin.cmake)
+
+# One folder per plugin: thin adapter + pure algorithm + tests.
+add_subdirectory(point_counter)
+
+install(DIRECTORY ${PERCAS_PLUGIN_OUTPUT_DIRECTORY}/
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR}
+        FILES_MATCHING PATTERN "percas_*.so")

@@ -1,0 +1,20 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "percas/types/feature_structure.h"
+
+namespace percas {
+
+// One feature structure attached to the scene or to an object hypothesis,
+// with the annotator that produced it and its confidence in [0, 1].
+struct Annotation {
+  std::uint64_t id = 0;  // unique within its CAS; target of FsRef
+  std::string annotator;
+  float confidence = 1.0f;
+  std::unique_ptr<FeatureStructure> value;
+};
+
+}  // namespace percas

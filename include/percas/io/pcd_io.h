@@ -1,0 +1,20 @@
+#pragma once
+
+#include <string>
+
+#include "percas/cas/point_cloud.h"
+
+namespace percas {
+
+enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
+
+// Reads a PCD file (ascii, binary or binary_compressed; fields x y z, rgb or
+// rgba, normal_x/y/z, label, others kept as float attributes). Organized
+// clouds keep width × height and NaN points. Throws IoError naming the file
+// and the reason (missing xyz, truncated data, unreadable header).
+PointCloud ReadPcd(const std::string& path);
+
+// Writes positions, colours (as rgb), normals and labels.
+void WritePcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding);
+
+}  // namespace percas

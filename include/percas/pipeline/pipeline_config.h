@@ -1,0 +1,51 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "percas/annotator/parameter.h"
+#include "percas/types/enum_names.h"
+
+namespace percas {
+
+// Where in a descriptor a value came from, for error messages.
+struct SourceLocation {
+  std::string file;
+  int line = 0;    // 1-based; 0 when unknown (e.g. a --set override)
+  int column = 0;  // 1-based
+  std::string ToString() const;  // "pipelines/x.yaml:12:5"
+};
+
+// What happens to a frame when a step fails on it.
+enum class OnError {
+  kContinue,   // log it, run the remaining steps on the frame
+  kDropFrame,  // skip the rest of this frame, go on with the next
+  kStop,       // stop the run
+};
+PERCAS_ENUM_NAMES(OnError, "continue", "drop_frame", "stop")
+
+struct SourceConfig {
+  std::string type;          // "pcd" or "rgbd"
+  std::string path;          // default input; the CLI's --input replaces it
+  bool stop_on_error = false;  // a frame that cannot be read stops the run
+  SourceLocation location;
+};
+
+struct StepConfig {
+  std::string name;       // unique in the pipeline; defaults to the annotator name
+  std::string annotator;  // registered name
+  ParamValues params;     // only those given; the rest keep their defaults
+  OnError on_error = OnError::kContinue;
+  SourceLocation location;
+};
+
+// A validated pipeline descriptor.
+struct PipelineConfig {
+  std::string file;
+  std::string name;
+  std::string description;
+  SourceConfig source;
+  std::vector<StepConfig> steps;
+};
+
+}  // namespace percas

@@ -1,0 +1,35 @@
+#pragma once
+
+#include <memory>
+#include <string_view>
+
+#include "percas/types/feature_visitor.h"
+
+namespace percas {
+
+// An annotation value: an instance of a registered type. Types derive from
+// FeatureStructureOf<Self> and declare, once,
+//   static constexpr std::string_view kTypeName = "percas.Plane";
+//   static constexpr int kTypeVersion = 1;
+//   static constexpr std::string_view kTypeDoc = "...";
+//   void Serialize(FeatureVisitor& v) { v("name", member, "doc"); ... }
+class FeatureStructure : public StructAccess {
+ public:
+  std::string_view struct_name() const final { return type_name(); }
+  virtual std::string_view type_name() const = 0;
+  virtual int type_version() const = 0;
+  virtual std::unique_ptr<FeatureStructure> Clone() const = 0;
+};
+
+template <class Derived>
+class FeatureStructureOf : public FeatureStructure {
+ public:
+  std::string_view type_name() const final { return Derived::kTypeName; }
+  int type_version() const final { return Derived::kTypeVersion; }
+  void Accept(FeatureVisitor& visitor) final { static_cast<Derived*>(this)->Serialize(visitor); }
+  std::unique_ptr<FeatureStructure> Clone() const final {
+    return std::make_unique<Derived>(static_cast<const Derived&>(*this));
+  }
+};
+
+}  // namespace percas

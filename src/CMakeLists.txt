@@ -1,0 +1,56 @@
+add_library(percas SHARED
+  version.cc
+  registry.cc
+  engine.cc
+  types/scalar_type.cc
+  types/numeric_array.cc
+  types/type_catalogue.cc
+  types/json_visitors.cc
+  cas/view.cc
+  cas/image.cc
+  cas/point_cloud.cc
+  cas/cas.cc
+  annotator/parameter.cc
+  pipeline/pipeline_loader.cc
+  io/pcd_io.cc
+  io/image_io.cc
+  io/natural_order.cc
+  io/camera_poses.cc
+  io/frame_stamp.cc
+  io/pcd_source.cc
+  io/rgbd_source.cc
+  io/frame_source.cc
+  io/frame_json.cc
+  testing/annotator_runner.cc
+  ${PROJECT_SOURCE_DIR}/typesystem/builtin_types.cc
+)
+add_library(percas::percas ALIAS percas)
+set_target_properties(percas PROPERTIES
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  EXPORT_NAME percas
+  # The whole public API is exported; plugins see the same symbols.
+  CXX_VISIBILITY_PRESET default VISIBILITY_INLINES_HIDDEN OFF)
+target_include_directories(percas
+  PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/typesystem>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(percas PRIVATE ${PERCAS_WARNINGS})
+target_link_libraries(percas
+  PUBLIC Eigen3::Eigen
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs
+          percas_pcl Threads::Threads ${CMAKE_DL_LIBS})
+# PCL headers are the slowest in the build; only pcd_io.cc sees them.
+set_source_files_properties(io/pcd_io.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+
+# Entry points every plugin links (see include/percas/plugin.h).
+add_library(percas_plugin_entry STATIC plugin_entry.cc)
+add_library(percas::plugin_entry ALIAS percas_plugin_entry)
+set_target_properties(percas_plugin_entry PROPERTIES EXPORT_NAME plugin_entry)
+target_link_libraries(percas_plugin_entry PUBLIC percas)
+target_compile_options(percas_plugin_entry PRIVATE ${PERCAS_WARNINGS})
+
+install(TARGETS percas percas_plugin_entry EXPORT percasTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -1,0 +1,117 @@
+#include "percas/io/frame_json.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "percas/error.h"
+#include "percas/typesystem/color_labels.h"
+#include "percas/typesystem/object_identity.h"
+#include "percas/typesystem/oriented_box.h"
+#include "percas/typesystem/plane.h"
+#include "percas/typesystem/shape_label.h"
+#include "percas/typesystem/size_label.h"
+#include "types/json_visitors.h"
+
+namespace percas {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+json AnnotationJson(const Annotation& a) {
+  json out{{"id", a.id}, {"annotator", a.annotator}, {"confidence", a.confidence}};
+  out["features"] = json::parse(detail::ToJsonValue(*a.value).dump());
+  return out;
+}
+
+// {type name: [annotation, ...]} for every annotation not already shown.
+json AnnotationsByType(const std::vector<Annotation>& annotations, std::string_view skip_type) {
+  json out = json::object();
+  for (const auto& a : annotations) {
+    if (a.value->type_name() == skip_type) continue;
+    out[std::string(a.value->type_name())].push_back(AnnotationJson(a));
+  }
+  return out;
+}
+
+json Vec(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json ObjectJson(const Hypothesis& h) {
+  json out;
+  out["id"] = h.id();
+  out["points"] = h.indices().size();
+  out["roi"] = json::array({h.roi().x, h.roi().y, h.roi().width, h.roi().height});
+  if (const auto* box = h.Find<OrientedBox>()) {
+    out["centroid"] = Vec(box->centroid);
+    out["extent"] = Vec(box->extent);
+    out["pose"] = {{"position", Vec(box->position)},
+                   {"orientation", json::array({box->orientation[0], box->orientation[1],
+                                                box->orientation[2], box->orientation[3]})}};
+  }
+  if (const auto* colors = h.Find<ColorLabels>()) {
+    json names = json::array();
+    for (auto c : colors->colors) names.push_back(std::string(EnumName(c)));
+    out["color"] = std::move(names);
+  }
+  if (const auto* shape = h.Find<ShapeLabel>()) out["shape"] = std::string(EnumName(shape->shape));
+  if (const auto* size = h.Find<SizeLabel>()) out["size"] = std::string(EnumName(size->size));
+  const auto* identity = h.Find<ObjectIdentity>();
+  out["identity"] = identity ? json(identity->object_id) : json(nullptr);
+  out["annotations"] = AnnotationsByType(h.annotations(), {});
+  return out;
+}
+
+}  // namespace
+
+std::string FrameToJsonLine(const Cas& cas, const FrameResult& result) {
+  json out;
+  out["frame"] = cas.frame_index();
+  out["source"] = cas.source();
+  out["stamp_ns"] = cas.stamp_ns();
+  json timing = json::object();
+  timing["total"] = result.total_ms;
+  for (const auto& t : result.timings) timing[t.step] = t.ms;
+  out["timing_ms"] = std::move(timing);
+  if (result.dropped) {
+    out["dropped"] = {{"by", result.dropped_by}, {"reason", result.drop_reason}};
+  }
+  if (!result.failures.empty()) {
+    json failures = json::array();
+    for (const auto& f : result.failures) failures.push_back({{"step", f.step}, {"message", f.message}});
+    out["failures"] = std::move(failures);
+  }
+
+  json planes = json::array();
+  for (const auto& a : cas.scene_annotations()) {
+    if (a.value->type_name() == Plane::kTypeName) planes.push_back(AnnotationJson(a));
+  }
+  out["planes"] = std::move(planes);
+  out["annotations"] = AnnotationsByType(cas.scene_annotations(), Plane::kTypeName);
+
+  json objects = json::array();
+  for (const auto& h : cas.hypotheses()) objects.push_back(ObjectJson(h));
+  out["objects"] = std::move(objects);
+  // Non-finite floats become null rather than invalid JSON.
+  return out.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+void WriteObjectMask(const std::string& path, const Cas& cas) {
+  const auto& cloud = cas.RequireCloud();
+  cv::Mat mask(cloud.height(), cloud.width(), CV_16UC1, cv::Scalar(0));
+  const auto n = static_cast<int>(cloud.size());
+  std::uint16_t k = 0;
+  for (const auto& h : cas.hypotheses()) {
+    ++k;
+    for (int i : h.indices()) {
+      if (i >= 0 && i < n) mask.at<std::uint16_t>(i / cloud.width(), i % cloud.width()) = k;
+    }
+  }
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, mask);
+  } catch (const cv::Exception& e) {
+    throw IoError(path + ": cannot write the mask: " + e.what());
+  }
+  if (!ok) throw IoError(path + ": cannot write the mask");
+}
+
+}  // namespace percas

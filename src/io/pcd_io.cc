@@ -1,0 +1,213 @@
+// The only translation unit that includes PCL headers: PCL's io is the
+// reference PCD implementation (all three encodings, LZF), but its types stay
+// out of the CAS so that annotator builds do not pay for its headers.
+#include "percas/io/pcd_io.h"
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <set>
+
+#include "percas/error.h"
+
+namespace percas {
+namespace {
+
+const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& cloud, const std::string& name) {
+  for (const auto& f : cloud.fields) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
+}
+
+// Reads one numeric field value of any PCD type as double.
+double ReadAsDouble(const std::uint8_t* p, std::uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
+    case pcl::PCLPointField::UINT8: { std::uint8_t v; std::memcpy(&v, p, 1); return v; }
+    case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+    case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
+    default: return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+std::uintmax_t ExpectedBinaryBytes(const pcl::PCLPointCloud2& header) {
+  return static_cast<std::uintmax_t>(header.point_step) * header.width * header.height;
+}
+
+}  // namespace
+
+PointCloud ReadPcd(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw IoError(path + ": no such PCD file");
+  }
+  const auto file_size = std::filesystem::file_size(path, ec);
+  if (file_size == 0) throw IoError(path + ": the file is empty");
+
+  pcl::PCDReader reader;
+  pcl::PCLPointCloud2 header;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  int data_type = 0;
+  unsigned int data_idx = 0;
+  if (reader.readHeader(path, header, origin, orientation, version, data_type, data_idx) < 0) {
+    throw IoError(path + ": not a valid PCD header (PCL's reader rejected it)");
+  }
+  if (data_type == 1 && data_idx + ExpectedBinaryBytes(header) > file_size) {
+    throw IoError(path + ": truncated: the header announces " +
+                  std::to_string(header.width * header.height) + " points (" +
+                  std::to_string(ExpectedBinaryBytes(header)) + " bytes of binary data) but only " +
+                  std::to_string(file_size > data_idx ? file_size - data_idx : 0) + " bytes follow it");
+  }
+  if (data_type == 2 && data_idx + 8 > file_size) {
+    throw IoError(path + ": truncated: the compressed data block is missing");
+  }
+
+  pcl::PCLPointCloud2 blob;
+  if (reader.read(path, blob, origin, orientation, version) < 0) {
+    static const char* kEncodings[] = {"ascii", "binary", "binary_compressed"};
+    throw IoError(path + ": the " + std::string(kEncodings[data_type % 3]) +
+                  " point data cannot be read (truncated or corrupt; PCL's reader gave up)");
+  }
+
+  const auto* fx = FindField(blob, "x");
+  const auto* fy = FindField(blob, "y");
+  const auto* fz = FindField(blob, "z");
+  if (!fx || !fy || !fz) throw IoError(path + ": the cloud has no x, y, z fields");
+
+  const int width = static_cast<int>(blob.width);
+  const int height = static_cast<int>(blob.height);
+  PointCloud cloud(width, height);
+  const std::size_t n = cloud.size();
+  const std::uint8_t* data = blob.data.data();
+  auto at = [&](std::size_t i, const pcl::PCLPointField* f) {
+    return data + i * blob.point_step + f->offset;
+  };
+
+  auto& positions = cloud.positions();
+  for (std::size_t i = 0; i < n; ++i) {
+    positions[i] = Eigen::Vector3f(static_cast<float>(ReadAsDouble(at(i, fx), fx->datatype)),
+                                   static_cast<float>(ReadAsDouble(at(i, fy), fy->datatype)),
+                                   static_cast<float>(ReadAsDouble(at(i, fz), fz->datatype)));
+  }
+
+  std::set<std::string> used{"x", "y", "z"};
+  const auto* frgb = FindField(blob, "rgb");
+  if (!frgb) frgb = FindField(blob, "rgba");
+  if (frgb && (frgb->datatype == pcl::PCLPointField::FLOAT32 ||
+               frgb->datatype == pcl::PCLPointField::UINT32 ||
+               frgb->datatype == pcl::PCLPointField::INT32)) {
+    used.insert(frgb->name);
+    auto& colors = cloud.EnableColors();
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint32_t packed;  // PCL packs 0xAARRGGBB, also when the field is declared float
+      std::memcpy(&packed, at(i, frgb), 4);
+      colors[i] = Rgb{static_cast<std::uint8_t>((packed >> 16) & 0xff),
+                      static_cast<std::uint8_t>((packed >> 8) & 0xff),
+                      static_cast<std::uint8_t>(packed & 0xff)};
+    }
+  }
+
+  const auto* nx = FindField(blob, "normal_x");
+  const auto* ny = FindField(blob, "normal_y");
+  const auto* nz = FindField(blob, "normal_z");
+  if (nx && ny && nz) {
+    used.insert({"normal_x", "normal_y", "normal_z"});
+    auto& normals = cloud.EnableNormals();
+    for (std::size_t i = 0; i < n; ++i) {
+      normals[i] = Eigen::Vector3f(static_cast<float>(ReadAsDouble(at(i, nx), nx->datatype)),
+                                   static_cast<float>(ReadAsDouble(at(i, ny), ny->datatype)),
+                                   static_cast<float>(ReadAsDouble(at(i, nz), nz->datatype)));
+    }
+  }
+
+  if (const auto* fl = FindField(blob, "label")) {
+    used.insert("label");
+    auto& labels = cloud.EnableLabels();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v = ReadAsDouble(at(i, fl), fl->datatype);
+      labels[i] = v >= 0 && std::isfinite(v) ? static_cast<std::uint32_t>(v) : 0u;
+    }
+  }
+
+  for (const auto& f : blob.fields) {
+    if (used.count(f.name) || f.name.empty() || f.name[0] == '_' || f.count != 1) continue;
+    auto& values = cloud.Attribute(f.name);
+    for (std::size_t i = 0; i < n; ++i) {
+      values[i] = static_cast<float>(ReadAsDouble(at(i, &f), f.datatype));
+    }
+  }
+  return cloud;
+}
+
+void WritePcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding) {
+  pcl::PCLPointCloud2 blob;
+  blob.width = static_cast<std::uint32_t>(cloud.width());
+  blob.height = static_cast<std::uint32_t>(cloud.height());
+  blob.is_dense = cloud.CountValid() == cloud.size();
+  auto add_field = [&](const std::string& name, std::uint8_t datatype) {
+    pcl::PCLPointField f;
+    f.name = name;
+    f.offset = blob.point_step;
+    f.datatype = datatype;
+    f.count = 1;
+    blob.fields.push_back(f);
+    blob.point_step += 4;
+  };
+  for (const char* name : {"x", "y", "z"}) add_field(name, pcl::PCLPointField::FLOAT32);
+  if (cloud.has_colors()) add_field("rgba", pcl::PCLPointField::UINT32);
+  if (cloud.has_normals()) {
+    for (const char* name : {"normal_x", "normal_y", "normal_z"}) {
+      add_field(name, pcl::PCLPointField::FLOAT32);
+    }
+  }
+  if (cloud.has_labels()) add_field("label", pcl::PCLPointField::UINT32);
+  for (const auto& [name, values] : cloud.attributes()) add_field(name, pcl::PCLPointField::FLOAT32);
+  blob.row_step = blob.point_step * blob.width;
+  blob.data.resize(static_cast<std::size_t>(blob.point_step) * cloud.size());
+
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    std::uint8_t* p = blob.data.data() + i * blob.point_step;
+    std::memcpy(p, cloud.positions()[i].data(), 12);
+    p += 12;
+    if (cloud.has_colors()) {
+      const auto& c = cloud.colors()[i];
+      const std::uint32_t packed = 0xff000000u | (std::uint32_t{c[0]} << 16) |
+                                   (std::uint32_t{c[1]} << 8) | std::uint32_t{c[2]};
+      std::memcpy(p, &packed, 4);
+      p += 4;
+    }
+    if (cloud.has_normals()) {
+      std::memcpy(p, cloud.normals()[i].data(), 12);
+      p += 12;
+    }
+    if (cloud.has_labels()) {
+      std::memcpy(p, &cloud.labels()[i], 4);
+      p += 4;
+    }
+    for (const auto& [name, values] : cloud.attributes()) {
+      std::memcpy(p, &values[i], 4);
+      p += 4;
+    }
+  }
+
+  pcl::PCDWriter writer;
+  int rc = 0;
+  switch (encoding) {
+    case PcdEncoding::kAscii: rc = writer.writeASCII(path, blob); break;
+    case PcdEncoding::kBinary: rc = writer.writeBinary(path, blob); break;
+    case PcdEncoding::kBinaryCompressed: rc = writer.writeBinaryCompressed(path, blob); break;
+  }
+  if (rc != 0) throw IoError(path + ": cannot write the PCD file");
+}
+
+}  // namespace percas

@@ -1,0 +1,160 @@
+#include "percas/io/rgbd_source.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "io/frame_stamp.h"
+#include "percas/error.h"
+#include "percas/io/image_io.h"
+#include "percas/io/natural_order.h"
+
+namespace percas {
+namespace fs = std::filesystem;
+namespace {
+
+std::map<std::string, std::string> ImagesByStem(const fs::path& dir,
+                                                std::initializer_list<const char*> extensions) {
+  std::map<std::string, std::string> out;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (!entry.is_regular_file()) continue;
+    const auto ext = entry.path().extension().string();
+    if (std::find_if(extensions.begin(), extensions.end(),
+                     [&](const char* e) { return ext == e; }) != extensions.end()) {
+      out[entry.path().stem().string()] = entry.path().string();
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+CameraIntrinsics ReadCameraYaml(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw IoError(path + ": cannot open the camera file");
+  } catch (const YAML::Exception& e) {
+    throw IoError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (!root.IsMap()) throw IoError(path + ": expected a mapping with width height fx fy cx cy");
+  static const char* kKeys[] = {"width", "height", "fx", "fy", "cx", "cy", "depth_scale"};
+  for (const auto& kv : root) {
+    const auto key = kv.first.as<std::string>();
+    if (std::find_if(std::begin(kKeys), std::end(kKeys), [&](const char* k) { return key == k; }) ==
+        std::end(kKeys)) {
+      throw IoError(path + ":" + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" + key +
+                    "' (allowed: width height fx fy cx cy depth_scale)");
+    }
+  }
+  auto number = [&](const char* key, bool required, double fallback) {
+    const auto node = root[key];
+    if (!node) {
+      if (required) throw IoError(path + ": missing key '" + key + "'");
+      return fallback;
+    }
+    try {
+      const double v = node.as<double>();
+      if (!(std::isfinite(v) && v > 0)) throw IoError("");
+      return v;
+    } catch (const std::exception&) {
+      throw IoError(path + ":" + std::to_string(node.Mark().line + 1) + ": '" + key +
+                    "' must be a positive number, got '" + (node.IsScalar() ? node.Scalar() : "?") +
+                    "'");
+    }
+  };
+  CameraIntrinsics k;
+  k.width = static_cast<int>(number("width", true, 0));
+  k.height = static_cast<int>(number("height", true, 0));
+  k.fx = number("fx", true, 0);
+  k.fy = number("fy", true, 0);
+  k.cx = number("cx", true, 0);
+  k.cy = number("cy", true, 0);
+  k.depth_scale = number("depth_scale", false, 0.001);
+  return k;
+}
+
+RgbdSource::RgbdSource(const std::string& directory) : directory_(directory) {
+  const fs::path dir(directory);
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw IoError(directory + ": no such directory");
+  if (!fs::is_directory(dir / "rgb", ec) || !fs::is_directory(dir / "depth", ec)) {
+    throw IoError(directory + ": an rgbd source needs the subdirectories rgb/ and depth/");
+  }
+  intrinsics_ = ReadCameraYaml((dir / "camera.yaml").string());
+  poses_ = CameraPoses::ReadIfPresent((dir / "poses.txt").string());
+
+  const auto colors = ImagesByStem(dir / "rgb", {".png", ".jpg", ".jpeg"});
+  const auto depths = ImagesByStem(dir / "depth", {".png", ".pgm"});
+  std::vector<std::string> stems;
+  for (const auto& [stem, path] : colors) stems.push_back(stem);
+  for (const auto& [stem, path] : depths) {
+    if (!colors.count(stem)) stems.push_back(stem);
+  }
+  if (stems.empty()) throw IoError(directory + ": rgb/ and depth/ hold no images");
+  std::sort(stems.begin(), stems.end(),
+            [](const std::string& a, const std::string& b) { return NaturalLess(a, b); });
+  for (const auto& stem : stems) {
+    // Unpaired images stay in the sequence so that reading them reports
+    // which partner is missing.
+    auto c = colors.find(stem);
+    auto d = depths.find(stem);
+    frames_.push_back({stem, c != colors.end() ? c->second : (dir / "rgb" / (stem + ".png")).string(),
+                       d != depths.end() ? d->second : (dir / "depth" / (stem + ".png")).string()});
+  }
+}
+
+Cas RgbdSource::Read(std::size_t index) const {
+  const FramePaths& paths = frames_.at(index);
+  std::error_code ec;
+  if (!fs::exists(paths.color, ec)) {
+    throw IoError(paths.depth + ": no colour image for this depth image (looked for " + paths.color + ")");
+  }
+  if (!fs::exists(paths.depth, ec)) {
+    throw IoError(paths.color + ": no depth image for this colour image (looked for " + paths.depth + ")");
+  }
+  Image color = ReadColorImage(paths.color);
+  Image depth = ReadDepthImage(paths.depth);
+  const auto& k = intrinsics_;
+  for (const auto* image : {&color, &depth}) {
+    if (image->width() != k.width || image->height() != k.height) {
+      throw IoError((image == &color ? paths.color : paths.depth) + ": image is " +
+                    std::to_string(image->width()) + "x" + std::to_string(image->height()) +
+                    " but camera.yaml says " + std::to_string(k.width) + "x" + std::to_string(k.height));
+    }
+  }
+
+  PointCloud cloud(k.width, k.height);
+  auto& colors = cloud.EnableColors();
+  auto& positions = cloud.positions();
+  for (int v = 0; v < k.height; ++v) {
+    const auto* d = depth.row<std::uint16_t>(v);
+    const auto* c = color.row<std::uint8_t>(v);
+    for (int u = 0; u < k.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * k.width + u;
+      colors[i] = Rgb{c[3 * u], c[3 * u + 1], c[3 * u + 2]};
+      if (d[u] == 0) continue;  // no measurement: stays NaN
+      const double z = d[u] * k.depth_scale;
+      positions[i] = Eigen::Vector3f(static_cast<float>((u - k.cx) * z / k.fx),
+                                     static_cast<float>((v - k.cy) * z / k.fy), static_cast<float>(z));
+    }
+  }
+
+  Cas cas;
+  cas.set_source(paths.color);
+  cas.set_frame_id(paths.stem);
+  cas.set_stamp_ns(detail::StampFromStem(paths.stem));
+  cas.color() = std::move(color);
+  cas.depth() = std::move(depth);
+  cas.intrinsics() = k;
+  cas.cloud() = std::move(cloud);
+  cas.camera_to_world() = poses_.Find(paths.stem);
+  return cas;
+}
+
+}  // namespace percas

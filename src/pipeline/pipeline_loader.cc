@@ -1,0 +1,378 @@
+#include "percas/pipeline/pipeline_loader.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "percas/error.h"
+
+namespace percas {
+namespace {
+
+// Error context: where a YAML node came from and the key path leading to it.
+struct Context {
+  std::string file;
+  std::string key;  // "steps[1].params.min_depth"
+
+  Context Child(const std::string& k) const { return {file, key.empty() ? k : key + "." + k}; }
+  Context Index(std::size_t i) const { return {file, key + "[" + std::to_string(i) + "]"}; }
+
+  SourceLocation Where(const YAML::Node& node) const {
+    SourceLocation loc{file, 0, 0};
+    if (node.IsDefined()) {
+      const auto mark = node.Mark();
+      if (!mark.is_null()) {
+        loc.line = mark.line + 1;
+        loc.column = mark.column + 1;
+      }
+    }
+    return loc;
+  }
+  [[noreturn]] void Fail(const YAML::Node& node, const std::string& message) const {
+    throw ConfigError(Where(node).ToString() + ": " + (key.empty() ? "" : key + ": ") + message);
+  }
+};
+
+std::string Quote(const YAML::Node& node) {
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsSequence()) return "a list";
+  if (node.IsMap()) return "a mapping";
+  return "nothing";
+}
+
+// Rejects keys outside `allowed` and returns nothing; names the first unknown.
+void CheckKeys(const YAML::Node& map, const Context& ctx, const std::set<std::string>& allowed) {
+  if (!map.IsMap()) ctx.Fail(map, "expected a mapping, got " + Quote(map));
+  for (const auto& kv : map) {
+    const auto key = kv.first.as<std::string>();
+    if (!allowed.count(key)) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      ctx.Child(key).Fail(kv.first, "unknown key '" + key + "' (allowed: " + list + ")");
+    }
+  }
+}
+
+std::string ScalarString(const YAML::Node& node, const Context& ctx) {
+  if (!node.IsScalar()) ctx.Fail(node, "expected a text value, got " + Quote(node));
+  return node.Scalar();
+}
+
+bool IsPlain(const YAML::Node& node) { return node.Tag() != "!"; }  // "!" marks quoted scalars
+
+bool ParseBool(const YAML::Node& node, const Context& ctx) {
+  if (node.IsScalar() && IsPlain(node)) {
+    if (node.Scalar() == "true") return true;
+    if (node.Scalar() == "false") return false;
+  }
+  ctx.Fail(node, "expected true or false, got " + Quote(node));
+}
+
+std::int64_t ParseInt(const YAML::Node& node, const Context& ctx) {
+  static const std::regex kInteger("[-+]?[0-9]+");
+  if (node.IsScalar() && IsPlain(node) && std::regex_match(node.Scalar(), kInteger)) {
+    errno = 0;
+    char* end = nullptr;
+    const long long v = std::strtoll(node.Scalar().c_str(), &end, 10);
+    if (errno == 0) return v;
+    ctx.Fail(node, "integer " + Quote(node) + " is out of range");
+  }
+  ctx.Fail(node, "expected an integer, got " + Quote(node));
+}
+
+double ParseDouble(const YAML::Node& node, const Context& ctx) {
+  static const std::regex kNumber("[-+]?([0-9]+\\.?[0-9]*|\\.[0-9]+)([eE][-+]?[0-9]+)?");
+  if (node.IsScalar() && IsPlain(node) && std::regex_match(node.Scalar(), kNumber)) {
+    return std::strtod(node.Scalar().c_str(), nullptr);
+  }
+  ctx.Fail(node, "expected a number, got " + Quote(node));
+}
+
+ParamValue ParseParamNode(const ParamDecl& decl, const YAML::Node& node, const Context& ctx) {
+  if (!node.IsDefined() || node.IsNull()) {
+    ctx.Fail(node, "has no value (expected " + std::string(ParamTypeName(decl.type)) + ")");
+  }
+  ParamValue value;
+  switch (decl.type) {
+    case ParamType::kBool: value = ParseBool(node, ctx); break;
+    case ParamType::kInt: value = ParseInt(node, ctx); break;
+    case ParamType::kDouble: value = ParseDouble(node, ctx); break;
+    case ParamType::kString: value = ScalarString(node, ctx); break;
+    case ParamType::kDoubleList:
+    case ParamType::kStringList: {
+      if (!node.IsSequence()) ctx.Fail(node, "expected a list, got " + Quote(node));
+      if (decl.type == ParamType::kDoubleList) {
+        std::vector<double> list;
+        for (std::size_t i = 0; i < node.size(); ++i) list.push_back(ParseDouble(node[i], ctx.Index(i)));
+        value = std::move(list);
+      } else {
+        std::vector<std::string> list;
+        for (std::size_t i = 0; i < node.size(); ++i) list.push_back(ScalarString(node[i], ctx.Index(i)));
+        value = std::move(list);
+      }
+      break;
+    }
+  }
+  const auto why = CheckParamValue(decl, value);
+  if (!why.empty()) ctx.Fail(node, why);
+  return value;
+}
+
+ParamValues ParseParamMap(const AnnotatorDescription& annotator, const YAML::Node& params,
+                          const Context& ctx) {
+  ParamValues values;
+  if (!params.IsDefined() || params.IsNull()) return values;
+  if (!params.IsMap()) ctx.Fail(params, "expected a mapping of parameters, got " + Quote(params));
+  for (const auto& kv : params) {
+    const auto name = kv.first.as<std::string>();
+    const auto* decl = annotator.FindParam(name);
+    const auto key_ctx = ctx.Child(name);
+    if (!decl) {
+      std::string list;
+      for (const auto& p : annotator.params) list += (list.empty() ? "" : ", ") + p.name;
+      key_ctx.Fail(kv.first, "annotator " + annotator.name + " has no parameter '" + name + "'" +
+                                 (list.empty() ? " (it takes none)" : " (it has: " + list + ")"));
+    }
+    values[name] = ParseParamNode(*decl, kv.second, key_ctx);
+  }
+  return values;
+}
+
+OnError ParseOnError(const YAML::Node& node, const Context& ctx) {
+  const auto text = ScalarString(node, ctx);
+  const auto& names = PercasEnumNames(OnError{});
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == text) return static_cast<OnError>(i);
+  }
+  ctx.Fail(node, "'" + text + "' is not one of continue, drop_frame, stop");
+}
+
+std::string Joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& i : items) out += (out.empty() ? "" : ", ") + i;
+  return out;
+}
+
+void ApplyOverride(PipelineConfig& config, const Registry& registry, const std::string& text) {
+  const std::string where = "--set " + text;
+  const auto eq = text.find('=');
+  const auto dot = text.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0 || dot + 1 == eq) {
+    throw ConfigError(where + ": expected STEP.PARAM=VALUE");
+  }
+  const auto step_name = text.substr(0, dot);
+  const auto param = text.substr(dot + 1, eq - dot - 1);
+  auto step = std::find_if(config.steps.begin(), config.steps.end(),
+                           [&](const StepConfig& s) { return s.name == step_name; });
+  if (step == config.steps.end()) {
+    std::vector<std::string> names;
+    for (const auto& s : config.steps) names.push_back(s.name);
+    throw ConfigError(where + ": pipeline " + config.file + " has no step '" + step_name +
+                      "' (steps: " + Joined(names) + ")");
+  }
+  const auto& description = registry.GetAnnotator(step->annotator).description;
+  const auto* decl = description.FindParam(param);
+  if (!decl) {
+    std::vector<std::string> names;
+    for (const auto& p : description.params) names.push_back(p.name);
+    throw ConfigError(where + ": annotator " + description.name + " has no parameter '" + param +
+                      "' (it has: " + Joined(names) + ")");
+  }
+  YAML::Node value;
+  try {
+    value = YAML::Load(text.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(where + ": value is not valid YAML: " + e.msg);
+  }
+  try {
+    step->params[param] = ParseParamNode(*decl, value, Context{"--set", step_name + "." + param});
+  } catch (const ConfigError& e) {
+    // Overrides have no file position: drop the "--set:L:C" prefix ParseParamNode adds.
+    std::string message = e.what();
+    const auto colon = message.find(": ");
+    throw ConfigError(where + ": " + message.substr(colon + 2));
+  }
+}
+
+void CheckContracts(const PipelineConfig& config, const Registry& registry) {
+  std::set<View> views;
+  for (auto v : SourceViews(config.source.type)) views.insert(v);
+  std::set<std::string> types;
+  for (std::size_t i = 0; i < config.steps.size(); ++i) {
+    const auto& step = config.steps[i];
+    const auto& description = registry.GetAnnotator(step.annotator).description;
+    const auto& contract = description.contract;
+    const std::string prefix = step.location.ToString() + ": steps[" + std::to_string(i) + "] ('" +
+                               step.name + "', " + step.annotator + ")";
+    auto writers_of = [&](auto matches) {
+      std::vector<std::string> names;
+      for (const auto* d : registry.annotators()) {
+        if (matches(d->contract)) names.push_back(d->name);
+      }
+      return names.empty() ? std::string() : " (written by: " + Joined(names) + ")";
+    };
+    for (auto view : contract.reads_views) {
+      if (!views.count(view)) {
+        throw ConfigError(prefix + " reads the view '" + std::string(EnumName(view)) +
+                          "', which neither the " + config.source.type +
+                          " source nor an earlier step provides" + writers_of([&](const Contract& c) {
+                            return std::count(c.writes_views.begin(), c.writes_views.end(), view) > 0;
+                          }));
+      }
+    }
+    for (const auto& type : contract.reads_types) {
+      if (!registry.FindType(type)) {
+        throw ConfigError(prefix + " reads type '" + type + "', which no loaded plugin registers (" +
+                          description.origin + ")");
+      }
+      if (!types.count(type)) {
+        throw ConfigError(prefix + " reads '" + type + "', which no earlier step writes" +
+                          writers_of([&](const Contract& c) {
+                            return std::count(c.writes_types.begin(), c.writes_types.end(), type) > 0;
+                          }));
+      }
+    }
+    for (const auto& type : contract.writes_types) {
+      if (!registry.FindType(type)) {
+        throw ConfigError(prefix + " writes type '" + type + "', which no loaded plugin registers (" +
+                          description.origin + ")");
+      }
+      types.insert(type);
+    }
+    for (auto view : contract.writes_views) views.insert(view);
+  }
+}
+
+PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const Registry& registry) {
+  const Context ctx{file, ""};
+  if (!root.IsDefined() || root.IsNull()) throw ConfigError(file + ": the file is empty");
+  CheckKeys(root, ctx, {"name", "description", "source", "steps"});
+
+  PipelineConfig config;
+  config.file = file;
+  config.name = root["name"] ? ScalarString(root["name"], ctx.Child("name"))
+                             : std::filesystem::path(file).stem().string();
+  if (root["description"]) {
+    config.description = ScalarString(root["description"], ctx.Child("description"));
+  }
+
+  const auto source = root["source"];
+  const auto source_ctx = ctx.Child("source");
+  if (!source) ctx.Fail(root, "missing key 'source' (a mapping with type: pcd or rgbd)");
+  CheckKeys(source, source_ctx, {"type", "path", "on_error"});
+  config.source.location = source_ctx.Where(source);
+  if (!source["type"]) source_ctx.Fail(source, "missing key 'type' (pcd or rgbd)");
+  config.source.type = ScalarString(source["type"], source_ctx.Child("type"));
+  if (config.source.type != "pcd" && config.source.type != "rgbd") {
+    source_ctx.Child("type").Fail(source["type"],
+                                  "'" + config.source.type + "' is not a frame source (pcd, rgbd)");
+  }
+  if (source["path"]) config.source.path = ScalarString(source["path"], source_ctx.Child("path"));
+  if (source["on_error"]) {
+    const auto policy = ScalarString(source["on_error"], source_ctx.Child("on_error"));
+    if (policy != "skip" && policy != "stop") {
+      source_ctx.Child("on_error").Fail(source["on_error"], "'" + policy + "' is not one of skip, stop");
+    }
+    config.source.stop_on_error = policy == "stop";
+  }
+
+  const auto steps = root["steps"];
+  const auto steps_ctx = ctx.Child("steps");
+  if (!steps) ctx.Fail(root, "missing key 'steps' (a list of annotator steps)");
+  if (!steps.IsSequence() || steps.size() == 0) {
+    steps_ctx.Fail(steps, "expected a non-empty list of steps, got " + Quote(steps));
+  }
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const auto node = steps[i];
+    const auto step_ctx = steps_ctx.Index(i);
+    CheckKeys(node, step_ctx, {"annotator", "name", "params", "on_error"});
+    if (!node["annotator"]) step_ctx.Fail(node, "missing key 'annotator'");
+    StepConfig step;
+    step.location = step_ctx.Where(node);
+    step.annotator = ScalarString(node["annotator"], step_ctx.Child("annotator"));
+    const AnnotatorFactory* factory = registry.FindAnnotator(step.annotator);
+    if (!factory) {
+      try {
+        registry.GetAnnotator(step.annotator);
+      } catch (const Error& e) {
+        step_ctx.Child("annotator").Fail(node["annotator"], e.what());
+      }
+    }
+    step.name = node["name"] ? ScalarString(node["name"], step_ctx.Child("name")) : step.annotator;
+    if (!names.insert(step.name).second) {
+      step_ctx.Child("name").Fail(node["name"] ? node["name"] : node,
+                                  "step name '" + step.name +
+                                      "' is used twice; give one step a distinct 'name'");
+    }
+    if (node["on_error"]) step.on_error = ParseOnError(node["on_error"], step_ctx.Child("on_error"));
+    step.params = ParseParamMap(factory->description, node["params"], step_ctx.Child("params"));
+    config.steps.push_back(std::move(step));
+  }
+  return config;
+}
+
+}  // namespace
+
+std::string SourceLocation::ToString() const {
+  std::string out = file;
+  if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
+  return out;
+}
+
+std::vector<View> SourceViews(const std::string& source_type) {
+  if (source_type == "pcd") return {View::kCloud, View::kColor};
+  if (source_type == "rgbd") return {View::kColor, View::kDepth, View::kIntrinsics, View::kCloud};
+  return {};
+}
+
+PipelineConfig ParsePipeline(std::string_view yaml_text, const std::string& display_name,
+                             const Registry& registry, const std::vector<std::string>& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(yaml_text));
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(display_name + ":" + std::to_string(e.mark.line + 1) + ":" +
+                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+  }
+  PipelineConfig config;
+  try {
+    config = ParseRoot(root, display_name, registry);
+  } catch (const YAML::Exception& e) {
+    // yaml-cpp conversion failures (e.g. a non-scalar key) still name the place.
+    throw ConfigError(display_name + ":" + std::to_string(e.mark.line + 1) + ":" +
+                      std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  for (const auto& o : overrides) ApplyOverride(config, registry, o);
+  CheckContracts(config, registry);
+  return config;
+}
+
+PipelineConfig LoadPipeline(const std::string& path, const Registry& registry,
+                            const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the pipeline descriptor");
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParsePipeline(text.str(), path, registry, overrides);
+}
+
+ParamValues ParseParams(const AnnotatorDescription& annotator, std::string_view yaml_text,
+                        const std::string& context) {
+  YAML::Node node;
+  try {
+    node = YAML::Load(std::string(yaml_text));
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(context + ":" + std::to_string(e.mark.line + 1) + ":" +
+                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+  }
+  return ParseParamMap(annotator, node, Context{context, ""});
+}
+
+}  // namespace percas

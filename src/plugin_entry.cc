@@ -1,0 +1,51 @@
+// The entry points of a percas plugin, linked into every plugin by
+// percas_add_plugin() (library percas::plugin_entry). Compiled with the
+// plugin, so PERCAS_ABI_VERSION is the one the plugin was built against.
+#include <cstdio>
+#include <cstring>
+#include <vector>
+
+#include "percas/plugin.h"
+
+#ifndef PERCAS_PLUGIN_ABI_VERSION
+#define PERCAS_PLUGIN_ABI_VERSION PERCAS_ABI_VERSION
+#endif
+
+namespace percas::plugin_detail {
+namespace {
+
+std::vector<RegistrationFn>& LocalRegistrations() {
+  static std::vector<RegistrationFn> registrations;
+  return registrations;
+}
+
+}  // namespace
+
+void AddLocalRegistration(RegistrationFn fn) { LocalRegistrations().push_back(fn); }
+
+}  // namespace percas::plugin_detail
+
+extern "C" {
+
+__attribute__((visibility("default"))) int percas_plugin_abi_version() noexcept {
+  return PERCAS_PLUGIN_ABI_VERSION;
+}
+
+__attribute__((visibility("default"))) const char* percas_plugin_percas_version() noexcept {
+  return PERCAS_VERSION_STRING;
+}
+
+// Returns 0 on success; otherwise writes the reason to `error` and returns 1.
+__attribute__((visibility("default"))) int percas_plugin_register(
+    percas::PluginRegistrar* registrar, char* error, std::size_t error_size) noexcept {
+  try {
+    for (auto fn : percas::plugin_detail::LocalRegistrations()) fn(*registrar);
+    return 0;
+  } catch (...) {
+    const std::string message = percas::detail::CurrentExceptionMessage();
+    std::snprintf(error, error_size, "%s", message.c_str());
+    return 1;
+  }
+}
+
+}  // extern "C"

@@ -1,0 +1,5 @@
+#pragma once
+#include <string>
+namespace percas::test {
+std::string TempDir(const std::string& name);
+}

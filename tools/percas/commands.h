@@ -1,0 +1,31 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "percas/registry.h"
+
+namespace percas::cli {
+
+// Exit codes of every command.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;  // the run failed (unreadable input, a step stopped it)
+inline constexpr int kExitInvalid = 2;  // invalid descriptor, arguments or plugins
+
+struct RunArguments {
+  std::string pipeline;
+  std::vector<std::string> inputs;
+  std::string output;  // empty: stdout
+  std::string masks;
+  std::size_t limit = 0;
+  std::vector<std::string> overrides;
+  bool quiet = false;
+};
+
+int Run(const Registry& registry, const RunArguments& args);
+int Validate(const Registry& registry, const std::vector<std::string>& files);
+int DescribeAnnotators(const Registry& registry);
+int DescribeTypes(const Registry& registry);
+int DescribeAnnotator(const Registry& registry, const std::string& name);
+
+}  // namespace percas::cli

@@ -1,0 +1,81 @@
+// percas: run, validate and describe perception pipelines.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "commands.h"
+#include "percas/error.h"
+#include "percas/version.h"
+
+namespace {
+
+void AddVersion(CLI::App& app) {
+  app.set_version_flag("--version", std::string("percas ") + percas::LibraryVersion() + " (ABI " +
+                                        std::to_string(percas::LibraryAbiVersion()) + ")");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace percas::cli;
+  CLI::App app{"percas: robot perception pipelines over RGB-D frames"};
+  AddVersion(app);
+  app.require_subcommand(1);
+
+  RunArguments run;
+  auto* run_cmd = app.add_subcommand("run", "Run a pipeline over frames, one JSON line per frame");
+  AddVersion(*run_cmd);
+  run_cmd->add_option("pipeline", run.pipeline, "pipeline descriptor (YAML)")->required();
+  run_cmd->add_option("-i,--input", run.inputs,
+                      "PCD files or directories (pcd source), or one rgbd directory; "
+                      "default: the descriptor's source.path");
+  run_cmd->add_option("-o,--output", run.output, "write JSON lines here instead of stdout");
+  run_cmd->add_option("--masks", run.masks,
+                      "write a 16-bit PNG per frame: 0 no object, k the k-th object");
+  run_cmd->add_option("-n,--limit", run.limit, "stop after N frames");
+  run_cmd->add_option("--set", run.overrides, "override a parameter: STEP.PARAM=VALUE");
+  run_cmd->add_flag("-q,--quiet", run.quiet, "no progress output");
+
+  std::vector<std::string> validate_files;
+  auto* validate_cmd = app.add_subcommand("validate", "Check pipeline descriptors without running them");
+  AddVersion(*validate_cmd);
+  validate_cmd->add_option("pipeline", validate_files, "pipeline descriptors")->required();
+
+  bool list_annotators = false;
+  bool list_types = false;
+  std::string annotator;
+  auto* describe_cmd = app.add_subcommand("describe", "Print annotators, their parameters and contracts, or the type catalogue");
+  AddVersion(*describe_cmd);
+  auto* annotators_flag = describe_cmd->add_flag("--annotators", list_annotators, "list registered annotators");
+  auto* types_flag = describe_cmd->add_flag("--types", list_types, "print the feature-structure type catalogue");
+  auto* name_option = describe_cmd->add_option("annotator", annotator, "one annotator to describe in full");
+  annotators_flag->excludes(types_flag)->excludes(name_option);
+  types_flag->excludes(name_option);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitInvalid;
+  }
+
+  percas::Registry registry;
+  try {
+    registry.LoadDefaultPlugins();
+  } catch (const percas::Error& e) {
+    std::cerr << "percas: " << e.what() << "\n";
+    return kExitInvalid;
+  }
+
+  try {
+    if (*run_cmd) return Run(registry, run);
+    if (*validate_cmd) return Validate(registry, validate_files);
+    if (list_types) return DescribeTypes(registry);
+    if (!annotator.empty()) return DescribeAnnotator(registry, annotator);
+    return DescribeAnnotators(registry);
+  } catch (const percas::ConfigError& e) {
+    std::cerr << "percas: " << e.what() << "\n";
+    return kExitInvalid;
+  } catch (const std::exception& e) {
+    std::cerr << "percas: " << e.what() << "\n";
+    return kExitFailure;
+  }
+}

@@ -1,0 +1,121 @@
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "commands.h"
+#include "percas/engine.h"
+#include "percas/error.h"
+#include "percas/io/frame_json.h"
+#include "percas/io/frame_source.h"
+#include "percas/pipeline/pipeline_loader.h"
+
+namespace percas::cli {
+namespace {
+
+// A one-line progress bar on a terminal, plain lines otherwise.
+class Progress {
+ public:
+  Progress(std::size_t total, bool quiet)
+      : total_(total), quiet_(quiet), terminal_(isatty(STDERR_FILENO) != 0),
+        start_(std::chrono::steady_clock::now()) {}
+
+  void Frame(std::size_t done, const Cas& cas, const FrameResult& result) {
+    if (quiet_) return;
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double fps = seconds > 0 ? static_cast<double>(done) / seconds : 0.0;
+    if (terminal_) {
+      const int width = 30;
+      const int filled = total_ ? static_cast<int>(width * done / total_) : width;
+      std::fprintf(stderr, "\r[%s%s] %zu/%zu  %.1f frames/s  %.1f ms", std::string(filled, '#').c_str(),
+                   std::string(width - filled, ' ').c_str(), done, total_, fps, result.total_ms);
+      std::fflush(stderr);
+    } else {
+      std::fprintf(stderr, "frame %zu/%zu %s: %zu objects, %.1f ms%s\n", done, total_,
+                   cas.source().c_str(), cas.hypotheses().size(), result.total_ms,
+                   result.dropped ? " (dropped)" : "");
+    }
+  }
+  void Message(const std::string& text) {
+    if (terminal_ && !quiet_) std::fprintf(stderr, "\n");
+    std::fprintf(stderr, "percas: %s\n", text.c_str());
+  }
+  void Finish() {
+    if (terminal_ && !quiet_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  std::size_t total_;
+  bool quiet_;
+  bool terminal_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace
+
+int Run(const Registry& registry, const RunArguments& args) {
+  // Everything is checked before the first frame is read.
+  PipelineConfig config = LoadPipeline(args.pipeline, registry, args.overrides);
+  auto source = OpenFrameSource(config.source, args.inputs);
+  if (!args.masks.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(args.masks, ec);
+    if (ec) throw IoError(args.masks + ": cannot create the mask directory: " + ec.message());
+  }
+  std::ofstream file;
+  if (!args.output.empty()) {
+    file.open(args.output);
+    if (!file) throw IoError(args.output + ": cannot open for writing");
+  }
+  std::ostream& out = args.output.empty() ? std::cout : file;
+
+  Engine engine(config, registry);
+  RunOptions options;
+  options.limit = args.limit;
+  options.stop_on_read_error = config.source.stop_on_error;
+  const std::size_t total = options.limit ? std::min(options.limit, source->size()) : source->size();
+  Progress progress(total, args.quiet);
+  std::size_t done = 0;
+  std::size_t mask_errors = 0;
+
+  const RunSummary summary = RunPipeline(
+      engine, *source, options,
+      [&](const Cas& cas, const FrameResult& result) {
+        out << FrameToJsonLine(cas, result) << "\n";
+        out.flush();  // a crash later must not lose frames already analysed
+        for (const auto& f : result.failures) progress.Message(f.message);
+        if (!args.masks.empty() && cas.cloud()) {
+          const auto stem = std::filesystem::path(cas.source()).stem().string();
+          try {
+            WriteObjectMask((std::filesystem::path(args.masks) / (stem + ".png")).string(), cas);
+          } catch (const Error& e) {
+            ++mask_errors;
+            progress.Message(e.what());
+          }
+        }
+        progress.Frame(++done, cas, result);
+      },
+      [&](std::size_t index, const std::string& message) {
+        progress.Message("frame " + std::to_string(index) + " skipped: " + message);
+      });
+  for (const auto& f : engine.Close()) progress.Message(f.message);
+  progress.Finish();
+  if (!out) throw IoError((args.output.empty() ? "stdout" : args.output) + ": write failed");
+
+  if (!args.quiet) {
+    std::fprintf(stderr, "percas: %zu frames processed, %zu dropped, %zu unreadable, %zu step failures\n",
+                 summary.frames_processed, summary.frames_dropped, summary.read_errors,
+                 summary.step_failures);
+  }
+  if (summary.stopped) {
+    std::fprintf(stderr, "percas: run stopped: %s\n", summary.stop_reason.c_str());
+    return kExitFailure;
+  }
+  return summary.read_errors > 0 || mask_errors > 0 ? kExitFailure : kExitOk;
+}
+
+}  // namespace percas::cli

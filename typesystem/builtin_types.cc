@@ -1,0 +1,23 @@
+#include "percas/typesystem/builtin_types.h"
+
+#include "percas/registry.h"
+#include "percas/typesystem/color_labels.h"
+#include "percas/typesystem/object_identity.h"
+#include "percas/typesystem/oriented_box.h"
+#include "percas/typesystem/plane.h"
+#include "percas/typesystem/shape_label.h"
+#include "percas/typesystem/size_label.h"
+
+namespace percas {
+
+void RegisterBuiltinTypes(Registry& registry) {
+  const std::string origin = "libpercas";
+  registry.AddType(MakeTypeInfo<Plane>(origin));
+  registry.AddType(MakeTypeInfo<OrientedBox>(origin));
+  registry.AddType(MakeTypeInfo<ColorLabels>(origin));
+  registry.AddType(MakeTypeInfo<ShapeLabel>(origin));
+  registry.AddType(MakeTypeInfo<SizeLabel>(origin));
+  registry.AddType(MakeTypeInfo<ObjectIdentity>(origin));
+}
+
+}  // namespace percas
