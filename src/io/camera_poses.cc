@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "percas/error.h"
 
@@ -16,35 +17,59 @@ CameraPoses CameraPoses::ReadIfPresent(const std::string& path) {
   if (!in) throw IoError(path + ": cannot open");
   std::string line;
   int number = 0;
+  int layout = 0;  // 8 fields (stem-keyed) or 7 (ordered), fixed by the first entry
   while (std::getline(in, line)) {
     ++number;
     if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
     std::istringstream fields(line);
-    std::string stem;
-    if (!(fields >> stem)) continue;
-    double t[3], q[4];
-    if (!(fields >> t[0] >> t[1] >> t[2] >> q[0] >> q[1] >> q[2] >> q[3])) {
-      throw IoError(path + ":" + std::to_string(number) +
-                    ": expected '<stem> tx ty tz qx qy qz qw'");
+    std::vector<std::string> tokens;
+    for (std::string t; fields >> t;) tokens.push_back(t);
+    if (tokens.empty()) continue;
+    if (layout == 0) layout = static_cast<int>(tokens.size());
+    const std::string where = path + ":" + std::to_string(number);
+    if ((layout != 7 && layout != 8) || static_cast<int>(tokens.size()) != layout) {
+      throw IoError(where + ": expected '<stem> tx ty tz qx qy qz qw' or 'tx ty tz qx qy qz qw' "
+                    "on every line");
     }
-    Eigen::Quaterniond rotation(q[3], q[0], q[1], q[2]);
+    const std::size_t first = layout == 8 ? 1 : 0;
+    double v[7];
+    for (std::size_t k = 0; k < 7; ++k) {
+      char* end = nullptr;
+      v[k] = std::strtod(tokens[first + k].c_str(), &end);
+      if (end == tokens[first + k].c_str() || *end != '\0') {
+        throw IoError(where + ": '" + tokens[first + k] + "' is not a number");
+      }
+    }
+    Eigen::Quaterniond rotation(v[6], v[3], v[4], v[5]);
     const double norm = rotation.norm();
     if (!(norm > 0.9 && norm < 1.1)) {
-      throw IoError(path + ":" + std::to_string(number) + ": quaternion of '" + stem +
-                    "' is not unit length (|q| = " + std::to_string(norm) + ")");
+      throw IoError(where + ": the quaternion is not unit length (|q| = " + std::to_string(norm) + ")");
     }
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = rotation.normalized().toRotationMatrix();
-    pose.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
-    poses.poses_[stem] = pose;
+    pose.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+    if (layout == 8) {
+      poses.poses_[tokens[0]] = pose;
+    } else {
+      poses.ordered_.push_back(pose);
+    }
   }
   return poses;
 }
 
-std::optional<Eigen::Isometry3d> CameraPoses::Find(const std::string& stem) const {
-  auto it = poses_.find(stem);
-  if (it == poses_.end()) return std::nullopt;
-  return it->second;
+std::optional<Eigen::Isometry3d> CameraPoses::Find(const std::string& stem, std::size_t index) const {
+  if (auto it = poses_.find(stem); it != poses_.end()) return it->second;
+  if (index < ordered_.size()) return ordered_[index];
+  return std::nullopt;
+}
+
+CameraPoses ReadPosesBeside(const std::string& directory) {
+  const std::filesystem::path dir(directory);
+  std::error_code ec;
+  for (const char* name : {"poses.txt", "pose.txt"}) {
+    if (std::filesystem::exists(dir / name, ec)) return CameraPoses::ReadIfPresent((dir / name).string());
+  }
+  return CameraPoses();
 }
 
 }  // namespace percas

@@ -19,7 +19,7 @@ using json = nlohmann::ordered_json;
 
 json AnnotationJson(const Annotation& a) {
   json out{{"id", a.id}, {"annotator", a.annotator}, {"confidence", a.confidence}};
-  out["features"] = json::parse(detail::ToJsonValue(*a.value).dump());
+  out["features"] = detail::ToJsonValue(*a.value);
   return out;
 }
 

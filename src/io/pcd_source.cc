@@ -27,7 +27,7 @@ PcdSource::PcdSource(const std::vector<std::string>& inputs) {
         return NaturalLess(fs::path(a).filename().string(), fs::path(b).filename().string());
       });
       files_.insert(files_.end(), found.begin(), found.end());
-      poses_ = CameraPoses::ReadIfPresent((fs::path(input) / "poses.txt").string());
+      poses_ = ReadPosesBeside(input);
     } else if (fs::exists(input, ec)) {
       files_.push_back(input);
     } else {
@@ -35,7 +35,7 @@ PcdSource::PcdSource(const std::vector<std::string>& inputs) {
     }
   }
   if (poses_.size() == 0 && !files_.empty()) {
-    poses_ = CameraPoses::ReadIfPresent((fs::path(files_.front()).parent_path() / "poses.txt").string());
+    poses_ = ReadPosesBeside(fs::path(files_.front()).parent_path().string());
   }
 }
 
@@ -53,7 +53,7 @@ Cas PcdSource::Read(std::size_t index) const {
     std::memcpy(color.data(), cloud.colors().data(), color.byte_size());
     cas.color() = std::move(color);
   }
-  cas.camera_to_world() = poses_.Find(stem);
+  cas.camera_to_world() = poses_.Find(stem, index);
   return cas;
 }
 

@@ -83,20 +83,39 @@ RgbdSource::RgbdSource(const std::string& directory) : directory_(directory) {
   const fs::path dir(directory);
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw IoError(directory + ": no such directory");
-  if (!fs::is_directory(dir / "rgb", ec) || !fs::is_directory(dir / "depth", ec)) {
-    throw IoError(directory + ": an rgbd source needs the subdirectories rgb/ and depth/");
-  }
   intrinsics_ = ReadCameraYaml((dir / "camera.yaml").string());
-  poses_ = CameraPoses::ReadIfPresent((dir / "poses.txt").string());
+  poses_ = ReadPosesBeside(directory);
 
-  const auto colors = ImagesByStem(dir / "rgb", {".png", ".jpg", ".jpeg"});
-  const auto depths = ImagesByStem(dir / "depth", {".png", ".pgm"});
+  // Layouts: rgb/ (or color/) beside depth/, or rgb_<stem> and depth_<stem>
+  // files in the directory itself.
+  std::map<std::string, std::string> colors, depths;
+  fs::path color_dir;
+  for (const char* name : {"rgb", "color"}) {
+    if (fs::is_directory(dir / name, ec)) {
+      color_dir = dir / name;
+      break;
+    }
+  }
+  if (!color_dir.empty() && fs::is_directory(dir / "depth", ec)) {
+    colors = ImagesByStem(color_dir, {".png", ".jpg", ".jpeg"});
+    depths = ImagesByStem(dir / "depth", {".png", ".pgm"});
+  } else {
+    for (auto& [stem, path] : ImagesByStem(dir, {".png", ".jpg", ".jpeg", ".pgm"})) {
+      if (stem.rfind("rgb_", 0) == 0) colors[stem.substr(4)] = path;
+      if (stem.rfind("depth_", 0) == 0) depths[stem.substr(6)] = path;
+    }
+    if (colors.empty() && depths.empty()) {
+      throw IoError(directory + ": an rgbd source needs rgb/ (or color/) and depth/ subdirectories, "
+                    "or rgb_<stem>.png and depth_<stem>.png files");
+    }
+    color_dir = dir;
+  }
   std::vector<std::string> stems;
   for (const auto& [stem, path] : colors) stems.push_back(stem);
   for (const auto& [stem, path] : depths) {
     if (!colors.count(stem)) stems.push_back(stem);
   }
-  if (stems.empty()) throw IoError(directory + ": rgb/ and depth/ hold no images");
+  if (stems.empty()) throw IoError(directory + ": the colour and depth folders hold no images");
   std::sort(stems.begin(), stems.end(),
             [](const std::string& a, const std::string& b) { return NaturalLess(a, b); });
   for (const auto& stem : stems) {
@@ -104,8 +123,8 @@ RgbdSource::RgbdSource(const std::string& directory) : directory_(directory) {
     // which partner is missing.
     auto c = colors.find(stem);
     auto d = depths.find(stem);
-    frames_.push_back({stem, c != colors.end() ? c->second : (dir / "rgb" / (stem + ".png")).string(),
-                       d != depths.end() ? d->second : (dir / "depth" / (stem + ".png")).string()});
+    frames_.push_back({stem, c != colors.end() ? c->second : "<colour image for " + stem + ">",
+                       d != depths.end() ? d->second : "<depth image for " + stem + ">"});
   }
 }
 
@@ -113,10 +132,10 @@ Cas RgbdSource::Read(std::size_t index) const {
   const FramePaths& paths = frames_.at(index);
   std::error_code ec;
   if (!fs::exists(paths.color, ec)) {
-    throw IoError(paths.depth + ": no colour image for this depth image (looked for " + paths.color + ")");
+    throw IoError(paths.depth + ": no colour image with the stem '" + paths.stem + "'");
   }
   if (!fs::exists(paths.depth, ec)) {
-    throw IoError(paths.color + ": no depth image for this colour image (looked for " + paths.depth + ")");
+    throw IoError(paths.color + ": no depth image with the stem '" + paths.stem + "'");
   }
   Image color = ReadColorImage(paths.color);
   Image depth = ReadDepthImage(paths.depth);
@@ -153,7 +172,7 @@ Cas RgbdSource::Read(std::size_t index) const {
   cas.depth() = std::move(depth);
   cas.intrinsics() = k;
   cas.cloud() = std::move(cloud);
-  cas.camera_to_world() = poses_.Find(paths.stem);
+  cas.camera_to_world() = poses_.Find(paths.stem, index);
   return cas;
 }
 

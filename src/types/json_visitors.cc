@@ -1,5 +1,6 @@
 #include "types/json_visitors.h"
 
+#include <cmath>
 #include <cstring>
 #include <limits>
 
@@ -9,7 +10,7 @@
 namespace percas::detail {
 namespace {
 
-using nlohmann::json;
+using json = nlohmann::ordered_json;
 
 template <class T>
 json ScalarToJson(const void* value) {
@@ -281,13 +282,13 @@ class JsonReader final : public FeatureVisitor {
 
 }  // namespace
 
-nlohmann::json ToJsonValue(StructAccess& value) {
+nlohmann::ordered_json ToJsonValue(StructAccess& value) {
   JsonWriter writer(false);
   value.Accept(writer);
   return std::move(writer.result());
 }
 
-void FromJsonValue(const nlohmann::json& json, StructAccess& value, const std::string& path) {
+void FromJsonValue(const nlohmann::ordered_json& json, StructAccess& value, const std::string& path) {
   if (!json.is_object()) throw TypeError(path + ": expected an object");
   JsonReader reader(json, false, path);
   value.Accept(reader);
@@ -300,10 +301,10 @@ namespace percas {
 std::string FeaturesToJson(FeatureStructure& value) { return detail::ToJsonValue(value).dump(); }
 
 void FeaturesFromJson(const std::string& json, FeatureStructure& value) {
-  nlohmann::json parsed;
+  nlohmann::ordered_json parsed;
   try {
-    parsed = nlohmann::json::parse(json);
-  } catch (const nlohmann::json::exception& e) {
+    parsed = nlohmann::ordered_json::parse(json);
+  } catch (const nlohmann::ordered_json::exception& e) {
     throw TypeError(std::string(value.type_name()) + ": invalid JSON: " + e.what());
   }
   detail::FromJsonValue(parsed, value, std::string(value.type_name()));

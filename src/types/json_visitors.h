@@ -6,7 +6,7 @@
 
 namespace percas::detail {
 
-nlohmann::json ToJsonValue(StructAccess& value);
-void FromJsonValue(const nlohmann::json& json, StructAccess& value, const std::string& path);
+nlohmann::ordered_json ToJsonValue(StructAccess& value);
+void FromJsonValue(const nlohmann::ordered_json& json, StructAccess& value, const std::string& path);
 
 }  // namespace percas::detail

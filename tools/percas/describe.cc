@@ -54,8 +54,6 @@ int DescribeTypes(const Registry& registry) {
 
 int DescribeAnnotator(const Registry& registry, const std::string& name) {
   const auto& d = registry.GetAnnotator(name).description;
-  const auto view_name = [](View v) { return EnumName(v); };
-  const auto same = [](const std::string& s) { return s; };
   std::vector<std::string> reads, writes;
   for (auto v : d.contract.reads_views) reads.emplace_back(EnumName(v));
   for (const auto& t : d.contract.reads_types) reads.push_back(t);

@@ -11,7 +11,7 @@ namespace percas {
 // PCD files, from a list of files and directories (each directory's *.pcd in
 // natural order: frame2 before frame10). Each frame gets the cloud and, when
 // the cloud is organized and coloured, the matching colour image. A
-// poses.txt beside the files gives camera poses (see camera_poses.h).
+// poses.txt (or pose.txt) beside the files gives camera poses (see camera_poses.h).
 class PcdSource final : public FrameSource {
  public:
   explicit PcdSource(const std::vector<std::string>& inputs);

@@ -9,11 +9,13 @@
 
 namespace percas {
 
-// A directory with rgb/ and depth/ images (PNG; depth 16-bit, units given
-// by camera.yaml's depth_scale, millimetres by default) paired by file stem,
-// and camera.yaml with width, height, fx, fy, cx, cy[, depth_scale]. Each
-// frame gets colour, depth, intrinsics and the organized cloud back-projected
-// from depth. An optional poses.txt gives camera poses.
+// A directory of registered colour and depth images paired by file stem:
+// rgb/ (or color/) beside depth/, or rgb_<stem>.png beside depth_<stem>.png.
+// Depth is 16-bit PNG or PGM in units of camera.yaml's depth_scale
+// (millimetres by default); camera.yaml holds width, height, fx, fy, cx, cy
+// and optionally depth_scale. Each frame gets colour, depth, intrinsics and
+// the organized cloud back-projected from depth. An optional poses.txt (or
+// pose.txt) gives camera poses (see camera_poses.h).
 class RgbdSource final : public FrameSource {
  public:
   explicit RgbdSource(const std::string& directory);
