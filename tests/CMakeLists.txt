@@ -7,3 +7,30 @@ target_compile_definitions(percas_test_support PUBLIC
   PERCAS_SHARED_DATA_DIR="${PERCAS_SHARED_DATA_DIR}"
   PERCAS_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/test-plugins")
 target_compile_options(percas_test_support PRIVATE ${PERCAS_WARNINGS})
+
+add_subdirectory(plugins)
+
+set(_needs_plugins percas_test_plugins point_counter)
+percas_add_test(type_system_test types/type_system_test.cc)
+percas_add_test(catalogue_test types/catalogue_test.cc)
+percas_add_test(cas_test cas/cas_test.cc)
+percas_add_test(plugin_loading_test registry/plugin_loading_test.cc)
+percas_add_test(pipeline_loader_test pipeline/pipeline_loader_test.cc)
+percas_add_test(engine_test engine/engine_test.cc)
+percas_add_test(pcd_io_test io/pcd_io_test.cc)
+percas_add_test(frame_sources_test io/frame_sources_test.cc)
+percas_add_test(cli_test cli/cli_test.cc LIBRARIES nlohmann_json::nlohmann_json point_counter_algorithm opencv_imgcodecs)
+foreach(t catalogue_test plugin_loading_test pipeline_loader_test engine_test cli_test)
+  add_dependencies(${t} ${_needs_plugins})
+endforeach()
+add_dependencies(cli_test percas_cli percas_example_scene)
+
+# Installs the project into a scratch prefix and builds the example
+# consumer and the out-of-tree plugin against it, as a user would.
+add_test(NAME install_and_consume
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test -DGENERATOR=${CMAKE_GENERATOR}
+    -DSANITIZE=${PERCAS_SANITIZE}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_and_consume.cmake)
+set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600 ENVIRONMENT "PERCAS_PLUGIN_PATH=")

@@ -1,10 +1,104 @@
 #include "support/test_support.h"
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+
 namespace percas::test {
+namespace fs = std::filesystem;
+
 std::string TempDir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / ("percas_test_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  auto dir = fs::temp_directory_path() / ("percas_test_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
   return dir.string();
 }
+
+std::string SharedData(const std::string& relative) {
+  const char* env = std::getenv("PERCAS_SHARED_DATA");
+  const fs::path root = env ? fs::path(env) : fs::path(PERCAS_SHARED_DATA_DIR);
+  const fs::path path = root / relative;
+  std::error_code ec;
+  return fs::exists(path, ec) ? path.string() : std::string();
 }
+
+std::string SourceDir() { return PERCAS_SOURCE_DIR; }
+std::string BinaryDir() { return PERCAS_BINARY_DIR; }
+
+std::string TestPluginPath(const std::string& subdir, const std::string& name) {
+  return std::string(PERCAS_TEST_PLUGIN_DIR) + "/" + subdir + "/percas_" + name + ".so";
+}
+
+std::unique_ptr<Registry> RegistryWithTestPlugins() {
+  auto registry = std::make_unique<Registry>();
+  registry->LoadDefaultPlugins();
+  registry->LoadPlugin(TestPluginPath("good", "test_annotators"));
+  return registry;
+}
+
+PointCloud MakePlaneCloud(int width, int height, float depth, int hole_every) {
+  PointCloud cloud(width, height);
+  auto& colors = cloud.EnableColors();
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      const auto i = static_cast<std::size_t>(v) * width + u;
+      colors[i] = Rgb{static_cast<std::uint8_t>(u % 256), static_cast<std::uint8_t>(v % 256), 100};
+      if (hole_every > 0 && i % static_cast<std::size_t>(hole_every) == 0) continue;
+      cloud.positions()[i] = Eigen::Vector3f(0.01f * (u - width / 2), 0.01f * (v - height / 2), depth);
+    }
+  }
+  return cloud;
+}
+
+Cas MakeCas(PointCloud cloud, std::uint64_t index, std::string source) {
+  Cas cas;
+  cas.set_frame_index(index);
+  cas.set_source(std::move(source));
+  cas.cloud() = std::move(cloud);
+  return cas;
+}
+
+void WriteTextFile(const std::string& path, const std::string& text) {
+  fs::create_directories(fs::path(path).parent_path());
+  std::ofstream(path) << text;
+}
+
+std::string ReadTextFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+namespace {
+std::string ShellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+}  // namespace
+
+CommandResult RunTool(const std::string& tool, const std::vector<std::string>& args) {
+  static int counter = 0;
+  const auto dir = fs::temp_directory_path();
+  const auto tag = std::to_string(getpid()) + "_" + std::to_string(counter++);
+  const auto out_path = (dir / ("percas_cmd_out_" + tag)).string();
+  const auto err_path = (dir / ("percas_cmd_err_" + tag)).string();
+  std::string command = ShellQuote(BinaryDir() + "/bin/" + tool);
+  for (const auto& a : args) command += " " + ShellQuote(a);
+  command += " >" + ShellQuote(out_path) + " 2>" + ShellQuote(err_path) + " </dev/null";
+  const int status = std::system(command.c_str());
+  CommandResult result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.out = ReadTextFile(out_path);
+  result.err = ReadTextFile(err_path);
+  fs::remove(out_path);
+  fs::remove(err_path);
+  return result;
+}
+
+}  // namespace percas::test

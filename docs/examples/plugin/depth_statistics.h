@@ -1,0 +1,17 @@
+#pragma once
+
+#include <optional>
+
+#include <percas/cas/point_cloud.h>
+
+namespace depth_statistics {
+
+struct DepthSummary {
+  double min = 0, median = 0, max = 0;
+  std::size_t valid = 0;
+};
+
+// Depth (z) statistics of the measured points; nullopt when there are none.
+std::optional<DepthSummary> Summarize(const percas::PointCloud& cloud);
+
+}  // namespace depth_statistics

@@ -1,0 +1,174 @@
+// End to end through the installed-style binaries: build/bin/percas.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "../../annotators/point_counter/point_counter.h"
+#include "percas/io/pcd_io.h"
+#include "percas/version.h"
+#include "support/test_support.h"
+
+namespace percas {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+class Cli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scene_ = new std::string(test::TempDir("cli_scene"));
+    const auto made = test::RunTool("percas-example-scene", {"--out", *scene_, "--frames", "3"});
+    ASSERT_EQ(made.exit_code, 0) << made.err;
+  }
+  static void TearDownTestSuite() { delete scene_; }
+
+  static std::vector<json> Lines(const std::string& text) {
+    std::vector<json> out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+      if (!line.empty()) out.push_back(json::parse(line));
+    }
+    return out;
+  }
+  static std::string Pipeline(const std::string& name) { return test::SourceDir() + "/pipelines/" + name; }
+
+  static std::string* scene_;
+};
+std::string* Cli::scene_ = nullptr;
+
+TEST_F(Cli, RunWritesOneJsonLinePerFrameWithTheContractFields) {
+  const auto out_file = test::TempDir("cli_run") + "/results.jsonl";
+  const auto masks = test::TempDir("cli_masks");
+  const auto r = test::RunTool("percas", {"run", Pipeline("default.yaml"), "--input", *scene_ + "/pcd",
+                                          "--output", out_file, "--masks", masks});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("percas: 3 frames processed, 0 dropped, 0 unreadable, 0 step failures"),
+            std::string::npos)
+      << r.err;
+  const auto lines = Lines(test::ReadTextFile(out_file));
+  ASSERT_EQ(lines.size(), 3u);
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const json& frame = lines[i];
+    EXPECT_EQ(frame["frame"], i);
+    const std::string source = frame["source"];
+    EXPECT_EQ(fs::path(source).filename(), "frame_" + std::to_string(i) + ".pcd");
+    EXPECT_TRUE(frame["stamp_ns"].is_number_integer());
+    EXPECT_TRUE(frame["timing_ms"]["total"].is_number());
+    EXPECT_TRUE(frame["timing_ms"]["counter"].is_number());
+    EXPECT_EQ(frame["planes"], json::array());
+    EXPECT_EQ(frame["objects"], json::array());  // nothing segments yet: no invented objects
+
+    // The count in the output is what the algorithm computes on the same file.
+    const auto expected = point_counter::CountPoints(ReadPcd(source), 0.2, 8.0);
+    const json& count = frame["annotations"]["example.PointCount"][0];
+    EXPECT_EQ(count["annotator"], "counter");
+    EXPECT_EQ(count["features"]["total"], 160 * 120);
+    EXPECT_EQ(count["features"]["in_range"], expected.in_range);
+    EXPECT_GT(expected.in_range, 160 * 120 * 9 / 10);
+    EXPECT_LT(expected.in_range, 160 * 120);
+
+    const cv::Mat mask = cv::imread(masks + "/frame_" + std::to_string(i) + ".png", cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(mask.empty());
+    EXPECT_EQ(mask.type(), CV_16UC1);
+    EXPECT_EQ(mask.cols, 160);
+    EXPECT_EQ(cv::countNonZero(mask), 0);
+  }
+}
+
+TEST_F(Cli, RgbdInputGivesTheSameCountsAsPcd) {
+  const auto pcd = test::RunTool("percas", {"run", Pipeline("default.yaml"), "-i", *scene_ + "/pcd", "-q"});
+  const auto rgbd = test::RunTool("percas", {"run", Pipeline("default_rgbd.yaml"), "-i", *scene_ + "/rgbd", "-q"});
+  ASSERT_EQ(pcd.exit_code, 0) << pcd.err;
+  ASSERT_EQ(rgbd.exit_code, 0) << rgbd.err;
+  EXPECT_TRUE(pcd.err.empty()) << pcd.err;  // --quiet
+  const auto a = Lines(pcd.out), b = Lines(rgbd.out);
+  ASSERT_EQ(a.size(), 3u);
+  ASSERT_EQ(b.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(a[i]["annotations"]["example.PointCount"][0]["features"]["finite"],
+              b[i]["annotations"]["example.PointCount"][0]["features"]["finite"]);
+  }
+}
+
+TEST_F(Cli, SetOverridesAParameterAndLimitStops) {
+  const auto r = test::RunTool("percas", {"run", Pipeline("default.yaml"), "-i", *scene_ + "/pcd", "--limit",
+                                          "2", "--set", "counter.min_valid_fraction=1.0"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0]["dropped"]["by"], "counter");
+  EXPECT_NE(r.err.find("2 frames processed, 2 dropped"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, InvalidOverrideAndDescriptorExitWithTwoAndSayWhy) {
+  auto r = test::RunTool("percas", {"run", Pipeline("default.yaml"), "-i", *scene_ + "/pcd", "--set",
+                                    "counter.min_depth=far"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "percas: --set counter.min_depth=far: expected a number, got 'far'\n");
+  EXPECT_TRUE(r.out.empty());  // nothing ran
+
+  const auto bad = test::TempDir("cli_bad") + "/bad.yaml";
+  test::WriteTextFile(bad, "source: {type: pcd}\nsteps:\n  - annotator: PointCounter\n    params: {min_dept: 1}\n");
+  r = test::RunTool("percas", {"validate", bad});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, bad + ":4:14: steps[0].params.min_dept: annotator PointCounter has no parameter "
+                         "'min_dept' (it has: min_depth, max_depth, min_valid_fraction)\n");
+}
+
+TEST_F(Cli, BrokenFrameIsReportedAndTheRunContinues) {
+  const auto dir = test::TempDir("cli_broken");
+  fs::copy(*scene_ + "/pcd/frame_0.pcd", dir + "/frame_0.pcd");
+  fs::copy(*scene_ + "/pcd/frame_1.pcd", dir + "/frame_1.pcd");
+  fs::resize_file(dir + "/frame_0.pcd", 300);
+  const auto r = test::RunTool("percas", {"run", Pipeline("default.yaml"), "-i", dir});
+  EXPECT_EQ(r.exit_code, 1);  // a frame was lost: not a clean run
+  EXPECT_NE(r.err.find("percas: frame 0 skipped: " + dir + "/frame_0.pcd: "), std::string::npos) << r.err;
+  const auto lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines[0]["frame"], 1);
+}
+
+TEST_F(Cli, MissingInputIsAClearError) {
+  const auto r = test::RunTool("percas", {"run", Pipeline("default.yaml"), "-i", "/no/such/frames"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err, "percas: /no/such/frames: no such file or directory\n");
+}
+
+TEST_F(Cli, ValidateDescribeAndVersion) {
+  auto r = test::RunTool("percas", {"validate", Pipeline("default.yaml"), Pipeline("default_rgbd.yaml")});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("default.yaml: ok (1 steps, pcd source)"), std::string::npos) << r.out;
+
+  r = test::RunTool("percas", {"describe", "PointCounter"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("reads:  cloud\nwrites: example.PointCount\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  min_valid_fraction: double = 0 in [0, 1]\n"), std::string::npos) << r.out;
+
+  r = test::RunTool("percas", {"describe", "--annotators"});
+  EXPECT_EQ(r.out.rfind("PointCounter  Counts", 0), 0u) << r.out;
+
+  r = test::RunTool("percas", {"describe", "PointCountr"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err, "percas: unknown annotator 'PointCountr'; did you mean PointCounter?\n");
+
+  const std::string version = std::string("percas ") + PERCAS_VERSION_STRING + " (ABI " +
+                              std::to_string(PERCAS_ABI_VERSION) + ")\n";
+  for (const char* command : {"run", "validate", "describe"}) {
+    r = test::RunTool("percas", {command, "--version"});
+    EXPECT_EQ(r.exit_code, 0) << command;
+    EXPECT_EQ(r.out, version) << command;
+  }
+  r = test::RunTool("percas", {"--version"});
+  EXPECT_EQ(r.out, version);
+  r = test::RunTool("percas", {"frobnicate"});
+  EXPECT_EQ(r.exit_code, 2);
+  r = test::RunTool("percas", {"run", "--help"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("--set"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace percas

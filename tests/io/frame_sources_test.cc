@@ -1,0 +1,175 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "percas/error.h"
+#include "percas/io/image_io.h"
+#include "percas/io/natural_order.h"
+#include "percas/io/pcd_io.h"
+#include "percas/io/pcd_source.h"
+#include "percas/io/rgbd_source.h"
+#include "support/test_support.h"
+
+namespace percas {
+namespace {
+
+std::string ReadError(const FrameSource& source, std::size_t index) {
+  try {
+    source.Read(index);
+  } catch (const IoError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(NaturalOrder, DigitRunsCompareByValue) {
+  EXPECT_TRUE(NaturalLess("frame2", "frame10"));
+  EXPECT_FALSE(NaturalLess("frame10", "frame2"));
+  EXPECT_TRUE(NaturalLess("a", "b"));
+  EXPECT_TRUE(NaturalLess("img9.png", "img10.png"));
+  EXPECT_FALSE(NaturalLess("x1", "x1"));
+  EXPECT_TRUE(NaturalLess("x1", "x1a"));
+}
+
+TEST(PcdSource, NaturalOrderPosesAndStamps) {
+  const auto dir = test::TempDir("pcd_source");
+  for (const char* name : {"f10", "f2", "f1"}) {
+    WritePcd(dir + "/" + name + ".pcd", test::MakePlaneCloud(5, 4, 1.f), PcdEncoding::kBinary);
+  }
+  WritePcd(dir + "/rgb_1522249987296654516.pcd", test::MakePlaneCloud(5, 4, 1.f), PcdEncoding::kBinary);
+  test::WriteTextFile(dir + "/notes.txt", "ignored");
+  test::WriteTextFile(dir + "/poses.txt", "# stem tx ty tz qx qy qz qw\nf2 1 2 3 0 0 0 1\n");
+  PcdSource source({dir});
+  ASSERT_EQ(source.size(), 4u);
+  EXPECT_EQ(std::filesystem::path(source.source_of(0)).filename(), "f1.pcd");
+  EXPECT_EQ(std::filesystem::path(source.source_of(1)).filename(), "f2.pcd");
+  EXPECT_EQ(std::filesystem::path(source.source_of(2)).filename(), "f10.pcd");
+  const Cas f2 = source.Read(1);
+  EXPECT_EQ(f2.frame_id(), "f2");
+  ASSERT_TRUE(f2.camera_to_world().has_value());
+  EXPECT_TRUE(f2.camera_to_world()->translation().isApprox(Eigen::Vector3d(1, 2, 3)));
+  EXPECT_FALSE(source.Read(0).camera_to_world().has_value());
+  EXPECT_TRUE(f2.color().has_value());  // organized + coloured: the image view too
+  EXPECT_EQ(f2.color()->width(), 5);
+  EXPECT_EQ(source.Read(3).stamp_ns(), 1522249987296654516LL);
+}
+
+TEST(PcdSource, MissingInputsAreNamed) {
+  try {
+    PcdSource source({"/no/such/dir"});
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_STREQ(e.what(), "/no/such/dir: no such file or directory");
+  }
+  const auto empty = test::TempDir("pcd_source_empty");
+  EXPECT_THROW(PcdSource({empty}), IoError);
+}
+
+TEST(PcdSource, MalformedPoseFileNamesTheLine) {
+  const auto dir = test::TempDir("pcd_source_poses");
+  WritePcd(dir + "/a.pcd", test::MakePlaneCloud(2, 2, 1.f), PcdEncoding::kBinary);
+  test::WriteTextFile(dir + "/poses.txt", "a 1 2 3 0 0 0 1\nb 1 2 x 0 0 0 1\n");
+  try {
+    PcdSource source({dir});
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_STREQ(e.what(), (dir + "/poses.txt:2: 'x' is not a number").c_str());
+  }
+}
+
+class RgbdSourceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::TempDir("rgbd_source");
+    test::WriteTextFile(dir_ + "/camera.yaml", "width: 4\nheight: 3\nfx: 2\nfy: 2\ncx: 1.5\ncy: 1\n");
+    std::filesystem::create_directories(dir_ + "/rgb");
+    std::filesystem::create_directories(dir_ + "/depth");
+    for (const char* stem : {"10", "9"}) {
+      Image rgb(4, 3, PixelFormat::kRgb8);
+      rgb.row<std::uint8_t>(1)[3 * 2] = 200;  // pixel (2, 1) red
+      Image depth(4, 3, PixelFormat::kMono16);
+      depth.row<std::uint16_t>(1)[2] = 1500;  // 1.5 m at (2, 1)
+      depth.row<std::uint16_t>(0)[0] = 500;
+      WriteImage(dir_ + "/rgb/" + stem + ".png", rgb);
+      WriteImage(dir_ + "/depth/" + stem + ".png", depth);
+    }
+  }
+  std::string dir_;
+};
+
+TEST_F(RgbdSourceTest, BackProjectsDepthWithIntrinsics) {
+  RgbdSource source(dir_);
+  ASSERT_EQ(source.size(), 2u);
+  EXPECT_EQ(std::filesystem::path(source.source_of(0)).filename(), "9.png");
+  const Cas cas = source.Read(0);
+  ASSERT_TRUE(cas.cloud() && cas.color() && cas.depth() && cas.intrinsics());
+  const PointCloud& cloud = *cas.cloud();
+  EXPECT_EQ(cloud.width(), 4);
+  EXPECT_EQ(cloud.CountValid(), 2u);  // zero depth stays NaN
+  const Eigen::Vector3f p = cloud.positions()[1 * 4 + 2];
+  EXPECT_FLOAT_EQ(p.z(), 1.5f);
+  EXPECT_FLOAT_EQ(p.x(), (2 - 1.5f) * 1.5f / 2);
+  EXPECT_FLOAT_EQ(p.y(), 0.f);
+  EXPECT_EQ(cloud.colors()[1 * 4 + 2], (Rgb{200, 0, 0}));
+  const Eigen::Vector3f q = cloud.positions()[0];
+  EXPECT_FLOAT_EQ(q.x(), (0 - 1.5f) * 0.5f / 2);
+  EXPECT_FLOAT_EQ(q.y(), (0 - 1.f) * 0.5f / 2);
+}
+
+TEST_F(RgbdSourceTest, MissingPartnerAndWrongSizeAreReportedPerFrame) {
+  Image lonely(4, 3, PixelFormat::kRgb8);
+  WriteImage(dir_ + "/rgb/11.png", lonely);
+  Image small(2, 2, PixelFormat::kMono16);
+  WriteImage(dir_ + "/depth/12.png", small);
+  WriteImage(dir_ + "/rgb/12.png", lonely);
+  RgbdSource source(dir_);
+  ASSERT_EQ(source.size(), 4u);
+  EXPECT_EQ(ReadError(source, 2), dir_ + "/rgb/11.png: no depth image with the stem '11'");
+  EXPECT_EQ(ReadError(source, 3), dir_ + "/depth/12.png: image is 2x2 but camera.yaml says 4x3");
+  EXPECT_EQ(ReadError(source, 1), "(no error)");
+}
+
+TEST_F(RgbdSourceTest, CameraYamlErrorsNameFileAndKey) {
+  test::WriteTextFile(dir_ + "/camera.yaml", "width: 4\nheight: 3\nfx: 2\nfy: 2\ncx: 1.5\ncy: 1\nfz: 3\n");
+  try {
+    RgbdSource source(dir_);
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_STREQ(e.what(), (dir_ + "/camera.yaml:7: unknown key 'fz' (allowed: width height fx fy cx "
+                                   "cy depth_scale)").c_str());
+  }
+  test::WriteTextFile(dir_ + "/camera.yaml", "width: 4\nheight: 3\nfx: -2\nfy: 2\ncx: 1.5\ncy: 1\n");
+  EXPECT_THROW(RgbdSource source(dir_), IoError);
+  test::WriteTextFile(dir_ + "/camera.yaml", "width: 4\nheight: 3\nfy: 2\ncx: 1.5\ncy: 1\n");
+  try {
+    RgbdSource source(dir_);
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_STREQ(e.what(), (dir_ + "/camera.yaml: missing key 'fx'").c_str());
+  }
+}
+
+TEST(RgbdReal, SlambookSequenceWithOrderedPoses) {
+  PERCAS_REQUIRE_SHARED(dir, "real/slambook-dining");
+  RgbdSource source(dir);
+  ASSERT_EQ(source.size(), 5u);
+  const Cas cas = source.Read(0);
+  EXPECT_EQ(cas.intrinsics()->fx, 518.0);
+  EXPECT_GT(cas.cloud()->CountValid(), 100000u);
+  ASSERT_TRUE(cas.camera_to_world().has_value());
+  EXPECT_NEAR(cas.camera_to_world()->translation().x(), -0.228993, 1e-6);
+  ASSERT_TRUE(source.Read(4).camera_to_world().has_value());
+}
+
+TEST(RgbdReal, RoboSherlockKitchenFlatLayout) {
+  PERCAS_REQUIRE_SHARED(dir, "real/robosherlock-kitchen");
+  RgbdSource source(dir);
+  ASSERT_EQ(source.size(), 1u);
+  const Cas cas = source.Read(0);
+  EXPECT_EQ(cas.stamp_ns(), 1522249987296654516LL);
+  EXPECT_EQ(cas.cloud()->width(), 640);
+  EXPECT_GT(cas.cloud()->CountValid(), 100000u);
+}
+
+}  // namespace
+}  // namespace percas

@@ -1,0 +1,213 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "percas/error.h"
+#include "percas/io/pcd_io.h"
+#include "support/test_support.h"
+
+namespace percas {
+namespace {
+namespace fs = std::filesystem;
+
+std::string ErrorOf(const std::string& path) {
+  try {
+    ReadPcd(path);
+  } catch (const IoError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+void Truncate(const std::string& path, std::uintmax_t keep) { fs::resize_file(path, keep); }
+
+PointCloud MakeRichCloud() {
+  PointCloud cloud = test::MakePlaneCloud(7, 5, 1.5f, 3);
+  auto& normals = cloud.EnableNormals();
+  auto& labels = cloud.EnableLabels();
+  auto& curvature = cloud.Attribute("curvature");
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    normals[i] = Eigen::Vector3f(0, 0, -1);
+    labels[i] = static_cast<std::uint32_t>(i % 4);
+    curvature[i] = 0.01f * static_cast<float>(i);
+  }
+  return cloud;
+}
+
+void ExpectSameCloud(const PointCloud& a, const PointCloud& b) {
+  ASSERT_EQ(a.width(), b.width());
+  ASSERT_EQ(a.height(), b.height());
+  ASSERT_EQ(a.has_colors(), b.has_colors());
+  ASSERT_EQ(a.has_normals(), b.has_normals());
+  ASSERT_EQ(a.has_labels(), b.has_labels());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const bool valid = PointCloud::IsValid(a.positions()[i]);
+    ASSERT_EQ(valid, PointCloud::IsValid(b.positions()[i])) << "point " << i;
+    if (valid) {
+      ASSERT_TRUE(a.positions()[i].isApprox(b.positions()[i], 1e-6f)) << "point " << i;
+    }
+    if (a.has_colors()) {
+      ASSERT_EQ(a.colors()[i], b.colors()[i]) << "point " << i;
+    }
+    if (a.has_labels()) {
+      ASSERT_EQ(a.labels()[i], b.labels()[i]) << "point " << i;
+    }
+  }
+}
+
+class PcdEncodings : public ::testing::TestWithParam<PcdEncoding> {};
+
+TEST_P(PcdEncodings, RoundTripKeepsLayoutNaNsAndExtraFields) {
+  const auto dir = test::TempDir("pcd_roundtrip");
+  const PointCloud in = MakeRichCloud();
+  const auto path = dir + "/rich.pcd";
+  WritePcd(path, in, GetParam());
+  const PointCloud out = ReadPcd(path);
+  ExpectSameCloud(in, out);
+  EXPECT_EQ(out.CountValid(), 35u - 12u);
+  ASSERT_NE(out.FindAttribute("curvature"), nullptr);
+  EXPECT_FLOAT_EQ((*out.FindAttribute("curvature"))[20], 0.2f);
+  EXPECT_EQ(out.normals()[4], Eigen::Vector3f(0, 0, -1));
+}
+
+INSTANTIATE_TEST_SUITE_P(AllEncodings, PcdEncodings,
+                         ::testing::Values(PcdEncoding::kAscii, PcdEncoding::kBinary,
+                                           PcdEncoding::kBinaryCompressed));
+
+TEST(PcdRead, TruncatedBinaryNamesFileAndSizes) {
+  const auto dir = test::TempDir("pcd_truncated");
+  const auto path = dir + "/cut.pcd";
+  WritePcd(path, test::MakePlaneCloud(10, 10, 1.f), PcdEncoding::kBinary);
+  Truncate(path, fs::file_size(path) - 100);
+  const auto message = ErrorOf(path);
+  EXPECT_NE(message.find(path + ": truncated: the header announces 100 points (1600 bytes of binary "
+                                "data) but only 1500 bytes follow it"),
+            std::string::npos)
+      << message;
+}
+
+TEST(PcdRead, TruncatedCompressedAndAsciiAreErrorsNotCrashes) {
+  const auto dir = test::TempDir("pcd_truncated2");
+  const auto compressed = dir + "/cut_compressed.pcd";
+  WritePcd(compressed, test::MakePlaneCloud(30, 20, 1.f), PcdEncoding::kBinaryCompressed);
+  Truncate(compressed, fs::file_size(compressed) - 200);
+  EXPECT_EQ(ErrorOf(compressed).rfind(compressed + ": ", 0), 0u) << ErrorOf(compressed);
+
+  const auto ascii = dir + "/cut_ascii.pcd";
+  WritePcd(ascii, test::MakePlaneCloud(30, 20, 1.f), PcdEncoding::kAscii);
+  Truncate(ascii, fs::file_size(ascii) / 2);
+  EXPECT_EQ(ErrorOf(ascii).rfind(ascii + ": ", 0), 0u) << ErrorOf(ascii);
+}
+
+TEST(PcdRead, MissingEmptyGarbageAndFieldlessFiles) {
+  const auto dir = test::TempDir("pcd_bad");
+  EXPECT_EQ(ErrorOf(dir + "/none.pcd"), dir + "/none.pcd: no such PCD file");
+  test::WriteTextFile(dir + "/empty.pcd", "");
+  EXPECT_EQ(ErrorOf(dir + "/empty.pcd"), dir + "/empty.pcd: the file is empty");
+  test::WriteTextFile(dir + "/garbage.pcd", "hello world\n");
+  EXPECT_EQ(ErrorOf(dir + "/garbage.pcd").rfind(dir + "/garbage.pcd: ", 0), 0u);
+  test::WriteTextFile(dir + "/intensity.pcd",
+                      "VERSION .7\nFIELDS intensity\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 2\nHEIGHT 1\n"
+                      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1\n2\n");
+  EXPECT_EQ(ErrorOf(dir + "/intensity.pcd"), dir + "/intensity.pcd: the cloud has no x, y, z fields");
+}
+
+TEST(PcdRead, HandWrittenAsciiWithRgbFloatAndNan) {
+  const auto dir = test::TempDir("pcd_ascii");
+  // rgb packed in a float, as PCL writes it: 0x00ff8000 -> (255, 128, 0)
+  float packed;
+  const std::uint32_t bits = 0x00ff8000u;
+  std::memcpy(&packed, &bits, 4);
+  std::ostringstream text;
+  text.precision(10);
+  text << "VERSION .7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 2\nHEIGHT 2\n"
+          "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\n"
+       << "0.1 0.2 0.3 " << packed << "\nnan nan nan " << packed << "\n1 2 3 " << packed << "\n4 5 6 "
+       << packed << "\n";
+  test::WriteTextFile(dir + "/hand.pcd", text.str());
+  const PointCloud cloud = ReadPcd(dir + "/hand.pcd");
+  EXPECT_EQ(cloud.width(), 2);
+  EXPECT_EQ(cloud.height(), 2);
+  EXPECT_TRUE(cloud.organized());
+  EXPECT_EQ(cloud.CountValid(), 3u);
+  EXPECT_FALSE(PointCloud::IsValid(cloud.positions()[1]));
+  EXPECT_TRUE(cloud.positions()[3].isApprox(Eigen::Vector3f(4, 5, 6)));
+  EXPECT_EQ(cloud.colors()[0], (Rgb{255, 128, 0}));
+}
+
+// --- real sensor frames ---------------------------------------------------------
+
+TEST(PcdReal, CompressedRgbaKinectFrame) {
+  PERCAS_REQUIRE_SHARED(path, "real/pcl/table_scene_mug_stereo_textured.pcd");
+  const PointCloud cloud = ReadPcd(path);
+  EXPECT_EQ(cloud.width(), 640);
+  EXPECT_EQ(cloud.height(), 480);
+  EXPECT_TRUE(cloud.has_colors());
+  const auto valid = cloud.CountValid();
+  EXPECT_GT(valid, 100000u);       // a stereo frame: most pixels measured...
+  EXPECT_LT(valid, cloud.size());  // ...but not all: NaNs are kept in place
+  double z_sum = 0;
+  for (const auto& p : cloud.positions()) {
+    if (PointCloud::IsValid(p)) z_sum += p.z();
+  }
+  const double mean_z = z_sum / static_cast<double>(valid);
+  EXPECT_GT(mean_z, 0.3);
+  EXPECT_LT(mean_z, 3.0);
+}
+
+TEST(PcdReal, FloatPackedRgbFrame) {
+  PERCAS_REQUIRE_SHARED(path, "real/pcl/region_growing_rgb_tutorial.pcd");
+  const PointCloud cloud = ReadPcd(path);
+  EXPECT_EQ(cloud.size(), 640u * 480u);
+  ASSERT_TRUE(cloud.has_colors());
+  // A pack of green bottles: green dominates red among the measured points.
+  std::size_t greenish = 0, reddish = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!PointCloud::IsValid(cloud.positions()[i])) continue;
+    const auto& c = cloud.colors()[i];
+    greenish += c[1] > c[0] + 20;
+    reddish += c[0] > c[1] + 20;
+  }
+  EXPECT_GT(greenish, reddish);
+}
+
+TEST(PcdReal, LabelFieldOfMosd) {
+  PERCAS_REQUIRE_SHARED(path, "real/mosd-learn/learn0.pcd");
+  const PointCloud cloud = ReadPcd(path);
+  ASSERT_TRUE(cloud.has_labels());
+  std::set<std::uint32_t> objects;
+  for (auto l : cloud.labels()) {
+    if (l >= 10) objects.insert(l / 10);
+  }
+  EXPECT_GE(objects.size(), 1u);
+  EXPECT_TRUE(cloud.attributes().empty());  // label is a known field, not an extra
+}
+
+TEST(PcdReal, UnorganizedBinaryWithNormalsAndCurvature) {
+  PERCAS_REQUIRE_SHARED(path, "real/robosherlock-low-noise/clouds/cloud.pcd");
+  const PointCloud cloud = ReadPcd(path);
+  EXPECT_EQ(cloud.width(), 64641);
+  EXPECT_EQ(cloud.height(), 1);
+  EXPECT_FALSE(cloud.organized());
+  ASSERT_TRUE(cloud.has_normals());
+  ASSERT_NE(cloud.FindAttribute("curvature"), nullptr);
+  std::size_t unit = 0;
+  for (const auto& n : cloud.normals()) unit += n.allFinite() && std::abs(n.norm() - 1.f) < 1e-3f;
+  EXPECT_GT(unit, cloud.size() * 9 / 10);
+}
+
+TEST(PcdReal, RealFrameSurvivesEveryEncoding) {
+  PERCAS_REQUIRE_SHARED(path, "real/pcl/grabber_sequences/pcd/frame_20121214T142255.814212.pcd");
+  const PointCloud original = ReadPcd(path);
+  const auto dir = test::TempDir("pcd_real_reencode");
+  for (auto encoding : {PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
+    const auto copy = dir + "/copy" + std::to_string(static_cast<int>(encoding)) + ".pcd";
+    WritePcd(copy, original, encoding);
+    ExpectSameCloud(original, ReadPcd(copy));
+  }
+}
+
+}  // namespace
+}  // namespace percas
