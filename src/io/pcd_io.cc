@@ -8,6 +8,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <set>
 
@@ -62,14 +63,34 @@ PointCloud ReadPcd(const std::string& path) {
   if (reader.readHeader(path, header, origin, orientation, version, data_type, data_idx) < 0) {
     throw IoError(path + ": not a valid PCD header (PCL's reader rejected it)");
   }
+  // PCL's read() crashes or reads past the end on such files instead of
+  // failing, so they are caught here with a reason.
+  if (header.fields.empty()) throw IoError(path + ": not a PCD file (no FIELDS in the header)");
+  if (static_cast<std::uint64_t>(header.width) * header.height == 0) {
+    throw IoError(path + ": the PCD header announces no points");
+  }
   if (data_type == 1 && data_idx + ExpectedBinaryBytes(header) > file_size) {
     throw IoError(path + ": truncated: the header announces " +
                   std::to_string(header.width * header.height) + " points (" +
                   std::to_string(ExpectedBinaryBytes(header)) + " bytes of binary data) but only " +
                   std::to_string(file_size > data_idx ? file_size - data_idx : 0) + " bytes follow it");
   }
-  if (data_type == 2 && data_idx + 8 > file_size) {
-    throw IoError(path + ": truncated: the compressed data block is missing");
+  if (data_type == 2) {
+    // binary_compressed: uint32 compressed size, uint32 uncompressed size, LZF data.
+    std::uint32_t sizes[2] = {0, 0};
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(data_idx);
+    if (!in.read(reinterpret_cast<char*>(sizes), sizeof sizes)) {
+      throw IoError(path + ": truncated: the compressed data block is missing");
+    }
+    if (data_idx + 8 + std::uintmax_t{sizes[0]} > file_size) {
+      throw IoError(path + ": truncated: the compressed block announces " + std::to_string(sizes[0]) +
+                    " bytes but only " + std::to_string(file_size - data_idx - 8) + " follow it");
+    }
+    if (sizes[1] != ExpectedBinaryBytes(header)) {
+      throw IoError(path + ": corrupt: the compressed block unpacks to " + std::to_string(sizes[1]) +
+                    " bytes but the header's fields need " + std::to_string(ExpectedBinaryBytes(header)));
+    }
   }
 
   pcl::PCLPointCloud2 blob;

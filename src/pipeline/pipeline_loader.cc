@@ -139,6 +139,8 @@ ParamValues ParseParamMap(const AnnotatorDescription& annotator, const YAML::Nod
       key_ctx.Fail(kv.first, "annotator " + annotator.name + " has no parameter '" + name + "'" +
                                  (list.empty() ? " (it takes none)" : " (it has: " + list + ")"));
     }
+    // A null value has no position of its own: point at its key.
+    if (kv.second.IsNull()) key_ctx.Fail(kv.first, "has no value (expected " + std::string(ParamTypeName(decl->type)) + ")");
     values[name] = ParseParamNode(*decl, kv.second, key_ctx);
   }
   return values;
@@ -191,7 +193,7 @@ void ApplyOverride(PipelineConfig& config, const Registry& registry, const std::
     throw ConfigError(where + ": value is not valid YAML: " + e.msg);
   }
   try {
-    step->params[param] = ParseParamNode(*decl, value, Context{"--set", step_name + "." + param});
+    step->params[param] = ParseParamNode(*decl, value, Context{"--set", ""});
   } catch (const ConfigError& e) {
     // Overrides have no file position: drop the "--set:L:C" prefix ParseParamNode adds.
     std::string message = e.what();

@@ -33,10 +33,10 @@ class DescribeVisitor final : public FeatureVisitor {
     // The describer works on a default-constructed instance: grow the array
     // to one element to learn the element's kind.
     if (array.size() == 0) array.resize(1);
-    DescribeVisitor element(indent_ + "  ", true);
+    DescribeVisitor element(indent_, true);
     array.VisitElement(0, element, f);
+    nested_ = element.nested_;  // Put emits these lines under the array's line
     Put(f, "array<" + element.kind_ + ">");
-    nested_ += element.nested_;
   }
   void VisitNumericArray(const Feature& f, NumericArray&) override {
     Put(f, "ndarray(dtype, shape, little-endian data)");
@@ -44,7 +44,8 @@ class DescribeVisitor final : public FeatureVisitor {
   void VisitStruct(const Feature& f, StructAccess& value) override {
     DescribeVisitor fields(indent_ + "  ", false);
     value.Accept(fields);
-    Put(f, "struct " + std::string(value.struct_name()));
+    const std::string_view name = value.struct_name();
+    Put(f, name == "struct" ? std::string("struct") : "struct " + std::string(name));
     if (single_) {
       nested_ += fields.text_;
     } else {

@@ -76,29 +76,41 @@ INSTANTIATE_TEST_SUITE_P(AllEncodings, PcdEncodings,
                          ::testing::Values(PcdEncoding::kAscii, PcdEncoding::kBinary,
                                            PcdEncoding::kBinaryCompressed));
 
+// Offset of the point data: just after the "DATA ..." line.
+std::size_t DataOffset(const std::string& path) {
+  const std::string text = test::ReadTextFile(path);
+  const auto data = text.find("\nDATA ");
+  return text.find('\n', data + 1) + 1;
+}
+
 TEST(PcdRead, TruncatedBinaryNamesFileAndSizes) {
   const auto dir = test::TempDir("pcd_truncated");
   const auto path = dir + "/cut.pcd";
-  WritePcd(path, test::MakePlaneCloud(10, 10, 1.f), PcdEncoding::kBinary);
-  Truncate(path, fs::file_size(path) - 100);
+  std::string text =
+      "VERSION .7\nFIELDS x y z rgba\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\nWIDTH 10\n"
+      "HEIGHT 10\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 100\nDATA binary\n";
+  text += std::string(1500, '\0');  // 100 points of 16 bytes need 1600
+  test::WriteTextFile(path, text);
   const auto message = ErrorOf(path);
-  EXPECT_NE(message.find(path + ": truncated: the header announces 100 points (1600 bytes of binary "
-                                "data) but only 1500 bytes follow it"),
-            std::string::npos)
-      << message;
+  EXPECT_EQ(message, path + ": truncated: the header announces 100 points (1600 bytes of binary "
+                            "data) but only 1500 bytes follow it");
 }
 
 TEST(PcdRead, TruncatedCompressedAndAsciiAreErrorsNotCrashes) {
   const auto dir = test::TempDir("pcd_truncated2");
   const auto compressed = dir + "/cut_compressed.pcd";
   WritePcd(compressed, test::MakePlaneCloud(30, 20, 1.f), PcdEncoding::kBinaryCompressed);
-  Truncate(compressed, fs::file_size(compressed) - 200);
-  EXPECT_EQ(ErrorOf(compressed).rfind(compressed + ": ", 0), 0u) << ErrorOf(compressed);
+  Truncate(compressed, DataOffset(compressed) + 8 + 50);
+  EXPECT_EQ(ErrorOf(compressed).rfind(compressed + ": truncated: the compressed block announces ", 0), 0u)
+      << ErrorOf(compressed);
+  Truncate(compressed, DataOffset(compressed) + 3);
+  EXPECT_EQ(ErrorOf(compressed), compressed + ": truncated: the compressed data block is missing");
 
   const auto ascii = dir + "/cut_ascii.pcd";
   WritePcd(ascii, test::MakePlaneCloud(30, 20, 1.f), PcdEncoding::kAscii);
   Truncate(ascii, fs::file_size(ascii) / 2);
-  EXPECT_EQ(ErrorOf(ascii).rfind(ascii + ": ", 0), 0u) << ErrorOf(ascii);
+  EXPECT_EQ(ErrorOf(ascii), ascii + ": the ascii point data cannot be read (truncated or corrupt; PCL's "
+                                    "reader gave up)");
 }
 
 TEST(PcdRead, MissingEmptyGarbageAndFieldlessFiles) {
@@ -107,7 +119,11 @@ TEST(PcdRead, MissingEmptyGarbageAndFieldlessFiles) {
   test::WriteTextFile(dir + "/empty.pcd", "");
   EXPECT_EQ(ErrorOf(dir + "/empty.pcd"), dir + "/empty.pcd: the file is empty");
   test::WriteTextFile(dir + "/garbage.pcd", "hello world\n");
-  EXPECT_EQ(ErrorOf(dir + "/garbage.pcd").rfind(dir + "/garbage.pcd: ", 0), 0u);
+  EXPECT_EQ(ErrorOf(dir + "/garbage.pcd"), dir + "/garbage.pcd: not a PCD file (no FIELDS in the header)");
+  test::WriteTextFile(dir + "/nopoints.pcd",
+                      "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 0\nHEIGHT 1\n"
+                      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA binary\n");
+  EXPECT_EQ(ErrorOf(dir + "/nopoints.pcd"), dir + "/nopoints.pcd: the PCD header announces no points");
   test::WriteTextFile(dir + "/intensity.pcd",
                       "VERSION .7\nFIELDS intensity\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 2\nHEIGHT 1\n"
                       "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1\n2\n");
@@ -162,15 +178,21 @@ TEST(PcdReal, FloatPackedRgbFrame) {
   const PointCloud cloud = ReadPcd(path);
   EXPECT_EQ(cloud.size(), 640u * 480u);
   ASSERT_TRUE(cloud.has_colors());
-  // A pack of green bottles: green dominates red among the measured points.
-  std::size_t greenish = 0, reddish = 0;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (!PointCloud::IsValid(cloud.positions()[i])) continue;
-    const auto& c = cloud.colors()[i];
-    greenish += c[1] > c[0] + 20;
-    reddish += c[0] > c[1] + 20;
-  }
-  EXPECT_GT(greenish, reddish);
+  // The pack of green bottles stands around pixels x 330-420, y 160-280:
+  // there green must dominate, while the floor at the bottom is not green.
+  auto green_fraction = [&](int x0, int x1, int y0, int y1) {
+    std::size_t green = 0, total = 0;
+    for (int y = y0; y < y1; ++y) {
+      for (int x = x0; x < x1; ++x) {
+        const auto& c = cloud.colors()[static_cast<std::size_t>(y) * 640 + x];
+        green += c[1] > c[0] + 20 && c[1] > c[2] + 20;
+        ++total;
+      }
+    }
+    return static_cast<double>(green) / static_cast<double>(total);
+  };
+  EXPECT_GT(green_fraction(330, 420, 160, 280), 0.6);
+  EXPECT_LT(green_fraction(0, 640, 400, 480), 0.05);
 }
 
 TEST(PcdReal, LabelFieldOfMosd) {

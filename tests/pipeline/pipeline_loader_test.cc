@@ -62,7 +62,7 @@ TEST_F(PipelineLoader, ValidDescriptorIsLoadedWithTypedValues) {
   EXPECT_EQ(std::get<std::vector<std::string>>(config.steps[1].params.at("tags")),
             (std::vector<std::string>{"a", "b"}));
   EXPECT_FALSE(std::get<bool>(config.steps[1].params.at("enabled")));
-  EXPECT_EQ(config.steps[1].location.ToString(), "p.yaml:13:5");
+  EXPECT_EQ(config.steps[1].location.ToString(), "p.yaml:14:5");
 }
 
 TEST_F(PipelineLoader, UnknownKeysAreErrorsWithLineAndKey) {
@@ -76,7 +76,7 @@ TEST_F(PipelineLoader, UnknownKeysAreErrorsWithLineAndKey) {
 
 TEST_F(PipelineLoader, UnknownAnnotatorListsCloseNames) {
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps:\n  - annotator: PointCountr\n"),
-            "p.yaml:3:18: steps[0].annotator: unknown annotator 'PointCountr'; did you mean PointCounter?");
+            "p.yaml:3:16: steps[0].annotator: unknown annotator 'PointCountr'; did you mean PointCounter?");
 }
 
 TEST_F(PipelineLoader, ParametersAreCheckedAgainstTheirDeclaration) {
@@ -91,7 +91,7 @@ TEST_F(PipelineLoader, ParametersAreCheckedAgainstTheirDeclaration) {
   EXPECT_EQ(ErrorOf(head + "      min_valid_fraction: 1.5\n"),
             "p.yaml:5:27: steps[0].params.min_valid_fraction: is 1.5, above the maximum 1");
   EXPECT_EQ(ErrorOf(head + "      min_depth:\n"),
-            "p.yaml:5:17: steps[0].params.min_depth: has no value (expected double)");
+            "p.yaml:5:7: steps[0].params.min_depth: has no value (expected double)");
   EXPECT_EQ(ErrorOf(head + "      max_depth: [1, 2]\n"),
             "p.yaml:5:18: steps[0].params.max_depth: expected a number, got a list");
   const std::string thrower = "source: {type: pcd}\nsteps:\n  - annotator: Thrower\n    params:\n";
@@ -102,7 +102,7 @@ TEST_F(PipelineLoader, ParametersAreCheckedAgainstTheirDeclaration) {
   EXPECT_EQ(ErrorOf(thrower + "      mode: explode\n"),
             "p.yaml:5:13: steps[0].params.mode: is 'explode', not one of: throw, error, drop, non_std");
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps:\n  - annotator: Recorder\n    params: {weights: [0.5, 2]}\n"),
-            "p.yaml:4:31: steps[0].params.weights: element 1 is 2, above the maximum 1");
+            "p.yaml:4:23: steps[0].params.weights: element 1 is 2, above the maximum 1");
 }
 
 TEST_F(PipelineLoader, StructureErrors) {

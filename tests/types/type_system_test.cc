@@ -175,7 +175,8 @@ void ExpectReadError(const std::string& mutate_from, const std::string& mutate_t
     FeaturesFromJson(json, out);
     FAIL() << "no error for " << mutate_to;
   } catch (const TypeError& e) {
-    EXPECT_NE(std::string(e.what()).find(expected_message), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(expected_message), std::string::npos)
+        << e.what() << " (wanted: " << expected_message << ")";
   }
 }
 
@@ -188,7 +189,7 @@ TEST(TypeSystem, ReadingRejectsValuesOutsideTheDeclaration) {
                   "test.Everything.position: expected a 3x1 matrix");
   ExpectReadError("\"flag\":true,", "", "test.Everything.flag: missing");
   ExpectReadError("\"label\":\"second\"", "\"label\":7", "test.Everything.leaves[1].label: expected a string");
-  ExpectReadError("\"shape\":[2,3]", "\"shape\":[2,4]", "test.Everything.descriptors: 6 bytes given");
+  ExpectReadError("\"shape\":[2,3]", "\"shape\":[2,4]", "test.Everything.descriptors: NumericArray: 6 bytes given but dtype uint8 and the shape need 8");
 }
 
 TEST(TypeSystem, DescribeListsFeaturesWithKindsAndDocs) {
@@ -198,7 +199,7 @@ TEST(TypeSystem, DescribeListsFeaturesWithKindsAndDocs) {
   EXPECT_NE(text.find("  mood: enum{calm|busy}\n"), std::string::npos) << text;
   EXPECT_NE(text.find("  rotation: matrix<float64,3x3>\n"), std::string::npos) << text;
   EXPECT_NE(text.find("  points: array<matrix<float32,3x1>>\n"), std::string::npos) << text;
-  EXPECT_NE(text.find("  leaves: array<struct struct>\n    label: string\n    uv: matrix<float32,2x1>\n"),
+  EXPECT_NE(text.find("  leaf: struct\n    label: string\n    uv: matrix<float32,2x1>\n  leaves: array<struct>\n    label: string\n    uv: matrix<float32,2x1>\n"),
             std::string::npos)
       << text;
   EXPECT_NE(text.find("  other: ref\n"), std::string::npos) << text;

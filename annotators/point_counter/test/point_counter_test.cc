@@ -74,7 +74,7 @@ TEST(PointCounterAnnotator, HarnessChecksParametersLikeAPipeline) {
     testing::AnnotatorRunner runner("PointCounter", "{max_depth: -1}");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "params of PointCounter:1:14: max_depth: is -1, below the minimum 0");
+    EXPECT_STREQ(e.what(), "params of PointCounter:1:13: max_depth: is -1, below the minimum 0");
   }
 }
 
