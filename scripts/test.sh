@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Configures, builds and runs every test: the command the README gives and
+# .ci/run calls. Usage: scripts/test.sh [build-dir] (default: build)
+#   PERCAS_SANITIZE=1 scripts/test.sh build-asan   runs them under ASan/UBSan
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build_dir=${1:-build}
+sanitize=${PERCAS_SANITIZE:-0}
+jobs=${PERCAS_JOBS:-$(nproc)}
+
+cmake -S . -B "$build_dir" -G Ninja \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_UNITY_BUILD=ON \
+  -DPERCAS_WERROR=ON \
+  -DPERCAS_SANITIZE="$([[ $sanitize == 1 ]] && echo ON || echo OFF)"
+cmake --build "$build_dir" -j "$jobs"
+if [[ $sanitize == 1 ]]; then
+  # PCL and OpenCV are not built with ASan; leaks inside them are not ours.
+  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0}
+  export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1}
+fi
+ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure --timeout 600
+# The benchmarks must keep running (short mode: figures only, no thresholds).
+"$build_dir/bin/percas_bench_io" --benchmark_min_time=0.01 >/dev/null
+echo "percas: all tests passed ($build_dir)"
