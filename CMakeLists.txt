@@ -36,6 +36,9 @@ if(PERCAS_WERROR)
   list(APPEND PERCAS_WARNINGS -Werror)
 endif()
 if(PERCAS_SANITIZE)
+  # GCC 12 reports false maybe-uninitialized warnings inside libstdc++'s
+  # std::regex and std::function when instrumenting; the normal build keeps it.
+  list(APPEND PERCAS_WARNINGS -Wno-maybe-uninitialized)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
