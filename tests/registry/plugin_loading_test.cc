@@ -120,6 +120,17 @@ TEST(PluginLoading, UnknownAnnotatorSuggestsCloseNames) {
   }
 }
 
+TEST(PluginLoading, NoPluginsLoadedSaysWhereToLook) {
+  Registry registry;  // built-in types only
+  try {
+    registry.GetAnnotator("PointCounter");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "unknown annotator 'PointCounter'; no annotators are registered (are "
+                           "plugins on PERCAS_PLUGIN_PATH?)");
+  }
+}
+
 TEST(PluginBoundary, ExceptionInProcessBecomesAStatusNamingIt) {
   auto registry = test::RegistryWithTestPlugins();
   testing::AnnotatorRunner runner(*registry, "Thrower", "{throw_on_frame: 1}");

@@ -1,0 +1,135 @@
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "percas/engine.h"
+#include "percas/error.h"
+#include "percas/io/frame_json.h"
+#include "percas/typesystem/color_labels.h"
+#include "percas/typesystem/object_identity.h"
+#include "percas/typesystem/oriented_box.h"
+#include "percas/typesystem/plane.h"
+#include "percas/typesystem/shape_label.h"
+#include "percas/typesystem/size_label.h"
+#include "support/test_support.h"
+
+namespace percas {
+namespace {
+using nlohmann::json;
+
+Cas SceneWithTwoObjects() {
+  Cas cas = test::MakeCas(test::MakePlaneCloud(6, 4, 1.f), 5, "frames/five.pcd");
+  cas.set_stamp_ns(1234567890123LL);
+  cas.set_producer("planes");
+  Plane plane;
+  plane.coefficients = Eigen::Vector4f(0, -1, 0, 0.5f);
+  plane.inlier_count = 10;
+  cas.Annotate(plane);
+  const FsRef plane_ref = cas.LastAnnotationRef();
+
+  cas.set_producer("objects");
+  Hypothesis& mug = cas.AddHypothesis({0, 1, 6, 7}, Roi{0, 0, 2, 2});
+  Hypothesis& box = cas.AddHypothesis({22, 23}, Roi{4, 3, 2, 1});
+  OrientedBox obb;
+  obb.centroid = Eigen::Vector3f(0.1f, 0.2f, 1.0f);
+  obb.extent = Eigen::Vector3f(0.08f, 0.1f, 0.08f);
+  obb.position = Eigen::Vector3f(0.1f, 0.25f, 1.0f);
+  obb.supporting_plane = plane_ref;
+  cas.Annotate(mug, obb, 0.9f);
+  ColorLabels colors;
+  colors.colors = {ColorName::kRed, ColorName::kWhite};
+  colors.ratios = {0.7f, 0.3f};
+  cas.Annotate(mug, colors);
+  ShapeLabel shape;
+  shape.shape = ShapeName::kCylinder;
+  cas.Annotate(mug, shape, 0.8f);
+  SizeLabel size;
+  size.size = SizeName::kSmall;
+  cas.Annotate(mug, size);
+  ObjectIdentity identity;
+  identity.object_id = "mug-1";
+  cas.Annotate(mug, identity);
+  (void)box;
+  return cas;
+}
+
+TEST(FrameJson, MapsTypedAnnotationsToTheContractFields) {
+  const Cas cas = SceneWithTwoObjects();
+  FrameResult result;
+  result.total_ms = 3.5;
+  result.timings = {{"planes", 1.5}, {"objects", 2.0}};
+  const json j = json::parse(FrameToJsonLine(cas, result));
+  EXPECT_EQ(j["frame"], 5);
+  EXPECT_EQ(j["source"], "frames/five.pcd");
+  EXPECT_EQ(j["stamp_ns"], 1234567890123LL);
+  EXPECT_EQ(j["timing_ms"]["total"], 3.5);
+  EXPECT_EQ(j["timing_ms"]["objects"], 2.0);
+  EXPECT_FALSE(j.contains("dropped"));
+  EXPECT_FALSE(j.contains("failures"));
+  ASSERT_EQ(j["planes"].size(), 1u);
+  EXPECT_EQ(j["planes"][0]["annotator"], "planes");
+  EXPECT_EQ(j["planes"][0]["features"]["coefficients"], json::array({0.0, -1.0, 0.0, 0.5}));
+  EXPECT_EQ(j["annotations"], json::object());  // the plane is not repeated there
+
+  ASSERT_EQ(j["objects"].size(), 2u);
+  const json& mug = j["objects"][0];
+  EXPECT_EQ(mug["id"], "h0");
+  EXPECT_EQ(mug["points"], 4);
+  EXPECT_EQ(mug["roi"], json::array({0, 0, 2, 2}));
+  EXPECT_NEAR(mug["centroid"][1].get<double>(), 0.2, 1e-6);
+  EXPECT_NEAR(mug["extent"][0].get<double>(), 0.08, 1e-6);
+  EXPECT_NEAR(mug["pose"]["position"][1].get<double>(), 0.25, 1e-6);
+  EXPECT_EQ(mug["pose"]["orientation"], json::array({0.0, 0.0, 0.0, 1.0}));
+  EXPECT_EQ(mug["color"], json::array({"red", "white"}));
+  EXPECT_EQ(mug["shape"], "cylinder");
+  EXPECT_EQ(mug["size"], "small");
+  EXPECT_EQ(mug["identity"], "mug-1");
+  EXPECT_EQ(mug["annotations"]["percas.ShapeLabel"][0]["confidence"].get<double>(), 0.800000011920929);
+  EXPECT_EQ(mug["annotations"]["percas.OrientedBox"][0]["features"]["supporting_plane"],
+            j["planes"][0]["id"]);
+
+  // Nothing produced for the second object: no invented fields.
+  const json& box = j["objects"][1];
+  EXPECT_EQ(box["id"], "h1");
+  for (const char* absent : {"centroid", "extent", "pose", "color", "shape", "size"}) {
+    EXPECT_FALSE(box.contains(absent)) << absent;
+  }
+  EXPECT_TRUE(box["identity"].is_null());
+}
+
+TEST(FrameJson, DroppedFramesAndFailuresAreReported) {
+  const Cas cas = test::MakeCas(test::MakePlaneCloud(2, 2, 1.f));
+  FrameResult result;
+  result.dropped = true;
+  result.dropped_by = "counter";
+  result.drop_reason = "too few points";
+  result.failures = {{"x", "step 'x' (X) failed"}};
+  const json j = json::parse(FrameToJsonLine(cas, result));
+  EXPECT_EQ(j["dropped"], (json{{"by", "counter"}, {"reason", "too few points"}}));
+  EXPECT_EQ(j["failures"][0]["message"], "step 'x' (X) failed");
+}
+
+TEST(ObjectMask, KthObjectIsPixelValueK) {
+  const Cas cas = SceneWithTwoObjects();
+  const auto path = test::TempDir("mask") + "/five.png";
+  WriteObjectMask(path, cas);
+  const cv::Mat mask = cv::imread(path, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(mask.type(), CV_16UC1);
+  ASSERT_EQ(mask.cols, 6);
+  ASSERT_EQ(mask.rows, 4);
+  EXPECT_EQ(mask.at<std::uint16_t>(0, 0), 1);  // index 0
+  EXPECT_EQ(mask.at<std::uint16_t>(1, 1), 1);  // index 7 = (u 1, v 1)
+  EXPECT_EQ(mask.at<std::uint16_t>(3, 4), 2);  // index 22
+  EXPECT_EQ(mask.at<std::uint16_t>(2, 2), 0);
+  EXPECT_EQ(cv::countNonZero(mask), 6);
+}
+
+TEST(ObjectMask, FrameWithoutCloudIsAnError) {
+  Cas cas;
+  cas.set_source("img.png");
+  EXPECT_THROW(WriteObjectMask(test::TempDir("mask2") + "/x.png", cas), Error);
+}
+
+}  // namespace
+}  // namespace percas
