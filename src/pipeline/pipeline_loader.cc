@@ -251,6 +251,15 @@ void CheckContracts(const PipelineConfig& config, const Registry& registry) {
   }
 }
 
+YAML::Node LoadYaml(std::string_view text, const std::string& display_name) {
+  try {
+    return YAML::Load(std::string(text));
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(display_name + ":" + std::to_string(e.mark.line + 1) + ":" +
+                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+  }
+}
+
 PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const Registry& registry) {
   const Context ctx{file, ""};
   if (!root.IsDefined() || root.IsNull()) throw ConfigError(file + ": the file is empty");
@@ -336,13 +345,7 @@ std::vector<View> SourceViews(const std::string& source_type) {
 
 PipelineConfig ParsePipeline(std::string_view yaml_text, const std::string& display_name,
                              const Registry& registry, const std::vector<std::string>& overrides) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(std::string(yaml_text));
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(display_name + ":" + std::to_string(e.mark.line + 1) + ":" +
-                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
-  }
+  const YAML::Node root = LoadYaml(yaml_text, display_name);
   PipelineConfig config;
   try {
     config = ParseRoot(root, display_name, registry);
@@ -367,14 +370,7 @@ PipelineConfig LoadPipeline(const std::string& path, const Registry& registry,
 
 ParamValues ParseParams(const AnnotatorDescription& annotator, std::string_view yaml_text,
                         const std::string& context) {
-  YAML::Node node;
-  try {
-    node = YAML::Load(std::string(yaml_text));
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(context + ":" + std::to_string(e.mark.line + 1) + ":" +
-                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
-  }
-  return ParseParamMap(annotator, node, Context{context, ""});
+  return ParseParamMap(annotator, LoadYaml(yaml_text, context), Context{context, ""});
 }
 
 }  // namespace percas

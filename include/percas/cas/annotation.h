@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "percas/types/feature_structure.h"
 
@@ -16,5 +17,16 @@ struct Annotation {
   float confidence = 1.0f;
   std::unique_ptr<FeatureStructure> value;
 };
+
+// All annotations of type T in `annotations`, in the order they were added.
+// Types are compared by registered name: typeid differs across plugin objects.
+template <class T>
+std::vector<const T*> SelectByType(const std::vector<Annotation>& annotations) {
+  std::vector<const T*> out;
+  for (const auto& a : annotations) {
+    if (a.value->type_name() == T::kTypeName) out.push_back(static_cast<const T*>(a.value.get()));
+  }
+  return out;
+}
 
 }  // namespace percas

@@ -82,11 +82,7 @@ class Cas {
 
   template <class T>
   std::vector<const T*> Select() const {
-    std::vector<const T*> out;
-    for (const auto& a : scene_annotations_) {
-      if (a.value->type_name() == T::kTypeName) out.push_back(static_cast<const T*>(a.value.get()));
-    }
-    return out;
+    return SelectByType<T>(scene_annotations_);
   }
 
   // The annotation a reference points to (scene or any hypothesis), or nullptr.

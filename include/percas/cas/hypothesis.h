@@ -30,12 +30,7 @@ class Hypothesis {
   // All annotations of type T, in the order they were added.
   template <class T>
   std::vector<const T*> Select() const {
-    std::vector<const T*> out;
-    for (const auto& a : annotations_) {
-      // Compared by registered name: typeid differs across plugin objects.
-      if (a.value->type_name() == T::kTypeName) out.push_back(static_cast<const T*>(a.value.get()));
-    }
-    return out;
+    return SelectByType<T>(annotations_);
   }
   // The last annotation of type T, or nullptr.
   template <class T>
