@@ -20,11 +20,12 @@ percas_add_test(engine_test engine/engine_test.cc)
 percas_add_test(pcd_io_test io/pcd_io_test.cc)
 percas_add_test(frame_sources_test io/frame_sources_test.cc)
 percas_add_test(frame_json_test io/frame_json_test.cc LIBRARIES nlohmann_json::nlohmann_json opencv_imgcodecs)
+percas_add_test(scene_generator_test synth/scene_generator_test.cc LIBRARIES percas_synth nlohmann_json::nlohmann_json)
 percas_add_test(cli_test cli/cli_test.cc LIBRARIES nlohmann_json::nlohmann_json point_counter_algorithm opencv_imgcodecs)
 foreach(t catalogue_test plugin_loading_test pipeline_loader_test engine_test cli_test)
   add_dependencies(${t} ${_needs_plugins})
 endforeach()
-add_dependencies(cli_test percas_cli percas_example_scene)
+add_dependencies(cli_test percas_cli)
 
 # Installs the project into a scratch prefix and builds the example
 # consumer and the out-of-tree plugin against it, as a user would.

@@ -20,7 +20,8 @@ class Cli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     scene_ = new std::string(test::TempDir("cli_scene"));
-    const auto made = test::RunTool("percas-example-scene", {"--out", *scene_, "--frames", "3"});
+    const auto made = test::RunTool(
+        "percas", {"synth", "--out", *scene_, "--frames", "3", "--width", "160", "--height", "120"});
     ASSERT_EQ(made.exit_code, 0) << made.err;
   }
   static void TearDownTestSuite() { delete scene_; }
@@ -54,7 +55,7 @@ TEST_F(Cli, RunWritesOneJsonLinePerFrameWithTheContractFields) {
     const json& frame = lines[i];
     EXPECT_EQ(frame["frame"], i);
     const std::string source = frame["source"];
-    EXPECT_EQ(fs::path(source).filename(), "frame_" + std::to_string(i) + ".pcd");
+    EXPECT_EQ(fs::path(source).filename(), "scene_0000" + std::to_string(i) + ".pcd");
     EXPECT_TRUE(frame["stamp_ns"].is_number_integer());
     EXPECT_TRUE(frame["timing_ms"]["total"].is_number());
     EXPECT_TRUE(frame["timing_ms"]["counter"].is_number());
@@ -67,10 +68,10 @@ TEST_F(Cli, RunWritesOneJsonLinePerFrameWithTheContractFields) {
     EXPECT_EQ(count["annotator"], "counter");
     EXPECT_EQ(count["features"]["total"], 160 * 120);
     EXPECT_EQ(count["features"]["in_range"], expected.in_range);
-    EXPECT_GT(expected.in_range, 160 * 120 * 9 / 10);
+    EXPECT_GT(expected.in_range, 160 * 120 / 2);  // a tabletop view: mostly measured
     EXPECT_LT(expected.in_range, 160 * 120);
 
-    const cv::Mat mask = cv::imread(masks + "/frame_" + std::to_string(i) + ".png", cv::IMREAD_UNCHANGED);
+    const cv::Mat mask = cv::imread(masks + "/scene_0000" + std::to_string(i) + ".png", cv::IMREAD_UNCHANGED);
     ASSERT_FALSE(mask.empty());
     EXPECT_EQ(mask.type(), CV_16UC1);
     EXPECT_EQ(mask.cols, 160);
@@ -120,8 +121,8 @@ TEST_F(Cli, InvalidOverrideAndDescriptorExitWithTwoAndSayWhy) {
 
 TEST_F(Cli, BrokenFrameIsReportedAndTheRunContinues) {
   const auto dir = test::TempDir("cli_broken");
-  fs::copy(*scene_ + "/pcd/frame_0.pcd", dir + "/frame_0.pcd");
-  fs::copy(*scene_ + "/pcd/frame_1.pcd", dir + "/frame_1.pcd");
+  fs::copy(*scene_ + "/pcd/scene_00000.pcd", dir + "/frame_0.pcd");
+  fs::copy(*scene_ + "/pcd/scene_00001.pcd", dir + "/frame_1.pcd");
   fs::resize_file(dir + "/frame_0.pcd", 300);
   const auto r = test::RunTool("percas", {"run", Pipeline("default.yaml"), "-i", dir});
   EXPECT_EQ(r.exit_code, 1);  // a frame was lost: not a clean run
@@ -156,7 +157,7 @@ TEST_F(Cli, ValidateDescribeAndVersion) {
 
   const std::string version = std::string("percas ") + PERCAS_VERSION_STRING + " (ABI " +
                               std::to_string(PERCAS_ABI_VERSION) + ")\n";
-  for (const char* command : {"run", "validate", "describe"}) {
+  for (const char* command : {"run", "validate", "describe", "synth"}) {
     r = test::RunTool("percas", {command, "--version"});
     EXPECT_EQ(r.exit_code, 0) << command;
     EXPECT_EQ(r.out, version) << command;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,19 @@ struct RunArguments {
   bool quiet = false;
 };
 
+struct SynthArguments {
+  std::string out = "synthetic";
+  int frames = 10;
+  std::uint64_t seed = 1;
+  int width = 640;
+  int height = 480;
+  int min_objects = 2;
+  int max_objects = 6;
+  bool no_flat = false;
+};
+
 int Run(const Registry& registry, const RunArguments& args);
+int Synth(const SynthArguments& args);
 int Validate(const Registry& registry, const std::vector<std::string>& files);
 int DescribeAnnotators(const Registry& registry);
 int DescribeTypes(const Registry& registry);

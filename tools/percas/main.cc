@@ -51,10 +51,31 @@ int main(int argc, char** argv) {
   annotators_flag->excludes(types_flag)->excludes(name_option);
   types_flag->excludes(name_option);
 
+  SynthArguments synth;
+  auto* synth_cmd = app.add_subcommand("synth", "Render synthetic RGB-D tabletop scenes with ground truth");
+  AddVersion(*synth_cmd);
+  synth_cmd->add_option("-o,--out", synth.out, "output directory")->capture_default_str();
+  synth_cmd->add_option("-n,--frames", synth.frames, "number of frames")->check(CLI::Range(1, 100000))->capture_default_str();
+  synth_cmd->add_option("--seed", synth.seed, "first scene's seed; frame i uses seed + i")->capture_default_str();
+  synth_cmd->add_option("--width", synth.width, "image width")->check(CLI::Range(16, 4096))->capture_default_str();
+  synth_cmd->add_option("--height", synth.height, "image height")->check(CLI::Range(16, 4096))->capture_default_str();
+  synth_cmd->add_option("--min-objects", synth.min_objects, "objects per scene, at least")->check(CLI::Range(0, 30))->capture_default_str();
+  synth_cmd->add_option("--max-objects", synth.max_objects, "objects per scene, at most")->check(CLI::Range(0, 30))->capture_default_str();
+  synth_cmd->add_flag("--no-flat", synth.no_flat, "no flat objects (cutlery, paper)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitInvalid;
+  }
+
+  if (*synth_cmd) {
+    try {
+      return Synth(synth);
+    } catch (const std::exception& e) {
+      std::cerr << "percas: " << e.what() << "\n";
+      return kExitFailure;
+    }
   }
 
   percas::Registry registry;

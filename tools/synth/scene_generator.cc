@@ -1,0 +1,417 @@
+#include "scene_generator.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "percas/error.h"
+#include "percas/io/image_io.h"
+#include "percas/io/pcd_io.h"
+
+namespace percas::synth {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// SplitMix64 with hand-rolled distributions: std:: distributions differ
+// between standard libraries, and scenes must be the same everywhere.
+class Random {
+ public:
+  explicit Random(std::uint64_t seed) : state_(seed ^ 0x9e3779b97f4a7c15ULL) {}
+  std::uint64_t Next() {
+    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  double Uniform() { return static_cast<double>(Next() >> 11) * (1.0 / 9007199254740992.0); }
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+  int Integer(int lo, int hi) { return lo + static_cast<int>(Next() % static_cast<std::uint64_t>(hi - lo + 1)); }
+  double Normal() {
+    const double u1 = std::max(Uniform(), 1e-300), u2 = Uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+  }
+
+ private:
+  std::uint64_t state_;
+};
+
+Rgb BaseColor(ColorName c) {
+  switch (c) {
+    case ColorName::kRed: return {200, 30, 30};
+    case ColorName::kOrange: return {235, 125, 20};
+    case ColorName::kYellow: return {225, 210, 40};
+    case ColorName::kGreen: return {40, 165, 55};
+    case ColorName::kCyan: return {40, 195, 205};
+    case ColorName::kBlue: return {30, 60, 205};
+    case ColorName::kPurple: return {125, 45, 170};
+    case ColorName::kPink: return {235, 120, 175};
+    case ColorName::kWhite: return {235, 235, 235};
+    case ColorName::kGrey: return {128, 128, 128};
+    case ColorName::kBlack: return {28, 28, 28};
+  }
+  return {0, 0, 0};
+}
+
+const Rgb kTableColor{150, 108, 70};
+const Rgb kFloorColor{112, 104, 96};
+
+struct Hit {
+  double t = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  std::uint16_t label = 0;
+  Rgb color{0, 0, 0};
+};
+
+// Axis-aligned box in a local frame (yaw about z), slab method.
+void IntersectBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& center,
+                  const Eigen::Vector3d& half, double yaw, std::uint16_t label, Rgb color, Hit* best) {
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d lo = r.transpose() * (o - center), ld = r.transpose() * d;
+  double t_near = -std::numeric_limits<double>::infinity(), t_far = std::numeric_limits<double>::infinity();
+  int axis = -1;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(ld[a]) < 1e-12) {
+      if (lo[a] < -half[a] || lo[a] > half[a]) return;
+      continue;
+    }
+    double t0 = (-half[a] - lo[a]) / ld[a], t1 = (half[a] - lo[a]) / ld[a];
+    if (t0 > t1) std::swap(t0, t1);
+    if (t0 > t_near) {
+      t_near = t0;
+      axis = a;
+    }
+    t_far = std::min(t_far, t1);
+    if (t_near > t_far) return;
+  }
+  if (t_near <= 1e-6 || t_near >= best->t || axis < 0) return;
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  n[axis] = ld[axis] > 0 ? -1.0 : 1.0;
+  *best = Hit{t_near, r * n, label, color};
+}
+
+void IntersectCylinder(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector2d& c,
+                       double radius, double z0, double z1, std::uint16_t label, Rgb color, Hit* best) {
+  const double ox = o.x() - c.x(), oy = o.y() - c.y();
+  const double a = d.x() * d.x() + d.y() * d.y();
+  const double b = 2 * (ox * d.x() + oy * d.y());
+  const double cc = ox * ox + oy * oy - radius * radius;
+  const double disc = b * b - 4 * a * cc;
+  if (a > 1e-12 && disc >= 0) {
+    const double t = (-b - std::sqrt(disc)) / (2 * a);
+    const double z = o.z() + t * d.z();
+    if (t > 1e-6 && t < best->t && z >= z0 && z <= z1) {
+      const Eigen::Vector3d n(ox + t * d.x(), oy + t * d.y(), 0);
+      *best = Hit{t, n.normalized(), label, color};
+    }
+  }
+  for (double zc : {z1, z0}) {
+    if (std::abs(d.z()) < 1e-12) continue;
+    const double t = (zc - o.z()) / d.z();
+    if (t <= 1e-6 || t >= best->t) continue;
+    const double px = ox + t * d.x(), py = oy + t * d.y();
+    if (px * px + py * py <= radius * radius) {
+      *best = Hit{t, Eigen::Vector3d(0, 0, zc == z1 ? 1 : -1), label, color};
+    }
+  }
+}
+
+void IntersectSphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& c,
+                     double radius, std::uint16_t label, Rgb color, Hit* best) {
+  const Eigen::Vector3d oc = o - c;
+  const double a = d.squaredNorm(), b = 2 * oc.dot(d), cc = oc.squaredNorm() - radius * radius;
+  const double disc = b * b - 4 * a * cc;
+  if (disc < 0) return;
+  const double t = (-b - std::sqrt(disc)) / (2 * a);
+  if (t <= 1e-6 || t >= best->t) return;
+  *best = Hit{t, (oc + t * d).normalized(), label, color};
+}
+
+Eigen::Vector3d ObjectCenter(const ObjectSpec& o, double table_height) {
+  return Eigen::Vector3d(o.position.x(), o.position.y(), table_height + o.dimensions.z() / 2);
+}
+
+double FootprintRadius(const ObjectSpec& o) {
+  return 0.5 * std::hypot(o.dimensions.x(), o.dimensions.y());
+}
+
+Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear().col(0) = x;
+  pose.linear().col(1) = y;
+  pose.linear().col(2) = z;
+  pose.translation() = eye;
+  return pose;
+}
+
+}  // namespace
+
+CameraIntrinsics KinectIntrinsics(int width, int height) {
+  CameraIntrinsics k;
+  k.width = width;
+  k.height = height;
+  k.fx = k.fy = 525.0 * width / 640.0;
+  k.cx = (width - 1) / 2.0;
+  k.cy = (height - 1) / 2.0;
+  k.depth_scale = 0.001;
+  return k;
+}
+
+SizeName SizeClassOfVolume(double litres) {
+  if (litres < 0.5) return SizeName::kSmall;
+  if (litres <= 3.0) return SizeName::kMedium;
+  return SizeName::kBig;
+}
+
+SceneSpec RandomScene(std::uint64_t seed, const GeneratorOptions& options) {
+  Random rng(seed);
+  SceneSpec spec;
+  spec.seed = seed;
+  spec.intrinsics = KinectIntrinsics(options.width, options.height);
+  spec.table.size = Eigen::Vector2d(rng.Uniform(1.0, 1.6), rng.Uniform(0.6, 1.0));
+  spec.table.height = rng.Uniform(0.70, 0.80);
+
+  const int count = rng.Integer(options.min_objects, options.max_objects);
+  const Eigen::Vector2d half = spec.table.size / 2 - Eigen::Vector2d::Constant(0.08);
+  for (int i = 0; i < count; ++i) {
+    ObjectSpec o;
+    o.id = "o" + std::to_string(spec.objects.size());
+    const double pick = rng.Uniform();
+    const double flat_share = options.include_flat ? 0.15 : 0.0;
+    if (pick < flat_share) {
+      o.shape = ShapeName::kFlat;
+      o.dimensions = Eigen::Vector3d(rng.Uniform(0.10, 0.25), rng.Uniform(0.05, 0.20), rng.Uniform(0.004, 0.010));
+    } else if (pick < flat_share + 0.35) {
+      o.shape = ShapeName::kBox;
+      o.dimensions = Eigen::Vector3d(rng.Uniform(0.06, 0.22), rng.Uniform(0.06, 0.22), rng.Uniform(0.06, 0.28));
+    } else if (pick < flat_share + 0.70) {
+      o.shape = ShapeName::kCylinder;
+      const double d = rng.Uniform(0.06, 0.13);
+      o.dimensions = Eigen::Vector3d(d, d, rng.Uniform(0.08, 0.25));
+    } else {
+      o.shape = ShapeName::kSphere;
+      const double d = rng.Uniform(0.07, 0.16);
+      o.dimensions = Eigen::Vector3d(d, d, d);
+    }
+    o.color = static_cast<ColorName>(rng.Integer(0, 10));
+    o.yaw = rng.Uniform(0, kPi);
+    // Rejection sampling for a free spot; give up on this object if none.
+    for (int attempt = 0; attempt < 60; ++attempt) {
+      const Eigen::Vector2d p(rng.Uniform(-half.x(), half.x()), rng.Uniform(-half.y(), half.y()));
+      bool free = true;
+      for (const auto& other : spec.objects) {
+        if ((other.position - p).norm() < FootprintRadius(other) + FootprintRadius(o) + 0.03) free = false;
+      }
+      if (free) {
+        o.position = spec.table.center + p;
+        spec.objects.push_back(o);
+        break;
+      }
+    }
+  }
+
+  // The camera stands beyond a random side of the table, looking down at it.
+  const double yaw = rng.Uniform(0, 2 * kPi);
+  const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
+  const double to_edge = std::min(spec.table.size.x() / 2 / std::max(std::abs(dir.x()), 1e-6),
+                                  spec.table.size.y() / 2 / std::max(std::abs(dir.y()), 1e-6));
+  const double distance = to_edge + rng.Uniform(0.25, 0.55);
+  const Eigen::Vector3d eye(spec.table.center.x() + distance * dir.x(), spec.table.center.y() + distance * dir.y(),
+                            spec.table.height + rng.Uniform(0.45, 0.75));
+  const Eigen::Vector3d target(spec.table.center.x() + rng.Uniform(-0.1, 0.1) + 0.2 * dir.x(),
+                               spec.table.center.y() + rng.Uniform(-0.1, 0.1) + 0.2 * dir.y(), spec.table.height);
+  spec.camera_to_world = LookAt(eye, target);
+  return spec;
+}
+
+RenderedFrame Render(const SceneSpec& spec) {
+  const auto& k = spec.intrinsics;
+  RenderedFrame frame;
+  frame.spec = spec;
+  frame.cloud = PointCloud(k.width, k.height);
+  auto& colors = frame.cloud.EnableColors();
+  frame.color = Image(k.width, k.height, PixelFormat::kRgb8);
+  frame.depth = Image(k.width, k.height, PixelFormat::kMono16);
+  frame.labels = Image(k.width, k.height, PixelFormat::kMono16);
+  Random rng(spec.seed * 7919 + 17);
+
+  const Eigen::Matrix3d r = spec.camera_to_world.linear();
+  const Eigen::Vector3d eye = spec.camera_to_world.translation();
+  const Eigen::Vector3d light = Eigen::Vector3d(0.3, 0.2, 1.0).normalized();
+  const double table_top = spec.table.height;
+  std::vector<double> depth_m(static_cast<std::size_t>(k.width) * k.height, 0.0);
+
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * k.width + u;
+      // With the camera-frame direction's z = 1, the ray parameter is the depth.
+      const Eigen::Vector3d dc((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+      const Eigen::Vector3d d = r * dc;
+      Hit hit;
+      if (d.z() < 0) hit = Hit{-eye.z() / d.z(), Eigen::Vector3d::UnitZ(), kFloorLabel, kFloorColor};
+      IntersectBox(eye, d,
+                   Eigen::Vector3d(spec.table.center.x(), spec.table.center.y(), table_top - spec.table.thickness / 2),
+                   Eigen::Vector3d(spec.table.size.x() / 2, spec.table.size.y() / 2, spec.table.thickness / 2), 0,
+                   kTableLabel, kTableColor, &hit);
+      for (std::size_t n = 0; n < spec.objects.size(); ++n) {
+        const auto& o = spec.objects[n];
+        const auto label = static_cast<std::uint16_t>(kFirstObjectLabel + n);
+        const Rgb base = BaseColor(o.color);
+        switch (o.shape) {
+          case ShapeName::kBox:
+          case ShapeName::kFlat:
+          case ShapeName::kOther:
+            IntersectBox(eye, d, ObjectCenter(o, table_top), o.dimensions / 2, o.yaw, label, base, &hit);
+            break;
+          case ShapeName::kCylinder:
+            IntersectCylinder(eye, d, o.position, o.dimensions.x() / 2, table_top, table_top + o.dimensions.z(), label,
+                              base, &hit);
+            break;
+          case ShapeName::kSphere:
+            IntersectSphere(eye, d, ObjectCenter(o, table_top), o.dimensions.x() / 2, label, base, &hit);
+            break;
+        }
+      }
+      if (!std::isfinite(hit.t) || hit.t > 4.5) continue;  // beyond the sensor's range
+
+      const double shade = 0.7 + 0.3 * std::max(0.0, hit.normal.dot(light));
+      Rgb c;
+      for (int ch = 0; ch < 3; ++ch) {
+        const double noisy = hit.color[ch] * shade + (spec.noise.enabled ? spec.noise.color_noise * rng.Normal() : 0);
+        c[ch] = static_cast<std::uint8_t>(std::clamp(std::lround(noisy), 0L, 255L));
+      }
+      colors[i] = c;
+      for (int ch = 0; ch < 3; ++ch) frame.color.row<std::uint8_t>(v)[3 * u + ch] = c[ch];
+      frame.labels.row<std::uint16_t>(v)[u] = hit.label;
+
+      double z = hit.t;
+      if (spec.noise.enabled) {
+        const double cos_incidence = std::abs(hit.normal.dot(d.normalized()));
+        if (cos_incidence < spec.noise.grazing_cos || rng.Uniform() < spec.noise.dropout) continue;
+        // Axial noise of a structured-light sensor (Nguyen et al. 2012).
+        z += (0.0012 + 0.0019 * (z - 0.4) * (z - 0.4)) * rng.Normal();
+      }
+      depth_m[i] = std::round(z * 1000.0) / 1000.0;  // millimetre quantisation
+    }
+  }
+
+  // Structured-light sensors lose depth on the far side of depth edges.
+  if (spec.noise.enabled) {
+    std::vector<double> edged = depth_m;
+    for (int v = 1; v < k.height - 1; ++v) {
+      for (int u = 1; u < k.width - 1; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * k.width + u;
+        if (depth_m[i] == 0) continue;
+        for (std::size_t j : {i - 1, i + 1, i - static_cast<std::size_t>(k.width), i + static_cast<std::size_t>(k.width)}) {
+          if (depth_m[j] > 0 && depth_m[i] - depth_m[j] > 0.04 && rng.Uniform() < 0.5) edged[i] = 0;
+        }
+      }
+    }
+    depth_m.swap(edged);
+  }
+
+  for (std::size_t n = 0; n < spec.objects.size(); ++n) {
+    ObjectTruth truth;
+    truth.spec = spec.objects[n];
+    truth.label = static_cast<std::uint16_t>(kFirstObjectLabel + n);
+    truth.box_volume_litres = truth.spec.dimensions.prod() * 1000.0;
+    truth.size = SizeClassOfVolume(truth.box_volume_litres);
+    truth.center_world = ObjectCenter(truth.spec, table_top);
+    truth.center_camera = spec.camera_to_world.inverse() * truth.center_world;
+    frame.objects.push_back(truth);
+  }
+  std::vector<Eigen::Vector3d> sums(spec.objects.size(), Eigen::Vector3d::Zero());
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * k.width + u;
+      if (depth_m[i] <= 0) continue;
+      const double z = depth_m[i];
+      const Eigen::Vector3f p(static_cast<float>((u - k.cx) * z / k.fx), static_cast<float>((v - k.cy) * z / k.fy),
+                              static_cast<float>(z));
+      frame.cloud.positions()[i] = p;
+      frame.depth.row<std::uint16_t>(v)[u] = static_cast<std::uint16_t>(std::lround(z * 1000.0));
+      const auto label = frame.labels.row<std::uint16_t>(v)[u];
+      if (label >= kFirstObjectLabel) {
+        auto& truth = frame.objects[label - kFirstObjectLabel];
+        ++truth.visible_points;
+        sums[label - kFirstObjectLabel] += p.cast<double>();
+      }
+    }
+  }
+  for (std::size_t n = 0; n < frame.objects.size(); ++n) {
+    if (frame.objects[n].visible_points > 0) {
+      frame.objects[n].visible_centroid_camera = sums[n] / static_cast<double>(frame.objects[n].visible_points);
+    }
+  }
+  return frame;
+}
+
+std::string TruthJson(const RenderedFrame& frame) {
+  using json = nlohmann::ordered_json;
+  auto vec = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
+  const Eigen::Quaterniond q(frame.spec.camera_to_world.linear());
+  json out;
+  out["seed"] = frame.spec.seed;
+  out["camera_to_world"] = {{"position", vec(frame.spec.camera_to_world.translation())},
+                            {"orientation", json::array({q.x(), q.y(), q.z(), q.w()})}};
+  out["table"] = {{"center", json::array({frame.spec.table.center.x(), frame.spec.table.center.y()})},
+                  {"size", json::array({frame.spec.table.size.x(), frame.spec.table.size.y()})},
+                  {"height", frame.spec.table.height},
+                  {"label", kTableLabel}};
+  json objects = json::array();
+  for (const auto& o : frame.objects) {
+    const Eigen::Quaterniond oq(Eigen::AngleAxisd(o.spec.yaw, Eigen::Vector3d::UnitZ()));
+    objects.push_back({{"id", o.spec.id},
+                       {"label", o.label},
+                       {"shape", std::string(EnumName(o.spec.shape))},
+                       {"color", std::string(EnumName(o.spec.color))},
+                       {"size", std::string(EnumName(o.size))},
+                       {"box_volume_litres", o.box_volume_litres},
+                       {"dimensions", vec(o.spec.dimensions)},
+                       {"pose_world", {{"position", vec(o.center_world)},
+                                       {"orientation", json::array({oq.x(), oq.y(), oq.z(), oq.w()})}}},
+                       {"center_camera", vec(o.center_camera)},
+                       {"visible_centroid_camera", vec(o.visible_centroid_camera)},
+                       {"visible_points", o.visible_points}});
+  }
+  out["objects"] = std::move(objects);
+  return out.dump(2);
+}
+
+void WriteFrame(const std::string& dir, const std::string& stem, const RenderedFrame& frame) {
+  namespace fs = std::filesystem;
+  const fs::path root(dir);
+  std::error_code ec;
+  for (const char* sub : {"pcd", "rgbd/rgb", "rgbd/depth", "labels", "truth"}) {
+    fs::create_directories(root / sub, ec);
+    if (ec) throw IoError((root / sub).string() + ": cannot create: " + ec.message());
+  }
+  WritePcd((root / "pcd" / (stem + ".pcd")).string(), frame.cloud, PcdEncoding::kBinaryCompressed);
+  WriteImage((root / "rgbd/rgb" / (stem + ".png")).string(), frame.color);
+  WriteImage((root / "rgbd/depth" / (stem + ".png")).string(), frame.depth);
+  WriteImage((root / "labels" / (stem + ".png")).string(), frame.labels);
+  std::ofstream((root / "truth" / (stem + ".json")).string()) << TruthJson(frame) << "\n";
+
+  const auto& k = frame.spec.intrinsics;
+  std::ofstream camera((root / "rgbd/camera.yaml").string());
+  camera.precision(10);
+  camera << "width: " << k.width << "\nheight: " << k.height << "\nfx: " << k.fx << "\nfy: " << k.fy
+         << "\ncx: " << k.cx << "\ncy: " << k.cy << "\ndepth_scale: " << k.depth_scale << "\n";
+  const Eigen::Quaterniond q(frame.spec.camera_to_world.linear());
+  const Eigen::Vector3d t = frame.spec.camera_to_world.translation();
+  for (const char* sub : {"pcd", "rgbd"}) {
+    std::ofstream poses((root / sub / "poses.txt").string(), std::ios::app);
+    poses.precision(10);
+    poses << stem << " " << t.x() << " " << t.y() << " " << t.z() << " " << q.x() << " " << q.y() << " "
+          << q.z() << " " << q.w() << "\n";
+    if (!poses) throw IoError((root / sub / "poses.txt").string() + ": cannot write");
+  }
+}
+
+}  // namespace percas::synth

@@ -1,0 +1,108 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "percas/cas/camera_intrinsics.h"
+#include "percas/cas/image.h"
+#include "percas/cas/point_cloud.h"
+#include "percas/typesystem/color_labels.h"
+#include "percas/typesystem/shape_label.h"
+#include "percas/typesystem/size_label.h"
+
+namespace percas::synth {
+
+// One object standing on the table. World frame: z up, metres.
+struct ObjectSpec {
+  std::string id;             // "o0", "o1", ...
+  ShapeName shape = ShapeName::kBox;  // box, cylinder, sphere or flat
+  ColorName color = ColorName::kRed;
+  // box / flat: side lengths x, y, z (z = height / thickness);
+  // cylinder: diameter, diameter, height; sphere: diameter × 3.
+  Eigen::Vector3d dimensions = Eigen::Vector3d(0.1, 0.1, 0.1);
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();  // footprint centre on the table, world x y
+  double yaw = 0;                                       // rotation about world z, radians
+};
+
+struct TableSpec {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  // world x y
+  Eigen::Vector2d size = Eigen::Vector2d(1.2, 0.8);  // x, y extent
+  double height = 0.75;                              // top surface, above the floor at z = 0
+  double thickness = 0.04;
+};
+
+struct NoiseSpec {
+  bool enabled = true;
+  double dropout = 0.005;           // fraction of pixels without depth, at random
+  double grazing_cos = 0.12;        // no depth where |cos(incidence)| is below this
+  double color_noise = 3.0;         // std dev of per-channel colour noise
+};
+
+struct SceneSpec {
+  std::uint64_t seed = 0;
+  CameraIntrinsics intrinsics;       // default: Kinect-like 640×480
+  Eigen::Isometry3d camera_to_world = Eigen::Isometry3d::Identity();
+  TableSpec table;
+  std::vector<ObjectSpec> objects;
+  NoiseSpec noise;
+};
+
+struct GeneratorOptions {
+  int width = 640;
+  int height = 480;
+  int min_objects = 2;
+  int max_objects = 6;
+  bool include_flat = true;
+};
+
+// What the renderer knows about each object in a frame.
+struct ObjectTruth {
+  ObjectSpec spec;
+  SizeName size = SizeName::kSmall;  // by bounding-box volume: < 0.5 L, 0.5-3 L, > 3 L
+  double box_volume_litres = 0;
+  Eigen::Vector3d center_world = Eigen::Vector3d::Zero();   // bounding-box centre
+  Eigen::Vector3d center_camera = Eigen::Vector3d::Zero();
+  Eigen::Vector3d visible_centroid_camera = Eigen::Vector3d::Zero();  // mean of visible points
+  std::int64_t visible_points = 0;
+  std::uint16_t label = 0;  // value in the label image
+};
+
+struct RenderedFrame {
+  SceneSpec spec;
+  PointCloud cloud;  // organized, coloured, camera frame
+  Image color;       // RGB8
+  Image depth;       // Mono16, millimetres
+  Image labels;      // Mono16: 0 nothing, 1 floor, 2 table, 100 + k object k
+  std::vector<ObjectTruth> objects;
+};
+
+inline constexpr std::uint16_t kFloorLabel = 1;
+inline constexpr std::uint16_t kTableLabel = 2;
+inline constexpr std::uint16_t kFirstObjectLabel = 100;
+
+// A Kinect-like pinhole camera (fx = fy = 525 at 640×480, scaled).
+CameraIntrinsics KinectIntrinsics(int width, int height);
+
+// A random tabletop scene: table, 2-6 non-overlapping objects with named
+// colours, and a camera looking at the table from a random side.
+// Reproducible: the same seed gives the same scene on every machine.
+SceneSpec RandomScene(std::uint64_t seed, const GeneratorOptions& options = {});
+
+// Ray-casts the scene with shading, Kinect-like depth noise (σ growing with
+// the square of depth), millimetre quantisation and missing pixels.
+RenderedFrame Render(const SceneSpec& spec);
+
+// Bounding-box volume class, as the GeometryAnnotator assigns it.
+SizeName SizeClassOfVolume(double litres);
+
+// Writes `frame` under `dir` as stem: pcd/<stem>.pcd, rgbd/{rgb,depth}/<stem>.png,
+// rgbd/camera.yaml, labels/<stem>.png, truth/<stem>.json, and appends the
+// camera pose to pcd/poses.txt and rgbd/poses.txt. Throws IoError.
+void WriteFrame(const std::string& dir, const std::string& stem, const RenderedFrame& frame);
+
+// The ground truth of a frame as JSON (the truth/<stem>.json contents).
+std::string TruthJson(const RenderedFrame& frame);
+
+}  // namespace percas::synth
