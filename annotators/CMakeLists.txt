@@ -1,7 +1,9 @@
 include(${PROJECT_SOURCE_DIR}/cmake/PercasPlugin.cmake)
 
 # One folder per plugin: thin adapter + pure algorithm + tests.
+add_subdirectory(common)
 add_subdirectory(point_counter)
+add_subdirectory(normal_estimator)
 
 install(DIRECTORY ${PERCAS_PLUGIN_OUTPUT_DIRECTORY}/
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR}

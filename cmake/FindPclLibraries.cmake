@@ -2,7 +2,7 @@
 # config (see CMakeLists.txt for why). Defines the imported target percas_pcl.
 find_path(PCL_INCLUDE_DIR pcl/point_types.h PATH_SUFFIXES pcl-1.13 pcl-1.12 REQUIRED)
 set(_percas_pcl_targets)
-foreach(component common io io_ply)
+foreach(component common io io_ply features search kdtree octree segmentation sample_consensus filters)
   find_library(PCL_${component}_LIBRARY NAMES pcl_${component} REQUIRED)
   list(APPEND _percas_pcl_targets ${PCL_${component}_LIBRARY})
 endforeach()

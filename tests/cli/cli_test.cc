@@ -149,7 +149,7 @@ TEST_F(Cli, ValidateDescribeAndVersion) {
   EXPECT_NE(r.out.find("  min_valid_fraction: double = 0 in [0, 1]\n"), std::string::npos) << r.out;
 
   r = test::RunTool("percas", {"describe", "--annotators"});
-  EXPECT_EQ(r.out.rfind("PointCounter  Counts", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("\nPointCounter  Counts the points"), std::string::npos) << r.out;
 
   r = test::RunTool("percas", {"describe", "PointCountr"});
   EXPECT_EQ(r.exit_code, 1);

@@ -11,7 +11,7 @@ namespace {
 
 class PipelineLoader : public ::testing::Test {
  protected:
-  void SetUp() override { registry_ = test::RegistryWithTestPlugins(); }
+  void SetUp() override { registry_ = test::MinimalTestRegistry(); }
 
   // The message ParsePipeline throws for `yaml`, or "(valid)".
   std::string ErrorOf(const std::string& yaml, const std::vector<std::string>& overrides = {}) {

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "percas/error.h"
@@ -30,7 +31,9 @@ TEST(PluginLoading, DefaultSearchFindsShippedPluginBesideLibpercas) {
       << counter->description.origin;
   ASSERT_NE(registry.FindType("example.PointCount"), nullptr);  // plugin-registered type
   EXPECT_EQ(registry.FindType("example.PointCount")->origin, counter->description.origin);
-  EXPECT_EQ(registry.loaded_plugins().size(), 1u);
+  EXPECT_NE(std::find(registry.loaded_plugins().begin(), registry.loaded_plugins().end(),
+                      counter->description.origin),
+            registry.loaded_plugins().end());
 }
 
 TEST(PluginLoading, PluginPathIsSearchedFirstAndHidesSameFileName) {
@@ -102,7 +105,7 @@ TEST(PluginLoading, MissingFileAndBadDefaultsAreClearErrors) {
 }
 
 TEST(PluginLoading, UnknownAnnotatorSuggestsCloseNames) {
-  auto registry = test::RegistryWithTestPlugins();
+  auto registry = test::MinimalTestRegistry();
   try {
     registry->GetAnnotator("PointCountr");
     FAIL();

@@ -40,6 +40,17 @@ std::unique_ptr<Registry> RegistryWithTestPlugins() {
   return registry;
 }
 
+std::string ShippedPluginPath(const std::string& name) {
+  return BinaryDir() + "/lib/percas/plugins/percas_" + name + ".so";
+}
+
+std::unique_ptr<Registry> MinimalTestRegistry() {
+  auto registry = std::make_unique<Registry>();
+  registry->LoadPlugin(ShippedPluginPath("point_counter"));
+  registry->LoadPlugin(TestPluginPath("good", "test_annotators"));
+  return registry;
+}
+
 PointCloud MakePlaneCloud(int width, int height, float depth, int hole_every) {
   PointCloud cloud(width, height);
   auto& colors = cloud.EnableColors();

@@ -18,6 +18,10 @@ std::string TestPluginPath(const std::string& subdir, const std::string& name);
 
 // A registry with the shipped plugins and the framework test plugin.
 std::unique_ptr<Registry> RegistryWithTestPlugins();
+// A registry with only PointCounter and the framework test plugin, for tests
+// whose messages list every registered annotator.
+std::unique_ptr<Registry> MinimalTestRegistry();
+std::string ShippedPluginPath(const std::string& name);
 
 // An organized cloud of width × height points on the plane z = depth, with
 // every `hole_every`-th point NaN (0: none) and a colour gradient.

@@ -1,0 +1,101 @@
+#include "plane_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace percas::annotators {
+namespace {
+
+float Cross(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+}  // namespace
+
+PlaneFrame::PlaneFrame(const Eigen::Vector4f& coefficients) {
+  const Eigen::Vector3f normal = coefficients.head<3>();
+  const float norm = normal.norm();
+  n_ = normal / norm;
+  const float d = coefficients[3] / norm;
+  origin_ = -d * n_;
+  // Any vector not parallel to n seeds the in-plane basis.
+  const Eigen::Vector3f seed = std::abs(n_.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
+  u_ = n_.cross(seed).normalized();
+  v_ = n_.cross(u_);
+}
+
+Eigen::Vector3f PlaneFrame::ToPlane(const Eigen::Vector3f& p) const {
+  const Eigen::Vector3f r = p - origin_;
+  return Eigen::Vector3f(r.dot(u_), r.dot(v_), r.dot(n_));
+}
+
+Eigen::Vector3f PlaneFrame::FromPlane(const Eigen::Vector3f& q) const {
+  return origin_ + q.x() * u_ + q.y() * v_ + q.z() * n_;
+}
+
+std::vector<Eigen::Vector2f> ConvexHull2D(std::vector<Eigen::Vector2f> points) {
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  if (points.size() < 3) return points;
+  std::vector<Eigen::Vector2f> hull(2 * points.size());
+  std::size_t k = 0;
+  for (const auto& p : points) {
+    while (k >= 2 && Cross(hull[k - 2], hull[k - 1], p) <= 0) --k;
+    hull[k++] = p;
+  }
+  for (std::size_t i = points.size() - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && Cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+bool InsideConvexPolygon(const std::vector<Eigen::Vector2f>& polygon, const Eigen::Vector2f& p) {
+  if (polygon.size() < 3) return false;
+  for (std::size_t i = 0; i < polygon.size(); ++i) {
+    if (Cross(polygon[i], polygon[(i + 1) % polygon.size()], p) < 0) return false;
+  }
+  return true;
+}
+
+Rectangle2D MinAreaRectangle(const std::vector<Eigen::Vector2f>& hull) {
+  Rectangle2D best;
+  if (hull.empty()) return best;
+  if (hull.size() == 1) {
+    best.center = hull[0];
+    return best;
+  }
+  float best_area = std::numeric_limits<float>::max();
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2f edge = hull[(i + 1) % hull.size()] - hull[i];
+    if (edge.norm() < 1e-9f) continue;
+    const Eigen::Vector2f a = edge.normalized();
+    const Eigen::Vector2f b(-a.y(), a.x());
+    float min_a = std::numeric_limits<float>::max(), max_a = -min_a, min_b = min_a, max_b = -min_a;
+    for (const auto& p : hull) {
+      min_a = std::min(min_a, p.dot(a));
+      max_a = std::max(max_a, p.dot(a));
+      min_b = std::min(min_b, p.dot(b));
+      max_b = std::max(max_b, p.dot(b));
+    }
+    const float area = (max_a - min_a) * (max_b - min_b);
+    if (area < best_area) {
+      best_area = area;
+      best.center = a * (min_a + max_a) / 2 + b * (min_b + max_b) / 2;
+      if (max_a - min_a >= max_b - min_b) {
+        best.axis = a;
+        best.size = Eigen::Vector2f(max_a - min_a, max_b - min_b);
+      } else {
+        best.axis = b;
+        best.size = Eigen::Vector2f(max_b - min_b, max_a - min_a);
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace percas::annotators
