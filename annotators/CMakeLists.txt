@@ -4,6 +4,7 @@ include(${PROJECT_SOURCE_DIR}/cmake/PercasPlugin.cmake)
 add_subdirectory(common)
 add_subdirectory(point_counter)
 add_subdirectory(normal_estimator)
+add_subdirectory(plane_annotator)
 
 install(DIRECTORY ${PERCAS_PLUGIN_OUTPUT_DIRECTORY}/
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR}

@@ -1,0 +1,174 @@
+#include "plane_detection.h"
+
+#include <pcl/segmentation/organized_multi_plane_segmentation.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+
+#include "pcl_bridge.h"
+#include "percas/error.h"
+#include "plane_geometry.h"
+
+namespace percas::annotators {
+namespace {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+// Least-squares plane through the given points (PCA), normal towards the sensor.
+Eigen::Vector4f FitPlane(const PointCloud& cloud, const std::vector<int>& indices) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int i : indices) mean += cloud.positions()[i].cast<double>();
+  mean /= static_cast<double>(indices.size());
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (int i : indices) {
+    const Eigen::Vector3d r = cloud.positions()[i].cast<double>() - mean;
+    covariance += r * r.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+  Eigen::Vector3d n = solver.eigenvectors().col(0);
+  double d = -n.dot(mean);
+  if (d < 0) {
+    n = -n;
+    d = -d;
+  }
+  return Eigen::Vector4f(static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()),
+                         static_cast<float>(d));
+}
+
+std::vector<Eigen::Vector3f> HullOf(const PointCloud& cloud, const DetectedPlane& plane, int samples) {
+  const PlaneFrame frame(plane.coefficients);
+  const std::size_t step = std::max<std::size_t>(1, plane.inliers.size() / static_cast<std::size_t>(samples));
+  std::vector<Eigen::Vector2f> projected;
+  for (std::size_t k = 0; k < plane.inliers.size(); k += step) {
+    const Eigen::Vector3f q = frame.ToPlane(cloud.positions()[plane.inliers[k]]);
+    projected.emplace_back(q.x(), q.y());
+  }
+  // Hull points of the sample plus the extreme inliers would be exact; the
+  // sample is dense enough for footprints and keeps this O(samples).
+  std::vector<Eigen::Vector3f> hull;
+  for (const auto& p : ConvexHull2D(std::move(projected))) hull.push_back(frame.FromPlane({p.x(), p.y(), 0.f}));
+  return hull;
+}
+
+void AssignRolesWithPose(std::vector<DetectedPlane>& planes, const Eigen::Isometry3d& camera_to_world,
+                         const PlaneDetectionOptions& o) {
+  const double level_cos = std::cos(o.horizontal_tolerance_deg * kDegToRad);
+  const double camera_height = camera_to_world.translation().z();
+  int support = -1;
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    auto& p = planes[i];
+    const Eigen::Vector3d n_world = camera_to_world.linear() * p.coefficients.head<3>().cast<double>();
+    // A point of the plane in world coordinates: the foot of the sensor's perpendicular.
+    const Eigen::Vector3d foot_camera = -p.coefficients[3] * p.coefficients.head<3>().cast<double>();
+    const double height = (camera_to_world * foot_camera).z();
+    if (n_world.z() > level_cos) {
+      if (height < o.floor_max_height) {
+        p.role = PlaneRole::kFloor;
+      } else if (support < 0 && height >= o.min_support_height && height <= o.max_support_height &&
+                 height < camera_height) {
+        support = static_cast<int>(i);  // planes are sorted largest first
+        p.role = PlaneRole::kSupport;
+      }
+    } else if (std::abs(n_world.z()) < std::sin(o.horizontal_tolerance_deg * kDegToRad)) {
+      p.role = PlaneRole::kWall;
+    }
+  }
+}
+
+void AssignRolesWithoutPose(std::vector<DetectedPlane>& planes, const PlaneDetectionOptions& o) {
+  if (planes.empty()) return;
+  const double parallel_cos = std::cos(o.horizontal_tolerance_deg * kDegToRad);
+  const Eigen::Vector3f up = planes.front().coefficients.head<3>();
+  const std::size_t enough = planes.front().inliers.size() / 4;
+  int nearest = -1, farthest = -1;
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    const auto& p = planes[i];
+    if (p.coefficients.head<3>().dot(up) < parallel_cos) {
+      if (std::abs(p.coefficients.head<3>().dot(up)) < std::sin(o.horizontal_tolerance_deg * kDegToRad)) {
+        planes[i].role = PlaneRole::kWall;
+      }
+      continue;
+    }
+    if (p.inliers.size() < enough) continue;
+    if (nearest < 0 || p.coefficients[3] < planes[nearest].coefficients[3]) nearest = static_cast<int>(i);
+    if (farthest < 0 || p.coefficients[3] > planes[farthest].coefficients[3]) farthest = static_cast<int>(i);
+  }
+  if (nearest >= 0) planes[nearest].role = PlaneRole::kSupport;
+  if (farthest >= 0 && farthest != nearest &&
+      planes[farthest].coefficients[3] - planes[nearest].coefficients[3] > 0.3f) {
+    planes[farthest].role = PlaneRole::kFloor;
+  }
+}
+
+}  // namespace
+
+std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
+                                        const std::optional<Eigen::Isometry3d>& camera_to_world,
+                                        const PlaneDetectionOptions& options) {
+  if (!cloud.organized()) throw Error("plane detection needs an organized cloud");
+  if (!cloud.has_normals()) throw Error("plane detection needs normals (run NormalEstimator first)");
+
+  const auto points = ToPclXyz(cloud);
+  auto normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
+  normals->width = points->width;
+  normals->height = points->height;
+  normals->is_dense = false;
+  normals->points.resize(cloud.size());
+  const auto* curvature = cloud.FindAttribute("curvature");
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& n = cloud.normals()[i];
+    normals->points[i] = pcl::Normal(n.x(), n.y(), n.z());
+    normals->points[i].curvature = curvature ? (*curvature)[i] : 0.f;
+  }
+
+  // A fresh segmenter per frame: reusing its label cloud crashes PCL 1.13.
+  pcl::OrganizedMultiPlaneSegmentation<pcl::PointXYZ, pcl::Normal, pcl::Label> segmenter;
+  segmenter.setInputCloud(points);
+  segmenter.setInputNormals(normals);
+  segmenter.setMinInliers(static_cast<unsigned>(options.min_inliers));
+  segmenter.setAngularThreshold(options.angular_threshold_deg * kDegToRad);
+  segmenter.setDistanceThreshold(options.distance_threshold);
+  std::vector<pcl::ModelCoefficients> coefficients;
+  std::vector<pcl::PointIndices> inliers;
+  segmenter.segment(coefficients, inliers);
+
+  std::vector<DetectedPlane> segments;
+  for (std::size_t s = 0; s < inliers.size(); ++s) {
+    DetectedPlane p;
+    p.inliers.assign(inliers[s].indices.begin(), inliers[s].indices.end());
+    p.coefficients = FitPlane(cloud, p.inliers);  // also orients it towards the sensor
+    segments.push_back(std::move(p));
+  }
+  std::sort(segments.begin(), segments.end(),
+            [](const DetectedPlane& a, const DetectedPlane& b) { return a.inliers.size() > b.inliers.size(); });
+
+  // Objects split a table into several segments of one plane: merge them.
+  const double merge_cos = std::cos(options.merge_angle_deg * kDegToRad);
+  std::vector<DetectedPlane> planes;
+  for (auto& s : segments) {
+    auto same = std::find_if(planes.begin(), planes.end(), [&](const DetectedPlane& p) {
+      return p.coefficients.head<3>().dot(s.coefficients.head<3>()) > merge_cos &&
+             std::abs(p.coefficients[3] - s.coefficients[3]) < options.merge_distance;
+    });
+    if (same == planes.end()) {
+      planes.push_back(std::move(s));
+    } else {
+      same->inliers.insert(same->inliers.end(), s.inliers.begin(), s.inliers.end());
+      same->coefficients = FitPlane(cloud, same->inliers);
+    }
+  }
+  std::sort(planes.begin(), planes.end(),
+            [](const DetectedPlane& a, const DetectedPlane& b) { return a.inliers.size() > b.inliers.size(); });
+
+  if (camera_to_world) {
+    AssignRolesWithPose(planes, *camera_to_world, options);
+  } else {
+    AssignRolesWithoutPose(planes, options);
+  }
+  for (auto& p : planes) p.hull = HullOf(cloud, p, options.hull_samples);
+  return planes;
+}
+
+}  // namespace percas::annotators

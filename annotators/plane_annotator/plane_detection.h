@@ -1,0 +1,46 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <vector>
+
+#include "percas/cas/point_cloud.h"
+#include "percas/typesystem/plane.h"
+
+namespace percas::annotators {
+
+struct PlaneDetectionOptions {
+  int min_inliers = 2000;               // smallest plane segment kept, points
+  double angular_threshold_deg = 3.0;   // normals within this belong to one segment
+  double distance_threshold = 0.02;     // metres
+  double merge_angle_deg = 5.0;         // coplanar segments (split by objects) are merged
+  double merge_distance = 0.02;         // metres, difference of plane offsets
+  double horizontal_tolerance_deg = 15; // with a camera pose: how far from level a support may tilt
+  double min_support_height = 0.3;      // with a camera pose: world z range of supports, metres
+  double max_support_height = 1.6;
+  double floor_max_height = 0.2;        // with a camera pose: horizontal planes below are the floor
+  int hull_samples = 3000;              // inliers used for the hull
+};
+
+struct DetectedPlane {
+  Eigen::Vector4f coefficients;  // unit normal towards the sensor (d > 0)
+  std::vector<int> inliers;
+  std::vector<Eigen::Vector3f> hull;
+  PlaneRole role = PlaneRole::kOther;
+};
+
+// Planes of an organized cloud with normals (multi-plane segmentation),
+// coplanar segments merged, largest first, each with a convex hull and a
+// role. Exactly one plane is the support when any horizontal plane exists:
+//  - with a camera pose: the largest level plane whose world height lies in
+//    [min_support_height, max_support_height] below the camera; level
+//    planes under floor_max_height are the floor, vertical ones walls;
+//  - without: the planes parallel to the largest one are the level ones;
+//    the support is the one nearest the camera along that normal, among
+//    those with at least a quarter of the largest one's points, and the
+//    farthest is the floor.
+std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
+                                        const std::optional<Eigen::Isometry3d>& camera_to_world,
+                                        const PlaneDetectionOptions& options);
+
+}  // namespace percas::annotators

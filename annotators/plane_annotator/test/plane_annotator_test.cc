@@ -1,0 +1,117 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "../../normal_estimator/normal_estimation.h"
+#include "../plane_detection.h"
+#include "percas/io/pcd_io.h"
+#include "percas/testing/annotator_runner.h"
+#include "scene_generator.h"
+#include "support/test_support.h"
+
+namespace percas::annotators {
+namespace {
+
+// The table top in the camera frame, oriented towards the camera.
+Eigen::Vector4f TruthTablePlane(const synth::RenderedFrame& frame) {
+  const Eigen::Isometry3d world_to_camera = frame.spec.camera_to_world.inverse();
+  const Eigen::Vector3d n = world_to_camera.linear() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d p = world_to_camera * Eigen::Vector3d(frame.spec.table.center.x(),
+                                                              frame.spec.table.center.y(), frame.spec.table.height);
+  return Eigen::Vector4f(static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()),
+                         static_cast<float>(-n.dot(p)));
+}
+
+const DetectedPlane* Support(const std::vector<DetectedPlane>& planes) {
+  for (const auto& p : planes) {
+    if (p.role == PlaneRole::kSupport) return &p;
+  }
+  return nullptr;
+}
+
+synth::RenderedFrame Scene(std::uint64_t seed) {
+  synth::GeneratorOptions options;
+  options.width = 320;
+  options.height = 240;
+  return synth::Render(synth::RandomScene(seed, options));
+}
+
+TEST(PlaneDetection, FindsTheTableTopOnSyntheticScenesWithAndWithoutPose) {
+  PlaneDetectionOptions options;
+  options.min_inliers = 500;
+  int with_pose = 0, without_pose = 0;
+  const int scenes = 6;
+  for (int s = 0; s < scenes; ++s) {
+    synth::RenderedFrame frame = Scene(100 + static_cast<std::uint64_t>(s));
+    EstimateNormals(frame.cloud, {});
+    const Eigen::Vector4f truth = TruthTablePlane(frame);
+    ASSERT_GT(truth[3], 0.f);
+    for (bool use_pose : {true, false}) {
+      const auto planes = DetectPlanes(frame.cloud, use_pose ? std::optional(frame.spec.camera_to_world) : std::nullopt,
+                                       options);
+      const DetectedPlane* support = Support(planes);
+      ASSERT_NE(support, nullptr) << "scene " << s << (use_pose ? " with pose" : " without pose");
+      const float angle = std::acos(std::min(1.f, support->coefficients.head<3>().dot(truth.head<3>())));
+      const bool right = angle < 0.035f && std::abs(support->coefficients[3] - truth[3]) < 0.01f;
+      (use_pose ? with_pose : without_pose) += right;
+      EXPECT_GE(support->hull.size(), 4u);
+    }
+  }
+  EXPECT_EQ(with_pose, scenes);  // within 2° and 1 cm of the true table top
+  EXPECT_GE(without_pose, scenes - 1);
+}
+
+TEST(PlaneDetection, FloorIsNotTheSupportEvenWhenLarger) {
+  PlaneDetectionOptions options;
+  options.min_inliers = 500;
+  synth::SceneSpec spec = synth::RandomScene(7, {320, 240, 2, 2, false});
+  spec.table.size = Eigen::Vector2d(0.6, 0.5);  // a small table: the floor dominates the view
+  synth::RenderedFrame frame = synth::Render(spec);
+  EstimateNormals(frame.cloud, {});
+  const auto planes = DetectPlanes(frame.cloud, frame.spec.camera_to_world, options);
+  ASSERT_FALSE(planes.empty());
+  const DetectedPlane* support = Support(planes);
+  ASSERT_NE(support, nullptr);
+  EXPECT_NEAR(support->coefficients[3], TruthTablePlane(frame)[3], 0.01f);
+  const bool floor_found = std::any_of(planes.begin(), planes.end(), [](const DetectedPlane& p) {
+    return p.role == PlaneRole::kFloor;
+  });
+  EXPECT_TRUE(floor_found);
+}
+
+TEST(PlaneAnnotator, AnnotatesPlanesThroughTheHarness) {
+  synth::RenderedFrame frame = Scene(3);
+  Cas cas = test::MakeCas(std::move(frame.cloud));
+  cas.camera_to_world() = frame.spec.camera_to_world;
+  testing::AnnotatorRunner normals("NormalEstimator");
+  testing::AnnotatorRunner planes("PlaneAnnotator", "{min_inliers: 500}");
+  ASSERT_TRUE(normals.Process(cas).ok());
+  const Status status = planes.Process(cas);
+  ASSERT_TRUE(status.ok()) << status.message();
+  const auto found = cas.Select<Plane>();
+  ASSERT_FALSE(found.empty());
+  EXPECT_EQ(std::count_if(found.begin(), found.end(), [](const Plane* p) { return p->role == PlaneRole::kSupport; }), 1);
+  EXPECT_EQ(cas.scene_annotations().front().annotator, "PlaneAnnotator");
+}
+
+TEST(PlaneAnnotator, WithoutNormalsItFailsWithAReason) {
+  testing::AnnotatorRunner planes("PlaneAnnotator");
+  Cas cas = test::MakeCas(test::MakePlaneCloud(20, 10, 1.f));
+  EXPECT_EQ(planes.Process(cas).message(),
+            "exception in Process: plane detection needs normals (run NormalEstimator first)");
+}
+
+TEST(PlaneDetectionReal, MugSceneTable) {
+  PERCAS_REQUIRE_SHARED(path, "real/pcl/table_scene_mug_stereo_textured.pcd");
+  PointCloud cloud = ReadPcd(path);
+  EstimateNormals(cloud, {});
+  const auto planes = DetectPlanes(cloud, std::nullopt, {});
+  const DetectedPlane* support = Support(planes);
+  ASSERT_NE(support, nullptr);
+  EXPECT_GT(support->inliers.size(), 50000u);
+  // The camera looks down at the table: its normal points up in the image (-y).
+  EXPECT_LT(support->coefficients[1], -0.5f);
+}
+
+}  // namespace
+}  // namespace percas::annotators
