@@ -5,6 +5,7 @@ add_subdirectory(common)
 add_subdirectory(point_counter)
 add_subdirectory(normal_estimator)
 add_subdirectory(plane_annotator)
+add_subdirectory(cluster_extractor)
 
 install(DIRECTORY ${PERCAS_PLUGIN_OUTPUT_DIRECTORY}/
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR}

@@ -1,0 +1,61 @@
+#include "cluster_extraction.h"
+#include "percas/annotator/annotator_spec.h"
+#include "percas/plugin.h"
+#include "percas/typesystem/plane.h"
+
+namespace percas::annotators {
+
+class ClusterExtractor final : public Annotator {
+ public:
+  static void Declare(AnnotatorSpec<ClusterExtractor>& spec) {
+    spec.Doc("Object hypotheses: the points standing on the support plane, inside its hull, split "
+             "into connected clusters. Frames without a support plane get none.");
+    spec.Reads(View::kCloud).Reads<Plane>().Writes(View::kHypotheses);
+    spec.Param("min_height", &ClusterExtractor::min_height_, "lowest point height above the plane, metres")
+        .Range(0.0, 1.0);
+    spec.Param("max_height", &ClusterExtractor::max_height_, "highest point height above the plane, metres")
+        .Range(0.0, 5.0);
+    spec.Param("tolerance", &ClusterExtractor::tolerance_,
+               "neighbours closer than tolerance · max(1, depth) metres join one cluster")
+        .Range(0.001, 0.5);
+    spec.Param("min_points", &ClusterExtractor::min_points_, "smallest hypothesis, points").Range(1, 1e7);
+    spec.Param("max_points", &ClusterExtractor::max_points_, "largest hypothesis, points").Range(1, 1e8);
+  }
+
+  Status Open() override {
+    if (min_height_ >= max_height_) return Status::Error("min_height must be below max_height");
+    if (min_points_ > max_points_) return Status::Error("min_points is above max_points");
+    return Status::Ok();
+  }
+
+  Status Process(Cas& cas) override {
+    const Plane* support = nullptr;
+    for (const auto* plane : cas.Select<Plane>()) {
+      if (plane->role == PlaneRole::kSupport) support = plane;
+    }
+    if (!support) return Status::Ok();  // nothing to stand on: no hypotheses, not an error
+    ClusterOptions options;
+    options.min_height = static_cast<float>(min_height_);
+    options.max_height = static_cast<float>(max_height_);
+    options.tolerance = static_cast<float>(tolerance_);
+    options.min_points = static_cast<int>(min_points_);
+    options.max_points = static_cast<int>(max_points_);
+    const PointCloud& cloud = cas.RequireCloud();
+    for (auto& indices : ExtractClusters(cloud, support->coefficients, support->hull, options)) {
+      const Roi roi = cloud.organized() ? RoiOf(indices, cloud.width()) : Roi{};
+      cas.AddHypothesis(std::move(indices), roi);
+    }
+    return Status::Ok();
+  }
+
+ private:
+  double min_height_ = 0.012;
+  double max_height_ = 0.6;
+  double tolerance_ = 0.015;
+  std::int64_t min_points_ = 100;
+  std::int64_t max_points_ = 500000;
+};
+
+PERCAS_REGISTER_ANNOTATOR(ClusterExtractor, "ClusterExtractor");
+
+}  // namespace percas::annotators
