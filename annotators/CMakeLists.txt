@@ -6,6 +6,8 @@ add_subdirectory(point_counter)
 add_subdirectory(normal_estimator)
 add_subdirectory(plane_annotator)
 add_subdirectory(cluster_extractor)
+add_subdirectory(color_annotator)
+add_subdirectory(geometry_annotator)
 
 install(DIRECTORY ${PERCAS_PLUGIN_OUTPUT_DIRECTORY}/
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR}

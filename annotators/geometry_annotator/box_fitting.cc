@@ -1,0 +1,49 @@
+#include "box_fitting.h"
+
+#include <algorithm>
+
+#include "plane_geometry.h"
+
+namespace percas::annotators {
+
+BoxFit FitBoxOnPlane(const PointCloud& cloud, const std::vector<int>& indices, const Eigen::Vector4f& plane) {
+  BoxFit fit;
+  if (indices.empty()) return fit;
+  const PlaneFrame frame(plane);
+  std::vector<Eigen::Vector2f> footprint;
+  std::vector<float> heights;
+  footprint.reserve(indices.size());
+  heights.reserve(indices.size());
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int i : indices) {
+    const Eigen::Vector3f& p = cloud.positions()[static_cast<std::size_t>(i)];
+    sum += p.cast<double>();
+    const Eigen::Vector3f q = frame.ToPlane(p);
+    footprint.emplace_back(q.x(), q.y());
+    heights.push_back(q.z());
+  }
+  fit.centroid = (sum / static_cast<double>(indices.size())).cast<float>();
+  const auto top = heights.begin() + static_cast<std::ptrdiff_t>((heights.size() - 1) * 99 / 100);
+  std::nth_element(heights.begin(), top, heights.end());
+  const float height = std::max(0.f, *top);
+
+  const Rectangle2D rect = MinAreaRectangle(ConvexHull2D(std::move(footprint)));
+  const Eigen::Vector3f x = (rect.axis.x() * frame.u() + rect.axis.y() * frame.v()).normalized();
+  const Eigen::Vector3f z = frame.normal();
+  const Eigen::Vector3f y = z.cross(x);
+  Eigen::Matrix3f rotation;
+  rotation << x, y, z;
+  fit.orientation = Eigen::Quaternionf(rotation).normalized();
+  fit.extent = Eigen::Vector3f(rect.size.x(), rect.size.y(), height);
+  fit.position = frame.FromPlane(Eigen::Vector3f(rect.center.x(), rect.center.y(), height / 2));
+  fit.volume_litres = static_cast<double>(fit.extent.prod()) * 1000.0;
+  return fit;
+}
+
+SizeName SizeOf(double volume_litres) {
+  if (volume_litres < 0.5) return SizeName::kSmall;
+  if (volume_litres <= 3.0) return SizeName::kMedium;
+  return SizeName::kBig;
+}
+
+}  // namespace percas::annotators

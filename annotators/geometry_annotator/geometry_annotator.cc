@@ -1,0 +1,50 @@
+#include "box_fitting.h"
+#include "percas/annotator/annotator_spec.h"
+#include "percas/plugin.h"
+#include "percas/typesystem/oriented_box.h"
+#include "percas/typesystem/plane.h"
+
+namespace percas::annotators {
+
+class GeometryAnnotator final : public Annotator {
+ public:
+  static void Declare(AnnotatorSpec<GeometryAnnotator>& spec) {
+    spec.Doc("Oriented 3-D bounding box of each hypothesis, one axis along the support plane's "
+             "normal and the box extended down to the plane, and its size class by box volume.");
+    spec.Reads(View::kCloud).Reads(View::kHypotheses).Reads<Plane>().Writes<OrientedBox>().Writes<SizeLabel>();
+    spec.Domain("percas.SizeLabel.size", {"small", "medium", "big"});
+  }
+
+  Status Process(Cas& cas) override {
+    const Annotation* support = nullptr;
+    for (const auto& a : cas.scene_annotations()) {
+      if (a.value->type_name() == Plane::kTypeName &&
+          static_cast<const Plane&>(*a.value).role == PlaneRole::kSupport) {
+        support = &a;
+      }
+    }
+    if (!support) return Status::Ok();  // hypotheses need a plane to stand on
+    const auto& plane = static_cast<const Plane&>(*support->value);
+    const PointCloud& cloud = cas.RequireCloud();
+    for (auto& hypothesis : cas.hypotheses()) {
+      const BoxFit fit = FitBoxOnPlane(cloud, hypothesis.indices(), plane.coefficients);
+      OrientedBox box;
+      box.centroid = fit.centroid;
+      box.extent = fit.extent;
+      box.position = fit.position;
+      box.orientation = Eigen::Vector4f(fit.orientation.x(), fit.orientation.y(), fit.orientation.z(),
+                                        fit.orientation.w());
+      box.supporting_plane = FsRef{support->id};
+      cas.Annotate(hypothesis, std::move(box));
+      SizeLabel size;
+      size.size = SizeOf(fit.volume_litres);
+      size.volume_litres = fit.volume_litres;
+      cas.Annotate(hypothesis, std::move(size));
+    }
+    return Status::Ok();
+  }
+};
+
+PERCAS_REGISTER_ANNOTATOR(GeometryAnnotator, "GeometryAnnotator");
+
+}  // namespace percas::annotators

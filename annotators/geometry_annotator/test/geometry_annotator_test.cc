@@ -1,0 +1,104 @@
+#include <gtest/gtest.h>
+
+#include "../box_fitting.h"
+#include "percas/testing/annotator_runner.h"
+#include "percas/typesystem/color_labels.h"
+#include "percas/typesystem/oriented_box.h"
+#include "scene_generator.h"
+#include "support/test_support.h"
+
+namespace percas::annotators {
+namespace {
+
+TEST(BoxFitting, ExactBoxOfPointsOnAPlane) {
+  // Corners and face points of a 0.3 × 0.1 × 0.2 box standing on z = 0
+  // (normal +z towards a camera above), rotated 30° about z.
+  PointCloud cloud(1000, 1);
+  const Eigen::Matrix3f r = Eigen::AngleAxisf(0.5236f, Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  std::vector<int> indices;
+  for (int i = 0; i < 1000; ++i) {
+    const float a = static_cast<float>(i % 10) / 9.f - 0.5f, b = static_cast<float>((i / 10) % 10) / 9.f - 0.5f;
+    const float c = static_cast<float>(i / 100) / 9.f;
+    cloud.positions()[static_cast<std::size_t>(i)] = r * Eigen::Vector3f(0.3f * a, 0.1f * b, 0.2f * c) +
+                                                     Eigen::Vector3f(1, 2, 0);
+    indices.push_back(i);
+  }
+  const BoxFit fit = FitBoxOnPlane(cloud, indices, Eigen::Vector4f(0, 0, 1, 0));
+  EXPECT_NEAR(fit.extent.x(), 0.3f, 1e-4f);
+  EXPECT_NEAR(fit.extent.y(), 0.1f, 1e-4f);
+  EXPECT_NEAR(fit.extent.z(), 0.2f, 0.01f);  // 99th percentile of the heights
+  EXPECT_TRUE(fit.position.head<2>().isApprox(Eigen::Vector2f(1, 2), 1e-4f));
+  const Eigen::Vector3f x_axis = fit.orientation * Eigen::Vector3f::UnitX();
+  EXPECT_NEAR(std::abs(x_axis.dot(r.col(0))), 1.f, 1e-4f);
+  const Eigen::Vector3f z_axis = fit.orientation * Eigen::Vector3f::UnitZ();
+  EXPECT_NEAR(z_axis.z(), 1.f, 1e-5f);
+  EXPECT_NEAR(fit.volume_litres, 6.0, 0.35);
+  EXPECT_EQ(SizeOf(fit.volume_litres), SizeName::kBig);
+  EXPECT_EQ(SizeOf(0.49), SizeName::kSmall);
+  EXPECT_EQ(SizeOf(3.0), SizeName::kMedium);
+}
+
+// The example: a red 8 cm (tall) cylinder is red, small, centroid within 1 cm.
+TEST(GeometryAnnotator, RedEightCentimetreCylinder) {
+  synth::SceneSpec spec = synth::RandomScene(21, {320, 240, 1, 1, false});
+  spec.objects.resize(1);
+  auto& can = spec.objects[0];
+  can.shape = ShapeName::kCylinder;
+  can.color = ColorName::kRed;
+  can.dimensions = Eigen::Vector3d(0.065, 0.065, 0.08);  // box volume 0.34 L
+  can.position = spec.table.center;
+  synth::RenderedFrame frame = synth::Render(spec);
+  Cas cas = test::MakeCas(std::move(frame.cloud));
+  cas.camera_to_world() = frame.spec.camera_to_world;
+  testing::AnnotatorRunner normals("NormalEstimator");
+  testing::AnnotatorRunner planes("PlaneAnnotator", "{min_inliers: 500}");
+  testing::AnnotatorRunner clusters("ClusterExtractor");
+  testing::AnnotatorRunner colors("ColorAnnotator");
+  testing::AnnotatorRunner geometry("GeometryAnnotator");
+  for (auto* step : {&normals, &planes, &clusters, &colors, &geometry}) ASSERT_TRUE(step->Process(cas).ok());
+  ASSERT_EQ(cas.hypotheses().size(), 1u);
+  const Hypothesis& h = cas.hypotheses().front();
+  EXPECT_EQ(h.Find<ColorLabels>()->colors.front(), ColorName::kRed);
+  EXPECT_EQ(h.Find<SizeLabel>()->size, SizeName::kSmall);
+  const OrientedBox* box = h.Find<OrientedBox>();
+  ASSERT_NE(box, nullptr);
+  const Eigen::Vector3f truth_centroid = frame.objects[0].visible_centroid_camera.cast<float>();
+  EXPECT_LT((box->centroid - truth_centroid).norm(), 0.01f);
+  EXPECT_NEAR(box->extent.z(), 0.08f, 0.01f);            // height above the table
+  EXPECT_LT(box->extent.x(), 0.065f + 0.015f);           // the footprint is at most the can's
+  EXPECT_NE(cas.Find(box->supporting_plane), nullptr);   // references the support plane
+}
+
+TEST(GeometryAnnotator, SizeClassesOnSyntheticScenes) {
+  testing::AnnotatorRunner normals("NormalEstimator");
+  testing::AnnotatorRunner planes("PlaneAnnotator", "{min_inliers: 500}");
+  testing::AnnotatorRunner clusters("ClusterExtractor");
+  testing::AnnotatorRunner geometry("GeometryAnnotator");
+  int right = 0, total = 0, height_ok = 0;
+  for (std::uint64_t seed = 400; seed < 408; ++seed) {
+    synth::RenderedFrame frame = synth::Render(synth::RandomScene(seed, {320, 240, 2, 6, false}));
+    const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
+    Cas cas = test::MakeCas(std::move(frame.cloud));
+    cas.camera_to_world() = frame.spec.camera_to_world;
+    for (auto* step : {&normals, &planes, &clusters, &geometry}) ASSERT_TRUE(step->Process(cas).ok());
+    for (const auto& h : cas.hypotheses()) {
+      std::map<std::uint16_t, int> votes;
+      for (int i : h.indices()) ++votes[labels[i]];
+      const auto best = std::max_element(votes.begin(), votes.end(),
+                                         [](const auto& a, const auto& b) { return a.second < b.second; });
+      if (best->first < synth::kFirstObjectLabel) continue;
+      const auto& truth = frame.objects[best->first - synth::kFirstObjectLabel];
+      if (truth.visible_points < 300) continue;  // heavily occluded or cut off by the image border
+      ++total;
+      right += h.Find<SizeLabel>()->size == truth.size;
+      height_ok += std::abs(h.Find<OrientedBox>()->extent.z() - truth.spec.dimensions.z()) < 0.015;
+    }
+  }
+  ASSERT_GT(total, 10);
+  EXPECT_GE(static_cast<double>(height_ok) / total, 0.9) << height_ok << " of " << total;
+  // Partial views see less than the whole footprint: size is the weaker figure.
+  EXPECT_GE(static_cast<double>(right) / total, 0.7) << right << " of " << total;
+}
+
+}  // namespace
+}  // namespace percas::annotators
