@@ -4,6 +4,7 @@
 #include <pcl/segmentation/extract_clusters.h>
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
 #include "pcl_bridge.h"
@@ -29,24 +30,43 @@ class UnionFind {
   std::vector<std::size_t> parent_;
 };
 
-std::vector<char> AbovePlaneMask(const PointCloud& cloud, const Eigen::Vector4f& plane,
-                                 const std::vector<Eigen::Vector3f>& hull, const ClusterOptions& o) {
-  const PlaneFrame frame(plane);
-  std::vector<Eigen::Vector2f> footprint;
-  for (const auto& h : hull) {
-    const Eigen::Vector3f q = frame.ToPlane(h);
-    footprint.emplace_back(q.x(), q.y());
-  }
-  footprint = ConvexHull2D(std::move(footprint));
+std::vector<char> HeightBandMask(const PointCloud& cloud, const PlaneFrame& frame, const ClusterOptions& o) {
   std::vector<char> mask(cloud.size(), 0);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const auto& p = cloud.positions()[i];
     if (!PointCloud::IsValid(p)) continue;
-    const Eigen::Vector3f q = frame.ToPlane(p);
-    if (q.z() < o.min_height || q.z() > o.max_height) continue;
-    mask[i] = InsideConvexPolygon(footprint, Eigen::Vector2f(q.x(), q.y()));
+    const float h = frame.ToPlane(p).z();
+    mask[i] = h >= o.min_height && h <= o.max_height;
   }
   return mask;
+}
+
+float DistanceOutside(const std::vector<Eigen::Vector2f>& polygon, const Eigen::Vector2f& p) {
+  if (InsideConvexPolygon(polygon, p)) return 0.f;
+  float best = std::numeric_limits<float>::max();
+  for (std::size_t i = 0; i < polygon.size(); ++i) {
+    const Eigen::Vector2f a = polygon[i], b = polygon[(i + 1) % polygon.size()];
+    const Eigen::Vector2f ab = b - a;
+    const float t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12f), 0.f, 1.f);
+    best = std::min(best, (a + t * ab - p).norm());
+  }
+  return best;
+}
+
+bool StandsOnPlane(const PointCloud& cloud, const std::vector<int>& cluster, const PlaneFrame& frame,
+                   const std::vector<Eigen::Vector2f>& footprint, const ClusterOptions& o) {
+  std::size_t inside = 0;
+  float lowest = std::numeric_limits<float>::max();
+  Eigen::Vector2f centroid = Eigen::Vector2f::Zero();
+  for (int i : cluster) {
+    const Eigen::Vector3f q = frame.ToPlane(cloud.positions()[static_cast<std::size_t>(i)]);
+    inside += InsideConvexPolygon(footprint, Eigen::Vector2f(q.x(), q.y()));
+    lowest = std::min(lowest, q.z());
+    centroid += Eigen::Vector2f(q.x(), q.y());
+  }
+  if (2 * inside >= cluster.size()) return true;
+  centroid /= static_cast<float>(cluster.size());
+  return lowest <= o.base_height && DistanceOutside(footprint, centroid) <= o.hull_margin;
 }
 
 std::vector<std::vector<int>> OrganizedComponents(const PointCloud& cloud, const std::vector<char>& mask,
@@ -115,13 +135,21 @@ std::vector<std::vector<int>> EuclideanComponents(const PointCloud& cloud, const
 std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eigen::Vector4f& plane,
                                               const std::vector<Eigen::Vector3f>& hull,
                                               const ClusterOptions& options) {
-  const auto mask = AbovePlaneMask(cloud, plane, hull, options);
+  const PlaneFrame frame(plane);
+  std::vector<Eigen::Vector2f> footprint;
+  for (const auto& h : hull) {
+    const Eigen::Vector3f q = frame.ToPlane(h);
+    footprint.emplace_back(q.x(), q.y());
+  }
+  footprint = ConvexHull2D(std::move(footprint));
+  const auto mask = HeightBandMask(cloud, frame, options);
   auto clusters = cloud.organized() ? OrganizedComponents(cloud, mask, options)
                                     : EuclideanComponents(cloud, mask, options);
   clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
                                 [&](const std::vector<int>& c) {
                                   const auto n = static_cast<int>(c.size());
-                                  return n < options.min_points || n > options.max_points;
+                                  return n < options.min_points || n > options.max_points ||
+                                         !StandsOnPlane(cloud, c, frame, footprint, options);
                                 }),
                  clusters.end());
   std::stable_sort(clusters.begin(), clusters.end(),

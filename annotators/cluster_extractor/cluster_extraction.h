@@ -15,12 +15,19 @@ struct ClusterOptions {
   float tolerance = 0.015f;
   int min_points = 100;
   int max_points = 500000;
+  // Objects near the edge of the view stand where the visible table is not:
+  // a cluster is also kept when its base touches the plane (lowest point
+  // within base_height) and its centroid is within hull_margin of the hull.
+  float hull_margin = 0.1f;
+  float base_height = 0.03f;
 };
 
 // Object hypotheses on a supporting plane: the points between min_height and
-// max_height above it whose projection falls inside its hull, split into
-// connected components. Organized clouds connect 8-neighbour pixels; other
-// clouds use PCL's Euclidean clustering. Largest first.
+// max_height above it, split into connected components (8-neighbour pixels
+// on organized clouds, PCL's Euclidean clustering otherwise), keeping the
+// components that stand on the plane: at least half of their points project
+// inside its hull, or their base touches it near the hull (see hull_margin).
+// Largest first.
 std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eigen::Vector4f& plane,
                                               const std::vector<Eigen::Vector3f>& hull,
                                               const ClusterOptions& options);

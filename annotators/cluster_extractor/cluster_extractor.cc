@@ -8,8 +8,9 @@ namespace percas::annotators {
 class ClusterExtractor final : public Annotator {
  public:
   static void Declare(AnnotatorSpec<ClusterExtractor>& spec) {
-    spec.Doc("Object hypotheses: the points standing on the support plane, inside its hull, split "
-             "into connected clusters. Frames without a support plane get none.");
+    spec.Doc("Object hypotheses: connected clusters of the points above the support plane that "
+             "stand on it (mostly over its hull, or touching it near the hull). Frames without a "
+             "support plane get none.");
     spec.Reads(View::kCloud).Reads<Plane>().Writes(View::kHypotheses);
     spec.Param("min_height", &ClusterExtractor::min_height_, "lowest point height above the plane, metres")
         .Range(0.0, 1.0);
@@ -20,6 +21,10 @@ class ClusterExtractor final : public Annotator {
         .Range(0.001, 0.5);
     spec.Param("min_points", &ClusterExtractor::min_points_, "smallest hypothesis, points").Range(1, 1e7);
     spec.Param("max_points", &ClusterExtractor::max_points_, "largest hypothesis, points").Range(1, 1e8);
+    spec.Param("hull_margin", &ClusterExtractor::hull_margin_,
+               "a cluster mostly outside the plane's hull is kept when its base touches the plane and "
+               "its centroid is this close to the hull, metres (objects at the edge of the view)")
+        .Range(0.0, 2.0);
   }
 
   Status Open() override {
@@ -40,6 +45,7 @@ class ClusterExtractor final : public Annotator {
     options.tolerance = static_cast<float>(tolerance_);
     options.min_points = static_cast<int>(min_points_);
     options.max_points = static_cast<int>(max_points_);
+    options.hull_margin = static_cast<float>(hull_margin_);
     const PointCloud& cloud = cas.RequireCloud();
     for (auto& indices : ExtractClusters(cloud, support->coefficients, support->hull, options)) {
       const Roi roi = cloud.organized() ? RoiOf(indices, cloud.width()) : Roi{};
@@ -54,6 +60,7 @@ class ClusterExtractor final : public Annotator {
   double tolerance_ = 0.015;
   std::int64_t min_points_ = 100;
   std::int64_t max_points_ = 500000;
+  double hull_margin_ = 0.1;
 };
 
 PERCAS_REGISTER_ANNOTATOR(ClusterExtractor, "ClusterExtractor");

@@ -43,14 +43,18 @@ void EstimateNormals(PointCloud& cloud, const NormalEstimationOptions& options) 
   }
 
   auto& out = cloud.EnableNormals();
-  auto& curvature = cloud.Attribute("curvature");
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const auto& n = normals.points[i];
     Eigen::Vector3f v(n.normal_x, n.normal_y, n.normal_z);
     // Integral images do not always flip towards the viewpoint.
     if (v.allFinite() && v.dot(cloud.positions()[i]) > 0) v = -v;
     out[i] = v;
-    curvature[i] = n.curvature;
+  }
+  // Integral-image gradients leave curvature undefined (NaN): only the
+  // k-NN path has one to store.
+  if (!cloud.organized()) {
+    auto& curvature = cloud.Attribute("curvature");
+    for (std::size_t i = 0; i < cloud.size(); ++i) curvature[i] = normals.points[i].curvature;
   }
 }
 

@@ -16,7 +16,8 @@ struct NormalEstimationOptions {
 };
 
 // Fills cloud.normals() (unit, towards the sensor at the origin; NaN where
-// none can be estimated) and the "curvature" attribute.
+// none can be estimated); unorganized clouds also get the "curvature"
+// attribute (surface variation of the neighbourhood).
 void EstimateNormals(PointCloud& cloud, const NormalEstimationOptions& options);
 
 }  // namespace percas::annotators

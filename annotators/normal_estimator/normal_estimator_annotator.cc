@@ -8,7 +8,7 @@ class NormalEstimator final : public Annotator {
  public:
   static void Declare(AnnotatorSpec<NormalEstimator>& spec) {
     spec.Doc("Per-point surface normals towards the sensor: integral images on organized clouds, "
-             "k nearest neighbours otherwise. Also writes the 'curvature' point attribute.");
+             "k nearest neighbours otherwise (which also writes the 'curvature' point attribute).");
     spec.Reads(View::kCloud).Writes(View::kNormals);
     spec.Param("max_depth_change_factor", &NormalEstimator::max_depth_change_factor_,
                "organized: relative depth jump that stops smoothing across an edge")

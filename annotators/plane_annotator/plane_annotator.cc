@@ -16,6 +16,9 @@ class PlaneAnnotator final : public Annotator {
     spec.Param("angular_threshold_deg", &PlaneAnnotator::angular_threshold_deg_,
                "normals within this angle grow one segment").Range(0.5, 30);
     spec.Param("distance_threshold", &PlaneAnnotator::distance_threshold_, "metres").Range(0.001, 0.2);
+    spec.Param("max_curvature", &PlaneAnnotator::max_curvature_,
+               "points more curved than this start no plane (noisy far points need more than PCL's 0.001)")
+        .Range(0.0001, 1.0);
     spec.Param("min_support_height", &PlaneAnnotator::min_support_height_,
                "with a camera pose: lowest world height of a support, metres").Range(-10, 10);
     spec.Param("max_support_height", &PlaneAnnotator::max_support_height_,
@@ -36,6 +39,7 @@ class PlaneAnnotator final : public Annotator {
     options.min_inliers = static_cast<int>(min_inliers_);
     options.angular_threshold_deg = angular_threshold_deg_;
     options.distance_threshold = distance_threshold_;
+    options.max_curvature = max_curvature_;
     options.min_support_height = min_support_height_;
     options.max_support_height = max_support_height_;
     options.floor_max_height = floor_max_height_;
@@ -54,6 +58,7 @@ class PlaneAnnotator final : public Annotator {
   std::int64_t min_inliers_ = 2000;
   double angular_threshold_deg_ = 3.0;
   double distance_threshold_ = 0.02;
+  double max_curvature_ = 0.01;
   double min_support_height_ = 0.3;
   double max_support_height_ = 1.6;
   double floor_max_height_ = 0.2;

@@ -102,6 +102,29 @@ void AssignRolesWithoutPose(std::vector<DetectedPlane>& planes, const PlaneDetec
   }
 }
 
+// Segments stop where normal noise grows (far points), so each plane takes
+// every point of the frame that lies on it: within the depth-scaled distance
+// threshold and with a normal that agrees within 30°.
+void CollectInliers(const PointCloud& cloud, DetectedPlane& plane, double distance_threshold) {
+  const Eigen::Vector3f n = plane.coefficients.head<3>();
+  const float d = plane.coefficients[3];
+  const float cos_limit = 0.866f;
+  std::vector<int> inliers;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& p = cloud.positions()[i];
+    if (!PointCloud::IsValid(p)) continue;
+    const float limit = static_cast<float>(distance_threshold) * std::max(1.f, p.z());
+    if (std::abs(n.dot(p) + d) > limit) continue;
+    const auto& normal = cloud.normals()[i];
+    if (normal.allFinite() && normal.dot(n) < cos_limit) continue;
+    inliers.push_back(static_cast<int>(i));
+  }
+  if (inliers.size() >= plane.inliers.size()) {
+    plane.inliers = std::move(inliers);
+    plane.coefficients = FitPlane(cloud, plane.inliers);
+  }
+}
+
 }  // namespace
 
 std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
@@ -120,7 +143,9 @@ std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const auto& n = cloud.normals()[i];
     normals->points[i] = pcl::Normal(n.x(), n.y(), n.z());
-    normals->points[i].curvature = curvature ? (*curvature)[i] : 0.f;
+    // No curvature (integral-image normals): let every point seed a plane.
+    const float c = curvature ? (*curvature)[i] : 0.f;
+    normals->points[i].curvature = std::isfinite(c) ? c : 0.f;
   }
 
   // A fresh segmenter per frame: reusing its label cloud crashes PCL 1.13.
@@ -130,6 +155,7 @@ std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
   segmenter.setMinInliers(static_cast<unsigned>(options.min_inliers));
   segmenter.setAngularThreshold(options.angular_threshold_deg * kDegToRad);
   segmenter.setDistanceThreshold(options.distance_threshold);
+  segmenter.setMaximumCurvature(options.max_curvature);
   std::vector<pcl::ModelCoefficients> coefficients;
   std::vector<pcl::PointIndices> inliers;
   segmenter.segment(coefficients, inliers);
@@ -159,6 +185,7 @@ std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
       same->coefficients = FitPlane(cloud, same->inliers);
     }
   }
+  for (auto& p : planes) CollectInliers(cloud, p, options.distance_threshold);
   std::sort(planes.begin(), planes.end(),
             [](const DetectedPlane& a, const DetectedPlane& b) { return a.inliers.size() > b.inliers.size(); });
 

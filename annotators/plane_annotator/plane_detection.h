@@ -13,6 +13,9 @@ struct PlaneDetectionOptions {
   int min_inliers = 2000;               // smallest plane segment kept, points
   double angular_threshold_deg = 3.0;   // normals within this belong to one segment
   double distance_threshold = 0.02;     // metres
+  // Points whose surface curvature exceeds this start no plane; PCL's default
+  // (0.001) rejects most of a noisy Kinect table beyond a metre.
+  double max_curvature = 0.01;
   double merge_angle_deg = 5.0;         // coplanar segments (split by objects) are merged
   double merge_distance = 0.02;         // metres, difference of plane offsets
   double horizontal_tolerance_deg = 15; // with a camera pose: how far from level a support may tilt
@@ -30,8 +33,8 @@ struct DetectedPlane {
 };
 
 // Planes of an organized cloud with normals (multi-plane segmentation),
-// coplanar segments merged, largest first, each with a convex hull and a
-// role. Exactly one plane is the support when any horizontal plane exists:
+// coplanar segments merged and completed with every point of the frame on
+// them, largest first, each with a convex hull and a role. Exactly one plane is the support when any horizontal plane exists:
 //  - with a camera pose: the largest level plane whose world height lies in
 //    [min_support_height, max_support_height] below the camera; level
 //    planes under floor_max_height are the floor, vertical ones walls;

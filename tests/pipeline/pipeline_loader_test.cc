@@ -159,13 +159,15 @@ TEST_F(PipelineLoader, MissingFileIsNamed) {
 }
 
 TEST_F(PipelineLoader, EveryShippedPipelineValidates) {
+  Registry shipped;
+  shipped.LoadDefaultPlugins();
   int count = 0;
   for (const auto& entry : std::filesystem::directory_iterator(test::SourceDir() + "/pipelines")) {
     if (entry.path().extension() != ".yaml") continue;
     ++count;
-    EXPECT_NO_THROW(LoadPipeline(entry.path().string(), *registry_)) << entry.path();
+    EXPECT_NO_THROW(LoadPipeline(entry.path().string(), shipped)) << entry.path();
   }
-  EXPECT_GE(count, 2);
+  EXPECT_GE(count, 4);
 }
 
 TEST_F(PipelineLoader, ParseParamsForTheTestingHarness) {

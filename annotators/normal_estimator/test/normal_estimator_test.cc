@@ -53,6 +53,8 @@ TEST(NormalEstimation, UnorganizedUsesNeighbours) {
   const float angle = 0.5235988f;
   EXPECT_LT(MeanAngleDeg(cloud, Eigen::Vector3f(0.f, std::sin(angle), -std::cos(angle))), 1.0);
   EXPECT_FALSE(cloud.normals()[7].allFinite());
+  ASSERT_NE(cloud.FindAttribute("curvature"), nullptr);
+  EXPECT_LT((*cloud.FindAttribute("curvature"))[100], 1e-4f);  // a plane is flat
 }
 
 TEST(NormalEstimatorAnnotator, WritesNormalsThroughTheHarness) {
@@ -60,7 +62,7 @@ TEST(NormalEstimatorAnnotator, WritesNormalsThroughTheHarness) {
   Cas cas = test::MakeCas(TiltedPlane(64, 48));
   ASSERT_TRUE(runner.Process(cas).ok());
   EXPECT_TRUE(cas.HasView(View::kNormals));
-  EXPECT_NE(cas.cloud()->FindAttribute("curvature"), nullptr);
+  EXPECT_EQ(cas.cloud()->FindAttribute("curvature"), nullptr);  // undefined for integral images
 }
 
 }  // namespace

@@ -1,0 +1,21 @@
+# The fast perception loop on a tabletop (work in progress: the shape,
+# feature and semantic-location annotators are still to come).
+name: tabletop
+description: Supporting planes, object hypotheses on the table, their colours, boxes and sizes.
+source:
+  type: pcd
+steps:
+  - annotator: NormalEstimator
+    name: normals
+  - annotator: PlaneAnnotator
+    name: planes
+    params:
+      min_inliers: 2000
+  - annotator: ClusterExtractor
+    name: clusters
+    params:
+      min_points: 100
+  - annotator: ColorAnnotator
+    name: color
+  - annotator: GeometryAnnotator
+    name: geometry

@@ -1,0 +1,20 @@
+# The tabletop loop over rgb/ + depth/ PNG directories (see tabletop.yaml).
+name: tabletop_rgbd
+description: Supporting planes, object hypotheses on the table, their colours, boxes and sizes.
+source:
+  type: rgbd
+steps:
+  - annotator: NormalEstimator
+    name: normals
+  - annotator: PlaneAnnotator
+    name: planes
+    params:
+      min_inliers: 2000
+  - annotator: ClusterExtractor
+    name: clusters
+    params:
+      min_points: 100
+  - annotator: ColorAnnotator
+    name: color
+  - annotator: GeometryAnnotator
+    name: geometry
