@@ -2,3 +2,11 @@ find_package(benchmark REQUIRED)
 add_executable(percas_bench_io io_bench.cc)
 target_link_libraries(percas_bench_io PRIVATE percas benchmark::benchmark)
 target_compile_options(percas_bench_io PRIVATE ${PERCAS_WARNINGS})
+
+add_executable(percas_bench_tabletop tabletop_bench.cc)
+target_link_libraries(percas_bench_tabletop PRIVATE percas percas_synth CLI11::CLI11)
+target_compile_definitions(percas_bench_tabletop PRIVATE PERCAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(percas_bench_tabletop PRIVATE ${PERCAS_WARNINGS})
+# It runs the shipped plugins.
+add_dependencies(percas_bench_tabletop normal_estimator plane_annotator cluster_extractor color_annotator
+                 geometry_annotator)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # From a fresh Debian 12 machine to a pipeline run: installs the packages,
-# builds percas, writes a small example scene and runs the default pipeline
+# builds percas, writes a small example scene and runs the tabletop pipeline
 # on it (synthetic frames with ground truth in example-scene/truth/). Results: example-scene/results.jsonl and example-scene/masks/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -8,7 +8,7 @@ scripts/install-deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_UNITY_BUILD=ON
 cmake --build build -j "$(nproc)"
 build/bin/percas synth --out example-scene --frames 3 --seed 1
-build/bin/percas run pipelines/default.yaml --input example-scene/pcd \
+build/bin/percas run pipelines/tabletop.yaml --input example-scene/pcd \
   --output example-scene/results.jsonl --masks example-scene/masks
 echo "results: example-scene/results.jsonl"
 head -n 1 example-scene/results.jsonl
