@@ -1,5 +1,24 @@
 include(${PROJECT_SOURCE_DIR}/cmake/PercasPlugin.cmake)
 
+# percas_annotator(<plugin> ALGORITHM <lib> <sources...> ADAPTER <sources...>
+#                  [LINKS <libs...>] [TEST_LIBRARIES <libs...>] [TEST_PLUGINS <plugins...>])
+# One folder's three parts: the algorithm as a static library (testable
+# without the framework), the plugin adapter, and test/<plugin>_test.cc.
+function(percas_annotator plugin)
+  cmake_parse_arguments(ARG "" "" "ALGORITHM;ADAPTER;LINKS;TEST_LIBRARIES;TEST_PLUGINS" ${ARGN})
+  list(POP_FRONT ARG_ALGORITHM algorithm)
+  add_library(${algorithm} STATIC ${ARG_ALGORITHM})
+  target_include_directories(${algorithm} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${algorithm} PUBLIC ${ARG_LINKS})
+  target_compile_options(${algorithm} PRIVATE ${PERCAS_WARNINGS})
+  percas_add_plugin(${plugin} SOURCES ${ARG_ADAPTER} LIBRARIES ${algorithm})
+  target_compile_options(${plugin} PRIVATE ${PERCAS_WARNINGS})
+  if(PERCAS_BUILD_TESTS)
+    percas_add_test(${plugin}_test test/${plugin}_test.cc LIBRARIES ${algorithm} ${ARG_TEST_LIBRARIES})
+    add_dependencies(${plugin}_test ${plugin} ${ARG_TEST_PLUGINS})
+  endif()
+endfunction()
+
 # One folder per plugin: thin adapter + pure algorithm + tests.
 add_subdirectory(common)
 add_subdirectory(point_counter)

@@ -52,17 +52,14 @@ void ScoreFrame(const synth::RenderedFrame& frame, const Cas& cas, int min_visib
   std::map<std::uint16_t, const Hypothesis*> found;
   for (const auto& h : cas.hypotheses()) {
     ++a.hypotheses;
-    std::map<std::uint16_t, std::int64_t> votes;
-    for (int i : h.indices()) ++votes[labels[i]];
-    const auto best = std::max_element(votes.begin(), votes.end(),
-                                       [](const auto& x, const auto& y) { return x.second < y.second; });
-    if (best->first < synth::kFirstObjectLabel) continue;
-    const double iou = static_cast<double>(best->second) /
-                       static_cast<double>(truth_points[best->first] + static_cast<std::int64_t>(h.indices().size()) -
-                                           best->second);
+    const auto shown = synth::MajorityLabelOf(frame.labels, h.indices());
+    if (shown.label < synth::kFirstObjectLabel) continue;
+    const double iou = static_cast<double>(shown.count) /
+                       static_cast<double>(truth_points[shown.label] + static_cast<std::int64_t>(h.indices().size()) -
+                                           shown.count);
     if (iou < 0.5) continue;
     ++a.hypotheses_true;
-    found[best->first] = &h;
+    found[shown.label] = &h;
   }
   for (const auto& truth : frame.objects) {
     if (truth.visible_points < min_visible) continue;

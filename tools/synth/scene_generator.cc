@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 
@@ -161,6 +162,17 @@ CameraIntrinsics KinectIntrinsics(int width, int height) {
   k.cy = (height - 1) / 2.0;
   k.depth_scale = 0.001;
   return k;
+}
+
+MajorityLabel MajorityLabelOf(const Image& labels, const std::vector<int>& indices) {
+  const auto* values = reinterpret_cast<const std::uint16_t*>(labels.data());
+  std::map<std::uint16_t, std::int64_t> votes;
+  for (int i : indices) ++votes[values[i]];
+  MajorityLabel best;
+  for (const auto& [label, count] : votes) {
+    if (count > best.count) best = MajorityLabel{label, count};
+  }
+  return best;
 }
 
 SizeName SizeClassOfVolume(double litres) {

@@ -94,6 +94,14 @@ SceneSpec RandomScene(std::uint64_t seed, const GeneratorOptions& options = {});
 // the square of depth), millimetre quantisation and missing pixels.
 RenderedFrame Render(const SceneSpec& spec);
 
+// The label most of the given cloud indices carry in a label image, and how
+// many carry it: which rendered object a hypothesis shows.
+struct MajorityLabel {
+  std::uint16_t label = 0;
+  std::int64_t count = 0;
+};
+MajorityLabel MajorityLabelOf(const Image& labels, const std::vector<int>& indices);
+
 // Bounding-box volume class, as the GeometryAnnotator assigns it.
 SizeName SizeClassOfVolume(double litres);
 

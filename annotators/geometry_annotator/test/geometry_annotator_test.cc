@@ -77,17 +77,13 @@ TEST(GeometryAnnotator, SizeClassesOnSyntheticScenes) {
   int right = 0, total = 0, height_ok = 0;
   for (std::uint64_t seed = 400; seed < 408; ++seed) {
     synth::RenderedFrame frame = synth::Render(synth::RandomScene(seed, {320, 240, 2, 6, false}));
-    const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
     Cas cas = test::MakeCas(std::move(frame.cloud));
     cas.camera_to_world() = frame.spec.camera_to_world;
     for (auto* step : {&normals, &planes, &clusters, &geometry}) ASSERT_TRUE(step->Process(cas).ok());
     for (const auto& h : cas.hypotheses()) {
-      std::map<std::uint16_t, int> votes;
-      for (int i : h.indices()) ++votes[labels[i]];
-      const auto best = std::max_element(votes.begin(), votes.end(),
-                                         [](const auto& a, const auto& b) { return a.second < b.second; });
-      if (best->first < synth::kFirstObjectLabel) continue;
-      const auto& truth = frame.objects[best->first - synth::kFirstObjectLabel];
+      const auto shown = synth::MajorityLabelOf(frame.labels, h.indices());
+      if (shown.label < synth::kFirstObjectLabel) continue;
+      const auto& truth = frame.objects[shown.label - synth::kFirstObjectLabel];
       if (truth.visible_points < 300) continue;  // heavily occluded or cut off by the image border
       ++total;
       right += h.Find<SizeLabel>()->size == truth.size;
