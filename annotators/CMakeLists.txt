@@ -27,6 +27,9 @@ add_subdirectory(plane_annotator)
 add_subdirectory(cluster_extractor)
 add_subdirectory(color_annotator)
 add_subdirectory(geometry_annotator)
+add_subdirectory(primitive_shape_annotator)
+add_subdirectory(sac_model_annotator)
+add_subdirectory(shape_annotator)
 
 install(DIRECTORY ${PERCAS_PLUGIN_OUTPUT_DIRECTORY}/
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR}

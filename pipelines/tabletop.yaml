@@ -1,7 +1,7 @@
-# The fast perception loop on a tabletop (work in progress: the shape,
-# feature and semantic-location annotators are still to come).
+# The fast perception loop on a tabletop (work in progress: the feature,
+# semantic-location and flat-object annotators are still to come).
 name: tabletop
-description: Supporting planes, object hypotheses on the table, their colours, boxes and sizes.
+description: Supporting planes, object hypotheses on the table, their colours, boxes, sizes and shapes.
 source:
   type: pcd
 steps:
@@ -19,3 +19,9 @@ steps:
     name: color
   - annotator: GeometryAnnotator
     name: geometry
+  - annotator: PrimitiveShapeAnnotator
+    name: footprint
+  - annotator: SacModelAnnotator
+    name: primitives
+  - annotator: ShapeAnnotator
+    name: shape

@@ -1,6 +1,6 @@
 # The tabletop loop over rgb/ + depth/ PNG directories (see tabletop.yaml).
 name: tabletop_rgbd
-description: Supporting planes, object hypotheses on the table, their colours, boxes and sizes.
+description: Supporting planes, object hypotheses on the table, their colours, boxes, sizes and shapes.
 source:
   type: rgbd
 steps:
@@ -18,3 +18,9 @@ steps:
     name: color
   - annotator: GeometryAnnotator
     name: geometry
+  - annotator: PrimitiveShapeAnnotator
+    name: footprint
+  - annotator: SacModelAnnotator
+    name: primitives
+  - annotator: ShapeAnnotator
+    name: shape

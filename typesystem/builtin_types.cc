@@ -2,9 +2,11 @@
 
 #include "percas/registry.h"
 #include "percas/typesystem/color_labels.h"
+#include "percas/typesystem/footprint.h"
 #include "percas/typesystem/object_identity.h"
 #include "percas/typesystem/oriented_box.h"
 #include "percas/typesystem/plane.h"
+#include "percas/typesystem/primitive_fit.h"
 #include "percas/typesystem/shape_label.h"
 #include "percas/typesystem/size_label.h"
 
@@ -18,6 +20,8 @@ void RegisterBuiltinTypes(Registry& registry) {
   registry.AddType(MakeTypeInfo<ShapeLabel>(origin));
   registry.AddType(MakeTypeInfo<SizeLabel>(origin));
   registry.AddType(MakeTypeInfo<ObjectIdentity>(origin));
+  registry.AddType(MakeTypeInfo<Footprint>(origin));
+  registry.AddType(MakeTypeInfo<PrimitiveFit>(origin));
 }
 
 }  // namespace percas
