@@ -30,6 +30,7 @@ add_subdirectory(geometry_annotator)
 add_subdirectory(primitive_shape_annotator)
 add_subdirectory(sac_model_annotator)
 add_subdirectory(shape_annotator)
+add_subdirectory(flat_object_annotator)
 
 install(DIRECTORY ${PERCAS_PLUGIN_OUTPUT_DIRECTORY}/
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR}

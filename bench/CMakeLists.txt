@@ -9,4 +9,5 @@ target_compile_definitions(percas_bench_tabletop PRIVATE PERCAS_SOURCE_DIR="${PR
 target_compile_options(percas_bench_tabletop PRIVATE ${PERCAS_WARNINGS})
 # It runs the shipped plugins.
 add_dependencies(percas_bench_tabletop normal_estimator plane_annotator cluster_extractor color_annotator
-                 geometry_annotator primitive_shape_annotator sac_model_annotator shape_annotator)
+                 geometry_annotator primitive_shape_annotator sac_model_annotator shape_annotator
+                 flat_object_annotator)

@@ -176,7 +176,8 @@ int main(int argc, char** argv) {
     const std::string min_inliers = std::to_string(std::max(200, static_cast<int>(2000 * area)));
     const std::string min_points = std::to_string(std::max(30, static_cast<int>(100 * area)));
     Engine engine(LoadPipeline(pipeline, registry,
-                               {"planes.min_inliers=" + min_inliers, "clusters.min_points=" + min_points}),
+                               {"planes.min_inliers=" + min_inliers, "clusters.min_points=" + min_points,
+                                "flat_objects.min_points=" + min_points}),
                   registry);
     synth::GeneratorOptions options;
     options.width = width;

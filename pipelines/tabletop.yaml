@@ -1,5 +1,5 @@
-# The fast perception loop on a tabletop (work in progress: the feature,
-# semantic-location and flat-object annotators are still to come).
+# The fast perception loop on a tabletop (work in progress: the feature and
+# semantic-location annotators are still to come).
 name: tabletop
 description: Supporting planes, object hypotheses on the table, their colours, boxes, sizes and shapes.
 source:
@@ -15,6 +15,8 @@ steps:
     name: clusters
     params:
       min_points: 100
+  - annotator: FlatObjectAnnotator
+    name: flat_objects
   - annotator: ColorAnnotator
     name: color
   - annotator: GeometryAnnotator

@@ -14,6 +14,8 @@ steps:
     name: clusters
     params:
       min_points: 100
+  - annotator: FlatObjectAnnotator
+    name: flat_objects
   - annotator: ColorAnnotator
     name: color
   - annotator: GeometryAnnotator

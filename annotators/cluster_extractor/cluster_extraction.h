@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "percas/cas/point_cloud.h"
-#include "percas/cas/roi.h"
+#include "cluster_roi.h"
 
 namespace percas::annotators {
 
@@ -32,7 +32,5 @@ std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eig
                                               const std::vector<Eigen::Vector3f>& hull,
                                               const ClusterOptions& options);
 
-// Pixel bounding box of cloud indices in an organized cloud of this width.
-Roi RoiOf(const std::vector<int>& indices, int width);
 
 }  // namespace percas::annotators

@@ -1,6 +1,6 @@
 # Helpers shared by the tabletop annotators: PCL conversion and plane geometry.
 # Not part of libpercas: the framework stays free of PCL's heavy headers.
-add_library(percas_annotator_common STATIC pcl_bridge.cc plane_geometry.cc)
+add_library(percas_annotator_common STATIC pcl_bridge.cc plane_geometry.cc organized_components.cc cluster_roi.cc)
 target_include_directories(percas_annotator_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(percas_annotator_common PUBLIC percas percas_pcl)
 target_compile_options(percas_annotator_common PRIVATE ${PERCAS_WARNINGS})

@@ -1,0 +1,102 @@
+#include "flat_detection.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+
+#include "organized_components.h"
+#include "plane_geometry.h"
+
+namespace percas::annotators {
+
+std::vector<std::vector<int>> DetectFlatObjects(const PointCloud& cloud, const Eigen::Vector4f& plane,
+                                                const std::vector<Eigen::Vector3f>& hull,
+                                                const std::vector<char>& taken, const FlatObjectOptions& o) {
+  std::vector<std::vector<int>> objects;
+  if (!cloud.organized() || !cloud.has_colors()) return objects;
+  const PlaneFrame frame(plane);
+  std::vector<Eigen::Vector2f> footprint;
+  for (const auto& h : hull) {
+    const Eigen::Vector3f q = frame.ToPlane(h);
+    footprint.emplace_back(q.x(), q.y());
+  }
+  footprint = ConvexHull2D(std::move(footprint));
+
+  // The near-plane points inside the hull, and the plane's colour model from them.
+  std::vector<int> near;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!taken.empty() && taken[i]) continue;
+    const auto& p = cloud.positions()[i];
+    if (!PointCloud::IsValid(p)) continue;
+    const Eigen::Vector3f q = frame.ToPlane(p);
+    if (std::abs(q.z()) > o.max_height) continue;
+    // A flat object's top faces up like the plane; edges and side faces do not.
+    if (cloud.has_normals() && cloud.normals()[i].allFinite() && cloud.normals()[i].dot(frame.normal()) < 0.85f) {
+      continue;
+    }
+    if (InsideConvexPolygon(footprint, Eigen::Vector2f(q.x(), q.y()))) near.push_back(static_cast<int>(i));
+  }
+  if (near.size() < 50) return objects;
+  auto rgb = [&](int i) {
+    const auto& c = cloud.colors()[static_cast<std::size_t>(i)];
+    return Eigen::Vector3d(c[0], c[1], c[2]);
+  };
+  // Median, then covariance of the points near the median: objects are a
+  // minority of the plane and must not widen its colour model.
+  std::array<std::vector<double>, 3> channels;
+  for (int i : near) {
+    for (int ch = 0; ch < 3; ++ch) channels[ch].push_back(rgb(i)[ch]);
+  }
+  Eigen::Vector3d median;
+  for (int ch = 0; ch < 3; ++ch) {
+    auto mid = channels[ch].begin() + static_cast<std::ptrdiff_t>(channels[ch].size() / 2);
+    std::nth_element(channels[ch].begin(), mid, channels[ch].end());
+    median[ch] = *mid;
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  std::size_t n = 0;
+  for (int i : near) {
+    const Eigen::Vector3d c = rgb(i);
+    if ((c - median).cwiseAbs().maxCoeff() > 40) continue;
+    mean += c;
+    covariance += c * c.transpose();
+    ++n;
+  }
+  if (n < 50) return objects;
+  mean /= static_cast<double>(n);
+  covariance = covariance / static_cast<double>(n) - mean * mean.transpose();
+  covariance += Eigen::Matrix3d::Identity() * 4.0;  // a floor: a perfectly uniform plane still has noise
+  const Eigen::Matrix3d inverse = covariance.inverse();
+
+  std::vector<char> mask(cloud.size(), 0);
+  const double limit = static_cast<double>(o.min_distance) * o.min_distance;
+  for (int i : near) {
+    const Eigen::Vector3d d = rgb(i) - mean;
+    mask[static_cast<std::size_t>(i)] = d.dot(inverse * d) > limit;
+  }
+  // A component touching a hypothesis is that object's base (below the
+  // clusters' height band), not an object of its own.
+  auto touches_taken = [&](const std::vector<int>& component) {
+    if (taken.empty()) return false;
+    const int w = cloud.width(), h = cloud.height();
+    for (int i : component) {
+      const int u = i % w, v = i / w;
+      for (int dv = -2; dv <= 2; ++dv) {
+        for (int du = -2; du <= 2; ++du) {
+          const int nu = u + du, nv = v + dv;
+          if (nu >= 0 && nu < w && nv >= 0 && nv < h && taken[static_cast<std::size_t>(nv) * w + nu]) return true;
+        }
+      }
+    }
+    return false;
+  };
+  for (auto& component : OrganizedComponents(cloud, mask, o.tolerance)) {
+    if (static_cast<int>(component.size()) >= o.min_points && !touches_taken(component)) {
+      objects.push_back(std::move(component));
+    }
+  }
+  std::stable_sort(objects.begin(), objects.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  return objects;
+}
+
+}  // namespace percas::annotators

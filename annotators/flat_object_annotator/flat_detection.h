@@ -1,0 +1,27 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "percas/cas/point_cloud.h"
+
+namespace percas::annotators {
+
+struct FlatObjectOptions {
+  float max_height = 0.02f;       // flat objects lie within this of the plane, metres
+  float min_distance = 4.0f;      // colour distance from the plane's colour, in standard deviations
+  float tolerance = 0.015f;       // neighbours closer than tolerance · max(1, depth) connect
+  int min_points = 100;
+};
+
+// Flat objects on a plane (cutlery, paper): points near the plane, facing
+// up like it, inside its hull, not already in a hypothesis, whose colour lies
+// more than min_distance standard deviations (Mahalanobis, RGB) from the
+// colour of the plane's own near points, split into connected components.
+// Components within 2 pixels of an existing hypothesis are its base and are
+// dropped. Largest first.
+std::vector<std::vector<int>> DetectFlatObjects(const PointCloud& cloud, const Eigen::Vector4f& plane,
+                                                const std::vector<Eigen::Vector3f>& hull,
+                                                const std::vector<char>& taken, const FlatObjectOptions& options);
+
+}  // namespace percas::annotators
