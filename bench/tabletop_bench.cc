@@ -8,6 +8,7 @@
 // the targets are compared in docs/benchmarks.md, not asserted here.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -159,7 +160,9 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 10000;
   int width = 640, height = 480;
   std::string pipeline = std::string(PERCAS_SOURCE_DIR) + "/pipelines/tabletop.yaml";
-  std::string mosd = std::string(PERCAS_SOURCE_DIR) + "/../shared/data/real/mosd-learn";
+  const char* shared = std::getenv("PERCAS_SHARED_DATA");
+  std::string mosd = (shared ? std::string(shared) : std::string(PERCAS_SOURCE_DIR) + "/../shared/data") +
+                     "/real/mosd-learn";
   app.add_option("--scenes", scenes, "generated scenes")->check(CLI::Range(1, 100000));
   app.add_option("--seed", seed, "first scene's seed");
   app.add_option("--width", width)->check(CLI::Range(64, 4096));

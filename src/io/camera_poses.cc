@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <vector>
 
@@ -60,6 +61,49 @@ CameraPoses CameraPoses::ReadIfPresent(const std::string& path) {
 std::optional<Eigen::Isometry3d> CameraPoses::Find(const std::string& stem, std::size_t index) const {
   if (auto it = poses_.find(stem); it != poses_.end()) return it->second;
   if (index < ordered_.size()) return ordered_[index];
+  return std::nullopt;
+}
+
+Eigen::Isometry3d ReadViewpointFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw IoError(path + ": cannot open the viewpoint file");
+  std::map<std::string, double> values;  // "section.key"
+  std::string line, section;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.size() > 2 && line.front() == '[' && line.back() == ']') {
+      section = line.substr(1, line.size() - 2);
+      continue;
+    }
+    const auto eq = line.find('=');
+    if (eq == std::string::npos || (section != "translation" && section != "rotation")) continue;
+    char* end = nullptr;
+    const std::string value = line.substr(eq + 1);
+    const double v = std::strtod(value.c_str(), &end);
+    if (end == value.c_str()) throw IoError(path + ": [" + section + "] " + line.substr(0, eq) + " is not a number");
+    values[section + "." + line.substr(0, eq)] = v;
+  }
+  auto get = [&](const char* key) {
+    auto it = values.find(key);
+    if (it == values.end()) throw IoError(path + ": missing " + std::string(key));
+    return it->second;
+  };
+  const Eigen::Quaterniond q(get("rotation.w"), get("rotation.x"), get("rotation.y"), get("rotation.z"));
+  if (!(q.norm() > 0.9 && q.norm() < 1.1)) {
+    throw IoError(path + ": the rotation is not a unit quaternion (|q| = " + std::to_string(q.norm()) + ")");
+  }
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = q.normalized().toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(get("translation.x"), get("translation.y"), get("translation.z"));
+  return pose;
+}
+
+std::optional<Eigen::Isometry3d> FindViewpointFile(const std::string& directory, const std::string& stem) {
+  const std::filesystem::path dir(directory);
+  std::error_code ec;
+  for (const std::string& name : {stem + ".vp", "viewpoint_" + stem + ".vp"}) {
+    if (std::filesystem::exists(dir / name, ec)) return ReadViewpointFile((dir / name).string());
+  }
   return std::nullopt;
 }
 

@@ -54,6 +54,7 @@ Cas PcdSource::Read(std::size_t index) const {
     cas.color() = std::move(color);
   }
   cas.camera_to_world() = poses_.Find(stem, index);
+  if (!cas.camera_to_world()) cas.camera_to_world() = FindViewpointFile(fs::path(path).parent_path().string(), stem);
   return cas;
 }
 

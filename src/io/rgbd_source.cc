@@ -173,6 +173,7 @@ Cas RgbdSource::Read(std::size_t index) const {
   cas.intrinsics() = k;
   cas.cloud() = std::move(cloud);
   cas.camera_to_world() = poses_.Find(paths.stem, index);
+  if (!cas.camera_to_world()) cas.camera_to_world() = FindViewpointFile(directory_, paths.stem);
   return cas;
 }
 

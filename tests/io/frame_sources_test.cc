@@ -65,6 +65,24 @@ TEST(PcdSource, MissingInputsAreNamed) {
   EXPECT_THROW(PcdSource({empty}), IoError);
 }
 
+TEST(PcdSource, ViewpointSidecarFiles) {
+  const auto dir = test::TempDir("pcd_source_vp");
+  WritePcd(dir + "/a.pcd", test::MakePlaneCloud(2, 2, 1.f), PcdEncoding::kBinary);
+  WritePcd(dir + "/b.pcd", test::MakePlaneCloud(2, 2, 1.f), PcdEncoding::kBinary);
+  test::WriteTextFile(dir + "/a.vp", "[translation]\nx=1\ny=2\nz=3\n[rotation]\nx=0\ny=0\nz=0\nw=1\n");
+  test::WriteTextFile(dir + "/b.vp", "[translation]\nx=1\ny=2\n[rotation]\nx=0\ny=0\nz=0\nw=1\n");
+  PcdSource source({dir});
+  const Cas a = source.Read(0);
+  ASSERT_TRUE(a.camera_to_world().has_value());
+  EXPECT_TRUE(a.camera_to_world()->translation().isApprox(Eigen::Vector3d(1, 2, 3)));
+  try {
+    source.Read(1);
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_STREQ(e.what(), (dir + "/b.vp: missing translation.z").c_str());
+  }
+}
+
 TEST(PcdSource, MalformedPoseFileNamesTheLine) {
   const auto dir = test::TempDir("pcd_source_poses");
   WritePcd(dir + "/a.pcd", test::MakePlaneCloud(2, 2, 1.f), PcdEncoding::kBinary);
@@ -161,12 +179,16 @@ TEST(RgbdReal, SlambookSequenceWithOrderedPoses) {
   ASSERT_TRUE(source.Read(4).camera_to_world().has_value());
 }
 
-TEST(RgbdReal, RoboSherlockKitchenFlatLayout) {
+TEST(RgbdReal, RoboSherlockKitchenFlatLayoutWithViewpointFile) {
   PERCAS_REQUIRE_SHARED(dir, "real/robosherlock-kitchen");
   RgbdSource source(dir);
   ASSERT_EQ(source.size(), 1u);
   const Cas cas = source.Read(0);
   EXPECT_EQ(cas.stamp_ns(), 1522249987296654516LL);
+  ASSERT_TRUE(cas.camera_to_world().has_value());  // from viewpoint_<stem>.vp
+  EXPECT_NEAR(cas.camera_to_world()->translation().z(), 1.760803, 1e-6);
+  // The PR2's Kinect looks down: its optical z axis points below the horizon.
+  EXPECT_LT(cas.camera_to_world()->linear().col(2).z(), -0.3);
   EXPECT_EQ(cas.cloud()->width(), 640);
   EXPECT_GT(cas.cloud()->CountValid(), 100000u);
 }

@@ -32,4 +32,13 @@ class CameraPoses {
 // Reads poses.txt, or else pose.txt, from a directory (none when neither exists).
 CameraPoses ReadPosesBeside(const std::string& directory);
 
+// A RoboSherlock viewpoint file: INI sections [translation] x y z and
+// [rotation] x y z w, the camera's optical frame in the map frame.
+// Throws IoError naming the file and the missing key.
+Eigen::Isometry3d ReadViewpointFile(const std::string& path);
+
+// The pose of one frame from a sidecar viewpoint file in `directory`:
+// <stem>.vp or viewpoint_<stem>.vp; nullopt when there is none.
+std::optional<Eigen::Isometry3d> FindViewpointFile(const std::string& directory, const std::string& stem);
+
 }  // namespace percas
