@@ -82,12 +82,7 @@ std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eig
                                               const std::vector<Eigen::Vector3f>& hull,
                                               const ClusterOptions& options) {
   const PlaneFrame frame(plane);
-  std::vector<Eigen::Vector2f> footprint;
-  for (const auto& h : hull) {
-    const Eigen::Vector3f q = frame.ToPlane(h);
-    footprint.emplace_back(q.x(), q.y());
-  }
-  footprint = ConvexHull2D(std::move(footprint));
+  const std::vector<Eigen::Vector2f> footprint = HullInPlane(frame, hull);
   const auto mask = HeightBandMask(cloud, frame, options);
   auto clusters = cloud.organized() ? OrganizedComponents(cloud, mask, options.tolerance)
                                     : EuclideanComponents(cloud, mask, options);

@@ -2,6 +2,7 @@
 #include "percas/annotator/annotator_spec.h"
 #include "percas/plugin.h"
 #include "percas/typesystem/plane.h"
+#include "support_plane.h"
 
 namespace percas::annotators {
 
@@ -34,10 +35,7 @@ class ClusterExtractor final : public Annotator {
   }
 
   Status Process(Cas& cas) override {
-    const Plane* support = nullptr;
-    for (const auto* plane : cas.Select<Plane>()) {
-      if (plane->role == PlaneRole::kSupport) support = plane;
-    }
+    const Plane* support = FindSupportPlane(cas);
     if (!support) return Status::Ok();  // nothing to stand on: no hypotheses, not an error
     ClusterOptions options;
     options.min_height = static_cast<float>(min_height_);

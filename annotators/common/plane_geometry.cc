@@ -54,6 +54,16 @@ std::vector<Eigen::Vector2f> ConvexHull2D(std::vector<Eigen::Vector2f> points) {
   return hull;
 }
 
+std::vector<Eigen::Vector2f> HullInPlane(const PlaneFrame& frame, const std::vector<Eigen::Vector3f>& hull) {
+  std::vector<Eigen::Vector2f> points;
+  points.reserve(hull.size());
+  for (const auto& h : hull) {
+    const Eigen::Vector3f q = frame.ToPlane(h);
+    points.emplace_back(q.x(), q.y());
+  }
+  return ConvexHull2D(std::move(points));
+}
+
 bool InsideConvexPolygon(const std::vector<Eigen::Vector2f>& polygon, const Eigen::Vector2f& p) {
   if (polygon.size() < 3) return false;
   for (std::size_t i = 0; i < polygon.size(); ++i) {

@@ -20,6 +20,9 @@ class PlaneFrame {
   Eigen::Vector3f n_, u_, v_, origin_;
 };
 
+// A plane's 3-D hull as the convex polygon of its (u, v) coordinates.
+std::vector<Eigen::Vector2f> HullInPlane(const PlaneFrame& frame, const std::vector<Eigen::Vector3f>& hull);
+
 // Convex hull (Andrew's monotone chain), counter-clockwise, no repeated
 // first point. Fewer than 3 distinct points come back as they are.
 std::vector<Eigen::Vector2f> ConvexHull2D(std::vector<Eigen::Vector2f> points);

@@ -14,12 +14,7 @@ std::vector<std::vector<int>> DetectFlatObjects(const PointCloud& cloud, const E
   std::vector<std::vector<int>> objects;
   if (!cloud.organized() || !cloud.has_colors()) return objects;
   const PlaneFrame frame(plane);
-  std::vector<Eigen::Vector2f> footprint;
-  for (const auto& h : hull) {
-    const Eigen::Vector3f q = frame.ToPlane(h);
-    footprint.emplace_back(q.x(), q.y());
-  }
-  footprint = ConvexHull2D(std::move(footprint));
+  const std::vector<Eigen::Vector2f> footprint = HullInPlane(frame, hull);
 
   // The near-plane points inside the hull, and the plane's colour model from them.
   std::vector<int> near;

@@ -3,6 +3,7 @@
 #include "percas/annotator/annotator_spec.h"
 #include "percas/plugin.h"
 #include "percas/typesystem/plane.h"
+#include "support_plane.h"
 
 namespace percas::annotators {
 
@@ -23,10 +24,7 @@ class FlatObjectAnnotator final : public Annotator {
   }
 
   Status Process(Cas& cas) override {
-    const Plane* support = nullptr;
-    for (const auto* p : cas.Select<Plane>()) {
-      if (p->role == PlaneRole::kSupport) support = p;
-    }
+    const Plane* support = FindSupportPlane(cas);
     if (!support) return Status::Ok();
     const PointCloud& cloud = cas.RequireCloud();
     std::vector<char> taken(cloud.size(), 0);

@@ -3,6 +3,7 @@
 #include "percas/plugin.h"
 #include "percas/typesystem/oriented_box.h"
 #include "percas/typesystem/plane.h"
+#include "support_plane.h"
 
 namespace percas::annotators {
 
@@ -16,13 +17,7 @@ class GeometryAnnotator final : public Annotator {
   }
 
   Status Process(Cas& cas) override {
-    const Annotation* support = nullptr;
-    for (const auto& a : cas.scene_annotations()) {
-      if (a.value->type_name() == Plane::kTypeName &&
-          static_cast<const Plane&>(*a.value).role == PlaneRole::kSupport) {
-        support = &a;
-      }
-    }
+    const Annotation* support = FindSupportPlaneAnnotation(cas);
     if (!support) return Status::Ok();  // hypotheses need a plane to stand on
     const auto& plane = static_cast<const Plane&>(*support->value);
     const PointCloud& cloud = cas.RequireCloud();

@@ -2,6 +2,7 @@
 #include "percas/annotator/annotator_spec.h"
 #include "percas/plugin.h"
 #include "percas/typesystem/plane.h"
+#include "support_plane.h"
 
 namespace percas::annotators {
 
@@ -24,10 +25,7 @@ class PrimitiveShapeAnnotator final : public Annotator {
   }
 
   Status Process(Cas& cas) override {
-    const Plane* support = nullptr;
-    for (const auto* p : cas.Select<Plane>()) {
-      if (p->role == PlaneRole::kSupport) support = p;
-    }
+    const Plane* support = FindSupportPlane(cas);
     if (!support) return Status::Ok();
     FootprintOptions options;
     options.flat_height = static_cast<float>(flat_height_);

@@ -42,6 +42,24 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr Points(const PointCloud& cloud, const std::v
   return out;
 }
 
+struct Consensus {
+  pcl::Indices inliers;
+  Eigen::VectorXf coefficients;
+};
+
+// RANSAC with the model; nullopt when it finds none with enough coefficients.
+std::optional<Consensus> Run(const pcl::SampleConsensusModel<pcl::PointXYZ>::Ptr& model, const PrimitiveFitOptions& o,
+                             int coefficients) {
+  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, o.distance);
+  ransac.setMaxIterations(o.iterations);
+  if (!ransac.computeModel()) return std::nullopt;
+  Consensus out;
+  ransac.getInliers(out.inliers);
+  ransac.getModelCoefficients(out.coefficients);
+  if (out.coefficients.size() < coefficients) return std::nullopt;
+  return out;
+}
+
 }  // namespace
 
 std::optional<ModelFit> FitSphere(const PointCloud& cloud, const std::vector<int>& indices,
@@ -50,17 +68,12 @@ std::optional<ModelFit> FitSphere(const PointCloud& cloud, const std::vector<int
   if (sample.size() < 10) return std::nullopt;
   auto model = std::make_shared<pcl::SampleConsensusModelSphere<pcl::PointXYZ>>(Points(cloud, sample));
   model->setRadiusLimits(o.min_radius, o.max_radius);
-  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, o.distance);
-  ransac.setMaxIterations(o.iterations);
-  if (!ransac.computeModel()) return std::nullopt;
-  pcl::Indices inliers;
-  ransac.getInliers(inliers);
-  Eigen::VectorXf c;
-  ransac.getModelCoefficients(c);
-  if (c.size() < 4) return std::nullopt;
+  const auto consensus = Run(model, o, 4);
+  if (!consensus) return std::nullopt;
+  const Eigen::VectorXf& c = consensus->coefficients;
   ModelFit fit;
   fit.model = PrimitiveModel::kSphere;
-  fit.inlier_ratio = static_cast<float>(inliers.size()) / static_cast<float>(sample.size());
+  fit.inlier_ratio = static_cast<float>(consensus->inliers.size()) / static_cast<float>(sample.size());
   fit.center = c.head<3>();
   fit.radius = c[3];
   return fit;
@@ -82,17 +95,12 @@ std::optional<ModelFit> FitCylinder(const PointCloud& cloud, const std::vector<i
   model->setRadiusLimits(o.min_radius, o.max_radius);
   model->setAxis(up);
   model->setEpsAngle(o.axis_tolerance_deg * kDegToRad);
-  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, o.distance);
-  ransac.setMaxIterations(o.iterations);
-  if (!ransac.computeModel()) return std::nullopt;
-  pcl::Indices inliers;
-  ransac.getInliers(inliers);
-  Eigen::VectorXf c;
-  ransac.getModelCoefficients(c);
-  if (c.size() < 7) return std::nullopt;
+  const auto consensus = Run(model, o, 7);
+  if (!consensus) return std::nullopt;
+  const Eigen::VectorXf& c = consensus->coefficients;
   ModelFit fit;
   fit.model = PrimitiveModel::kCylinder;
-  fit.inlier_ratio = static_cast<float>(inliers.size()) / static_cast<float>(sample.size());
+  fit.inlier_ratio = static_cast<float>(consensus->inliers.size()) / static_cast<float>(sample.size());
   fit.center = c.head<3>();
   fit.axis = c.segment<3>(3).normalized();
   fit.radius = c[6];

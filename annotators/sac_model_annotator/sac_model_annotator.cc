@@ -2,6 +2,7 @@
 #include "percas/plugin.h"
 #include "percas/typesystem/footprint.h"
 #include "percas/typesystem/plane.h"
+#include "support_plane.h"
 #include "primitive_fitting.h"
 
 namespace percas::annotators {
@@ -21,10 +22,7 @@ class SacModelAnnotator final : public Annotator {
   }
 
   Status Process(Cas& cas) override {
-    const Plane* support = nullptr;
-    for (const auto* p : cas.Select<Plane>()) {
-      if (p->role == PlaneRole::kSupport) support = p;
-    }
+    const Plane* support = FindSupportPlane(cas);
     if (!support) return Status::Ok();
     PrimitiveFitOptions options;
     options.distance = static_cast<float>(distance_);

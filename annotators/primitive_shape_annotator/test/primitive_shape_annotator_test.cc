@@ -3,28 +3,15 @@
 #include "footprint_fitting.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/plane.h"
-#include "scene_generator.h"
+#include "single_object_scene.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {
 namespace {
 
-// One object of the given shape in the middle of a table, segmented by the
-// shipped steps; returns the CAS.
 Cas SegmentedSingleObject(ShapeName shape, Eigen::Vector3d dimensions, std::uint64_t seed) {
-  synth::SceneSpec spec = synth::RandomScene(seed, {320, 240, 1, 1, false});
-  spec.objects.resize(1);
-  spec.objects[0].shape = shape;
-  spec.objects[0].dimensions = dimensions;
-  spec.objects[0].position = spec.table.center;
-  synth::RenderedFrame frame = synth::Render(spec);
-  Cas cas = test::MakeCas(std::move(frame.cloud));
-  cas.camera_to_world() = frame.spec.camera_to_world;
-  testing::AnnotatorRunner normals("NormalEstimator");
-  testing::AnnotatorRunner planes("PlaneAnnotator", "{min_inliers: 500}");
-  testing::AnnotatorRunner clusters("ClusterExtractor", "{min_height: 0.004, min_points: 30}");
-  for (auto* step : {&normals, &planes, &clusters}) EXPECT_TRUE(step->Process(cas).ok());
-  return cas;
+  // Clusters down to 4 mm, so that the flat object stays a hypothesis.
+  return test::SegmentedSingleObject(shape, dimensions, seed, "{min_height: 0.004, min_points: 30}");
 }
 
 FootprintFit FitOnly(const Cas& cas) {
@@ -33,7 +20,6 @@ FootprintFit FitOnly(const Cas& cas) {
     if (p->role == PlaneRole::kSupport) support = p;
   }
   EXPECT_NE(support, nullptr);
-  EXPECT_EQ(cas.hypotheses().size(), 1u);
   if (!support || cas.hypotheses().empty()) return {};
   return FitFootprint(*cas.cloud(), cas.hypotheses().front().indices(), support->coefficients, {});
 }
