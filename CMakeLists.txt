@@ -39,6 +39,10 @@ if(PERCAS_SANITIZE)
   # GCC 12 reports false maybe-uninitialized warnings inside libstdc++'s
   # std::regex and std::function when instrumenting; the normal build keeps it.
   list(APPEND PERCAS_WARNINGS -Wno-maybe-uninitialized)
+  # Under ASan, Eigen stops trusting glibc's malloc alignment and frees with
+  # its own scheme, but Debian's (uninstrumented) PCL allocates the dynamic
+  # matrices it hands back with plain malloc. Keep both sides on one scheme.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
