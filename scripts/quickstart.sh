@@ -10,5 +10,5 @@ cmake --build build -j "$(nproc)"
 build/bin/percas synth --out example-scene --frames 3 --seed 1
 build/bin/percas run pipelines/tabletop.yaml --input example-scene/pcd \
   --output example-scene/results.jsonl --masks example-scene/masks
-echo "results: example-scene/results.jsonl"
-head -n 1 example-scene/results.jsonl
+echo "results: example-scene/results.jsonl ($(wc -l < example-scene/results.jsonl) frames, one JSON object per line; see docs/output.md)"
+echo "ground truth: example-scene/truth/, masks: example-scene/masks/"
