@@ -54,6 +54,13 @@ std::vector<Eigen::Vector2f> ConvexHull2D(std::vector<Eigen::Vector2f> points) {
   return hull;
 }
 
+float TopHeight(std::vector<float>& heights) {
+  if (heights.empty()) return 0.f;
+  const auto top = heights.begin() + static_cast<std::ptrdiff_t>((heights.size() - 1) * 99 / 100);
+  std::nth_element(heights.begin(), top, heights.end());
+  return *top;
+}
+
 std::vector<Eigen::Vector2f> HullInPlane(const PlaneFrame& frame, const std::vector<Eigen::Vector3f>& hull) {
   std::vector<Eigen::Vector2f> points;
   points.reserve(hull.size());

@@ -20,6 +20,11 @@ class PlaneFrame {
   Eigen::Vector3f n_, u_, v_, origin_;
 };
 
+// The height an object reaches above its plane: the 99th percentile of its
+// points' heights, so that single outliers do not stretch it. Reorders
+// `heights`; 0 when empty.
+float TopHeight(std::vector<float>& heights);
+
 // A plane's 3-D hull as the convex polygon of its (u, v) coordinates.
 std::vector<Eigen::Vector2f> HullInPlane(const PlaneFrame& frame, const std::vector<Eigen::Vector3f>& hull);
 

@@ -23,9 +23,7 @@ BoxFit FitBoxOnPlane(const PointCloud& cloud, const std::vector<int>& indices, c
     heights.push_back(q.z());
   }
   fit.centroid = (sum / static_cast<double>(indices.size())).cast<float>();
-  const auto top = heights.begin() + static_cast<std::ptrdiff_t>((heights.size() - 1) * 99 / 100);
-  std::nth_element(heights.begin(), top, heights.end());
-  const float height = std::max(0.f, *top);
+  const float height = std::max(0.f, TopHeight(heights));
 
   const Rectangle2D rect = MinAreaRectangle(ConvexHull2D(std::move(footprint)));
   const Eigen::Vector3f x = (rect.axis.x() * frame.u() + rect.axis.y() * frame.v()).normalized();

@@ -39,9 +39,7 @@ FootprintFit FitFootprint(const PointCloud& cloud, const std::vector<int>& indic
       side->push_back(pcl::PointXYZ(q.x(), q.y(), 0.f));
     }
   }
-  const auto top = heights.begin() + static_cast<std::ptrdiff_t>((heights.size() - 1) * 99 / 100);
-  std::nth_element(heights.begin(), top, heights.end());
-  fit.height = *top;
+  fit.height = TopHeight(heights);
   if (fit.height < o.flat_height) {
     fit.shape = FootprintShape::kFlat;
     return fit;
