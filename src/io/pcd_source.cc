@@ -26,21 +26,30 @@ PcdSource::PcdSource(const std::vector<std::string>& inputs) {
       std::sort(found.begin(), found.end(), [](const std::string& a, const std::string& b) {
         return NaturalLess(fs::path(a).filename().string(), fs::path(b).filename().string());
       });
-      files_.insert(files_.end(), found.begin(), found.end());
-      poses_ = ReadPosesBeside(input);
+      const std::size_t poses = PosesOf(input);
+      for (std::size_t k = 0; k < found.size(); ++k) frames_.push_back({found[k], poses, k});
     } else if (fs::exists(input, ec)) {
-      files_.push_back(input);
+      // A single file: only stem-keyed poses of its directory can name it.
+      frames_.push_back({input, PosesOf(fs::path(input).parent_path().string()), static_cast<std::size_t>(-1)});
     } else {
       throw IoError(input + ": no such file or directory");
     }
   }
-  if (poses_.size() == 0 && !files_.empty()) {
-    poses_ = ReadPosesBeside(fs::path(files_.front()).parent_path().string());
+}
+
+std::size_t PcdSource::PosesOf(const std::string& directory) {
+  const std::string key = fs::path(directory.empty() ? "." : directory).lexically_normal().string();
+  for (std::size_t k = 0; k < pose_dirs_.size(); ++k) {
+    if (pose_dirs_[k] == key) return k;
   }
+  pose_dirs_.push_back(key);
+  pose_sets_.push_back(ReadPosesBeside(key));
+  return pose_sets_.size() - 1;
 }
 
 Cas PcdSource::Read(std::size_t index) const {
-  const std::string& path = files_.at(index);
+  const Frame& frame = frames_.at(index);
+  const std::string& path = frame.path;
   Cas cas;
   cas.set_source(path);
   const std::string stem = fs::path(path).stem().string();
@@ -53,7 +62,7 @@ Cas PcdSource::Read(std::size_t index) const {
     std::memcpy(color.data(), cloud.colors().data(), color.byte_size());
     cas.color() = std::move(color);
   }
-  cas.camera_to_world() = poses_.Find(stem, index);
+  cas.camera_to_world() = pose_sets_[frame.poses].Find(stem, frame.index_in_dir);
   if (!cas.camera_to_world()) cas.camera_to_world() = FindViewpointFile(fs::path(path).parent_path().string(), stem);
   return cas;
 }

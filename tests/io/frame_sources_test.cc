@@ -54,6 +54,31 @@ TEST(PcdSource, NaturalOrderPosesAndStamps) {
   EXPECT_EQ(source.Read(3).stamp_ns(), 1522249987296654516LL);
 }
 
+TEST(PcdSource, EachDirectoryKeepsItsOwnPoses) {
+  const auto a = test::TempDir("pcd_source_dir_a");
+  const auto b = test::TempDir("pcd_source_dir_b");
+  for (const auto& dir : {a, b}) {
+    for (const char* name : {"f1", "f2"}) {
+      WritePcd(dir + "/" + name + ".pcd", test::MakePlaneCloud(2, 2, 1.f), PcdEncoding::kBinary);
+    }
+  }
+  // Ordered (stem-less) poses: the n-th line is the n-th frame of that directory.
+  test::WriteTextFile(a + "/poses.txt", "1 0 0 0 0 0 1\n2 0 0 0 0 0 1\n");
+  test::WriteTextFile(b + "/poses.txt", "3 0 0 0 0 0 1\n4 0 0 0 0 0 1\n");
+  PcdSource source({a, b});
+  ASSERT_EQ(source.size(), 4u);
+  std::vector<double> x;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const Cas cas = source.Read(i);
+    ASSERT_TRUE(cas.camera_to_world().has_value()) << i;
+    x.push_back(cas.camera_to_world()->translation().x());
+  }
+  EXPECT_EQ(x, (std::vector<double>{1, 2, 3, 4}));
+  // A single file only takes a stem-keyed pose.
+  PcdSource single({a + "/f2.pcd"});
+  EXPECT_FALSE(single.Read(0).camera_to_world().has_value());
+}
+
 TEST(PcdSource, MissingInputsAreNamed) {
   try {
     PcdSource source({"/no/such/dir"});
