@@ -19,13 +19,16 @@ namespace {
 struct Context {
   std::string file;
   std::string key;  // "steps[1].params.min_depth"
+  // False for text that is not a file (a --set value): its YAML marks
+  // would point into the value, not into anything the user can open.
+  bool has_positions = true;
 
-  Context Child(const std::string& k) const { return {file, key.empty() ? k : key + "." + k}; }
-  Context Index(std::size_t i) const { return {file, key + "[" + std::to_string(i) + "]"}; }
+  Context Child(const std::string& k) const { return {file, key.empty() ? k : key + "." + k, has_positions}; }
+  Context Index(std::size_t i) const { return {file, key + "[" + std::to_string(i) + "]", has_positions}; }
 
   SourceLocation Where(const YAML::Node& node) const {
     SourceLocation loc{file, 0, 0};
-    if (node.IsDefined()) {
+    if (has_positions && node.IsDefined()) {
       const auto mark = node.Mark();
       if (!mark.is_null()) {
         loc.line = mark.line + 1;
@@ -192,14 +195,7 @@ void ApplyOverride(PipelineConfig& config, const Registry& registry, const std::
   } catch (const YAML::Exception& e) {
     throw ConfigError(where + ": value is not valid YAML: " + e.msg);
   }
-  try {
-    step->params[param] = ParseParamNode(*decl, value, Context{"--set", ""});
-  } catch (const ConfigError& e) {
-    // Overrides have no file position: drop the "--set:L:C" prefix ParseParamNode adds.
-    std::string message = e.what();
-    const auto colon = message.find(": ");
-    throw ConfigError(where + ": " + message.substr(colon + 2));
-  }
+  step->params[param] = ParseParamNode(*decl, value, Context{where, "", false});
 }
 
 void CheckContracts(const PipelineConfig& config, const Registry& registry) {
@@ -261,7 +257,7 @@ YAML::Node LoadYaml(std::string_view text, const std::string& display_name) {
 }
 
 PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const Registry& registry) {
-  const Context ctx{file, ""};
+  const Context ctx{file, "", true};
   if (!root.IsDefined() || root.IsNull()) throw ConfigError(file + ": the file is empty");
   CheckKeys(root, ctx, {"name", "description", "source", "steps"});
 
@@ -370,7 +366,7 @@ PipelineConfig LoadPipeline(const std::string& path, const Registry& registry,
 
 ParamValues ParseParams(const AnnotatorDescription& annotator, std::string_view yaml_text,
                         const std::string& context) {
-  return ParseParamMap(annotator, LoadYaml(yaml_text, context), Context{context, ""});
+  return ParseParamMap(annotator, LoadYaml(yaml_text, context), Context{context, "", true});
 }
 
 }  // namespace percas
