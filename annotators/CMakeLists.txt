@@ -31,6 +31,9 @@ add_subdirectory(primitive_shape_annotator)
 add_subdirectory(sac_model_annotator)
 add_subdirectory(shape_annotator)
 add_subdirectory(flat_object_annotator)
+add_subdirectory(feature_annotator)
+add_subdirectory(global_feature_annotator)
+add_subdirectory(semantic_location_annotator)
 
 install(DIRECTORY ${PERCAS_PLUGIN_OUTPUT_DIRECTORY}/
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR}

@@ -1,7 +1,8 @@
-# The fast perception loop on a tabletop (work in progress: the feature and
-# semantic-location annotators are still to come).
+# The fast perception loop on a tabletop: supporting planes, object
+# hypotheses and their cheap symbolic facts (docs/annotators.md).
+# tabletop_semantic.yaml adds the semantic-map location.
 name: tabletop
-description: Supporting planes, object hypotheses on the table, their colours, boxes, sizes and shapes.
+description: Supporting planes, object hypotheses on the table, their colours, boxes, sizes, shapes and features.
 source:
   type: pcd
 steps:
@@ -27,3 +28,7 @@ steps:
     name: primitives
   - annotator: ShapeAnnotator
     name: shape
+  - annotator: FeatureAnnotator
+    name: features
+  - annotator: GlobalFeatureAnnotator
+    name: global_features

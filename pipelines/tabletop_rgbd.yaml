@@ -1,6 +1,6 @@
 # The tabletop loop over rgb/ + depth/ PNG directories (see tabletop.yaml).
 name: tabletop_rgbd
-description: Supporting planes, object hypotheses on the table, their colours, boxes, sizes and shapes.
+description: Supporting planes, object hypotheses on the table, their colours, boxes, sizes, shapes and features.
 source:
   type: rgbd
 steps:
@@ -26,3 +26,7 @@ steps:
     name: primitives
   - annotator: ShapeAnnotator
     name: shape
+  - annotator: FeatureAnnotator
+    name: features
+  - annotator: GlobalFeatureAnnotator
+    name: global_features

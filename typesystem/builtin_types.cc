@@ -3,10 +3,13 @@
 #include "percas/registry.h"
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/footprint.h"
+#include "percas/typesystem/global_descriptor.h"
+#include "percas/typesystem/image_features.h"
 #include "percas/typesystem/object_identity.h"
 #include "percas/typesystem/oriented_box.h"
 #include "percas/typesystem/plane.h"
 #include "percas/typesystem/primitive_fit.h"
+#include "percas/typesystem/semantic_location.h"
 #include "percas/typesystem/shape_label.h"
 #include "percas/typesystem/size_label.h"
 
@@ -22,6 +25,9 @@ void RegisterBuiltinTypes(Registry& registry) {
   registry.AddType(MakeTypeInfo<ObjectIdentity>(origin));
   registry.AddType(MakeTypeInfo<Footprint>(origin));
   registry.AddType(MakeTypeInfo<PrimitiveFit>(origin));
+  registry.AddType(MakeTypeInfo<ImageFeatures>(origin));
+  registry.AddType(MakeTypeInfo<GlobalDescriptor>(origin));
+  registry.AddType(MakeTypeInfo<SemanticLocation>(origin));
 }
 
 }  // namespace percas

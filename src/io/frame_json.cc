@@ -8,6 +8,7 @@
 #include "percas/typesystem/object_identity.h"
 #include "percas/typesystem/oriented_box.h"
 #include "percas/typesystem/plane.h"
+#include "percas/typesystem/semantic_location.h"
 #include "percas/typesystem/shape_label.h"
 #include "percas/typesystem/size_label.h"
 #include "types/json_visitors.h"
@@ -54,6 +55,7 @@ json ObjectJson(const Hypothesis& h) {
   }
   if (const auto* shape = h.Find<ShapeLabel>()) out["shape"] = std::string(EnumName(shape->shape));
   if (const auto* size = h.Find<SizeLabel>()) out["size"] = std::string(EnumName(size->size));
+  if (const auto* location = h.Find<SemanticLocation>()) out["location"] = location->location;
   const auto* identity = h.Find<ObjectIdentity>();
   out["identity"] = identity ? json(identity->object_id) : json(nullptr);
   out["annotations"] = AnnotationsByType(h.annotations(), {});

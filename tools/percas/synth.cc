@@ -29,7 +29,7 @@ int Synth(const SynthArguments& args) {
     synth::WriteFrame(args.out, stem, frame);
     objects += frame.objects.size();
   }
-  std::printf("wrote %d frames (%zu objects) to %s: pcd/, rgbd/, labels/, truth/\n", args.frames, objects,
+  std::printf("wrote %d frames (%zu objects) to %s: pcd/, rgbd/, labels/, truth/, semantic_maps/\n", args.frames, objects,
               args.out.c_str());
   return kExitOk;
 }

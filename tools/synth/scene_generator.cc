@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -396,11 +397,28 @@ std::string TruthJson(const RenderedFrame& frame) {
   return out.dump(2);
 }
 
+std::string SemanticMapYaml(const RenderedFrame& frame) {
+  const TableSpec& table = frame.spec.table;
+  const double reach = 0.4;
+  std::ostringstream out;
+  out.precision(10);
+  out << "# Semantic map of synthetic scene " << frame.spec.seed << " (world frame, metres)\n"
+      << "regions:\n"
+      << "  - name: table\n"
+      << "    center: [" << table.center.x() << ", " << table.center.y() << ", "
+      << table.height + (reach - table.thickness) / 2 << "]\n"
+      << "    size: [" << table.size.x() << ", " << table.size.y() << ", " << reach + table.thickness << "]\n"
+      << "  - name: floor\n"
+      << "    center: [" << table.center.x() << ", " << table.center.y() << ", 0.15]\n"
+      << "    size: [20, 20, 0.4]\n";
+  return out.str();
+}
+
 void WriteFrame(const std::string& dir, const std::string& stem, const RenderedFrame& frame) {
   namespace fs = std::filesystem;
   const fs::path root(dir);
   std::error_code ec;
-  for (const char* sub : {"pcd", "rgbd/rgb", "rgbd/depth", "labels", "truth"}) {
+  for (const char* sub : {"pcd", "rgbd/rgb", "rgbd/depth", "labels", "truth", "semantic_maps"}) {
     fs::create_directories(root / sub, ec);
     if (ec) throw IoError((root / sub).string() + ": cannot create: " + ec.message());
   }
@@ -409,6 +427,7 @@ void WriteFrame(const std::string& dir, const std::string& stem, const RenderedF
   WriteImage((root / "rgbd/depth" / (stem + ".png")).string(), frame.depth);
   WriteImage((root / "labels" / (stem + ".png")).string(), frame.labels);
   std::ofstream((root / "truth" / (stem + ".json")).string()) << TruthJson(frame) << "\n";
+  std::ofstream((root / "semantic_maps" / (stem + ".yaml")).string()) << SemanticMapYaml(frame);
 
   const auto& k = frame.spec.intrinsics;
   std::ofstream camera((root / "rgbd/camera.yaml").string());

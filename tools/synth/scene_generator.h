@@ -106,9 +106,14 @@ MajorityLabel MajorityLabelOf(const Image& labels, const std::vector<int>& indic
 SizeName SizeClassOfVolume(double litres);
 
 // Writes `frame` under `dir` as stem: pcd/<stem>.pcd, rgbd/{rgb,depth}/<stem>.png,
-// rgbd/camera.yaml, labels/<stem>.png, truth/<stem>.json, and appends the
+// rgbd/camera.yaml, labels/<stem>.png, truth/<stem>.json,
+// semantic_maps/<stem>.yaml, and appends the
 // camera pose to pcd/poses.txt and rgbd/poses.txt. Throws IoError.
 void WriteFrame(const std::string& dir, const std::string& stem, const RenderedFrame& frame);
+
+// A semantic map of the frame's world (semantic_maps/<stem>.yaml): the
+// table as a region reaching 0.4 m above its top, and the floor.
+std::string SemanticMapYaml(const RenderedFrame& frame);
 
 // The ground truth of a frame as JSON (the truth/<stem>.json contents).
 std::string TruthJson(const RenderedFrame& frame);

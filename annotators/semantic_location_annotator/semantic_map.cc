@@ -1,0 +1,123 @@
+#include "semantic_map.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "percas/error.h"
+
+namespace percas::annotators {
+namespace {
+
+std::string Where(const std::string& origin, const YAML::Node& node) {
+  const YAML::Mark mark = node.Mark();
+  if (mark.line < 0) return origin;
+  return origin + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+void CheckKeys(const std::string& origin, const YAML::Node& map, const std::set<std::string>& allowed,
+               const std::string& context) {
+  for (const auto& entry : map) {
+    const std::string key = entry.first.as<std::string>();
+    if (!allowed.count(key)) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw ConfigError(Where(origin, entry.first) + ": " + context + key + ": unknown key (expected one of: " +
+                        list + ")");
+    }
+  }
+}
+
+Eigen::Vector3d Vector3(const std::string& origin, const YAML::Node& node, const std::string& key) {
+  if (!node.IsSequence() || node.size() != 3) {
+    throw ConfigError(Where(origin, node) + ": " + key + ": expected a list of three numbers [x, y, z]");
+  }
+  Eigen::Vector3d v;
+  for (int i = 0; i < 3; ++i) {
+    try {
+      v[i] = node[i].as<double>();
+    } catch (const YAML::Exception&) {
+      throw ConfigError(Where(origin, node[i]) + ": " + key + ": '" + node[i].Scalar() + "' is not a number");
+    }
+    if (!std::isfinite(v[i])) throw ConfigError(Where(origin, node[i]) + ": " + key + ": not finite");
+  }
+  return v;
+}
+
+}  // namespace
+
+bool SemanticRegion::Contains(const Eigen::Vector3d& p, double margin) const {
+  const Eigen::Vector3d d = p - center;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const Eigen::Vector3d local(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+  return (local.cwiseAbs().array() <= (size / 2).array() + margin).all();
+}
+
+const SemanticRegion* SemanticMap::Locate(const Eigen::Vector3d& world_point, double margin) const {
+  const SemanticRegion* best = nullptr;
+  for (const auto& region : regions) {
+    if (!region.Contains(world_point, margin)) continue;
+    if (!best || region.size.prod() < best->size.prod()) best = &region;
+  }
+  return best;
+}
+
+SemanticMap ParseSemanticMap(const std::string& yaml_text, const std::string& origin) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(origin + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                      ": not valid YAML: " + e.msg);
+  }
+  if (!root.IsMap()) throw ConfigError(origin + ": a semantic map is a mapping with the key 'regions'");
+  CheckKeys(origin, root, {"regions"}, "");
+  const YAML::Node regions = root["regions"];
+  if (!regions || !regions.IsSequence() || regions.size() == 0) {
+    throw ConfigError(origin + ": regions: expected a non-empty list of regions");
+  }
+  SemanticMap map;
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < regions.size(); ++i) {
+    const YAML::Node r = regions[i];
+    const std::string context = "regions[" + std::to_string(i) + "].";
+    if (!r.IsMap()) throw ConfigError(Where(origin, r) + ": " + context.substr(0, context.size() - 1) + ": expected a mapping");
+    CheckKeys(origin, r, {"name", "center", "size", "yaw"}, context);
+    for (const char* required : {"name", "center", "size"}) {
+      if (!r[required]) throw ConfigError(Where(origin, r) + ": " + context + required + ": missing");
+    }
+    SemanticRegion region;
+    region.name = r["name"].as<std::string>();
+    if (region.name.empty()) throw ConfigError(Where(origin, r["name"]) + ": " + context + "name: empty");
+    if (!names.insert(region.name).second) {
+      throw ConfigError(Where(origin, r["name"]) + ": " + context + "name: '" + region.name + "' is used twice");
+    }
+    region.center = Vector3(origin, r["center"], context + "center");
+    region.size = Vector3(origin, r["size"], context + "size");
+    if ((region.size.array() <= 0).any()) {
+      throw ConfigError(Where(origin, r["size"]) + ": " + context + "size: every side must be positive");
+    }
+    if (r["yaw"]) {
+      try {
+        region.yaw = r["yaw"].as<double>();
+      } catch (const YAML::Exception&) {
+        throw ConfigError(Where(origin, r["yaw"]) + ": " + context + "yaw: '" + r["yaw"].Scalar() + "' is not a number");
+      }
+    }
+    map.regions.push_back(std::move(region));
+  }
+  return map;
+}
+
+SemanticMap LoadSemanticMap(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw IoError(path + ": cannot open the semantic map");
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParseSemanticMap(text.str(), path);
+}
+
+}  // namespace percas::annotators

@@ -1,0 +1,39 @@
+# The tabletop loop plus each hypothesis' place in a semantic map. The map
+# is per site, so it is given on the command line:
+#   percas run pipelines/tabletop_semantic.yaml --input DIR --set location.map=MAP.yaml
+# (`percas synth` writes one per scene under semantic_maps/).
+name: tabletop_semantic
+description: Supporting planes, object hypotheses on the table, their colours, boxes, sizes, shapes and features.
+source:
+  type: pcd
+steps:
+  - annotator: NormalEstimator
+    name: normals
+  - annotator: PlaneAnnotator
+    name: planes
+    params:
+      min_inliers: 2000
+  - annotator: ClusterExtractor
+    name: clusters
+    params:
+      min_points: 100
+  - annotator: FlatObjectAnnotator
+    name: flat_objects
+  - annotator: ColorAnnotator
+    name: color
+  - annotator: GeometryAnnotator
+    name: geometry
+  - annotator: PrimitiveShapeAnnotator
+    name: footprint
+  - annotator: SacModelAnnotator
+    name: primitives
+  - annotator: ShapeAnnotator
+    name: shape
+  - annotator: FeatureAnnotator
+    name: features
+  - annotator: GlobalFeatureAnnotator
+    name: global_features
+  - annotator: SemanticLocationAnnotator
+    name: location
+    params:
+      map: ""
