@@ -54,6 +54,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
 find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)
 # PCL's own config drags VTK/Qt include paths into every compile line and
 # fails for some language setups, so only the libraries percas uses are found
 # by hand and wrapped in an imported target.

@@ -7,6 +7,8 @@
 // Scenes use seeds 10000+ (tests use seeds below 1000). Prints figures only;
 // the targets are compared in docs/benchmarks.md, not asserted here.
 #include <CLI/CLI.hpp>
+
+#include "percas/frame_memory.h"
 #include <algorithm>
 #include <cstdlib>
 #include <cstdio>
@@ -155,6 +157,7 @@ void ScoreMosd(const std::string& dir, Engine& engine) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  percas::RetainFreedFrameMemory();  // as the CLI does
   CLI::App app{"Accuracy and speed of the tabletop pipeline"};
   int scenes = 100;
   std::uint64_t seed = 10000;
@@ -231,9 +234,9 @@ int main(int argc, char** argv) {
     std::printf("  centroid error median / p95          %.1f / %.1f mm\n",
                 1000 * Percentile(accuracy.centroid_errors, 0.5), 1000 * Percentile(accuracy.centroid_errors, 0.95));
     std::printf("\nspeed per frame (after 2 warm-up frames), ms: median / p95\n");
-    std::printf("  %-12s %8.1f / %.1f\n", "total", Percentile(totals, 0.5), Percentile(totals, 0.95));
+    std::printf("  %-16s %8.1f / %.1f\n", "total", Percentile(totals, 0.5), Percentile(totals, 0.95));
     for (const auto& [step, times] : steps) {
-      std::printf("  %-12s %8.1f / %.1f\n", step.c_str(), Percentile(times, 0.5), Percentile(times, 0.95));
+      std::printf("  %-16s %8.1f / %.1f\n", step.c_str(), Percentile(times, 0.5), Percentile(times, 0.95));
     }
 
     Engine real_engine(LoadPipeline(pipeline, registry), registry);

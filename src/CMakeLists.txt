@@ -21,6 +21,7 @@ add_library(percas SHARED
   io/rgbd_source.cc
   io/frame_source.cc
   io/frame_json.cc
+  frame_memory.cc
   testing/annotator_runner.cc
   ${PROJECT_SOURCE_DIR}/typesystem/builtin_types.cc
 )

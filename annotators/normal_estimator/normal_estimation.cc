@@ -4,13 +4,136 @@
 #include <pcl/features/normal_3d.h>
 #include <pcl/search/kdtree.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <array>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 #include "pcl_bridge.h"
 
 namespace percas::annotators {
 
+namespace {
+
+// Summed-area table of one value per pixel, (width+1) × (height+1), so a
+// window sum is four lookups. Doubles: float sums over 300k pixels lose the
+// millimetre differences the normals are made of.
+class SummedArea {
+ public:
+  SummedArea(int width, int height) : width_(width + 1), table_(static_cast<std::size_t>(width + 1) * (height + 1)) {}
+  double* row(int y) { return table_.data() + static_cast<std::size_t>(y) * width_; }
+  // Sum over pixels x0 <= x < x1, y0 <= y < y1.
+  double Sum(int x0, int y0, int x1, int y1) const {
+    const double* t = table_.data();
+    return t[y1 * width_ + x1] - t[y0 * width_ + x1] - t[y1 * width_ + x0] + t[y0 * width_ + x0];
+  }
+
+ private:
+  int width_;
+  std::vector<double> table_;
+};
+
+}  // namespace
+
+void EstimateOrganizedNormals(PointCloud& cloud, float max_depth_change_factor, float smoothing_size) {
+  const int w = cloud.width(), h = cloud.height();
+  const auto& P = cloud.positions();
+  const auto at = [&](int x, int y) -> const Eigen::Vector3f& { return P[static_cast<std::size_t>(y) * w + x]; };
+  const auto continuous = [&](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    return PointCloud::IsValid(a) && PointCloud::IsValid(b) &&
+           std::abs(a.z() - b.z()) <= max_depth_change_factor * std::min(a.z(), b.z());
+  };
+
+  // 1. Central differences along x and y (zero across discontinuities), and
+  //    which pixels have continuous surface towards their right and lower
+  //    neighbours.
+  const std::size_t n_pixels = P.size();
+  std::vector<Eigen::Vector3f> dx(n_pixels), dy(n_pixels);
+  cv::Mat smooth(h, w, CV_8U);
+  tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y < rows.end(); ++y) {
+      auto* out = smooth.ptr<std::uint8_t>(y);
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * w + x;
+        const auto& p = P[i];
+        const bool right = x + 1 < w && continuous(p, at(x + 1, y));
+        const bool down = y + 1 < h && continuous(p, at(x, y + 1));
+        out[x] = PointCloud::IsValid(p) && (right || x + 1 == w) && (down || y + 1 == h) ? 255 : 0;
+        dx[i] = dy[i] = Eigen::Vector3f::Zero();
+        if (x > 0 && x + 1 < w && right && continuous(at(x - 1, y), p)) dx[i] = at(x + 1, y) - at(x - 1, y);
+        if (y > 0 && y + 1 < h && down && continuous(at(x, y - 1), p)) dy[i] = at(x, y + 1) - at(x, y - 1);
+      }
+    }
+  });
+  // Distance (L1, pixels) from each pixel to the nearest invalid pixel or
+  // discontinuity: the window may not reach past it.
+  cv::Mat distance;
+  cv::distanceTransform(smooth, distance, cv::DIST_L1, 3, CV_32F);
+
+  // 2. Summed-area tables of the six difference channels, one per task.
+  std::array<SummedArea, 6> tables{SummedArea(w, h), SummedArea(w, h), SummedArea(w, h),
+                                   SummedArea(w, h), SummedArea(w, h), SummedArea(w, h)};
+  tbb::parallel_for(0, 6, [&](int c) {
+    const auto& diffs = c < 3 ? dx : dy;
+    const int component = c % 3;
+    SummedArea& table = tables[c];
+    std::fill_n(table.row(0), w + 1, 0.0);
+    for (int y = 0; y < h; ++y) {
+      const double* above = table.row(y);
+      double* out = table.row(y + 1);
+      out[0] = 0;
+      double running = 0;
+      const Eigen::Vector3f* d = diffs.data() + static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        running += d[x][component];
+        out[x + 1] = above[x + 1] + running;
+      }
+    }
+  });
+
+  // 3. Per pixel: the window sums' cross product.
+  auto& normals = cloud.EnableNormals();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const int half_max = std::max(1, static_cast<int>(smoothing_size / 2));
+  tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y < rows.end(); ++y) {
+      const float* dist = distance.ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        Eigen::Vector3f& n = normals[static_cast<std::size_t>(y) * w + x];
+        const auto& p = at(x, y);
+        const int half = std::min(half_max, static_cast<int>(dist[x]));
+        if (!PointCloud::IsValid(p) || half < 1) {
+          n = Eigen::Vector3f::Constant(nan);
+          continue;
+        }
+        const int x0 = std::max(0, x - half), x1 = std::min(w, x + half + 1);
+        const int y0 = std::max(0, y - half), y1 = std::min(h, y + half + 1);
+        Eigen::Vector3d gx, gy;
+        for (int k = 0; k < 3; ++k) {
+          gx[k] = tables[k].Sum(x0, y0, x1, y1);
+          gy[k] = tables[3 + k].Sum(x0, y0, x1, y1);
+        }
+        Eigen::Vector3d c = gx.cross(gy);
+        const double norm = c.norm();
+        if (!(norm > 0)) {
+          n = Eigen::Vector3f::Constant(nan);
+          continue;
+        }
+        c /= norm;
+        if (c.dot(p.cast<double>()) > 0) c = -c;
+        n = c.cast<float>();
+      }
+    }
+  });
+}
+
 void EstimateNormals(PointCloud& cloud, const NormalEstimationOptions& options) {
+  if (cloud.organized() && options.organized_method == OrganizedNormalMethod::kBoxGradient) {
+    EstimateOrganizedNormals(cloud, options.max_depth_change_factor, options.smoothing_size);
+    return;
+  }
   const auto input = ToPclXyz(cloud);
   pcl::PointCloud<pcl::Normal> normals;
   if (cloud.organized()) {

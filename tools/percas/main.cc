@@ -4,6 +4,7 @@
 
 #include "commands.h"
 #include "percas/error.h"
+#include "percas/frame_memory.h"
 #include "percas/version.h"
 
 namespace {
@@ -17,6 +18,7 @@ void AddVersion(CLI::App& app) {
 
 int main(int argc, char** argv) {
   using namespace percas::cli;
+  percas::RetainFreedFrameMemory();
   CLI::App app{"percas: robot perception pipelines over RGB-D frames"};
   AddVersion(app);
   app.require_subcommand(1);

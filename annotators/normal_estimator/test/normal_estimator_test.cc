@@ -2,6 +2,7 @@
 
 #include "../normal_estimation.h"
 #include "percas/testing/annotator_runner.h"
+#include "scene_generator.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {
@@ -42,6 +43,66 @@ TEST(NormalEstimation, OrganizedPlaneNormalsPointToTheSensor) {
   std::size_t finite = 0;
   for (const auto& n : cloud.normals()) finite += n.allFinite();
   EXPECT_GT(finite, cloud.size() * 8 / 10);
+}
+
+// Median angle (degrees) to the true normal on the table and floor of a
+// generated scene, and how many of those pixels got a normal.
+struct TableNormalError {
+  double median_deg = 180;
+  std::size_t finite = 0;
+};
+TableNormalError TableAndFloorError(const synth::RenderedFrame& frame, const PointCloud& cloud) {
+  const Eigen::Vector3f up = (frame.spec.camera_to_world.linear().transpose() * Eigen::Vector3d::UnitZ()).cast<float>();
+  std::vector<double> angles;
+  TableNormalError out;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto label = reinterpret_cast<const std::uint16_t*>(frame.labels.data())[i];
+    if (label != synth::kTableLabel && label != synth::kFloorLabel) continue;
+    const auto& n = cloud.normals()[i];
+    if (!n.allFinite()) continue;
+    ++out.finite;
+    angles.push_back(std::acos(std::clamp(n.dot(up), -1.f, 1.f)) * 57.29578);
+  }
+  if (angles.empty()) return out;
+  std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
+  out.median_deg = angles[angles.size() / 2];
+  return out;
+}
+
+TEST(NormalEstimation, BoxGradientIsAsAccurateAsPclOnAGeneratedScene) {
+  for (std::uint64_t seed : {81, 82}) {
+    const synth::RenderedFrame frame = synth::Render(synth::RandomScene(seed));
+    PointCloud ours = frame.cloud, pcl = frame.cloud;
+    EstimateNormals(ours, {});
+    NormalEstimationOptions options;
+    options.organized_method = OrganizedNormalMethod::kPcl;
+    EstimateNormals(pcl, options);
+    const auto ours_error = TableAndFloorError(frame, ours), pcl_error = TableAndFloorError(frame, pcl);
+    EXPECT_LT(ours_error.median_deg, 6.0) << "seed " << seed;
+    EXPECT_LT(ours_error.median_deg, pcl_error.median_deg * 1.15) << "seed " << seed << ", PCL " << pcl_error.median_deg;
+    EXPECT_GT(ours_error.finite, pcl_error.finite * 9 / 10) << "seed " << seed;
+  }
+}
+
+TEST(NormalEstimation, WindowsStopAtDepthEdges) {
+  // Two fronto-parallel planes, 1.0 m (left half) and 1.5 m (right half):
+  // every finite normal is (0, 0, -1); none is tilted by mixing across the step.
+  PointCloud cloud(60, 40);
+  for (int v = 0; v < 40; ++v) {
+    for (int u = 0; u < 60; ++u) {
+      const float z = u < 30 ? 1.0f : 1.5f;
+      cloud.positions()[static_cast<std::size_t>(v) * 60 + u] = {(u - 30) / 300.f * z, (v - 20) / 300.f * z, z};
+    }
+  }
+  EstimateNormals(cloud, {});
+  int finite = 0;
+  for (const auto& n : cloud.normals()) {
+    if (!n.allFinite()) continue;
+    ++finite;
+    EXPECT_NEAR(n.z(), -1.f, 1e-4f);
+  }
+  EXPECT_GT(finite, 60 * 40 * 3 / 4);
+  EXPECT_FALSE(cloud.normals()[20 * 60 + 29].allFinite());  // on the edge itself
 }
 
 TEST(NormalEstimation, UnorganizedUsesNeighbours) {
