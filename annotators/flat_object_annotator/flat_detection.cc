@@ -1,7 +1,11 @@
 #include "flat_detection.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 
 #include "organized_components.h"
 #include "plane_geometry.h"
@@ -16,36 +20,47 @@ std::vector<std::vector<int>> DetectFlatObjects(const PointCloud& cloud, const E
   const PlaneFrame frame(plane);
   const std::vector<Eigen::Vector2f> footprint = HullInPlane(frame, hull);
 
-  // The near-plane points inside the hull, and the plane's colour model from them.
+  // The near-plane points inside the hull, and the plane's colour model from
+  // them. Rows are split between threads; most of the frame is table.
+  std::vector<char> is_near(cloud.size(), 0);
+  const int w = cloud.width();
+  tbb::parallel_for(tbb::blocked_range<int>(0, cloud.height()), [&](const tbb::blocked_range<int>& rows) {
+    for (std::size_t i = static_cast<std::size_t>(rows.begin()) * w; i < static_cast<std::size_t>(rows.end()) * w; ++i) {
+      if (!taken.empty() && taken[i]) continue;
+      const auto& p = cloud.positions()[i];
+      if (!PointCloud::IsValid(p)) continue;
+      const Eigen::Vector3f q = frame.ToPlane(p);
+      if (std::abs(q.z()) > o.max_height) continue;
+      // A flat object's top faces up like the plane; edges and side faces do not.
+      if (cloud.has_normals() && cloud.normals()[i].allFinite() && cloud.normals()[i].dot(frame.normal()) < 0.85f) {
+        continue;
+      }
+      is_near[i] = InsideConvexPolygon(footprint, Eigen::Vector2f(q.x(), q.y()));
+    }
+  });
   std::vector<int> near;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (!taken.empty() && taken[i]) continue;
-    const auto& p = cloud.positions()[i];
-    if (!PointCloud::IsValid(p)) continue;
-    const Eigen::Vector3f q = frame.ToPlane(p);
-    if (std::abs(q.z()) > o.max_height) continue;
-    // A flat object's top faces up like the plane; edges and side faces do not.
-    if (cloud.has_normals() && cloud.normals()[i].allFinite() && cloud.normals()[i].dot(frame.normal()) < 0.85f) {
-      continue;
-    }
-    if (InsideConvexPolygon(footprint, Eigen::Vector2f(q.x(), q.y()))) near.push_back(static_cast<int>(i));
+    if (is_near[i]) near.push_back(static_cast<int>(i));
   }
   if (near.size() < 50) return objects;
   auto rgb = [&](int i) {
     const auto& c = cloud.colors()[static_cast<std::size_t>(i)];
     return Eigen::Vector3d(c[0], c[1], c[2]);
   };
-  // Median, then covariance of the points near the median: objects are a
-  // minority of the plane and must not widen its colour model.
-  std::array<std::vector<double>, 3> channels;
+  // Median (per channel, from 256-bin histograms), then covariance of the
+  // points near the median: objects are a minority of the plane and must
+  // not widen its colour model.
+  std::array<std::array<std::size_t, 256>, 3> histogram{};
   for (int i : near) {
-    for (int ch = 0; ch < 3; ++ch) channels[ch].push_back(rgb(i)[ch]);
+    const auto& c = cloud.colors()[static_cast<std::size_t>(i)];
+    for (int ch = 0; ch < 3; ++ch) ++histogram[ch][c[ch]];
   }
   Eigen::Vector3d median;
   for (int ch = 0; ch < 3; ++ch) {
-    auto mid = channels[ch].begin() + static_cast<std::ptrdiff_t>(channels[ch].size() / 2);
-    std::nth_element(channels[ch].begin(), mid, channels[ch].end());
-    median[ch] = *mid;
+    std::size_t seen = 0;
+    int value = 0;
+    while (value < 255 && seen + histogram[ch][value] <= near.size() / 2) seen += histogram[ch][value++];
+    median[ch] = value;
   }
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
@@ -73,7 +88,7 @@ std::vector<std::vector<int>> DetectFlatObjects(const PointCloud& cloud, const E
   // clusters' height band), not an object of its own.
   auto touches_taken = [&](const std::vector<int>& component) {
     if (taken.empty()) return false;
-    const int w = cloud.width(), h = cloud.height();
+    const int h = cloud.height();
     for (int i : component) {
       const int u = i % w, v = i / w;
       for (int dv = -2; dv <= 2; ++dv) {

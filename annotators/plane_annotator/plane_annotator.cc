@@ -25,6 +25,9 @@ class PlaneAnnotator final : public Annotator {
                "with a camera pose: highest world height of a support, metres").Range(-10, 10);
     spec.Param("floor_max_height", &PlaneAnnotator::floor_max_height_,
                "with a camera pose: level planes below this world height are the floor").Range(-10, 10);
+    spec.Param("decimation", &PlaneAnnotator::decimation_,
+               "segment every n-th pixel of every n-th row, then complete planes at full resolution")
+        .Range(1, 8);
   }
 
   Status Open() override {
@@ -43,6 +46,7 @@ class PlaneAnnotator final : public Annotator {
     options.min_support_height = min_support_height_;
     options.max_support_height = max_support_height_;
     options.floor_max_height = floor_max_height_;
+    options.decimation = static_cast<int>(decimation_);
     for (auto& detected : DetectPlanes(cas.RequireCloud(), cas.camera_to_world(), options)) {
       Plane plane;
       plane.coefficients = detected.coefficients;
@@ -56,6 +60,7 @@ class PlaneAnnotator final : public Annotator {
 
  private:
   std::int64_t min_inliers_ = 2000;
+  std::int64_t decimation_ = 2;
   double angular_threshold_deg_ = 3.0;
   double distance_threshold_ = 0.02;
   double max_curvature_ = 0.01;

@@ -4,6 +4,9 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -104,24 +107,39 @@ void AssignRolesWithoutPose(std::vector<DetectedPlane>& planes, const PlaneDetec
 
 // Segments stop where normal noise grows (far points), so each plane takes
 // every point of the frame that lies on it: within the depth-scaled distance
-// threshold and with a normal that agrees within 30°.
-void CollectInliers(const PointCloud& cloud, DetectedPlane& plane, double distance_threshold) {
-  const Eigen::Vector3f n = plane.coefficients.head<3>();
-  const float d = plane.coefficients[3];
+// threshold and with a normal that agrees within 30°. One pass for all
+// planes, rows split between threads; a point goes to the first (largest)
+// plane it fits.
+void CollectInliers(const PointCloud& cloud, std::vector<DetectedPlane>& planes, double distance_threshold) {
+  if (planes.empty()) return;
   const float cos_limit = 0.866f;
-  std::vector<int> inliers;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto& p = cloud.positions()[i];
-    if (!PointCloud::IsValid(p)) continue;
-    const float limit = static_cast<float>(distance_threshold) * std::max(1.f, p.z());
-    if (std::abs(n.dot(p) + d) > limit) continue;
-    const auto& normal = cloud.normals()[i];
-    if (normal.allFinite() && normal.dot(n) < cos_limit) continue;
-    inliers.push_back(static_cast<int>(i));
+  const int w = cloud.width(), h = cloud.height();
+  std::vector<std::int8_t> owner(cloud.size(), -1);
+  tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+    for (std::size_t i = static_cast<std::size_t>(rows.begin()) * w; i < static_cast<std::size_t>(rows.end()) * w; ++i) {
+      const auto& p = cloud.positions()[i];
+      if (!PointCloud::IsValid(p)) continue;
+      const float limit = static_cast<float>(distance_threshold) * std::max(1.f, p.z());
+      const auto& normal = cloud.normals()[i];
+      const bool has_normal = normal.allFinite();
+      for (std::size_t k = 0; k < planes.size() && k < 127; ++k) {
+        const Eigen::Vector3f n = planes[k].coefficients.head<3>();
+        if (std::abs(n.dot(p) + planes[k].coefficients[3]) > limit) continue;
+        if (has_normal && normal.dot(n) < cos_limit) continue;
+        owner[i] = static_cast<std::int8_t>(k);
+        break;
+      }
+    }
+  });
+  std::vector<std::vector<int>> inliers(planes.size());
+  for (std::size_t i = 0; i < owner.size(); ++i) {
+    if (owner[i] >= 0) inliers[owner[i]].push_back(static_cast<int>(i));
   }
-  if (inliers.size() >= plane.inliers.size()) {
-    plane.inliers = std::move(inliers);
-    plane.coefficients = FitPlane(cloud, plane.inliers);
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    if (inliers[k].size() >= planes[k].inliers.size() && inliers[k].size() >= 3) {
+      planes[k].inliers = std::move(inliers[k]);
+      planes[k].coefficients = FitPlane(cloud, planes[k].inliers);
+    }
   }
 }
 
@@ -133,26 +151,35 @@ std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
   if (!cloud.organized()) throw Error("plane detection needs an organized cloud");
   if (!cloud.has_normals()) throw Error("plane detection needs normals (run NormalEstimator first)");
 
-  const auto points = ToPclXyz(cloud);
-  auto normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
-  normals->width = points->width;
-  normals->height = points->height;
+  // Segmentation input: every step-th pixel of every step-th row.
+  const int step = std::max(1, options.decimation);
+  const int w = (cloud.width() + step - 1) / step, h = (cloud.height() + step - 1) / step;
+  auto points = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>(w, h);
+  points->is_dense = false;
+  auto normals = pcl::make_shared<pcl::PointCloud<pcl::Normal>>(w, h);
   normals->is_dense = false;
-  normals->points.resize(cloud.size());
+  std::vector<int> full_index(static_cast<std::size_t>(w) * h);
   const auto* curvature = cloud.FindAttribute("curvature");
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto& n = cloud.normals()[i];
-    normals->points[i] = pcl::Normal(n.x(), n.y(), n.z());
-    // No curvature (integral-image normals): let every point seed a plane.
-    const float c = curvature ? (*curvature)[i] : 0.f;
-    normals->points[i].curvature = std::isfinite(c) ? c : 0.f;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const std::size_t k = static_cast<std::size_t>(y) * w + x;
+      const int i = y * step * cloud.width() + x * step;
+      full_index[k] = i;
+      const auto& p = cloud.positions()[i];
+      (*points)[k] = pcl::PointXYZ(p.x(), p.y(), p.z());
+      const auto& n = cloud.normals()[i];
+      (*normals)[k] = pcl::Normal(n.x(), n.y(), n.z());
+      // No curvature (organized normals have none): let every point seed a plane.
+      const float c = curvature ? (*curvature)[i] : 0.f;
+      (*normals)[k].curvature = std::isfinite(c) ? c : 0.f;
+    }
   }
 
   // A fresh segmenter per frame: reusing its label cloud crashes PCL 1.13.
   pcl::OrganizedMultiPlaneSegmentation<pcl::PointXYZ, pcl::Normal, pcl::Label> segmenter;
   segmenter.setInputCloud(points);
   segmenter.setInputNormals(normals);
-  segmenter.setMinInliers(static_cast<unsigned>(options.min_inliers));
+  segmenter.setMinInliers(static_cast<unsigned>(std::max(3, options.min_inliers / (step * step))));
   segmenter.setAngularThreshold(options.angular_threshold_deg * kDegToRad);
   segmenter.setDistanceThreshold(options.distance_threshold);
   segmenter.setMaximumCurvature(options.max_curvature);
@@ -163,7 +190,8 @@ std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
   std::vector<DetectedPlane> segments;
   for (std::size_t s = 0; s < inliers.size(); ++s) {
     DetectedPlane p;
-    p.inliers.assign(inliers[s].indices.begin(), inliers[s].indices.end());
+    p.inliers.reserve(inliers[s].indices.size());
+    for (int k : inliers[s].indices) p.inliers.push_back(full_index[k]);
     p.coefficients = FitPlane(cloud, p.inliers);  // also orients it towards the sensor
     segments.push_back(std::move(p));
   }
@@ -185,7 +213,7 @@ std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
       same->coefficients = FitPlane(cloud, same->inliers);
     }
   }
-  for (auto& p : planes) CollectInliers(cloud, p, options.distance_threshold);
+  CollectInliers(cloud, planes, options.distance_threshold);
   std::sort(planes.begin(), planes.end(),
             [](const DetectedPlane& a, const DetectedPlane& b) { return a.inliers.size() > b.inliers.size(); });
 
