@@ -36,3 +36,6 @@ add_test(NAME install_and_consume
     -DSANITIZE=${PERCAS_SANITIZE}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_and_consume.cmake)
 set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600 ENVIRONMENT "PERCAS_PLUGIN_PATH=")
+
+percas_add_test(scene_codec_test memory/scene_codec_test.cc)
+add_dependencies(scene_codec_test ${_needs_plugins})

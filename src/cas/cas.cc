@@ -1,5 +1,7 @@
 #include "percas/cas/cas.h"
 
+#include <algorithm>
+
 #include "percas/error.h"
 
 namespace percas {
@@ -58,6 +60,30 @@ const Annotation* Cas::Find(FsRef ref) const noexcept {
     }
   }
   return nullptr;
+}
+
+FeatureStructure& Cas::Restore(std::unique_ptr<FeatureStructure> value, std::uint64_t id, std::string annotator,
+                              float confidence, Hypothesis* hypothesis) {
+  if (!value) throw Error("Cas::Restore: null feature structure");
+  if (id == 0) throw Error("Cas::Restore: annotation id 0 is reserved for 'no reference'");
+  if (Find(FsRef{id})) throw Error("Cas::Restore: annotation id " + std::to_string(id) + " is used twice");
+  auto& list = hypothesis ? hypothesis->annotations_ : scene_annotations_;
+  Annotation a;
+  a.id = id;
+  a.annotator = std::move(annotator);
+  a.confidence = confidence;
+  a.value = std::move(value);
+  list.push_back(std::move(a));
+  next_annotation_id_ = std::max(next_annotation_id_, id + 1);
+  return *list.back().value;
+}
+
+Hypothesis& Cas::RestoreHypothesis(std::string id, std::vector<int> indices, Roi roi) {
+  if (id.size() > 1 && id.size() < 19 && id[0] == 'h' && id.find_first_not_of("0123456789", 1) == std::string::npos) {
+    next_hypothesis_id_ = std::max<std::uint64_t>(next_hypothesis_id_, std::stoull(id.substr(1)) + 1);
+  }
+  hypotheses_.emplace_back(std::move(id), std::move(indices), roi);
+  return hypotheses_.back();
 }
 
 Hypothesis& Cas::AddHypothesis(std::vector<int> indices, Roi roi) {

@@ -75,6 +75,11 @@ class Cas {
   // Untyped form for generic code (deserializers, memory).
   FeatureStructure& Annotate(std::unique_ptr<FeatureStructure> value, float confidence,
                              Hypothesis* hypothesis = nullptr);
+  // For deserializers (the perceptual memory): adds an annotation with the
+  // id, producer and confidence it was stored with. Throws Error when the id
+  // is 0 or already used; ids of later annotations continue after it.
+  FeatureStructure& Restore(std::unique_ptr<FeatureStructure> value, std::uint64_t id, std::string annotator,
+                            float confidence, Hypothesis* hypothesis = nullptr);
   // Ids of the last added annotation, for FsRef.
   FsRef LastAnnotationRef() const noexcept { return FsRef{next_annotation_id_ - 1}; }
 
@@ -91,6 +96,9 @@ class Cas {
   // --- hypotheses -----------------------------------------------------------
   // References stay valid while hypotheses are added (deque).
   Hypothesis& AddHypothesis(std::vector<int> indices, Roi roi);
+  // For deserializers: a hypothesis with its stored id ("h<number>" ids
+  // keep later AddHypothesis ids unique).
+  Hypothesis& RestoreHypothesis(std::string id, std::vector<int> indices, Roi roi);
   std::deque<Hypothesis>& hypotheses() noexcept { return hypotheses_; }
   const std::deque<Hypothesis>& hypotheses() const noexcept { return hypotheses_; }
 

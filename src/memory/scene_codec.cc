@@ -1,0 +1,483 @@
+#include "percas/memory/scene_codec.h"
+
+#include <chrono>
+#include <cstring>
+#include <limits>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "bson_features.h"
+#include "percas/error.h"
+#include "percas/memory/opaque_feature_structure.h"
+#include "percas/registry.h"
+#include "percas/version.h"
+
+namespace percas {
+
+using namespace bson_detail;
+
+namespace {
+
+constexpr const char* kFormat = "percas.scene";
+constexpr int kFormatVersion = 1;
+
+std::string Key(std::size_t i) { return std::to_string(i); }
+
+// ------------------------------------------------------------ encoding
+
+void AppendImage(bson_t* views, const char* key, const Image& image, bool png) {
+  bson_t doc;
+  bson_append_document_begin(views, key, -1, &doc);
+  bson_append_int32(&doc, "width", -1, image.width());
+  bson_append_int32(&doc, "height", -1, image.height());
+  const std::string_view format = PixelFormatName(image.format());
+  bson_append_utf8(&doc, "format", -1, format.data(), static_cast<int>(format.size()));
+  const ScalarType dtype = image.format() == PixelFormat::kRgb8     ? ScalarType::kUInt8
+                           : image.format() == PixelFormat::kMono16 ? ScalarType::kUInt16
+                                                                    : ScalarType::kFloat32;
+  const int channels = image.format() == PixelFormat::kRgb8 ? 3 : 1;
+  const std::vector<std::int64_t> shape{image.height(), image.width(), channels};
+  if (png && image.format() != PixelFormat::kMonoF32 && !image.empty()) {
+    const int type = image.format() == PixelFormat::kRgb8 ? CV_8UC3 : CV_16UC1;
+    cv::Mat mat(image.height(), image.width(), type, const_cast<std::uint8_t*>(image.data()));
+    if (image.format() == PixelFormat::kRgb8) {
+      cv::Mat bgr;
+      cv::cvtColor(mat, bgr, cv::COLOR_RGB2BGR);
+      mat = bgr;
+    }
+    std::vector<std::uint8_t> encoded;
+    if (!cv::imencode(".png", mat, encoded, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
+      throw IoError(std::string("views.") + key + ": PNG encoding failed");
+    }
+    AppendBlob(&doc, "pixels", dtype, shape, encoded.data(), encoded.size(), "png");
+  } else {
+    AppendBlob(&doc, "pixels", dtype, shape, image.data(), image.byte_size());
+  }
+  bson_append_document_end(views, &doc);
+}
+
+void AppendCloud(bson_t* views, const PointCloud& cloud) {
+  bson_t doc;
+  bson_append_document_begin(views, "cloud", -1, &doc);
+  bson_append_int32(&doc, "width", -1, cloud.width());
+  bson_append_int32(&doc, "height", -1, cloud.height());
+  const auto n = static_cast<std::int64_t>(cloud.size());
+  const auto check = [&](std::size_t entries, const std::string& what) {
+    if (entries != cloud.size()) {
+      throw TypeError("views.cloud." + what + ": " + std::to_string(entries) + " entries for " +
+                      std::to_string(cloud.size()) + " points");
+    }
+  };
+  if (cloud.has_colors()) check(cloud.colors().size(), "colors");
+  if (cloud.has_normals()) check(cloud.normals().size(), "normals");
+  if (cloud.has_labels()) check(cloud.labels().size(), "labels");
+  for (const auto& [name, values] : cloud.attributes()) check(values.size(), "attributes." + name);
+  const auto bytes = [](const auto& v) { return reinterpret_cast<const std::uint8_t*>(v.data()); };
+  AppendBlob(&doc, "positions", ScalarType::kFloat32, {n, 3}, bytes(cloud.positions()),
+             cloud.positions().size() * sizeof(Eigen::Vector3f));
+  if (cloud.has_colors()) {
+    AppendBlob(&doc, "colors", ScalarType::kUInt8, {n, 3}, bytes(cloud.colors()), cloud.colors().size() * 3);
+  }
+  if (cloud.has_normals()) {
+    AppendBlob(&doc, "normals", ScalarType::kFloat32, {n, 3}, bytes(cloud.normals()),
+               cloud.normals().size() * sizeof(Eigen::Vector3f));
+  }
+  if (cloud.has_labels()) {
+    AppendBlob(&doc, "labels", ScalarType::kUInt32, {n}, bytes(cloud.labels()), cloud.labels().size() * 4);
+  }
+  bson_t attributes;
+  bson_append_document_begin(&doc, "attributes", -1, &attributes);
+  for (const auto& [name, values] : cloud.attributes()) {
+    AppendBlob(&attributes, name, ScalarType::kFloat32, {n}, bytes(values), values.size() * sizeof(float));
+  }
+  bson_append_document_end(&doc, &attributes);
+  bson_append_document_end(views, &doc);
+}
+
+void AppendAnnotations(bson_t* parent, const std::vector<Annotation>& annotations) {
+  bson_t array;
+  bson_append_array_begin(parent, "annotations", -1, &array);
+  for (std::size_t i = 0; i < annotations.size(); ++i) {
+    const Annotation& a = annotations[i];
+    bson_t doc;
+    bson_append_document_begin(&array, Key(i).c_str(), -1, &doc);
+    bson_append_int64(&doc, "id", -1, static_cast<std::int64_t>(a.id));
+    const std::string_view type = a.value->type_name();
+    bson_append_utf8(&doc, "type", -1, type.data(), static_cast<int>(type.size()));
+    bson_append_int32(&doc, "type_version", -1, a.value->type_version());
+    bson_append_utf8(&doc, "annotator", -1, a.annotator.data(), static_cast<int>(a.annotator.size()));
+    bson_append_double(&doc, "confidence", -1, a.confidence);
+    if (const auto* opaque = dynamic_cast<const OpaqueFeatureStructure*>(a.value.get())) {
+      bson_t raw;
+      if (!bson_init_static(&raw, opaque->features_bson().data(), opaque->features_bson().size())) {
+        throw TypeError(std::string(type) + ": kept features are not a BSON document");
+      }
+      bson_append_document(&doc, "features", -1, &raw);
+    } else {
+      bson_t features;
+      bson_append_document_begin(&doc, "features", -1, &features);
+      // Encoding only reads; the visitor interface is shared with decoding.
+      WriteFeatures(&features, const_cast<FeatureStructure&>(*a.value));
+      bson_append_document_end(&doc, &features);
+    }
+    bson_append_document_end(&array, &doc);
+  }
+  bson_append_array_end(parent, &array);
+}
+
+std::int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// ------------------------------------------------------------ decoding
+
+Image ReadImage(const bson_iter_t& it, const std::string& path) {
+  const bson_iter_t doc = Recurse(it, false, path);
+  const auto width = ReadInteger(RequireField(doc, "width", path), path + ".width");
+  const auto height = ReadInteger(RequireField(doc, "height", path), path + ".height");
+  const std::string format = ReadString(RequireField(doc, "format", path), path + ".format");
+  PixelFormat pf;
+  if (format == PixelFormatName(PixelFormat::kRgb8)) {
+    pf = PixelFormat::kRgb8;
+  } else if (format == PixelFormatName(PixelFormat::kMono16)) {
+    pf = PixelFormat::kMono16;
+  } else if (format == PixelFormatName(PixelFormat::kMonoF32)) {
+    pf = PixelFormat::kMonoF32;
+  } else {
+    throw TypeError(path + ".format: unknown pixel format '" + format + "'");
+  }
+  if (width < 0 || height < 0 || width > 65536 || height > 65536) {
+    throw TypeError(path + ": " + std::to_string(width) + "×" + std::to_string(height) + " is not an image size");
+  }
+  const Blob blob = ReadBlob(RequireField(doc, "pixels", path), path + ".pixels");
+  const std::uint64_t expected = static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) *
+                                 static_cast<std::uint64_t>(BytesPerPixel(pf));
+  // Checked before allocating: a corrupt size must not ask for gigabytes.
+  if (blob.encoding == "raw" && blob.size != expected) {
+    throw TypeError(path + ".pixels: " + std::to_string(blob.size) + " bytes for a " + std::to_string(width) + "×" +
+                    std::to_string(height) + " " + format + " image");
+  }
+  if (blob.encoding == "png" && expected > (std::uint64_t{1} << 30)) {
+    throw TypeError(path + ": " + std::to_string(width) + "×" + std::to_string(height) + " is too large");
+  }
+  Image image(static_cast<int>(width), static_cast<int>(height), pf);
+  if (blob.encoding == "raw") {
+    if (blob.size != image.byte_size()) {
+      throw TypeError(path + ".pixels: " + std::to_string(blob.size) + " bytes for a " + std::to_string(width) + "×" +
+                      std::to_string(height) + " " + format + " image");
+    }
+    std::copy_n(blob.data, blob.size, image.data());
+  } else if (blob.encoding == "png") {
+    const cv::Mat encoded(1, static_cast<int>(blob.size), CV_8U, const_cast<std::uint8_t*>(blob.data));
+    cv::Mat decoded = cv::imdecode(encoded, cv::IMREAD_UNCHANGED);
+    const int type = pf == PixelFormat::kRgb8 ? CV_8UC3 : CV_16UC1;
+    if (decoded.empty() || decoded.cols != width || decoded.rows != height || decoded.type() != type) {
+      throw TypeError(path + ".pixels: the PNG does not decode to a " + std::to_string(width) + "×" +
+                      std::to_string(height) + " " + format + " image");
+    }
+    if (pf == PixelFormat::kRgb8) cv::cvtColor(decoded, decoded, cv::COLOR_BGR2RGB);
+    for (int y = 0; y < decoded.rows; ++y) {
+      std::copy_n(decoded.ptr<std::uint8_t>(y), image.row_bytes(), image.row<std::uint8_t>(y));
+    }
+  } else {
+    throw TypeError(path + ".pixels.encoding: '" + blob.encoding + "' (expected raw or png)");
+  }
+  return image;
+}
+
+template <class T>
+void ReadArrayInto(const bson_iter_t& doc, const char* key, const std::string& path, ScalarType dtype,
+                   std::int64_t elements_per_point, std::size_t points, std::vector<T>& out) {
+  const Blob blob = ReadBlob(RequireField(doc, key, path), path + "." + key);
+  const std::string where = path + "." + key;
+  if (blob.dtype != dtype) throw TypeError(where + ": dtype " + std::string(ScalarTypeName(blob.dtype)));
+  if (blob.encoding != "raw") throw TypeError(where + ": encoding '" + blob.encoding + "' is not raw");
+  if (blob.size != points * elements_per_point * ScalarTypeSize(dtype)) {
+    throw TypeError(where + ": " + std::to_string(blob.size) + " bytes for " + std::to_string(points) + " points");
+  }
+  out.resize(points);
+  std::memcpy(static_cast<void*>(out.data()), blob.data, blob.size);
+}
+
+PointCloud ReadCloud(const bson_iter_t& it, const std::string& path) {
+  const bson_iter_t doc = Recurse(it, false, path);
+  const auto width = ReadInteger(RequireField(doc, "width", path), path + ".width");
+  const auto height = ReadInteger(RequireField(doc, "height", path), path + ".height");
+  if (width < 0 || height < 0 || width * height > (std::int64_t{1} << 32)) {
+    throw TypeError(path + ": " + std::to_string(width) + "×" + std::to_string(height) + " is not a cloud size");
+  }
+  // Checked before allocating: a corrupt size must not ask for gigabytes.
+  const Blob positions = ReadBlob(RequireField(doc, "positions", path), path + ".positions");
+  if (static_cast<std::uint64_t>(positions.size) != static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) * 12) {
+    throw TypeError(path + ".positions: " + std::to_string(positions.size) + " bytes for " + std::to_string(width) +
+                    "×" + std::to_string(height) + " points");
+  }
+  PointCloud cloud(static_cast<int>(width), static_cast<int>(height));
+  const std::size_t n = cloud.size();
+  ReadArrayInto(doc, "positions", path, ScalarType::kFloat32, 3, n, cloud.positions());
+  bson_iter_t field;
+  if (FindField(doc, "colors", &field)) ReadArrayInto(doc, "colors", path, ScalarType::kUInt8, 3, n, cloud.colors());
+  if (FindField(doc, "normals", &field)) {
+    cloud.EnableNormals();
+    ReadArrayInto(doc, "normals", path, ScalarType::kFloat32, 3, n, cloud.normals());
+  }
+  if (FindField(doc, "labels", &field)) ReadArrayInto(doc, "labels", path, ScalarType::kUInt32, 1, n, cloud.labels());
+  bson_iter_t attributes = Recurse(RequireField(doc, "attributes", path), false, path + ".attributes");
+  const bson_iter_t attributes_doc = attributes;
+  while (bson_iter_next(&attributes)) {
+    const std::string name(bson_iter_key(&attributes), bson_iter_key_len(&attributes));
+    ReadArrayInto(attributes_doc, name.c_str(), path + ".attributes", ScalarType::kFloat32, 1, n,
+                  cloud.Attribute(name));
+  }
+  return cloud;
+}
+
+void ReadAnnotations(const bson_iter_t& parent, const std::string& path, const Registry& registry, Cas& cas,
+                     Hypothesis* hypothesis) {
+  bson_iter_t list = Recurse(RequireField(parent, "annotations", path), true, path + ".annotations");
+  std::size_t index = 0;
+  while (bson_iter_next(&list)) {
+    const std::string where = path + ".annotations[" + std::to_string(index++) + "]";
+    const bson_iter_t doc = Recurse(list, false, where);
+    const std::int64_t id = ReadInteger(RequireField(doc, "id", where), where + ".id");
+    const std::string type = ReadString(RequireField(doc, "type", where), where + ".type");
+    const auto version = ReadInteger(RequireField(doc, "type_version", where), where + ".type_version");
+    const std::string annotator = ReadString(RequireField(doc, "annotator", where), where + ".annotator");
+    const double confidence = ReadNumber(RequireField(doc, "confidence", where), where + ".confidence");
+    const bson_iter_t features_field = RequireField(doc, "features", where);
+    const bson_iter_t features = Recurse(features_field, false, where + ".features");
+    if (id <= 0) throw TypeError(where + ".id: " + std::to_string(id) + " is not an annotation id");
+    std::unique_ptr<FeatureStructure> value;
+    const TypeInfo* info = registry.FindType(type);
+    if (info && info->version == version) {
+      value = info->create();
+      ReadFeatures(features, *value, where + ".features(" + type + ")");
+    } else {
+      std::uint32_t length = 0;
+      const std::uint8_t* raw = nullptr;
+      bson_iter_document(&features_field, &length, &raw);
+      value = std::make_unique<OpaqueFeatureStructure>(type, static_cast<int>(version),
+                                                       std::vector<std::uint8_t>(raw, raw + length));
+    }
+    try {
+      cas.Restore(std::move(value), static_cast<std::uint64_t>(id), annotator, static_cast<float>(confidence),
+                  hypothesis);
+    } catch (const TypeError&) {
+      throw;
+    } catch (const Error& e) {
+      throw TypeError(where + ": " + e.what());
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, const SceneCodecOptions& options) {
+  OwnedBson doc;
+  bson_t* d = doc.get();
+  bson_append_utf8(d, "format", -1, kFormat, -1);
+  bson_append_int32(d, "format_version", -1, kFormatVersion);
+  const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : NowNs();
+
+  bson_t frame;
+  bson_append_document_begin(d, "frame", -1, &frame);
+  bson_append_int64(&frame, "index", -1, static_cast<std::int64_t>(cas.frame_index()));
+  bson_append_utf8(&frame, "id", -1, cas.frame_id().data(), static_cast<int>(cas.frame_id().size()));
+  bson_append_utf8(&frame, "source", -1, cas.source().data(), static_cast<int>(cas.source().size()));
+  bson_append_int64(&frame, "stamp_ns", -1, cas.stamp_ns());
+  // A datetime beside the exact nanoseconds: what MongoDB range queries and TTL indexes use.
+  bson_append_date_time(&frame, "stamp", -1, (cas.stamp_ns() ? cas.stamp_ns() : stored_at) / 1000000);
+  bson_append_document_end(d, &frame);
+
+  bson_t pipeline;
+  bson_append_document_begin(d, "pipeline", -1, &pipeline);
+  bson_append_utf8(&pipeline, "name", -1, info.pipeline.data(), static_cast<int>(info.pipeline.size()));
+  bson_append_utf8(&pipeline, "file", -1, info.pipeline_file.data(), static_cast<int>(info.pipeline_file.size()));
+  bson_append_utf8(&pipeline, "percas_version", -1, LibraryVersion(), -1);
+  bson_t timings;
+  bson_append_document_begin(&pipeline, "timings_ms", -1, &timings);
+  for (const auto& t : info.timings) bson_append_double(&timings, t.step.c_str(), static_cast<int>(t.step.size()), t.ms);
+  bson_append_document_end(&pipeline, &timings);
+  bson_append_document_end(d, &pipeline);
+  bson_append_date_time(d, "stored_at", -1, stored_at / 1000000);
+  bson_append_int64(d, "stored_at_ns", -1, stored_at);
+
+  bson_t views;
+  bson_append_document_begin(d, "views", -1, &views);
+  if (cas.color()) AppendImage(&views, "color", *cas.color(), options.png_images);
+  if (cas.depth()) AppendImage(&views, "depth", *cas.depth(), options.png_images);
+  if (cas.cloud()) AppendCloud(&views, *cas.cloud());
+  if (cas.intrinsics()) {
+    const auto& k = *cas.intrinsics();
+    bson_t intrinsics;
+    bson_append_document_begin(&views, "intrinsics", -1, &intrinsics);
+    bson_append_int32(&intrinsics, "width", -1, k.width);
+    bson_append_int32(&intrinsics, "height", -1, k.height);
+    bson_append_double(&intrinsics, "fx", -1, k.fx);
+    bson_append_double(&intrinsics, "fy", -1, k.fy);
+    bson_append_double(&intrinsics, "cx", -1, k.cx);
+    bson_append_double(&intrinsics, "cy", -1, k.cy);
+    bson_append_double(&intrinsics, "depth_scale", -1, k.depth_scale);
+    bson_append_document_end(&views, &intrinsics);
+  }
+  if (cas.camera_to_world()) {
+    // The 3×4 [R | t], row by row: exact, unlike a quaternion.
+    const Eigen::Matrix<double, 3, 4> m = cas.camera_to_world()->matrix().topRows<3>();
+    bson_t pose;
+    bson_append_array_begin(&views, "camera_to_world", -1, &pose);
+    for (int r = 0, i = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c, ++i) bson_append_double(&pose, Key(static_cast<std::size_t>(i)).c_str(), -1, m(r, c));
+    }
+    bson_append_array_end(&views, &pose);
+  }
+  bson_append_document_end(d, &views);
+
+  AppendAnnotations(d, cas.scene_annotations());
+  bson_t hypotheses;
+  bson_append_array_begin(d, "hypotheses", -1, &hypotheses);
+  std::size_t i = 0;
+  for (const auto& h : cas.hypotheses()) {
+    bson_t hd;
+    bson_append_document_begin(&hypotheses, Key(i++).c_str(), -1, &hd);
+    bson_append_utf8(&hd, "id", -1, h.id().data(), static_cast<int>(h.id().size()));
+    bson_t roi;
+    bson_append_array_begin(&hd, "roi", -1, &roi);
+    const int values[4] = {h.roi().x, h.roi().y, h.roi().width, h.roi().height};
+    for (int k = 0; k < 4; ++k) bson_append_int32(&roi, Key(static_cast<std::size_t>(k)).c_str(), -1, values[k]);
+    bson_append_array_end(&hd, &roi);
+    AppendBlob(&hd, "indices", ScalarType::kInt32, {static_cast<std::int64_t>(h.indices().size())},
+               reinterpret_cast<const std::uint8_t*>(h.indices().data()), h.indices().size() * sizeof(int));
+    AppendAnnotations(&hd, h.annotations());
+    bson_append_document_end(&hypotheses, &hd);
+  }
+  bson_append_array_end(d, &hypotheses);
+  return doc.Bytes();
+}
+
+DecodedScene DecodeScene(const std::uint8_t* data, std::size_t size, const Registry& registry) {
+  bson_t doc;
+  InitStaticChecked(&doc, data, size, "scene document");
+  bson_iter_t root;
+  if (!bson_iter_init(&root, &doc)) throw TypeError("scene document: unreadable");
+  const std::string format = ReadString(RequireField(root, "format", ""), "format");
+  if (format != kFormat) throw TypeError("format: '" + format + "' is not a percas scene");
+  const auto version = ReadInteger(RequireField(root, "format_version", ""), "format_version");
+  if (version != kFormatVersion) {
+    throw TypeError("format_version: " + std::to_string(version) + " (this percas reads version " +
+                    std::to_string(kFormatVersion) + ")");
+  }
+  DecodedScene out;
+  Cas& cas = out.cas;
+  const bson_iter_t frame = Recurse(RequireField(root, "frame", ""), false, "frame");
+  const auto index = ReadInteger(RequireField(frame, "index", "frame"), "frame.index");
+  if (index < 0) throw TypeError("frame.index: negative");
+  cas.set_frame_index(static_cast<std::uint64_t>(index));
+  cas.set_frame_id(ReadString(RequireField(frame, "id", "frame"), "frame.id"));
+  cas.set_source(ReadString(RequireField(frame, "source", "frame"), "frame.source"));
+  cas.set_stamp_ns(ReadInteger(RequireField(frame, "stamp_ns", "frame"), "frame.stamp_ns"));
+
+  const bson_iter_t pipeline = Recurse(RequireField(root, "pipeline", ""), false, "pipeline");
+  out.info.pipeline = ReadString(RequireField(pipeline, "name", "pipeline"), "pipeline.name");
+  out.info.pipeline_file = ReadString(RequireField(pipeline, "file", "pipeline"), "pipeline.file");
+  out.info.percas_version = ReadString(RequireField(pipeline, "percas_version", "pipeline"), "pipeline.percas_version");
+  bson_iter_t timings = Recurse(RequireField(pipeline, "timings_ms", "pipeline"), false, "pipeline.timings_ms");
+  while (bson_iter_next(&timings)) {
+    const std::string step(bson_iter_key(&timings), bson_iter_key_len(&timings));
+    out.info.timings.push_back({step, ReadNumber(timings, "pipeline.timings_ms." + step)});
+  }
+  out.info.stored_at_ns = ReadInteger(RequireField(root, "stored_at_ns", ""), "stored_at_ns");
+
+  const bson_iter_t views = Recurse(RequireField(root, "views", ""), false, "views");
+  bson_iter_t field;
+  if (FindField(views, "color", &field)) cas.color() = ReadImage(field, "views.color");
+  if (FindField(views, "depth", &field)) cas.depth() = ReadImage(field, "views.depth");
+  if (FindField(views, "cloud", &field)) cas.cloud() = ReadCloud(field, "views.cloud");
+  if (FindField(views, "intrinsics", &field)) {
+    const bson_iter_t k = Recurse(field, false, "views.intrinsics");
+    CameraIntrinsics intrinsics;
+    intrinsics.width = static_cast<int>(ReadInteger(RequireField(k, "width", "views.intrinsics"), "views.intrinsics.width"));
+    intrinsics.height = static_cast<int>(ReadInteger(RequireField(k, "height", "views.intrinsics"), "views.intrinsics.height"));
+    intrinsics.fx = ReadNumber(RequireField(k, "fx", "views.intrinsics"), "views.intrinsics.fx");
+    intrinsics.fy = ReadNumber(RequireField(k, "fy", "views.intrinsics"), "views.intrinsics.fy");
+    intrinsics.cx = ReadNumber(RequireField(k, "cx", "views.intrinsics"), "views.intrinsics.cx");
+    intrinsics.cy = ReadNumber(RequireField(k, "cy", "views.intrinsics"), "views.intrinsics.cy");
+    intrinsics.depth_scale = ReadNumber(RequireField(k, "depth_scale", "views.intrinsics"), "views.intrinsics.depth_scale");
+    cas.intrinsics() = intrinsics;
+  }
+  if (FindField(views, "camera_to_world", &field)) {
+    bson_iter_t values = Recurse(field, true, "views.camera_to_world");
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    int i = 0;
+    while (bson_iter_next(&values)) {
+      if (i >= 12) throw TypeError("views.camera_to_world: more than 12 numbers");
+      pose.matrix()(i / 4, i % 4) = ReadNumber(values, "views.camera_to_world[" + std::to_string(i) + "]");
+      ++i;
+    }
+    if (i != 12) throw TypeError("views.camera_to_world: expected 12 numbers (3×4, row by row), found " + std::to_string(i));
+    cas.camera_to_world() = pose;
+  }
+
+  ReadAnnotations(root, "", registry, cas, nullptr);
+  bson_iter_t hypotheses = Recurse(RequireField(root, "hypotheses", ""), true, "hypotheses");
+  std::size_t h = 0;
+  const std::size_t points = cas.cloud() ? cas.cloud()->size() : 0;
+  while (bson_iter_next(&hypotheses)) {
+    const std::string where = "hypotheses[" + std::to_string(h++) + "]";
+    const bson_iter_t hd = Recurse(hypotheses, false, where);
+    const std::string id = ReadString(RequireField(hd, "id", where), where + ".id");
+    bson_iter_t roi_values = Recurse(RequireField(hd, "roi", where), true, where + ".roi");
+    int roi[4] = {0, 0, 0, 0};
+    int k = 0;
+    while (bson_iter_next(&roi_values)) {
+      if (k >= 4) throw TypeError(where + ".roi: more than 4 numbers");
+      const auto v = ReadInteger(roi_values, where + ".roi");
+      if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
+        throw TypeError(where + ".roi: out of range");
+      }
+      roi[k++] = static_cast<int>(v);
+    }
+    if (k != 4) throw TypeError(where + ".roi: expected [x, y, width, height]");
+    std::vector<int> indices;
+    ReadArrayInto(hd, "indices", where, ScalarType::kInt32, 1,
+                  ReadBlob(RequireField(hd, "indices", where), where + ".indices").size / sizeof(int), indices);
+    for (int i : indices) {
+      if (i < 0 || static_cast<std::size_t>(i) >= points) {
+        throw TypeError(where + ".indices: point " + std::to_string(i) + " is outside the cloud of " +
+                        std::to_string(points));
+      }
+    }
+    Hypothesis& hypothesis = cas.RestoreHypothesis(id, std::move(indices), Roi{roi[0], roi[1], roi[2], roi[3]});
+    ReadAnnotations(hd, where, registry, cas, &hypothesis);
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> EncodeFeatures(FeatureStructure& value) {
+  OwnedBson doc;
+  WriteFeatures(doc.get(), value);
+  return doc.Bytes();
+}
+
+void DecodeFeatures(const std::uint8_t* data, std::size_t size, FeatureStructure& value) {
+  bson_t doc;
+  const std::string name(value.type_name());
+  InitStaticChecked(&doc, data, size, name);
+  bson_iter_t it;
+  if (!bson_iter_init(&it, &doc)) throw TypeError(name + ": unreadable");
+  ReadFeatures(it, value, name);
+}
+
+std::string BsonToJson(const std::uint8_t* data, std::size_t size) {
+  bson_t doc;
+  InitStaticChecked(&doc, data, size, "document");
+  std::size_t length = 0;
+  char* json = bson_as_relaxed_extended_json(&doc, &length);
+  if (!json) throw TypeError("document: cannot be shown as JSON");
+  std::string out(json, length);
+  bson_free(json);
+  return out;
+}
+
+}  // namespace percas
