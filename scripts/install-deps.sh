@@ -12,8 +12,12 @@ PACKAGES=(
   libspdlog-dev libfmt-dev libtbb-dev
   # point clouds and images
   libpcl-dev libopencv-dev
+  # perceptual memory: BSON documents, the embedded SQLite store
+  libbson-dev libsqlite3-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # an independent BSON decoder (PyMongo's) that checks `percas memory export`
+  python3-bson
 )
 
 missing=()

@@ -39,3 +39,5 @@ set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600 ENVIRONMENT "PER
 
 percas_add_test(scene_codec_test memory/scene_codec_test.cc)
 add_dependencies(scene_codec_test ${_needs_plugins})
+percas_add_test(sqlite_memory_test memory/sqlite_memory_test.cc LIBRARIES SQLite::SQLite3)
+add_dependencies(sqlite_memory_test ${_needs_plugins} percas_cli)

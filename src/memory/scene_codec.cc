@@ -277,6 +277,14 @@ void ReadAnnotations(const bson_iter_t& parent, const std::string& path, const R
 std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, const SceneCodecOptions& options) {
   OwnedBson doc;
   bson_t* d = doc.get();
+  if (!info.id.empty()) {
+    if (!bson_oid_is_valid(info.id.c_str(), info.id.size())) {
+      throw TypeError("scene id '" + info.id + "' is not 24 hex digits (a BSON ObjectId)");
+    }
+    bson_oid_t oid;
+    bson_oid_init_from_string(&oid, info.id.c_str());
+    bson_append_oid(d, "_id", -1, &oid);
+  }
   bson_append_utf8(d, "format", -1, kFormat, -1);
   bson_append_int32(d, "format_version", -1, kFormatVersion);
   const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : NowNs();
@@ -370,6 +378,13 @@ DecodedScene DecodeScene(const std::uint8_t* data, std::size_t size, const Regis
   }
   DecodedScene out;
   Cas& cas = out.cas;
+  bson_iter_t id_field;
+  if (FindField(root, "_id", &id_field)) {
+    if (!BSON_ITER_HOLDS_OID(&id_field)) throw TypeError("_id: a scene id is an ObjectId");
+    char hex[25];
+    bson_oid_to_string(bson_iter_oid(&id_field), hex);
+    out.info.id = hex;
+  }
   const bson_iter_t frame = Recurse(RequireField(root, "frame", ""), false, "frame");
   const auto index = ReadInteger(RequireField(frame, "index", "frame"), "frame.index");
   if (index < 0) throw TypeError("frame.index: negative");

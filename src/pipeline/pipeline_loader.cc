@@ -259,7 +259,7 @@ YAML::Node LoadYaml(std::string_view text, const std::string& display_name) {
 PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const Registry& registry) {
   const Context ctx{file, "", true};
   if (!root.IsDefined() || root.IsNull()) throw ConfigError(file + ": the file is empty");
-  CheckKeys(root, ctx, {"name", "description", "source", "steps"});
+  CheckKeys(root, ctx, {"name", "description", "source", "steps", "memory"});
 
   PipelineConfig config;
   config.file = file;
@@ -267,6 +267,10 @@ PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const 
                              : std::filesystem::path(file).stem().string();
   if (root["description"]) {
     config.description = ScalarString(root["description"], ctx.Child("description"));
+  }
+  if (root["memory"]) {
+    config.memory = ScalarString(root["memory"], ctx.Child("memory"));
+    if (config.memory.empty()) ctx.Child("memory").Fail(root["memory"], "empty (expected sqlite:PATH)");
   }
 
   const auto source = root["source"];

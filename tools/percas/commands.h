@@ -20,7 +20,17 @@ struct RunArguments {
   std::string masks;
   std::size_t limit = 0;
   std::vector<std::string> overrides;
+  std::string memory;  // overrides the descriptor's memory:
   bool quiet = false;
+};
+
+struct MemoryArguments {
+  std::string action;  // stats, ls, show, export, import
+  std::string uri;
+  std::string id;         // show
+  std::string directory;  // export, import
+  std::string format = "bson";
+  bool objects = false;   // ls --objects
 };
 
 struct SynthArguments {
@@ -36,6 +46,7 @@ struct SynthArguments {
 
 int Run(const Registry& registry, const RunArguments& args);
 int Synth(const SynthArguments& args);
+int Memory(const Registry& registry, const MemoryArguments& args);
 int Validate(const Registry& registry, const std::vector<std::string>& files);
 int DescribeAnnotators(const Registry& registry);
 int DescribeTypes(const Registry& registry);

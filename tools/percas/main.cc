@@ -35,7 +35,29 @@ int main(int argc, char** argv) {
                       "write a 16-bit PNG per frame: 0 no object, k the k-th object");
   run_cmd->add_option("-n,--limit", run.limit, "stop after N frames");
   run_cmd->add_option("--set", run.overrides, "override a parameter: STEP.PARAM=VALUE");
+  run_cmd->add_option("--memory", run.memory,
+                      "store every analysed frame in this perceptual memory (sqlite:PATH or a file path)");
   run_cmd->add_flag("-q,--quiet", run.quiet, "no progress output");
+
+  MemoryArguments memory;
+  auto* memory_cmd = app.add_subcommand("memory", "Inspect, export and import a perceptual memory");
+  memory_cmd->require_subcommand(1);
+  auto* stats_cmd = memory_cmd->add_subcommand("stats", "Scenes, objects, size and time range");
+  stats_cmd->add_option("memory", memory.uri, "sqlite:PATH or a file path")->required();
+  auto* ls_cmd = memory_cmd->add_subcommand("ls", "List stored scenes (or remembered objects)");
+  ls_cmd->add_option("memory", memory.uri, "sqlite:PATH or a file path")->required();
+  ls_cmd->add_flag("--objects", memory.objects, "list the remembered objects with their state");
+  auto* show_cmd = memory_cmd->add_subcommand("show", "Print one scene (or object) document as extended JSON");
+  show_cmd->add_option("memory", memory.uri, "sqlite:PATH or a file path")->required();
+  show_cmd->add_option("id", memory.id, "scene id (24 hex digits) or object identity")->required();
+  auto* export_cmd = memory_cmd->add_subcommand("export", "Write <collection>.bson files (mongodump layout)");
+  export_cmd->add_option("memory", memory.uri, "sqlite:PATH or a file path")->required();
+  export_cmd->add_option("directory", memory.directory, "output directory")->required();
+  export_cmd->add_option("--format", memory.format, "bson (concatenated documents, as mongodump writes)")
+      ->check(CLI::IsMember({"bson"}));
+  auto* import_cmd = memory_cmd->add_subcommand("import", "Read <collection>.bson files into a memory");
+  import_cmd->add_option("memory", memory.uri, "sqlite:PATH or a file path")->required();
+  import_cmd->add_option("directory", memory.directory, "directory with scenes.bson / objects.bson")->required();
 
   std::vector<std::string> validate_files;
   auto* validate_cmd = app.add_subcommand("validate", "Check pipeline descriptors without running them");
@@ -90,6 +112,12 @@ int main(int argc, char** argv) {
 
   try {
     if (*run_cmd) return Run(registry, run);
+    for (auto* sub : {stats_cmd, ls_cmd, show_cmd, export_cmd, import_cmd}) {
+      if (*sub) {
+        memory.action = sub->get_name();
+        return Memory(registry, memory);
+      }
+    }
     if (*validate_cmd) return Validate(registry, validate_files);
     if (list_types) return DescribeTypes(registry);
     if (!annotator.empty()) return DescribeAnnotator(registry, annotator);

@@ -11,6 +11,7 @@
 #include "percas/error.h"
 #include "percas/io/frame_json.h"
 #include "percas/io/frame_source.h"
+#include "percas/memory/perceptual_memory.h"
 #include "percas/pipeline/pipeline_loader.h"
 
 namespace percas::cli {
@@ -73,6 +74,12 @@ int Run(const Registry& registry, const RunArguments& args) {
   }
   std::ostream& out = args.output.empty() ? std::cout : file;
 
+  const std::string memory_uri = args.memory.empty() ? config.memory : args.memory;
+  std::unique_ptr<PerceptualMemory> memory;
+  if (!memory_uri.empty()) memory = OpenMemory(memory_uri);
+  std::size_t stored = 0;
+  std::string memory_error;
+
   Engine engine(config, registry);
   RunOptions options;
   options.limit = args.limit;
@@ -85,6 +92,21 @@ int Run(const Registry& registry, const RunArguments& args) {
   const RunSummary summary = RunPipeline(
       engine, *source, options,
       [&](const Cas& cas, const FrameResult& result) {
+        if (memory && memory_error.empty()) {
+          // A frame that cannot be stored stops storing (and fails the run)
+          // rather than leaving silent gaps; what was stored stays stored.
+          try {
+            SceneInfo info;
+            info.pipeline = config.name;
+            info.pipeline_file = config.file;
+            info.timings = result.timings;
+            memory->StoreScene(cas, std::move(info));
+            ++stored;
+          } catch (const Error& e) {
+            memory_error = e.what();
+            progress.Message("memory: " + memory_error + " (no further frames are stored)");
+          }
+        }
         out << FrameToJsonLine(cas, result) << "\n";
         out.flush();  // a crash later must not lose frames already analysed
         for (const auto& f : result.failures) progress.Message(f.message);
@@ -110,7 +132,9 @@ int Run(const Registry& registry, const RunArguments& args) {
     std::fprintf(stderr, "percas: %zu frames processed, %zu dropped, %zu unreadable, %zu step failures\n",
                  summary.frames_processed, summary.frames_dropped, summary.read_errors,
                  summary.step_failures);
+    if (memory) std::fprintf(stderr, "percas: %zu scenes stored in %s\n", stored, memory->uri().c_str());
   }
+  if (!memory_error.empty()) return kExitFailure;
   if (summary.stopped) {
     std::fprintf(stderr, "percas: run stopped: %s\n", summary.stop_reason.c_str());
     return kExitFailure;

@@ -13,6 +13,7 @@ class Registry;
 
 // What a stored scene records besides the CAS itself.
 struct SceneInfo {
+  std::string id;                // scene id: 24 hex digits of a BSON ObjectId; empty: none stored
   std::string pipeline;          // pipeline name
   std::string pipeline_file;     // descriptor it was loaded from
   std::string percas_version;    // library version that stored it (set by EncodeScene)

@@ -46,6 +46,9 @@ struct PipelineConfig {
   std::string description;
   SourceConfig source;
   std::vector<StepConfig> steps;
+  // Perceptual memory every analysed frame is stored in (a URI for
+  // OpenMemory); empty: none. `percas run --memory` overrides it.
+  std::string memory;
 };
 
 }  // namespace percas

@@ -1,0 +1,88 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "percas/memory/scene_codec.h"
+
+namespace percas {
+
+// One stored scene, as listed (the document itself is loaded on demand).
+struct StoredScene {
+  std::string id;                 // 24 hex digits (a BSON ObjectId), the same in every store
+  std::int64_t time_ns = 0;       // the frame's stamp, or when it was stored when the frame has none
+  std::uint64_t frame_index = 0;
+  std::string frame_id;
+  std::string source;
+  std::string pipeline;
+  std::int64_t hypotheses = 0;
+  std::int64_t bytes = 0;         // document size
+};
+
+struct SceneQuery {
+  std::int64_t from_ns = std::numeric_limits<std::int64_t>::min();  // time_ns range, inclusive
+  std::int64_t to_ns = std::numeric_limits<std::int64_t>::max();
+  std::size_t limit = 0;  // 0: all
+};
+
+// One remembered object (the belief state; filled by identity resolution).
+struct StoredObject {
+  std::string id;      // the object's identity
+  std::string state;   // present, occluded or gone
+  std::int64_t first_seen_ns = 0;
+  std::int64_t last_seen_ns = 0;
+  std::vector<std::uint8_t> document;  // BSON: accumulated annotations, last pose, scenes
+};
+
+struct MemoryStats {
+  std::int64_t scenes = 0;
+  std::int64_t objects = 0;
+  std::int64_t scene_bytes = 0;
+  std::int64_t first_ns = 0;  // time_ns range of the scenes (0 when empty)
+  std::int64_t last_ns = 0;
+};
+
+// The robot's perceptual memory: every analysed frame as a scene document
+// and every remembered object (docs/memory.md). Stores are chosen by URI
+// (OpenMemory). StoreScene returns only once the scene is stored as the
+// store promises (embedded: committed to the file), so what was
+// acknowledged survives a crash of the process.
+class PerceptualMemory {
+ public:
+  virtual ~PerceptualMemory() = default;
+
+  virtual const std::string& uri() const noexcept = 0;
+
+  // Stores the frame; returns its scene id. `info.id` is set when empty.
+  virtual std::string StoreScene(const Cas& cas, SceneInfo info) = 0;
+  virtual std::vector<StoredScene> ListScenes(const SceneQuery& query = {}) const = 0;
+  // The scene document; throws Error naming the id when there is none.
+  virtual std::vector<std::uint8_t> LoadSceneDocument(const std::string& id) const = 0;
+
+  virtual void PutObject(const StoredObject& object) = 0;  // inserts or replaces by id
+  virtual std::vector<StoredObject> ListObjects() const = 0;
+
+  virtual MemoryStats Stats() const = 0;
+
+  // Raw documents of a collection ("scenes" or "objects"), for export and
+  // import between stores; Insert keeps the document's own _id.
+  virtual void ForEachDocument(const std::string& collection,
+                               const std::function<void(const std::uint8_t*, std::size_t)>& visit) const = 0;
+  virtual void InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) = 0;
+};
+
+// Opens (creating when absent) the store a URI names:
+//   sqlite:PATH, or a plain PATH   the embedded store, one SQLite file
+// Throws ConfigError for an unknown scheme and IoError naming the file when
+// it is not a percas memory (another SQLite database, a truncated or
+// foreign file); a store never changes a file it did not create.
+std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri);
+
+// A scene's stored document decoded into a CAS.
+DecodedScene LoadScene(const PerceptualMemory& memory, const std::string& id, const Registry& registry);
+
+}  // namespace percas

@@ -1,0 +1,328 @@
+#include "sqlite_memory.h"
+
+#include <bson/bson.h>
+#include <sqlite3.h>
+
+#include <chrono>
+#include <filesystem>
+#include <map>
+
+#include "bson_features.h"
+#include "percas/error.h"
+#include "percas/registry.h"
+
+namespace percas {
+namespace {
+
+constexpr const char* kFormat = "percas.memory.sqlite";
+constexpr int kSchemaVersion = 1;
+
+constexpr const char* kSchema = R"sql(
+CREATE TABLE percas_meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE scenes(
+  id TEXT PRIMARY KEY,
+  time_ns INTEGER NOT NULL,
+  frame_index INTEGER NOT NULL,
+  frame_id TEXT NOT NULL,
+  source TEXT NOT NULL,
+  pipeline TEXT NOT NULL,
+  hypotheses INTEGER NOT NULL,
+  doc BLOB NOT NULL);
+CREATE INDEX scenes_by_time ON scenes(time_ns);
+CREATE INDEX scenes_by_frame ON scenes(frame_index);
+CREATE TABLE scene_types(scene_id TEXT NOT NULL, type TEXT NOT NULL, count INTEGER NOT NULL,
+                         PRIMARY KEY(scene_id, type));
+CREATE INDEX scene_types_by_type ON scene_types(type);
+CREATE TABLE objects(
+  id TEXT PRIMARY KEY,
+  state TEXT NOT NULL,
+  first_seen_ns INTEGER NOT NULL,
+  last_seen_ns INTEGER NOT NULL,
+  doc BLOB NOT NULL);
+CREATE INDEX objects_by_last_seen ON objects(last_seen_ns);
+CREATE INDEX objects_by_state ON objects(state);
+)sql";
+
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql, const std::string& file) : file_(file) {
+    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK) {
+      throw IoError(file + ": " + sqlite3_errmsg(db));
+    }
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  Statement& Bind(int i, std::int64_t v) {
+    sqlite3_bind_int64(stmt_, i, v);
+    return *this;
+  }
+  Statement& Bind(int i, const std::string& v) {
+    sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Statement& BindBlob(int i, const std::uint8_t* data, std::size_t size) {
+    sqlite3_bind_blob64(stmt_, i, data, size, SQLITE_STATIC);
+    return *this;
+  }
+  // True while rows come; throws IoError on failure.
+  bool Step() {
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw IoError(file_ + ": " + sqlite3_errmsg(sqlite3_db_handle(stmt_)));
+  }
+  std::int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
+  std::string Text(int col) const {
+    const auto* t = sqlite3_column_text(stmt_, col);
+    return t ? std::string(reinterpret_cast<const char*>(t), static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col)))
+             : std::string();
+  }
+  std::vector<std::uint8_t> Blob(int col) const {
+    const auto* b = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, col));
+    return b ? std::vector<std::uint8_t>(b, b + sqlite3_column_bytes(stmt_, col)) : std::vector<std::uint8_t>();
+  }
+
+ private:
+  sqlite3_stmt* stmt_ = nullptr;
+  std::string file_;
+};
+
+std::int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string NewObjectId() {
+  bson_oid_t oid;
+  bson_oid_init(&oid, nullptr);
+  char hex[25];
+  bson_oid_to_string(&oid, hex);
+  return hex;
+}
+
+}  // namespace
+
+SqliteMemory::SqliteMemory(const std::string& path) : path_(path), uri_("sqlite:" + path) {
+  const bool existed = std::filesystem::exists(path);
+  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+                      nullptr) != SQLITE_OK) {
+    const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw IoError(path + ": cannot open the memory: " + message);
+  }
+  sqlite3_busy_timeout(db_, 5000);
+  try {
+    // The first read tells a foreign or damaged file from ours.
+    std::int64_t tables = 0;
+    bool has_meta = false;
+    {
+      Statement list(db_, "SELECT name FROM sqlite_master WHERE type = 'table'", path_);
+      while (list.Step()) {
+        ++tables;
+        has_meta |= list.Text(0) == "percas_meta";
+      }
+    }
+    if (tables > 0 && !has_meta) {
+      throw IoError(path + ": a SQLite database, but not a percas memory (it has no percas_meta table); "
+                           "refusing to change it");
+    }
+    if (tables == 0) {
+      Exec("PRAGMA journal_mode = WAL");
+      Exec(std::string("BEGIN; ") + kSchema + "INSERT INTO percas_meta VALUES ('format', '" + kFormat +
+           "'), ('schema_version', '" + std::to_string(kSchemaVersion) + "'); COMMIT;");
+    } else {
+      Statement meta(db_, "SELECT key, value FROM percas_meta", path_);
+      std::map<std::string, std::string> values;
+      while (meta.Step()) values[meta.Text(0)] = meta.Text(1);
+      if (values["format"] != kFormat) {
+        throw IoError(path + ": percas_meta.format is '" + values["format"] + "', not a percas memory");
+      }
+      if (values["schema_version"] != std::to_string(kSchemaVersion)) {
+        throw IoError(path + ": schema version " + values["schema_version"] + "; this percas reads version " +
+                      std::to_string(kSchemaVersion));
+      }
+      Exec("PRAGMA journal_mode = WAL");
+    }
+    // WAL with synchronous NORMAL: a committed frame survives a crash of
+    // the process (kill -9); only an OS crash or power loss can lose the
+    // last commits, and never corrupts earlier ones.
+    Exec("PRAGMA synchronous = NORMAL");
+  } catch (...) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    if (!existed) std::filesystem::remove(path);
+    throw;
+  }
+}
+
+SqliteMemory::~SqliteMemory() {
+  if (db_) sqlite3_close(db_);
+}
+
+void SqliteMemory::Exec(const std::string& sql) {
+  char* error = nullptr;
+  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
+    std::string message = error ? error : sqlite3_errmsg(db_);
+    sqlite3_free(error);
+    throw IoError(path_ + ": " + message);
+  }
+}
+
+std::string SqliteMemory::StoreScene(const Cas& cas, SceneInfo info) {
+  if (info.id.empty()) info.id = NewObjectId();
+  if (info.stored_at_ns == 0) info.stored_at_ns = NowNs();
+  const std::vector<std::uint8_t> doc = EncodeScene(cas, info, options_);
+  std::map<std::string, std::int64_t> types;
+  for (const auto& a : cas.scene_annotations()) ++types[std::string(a.value->type_name())];
+  for (const auto& h : cas.hypotheses()) {
+    for (const auto& a : h.annotations()) ++types[std::string(a.value->type_name())];
+  }
+  std::lock_guard lock(mutex_);
+  Exec("BEGIN IMMEDIATE");
+  try {
+    Statement insert(db_,
+                     "INSERT INTO scenes(id, time_ns, frame_index, frame_id, source, pipeline, hypotheses, doc) "
+                     "VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                     path_);
+    insert.Bind(1, info.id)
+        .Bind(2, cas.stamp_ns() ? cas.stamp_ns() : info.stored_at_ns)
+        .Bind(3, static_cast<std::int64_t>(cas.frame_index()))
+        .Bind(4, cas.frame_id())
+        .Bind(5, cas.source())
+        .Bind(6, info.pipeline)
+        .Bind(7, static_cast<std::int64_t>(cas.hypotheses().size()))
+        .BindBlob(8, doc.data(), doc.size());
+    insert.Step();
+    for (const auto& [type, count] : types) {
+      Statement row(db_, "INSERT INTO scene_types(scene_id, type, count) VALUES (?, ?, ?)", path_);
+      row.Bind(1, info.id).Bind(2, type).Bind(3, count);
+      row.Step();
+    }
+    Exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+  return info.id;
+}
+
+std::vector<StoredScene> SqliteMemory::ListScenes(const SceneQuery& query) const {
+  std::lock_guard lock(mutex_);
+  Statement select(db_,
+                   "SELECT id, time_ns, frame_index, frame_id, source, pipeline, hypotheses, length(doc) FROM scenes "
+                   "WHERE time_ns BETWEEN ? AND ? ORDER BY time_ns, rowid LIMIT ?",
+                   path_);
+  select.Bind(1, query.from_ns).Bind(2, query.to_ns).Bind(3, query.limit ? static_cast<std::int64_t>(query.limit) : -1);
+  std::vector<StoredScene> out;
+  while (select.Step()) {
+    StoredScene s;
+    s.id = select.Text(0);
+    s.time_ns = select.Int(1);
+    s.frame_index = static_cast<std::uint64_t>(select.Int(2));
+    s.frame_id = select.Text(3);
+    s.source = select.Text(4);
+    s.pipeline = select.Text(5);
+    s.hypotheses = select.Int(6);
+    s.bytes = select.Int(7);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> SqliteMemory::LoadSceneDocument(const std::string& id) const {
+  std::lock_guard lock(mutex_);
+  Statement select(db_, "SELECT doc FROM scenes WHERE id = ?", path_);
+  select.Bind(1, id);
+  if (!select.Step()) throw Error(uri_ + ": no scene " + id);
+  return select.Blob(0);
+}
+
+void SqliteMemory::PutObject(const StoredObject& object) {
+  std::lock_guard lock(mutex_);
+  Statement upsert(db_,
+                   "INSERT INTO objects(id, state, first_seen_ns, last_seen_ns, doc) VALUES (?, ?, ?, ?, ?) "
+                   "ON CONFLICT(id) DO UPDATE SET state = excluded.state, first_seen_ns = excluded.first_seen_ns, "
+                   "last_seen_ns = excluded.last_seen_ns, doc = excluded.doc",
+                   path_);
+  upsert.Bind(1, object.id)
+      .Bind(2, object.state)
+      .Bind(3, object.first_seen_ns)
+      .Bind(4, object.last_seen_ns)
+      .BindBlob(5, object.document.data(), object.document.size());
+  upsert.Step();
+}
+
+std::vector<StoredObject> SqliteMemory::ListObjects() const {
+  std::lock_guard lock(mutex_);
+  Statement select(db_, "SELECT id, state, first_seen_ns, last_seen_ns, doc FROM objects ORDER BY first_seen_ns, id",
+                   path_);
+  std::vector<StoredObject> out;
+  while (select.Step()) {
+    out.push_back({select.Text(0), select.Text(1), select.Int(2), select.Int(3), select.Blob(4)});
+  }
+  return out;
+}
+
+MemoryStats SqliteMemory::Stats() const {
+  std::lock_guard lock(mutex_);
+  MemoryStats stats;
+  Statement scenes(db_, "SELECT count(*), coalesce(sum(length(doc)), 0), coalesce(min(time_ns), 0), "
+                        "coalesce(max(time_ns), 0) FROM scenes", path_);
+  if (scenes.Step()) {
+    stats.scenes = scenes.Int(0);
+    stats.scene_bytes = scenes.Int(1);
+    stats.first_ns = scenes.Int(2);
+    stats.last_ns = scenes.Int(3);
+  }
+  Statement objects(db_, "SELECT count(*) FROM objects", path_);
+  if (objects.Step()) stats.objects = objects.Int(0);
+  return stats;
+}
+
+void SqliteMemory::ForEachDocument(const std::string& collection,
+                                   const std::function<void(const std::uint8_t*, std::size_t)>& visit) const {
+  const char* sql = collection == "scenes"    ? "SELECT doc FROM scenes ORDER BY time_ns, rowid"
+                    : collection == "objects" ? "SELECT doc FROM objects ORDER BY first_seen_ns, id"
+                                              : nullptr;
+  if (!sql) throw ConfigError("collection '" + collection + "': expected scenes or objects");
+  std::lock_guard lock(mutex_);
+  Statement select(db_, sql, path_);
+  while (select.Step()) {
+    const auto doc = select.Blob(0);
+    visit(doc.data(), doc.size());
+  }
+}
+
+void SqliteMemory::InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) {
+  if (collection == "scenes") {
+    // Decoding checks the document before it is stored; the registry is
+    // not needed for that (unknown types stay raw).
+    const Registry registry;
+    DecodedScene scene = DecodeScene(data, size, registry);
+    if (scene.info.id.empty()) throw TypeError("scene document without _id");
+    StoreScene(scene.cas, std::move(scene.info));
+    return;
+  }
+  if (collection == "objects") {
+    bson_t doc;
+    bson_detail::InitStaticChecked(&doc, data, size, "object document");
+    bson_iter_t root;
+    bson_iter_init(&root, &doc);
+    StoredObject object;
+    object.id = bson_detail::ReadString(bson_detail::RequireField(root, "identity", ""), "identity");
+    object.state = bson_detail::ReadString(bson_detail::RequireField(root, "state", ""), "state");
+    bson_iter_t t = bson_detail::RequireField(root, "first_seen", "");
+    object.first_seen_ns = BSON_ITER_HOLDS_DATE_TIME(&t) ? bson_iter_date_time(&t) * 1000000 : 0;
+    t = bson_detail::RequireField(root, "last_seen", "");
+    object.last_seen_ns = BSON_ITER_HOLDS_DATE_TIME(&t) ? bson_iter_date_time(&t) * 1000000 : 0;
+    object.document.assign(data, data + size);
+    PutObject(object);
+    return;
+  }
+  throw ConfigError("collection '" + collection + "': expected scenes or objects");
+}
+
+}  // namespace percas

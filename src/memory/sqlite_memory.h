@@ -1,0 +1,41 @@
+#pragma once
+
+#include <mutex>
+#include <string>
+
+#include "percas/memory/perceptual_memory.h"
+
+struct sqlite3;
+
+namespace percas {
+
+// The embedded store: one SQLite file in WAL mode, BSON scene and object
+// documents in tables with indexed columns for time, frame, type and
+// object identity (docs/memory.md). One transaction per scene.
+class SqliteMemory final : public PerceptualMemory {
+ public:
+  explicit SqliteMemory(const std::string& path);
+  ~SqliteMemory() override;
+
+  const std::string& uri() const noexcept override { return uri_; }
+  std::string StoreScene(const Cas& cas, SceneInfo info) override;
+  std::vector<StoredScene> ListScenes(const SceneQuery& query) const override;
+  std::vector<std::uint8_t> LoadSceneDocument(const std::string& id) const override;
+  void PutObject(const StoredObject& object) override;
+  std::vector<StoredObject> ListObjects() const override;
+  MemoryStats Stats() const override;
+  void ForEachDocument(const std::string& collection,
+                       const std::function<void(const std::uint8_t*, std::size_t)>& visit) const override;
+  void InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) override;
+
+ private:
+  void Exec(const std::string& sql);
+
+  std::string path_;
+  std::string uri_;
+  sqlite3* db_ = nullptr;
+  SceneCodecOptions options_;
+  mutable std::mutex mutex_;
+};
+
+}  // namespace percas

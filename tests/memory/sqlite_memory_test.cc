@@ -1,0 +1,267 @@
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "percas/error.h"
+#include "percas/memory/perceptual_memory.h"
+#include "percas/registry.h"
+#include "percas/typesystem/plane.h"
+#include "support/test_support.h"
+
+namespace percas {
+namespace {
+
+namespace fs = std::filesystem;
+
+Cas Frame(std::uint64_t index, std::int64_t stamp_ns) {
+  Cas cas = test::MakeCas(test::MakePlaneCloud(32, 24, 1.0f + 0.1f * static_cast<float>(index)), index,
+                          "frame_" + std::to_string(index) + ".pcd");
+  cas.set_stamp_ns(stamp_ns);
+  cas.set_frame_id("frame_" + std::to_string(index));
+  Plane plane;
+  plane.coefficients = Eigen::Vector4f(0, 0, -1, 1.0f + 0.1f * static_cast<float>(index));
+  plane.inlier_count = 700 + static_cast<std::int64_t>(index);
+  cas.set_producer("planes");
+  cas.Annotate(plane, 0.9f);
+  cas.AddHypothesis({1, 2, 3}, Roi{1, 0, 3, 1});
+  return cas;
+}
+
+std::string IntegrityOf(const std::string& path) {
+  sqlite3* db = nullptr;
+  sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
+  std::string result;
+  sqlite3_stmt* stmt = nullptr;
+  if (sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &stmt, nullptr) == SQLITE_OK && sqlite3_step(stmt) == SQLITE_ROW) {
+    result = reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0));
+  } else {
+    result = sqlite3_errmsg(db);
+  }
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  return result;
+}
+
+std::string ErrorOpening(const std::string& uri) {
+  try {
+    auto memory = OpenMemory(uri);
+    memory->Stats();
+    memory->ListScenes();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(SqliteMemory, StoresListsAndLoadsFramesAndSurvivesReopening) {
+  const std::string path = test::TempDir("sqlite_memory") + "/mem.db";
+  const Registry registry;
+  std::vector<std::string> ids;
+  {
+    auto memory = OpenMemory("sqlite:" + path);
+    for (std::uint64_t i = 0; i < 5; ++i) {
+      SceneInfo info;
+      info.pipeline = "tabletop";
+      info.timings = {{"planes", 1.5 * static_cast<double>(i)}};
+      ids.push_back(memory->StoreScene(Frame(i, 1'000'000'000LL * (10 + static_cast<std::int64_t>(i))), info));
+      EXPECT_EQ(ids.back().size(), 24u);
+    }
+  }
+  auto memory = OpenMemory(path);  // a plain path is the embedded store too
+  const MemoryStats stats = memory->Stats();
+  EXPECT_EQ(stats.scenes, 5);
+  EXPECT_EQ(stats.objects, 0);
+  EXPECT_EQ(stats.first_ns, 10'000'000'000LL);
+  EXPECT_EQ(stats.last_ns, 14'000'000'000LL);
+  SceneQuery query;
+  query.from_ns = 11'000'000'000LL;
+  query.to_ns = 13'000'000'000LL;
+  const auto listed = memory->ListScenes(query);
+  ASSERT_EQ(listed.size(), 3u);
+  EXPECT_EQ(listed[0].id, ids[1]);
+  EXPECT_EQ(listed[2].frame_id, "frame_3");
+  EXPECT_EQ(listed[2].hypotheses, 1);
+  EXPECT_EQ(listed[2].pipeline, "tabletop");
+
+  const DecodedScene scene = LoadScene(*memory, ids[3], registry);
+  EXPECT_EQ(scene.info.id, ids[3]);
+  EXPECT_EQ(scene.cas.frame_index(), 3u);
+  EXPECT_EQ(scene.cas.cloud()->positions()[40], Frame(3, 0).cloud()->positions()[40]);
+  ASSERT_EQ(scene.cas.Select<Plane>().size(), 1u);
+  EXPECT_EQ(scene.cas.Select<Plane>()[0]->inlier_count, 703);
+  EXPECT_EQ(scene.info.timings[0].ms, 4.5);
+  EXPECT_THROW(memory->LoadSceneDocument("000000000000000000000000"), Error);
+  EXPECT_EQ(IntegrityOf(path), "ok");
+}
+
+TEST(SqliteMemory, ObjectsAreUpsertedByIdentity) {
+  const std::string path = test::TempDir("sqlite_objects") + "/mem.db";
+  auto memory = OpenMemory(path);
+  memory->PutObject({"mug-1", "present", 5, 7, {5, 0, 0, 0, 0}});
+  memory->PutObject({"mug-1", "gone", 5, 9, {5, 0, 0, 0, 0}});
+  memory->PutObject({"box-2", "occluded", 6, 6, {5, 0, 0, 0, 0}});
+  const auto objects = memory->ListObjects();
+  ASSERT_EQ(objects.size(), 2u);
+  EXPECT_EQ(objects[0].id, "mug-1");
+  EXPECT_EQ(objects[0].state, "gone");
+  EXPECT_EQ(objects[0].last_seen_ns, 9);
+  EXPECT_EQ(memory->Stats().objects, 2);
+}
+
+TEST(SqliteMemory, ForeignTruncatedAndNonDatabaseFilesAreClearErrorsAndLeftUntouched) {
+  const std::string dir = test::TempDir("sqlite_foreign");
+  // Another application's SQLite database.
+  const std::string foreign = dir + "/other.db";
+  sqlite3* db = nullptr;
+  sqlite3_open(foreign.c_str(), &db);
+  sqlite3_exec(db, "CREATE TABLE songs(title TEXT); INSERT INTO songs VALUES ('x');", nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  const auto size_before = fs::file_size(foreign);
+  EXPECT_EQ(ErrorOpening("sqlite:" + foreign),
+            foreign + ": a SQLite database, but not a percas memory (it has no percas_meta table); refusing to change it");
+  EXPECT_EQ(fs::file_size(foreign), size_before);
+
+  // A text file.
+  const std::string text = dir + "/notes.db";
+  test::WriteTextFile(text, std::string(4096, 'x'));
+  EXPECT_EQ(ErrorOpening(text), text + ": file is not a database");
+
+  // A memory cut in half (a copy interrupted, a disk full).
+  const std::string whole = dir + "/whole.db";
+  {
+    auto memory = OpenMemory(whole);
+    for (std::uint64_t i = 0; i < 20; ++i) memory->StoreScene(Frame(i, 0), {});
+  }
+  const std::string cut = dir + "/cut.db";
+  fs::copy_file(whole, cut);
+  fs::resize_file(cut, fs::file_size(whole) / 2);
+  const std::string message = ErrorOpening(cut);
+  EXPECT_EQ(message.rfind(cut + ": ", 0), 0u) << message;
+  EXPECT_NE(message.find("malformed"), std::string::npos) << message;
+
+  EXPECT_EQ(ErrorOpening("mongo://host/db"), "memory 'mongo://host/db': unknown scheme 'mongo' (expected sqlite:PATH or a file path)");
+  EXPECT_FALSE(fs::exists(dir + "/absent/mem.db"));
+  EXPECT_NE(ErrorOpening(dir + "/absent/mem.db").find("cannot open the memory"), std::string::npos);
+}
+
+// A run killed with SIGKILL while it stores frames loses at most the frame
+// in flight: the file passes SQLite's integrity check and every scene it
+// lists decodes.
+TEST(SqliteMemory, KillNineMidRunLosesAtMostTheFrameInFlight) {
+  const std::string dir = test::TempDir("sqlite_kill");
+  const auto made = test::RunTool("percas", {"synth", "--out", dir + "/scene", "-n", "40", "--width", "160",
+                                             "--height", "120", "--seed", "90"});
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const std::string db = dir + "/mem.db";
+  const std::string percas = test::BinaryDir() + "/bin/percas";
+  const std::string pipeline = test::SourceDir() + "/pipelines/tabletop.yaml";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const std::string input = dir + "/scene/pcd";
+    const std::string memory = "sqlite:" + db;
+    const std::string output = dir + "/out.jsonl";
+    execl(percas.c_str(), "percas", "run", pipeline.c_str(), "--input", input.c_str(), "--memory", memory.c_str(),
+          "-q", "-o", output.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until a few scenes are committed, then kill without warning.
+  std::int64_t seen = 0;
+  for (int i = 0; i < 600 && seen < 5; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (!fs::exists(db)) continue;
+    try {
+      seen = OpenMemory(db)->Stats().scenes;
+    } catch (const Error&) {
+      seen = 0;  // the schema is being created
+    }
+  }
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run finished before it could be killed";
+  EXPECT_GE(seen, 5);
+
+  EXPECT_EQ(IntegrityOf(db), "ok");
+  const auto memory = OpenMemory(db);
+  const auto scenes = memory->ListScenes();
+  EXPECT_GE(static_cast<std::int64_t>(scenes.size()), seen);
+  EXPECT_LT(scenes.size(), 40u);
+  const auto registry = test::RegistryWithTestPlugins();
+  for (const auto& s : scenes) {
+    const DecodedScene scene = LoadScene(*memory, s.id, *registry);
+    EXPECT_EQ(scene.cas.frame_index(), s.frame_index);
+  }
+  // The run can go on where it left off: the same file takes new scenes.
+  auto again = OpenMemory(db);
+  again->StoreScene(Frame(99, 0), {});
+  EXPECT_EQ(again->Stats().scenes, static_cast<std::int64_t>(scenes.size()) + 1);
+}
+
+// What `percas memory export` writes decodes with an independent BSON
+// implementation (Debian's python3-bson, from PyMongo), and imports into a
+// second memory byte for byte.
+TEST(MemoryCli, ExportIsMongodumpBsonAndImportsIntoAnotherStore) {
+  const std::string dir = test::TempDir("memory_cli");
+  ASSERT_EQ(test::RunTool("percas", {"synth", "--out", dir + "/scene", "-n", "3", "--width", "160", "--height",
+                                     "120", "--seed", "95"}).exit_code, 0);
+  const auto run = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/tabletop.yaml", "--input",
+                                            dir + "/scene/pcd", "--memory", "sqlite:" + dir + "/a.db", "-q",
+                                            "-o", dir + "/out.jsonl"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto stats = test::RunTool("percas", {"memory", "stats", dir + "/a.db"});
+  ASSERT_EQ(stats.exit_code, 0) << stats.err;
+  EXPECT_NE(stats.out.find("scenes   3 ("), std::string::npos) << stats.out;
+  const auto exported = test::RunTool("percas", {"memory", "export", dir + "/a.db", dir + "/dump"});
+  ASSERT_EQ(exported.exit_code, 0) << exported.err;
+  EXPECT_NE(exported.out.find("scenes.bson: 3 documents"), std::string::npos) << exported.out;
+
+  if (std::system("/usr/bin/python3 -c 'import bson' 2>/dev/null") == 0) {
+    const std::string script = dir + "/check.py";
+    test::WriteTextFile(script,
+                        "import bson, sys\n"
+                        "docs = bson.decode_all(open(sys.argv[1], 'rb').read())\n"
+                        "for d in docs:\n"
+                        "    c = d['views']['cloud']\n"
+                        "    assert c['positions']['dtype'] == 'float32' and c['positions']['byte_order'] == 'little'\n"
+                        "    assert len(c['positions']['data']) == c['width'] * c['height'] * 12\n"
+                        "print(len(docs), sorted(d['frame']['index'] for d in docs), str(docs[0]['_id']))\n");
+    const std::string command = "/usr/bin/python3 " + script + " " + dir + "/dump/scenes.bson > " + dir + "/py.txt";
+    ASSERT_EQ(std::system(command.c_str()), 0);
+    const std::string printed = test::ReadTextFile(dir + "/py.txt");
+    const auto first = OpenMemory(dir + "/a.db")->ListScenes().front().id;
+    EXPECT_EQ(printed, "3 [0, 1, 2] " + first + "\n");
+  } else {
+    std::printf("python3-bson is not installed: the independent decoder check was skipped\n");
+  }
+
+  const auto imported = test::RunTool("percas", {"memory", "import", dir + "/b.db", dir + "/dump"});
+  ASSERT_EQ(imported.exit_code, 0) << imported.err;
+  const auto a = OpenMemory(dir + "/a.db");
+  const auto b = OpenMemory(dir + "/b.db");
+  const auto listed = a->ListScenes();
+  ASSERT_EQ(b->ListScenes().size(), 3u);
+  for (const auto& s : listed) EXPECT_EQ(a->LoadSceneDocument(s.id), b->LoadSceneDocument(s.id)) << s.id;
+
+  const auto show = test::RunTool("percas", {"memory", "show", dir + "/b.db", listed[1].id});
+  EXPECT_EQ(show.exit_code, 0);
+  EXPECT_NE(show.out.find("\"format\" : \"percas.scene\""), std::string::npos);
+  const auto missing = test::RunTool("percas", {"memory", "show", dir + "/b.db", "000000000000000000000000"});
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.err.find("no scene 000000000000000000000000"), std::string::npos) << missing.err;
+  // Importing twice is refused by the scene ids, not silently duplicated.
+  const auto twice = test::RunTool("percas", {"memory", "import", dir + "/b.db", dir + "/dump"});
+  EXPECT_NE(twice.exit_code, 0);
+  EXPECT_NE(twice.err.find("UNIQUE constraint failed: scenes.id"), std::string::npos) << twice.err;
+  EXPECT_EQ(b->Stats().scenes, 3);
+}
+
+}  // namespace
+}  // namespace percas

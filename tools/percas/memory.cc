@@ -1,0 +1,125 @@
+// percas memory: inspect, export and import a perceptual memory.
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "commands.h"
+#include "percas/error.h"
+#include "percas/memory/perceptual_memory.h"
+
+namespace percas::cli {
+namespace {
+
+std::string Time(std::int64_t ns) {
+  if (ns == 0) return "-";
+  const std::time_t seconds = static_cast<std::time_t>(ns / 1000000000);
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char text[64];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &utc);
+  char millis[8];
+  std::snprintf(millis, sizeof millis, ".%03dZ", static_cast<int>((ns / 1000000) % 1000));
+  return std::string(text) + millis;
+}
+
+const char* const kCollections[] = {"scenes", "objects"};
+
+int Export(const PerceptualMemory& memory, const std::string& directory) {
+  std::error_code ec;
+  std::filesystem::create_directories(directory, ec);
+  if (ec) throw IoError(directory + ": cannot create: " + ec.message());
+  for (const char* collection : kCollections) {
+    const std::string path = (std::filesystem::path(directory) / (std::string(collection) + ".bson")).string();
+    std::ofstream out(path, std::ios::binary);
+    if (!out) throw IoError(path + ": cannot open for writing");
+    std::size_t count = 0;
+    memory.ForEachDocument(collection, [&](const std::uint8_t* data, std::size_t size) {
+      out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+      ++count;
+    });
+    out.close();
+    if (!out) throw IoError(path + ": write failed");
+    std::printf("%s: %zu documents\n", path.c_str(), count);
+  }
+  return kExitOk;
+}
+
+int Import(PerceptualMemory& memory, const std::string& directory) {
+  if (!std::filesystem::is_directory(directory)) throw IoError(directory + ": no such directory");
+  for (const char* collection : kCollections) {
+    const std::string path = (std::filesystem::path(directory) / (std::string(collection) + ".bson")).string();
+    if (!std::filesystem::exists(path)) continue;
+    std::ifstream in(path, std::ios::binary);
+    const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::size_t offset = 0, count = 0;
+    while (offset < bytes.size()) {
+      if (bytes.size() - offset < 5) throw IoError(path + ": truncated document at byte " + std::to_string(offset));
+      std::uint32_t length = 0;
+      std::memcpy(&length, bytes.data() + offset, 4);  // BSON lengths are little-endian int32
+      if (length < 5 || length > bytes.size() - offset) {
+        throw IoError(path + ": document at byte " + std::to_string(offset) + " claims " + std::to_string(length) +
+                      " bytes; the file is truncated or not BSON");
+      }
+      try {
+        memory.InsertDocument(collection, reinterpret_cast<const std::uint8_t*>(bytes.data() + offset), length);
+      } catch (const Error& e) {
+        throw IoError(path + ": document " + std::to_string(count) + " (byte " + std::to_string(offset) +
+                      "): " + e.what() + " (" + std::to_string(count) + " documents before it were imported)");
+      }
+      offset += length;
+      ++count;
+    }
+    std::printf("%s: %zu documents imported\n", path.c_str(), count);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int Memory(const Registry& registry, const MemoryArguments& args) {
+  auto memory = OpenMemory(args.uri);
+  if (args.action == "stats") {
+    const MemoryStats s = memory->Stats();
+    std::printf("memory   %s\nscenes   %lld (%.1f MB)\nobjects  %lld\nfrom     %s\nto       %s\n",
+                memory->uri().c_str(), static_cast<long long>(s.scenes), static_cast<double>(s.scene_bytes) / 1e6,
+                static_cast<long long>(s.objects), Time(s.first_ns).c_str(), Time(s.last_ns).c_str());
+    return kExitOk;
+  }
+  if (args.action == "ls") {
+    if (args.objects) {
+      std::printf("%-24s %-9s %-24s %-24s\n", "identity", "state", "first seen", "last seen");
+      for (const auto& o : memory->ListObjects()) {
+        std::printf("%-24s %-9s %-24s %-24s\n", o.id.c_str(), o.state.c_str(), Time(o.first_seen_ns).c_str(),
+                    Time(o.last_seen_ns).c_str());
+      }
+      return kExitOk;
+    }
+    std::printf("%-24s %-24s %6s %5s %9s  %s\n", "scene", "time", "frame", "hyps", "bytes", "source");
+    for (const auto& s : memory->ListScenes()) {
+      std::printf("%-24s %-24s %6llu %5lld %9lld  %s\n", s.id.c_str(), Time(s.time_ns).c_str(),
+                  static_cast<unsigned long long>(s.frame_index), static_cast<long long>(s.hypotheses),
+                  static_cast<long long>(s.bytes), s.source.c_str());
+    }
+    return kExitOk;
+  }
+  if (args.action == "show") {
+    for (const auto& o : memory->ListObjects()) {
+      if (o.id == args.id) {
+        std::cout << BsonToJson(o.document.data(), o.document.size()) << "\n";
+        return kExitOk;
+      }
+    }
+    const auto doc = memory->LoadSceneDocument(args.id);
+    (void)LoadScene(*memory, args.id, registry);  // checks that it decodes
+    std::cout << BsonToJson(doc.data(), doc.size()) << "\n";
+    return kExitOk;
+  }
+  if (args.action == "export") return Export(*memory, args.directory);
+  if (args.action == "import") return Import(*memory, args.directory);
+  throw ConfigError("memory: unknown action '" + args.action + "'");
+}
+
+}  // namespace percas::cli
