@@ -10,4 +10,8 @@ target_compile_options(percas_bench_tabletop PRIVATE ${PERCAS_WARNINGS})
 # It runs the shipped plugins.
 add_dependencies(percas_bench_tabletop normal_estimator plane_annotator cluster_extractor color_annotator
                  geometry_annotator primitive_shape_annotator sac_model_annotator shape_annotator
-                 flat_object_annotator)
+                 flat_object_annotator feature_annotator global_feature_annotator)
+
+add_executable(percas_bench_memory memory_bench.cc)
+target_link_libraries(percas_bench_memory PRIVATE percas percas_synth benchmark::benchmark)
+target_compile_options(percas_bench_memory PRIVATE ${PERCAS_WARNINGS})

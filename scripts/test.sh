@@ -22,5 +22,6 @@ fi
 ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure --timeout 600
 # The benchmarks must keep running (short mode: figures only, no thresholds).
 "$build_dir/bin/percas_bench_io" --benchmark_min_time=0.01 >/dev/null
+"$build_dir/bin/percas_bench_memory" --benchmark_min_time=0.01 >/dev/null
 "$build_dir/bin/percas_bench_tabletop" --scenes 3 --width 320 --height 240
 echo "percas: all tests passed ($build_dir)"
