@@ -20,10 +20,10 @@ steps:
     name: flat_objects
   - annotator: ColorAnnotator
     name: color
-  - annotator: GeometryAnnotator
-    name: geometry
   - annotator: PrimitiveShapeAnnotator
     name: footprint
+  - annotator: GeometryAnnotator
+    name: geometry
   - annotator: SacModelAnnotator
     name: primitives
   - annotator: ShapeAnnotator

@@ -26,6 +26,7 @@ add_library(percas SHARED
   memory/scene_codec.cc
   memory/sqlite_memory.cc
   memory/open_memory.cc
+  memory/memory_source.cc
   testing/annotator_runner.cc
   ${PROJECT_SOURCE_DIR}/typesystem/builtin_types.cc
 )

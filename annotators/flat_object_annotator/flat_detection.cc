@@ -100,10 +100,34 @@ std::vector<std::vector<int>> DetectFlatObjects(const PointCloud& cloud, const E
     }
     return false;
   };
+  // Colour bins of the near points, and of the candidates, to tell texture
+  // (its colour recurs over the plane) from objects (their colour does not).
+  const auto bin = [&](int i) {
+    const auto& c = cloud.colors()[static_cast<std::size_t>(i)];
+    return (c[0] >> 5) * 64 + (c[1] >> 5) * 8 + (c[2] >> 5);
+  };
+  std::vector<std::int64_t> plane_bins(512, 0);
+  for (int i : near) ++plane_bins[bin(i)];
+  std::vector<std::vector<int>> candidates;
   for (auto& component : OrganizedComponents(cloud, mask, o.tolerance)) {
     if (static_cast<int>(component.size()) >= o.min_points && !touches_taken(component)) {
-      objects.push_back(std::move(component));
+      candidates.push_back(std::move(component));
     }
+  }
+  std::int64_t candidate_points = 0;
+  std::vector<std::int64_t> candidate_bins(512, 0);
+  for (const auto& component : candidates) {
+    candidate_points += static_cast<std::int64_t>(component.size());
+    for (int i : component) ++candidate_bins[bin(i)];
+  }
+  const double elsewhere_total = static_cast<double>(static_cast<std::int64_t>(near.size()) - candidate_points);
+  for (auto& component : candidates) {
+    std::vector<std::int64_t> own(512, 0);
+    for (int i : component) ++own[bin(i)];
+    const auto main_bin = static_cast<std::size_t>(std::max_element(own.begin(), own.end()) - own.begin());
+    const double elsewhere = static_cast<double>(plane_bins[main_bin] - candidate_bins[main_bin]);
+    if (elsewhere_total > 0 && elsewhere / elsewhere_total > o.max_plane_share) continue;
+    objects.push_back(std::move(component));
   }
   std::stable_sort(objects.begin(), objects.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
   return objects;

@@ -21,6 +21,10 @@ class FlatObjectAnnotator final : public Annotator {
     spec.Param("tolerance", &FlatObjectAnnotator::tolerance_, "neighbour distance · max(1, depth), metres")
         .Range(0.001, 0.5);
     spec.Param("min_points", &FlatObjectAnnotator::min_points_, "smallest flat object, points").Range(1, 1e7);
+    spec.Param("max_plane_share", &FlatObjectAnnotator::max_plane_share_,
+               "a component whose main colour covers more than this share of the rest of the plane is "
+               "texture, not an object")
+        .Range(0.0, 1.0);
   }
 
   Status Process(Cas& cas) override {
@@ -36,6 +40,7 @@ class FlatObjectAnnotator final : public Annotator {
     options.min_distance = static_cast<float>(min_distance_);
     options.tolerance = static_cast<float>(tolerance_);
     options.min_points = static_cast<int>(min_points_);
+    options.max_plane_share = static_cast<float>(max_plane_share_);
     for (auto& indices : DetectFlatObjects(cloud, support->coefficients, support->hull, taken, options)) {
       const Roi roi = RoiOf(indices, cloud.width());
       cas.AddHypothesis(std::move(indices), roi);
@@ -48,6 +53,7 @@ class FlatObjectAnnotator final : public Annotator {
   double min_distance_ = 4.0;
   double tolerance_ = 0.015;
   std::int64_t min_points_ = 100;
+  double max_plane_share_ = 0.05;
 };
 
 PERCAS_REGISTER_ANNOTATOR(FlatObjectAnnotator, "FlatObjectAnnotator");

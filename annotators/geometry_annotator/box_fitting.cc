@@ -38,6 +38,19 @@ BoxFit FitBoxOnPlane(const PointCloud& cloud, const std::vector<int>& indices, c
   return fit;
 }
 
+BoxFit CompleteRoundFootprint(const BoxFit& fit, const Eigen::Vector4f& plane, const Eigen::Vector3f& center,
+                              float radius) {
+  if (!(radius > 0) || !center.allFinite()) return fit;
+  BoxFit out = fit;
+  const PlaneFrame frame(plane);
+  const Eigen::Vector3f c = frame.ToPlane(center);
+  out.extent.x() = std::max(fit.extent.x(), 2 * radius);
+  out.extent.y() = std::max(fit.extent.y(), 2 * radius);
+  out.position = frame.FromPlane(Eigen::Vector3f(c.x(), c.y(), fit.extent.z() / 2));
+  out.volume_litres = static_cast<double>(out.extent.prod()) * 1000.0;
+  return out;
+}
+
 SizeName SizeOf(double volume_litres) {
   if (volume_litres < 0.5) return SizeName::kSmall;
   if (volume_litres <= 3.0) return SizeName::kMedium;

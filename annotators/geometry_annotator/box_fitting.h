@@ -22,6 +22,13 @@ struct BoxFit {
 // of the points' heights, so single outliers do not stretch it.
 BoxFit FitBoxOnPlane(const PointCloud& cloud, const std::vector<int>& indices, const Eigen::Vector4f& plane);
 
+// A partial view of a cylinder or sphere shows about half its footprint, so
+// the box of its points is too thin along the view. Given the footprint
+// circle (centre on the plane, radius), the box is centred on the circle
+// and both sides on the plane become at least its diameter.
+BoxFit CompleteRoundFootprint(const BoxFit& fit, const Eigen::Vector4f& plane, const Eigen::Vector3f& center,
+                              float radius);
+
 // small < 0.5 L, medium 0.5-3 L, big > 3 L.
 SizeName SizeOf(double volume_litres);
 

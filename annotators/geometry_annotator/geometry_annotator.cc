@@ -1,6 +1,7 @@
 #include "box_fitting.h"
 #include "percas/annotator/annotator_spec.h"
 #include "percas/plugin.h"
+#include "percas/typesystem/footprint.h"
 #include "percas/typesystem/oriented_box.h"
 #include "percas/typesystem/plane.h"
 #include "support_plane.h"
@@ -11,8 +12,13 @@ class GeometryAnnotator final : public Annotator {
  public:
   static void Declare(AnnotatorSpec<GeometryAnnotator>& spec) {
     spec.Doc("Oriented 3-D bounding box of each hypothesis, one axis along the support plane's "
-             "normal and the box extended down to the plane, and its size class by box volume.");
-    spec.Reads(View::kCloud).Reads(View::kHypotheses).Reads<Plane>().Writes<OrientedBox>().Writes<SizeLabel>();
+             "normal and the box extended down to the plane, and its size class by box volume. "
+             "Round footprints (percas.Footprint) complete the box to the circle's diameter, since "
+             "a partial view shows only half of a cylinder or sphere.");
+    spec.Reads(View::kCloud).Reads(View::kHypotheses).Reads<Plane>().Reads<Footprint>();
+    spec.Writes<OrientedBox>().Writes<SizeLabel>();
+    spec.Param("complete_round", &GeometryAnnotator::complete_round_,
+               "complete the boxes of round footprints to the circle's diameter");
     spec.Domain("percas.SizeLabel.size", {"small", "medium", "big"});
   }
 
@@ -22,7 +28,11 @@ class GeometryAnnotator final : public Annotator {
     const auto& plane = static_cast<const Plane&>(*support->value);
     const PointCloud& cloud = cas.RequireCloud();
     for (auto& hypothesis : cas.hypotheses()) {
-      const BoxFit fit = FitBoxOnPlane(cloud, hypothesis.indices(), plane.coefficients);
+      BoxFit fit = FitBoxOnPlane(cloud, hypothesis.indices(), plane.coefficients);
+      const Footprint* footprint = hypothesis.Find<Footprint>();
+      if (complete_round_ && footprint && footprint->shape == FootprintShape::kRound) {
+        fit = CompleteRoundFootprint(fit, plane.coefficients, footprint->center, footprint->radius);
+      }
       OrientedBox box;
       box.centroid = fit.centroid;
       box.extent = fit.extent;
@@ -38,6 +48,9 @@ class GeometryAnnotator final : public Annotator {
     }
     return Status::Ok();
   }
+
+ private:
+  bool complete_round_ = true;
 };
 
 PERCAS_REGISTER_ANNOTATOR(GeometryAnnotator, "GeometryAnnotator");

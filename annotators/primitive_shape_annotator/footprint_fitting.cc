@@ -66,7 +66,10 @@ FootprintFit FitFootprint(const PointCloud& cloud, const std::vector<int>& indic
     // RANSAC's three-point circle is noisy; least squares on its inliers is not.
     circle->optimizeModelCoefficients(inliers, coefficients, refined);
     fit.circle_ratio = static_cast<float>(inliers.size()) / total;
-    fit.radius = refined.size() >= 3 ? refined[2] : 0.f;
+    if (refined.size() >= 3) {
+      fit.center = Eigen::Vector2f(refined[0], refined[1]);
+      fit.radius = refined[2];
+    }
   }
 
   // Two lines: a box shows at most two side faces at once.

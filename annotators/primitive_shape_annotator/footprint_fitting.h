@@ -25,6 +25,7 @@ struct FootprintFit {
   float circle_ratio = 0;
   float line_ratio = 0;
   float radius = 0;
+  Eigen::Vector2f center = Eigen::Vector2f::Zero();  // circle centre in PlaneFrame (u, v)
   float height = 0;
 };
 

@@ -1,4 +1,5 @@
 #include "footprint_fitting.h"
+#include "plane_geometry.h"
 #include "percas/annotator/annotator_spec.h"
 #include "percas/plugin.h"
 #include "percas/typesystem/plane.h"
@@ -40,6 +41,7 @@ class PrimitiveShapeAnnotator final : public Annotator {
       footprint.circle_ratio = fit.circle_ratio;
       footprint.line_ratio = fit.line_ratio;
       footprint.radius = fit.radius;
+      footprint.center = PlaneFrame(support->coefficients).FromPlane({fit.center.x(), fit.center.y(), 0.f});
       footprint.height = fit.height;
       const float confidence = fit.shape == FootprintShape::kFlat ? 1.f : std::max(fit.circle_ratio, fit.line_ratio);
       cas.Annotate(h, footprint, confidence);

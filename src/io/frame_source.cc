@@ -18,6 +18,9 @@ std::unique_ptr<FrameSource> OpenFrameSource(const SourceConfig& config,
     if (paths.size() != 1) throw IoError("an rgbd source reads exactly one directory");
     return std::make_unique<RgbdSource>(paths.front());
   }
+  if (config.type == "memory") {
+    throw IoError("a memory source is opened with OpenMemorySource (percas/memory/memory_source.h)");
+  }
   throw IoError("unknown frame source type '" + config.type + "'");
 }
 

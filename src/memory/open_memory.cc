@@ -26,7 +26,18 @@ std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri) {
 DecodedScene LoadScene(const PerceptualMemory& memory, const std::string& id, const Registry& registry) {
   const auto doc = memory.LoadSceneDocument(id);
   try {
-    return DecodeScene(doc, registry);
+    DecodedScene scene = DecodeScene(doc, registry);
+    std::size_t n = 0;
+    for (const auto& layer : memory.LoadSceneLayers(id)) {
+      try {
+        ApplySceneLayer(scene.cas, layer.data(), layer.size(), registry);
+      } catch (const TypeError& e) {
+        throw TypeError("layer " + std::to_string(n) + ": " + e.what());
+      }
+      ++n;
+    }
+    scene.cas.set_origin({memory.uri(), id, scene.cas.LastAnnotationRef().id, scene.cas.hypotheses().size()});
+    return scene;
   } catch (const TypeError& e) {
     throw TypeError(memory.uri() + ": scene " + id + ": " + e.what());
   }

@@ -126,6 +126,52 @@ void AppendAnnotations(bson_t* parent, const std::vector<Annotation>& annotation
   bson_append_array_end(parent, &array);
 }
 
+void AppendHypothesis(bson_t* array, const std::string& key, const Hypothesis& h,
+                      const std::vector<Annotation>& annotations) {
+  bson_t hd;
+  bson_append_document_begin(array, key.c_str(), -1, &hd);
+  bson_append_utf8(&hd, "id", -1, h.id().data(), static_cast<int>(h.id().size()));
+  bson_t roi;
+  bson_append_array_begin(&hd, "roi", -1, &roi);
+  const int values[4] = {h.roi().x, h.roi().y, h.roi().width, h.roi().height};
+  for (int k = 0; k < 4; ++k) bson_append_int32(&roi, Key(static_cast<std::size_t>(k)).c_str(), -1, values[k]);
+  bson_append_array_end(&hd, &roi);
+  AppendBlob(&hd, "indices", ScalarType::kInt32, {static_cast<std::int64_t>(h.indices().size())},
+             reinterpret_cast<const std::uint8_t*>(h.indices().data()), h.indices().size() * sizeof(int));
+  AppendAnnotations(&hd, annotations);
+  bson_append_document_end(array, &hd);
+}
+
+void AppendPipeline(bson_t* d, const SceneInfo& info) {
+  bson_t pipeline;
+  bson_append_document_begin(d, "pipeline", -1, &pipeline);
+  bson_append_utf8(&pipeline, "name", -1, info.pipeline.data(), static_cast<int>(info.pipeline.size()));
+  bson_append_utf8(&pipeline, "file", -1, info.pipeline_file.data(), static_cast<int>(info.pipeline_file.size()));
+  bson_append_utf8(&pipeline, "percas_version", -1, LibraryVersion(), -1);
+  bson_t timings;
+  bson_append_document_begin(&pipeline, "timings_ms", -1, &timings);
+  for (const auto& t : info.timings) bson_append_double(&timings, t.step.c_str(), static_cast<int>(t.step.size()), t.ms);
+  bson_append_document_end(&pipeline, &timings);
+  bson_append_document_end(d, &pipeline);
+}
+
+void AppendObjectId(bson_t* d, const char* key, const std::string& hex, const char* what) {
+  if (!bson_oid_is_valid(hex.c_str(), hex.size())) {
+    throw TypeError(std::string(what) + " '" + hex + "' is not 24 hex digits (a BSON ObjectId)");
+  }
+  bson_oid_t oid;
+  bson_oid_init_from_string(&oid, hex.c_str());
+  bson_append_oid(d, key, -1, &oid);
+}
+
+std::string NewObjectIdHex() {
+  bson_oid_t oid;
+  bson_oid_init(&oid, nullptr);
+  char hex[25];
+  bson_oid_to_string(&oid, hex);
+  return hex;
+}
+
 std::int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
       .count();
@@ -272,19 +318,115 @@ void ReadAnnotations(const bson_iter_t& parent, const std::string& path, const R
   }
 }
 
+Hypothesis& ReadHypothesis(const bson_iter_t& it, const std::string& where, const Registry& registry, Cas& cas) {
+  const std::size_t points = cas.cloud() ? cas.cloud()->size() : 0;
+  const bson_iter_t hd = Recurse(it, false, where);
+  const std::string id = ReadString(RequireField(hd, "id", where), where + ".id");
+  bson_iter_t roi_values = Recurse(RequireField(hd, "roi", where), true, where + ".roi");
+  int roi[4] = {0, 0, 0, 0};
+  int k = 0;
+  while (bson_iter_next(&roi_values)) {
+    if (k >= 4) throw TypeError(where + ".roi: more than 4 numbers");
+    const auto v = ReadInteger(roi_values, where + ".roi");
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
+      throw TypeError(where + ".roi: out of range");
+    }
+    roi[k++] = static_cast<int>(v);
+  }
+  if (k != 4) throw TypeError(where + ".roi: expected [x, y, width, height]");
+  std::vector<int> indices;
+  ReadArrayInto(hd, "indices", where, ScalarType::kInt32, 1,
+                ReadBlob(RequireField(hd, "indices", where), where + ".indices").size / sizeof(int), indices);
+  for (int i : indices) {
+    if (i < 0 || static_cast<std::size_t>(i) >= points) {
+      throw TypeError(where + ".indices: point " + std::to_string(i) + " is outside the cloud of " +
+                      std::to_string(points));
+    }
+  }
+  Hypothesis& hypothesis = cas.RestoreHypothesis(id, std::move(indices), Roi{roi[0], roi[1], roi[2], roi[3]});
+  ReadAnnotations(hd, where, registry, cas, &hypothesis);
+  return hypothesis;
+}
+
 }  // namespace
+
+std::vector<std::uint8_t> EncodeSceneLayer(const Cas& cas, const SceneInfo& info) {
+  if (!cas.origin()) throw Error("EncodeSceneLayer: the CAS was not loaded from a memory");
+  const auto& origin = *cas.origin();
+  OwnedBson doc;
+  bson_t* d = doc.get();
+  AppendObjectId(d, "_id", info.id.empty() ? NewObjectIdHex() : info.id, "layer id");
+  bson_append_utf8(d, "format", -1, "percas.scene_layer", -1);
+  bson_append_int32(d, "format_version", -1, kFormatVersion);
+  AppendObjectId(d, "scene_id", origin.scene_id, "scene id");
+  AppendPipeline(d, info);
+  const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : NowNs();
+  bson_append_date_time(d, "stored_at", -1, stored_at / 1000000);
+  bson_append_int64(d, "stored_at_ns", -1, stored_at);
+  const auto is_new = [&](const Annotation& a) { return a.id > origin.last_annotation_id; };
+  const auto new_of = [&](const std::vector<Annotation>& all) {
+    std::vector<Annotation> out;
+    for (const auto& a : all) {
+      if (is_new(a)) out.push_back(Annotation{a.id, a.annotator, a.confidence, a.value->Clone()});
+    }
+    return out;
+  };
+  AppendAnnotations(d, new_of(cas.scene_annotations()));
+  bson_t stored, added;
+  bson_append_array_begin(d, "hypotheses", -1, &stored);
+  std::size_t k = 0, i = 0;
+  for (const auto& h : cas.hypotheses()) {
+    if (i++ >= origin.hypotheses) break;
+    auto annotations = new_of(h.annotations());
+    if (annotations.empty()) continue;
+    bson_t hd;
+    bson_append_document_begin(&stored, Key(k++).c_str(), -1, &hd);
+    bson_append_utf8(&hd, "id", -1, h.id().data(), static_cast<int>(h.id().size()));
+    AppendAnnotations(&hd, annotations);
+    bson_append_document_end(&stored, &hd);
+  }
+  bson_append_array_end(d, &stored);
+  bson_append_array_begin(d, "new_hypotheses", -1, &added);
+  k = 0;
+  i = 0;
+  for (const auto& h : cas.hypotheses()) {
+    if (i++ < origin.hypotheses) continue;
+    AppendHypothesis(&added, Key(k++), h, h.annotations());
+  }
+  bson_append_array_end(d, &added);
+  return doc.Bytes();
+}
+
+void ApplySceneLayer(Cas& cas, const std::uint8_t* data, std::size_t size, const Registry& registry) {
+  bson_t doc;
+  InitStaticChecked(&doc, data, size, "scene layer");
+  bson_iter_t root;
+  if (!bson_iter_init(&root, &doc)) throw TypeError("scene layer: unreadable");
+  const std::string format = ReadString(RequireField(root, "format", ""), "format");
+  if (format != "percas.scene_layer") throw TypeError("format: '" + format + "' is not a percas scene layer");
+  ReadAnnotations(root, "", registry, cas, nullptr);
+  bson_iter_t stored = Recurse(RequireField(root, "hypotheses", ""), true, "hypotheses");
+  std::size_t n = 0;
+  while (bson_iter_next(&stored)) {
+    const std::string where = "hypotheses[" + std::to_string(n++) + "]";
+    const bson_iter_t hd = Recurse(stored, false, where);
+    const std::string id = ReadString(RequireField(hd, "id", where), where + ".id");
+    Hypothesis* target = nullptr;
+    for (auto& h : cas.hypotheses()) {
+      if (h.id() == id) target = &h;
+    }
+    if (!target) throw TypeError(where + ".id: the scene has no hypothesis '" + id + "'");
+    ReadAnnotations(hd, where, registry, cas, target);
+  }
+  bson_iter_t added = Recurse(RequireField(root, "new_hypotheses", ""), true, "new_hypotheses");
+  n = 0;
+  while (bson_iter_next(&added)) ReadHypothesis(added, "new_hypotheses[" + std::to_string(n++) + "]", registry, cas);
+}
 
 std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, const SceneCodecOptions& options) {
   OwnedBson doc;
   bson_t* d = doc.get();
-  if (!info.id.empty()) {
-    if (!bson_oid_is_valid(info.id.c_str(), info.id.size())) {
-      throw TypeError("scene id '" + info.id + "' is not 24 hex digits (a BSON ObjectId)");
-    }
-    bson_oid_t oid;
-    bson_oid_init_from_string(&oid, info.id.c_str());
-    bson_append_oid(d, "_id", -1, &oid);
-  }
+  if (!info.id.empty()) AppendObjectId(d, "_id", info.id, "scene id");
   bson_append_utf8(d, "format", -1, kFormat, -1);
   bson_append_int32(d, "format_version", -1, kFormatVersion);
   const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : NowNs();
@@ -299,16 +441,7 @@ std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, con
   bson_append_date_time(&frame, "stamp", -1, (cas.stamp_ns() ? cas.stamp_ns() : stored_at) / 1000000);
   bson_append_document_end(d, &frame);
 
-  bson_t pipeline;
-  bson_append_document_begin(d, "pipeline", -1, &pipeline);
-  bson_append_utf8(&pipeline, "name", -1, info.pipeline.data(), static_cast<int>(info.pipeline.size()));
-  bson_append_utf8(&pipeline, "file", -1, info.pipeline_file.data(), static_cast<int>(info.pipeline_file.size()));
-  bson_append_utf8(&pipeline, "percas_version", -1, LibraryVersion(), -1);
-  bson_t timings;
-  bson_append_document_begin(&pipeline, "timings_ms", -1, &timings);
-  for (const auto& t : info.timings) bson_append_double(&timings, t.step.c_str(), static_cast<int>(t.step.size()), t.ms);
-  bson_append_document_end(&pipeline, &timings);
-  bson_append_document_end(d, &pipeline);
+  AppendPipeline(d, info);
   bson_append_date_time(d, "stored_at", -1, stored_at / 1000000);
   bson_append_int64(d, "stored_at_ns", -1, stored_at);
 
@@ -346,20 +479,7 @@ std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, con
   bson_t hypotheses;
   bson_append_array_begin(d, "hypotheses", -1, &hypotheses);
   std::size_t i = 0;
-  for (const auto& h : cas.hypotheses()) {
-    bson_t hd;
-    bson_append_document_begin(&hypotheses, Key(i++).c_str(), -1, &hd);
-    bson_append_utf8(&hd, "id", -1, h.id().data(), static_cast<int>(h.id().size()));
-    bson_t roi;
-    bson_append_array_begin(&hd, "roi", -1, &roi);
-    const int values[4] = {h.roi().x, h.roi().y, h.roi().width, h.roi().height};
-    for (int k = 0; k < 4; ++k) bson_append_int32(&roi, Key(static_cast<std::size_t>(k)).c_str(), -1, values[k]);
-    bson_append_array_end(&hd, &roi);
-    AppendBlob(&hd, "indices", ScalarType::kInt32, {static_cast<std::int64_t>(h.indices().size())},
-               reinterpret_cast<const std::uint8_t*>(h.indices().data()), h.indices().size() * sizeof(int));
-    AppendAnnotations(&hd, h.annotations());
-    bson_append_document_end(&hypotheses, &hd);
-  }
+  for (const auto& h : cas.hypotheses()) AppendHypothesis(&hypotheses, Key(i++), h, h.annotations());
   bson_append_array_end(d, &hypotheses);
   return doc.Bytes();
 }
@@ -437,34 +557,9 @@ DecodedScene DecodeScene(const std::uint8_t* data, std::size_t size, const Regis
   ReadAnnotations(root, "", registry, cas, nullptr);
   bson_iter_t hypotheses = Recurse(RequireField(root, "hypotheses", ""), true, "hypotheses");
   std::size_t h = 0;
-  const std::size_t points = cas.cloud() ? cas.cloud()->size() : 0;
+
   while (bson_iter_next(&hypotheses)) {
-    const std::string where = "hypotheses[" + std::to_string(h++) + "]";
-    const bson_iter_t hd = Recurse(hypotheses, false, where);
-    const std::string id = ReadString(RequireField(hd, "id", where), where + ".id");
-    bson_iter_t roi_values = Recurse(RequireField(hd, "roi", where), true, where + ".roi");
-    int roi[4] = {0, 0, 0, 0};
-    int k = 0;
-    while (bson_iter_next(&roi_values)) {
-      if (k >= 4) throw TypeError(where + ".roi: more than 4 numbers");
-      const auto v = ReadInteger(roi_values, where + ".roi");
-      if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
-        throw TypeError(where + ".roi: out of range");
-      }
-      roi[k++] = static_cast<int>(v);
-    }
-    if (k != 4) throw TypeError(where + ".roi: expected [x, y, width, height]");
-    std::vector<int> indices;
-    ReadArrayInto(hd, "indices", where, ScalarType::kInt32, 1,
-                  ReadBlob(RequireField(hd, "indices", where), where + ".indices").size / sizeof(int), indices);
-    for (int i : indices) {
-      if (i < 0 || static_cast<std::size_t>(i) >= points) {
-        throw TypeError(where + ".indices: point " + std::to_string(i) + " is outside the cloud of " +
-                        std::to_string(points));
-      }
-    }
-    Hypothesis& hypothesis = cas.RestoreHypothesis(id, std::move(indices), Roi{roi[0], roi[1], roi[2], roi[3]});
-    ReadAnnotations(hd, where, registry, cas, &hypothesis);
+    ReadHypothesis(hypotheses, "hypotheses[" + std::to_string(h++) + "]", registry, cas);
   }
   return out;
 }

@@ -33,6 +33,12 @@ CREATE INDEX scenes_by_frame ON scenes(frame_index);
 CREATE TABLE scene_types(scene_id TEXT NOT NULL, type TEXT NOT NULL, count INTEGER NOT NULL,
                          PRIMARY KEY(scene_id, type));
 CREATE INDEX scene_types_by_type ON scene_types(type);
+CREATE TABLE scene_layers(
+  id TEXT PRIMARY KEY,
+  scene_id TEXT NOT NULL REFERENCES scenes(id),
+  stored_at_ns INTEGER NOT NULL,
+  doc BLOB NOT NULL);
+CREATE INDEX scene_layers_by_scene ON scene_layers(scene_id, stored_at_ns);
 CREATE TABLE objects(
   id TEXT PRIMARY KEY,
   state TEXT NOT NULL,
@@ -104,7 +110,8 @@ std::string NewObjectId() {
 
 }  // namespace
 
-SqliteMemory::SqliteMemory(const std::string& path) : path_(path), uri_("sqlite:" + path) {
+SqliteMemory::SqliteMemory(const std::string& path)
+    : path_(path), uri_("sqlite:" + std::filesystem::weakly_canonical(path).string()) {
   const bool existed = std::filesystem::exists(path);
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                       nullptr) != SQLITE_OK) {
@@ -240,6 +247,32 @@ std::vector<std::uint8_t> SqliteMemory::LoadSceneDocument(const std::string& id)
   return select.Blob(0);
 }
 
+std::string SqliteMemory::StoreSceneLayer(const Cas& cas, SceneInfo info) {
+  if (!cas.origin()) throw Error(uri_ + ": this CAS was not loaded from a memory: store it as a scene");
+  if (info.id.empty()) info.id = NewObjectId();
+  if (info.stored_at_ns == 0) info.stored_at_ns = NowNs();
+  const std::vector<std::uint8_t> doc = EncodeSceneLayer(cas, info);
+  std::lock_guard lock(mutex_);
+  {
+    Statement scene(db_, "SELECT 1 FROM scenes WHERE id = ?", path_);
+    scene.Bind(1, cas.origin()->scene_id);
+    if (!scene.Step()) throw Error(uri_ + ": no scene " + cas.origin()->scene_id + " to add a layer to");
+  }
+  Statement insert(db_, "INSERT INTO scene_layers(id, scene_id, stored_at_ns, doc) VALUES (?, ?, ?, ?)", path_);
+  insert.Bind(1, info.id).Bind(2, cas.origin()->scene_id).Bind(3, info.stored_at_ns).BindBlob(4, doc.data(), doc.size());
+  insert.Step();
+  return info.id;
+}
+
+std::vector<std::vector<std::uint8_t>> SqliteMemory::LoadSceneLayers(const std::string& scene_id) const {
+  std::lock_guard lock(mutex_);
+  Statement select(db_, "SELECT doc FROM scene_layers WHERE scene_id = ? ORDER BY stored_at_ns, rowid", path_);
+  select.Bind(1, scene_id);
+  std::vector<std::vector<std::uint8_t>> out;
+  while (select.Step()) out.push_back(select.Blob(0));
+  return out;
+}
+
 void SqliteMemory::PutObject(const StoredObject& object) {
   std::lock_guard lock(mutex_);
   Statement upsert(db_,
@@ -284,10 +317,11 @@ MemoryStats SqliteMemory::Stats() const {
 
 void SqliteMemory::ForEachDocument(const std::string& collection,
                                    const std::function<void(const std::uint8_t*, std::size_t)>& visit) const {
-  const char* sql = collection == "scenes"    ? "SELECT doc FROM scenes ORDER BY time_ns, rowid"
-                    : collection == "objects" ? "SELECT doc FROM objects ORDER BY first_seen_ns, id"
-                                              : nullptr;
-  if (!sql) throw ConfigError("collection '" + collection + "': expected scenes or objects");
+  const char* sql = collection == "scenes"         ? "SELECT doc FROM scenes ORDER BY time_ns, rowid"
+                    : collection == "scene_layers" ? "SELECT doc FROM scene_layers ORDER BY stored_at_ns, rowid"
+                    : collection == "objects"      ? "SELECT doc FROM objects ORDER BY first_seen_ns, id"
+                                                   : nullptr;
+  if (!sql) throw ConfigError("collection '" + collection + "': expected scenes, scene_layers or objects");
   std::lock_guard lock(mutex_);
   Statement select(db_, sql, path_);
   while (select.Step()) {
@@ -306,6 +340,26 @@ void SqliteMemory::InsertDocument(const std::string& collection, const std::uint
     StoreScene(scene.cas, std::move(scene.info));
     return;
   }
+  if (collection == "scene_layers") {
+    bson_t doc;
+    bson_detail::InitStaticChecked(&doc, data, size, "scene layer");
+    bson_iter_t root;
+    bson_iter_init(&root, &doc);
+    bson_iter_t field = bson_detail::RequireField(root, "_id", "");
+    if (!BSON_ITER_HOLDS_OID(&field)) throw TypeError("_id: a layer id is an ObjectId");
+    char id[25], scene[25];
+    bson_oid_to_string(bson_iter_oid(&field), id);
+    field = bson_detail::RequireField(root, "scene_id", "");
+    if (!BSON_ITER_HOLDS_OID(&field)) throw TypeError("scene_id: a scene id is an ObjectId");
+    bson_oid_to_string(bson_iter_oid(&field), scene);
+    const std::int64_t stored_at =
+        bson_detail::ReadInteger(bson_detail::RequireField(root, "stored_at_ns", ""), "stored_at_ns");
+    std::lock_guard lock(mutex_);
+    Statement insert(db_, "INSERT INTO scene_layers(id, scene_id, stored_at_ns, doc) VALUES (?, ?, ?, ?)", path_);
+    insert.Bind(1, std::string(id)).Bind(2, std::string(scene)).Bind(3, stored_at).BindBlob(4, data, size);
+    insert.Step();
+    return;
+  }
   if (collection == "objects") {
     bson_t doc;
     bson_detail::InitStaticChecked(&doc, data, size, "object document");
@@ -322,7 +376,7 @@ void SqliteMemory::InsertDocument(const std::string& collection, const std::uint
     PutObject(object);
     return;
   }
-  throw ConfigError("collection '" + collection + "': expected scenes or objects");
+  throw ConfigError("collection '" + collection + "': expected scenes, scene_layers or objects");
 }
 
 }  // namespace percas

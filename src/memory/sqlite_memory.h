@@ -21,6 +21,8 @@ class SqliteMemory final : public PerceptualMemory {
   std::string StoreScene(const Cas& cas, SceneInfo info) override;
   std::vector<StoredScene> ListScenes(const SceneQuery& query) const override;
   std::vector<std::uint8_t> LoadSceneDocument(const std::string& id) const override;
+  std::string StoreSceneLayer(const Cas& cas, SceneInfo info) override;
+  std::vector<std::vector<std::uint8_t>> LoadSceneLayers(const std::string& scene_id) const override;
   void PutObject(const StoredObject& object) override;
   std::vector<StoredObject> ListObjects() const override;
   MemoryStats Stats() const override;

@@ -229,7 +229,8 @@ void CheckContracts(const PipelineConfig& config, const Registry& registry) {
         throw ConfigError(prefix + " reads type '" + type + "', which no loaded plugin registers (" +
                           description.origin + ")");
       }
-      if (!types.count(type)) {
+      // A memory source replays stored annotations: any registered type may be there.
+      if (!types.count(type) && config.source.type != "memory") {
         throw ConfigError(prefix + " reads '" + type + "', which no earlier step writes" +
                           writers_of([&](const Contract& c) {
                             return std::count(c.writes_types.begin(), c.writes_types.end(), type) > 0;
@@ -278,11 +279,11 @@ PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const 
   if (!source) ctx.Fail(root, "missing key 'source' (a mapping with type: pcd or rgbd)");
   CheckKeys(source, source_ctx, {"type", "path", "on_error"});
   config.source.location = source_ctx.Where(source);
-  if (!source["type"]) source_ctx.Fail(source, "missing key 'type' (pcd or rgbd)");
+  if (!source["type"]) source_ctx.Fail(source, "missing key 'type' (pcd, rgbd or memory)");
   config.source.type = ScalarString(source["type"], source_ctx.Child("type"));
-  if (config.source.type != "pcd" && config.source.type != "rgbd") {
+  if (config.source.type != "pcd" && config.source.type != "rgbd" && config.source.type != "memory") {
     source_ctx.Child("type").Fail(source["type"],
-                                  "'" + config.source.type + "' is not a frame source (pcd, rgbd)");
+                                  "'" + config.source.type + "' is not a frame source (pcd, rgbd, memory)");
   }
   if (source["path"]) config.source.path = ScalarString(source["path"], source_ctx.Child("path"));
   if (source["on_error"]) {
@@ -340,6 +341,11 @@ std::string SourceLocation::ToString() const {
 std::vector<View> SourceViews(const std::string& source_type) {
   if (source_type == "pcd") return {View::kCloud, View::kColor};
   if (source_type == "rgbd") return {View::kColor, View::kDepth, View::kIntrinsics, View::kCloud};
+  // Stored scenes hold whatever the pipeline that stored them produced.
+  if (source_type == "memory") {
+    return {View::kColor, View::kDepth, View::kCloud, View::kNormals, View::kLabels, View::kIntrinsics,
+            View::kHypotheses};
+  }
   return {};
 }
 

@@ -12,6 +12,7 @@
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/registry.h"
+#include "percas/typesystem/global_descriptor.h"
 #include "percas/typesystem/plane.h"
 #include "support/test_support.h"
 
@@ -261,6 +262,74 @@ TEST(MemoryCli, ExportIsMongodumpBsonAndImportsIntoAnotherStore) {
   EXPECT_NE(twice.exit_code, 0);
   EXPECT_NE(twice.err.find("UNIQUE constraint failed: scenes.id"), std::string::npos) << twice.err;
   EXPECT_EQ(b->Stats().scenes, 3);
+}
+
+}  // namespace
+}  // namespace percas
+
+namespace percas {
+namespace {
+
+// Stored frames read back and re-analysed: the new annotations land as a
+// layer of the same scene, and a time range selects the scenes.
+TEST(MemoryReplay, ReanalysedScenesGetLayersNotCopies) {
+  const std::string dir = test::TempDir("memory_replay");
+  ASSERT_EQ(test::RunTool("percas", {"synth", "--out", dir + "/scene", "-n", "3", "--width", "160", "--height",
+                                     "120", "--seed", "97", "--no-flat"}).exit_code, 0);
+  const std::string db = dir + "/mem.db";
+  ASSERT_EQ(test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/tabletop.yaml", "--input",
+                                     dir + "/scene/pcd", "--memory", db, "-q", "-o", dir + "/first.jsonl"}).exit_code, 0);
+  const auto registry = test::RegistryWithTestPlugins();
+  const auto before = OpenMemory(db)->ListScenes();
+  ASSERT_EQ(before.size(), 3u);
+  EXPECT_GT(before[0].hypotheses + before[1].hypotheses + before[2].hypotheses, 3);
+  std::vector<std::size_t> hypotheses;
+  for (const auto& s : before) hypotheses.push_back(LoadScene(*OpenMemory(db), s.id, *registry).cas.hypotheses().size());
+
+  const auto replay = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/replay_esf.yaml", "--input",
+                                               "sqlite:" + db, "--memory", "sqlite:" + db, "-q", "-o",
+                                               dir + "/replay.jsonl"});
+  ASSERT_EQ(replay.exit_code, 0) << replay.err;
+  const auto memory = OpenMemory(db);
+  const auto after = memory->ListScenes();
+  ASSERT_EQ(after.size(), 3u);  // no new scenes
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    EXPECT_EQ(memory->LoadSceneLayers(after[i].id).size(), 1u);
+    const DecodedScene scene = LoadScene(*memory, after[i].id, *registry);
+    ASSERT_EQ(scene.cas.hypotheses().size(), hypotheses[i]);
+    for (const auto& h : scene.cas.hypotheses()) {
+      const auto descriptors = h.Select<GlobalDescriptor>();
+      if (h.indices().size() < 20) continue;
+      ASSERT_EQ(descriptors.size(), 2u) << after[i].id << " " << h.id();
+      EXPECT_EQ(descriptors[0]->method, GlobalDescriptorMethod::kVfh);  // stored by the first run
+      EXPECT_EQ(descriptors[1]->method, GlobalDescriptorMethod::kEsf);  // added by the replay
+    }
+  }
+  // The layers travel with an export.
+  const auto exported = test::RunTool("percas", {"memory", "export", db, dir + "/dump"});
+  EXPECT_NE(exported.out.find("scene_layers.bson: 3 documents"), std::string::npos) << exported.out;
+  ASSERT_EQ(test::RunTool("percas", {"memory", "import", dir + "/copy.db", dir + "/dump"}).exit_code, 0);
+  const auto copy = OpenMemory(dir + "/copy.db");
+  for (const auto& s : after) {
+    const DecodedScene original = LoadScene(*memory, s.id, *registry);
+    const DecodedScene copied = LoadScene(*copy, s.id, *registry);
+    ASSERT_EQ(copied.cas.hypotheses().size(), original.cas.hypotheses().size());
+    for (std::size_t h = 0; h < original.cas.hypotheses().size(); ++h) {
+      EXPECT_EQ(copied.cas.hypotheses()[h].annotations().size(), original.cas.hypotheses()[h].annotations().size());
+    }
+  }
+
+  // A time range: from the second scene's time on, two frames replay.
+  const auto ranged = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/replay_esf.yaml", "--input",
+                                               "sqlite:" + db, "--from", std::to_string(after[1].time_ns), "-o",
+                                               dir + "/ranged.jsonl"});
+  ASSERT_EQ(ranged.exit_code, 0) << ranged.err;
+  EXPECT_NE(ranged.err.find("2 frames processed"), std::string::npos) << ranged.err;
+  const auto bad = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/replay_esf.yaml", "--input",
+                                            "sqlite:" + db, "--from", "yesterday"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--from 'yesterday': expected ISO 8601 UTC or ns since the epoch"), std::string::npos)
+      << bad.err;
 }
 
 }  // namespace

@@ -67,7 +67,7 @@ TEST_F(PipelineLoader, ValidDescriptorIsLoadedWithTypedValues) {
 
 TEST_F(PipelineLoader, UnknownKeysAreErrorsWithLineAndKey) {
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps: [{annotator: Recorder}]\nstpes: []\n"),
-            "p.yaml:3:1: stpes: unknown key 'stpes' (allowed: description, name, source, steps)");
+            "p.yaml:3:1: stpes: unknown key 'stpes' (allowed: description, memory, name, source, steps)");
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps:\n  - annotator: Recorder\n    parms: {}\n"),
             "p.yaml:4:5: steps[0].parms: unknown key 'parms' (allowed: annotator, name, on_error, params)");
   EXPECT_EQ(ErrorOf("source: {type: pcd, pth: x}\nsteps: [{annotator: Recorder}]\n"),
@@ -110,7 +110,7 @@ TEST_F(PipelineLoader, StructureErrors) {
   EXPECT_EQ(ErrorOf("steps: [{annotator: Recorder}]\n"),
             "p.yaml:1:1: missing key 'source' (a mapping with type: pcd or rgbd)");
   EXPECT_EQ(ErrorOf("source: {type: kinect}\nsteps: [{annotator: Recorder}]\n"),
-            "p.yaml:1:16: source.type: 'kinect' is not a frame source (pcd, rgbd)");
+            "p.yaml:1:16: source.type: 'kinect' is not a frame source (pcd, rgbd, memory)");
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps: []\n"),
             "p.yaml:2:8: steps: expected a non-empty list of steps, got a list");
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps:\n  - annotator: Recorder\n  - annotator: Recorder\n"),

@@ -37,6 +37,10 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--set", run.overrides, "override a parameter: STEP.PARAM=VALUE");
   run_cmd->add_option("--memory", run.memory,
                       "store every analysed frame in this perceptual memory (sqlite:PATH or a file path)");
+  run_cmd->add_option("--from", run.from,
+                      "replay (--input sqlite:PATH): first stored time, ISO 8601 UTC "
+                      "(2026-12-13T23:12:19Z) or ns since the epoch");
+  run_cmd->add_option("--to", run.to, "replay: last stored time, as --from");
   run_cmd->add_flag("-q,--quiet", run.quiet, "no progress output");
 
   MemoryArguments memory;

@@ -25,7 +25,7 @@ std::string Time(std::int64_t ns) {
   return std::string(text) + millis;
 }
 
-const char* const kCollections[] = {"scenes", "objects"};
+const char* const kCollections[] = {"scenes", "scene_layers", "objects"};
 
 int Export(const PerceptualMemory& memory, const std::string& directory) {
   std::error_code ec;

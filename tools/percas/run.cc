@@ -1,6 +1,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include "percas/error.h"
 #include "percas/io/frame_json.h"
 #include "percas/io/frame_source.h"
+#include "percas/memory/memory_source.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/pipeline/pipeline_loader.h"
 
@@ -56,12 +58,45 @@ class Progress {
   std::chrono::steady_clock::time_point start_;
 };
 
+// "2026-12-13T23:12:19.694Z", "2026-12-13T23:12:19Z" or nanoseconds since the epoch.
+std::int64_t ParseTime(const std::string& text, const char* option) {
+  if (!text.empty() && text.find_first_not_of("0123456789-") == std::string::npos) {
+    try {
+      return std::stoll(text);
+    } catch (const std::exception&) {
+    }
+  }
+  std::tm tm{};
+  const char* rest = strptime(text.c_str(), "%Y-%m-%dT%H:%M:%S", &tm);
+  if (!rest) throw ConfigError(std::string(option) + " '" + text + "': expected ISO 8601 UTC or ns since the epoch");
+  std::int64_t ns = static_cast<std::int64_t>(timegm(&tm)) * 1000000000LL;
+  if (*rest == '.') {
+    std::int64_t scale = 100000000;
+    for (++rest; *rest >= '0' && *rest <= '9'; ++rest, scale /= 10) ns += (*rest - '0') * scale;
+  }
+  if (*rest == 'Z') ++rest;
+  if (*rest) throw ConfigError(std::string(option) + " '" + text + "': unexpected '" + rest + "' (times are UTC)");
+  return ns;
+}
+
 }  // namespace
 
 int Run(const Registry& registry, const RunArguments& args) {
   // Everything is checked before the first frame is read.
   PipelineConfig config = LoadPipeline(args.pipeline, registry, args.overrides);
-  auto source = OpenFrameSource(config.source, args.inputs);
+  std::unique_ptr<FrameSource> source;
+  const bool replay = args.inputs.size() == 1 && IsMemoryUri(args.inputs.front());
+  if (replay || config.source.type == "memory") {
+    const std::string uri = !args.inputs.empty() ? args.inputs.front() : config.source.path;
+    if (args.inputs.size() > 1) throw ConfigError("--input: a replay reads exactly one memory");
+    SceneQuery query;
+    if (!args.from.empty()) query.from_ns = ParseTime(args.from, "--from");
+    if (!args.to.empty()) query.to_ns = ParseTime(args.to, "--to");
+    source = OpenMemorySource(uri, registry, query);
+  } else {
+    if (!args.from.empty() || !args.to.empty()) throw ConfigError("--from/--to: only a replay (--input sqlite:PATH) has times");
+    source = OpenFrameSource(config.source, args.inputs);
+  }
   if (!args.masks.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(args.masks, ec);
@@ -100,7 +135,12 @@ int Run(const Registry& registry, const RunArguments& args) {
             info.pipeline = config.name;
             info.pipeline_file = config.file;
             info.timings = result.timings;
-            memory->StoreScene(cas, std::move(info));
+            // A replayed scene of this same memory gets a layer; anything else a new scene.
+            if (cas.origin() && cas.origin()->memory == memory->uri()) {
+              memory->StoreSceneLayer(cas, std::move(info));
+            } else {
+              memory->StoreScene(cas, std::move(info));
+            }
             ++stored;
           } catch (const Error& e) {
             memory_error = e.what();

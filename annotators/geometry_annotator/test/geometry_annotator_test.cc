@@ -3,6 +3,7 @@
 #include "../box_fitting.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/color_labels.h"
+#include "percas/typesystem/footprint.h"
 #include "percas/typesystem/oriented_box.h"
 #include "scene_generator.h"
 #include "support/test_support.h"
@@ -69,17 +70,52 @@ TEST(GeometryAnnotator, RedEightCentimetreCylinder) {
   EXPECT_NE(cas.Find(box->supporting_plane), nullptr);   // references the support plane
 }
 
+TEST(GeometryAnnotator, RoundFootprintCompletesThePartialViewOfACan) {
+  // A 9 cm × 20 cm can (1.6 L, medium), seen from one side.
+  synth::SceneSpec spec = synth::RandomScene(23, {320, 240, 1, 1, false});
+  spec.objects.resize(1);
+  spec.objects[0].shape = ShapeName::kCylinder;
+  spec.objects[0].dimensions = Eigen::Vector3d(0.09, 0.09, 0.2);
+  spec.objects[0].position = spec.table.center;
+  synth::RenderedFrame frame = synth::Render(spec);
+  Cas cas = test::MakeCas(std::move(frame.cloud));
+  cas.camera_to_world() = frame.spec.camera_to_world;
+  testing::AnnotatorRunner normals("NormalEstimator");
+  testing::AnnotatorRunner planes("PlaneAnnotator", "{min_inliers: 500}");
+  testing::AnnotatorRunner clusters("ClusterExtractor");
+  testing::AnnotatorRunner footprint("PrimitiveShapeAnnotator");
+  testing::AnnotatorRunner plain("GeometryAnnotator", "{complete_round: false}");
+  testing::AnnotatorRunner completed("GeometryAnnotator");
+  for (auto* step : {&normals, &planes, &clusters, &footprint, &plain, &completed}) ASSERT_TRUE(step->Process(cas).ok());
+  ASSERT_EQ(cas.hypotheses().size(), 1u);
+  const Hypothesis& h = cas.hypotheses().front();
+  ASSERT_EQ(h.Find<Footprint>()->shape, FootprintShape::kRound);
+  const auto boxes = h.Select<OrientedBox>();
+  const auto sizes = h.Select<SizeLabel>();
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_GE(boxes[1]->extent.x(), boxes[0]->extent.x());  // completion never shrinks a box
+  EXPECT_GE(boxes[1]->extent.y(), boxes[0]->extent.y());
+  EXPECT_NEAR(boxes[1]->extent.x(), 0.09f, 0.012f);
+  EXPECT_NEAR(boxes[1]->extent.y(), 0.09f, 0.012f);
+  EXPECT_NEAR(boxes[1]->extent.z(), 0.2f, 0.012f);
+  EXPECT_EQ(sizes[1]->size, SizeName::kMedium);
+  // The completed box is centred on the can's axis.
+  const Eigen::Vector3f axis = frame.objects[0].center_camera.cast<float>();
+  EXPECT_LT((boxes[1]->position - axis).norm(), 0.015f);
+}
+
 TEST(GeometryAnnotator, SizeClassesOnSyntheticScenes) {
   testing::AnnotatorRunner normals("NormalEstimator");
   testing::AnnotatorRunner planes("PlaneAnnotator", "{min_inliers: 500}");
   testing::AnnotatorRunner clusters("ClusterExtractor");
+  testing::AnnotatorRunner footprint("PrimitiveShapeAnnotator");
   testing::AnnotatorRunner geometry("GeometryAnnotator");
   int right = 0, total = 0, height_ok = 0;
   for (std::uint64_t seed = 400; seed < 408; ++seed) {
     synth::RenderedFrame frame = synth::Render(synth::RandomScene(seed, {320, 240, 2, 6, false}));
     Cas cas = test::MakeCas(std::move(frame.cloud));
     cas.camera_to_world() = frame.spec.camera_to_world;
-    for (auto* step : {&normals, &planes, &clusters, &geometry}) ASSERT_TRUE(step->Process(cas).ok());
+    for (auto* step : {&normals, &planes, &clusters, &footprint, &geometry}) ASSERT_TRUE(step->Process(cas).ok());
     for (const auto& h : cas.hypotheses()) {
       const auto shown = synth::MajorityLabelOf(frame.labels, h.indices());
       if (shown.label < synth::kFirstObjectLabel) continue;
@@ -92,8 +128,8 @@ TEST(GeometryAnnotator, SizeClassesOnSyntheticScenes) {
   }
   ASSERT_GT(total, 10);
   EXPECT_GE(static_cast<double>(height_ok) / total, 0.9) << height_ok << " of " << total;
-  // Partial views see less than the whole footprint: size is the weaker figure.
-  EXPECT_GE(static_cast<double>(right) / total, 0.7) << right << " of " << total;
+  // Round footprints are completed; boxes seen from one face stay short.
+  EXPECT_GE(static_cast<double>(right) / total, 0.8) << right << " of " << total;
 }
 
 }  // namespace

@@ -37,6 +37,18 @@ class Cas {
   std::int64_t stamp_ns() const noexcept { return stamp_ns_; }
   void set_stamp_ns(std::int64_t stamp) noexcept { stamp_ns_ = stamp; }
 
+  // Where a CAS loaded from a perceptual memory came from, so that what a
+  // replay adds is written back beside the stored scene instead of as a
+  // new one. Empty for frames read from sensors or files.
+  struct StoredOrigin {
+    std::string memory;                    // the memory's URI
+    std::string scene_id;
+    std::uint64_t last_annotation_id = 0;  // annotations after this one are new
+    std::size_t hypotheses = 0;            // hypotheses after these are new
+  };
+  const std::optional<StoredOrigin>& origin() const noexcept { return origin_; }
+  void set_origin(StoredOrigin origin) { origin_ = std::move(origin); }
+
   // --- artifact views -------------------------------------------------------
   std::optional<Image>& color() noexcept { return color_; }
   const std::optional<Image>& color() const noexcept { return color_; }
@@ -80,7 +92,7 @@ class Cas {
   // is 0 or already used; ids of later annotations continue after it.
   FeatureStructure& Restore(std::unique_ptr<FeatureStructure> value, std::uint64_t id, std::string annotator,
                             float confidence, Hypothesis* hypothesis = nullptr);
-  // Ids of the last added annotation, for FsRef.
+  // Ids of the last added annotation, for FsRef (0 when there is none).
   FsRef LastAnnotationRef() const noexcept { return FsRef{next_annotation_id_ - 1}; }
 
   const std::vector<Annotation>& scene_annotations() const noexcept { return scene_annotations_; }
@@ -107,6 +119,7 @@ class Cas {
                                   std::unique_ptr<FeatureStructure> value, float confidence);
 
   std::uint64_t frame_index_ = 0;
+  std::optional<StoredOrigin> origin_;
   std::string frame_id_;
   std::string source_;
   std::int64_t stamp_ns_ = 0;

@@ -63,12 +63,19 @@ class PerceptualMemory {
   // The scene document; throws Error naming the id when there is none.
   virtual std::vector<std::uint8_t> LoadSceneDocument(const std::string& id) const = 0;
 
+  // Stores what a replay added to a scene of this memory (cas.origin()
+  // names it) as a layer beside it; returns the layer's id. Throws Error
+  // when the scene is not in this memory.
+  virtual std::string StoreSceneLayer(const Cas& cas, SceneInfo info) = 0;
+  // The layers of a scene, oldest first.
+  virtual std::vector<std::vector<std::uint8_t>> LoadSceneLayers(const std::string& scene_id) const = 0;
+
   virtual void PutObject(const StoredObject& object) = 0;  // inserts or replaces by id
   virtual std::vector<StoredObject> ListObjects() const = 0;
 
   virtual MemoryStats Stats() const = 0;
 
-  // Raw documents of a collection ("scenes" or "objects"), for export and
+  // Raw documents of a collection ("scenes", "scene_layers" or "objects"), for export and
   // import between stores; Insert keeps the document's own _id.
   virtual void ForEachDocument(const std::string& collection,
                                const std::function<void(const std::uint8_t*, std::size_t)>& visit) const = 0;
@@ -82,7 +89,8 @@ class PerceptualMemory {
 // foreign file); a store never changes a file it did not create.
 std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri);
 
-// A scene's stored document decoded into a CAS.
+// A scene decoded into a CAS with its layers applied, oldest first, and its
+// origin set (so that a replay's additions become a new layer).
 DecodedScene LoadScene(const PerceptualMemory& memory, const std::string& id, const Registry& registry);
 
 }  // namespace percas

@@ -48,6 +48,16 @@ inline DecodedScene DecodeScene(const std::vector<std::uint8_t>& bson, const Reg
   return DecodeScene(bson.data(), bson.size(), registry);
 }
 
+// What a replay added to a stored scene (cas.origin() says where it was
+// loaded from): scene annotations after origin.last_annotation_id,
+// hypotheses after the first origin.hypotheses, and new annotations of the
+// stored hypotheses. Stored beside the scene, whose document is never
+// rewritten. `info.id` is the layer's own id (set when empty).
+std::vector<std::uint8_t> EncodeSceneLayer(const Cas& cas, const SceneInfo& info);
+// Adds a layer's annotations and hypotheses to a CAS decoded from its scene;
+// throws TypeError naming the field at fault (or a hypothesis it lacks).
+void ApplySceneLayer(Cas& cas, const std::uint8_t* data, std::size_t size, const Registry& registry);
+
 // One feature structure's features as a BSON document, and back (the
 // building blocks of the scene codec, also used for object documents).
 std::vector<std::uint8_t> EncodeFeatures(FeatureStructure& value);
