@@ -100,33 +100,31 @@ std::vector<std::vector<int>> DetectFlatObjects(const PointCloud& cloud, const E
     }
     return false;
   };
-  // Colour bins of the near points, and of the candidates, to tell texture
-  // (its colour recurs over the plane) from objects (their colour does not).
+  // Colour bins of the near points: texture recurs over the plane, an
+  // object's colour covers only the object.
   const auto bin = [&](int i) {
     const auto& c = cloud.colors()[static_cast<std::size_t>(i)];
     return (c[0] >> 5) * 64 + (c[1] >> 5) * 8 + (c[2] >> 5);
   };
   std::vector<std::int64_t> plane_bins(512, 0);
   for (int i : near) ++plane_bins[bin(i)];
-  std::vector<std::vector<int>> candidates;
-  for (auto& component : OrganizedComponents(cloud, mask, o.tolerance)) {
-    if (static_cast<int>(component.size()) >= o.min_points && !touches_taken(component)) {
-      candidates.push_back(std::move(component));
+  // Colours that cover a large share of the plane are its texture.
+  const double texture = o.max_plane_share * static_cast<double>(near.size());
+  for (int i : near) {
+    if (mask[static_cast<std::size_t>(i)] && static_cast<double>(plane_bins[bin(i)]) > texture) {
+      mask[static_cast<std::size_t>(i)] = 0;
     }
   }
-  std::int64_t candidate_points = 0;
-  std::vector<std::int64_t> candidate_bins(512, 0);
-  for (const auto& component : candidates) {
-    candidate_points += static_cast<std::int64_t>(component.size());
-    for (int i : component) ++candidate_bins[bin(i)];
-  }
-  const double elsewhere_total = static_cast<double>(static_cast<std::int64_t>(near.size()) - candidate_points);
-  for (auto& component : candidates) {
+  // And a component whose main colour recurs on the rest of the plane
+  // (beyond a third of the same share) is a patch of that texture.
+  for (auto& component : OrganizedComponents(cloud, mask, o.tolerance)) {
+    if (static_cast<int>(component.size()) < o.min_points || touches_taken(component)) continue;
     std::vector<std::int64_t> own(512, 0);
     for (int i : component) ++own[bin(i)];
     const auto main_bin = static_cast<std::size_t>(std::max_element(own.begin(), own.end()) - own.begin());
-    const double elsewhere = static_cast<double>(plane_bins[main_bin] - candidate_bins[main_bin]);
-    if (elsewhere_total > 0 && elsewhere / elsewhere_total > o.max_plane_share) continue;
+    const double rest = static_cast<double>(near.size() - component.size());
+    const double elsewhere = static_cast<double>(plane_bins[main_bin] - own[main_bin]);
+    if (rest > 0 && elsewhere / rest > o.max_plane_share / 3) continue;
     objects.push_back(std::move(component));
   }
   std::stable_sort(objects.begin(), objects.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });

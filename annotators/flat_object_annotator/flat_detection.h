@@ -12,10 +12,13 @@ struct FlatObjectOptions {
   float min_distance = 4.0f;      // colour distance from the plane's colour, in standard deviations
   float tolerance = 0.015f;       // neighbours closer than tolerance · max(1, depth) connect
   int min_points = 100;
-  // A component whose main colour (8 × 8 × 8 RGB bins) covers more than
-  // this share of the plane's other points is the plane's own texture
-  // (a patterned table), not an object lying on it.
-  float max_plane_share = 0.05f;
+  // Points whose colour (8 × 8 × 8 RGB bins) covers more than this share of
+  // the plane's near points are the plane's own texture (a patterned
+  // table), not an object; so is a component whose main colour covers more
+  // than a third of this share of the rest of the plane. A flat object
+  // covering more of the visible plane than that is missed, and several
+  // large flat objects of one colour can hide each other.
+  float max_plane_share = 0.15f;
 };
 
 // Flat objects on a plane (cutlery, paper): points near the plane, facing
@@ -23,8 +26,8 @@ struct FlatObjectOptions {
 // more than min_distance standard deviations (Mahalanobis, RGB) from the
 // colour of the plane's own near points, split into connected components.
 // Components within 2 pixels of an existing hypothesis are its base and are
-// dropped, and so are components whose colour is common on the rest of the
-// plane (texture, see max_plane_share). Largest first.
+// dropped. Points of colours common on the plane (texture, see
+// max_plane_share) belong to no object. Largest first.
 std::vector<std::vector<int>> DetectFlatObjects(const PointCloud& cloud, const Eigen::Vector4f& plane,
                                                 const std::vector<Eigen::Vector3f>& hull,
                                                 const std::vector<char>& taken, const FlatObjectOptions& options);

@@ -22,8 +22,8 @@ class FlatObjectAnnotator final : public Annotator {
         .Range(0.001, 0.5);
     spec.Param("min_points", &FlatObjectAnnotator::min_points_, "smallest flat object, points").Range(1, 1e7);
     spec.Param("max_plane_share", &FlatObjectAnnotator::max_plane_share_,
-               "a component whose main colour covers more than this share of the rest of the plane is "
-               "texture, not an object")
+               "colours covering more than this share of the plane's near points are its texture, "
+               "not objects")
         .Range(0.0, 1.0);
   }
 
@@ -53,7 +53,7 @@ class FlatObjectAnnotator final : public Annotator {
   double min_distance_ = 4.0;
   double tolerance_ = 0.015;
   std::int64_t min_points_ = 100;
-  double max_plane_share_ = 0.05;
+  double max_plane_share_ = 0.15;
 };
 
 PERCAS_REGISTER_ANNOTATOR(FlatObjectAnnotator, "FlatObjectAnnotator");

@@ -41,6 +41,10 @@ BoxFit FitBoxOnPlane(const PointCloud& cloud, const std::vector<int>& indices, c
 BoxFit CompleteRoundFootprint(const BoxFit& fit, const Eigen::Vector4f& plane, const Eigen::Vector3f& center,
                               float radius) {
   if (!(radius > 0) || !center.allFinite()) return fit;
+  // Seen from any side, a round object's width across the view is its full
+  // diameter: a circle much wider than the points is a bad fit, not a
+  // completion.
+  if (2 * radius > 1.3f * std::max(fit.extent.x(), fit.extent.y()) + 0.01f) return fit;
   BoxFit out = fit;
   const PlaneFrame frame(plane);
   const Eigen::Vector3f c = frame.ToPlane(center);

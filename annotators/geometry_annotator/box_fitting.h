@@ -25,7 +25,8 @@ BoxFit FitBoxOnPlane(const PointCloud& cloud, const std::vector<int>& indices, c
 // A partial view of a cylinder or sphere shows about half its footprint, so
 // the box of its points is too thin along the view. Given the footprint
 // circle (centre on the plane, radius), the box is centred on the circle
-// and both sides on the plane become at least its diameter.
+// and both sides on the plane become at least its diameter. A circle wider
+// than 1.3 × the box's longer side (+1 cm) is a bad fit and is ignored.
 BoxFit CompleteRoundFootprint(const BoxFit& fit, const Eigen::Vector4f& plane, const Eigen::Vector3f& center,
                               float radius);
 

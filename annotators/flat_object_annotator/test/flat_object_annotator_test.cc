@@ -1,11 +1,45 @@
 #include <gtest/gtest.h>
 
+#include <random>
+
+#include "../flat_detection.h"
 #include "percas/testing/annotator_runner.h"
 #include "scene_generator.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {
 namespace {
+
+// A table printed with a random black-and-white block pattern, 1 m below
+// the camera, with one yellow sheet on it: the pattern is the table's own
+// texture, the sheet is the only object.
+TEST(FlatDetection, TextureOfThePlaneIsNotAnObject) {
+  const int w = 160, h = 120;
+  PointCloud cloud(w, h);
+  cloud.colors().resize(cloud.size());
+  cloud.EnableNormals();
+  std::mt19937 rng(3);
+  std::vector<int> dark(static_cast<std::size_t>((w / 8 + 1) * (h / 8 + 1)));
+  for (auto& d : dark) d = static_cast<int>(rng() % 3 == 0);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * w + u;
+      cloud.positions()[i] = {(u - w / 2) / 150.f, (v - h / 2) / 150.f, 1.f};
+      cloud.normals()[i] = {0, 0, -1};
+      const bool sheet = u >= 60 && u < 90 && v >= 50 && v < 70;
+      const std::uint8_t g = dark[static_cast<std::size_t>((v / 8) * (w / 8 + 1) + u / 8)] ? 25 : 235;
+      cloud.colors()[i] = sheet ? Rgb{225, 210, 40} : Rgb{g, g, g};
+    }
+  }
+  const Eigen::Vector4f plane(0, 0, -1, 1);
+  const std::vector<Eigen::Vector3f> hull = {{-0.6f, -0.45f, 1}, {0.6f, -0.45f, 1}, {0.6f, 0.45f, 1}, {-0.6f, 0.45f, 1}};
+  const auto objects = DetectFlatObjects(cloud, plane, hull, {}, {});
+  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(objects[0].size(), 30u * 20u);
+  FlatObjectOptions no_texture_test;
+  no_texture_test.max_plane_share = 1.f;
+  EXPECT_GT(DetectFlatObjects(cloud, plane, hull, {}, no_texture_test).size(), 3u);
+}
 
 TEST(FlatObjectAnnotator, FindsFlatObjectsTheClusterExtractorMisses) {
   testing::AnnotatorRunner normals("NormalEstimator");

@@ -40,6 +40,24 @@ TEST(BoxFitting, ExactBoxOfPointsOnAPlane) {
 }
 
 // The example: a red 8 cm (tall) cylinder is red, small, centroid within 1 cm.
+TEST(BoxFitting, RoundCompletionGrowsToTheDiameterAndIgnoresBadCircles) {
+  const Eigen::Vector4f table(0, 0, -1, 1);  // z = 1 m, normal towards the sensor
+  BoxFit half;  // the front half of a 8 cm can, 10 cm tall
+  half.extent = Eigen::Vector3f(0.08f, 0.04f, 0.10f);
+  half.position = Eigen::Vector3f(0, 0, 0.95f);
+  half.volume_litres = 0.32;
+  const BoxFit whole = CompleteRoundFootprint(half, table, Eigen::Vector3f(0.01f, 0.02f, 1.0f), 0.04f);
+  EXPECT_FLOAT_EQ(whole.extent.x(), 0.08f);
+  EXPECT_FLOAT_EQ(whole.extent.y(), 0.08f);
+  EXPECT_FLOAT_EQ(whole.extent.z(), 0.10f);
+  EXPECT_NEAR(whole.volume_litres, 0.64, 1e-6);
+  EXPECT_NEAR(whole.position.x(), 0.01f, 1e-6f);  // centred on the circle, half the height up
+  EXPECT_NEAR(whole.position.y(), 0.02f, 1e-6f);
+  EXPECT_NEAR(whole.position.z(), 0.95f, 1e-6f);
+  const BoxFit ignored = CompleteRoundFootprint(half, table, Eigen::Vector3f(0, 0, 1), 0.3f);
+  EXPECT_EQ(ignored.extent, half.extent);
+}
+
 TEST(GeometryAnnotator, RedEightCentimetreCylinder) {
   synth::SceneSpec spec = synth::RandomScene(21, {320, 240, 1, 1, false});
   spec.objects.resize(1);
