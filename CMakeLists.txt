@@ -56,6 +56,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
 find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)
 find_package(bson-1.0 1.17 REQUIRED)
+find_package(mongoc-1.0 1.17 REQUIRED)
 find_package(SQLite3 REQUIRED)
 # PCL's own config drags VTK/Qt include paths into every compile line and
 # fails for some language setups, so only the libraries percas uses are found

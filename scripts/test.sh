@@ -19,6 +19,16 @@ if [[ $sanitize == 1 ]]; then
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1}
 fi
+# The MongoDB store tests run against a real MongoDB-wire server (CongoDB)
+# on a loopback port; PERCAS_TEST_MONGODB_URI points at another server instead.
+if [[ -z "${PERCAS_TEST_MONGODB_URI:-}" ]]; then
+  mongo_state="$build_dir/test-mongodb"
+  mongo_port=${PERCAS_TEST_MONGODB_PORT:-$((27100 + RANDOM % 800))}
+  PERCAS_TEST_MONGODB_URI=$(scripts/test-mongodb.sh start "$mongo_port" "$mongo_state")
+  export PERCAS_TEST_MONGODB_URI
+  export PERCAS_TEST_MONGODB_STATE="$mongo_state"
+  trap 'scripts/test-mongodb.sh stop "$mongo_state"' EXIT
+fi
 ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure --timeout 600
 # The benchmarks must keep running (short mode: figures only, no thresholds).
 "$build_dir/bin/percas_bench_io" --benchmark_min_time=0.01 >/dev/null

@@ -27,6 +27,7 @@ add_library(percas SHARED
   memory/sqlite_memory.cc
   memory/open_memory.cc
   memory/memory_source.cc
+  memory/mongo_memory.cc
   testing/annotator_runner.cc
   ${PROJECT_SOURCE_DIR}/typesystem/builtin_types.cc
 )
@@ -46,7 +47,7 @@ target_compile_options(percas PRIVATE ${PERCAS_WARNINGS})
 target_link_libraries(percas
   PUBLIC Eigen3::Eigen
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs
-          percas_pcl Threads::Threads ${CMAKE_DL_LIBS} mongo::bson_shared SQLite::SQLite3)
+          percas_pcl Threads::Threads ${CMAKE_DL_LIBS} mongo::bson_shared mongo::mongoc_shared SQLite::SQLite3)
 # PCL headers are the slowest in the build; only pcd_io.cc sees them.
 set_source_files_properties(io/pcd_io.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 

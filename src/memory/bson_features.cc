@@ -1,6 +1,7 @@
 #include "bson_features.h"
 
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -402,6 +403,19 @@ void ReadFeatures(const bson_iter_t& doc, FeatureStructure& value, const std::st
   BsonReader reader(doc, path);
   value.Accept(reader);
   reader.CheckNoExtraFields();
+}
+
+std::int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string NewObjectIdHex() {
+  bson_oid_t oid;
+  bson_oid_init(&oid, nullptr);
+  char hex[25];
+  bson_oid_to_string(&oid, hex);
+  return hex;
 }
 
 void InitStaticChecked(bson_t* doc, const std::uint8_t* data, std::size_t size, const std::string& what) {

@@ -49,6 +49,10 @@ void WriteFeatures(bson_t* doc, FeatureStructure& value);
 // bson_iter_recurse or bson_iter_init); `path` names it in errors.
 void ReadFeatures(const bson_iter_t& doc, FeatureStructure& value, const std::string& path);
 
+// Wall-clock nanoseconds since the epoch, and a fresh ObjectId as 24 hex digits.
+std::int64_t NowNs();
+std::string NewObjectIdHex();
+
 // Validated view of untrusted bytes as a document; throws TypeError.
 void InitStaticChecked(bson_t* doc, const std::uint8_t* data, std::size_t size, const std::string& what);
 

@@ -1,5 +1,7 @@
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
+#include "bson_features.h"
+#include "mongo_memory.h"
 #include "sqlite_memory.h"
 
 namespace percas {
@@ -12,8 +14,7 @@ std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri) {
     return std::make_unique<SqliteMemory>(path);
   }
   if (uri.rfind("mongodb://", 0) == 0 || uri.rfind("mongodb+srv://", 0) == 0) {
-    throw ConfigError("memory '" + uri + "': the MongoDB store is not available in this version of percas "
-                      "(use sqlite:PATH)");
+    return std::make_unique<MongoMemory>(uri);
   }
   const auto colon = uri.find("://");
   if (colon != std::string::npos) {
@@ -21,6 +22,43 @@ std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri) {
                       "' (expected sqlite:PATH or a file path)");
   }
   return std::make_unique<SqliteMemory>(uri);
+}
+
+std::vector<std::uint8_t> EncodeObjectDocument(const StoredObject& object) {
+  bson_detail::OwnedBson doc;
+  bson_append_utf8(doc.get(), "identity", -1, object.id.data(), static_cast<int>(object.id.size()));
+  bson_append_utf8(doc.get(), "state", -1, object.state.data(), static_cast<int>(object.state.size()));
+  bson_append_date_time(doc.get(), "first_seen", -1, object.first_seen_ns / 1000000);
+  bson_append_date_time(doc.get(), "last_seen", -1, object.last_seen_ns / 1000000);
+  bson_append_int64(doc.get(), "first_seen_ns", -1, object.first_seen_ns);
+  bson_append_int64(doc.get(), "last_seen_ns", -1, object.last_seen_ns);
+  if (!object.document.empty()) {
+    bson_t belief;
+    bson_detail::InitStaticChecked(&belief, object.document.data(), object.document.size(), "object " + object.id);
+    bson_append_document(doc.get(), "belief", -1, &belief);
+  }
+  return doc.Bytes();
+}
+
+StoredObject DecodeObjectDocument(const std::uint8_t* data, std::size_t size) {
+  using namespace bson_detail;
+  bson_t doc;
+  InitStaticChecked(&doc, data, size, "object document");
+  bson_iter_t root, it;
+  bson_iter_init(&root, &doc);
+  StoredObject o;
+  o.id = ReadString(RequireField(root, "identity", ""), "identity");
+  o.state = ReadString(RequireField(root, "state", ""), "state");
+  o.first_seen_ns = ReadInteger(RequireField(root, "first_seen_ns", ""), "first_seen_ns");
+  o.last_seen_ns = ReadInteger(RequireField(root, "last_seen_ns", ""), "last_seen_ns");
+  if (FindField(root, "belief", &it)) {
+    if (!BSON_ITER_HOLDS_DOCUMENT(&it)) throw TypeError("belief: expected a document");
+    std::uint32_t length = 0;
+    const std::uint8_t* body = nullptr;
+    bson_iter_document(&it, &length, &body);
+    o.document.assign(body, body + length);
+  }
+  return o;
 }
 
 DecodedScene LoadScene(const PerceptualMemory& memory, const std::string& id, const Registry& registry) {

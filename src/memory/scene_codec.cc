@@ -164,19 +164,6 @@ void AppendObjectId(bson_t* d, const char* key, const std::string& hex, const ch
   bson_append_oid(d, key, -1, &oid);
 }
 
-std::string NewObjectIdHex() {
-  bson_oid_t oid;
-  bson_oid_init(&oid, nullptr);
-  char hex[25];
-  bson_oid_to_string(&oid, hex);
-  return hex;
-}
-
-std::int64_t NowNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 // ------------------------------------------------------------ decoding
 
 Image ReadImage(const bson_iter_t& it, const std::string& path) {
@@ -355,12 +342,12 @@ std::vector<std::uint8_t> EncodeSceneLayer(const Cas& cas, const SceneInfo& info
   const auto& origin = *cas.origin();
   OwnedBson doc;
   bson_t* d = doc.get();
-  AppendObjectId(d, "_id", info.id.empty() ? NewObjectIdHex() : info.id, "layer id");
+  AppendObjectId(d, "_id", info.id.empty() ? bson_detail::NewObjectIdHex() : info.id, "layer id");
   bson_append_utf8(d, "format", -1, "percas.scene_layer", -1);
   bson_append_int32(d, "format_version", -1, kFormatVersion);
   AppendObjectId(d, "scene_id", origin.scene_id, "scene id");
   AppendPipeline(d, info);
-  const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : NowNs();
+  const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : bson_detail::NowNs();
   bson_append_date_time(d, "stored_at", -1, stored_at / 1000000);
   bson_append_int64(d, "stored_at_ns", -1, stored_at);
   const auto is_new = [&](const Annotation& a) { return a.id > origin.last_annotation_id; };
@@ -429,7 +416,7 @@ std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, con
   if (!info.id.empty()) AppendObjectId(d, "_id", info.id, "scene id");
   bson_append_utf8(d, "format", -1, kFormat, -1);
   bson_append_int32(d, "format_version", -1, kFormatVersion);
-  const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : NowNs();
+  const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : bson_detail::NowNs();
 
   bson_t frame;
   bson_append_document_begin(d, "frame", -1, &frame);

@@ -95,19 +95,6 @@ class Statement {
   std::string file_;
 };
 
-std::int64_t NowNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-std::string NewObjectId() {
-  bson_oid_t oid;
-  bson_oid_init(&oid, nullptr);
-  char hex[25];
-  bson_oid_to_string(&oid, hex);
-  return hex;
-}
-
 }  // namespace
 
 SqliteMemory::SqliteMemory(const std::string& path)
@@ -179,8 +166,8 @@ void SqliteMemory::Exec(const std::string& sql) {
 }
 
 std::string SqliteMemory::StoreScene(const Cas& cas, SceneInfo info) {
-  if (info.id.empty()) info.id = NewObjectId();
-  if (info.stored_at_ns == 0) info.stored_at_ns = NowNs();
+  if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
+  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
   const std::vector<std::uint8_t> doc = EncodeScene(cas, info, options_);
   std::map<std::string, std::int64_t> types;
   for (const auto& a : cas.scene_annotations()) ++types[std::string(a.value->type_name())];
@@ -249,8 +236,8 @@ std::vector<std::uint8_t> SqliteMemory::LoadSceneDocument(const std::string& id)
 
 std::string SqliteMemory::StoreSceneLayer(const Cas& cas, SceneInfo info) {
   if (!cas.origin()) throw Error(uri_ + ": this CAS was not loaded from a memory: store it as a scene");
-  if (info.id.empty()) info.id = NewObjectId();
-  if (info.stored_at_ns == 0) info.stored_at_ns = NowNs();
+  if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
+  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
   const std::vector<std::uint8_t> doc = EncodeSceneLayer(cas, info);
   std::lock_guard lock(mutex_);
   {
@@ -274,6 +261,7 @@ std::vector<std::vector<std::uint8_t>> SqliteMemory::LoadSceneLayers(const std::
 }
 
 void SqliteMemory::PutObject(const StoredObject& object) {
+  const std::vector<std::uint8_t> stored = EncodeObjectDocument(object);
   std::lock_guard lock(mutex_);
   Statement upsert(db_,
                    "INSERT INTO objects(id, state, first_seen_ns, last_seen_ns, doc) VALUES (?, ?, ?, ?, ?) "
@@ -284,7 +272,7 @@ void SqliteMemory::PutObject(const StoredObject& object) {
       .Bind(2, object.state)
       .Bind(3, object.first_seen_ns)
       .Bind(4, object.last_seen_ns)
-      .BindBlob(5, object.document.data(), object.document.size());
+      .BindBlob(5, stored.data(), stored.size());
   upsert.Step();
 }
 
@@ -294,7 +282,8 @@ std::vector<StoredObject> SqliteMemory::ListObjects() const {
                    path_);
   std::vector<StoredObject> out;
   while (select.Step()) {
-    out.push_back({select.Text(0), select.Text(1), select.Int(2), select.Int(3), select.Blob(4)});
+    const auto doc = select.Blob(4);
+    out.push_back(DecodeObjectDocument(doc.data(), doc.size()));
   }
   return out;
 }
@@ -361,19 +350,7 @@ void SqliteMemory::InsertDocument(const std::string& collection, const std::uint
     return;
   }
   if (collection == "objects") {
-    bson_t doc;
-    bson_detail::InitStaticChecked(&doc, data, size, "object document");
-    bson_iter_t root;
-    bson_iter_init(&root, &doc);
-    StoredObject object;
-    object.id = bson_detail::ReadString(bson_detail::RequireField(root, "identity", ""), "identity");
-    object.state = bson_detail::ReadString(bson_detail::RequireField(root, "state", ""), "state");
-    bson_iter_t t = bson_detail::RequireField(root, "first_seen", "");
-    object.first_seen_ns = BSON_ITER_HOLDS_DATE_TIME(&t) ? bson_iter_date_time(&t) * 1000000 : 0;
-    t = bson_detail::RequireField(root, "last_seen", "");
-    object.last_seen_ns = BSON_ITER_HOLDS_DATE_TIME(&t) ? bson_iter_date_time(&t) * 1000000 : 0;
-    object.document.assign(data, data + size);
-    PutObject(object);
+    PutObject(DecodeObjectDocument(data, size));
     return;
   }
   throw ConfigError("collection '" + collection + "': expected scenes, scene_layers or objects");

@@ -38,6 +38,12 @@ struct StoredObject {
   std::vector<std::uint8_t> document;  // BSON: accumulated annotations, last pose, scenes
 };
 
+// The stored form of an object, the same in every store and in exports:
+// {identity, state, first_seen, last_seen (datetimes), first_seen_ns,
+// last_seen_ns, belief: document}. Throws TypeError naming the field.
+std::vector<std::uint8_t> EncodeObjectDocument(const StoredObject& object);
+StoredObject DecodeObjectDocument(const std::uint8_t* data, std::size_t size);
+
 struct MemoryStats {
   std::int64_t scenes = 0;
   std::int64_t objects = 0;
@@ -84,6 +90,7 @@ class PerceptualMemory {
 
 // Opens (creating when absent) the store a URI names:
 //   sqlite:PATH, or a plain PATH   the embedded store, one SQLite file
+//   mongodb://host:port/db         a MongoDB database (default db: percas)
 // Throws ConfigError for an unknown scheme and IoError naming the file when
 // it is not a percas memory (another SQLite database, a truncated or
 // foreign file); a store never changes a file it did not create.

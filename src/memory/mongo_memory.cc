@@ -1,0 +1,377 @@
+#include "mongo_memory.h"
+
+#include <mongoc/mongoc.h>
+
+#include <chrono>
+#include <map>
+
+#include "bson_features.h"
+#include "percas/error.h"
+#include "percas/registry.h"
+
+namespace percas {
+namespace {
+
+using bson_detail::OwnedBson;
+
+void AppendOid(bson_t* doc, const char* key, const std::string& hex) {
+  bson_oid_t oid;
+  bson_oid_init_from_string(&oid, hex.c_str());
+  bson_append_oid(doc, key, -1, &oid);
+}
+
+// libmongoc is initialised once per process, and never cleaned up: other
+// code in the process (a robot executive) may use it too.
+void InitMongoc() {
+  static const bool done = [] {
+    mongoc_init();
+    return true;
+  }();
+  (void)done;
+}
+
+// A client borrowed from the pool for one operation.
+class PooledClient {
+ public:
+  explicit PooledClient(mongoc_client_pool_t* pool) : pool_(pool), client_(mongoc_client_pool_pop(pool)) {}
+  ~PooledClient() { mongoc_client_pool_push(pool_, client_); }
+  PooledClient(const PooledClient&) = delete;
+  PooledClient& operator=(const PooledClient&) = delete;
+  mongoc_client_t* get() const noexcept { return client_; }
+
+ private:
+  mongoc_client_pool_t* pool_;
+  mongoc_client_t* client_;
+};
+
+class Collection {
+ public:
+  Collection(mongoc_client_t* client, const std::string& db, const char* name)
+      : collection_(mongoc_client_get_collection(client, db.c_str(), name)) {}
+  ~Collection() { mongoc_collection_destroy(collection_); }
+  Collection(const Collection&) = delete;
+  Collection& operator=(const Collection&) = delete;
+  mongoc_collection_t* get() const noexcept { return collection_; }
+
+ private:
+  mongoc_collection_t* collection_;
+};
+
+class Cursor {
+ public:
+  explicit Cursor(mongoc_cursor_t* cursor) : cursor_(cursor) {}
+  ~Cursor() { mongoc_cursor_destroy(cursor_); }
+  Cursor(const Cursor&) = delete;
+  Cursor& operator=(const Cursor&) = delete;
+  // False at the end; throws IoError when the cursor failed.
+  bool Next(const bson_t** doc, const std::string& what) {
+    if (mongoc_cursor_next(cursor_, doc)) return true;
+    bson_error_t error;
+    if (mongoc_cursor_error(cursor_, &error)) throw IoError(what + ": " + error.message);
+    return false;
+  }
+
+ private:
+  mongoc_cursor_t* cursor_;
+};
+
+std::vector<std::uint8_t> BytesOf(const bson_t* doc) {
+  const std::uint8_t* data = bson_get_data(doc);
+  return std::vector<std::uint8_t>(data, data + doc->len);
+}
+
+}  // namespace
+
+MongoMemory::MongoMemory(const std::string& uri_text) : uri_text_(uri_text) {
+  InitMongoc();
+  bson_error_t error;
+  mongoc_uri_t* uri = mongoc_uri_new_with_error(uri_text.c_str(), &error);
+  if (!uri) throw ConfigError("memory '" + uri_text + "': " + error.message);
+  // Fail in seconds, not the driver's default 30 s, when the server is down.
+  if (!mongoc_uri_has_option(uri, MONGOC_URI_SERVERSELECTIONTIMEOUTMS)) {
+    mongoc_uri_set_option_as_int32(uri, MONGOC_URI_SERVERSELECTIONTIMEOUTMS, 3000);
+  }
+  const char* db = mongoc_uri_get_database(uri);
+  database_ = db && *db ? db : "percas";
+  pool_ = mongoc_client_pool_new(uri);
+  mongoc_uri_destroy(uri);
+  if (!pool_) throw ConfigError("memory '" + uri_text + "': the driver rejected the URI");
+  mongoc_client_pool_set_error_api(pool_, MONGOC_ERROR_API_VERSION_2);
+  mongoc_client_pool_set_appname(pool_, "percas");
+  try {
+    PooledClient client(pool_);
+    OwnedBson ping, reply;
+    BSON_APPEND_INT32(ping.get(), "ping", 1);
+    if (!mongoc_client_command_simple(client.get(), "admin", ping.get(), nullptr, reply.get(), &error)) {
+      throw IoError(uri_text + ": the MongoDB server does not answer: " + error.message);
+    }
+    CreateIndexes();
+  } catch (...) {
+    mongoc_client_pool_destroy(pool_);
+    pool_ = nullptr;
+    throw;
+  }
+}
+
+MongoMemory::~MongoMemory() {
+  if (pool_) mongoc_client_pool_destroy(pool_);
+}
+
+void MongoMemory::CreateIndexes() {
+  // {collection: [(name, {key: order, ...}), ...]}; what ListScenes, replay
+  // and identity resolution query by.
+  struct Index {
+    const char* collection;
+    const char* name;
+    std::vector<std::pair<const char*, int>> keys;
+  };
+  const Index indexes[] = {
+      {"scenes", "by_time", {{"frame.stamp", 1}}},
+      {"scenes", "by_frame", {{"frame.index", 1}}},
+      {"scenes", "by_type", {{"hypotheses.annotations.type", 1}}},
+      {"scene_layers", "by_scene", {{"scene_id", 1}, {"stored_at", 1}}},
+      {"objects", "by_identity", {{"identity", 1}}},
+      {"objects", "by_last_seen", {{"last_seen", 1}}},
+      {"objects", "by_state", {{"state", 1}}},
+  };
+  PooledClient client(pool_);
+  for (const auto& index : indexes) {
+    Collection collection(client.get(), database_, index.collection);
+    OwnedBson command, reply;
+    bson_t list, entry, keys;
+    BSON_APPEND_UTF8(command.get(), "createIndexes", index.collection);
+    bson_append_array_begin(command.get(), "indexes", -1, &list);
+    bson_append_document_begin(&list, "0", -1, &entry);
+    bson_append_document_begin(&entry, "key", -1, &keys);
+    for (const auto& [field, order] : index.keys) BSON_APPEND_INT32(&keys, field, order);
+    bson_append_document_end(&entry, &keys);
+    BSON_APPEND_UTF8(&entry, "name", index.name);
+    bson_append_document_end(&list, &entry);
+    bson_append_array_end(command.get(), &list);
+    bson_error_t error;
+    if (!mongoc_collection_write_command_with_opts(collection.get(), command.get(), nullptr, reply.get(), &error)) {
+      throw IoError(uri_text_ + ": cannot create index " + index.collection + "." + index.name + ": " + error.message);
+    }
+  }
+}
+
+void MongoMemory::Insert(const char* collection_name, const std::uint8_t* data, std::size_t size) {
+  bson_t doc;
+  bson_detail::InitStaticChecked(&doc, data, size, std::string(collection_name) + " document");
+  if (size > 16 * 1024 * 1024 - 16 * 1024) {
+    throw IoError(uri_text_ + ": a " + std::to_string(size / 1000000) + " MB " + collection_name +
+                  " document exceeds MongoDB's 16 MB limit (GridFS storage is not implemented yet)");
+  }
+  PooledClient client(pool_);
+  Collection collection(client.get(), database_, collection_name);
+  bson_error_t error;
+  // Majority write concern: acknowledged means it survives the primary's loss.
+  OwnedBson opts;
+  bson_t wc;
+  bson_append_document_begin(opts.get(), "writeConcern", -1, &wc);
+  BSON_APPEND_UTF8(&wc, "w", "majority");
+  BSON_APPEND_BOOL(&wc, "j", true);
+  bson_append_document_end(opts.get(), &wc);
+  if (!mongoc_collection_insert_one(collection.get(), &doc, opts.get(), nullptr, &error)) {
+    throw IoError(uri_text_ + ": insert into " + collection_name + " failed: " + error.message);
+  }
+}
+
+std::string MongoMemory::StoreScene(const Cas& cas, SceneInfo info) {
+  if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
+  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
+  const auto doc = EncodeScene(cas, info, options_);
+  Insert("scenes", doc.data(), doc.size());
+  return info.id;
+}
+
+std::string MongoMemory::StoreSceneLayer(const Cas& cas, SceneInfo info) {
+  if (!cas.origin()) throw Error(uri_text_ + ": this CAS was not loaded from a memory: store it as a scene");
+  if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
+  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
+  LoadSceneSummaryOrThrow(cas.origin()->scene_id);
+  const auto doc = EncodeSceneLayer(cas, info);
+  Insert("scene_layers", doc.data(), doc.size());
+  return info.id;
+}
+
+void MongoMemory::LoadSceneSummaryOrThrow(const std::string& id) const {
+  if (!bson_oid_is_valid(id.c_str(), id.size())) throw Error(uri_text_ + ": no scene " + id);
+  PooledClient client(pool_);
+  Collection scenes(client.get(), database_, "scenes");
+  OwnedBson filter;
+  AppendOid(filter.get(), "_id", id);
+  bson_error_t error;
+  const std::int64_t n = mongoc_collection_count_documents(scenes.get(), filter.get(), nullptr, nullptr, nullptr, &error);
+  if (n < 0) throw IoError(uri_text_ + ": " + error.message);
+  if (n == 0) throw Error(uri_text_ + ": no scene " + id + " to add a layer to");
+}
+
+std::vector<StoredScene> MongoMemory::ListScenes(const SceneQuery& query) const {
+  PooledClient client(pool_);
+  Collection scenes(client.get(), database_, "scenes");
+  OwnedBson filter, opts;
+  bson_t stamp, sort, projection;
+  // Times are datetimes (ms) in MongoDB; the exact ns filter follows below.
+  bson_append_document_begin(filter.get(), "frame.stamp", -1, &stamp);
+  const auto ms = [](std::int64_t ns, bool up) {
+    const std::int64_t q = ns / 1000000;
+    return up ? q + 1 : q - 1;
+  };
+  bson_append_date_time(&stamp, "$gte", -1, query.from_ns == std::numeric_limits<std::int64_t>::min()
+                                                ? std::numeric_limits<std::int64_t>::min() / 2
+                                                : ms(query.from_ns, false));
+  bson_append_date_time(&stamp, "$lte", -1, query.to_ns == std::numeric_limits<std::int64_t>::max()
+                                                ? std::numeric_limits<std::int64_t>::max() / 2
+                                                : ms(query.to_ns, true));
+  bson_append_document_end(filter.get(), &stamp);
+  bson_append_document_begin(opts.get(), "sort", -1, &sort);
+  BSON_APPEND_INT32(&sort, "frame.stamp", 1);
+  BSON_APPEND_INT32(&sort, "stored_at_ns", 1);
+  bson_append_document_end(opts.get(), &sort);
+  // The views are megabytes: list without them.
+  bson_append_document_begin(opts.get(), "projection", -1, &projection);
+  BSON_APPEND_INT32(&projection, "views", 0);
+  bson_append_document_end(opts.get(), &projection);
+  Cursor cursor(mongoc_collection_find_with_opts(scenes.get(), filter.get(), opts.get(), nullptr));
+  std::vector<StoredScene> out;
+  const bson_t* doc = nullptr;
+  while (cursor.Next(&doc, uri_text_ + ": listing scenes")) {
+    bson_iter_t root, it;
+    bson_iter_init(&root, doc);
+    StoredScene s;
+    if (bson_detail::FindField(root, "_id", &it) && BSON_ITER_HOLDS_OID(&it)) {
+      char hex[25];
+      bson_oid_to_string(bson_iter_oid(&it), hex);
+      s.id = hex;
+    }
+    const bson_iter_t frame = bson_detail::Recurse(bson_detail::RequireField(root, "frame", ""), false, "frame");
+    s.frame_index = static_cast<std::uint64_t>(bson_detail::ReadInteger(bson_detail::RequireField(frame, "index", "frame"), "frame.index"));
+    s.frame_id = bson_detail::ReadString(bson_detail::RequireField(frame, "id", "frame"), "frame.id");
+    s.source = bson_detail::ReadString(bson_detail::RequireField(frame, "source", "frame"), "frame.source");
+    const std::int64_t stamp_ns = bson_detail::ReadInteger(bson_detail::RequireField(frame, "stamp_ns", "frame"), "frame.stamp_ns");
+    const std::int64_t stored_ns = bson_detail::ReadInteger(bson_detail::RequireField(root, "stored_at_ns", ""), "stored_at_ns");
+    s.time_ns = stamp_ns ? stamp_ns : stored_ns;
+    if (s.time_ns < query.from_ns || s.time_ns > query.to_ns) continue;
+    const bson_iter_t pipeline = bson_detail::Recurse(bson_detail::RequireField(root, "pipeline", ""), false, "pipeline");
+    s.pipeline = bson_detail::ReadString(bson_detail::RequireField(pipeline, "name", "pipeline"), "pipeline.name");
+    bson_iter_t hypotheses = bson_detail::Recurse(bson_detail::RequireField(root, "hypotheses", ""), true, "hypotheses");
+    while (bson_iter_next(&hypotheses)) ++s.hypotheses;
+    s.bytes = doc->len;  // without the views
+    out.push_back(std::move(s));
+    if (query.limit && out.size() >= query.limit) break;
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> MongoMemory::LoadSceneDocument(const std::string& id) const {
+  if (!bson_oid_is_valid(id.c_str(), id.size())) throw Error(uri_text_ + ": no scene " + id);
+  PooledClient client(pool_);
+  Collection scenes(client.get(), database_, "scenes");
+  OwnedBson filter;
+  AppendOid(filter.get(), "_id", id);
+  Cursor cursor(mongoc_collection_find_with_opts(scenes.get(), filter.get(), nullptr, nullptr));
+  const bson_t* doc = nullptr;
+  if (!cursor.Next(&doc, uri_text_ + ": loading scene " + id)) throw Error(uri_text_ + ": no scene " + id);
+  return BytesOf(doc);
+}
+
+std::vector<std::vector<std::uint8_t>> MongoMemory::LoadSceneLayers(const std::string& scene_id) const {
+  PooledClient client(pool_);
+  Collection layers(client.get(), database_, "scene_layers");
+  OwnedBson filter, opts;
+  AppendOid(filter.get(), "scene_id", scene_id);
+  bson_t sort;
+  bson_append_document_begin(opts.get(), "sort", -1, &sort);
+  BSON_APPEND_INT32(&sort, "stored_at", 1);
+  bson_append_document_end(opts.get(), &sort);
+  Cursor cursor(mongoc_collection_find_with_opts(layers.get(), filter.get(), opts.get(), nullptr));
+  std::vector<std::vector<std::uint8_t>> out;
+  const bson_t* doc = nullptr;
+  while (cursor.Next(&doc, uri_text_ + ": loading layers of " + scene_id)) out.push_back(BytesOf(doc));
+  return out;
+}
+
+void MongoMemory::PutObject(const StoredObject& object) {
+  // Object documents are updated in place, so they hold no binary fields
+  // (see docs/memory.md) and are replaced whole, keyed by identity.
+  const std::vector<std::uint8_t> stored = EncodeObjectDocument(object);
+  bson_t doc_view;
+  bson_init_static(&doc_view, stored.data(), stored.size());
+  const bson_t* doc = &doc_view;
+  PooledClient client(pool_);
+  Collection objects(client.get(), database_, "objects");
+  OwnedBson filter, opts;
+  BSON_APPEND_UTF8(filter.get(), "identity", object.id.c_str());
+  BSON_APPEND_BOOL(opts.get(), "upsert", true);
+  bson_error_t error;
+  if (!mongoc_collection_replace_one(objects.get(), filter.get(), doc, opts.get(), nullptr, &error)) {
+    throw IoError(uri_text_ + ": storing object " + object.id + " failed: " + error.message);
+  }
+}
+
+std::vector<StoredObject> MongoMemory::ListObjects() const {
+  PooledClient client(pool_);
+  Collection objects(client.get(), database_, "objects");
+  OwnedBson filter, opts;
+  bson_t sort;
+  bson_append_document_begin(opts.get(), "sort", -1, &sort);
+  BSON_APPEND_INT32(&sort, "first_seen", 1);
+  BSON_APPEND_INT32(&sort, "identity", 1);
+  bson_append_document_end(opts.get(), &sort);
+  Cursor cursor(mongoc_collection_find_with_opts(objects.get(), filter.get(), opts.get(), nullptr));
+  std::vector<StoredObject> out;
+  const bson_t* doc = nullptr;
+  while (cursor.Next(&doc, uri_text_ + ": listing objects")) {
+    StoredObject o = DecodeObjectDocument(bson_get_data(doc), doc->len);
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+MemoryStats MongoMemory::Stats() const {
+  MemoryStats stats;
+  const auto scenes = ListScenes({});
+  stats.scenes = static_cast<std::int64_t>(scenes.size());
+  for (const auto& s : scenes) stats.scene_bytes += s.bytes;
+  if (!scenes.empty()) {
+    stats.first_ns = scenes.front().time_ns;
+    stats.last_ns = scenes.back().time_ns;
+  }
+  stats.objects = static_cast<std::int64_t>(ListObjects().size());
+  return stats;
+}
+
+void MongoMemory::ForEachDocument(const std::string& collection_name,
+                                  const std::function<void(const std::uint8_t*, std::size_t)>& visit) const {
+  if (collection_name != "scenes" && collection_name != "scene_layers" && collection_name != "objects") {
+    throw ConfigError("collection '" + collection_name + "': expected scenes, scene_layers or objects");
+  }
+  PooledClient client(pool_);
+  Collection collection(client.get(), database_, collection_name.c_str());
+  OwnedBson filter;
+  Cursor cursor(mongoc_collection_find_with_opts(collection.get(), filter.get(), nullptr, nullptr));
+  const bson_t* doc = nullptr;
+  while (cursor.Next(&doc, uri_text_ + ": reading " + collection_name)) visit(bson_get_data(doc), doc->len);
+}
+
+void MongoMemory::InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) {
+  if (collection == "scenes") {
+    const Registry registry;
+    const DecodedScene scene = DecodeScene(data, size, registry);  // checks it before storing
+    if (scene.info.id.empty()) throw TypeError("scene document without _id");
+    Insert("scenes", data, size);
+    return;
+  }
+  if (collection == "scene_layers") {
+    Insert("scene_layers", data, size);
+    return;
+  }
+  if (collection == "objects") {
+    PutObject(DecodeObjectDocument(data, size));
+    return;
+  }
+  throw ConfigError("collection '" + collection + "': expected scenes, scene_layers or objects");
+}
+
+}  // namespace percas

@@ -1,0 +1,46 @@
+#pragma once
+
+#include <string>
+
+#include "percas/memory/perceptual_memory.h"
+
+struct _mongoc_client_pool_t;
+
+namespace percas {
+
+// The fleet store: a MongoDB database (libmongoc) with collections
+// scenes, scene_layers and objects, indexes created at start, writes
+// acknowledged with write concern majority/journaled (docs/memory.md).
+class MongoMemory final : public PerceptualMemory {
+ public:
+  // Throws ConfigError for a malformed URI, IoError when the server does
+  // not answer within the server selection timeout (3 s unless the URI
+  // sets serverSelectionTimeoutMS).
+  explicit MongoMemory(const std::string& uri);
+  ~MongoMemory() override;
+
+  const std::string& uri() const noexcept override { return uri_text_; }
+  std::string StoreScene(const Cas& cas, SceneInfo info) override;
+  std::vector<StoredScene> ListScenes(const SceneQuery& query) const override;
+  std::vector<std::uint8_t> LoadSceneDocument(const std::string& id) const override;
+  std::string StoreSceneLayer(const Cas& cas, SceneInfo info) override;
+  std::vector<std::vector<std::uint8_t>> LoadSceneLayers(const std::string& scene_id) const override;
+  void PutObject(const StoredObject& object) override;
+  std::vector<StoredObject> ListObjects() const override;
+  MemoryStats Stats() const override;
+  void ForEachDocument(const std::string& collection,
+                       const std::function<void(const std::uint8_t*, std::size_t)>& visit) const override;
+  void InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) override;
+
+ private:
+  void CreateIndexes();
+  void Insert(const char* collection, const std::uint8_t* data, std::size_t size);
+  void LoadSceneSummaryOrThrow(const std::string& id) const;
+
+  std::string uri_text_;
+  std::string database_;
+  _mongoc_client_pool_t* pool_ = nullptr;
+  SceneCodecOptions options_;
+};
+
+}  // namespace percas

@@ -1,0 +1,150 @@
+// The MongoDB store against a real MongoDB-wire server: scripts/test.sh
+// starts CongoDB (tools/congodb) and exports PERCAS_TEST_MONGODB_URI.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <random>
+
+#include "percas/error.h"
+#include "percas/memory/memory_source.h"
+#include "percas/memory/perceptual_memory.h"
+#include "percas/registry.h"
+#include "percas/types/feature_json.h"
+#include "percas/typesystem/plane.h"
+#include "support/test_support.h"
+
+namespace percas {
+namespace {
+
+// A database of its own for each test, on the server the test run started.
+std::string TestDatabaseUri(const std::string& name) {
+  const char* base = std::getenv("PERCAS_TEST_MONGODB_URI");
+  if (!base || !*base) return "";
+  std::string uri = base;
+  const auto slash = uri.find('/', uri.find("://") + 3);
+  std::mt19937_64 rng(std::random_device{}());
+  const std::string db = "percas_" + name + "_" + std::to_string(rng() % 1000000000);
+  return (slash == std::string::npos ? uri : uri.substr(0, slash)) + "/" + db;
+}
+
+#define PERCAS_REQUIRE_MONGODB(var, name)                                                        \
+  const std::string var = TestDatabaseUri(name);                                                 \
+  if (var.empty()) GTEST_SKIP() << "PERCAS_TEST_MONGODB_URI is not set (scripts/test.sh starts " \
+                                   "a CongoDB server and sets it)"
+
+Cas Frame(std::uint64_t index, std::int64_t stamp_ns) {
+  Cas cas = test::MakeCas(test::MakePlaneCloud(32, 24, 1.0f + 0.1f * static_cast<float>(index)), index,
+                          "frame_" + std::to_string(index) + ".pcd");
+  cas.set_stamp_ns(stamp_ns);
+  cas.set_frame_id("frame_" + std::to_string(index));
+  Plane plane;
+  plane.coefficients = Eigen::Vector4f(0, 0, -1, 1.0f + 0.1f * static_cast<float>(index));
+  plane.inlier_count = 700 + static_cast<std::int64_t>(index);
+  plane.hull = {{0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
+  cas.set_producer("planes");
+  cas.Annotate(plane, 0.9f);
+  Hypothesis& h = cas.AddHypothesis({1, 2, 3}, Roi{1, 0, 3, 1});
+  cas.Annotate(h, plane, 0.5f);
+  return cas;
+}
+
+TEST(MongoMemory, FramesRoundTripThroughTheServer) {
+  PERCAS_REQUIRE_MONGODB(uri, "roundtrip");
+  const Registry registry;
+  auto memory = OpenMemory(uri);
+  std::vector<std::string> ids;
+  for (std::uint64_t i = 0; i < 4; ++i) {
+    SceneInfo info;
+    info.pipeline = "tabletop";
+    ids.push_back(memory->StoreScene(Frame(i, 2'000'000'000LL + 1'000'000'000LL * static_cast<std::int64_t>(i)), info));
+  }
+  const auto listed = memory->ListScenes();
+  ASSERT_EQ(listed.size(), 4u);
+  EXPECT_EQ(listed[2].id, ids[2]);
+  EXPECT_EQ(listed[2].time_ns, 4'000'000'000LL);
+  EXPECT_EQ(listed[2].hypotheses, 1);
+  SceneQuery query;
+  query.from_ns = 3'000'000'000LL;
+  query.to_ns = 4'000'000'000LL;
+  EXPECT_EQ(memory->ListScenes(query).size(), 2u);
+
+  const Cas original = Frame(3, 5'000'000'000LL);
+  const DecodedScene back = LoadScene(*memory, ids[3], registry);
+  EXPECT_EQ(back.cas.stamp_ns(), 5'000'000'000LL);
+  EXPECT_EQ(std::memcmp(back.cas.cloud()->positions().data(), original.cloud()->positions().data(),
+                        original.cloud()->size() * 12), 0);
+  ASSERT_EQ(back.cas.scene_annotations().size(), 1u);
+  EXPECT_EQ(FeaturesToJson(*back.cas.scene_annotations()[0].value), FeaturesToJson(*original.scene_annotations()[0].value));
+  EXPECT_EQ(back.cas.hypotheses().front().indices(), original.hypotheses().front().indices());
+  EXPECT_THROW(memory->LoadSceneDocument("000000000000000000000000"), Error);
+
+  // Objects are replaced by identity, and come back without binary fields.
+  memory->PutObject({"mug-1", "present", 5'000'000, 7'000'000, {}});
+  memory->PutObject({"mug-1", "gone", 5'000'000, 9'000'000, {}});
+  const auto objects = memory->ListObjects();
+  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(objects[0].state, "gone");
+  EXPECT_EQ(objects[0].last_seen_ns, 9'000'000);
+  EXPECT_EQ(memory->Stats().scenes, 4);
+}
+
+TEST(MongoMemory, ReplayLayersAndExportImportBetweenStores) {
+  PERCAS_REQUIRE_MONGODB(uri, "replay");
+  const std::string dir = test::TempDir("mongo_replay");
+  ASSERT_EQ(test::RunTool("percas", {"synth", "--out", dir + "/scene", "-n", "2", "--width", "160", "--height",
+                                     "120", "--seed", "98", "--no-flat"}).exit_code, 0);
+  const auto run = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/tabletop.yaml", "--input",
+                                            dir + "/scene/pcd", "--memory", uri, "-q", "-o", dir + "/a.jsonl"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto replay = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/replay_esf.yaml", "--input",
+                                               uri, "--memory", uri, "-q", "-o", dir + "/b.jsonl"});
+  ASSERT_EQ(replay.exit_code, 0) << replay.err;
+  const auto registry = test::RegistryWithTestPlugins();
+  auto mongo = OpenMemory(uri);
+  const auto scenes = mongo->ListScenes();
+  ASSERT_EQ(scenes.size(), 2u);
+  for (const auto& s : scenes) EXPECT_EQ(mongo->LoadSceneLayers(s.id).size(), 1u);
+
+  // MongoDB -> export -> SQLite -> export -> a second MongoDB database.
+  ASSERT_EQ(test::RunTool("percas", {"memory", "export", uri, dir + "/from_mongo"}).exit_code, 0);
+  ASSERT_EQ(test::RunTool("percas", {"memory", "import", dir + "/copy.db", dir + "/from_mongo"}).exit_code, 0);
+  ASSERT_EQ(test::RunTool("percas", {"memory", "export", dir + "/copy.db", dir + "/from_sqlite"}).exit_code, 0);
+  const std::string second = TestDatabaseUri("replay_copy");
+  ASSERT_EQ(test::RunTool("percas", {"memory", "import", second, dir + "/from_sqlite"}).exit_code, 0);
+  const auto sqlite = OpenMemory(dir + "/copy.db");
+  const auto mongo2 = OpenMemory(second);
+  for (const auto& s : scenes) {
+    const DecodedScene a = LoadScene(*mongo, s.id, *registry);
+    const DecodedScene b = LoadScene(*sqlite, s.id, *registry);
+    const DecodedScene c = LoadScene(*mongo2, s.id, *registry);
+    ASSERT_EQ(b.cas.hypotheses().size(), a.cas.hypotheses().size());
+    ASSERT_EQ(c.cas.hypotheses().size(), a.cas.hypotheses().size());
+    for (std::size_t h = 0; h < a.cas.hypotheses().size(); ++h) {
+      const auto& ha = a.cas.hypotheses()[h].annotations();
+      const auto& hc = c.cas.hypotheses()[h].annotations();
+      ASSERT_EQ(hc.size(), ha.size());
+      ASSERT_EQ(b.cas.hypotheses()[h].annotations().size(), ha.size());
+      for (std::size_t k = 0; k < ha.size(); ++k) {
+        EXPECT_EQ(FeaturesToJson(*hc[k].value), FeaturesToJson(*ha[k].value)) << ha[k].value->type_name();
+      }
+    }
+  }
+}
+
+TEST(MongoMemory, ADeadServerIsAClearErrorWithinTheTimeout) {
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    OpenMemory("mongodb://127.0.0.1:9/percas?serverSelectionTimeoutMS=300");
+    FAIL() << "connected to a closed port";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("mongodb://127.0.0.1:9/percas?serverSelectionTimeoutMS=300: the MongoDB "
+                                         "server does not answer"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+  EXPECT_THROW(OpenMemory("mongodb://"), ConfigError);
+}
+
+}  // namespace
+}  // namespace percas
