@@ -28,6 +28,7 @@ add_library(percas SHARED
   memory/open_memory.cc
   memory/memory_source.cc
   memory/mongo_memory.cc
+  memory/async_scene_writer.cc
   testing/annotator_runner.cc
   ${PROJECT_SOURCE_DIR}/typesystem/builtin_types.cc
 )

@@ -91,6 +91,10 @@ MongoMemory::MongoMemory(const std::string& uri_text) : uri_text_(uri_text) {
   if (!mongoc_uri_has_option(uri, MONGOC_URI_SERVERSELECTIONTIMEOUTMS)) {
     mongoc_uri_set_option_as_int32(uri, MONGOC_URI_SERVERSELECTIONTIMEOUTMS, 3000);
   }
+  // A server that hangs must not hold a write for the driver's default 5 minutes.
+  if (!mongoc_uri_has_option(uri, MONGOC_URI_SOCKETTIMEOUTMS)) {
+    mongoc_uri_set_option_as_int32(uri, MONGOC_URI_SOCKETTIMEOUTMS, 10000);
+  }
   const char* db = mongoc_uri_get_database(uri);
   database_ = db && *db ? db : "percas";
   pool_ = mongoc_client_pool_new(uri);
@@ -173,26 +177,19 @@ void MongoMemory::Insert(const char* collection_name, const std::uint8_t* data, 
   BSON_APPEND_BOOL(&wc, "j", true);
   bson_append_document_end(opts.get(), &wc);
   if (!mongoc_collection_insert_one(collection.get(), &doc, opts.get(), nullptr, &error)) {
+    // A retry after a lost acknowledgement finds its own earlier insert.
+    if (error.code == 11000) return;
     throw IoError(uri_text_ + ": insert into " + collection_name + " failed: " + error.message);
   }
 }
 
-std::string MongoMemory::StoreScene(const Cas& cas, SceneInfo info) {
-  if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
-  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
-  const auto doc = EncodeScene(cas, info, options_);
-  Insert("scenes", doc.data(), doc.size());
-  return info.id;
-}
-
-std::string MongoMemory::StoreSceneLayer(const Cas& cas, SceneInfo info) {
-  if (!cas.origin()) throw Error(uri_text_ + ": this CAS was not loaded from a memory: store it as a scene");
-  if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
-  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
-  LoadSceneSummaryOrThrow(cas.origin()->scene_id);
-  const auto doc = EncodeSceneLayer(cas, info);
-  Insert("scene_layers", doc.data(), doc.size());
-  return info.id;
+void MongoMemory::StoreEncoded(const EncodedDocument& d) {
+  if (d.kind == EncodedDocument::Kind::kLayer) {
+    LoadSceneSummaryOrThrow(d.scene_id);
+    Insert("scene_layers", d.bson.data(), d.bson.size());
+  } else {
+    Insert("scenes", d.bson.data(), d.bson.size());
+  }
 }
 
 void MongoMemory::LoadSceneSummaryOrThrow(const std::string& id) const {

@@ -20,10 +20,9 @@ class MongoMemory final : public PerceptualMemory {
   ~MongoMemory() override;
 
   const std::string& uri() const noexcept override { return uri_text_; }
-  std::string StoreScene(const Cas& cas, SceneInfo info) override;
+  void StoreEncoded(const EncodedDocument& document) override;
   std::vector<StoredScene> ListScenes(const SceneQuery& query) const override;
   std::vector<std::uint8_t> LoadSceneDocument(const std::string& id) const override;
-  std::string StoreSceneLayer(const Cas& cas, SceneInfo info) override;
   std::vector<std::vector<std::uint8_t>> LoadSceneLayers(const std::string& scene_id) const override;
   void PutObject(const StoredObject& object) override;
   std::vector<StoredObject> ListObjects() const override;
@@ -40,7 +39,6 @@ class MongoMemory final : public PerceptualMemory {
   std::string uri_text_;
   std::string database_;
   _mongoc_client_pool_t* pool_ = nullptr;
-  SceneCodecOptions options_;
 };
 
 }  // namespace percas

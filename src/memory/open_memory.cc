@@ -1,5 +1,7 @@
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
+#include <map>
+
 #include "bson_features.h"
 #include "mongo_memory.h"
 #include "sqlite_memory.h"
@@ -22,6 +24,43 @@ std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri) {
                       "' (expected sqlite:PATH or a file path)");
   }
   return std::make_unique<SqliteMemory>(uri);
+}
+
+EncodedDocument EncodeSceneDocument(const Cas& cas, SceneInfo info) {
+  if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
+  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
+  EncodedDocument d;
+  d.kind = EncodedDocument::Kind::kScene;
+  d.bson = EncodeScene(cas, info);
+  d.id = info.id;
+  d.stored_at_ns = info.stored_at_ns;
+  d.time_ns = cas.stamp_ns() ? cas.stamp_ns() : info.stored_at_ns;
+  d.frame_index = cas.frame_index();
+  d.frame_id = cas.frame_id();
+  d.source = cas.source();
+  d.pipeline = info.pipeline;
+  d.hypotheses = static_cast<std::int64_t>(cas.hypotheses().size());
+  std::map<std::string, std::int64_t> types;
+  for (const auto& a : cas.scene_annotations()) ++types[std::string(a.value->type_name())];
+  for (const auto& h : cas.hypotheses()) {
+    for (const auto& a : h.annotations()) ++types[std::string(a.value->type_name())];
+  }
+  d.types.assign(types.begin(), types.end());
+  return d;
+}
+
+EncodedDocument EncodeLayerDocument(const Cas& cas, SceneInfo info) {
+  if (!cas.origin()) throw Error("this CAS was not loaded from a memory: store it as a scene");
+  if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
+  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
+  EncodedDocument d;
+  d.kind = EncodedDocument::Kind::kLayer;
+  d.bson = EncodeSceneLayer(cas, info);
+  d.id = info.id;
+  d.scene_id = cas.origin()->scene_id;
+  d.stored_at_ns = info.stored_at_ns;
+  d.pipeline = info.pipeline;
+  return d;
 }
 
 std::vector<std::uint8_t> EncodeObjectDocument(const StoredObject& object) {

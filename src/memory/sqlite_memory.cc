@@ -165,34 +165,37 @@ void SqliteMemory::Exec(const std::string& sql) {
   }
 }
 
-std::string SqliteMemory::StoreScene(const Cas& cas, SceneInfo info) {
-  if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
-  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
-  const std::vector<std::uint8_t> doc = EncodeScene(cas, info, options_);
-  std::map<std::string, std::int64_t> types;
-  for (const auto& a : cas.scene_annotations()) ++types[std::string(a.value->type_name())];
-  for (const auto& h : cas.hypotheses()) {
-    for (const auto& a : h.annotations()) ++types[std::string(a.value->type_name())];
-  }
+void SqliteMemory::StoreEncoded(const EncodedDocument& d) {
   std::lock_guard lock(mutex_);
+  if (d.kind == EncodedDocument::Kind::kLayer) {
+    {
+      Statement scene(db_, "SELECT 1 FROM scenes WHERE id = ?", path_);
+      scene.Bind(1, d.scene_id);
+      if (!scene.Step()) throw Error(uri_ + ": no scene " + d.scene_id + " to add a layer to");
+    }
+    Statement insert(db_, "INSERT INTO scene_layers(id, scene_id, stored_at_ns, doc) VALUES (?, ?, ?, ?)", path_);
+    insert.Bind(1, d.id).Bind(2, d.scene_id).Bind(3, d.stored_at_ns).BindBlob(4, d.bson.data(), d.bson.size());
+    insert.Step();
+    return;
+  }
   Exec("BEGIN IMMEDIATE");
   try {
     Statement insert(db_,
                      "INSERT INTO scenes(id, time_ns, frame_index, frame_id, source, pipeline, hypotheses, doc) "
                      "VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
                      path_);
-    insert.Bind(1, info.id)
-        .Bind(2, cas.stamp_ns() ? cas.stamp_ns() : info.stored_at_ns)
-        .Bind(3, static_cast<std::int64_t>(cas.frame_index()))
-        .Bind(4, cas.frame_id())
-        .Bind(5, cas.source())
-        .Bind(6, info.pipeline)
-        .Bind(7, static_cast<std::int64_t>(cas.hypotheses().size()))
-        .BindBlob(8, doc.data(), doc.size());
+    insert.Bind(1, d.id)
+        .Bind(2, d.time_ns)
+        .Bind(3, static_cast<std::int64_t>(d.frame_index))
+        .Bind(4, d.frame_id)
+        .Bind(5, d.source)
+        .Bind(6, d.pipeline)
+        .Bind(7, d.hypotheses)
+        .BindBlob(8, d.bson.data(), d.bson.size());
     insert.Step();
-    for (const auto& [type, count] : types) {
+    for (const auto& [type, count] : d.types) {
       Statement row(db_, "INSERT INTO scene_types(scene_id, type, count) VALUES (?, ?, ?)", path_);
-      row.Bind(1, info.id).Bind(2, type).Bind(3, count);
+      row.Bind(1, d.id).Bind(2, type).Bind(3, count);
       row.Step();
     }
     Exec("COMMIT");
@@ -200,7 +203,6 @@ std::string SqliteMemory::StoreScene(const Cas& cas, SceneInfo info) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
-  return info.id;
 }
 
 std::vector<StoredScene> SqliteMemory::ListScenes(const SceneQuery& query) const {
@@ -232,23 +234,6 @@ std::vector<std::uint8_t> SqliteMemory::LoadSceneDocument(const std::string& id)
   select.Bind(1, id);
   if (!select.Step()) throw Error(uri_ + ": no scene " + id);
   return select.Blob(0);
-}
-
-std::string SqliteMemory::StoreSceneLayer(const Cas& cas, SceneInfo info) {
-  if (!cas.origin()) throw Error(uri_ + ": this CAS was not loaded from a memory: store it as a scene");
-  if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
-  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
-  const std::vector<std::uint8_t> doc = EncodeSceneLayer(cas, info);
-  std::lock_guard lock(mutex_);
-  {
-    Statement scene(db_, "SELECT 1 FROM scenes WHERE id = ?", path_);
-    scene.Bind(1, cas.origin()->scene_id);
-    if (!scene.Step()) throw Error(uri_ + ": no scene " + cas.origin()->scene_id + " to add a layer to");
-  }
-  Statement insert(db_, "INSERT INTO scene_layers(id, scene_id, stored_at_ns, doc) VALUES (?, ?, ?, ?)", path_);
-  insert.Bind(1, info.id).Bind(2, cas.origin()->scene_id).Bind(3, info.stored_at_ns).BindBlob(4, doc.data(), doc.size());
-  insert.Step();
-  return info.id;
 }
 
 std::vector<std::vector<std::uint8_t>> SqliteMemory::LoadSceneLayers(const std::string& scene_id) const {

@@ -18,10 +18,9 @@ class SqliteMemory final : public PerceptualMemory {
   ~SqliteMemory() override;
 
   const std::string& uri() const noexcept override { return uri_; }
-  std::string StoreScene(const Cas& cas, SceneInfo info) override;
+  void StoreEncoded(const EncodedDocument& document) override;
   std::vector<StoredScene> ListScenes(const SceneQuery& query) const override;
   std::vector<std::uint8_t> LoadSceneDocument(const std::string& id) const override;
-  std::string StoreSceneLayer(const Cas& cas, SceneInfo info) override;
   std::vector<std::vector<std::uint8_t>> LoadSceneLayers(const std::string& scene_id) const override;
   void PutObject(const StoredObject& object) override;
   std::vector<StoredObject> ListObjects() const override;
@@ -36,7 +35,6 @@ class SqliteMemory final : public PerceptualMemory {
   std::string path_;
   std::string uri_;
   sqlite3* db_ = nullptr;
-  SceneCodecOptions options_;
   mutable std::mutex mutex_;
 };
 

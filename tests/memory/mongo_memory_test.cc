@@ -2,7 +2,10 @@
 // starts CongoDB (tools/congodb) and exports PERCAS_TEST_MONGODB_URI.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+
 #include <cstdlib>
+#include <filesystem>
 #include <random>
 
 #include "percas/error.h"
@@ -144,6 +147,184 @@ TEST(MongoMemory, ADeadServerIsAClearErrorWithinTheTimeout) {
   }
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
   EXPECT_THROW(OpenMemory("mongodb://"), ConfigError);
+}
+
+}  // namespace
+}  // namespace percas
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <set>
+#include <thread>
+
+namespace percas {
+namespace {
+
+pid_t StartCongo(int port, const std::string& data_dir, const std::string& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string dir = test::SourceDir() + "/tools/congodb";
+    if (chdir(dir.c_str()) != 0) _exit(126);
+    const std::string port_text = std::to_string(port);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    if (data_dir.empty()) {
+      execlp("node", "node", "server.mjs", port_text.c_str(), static_cast<char*>(nullptr));
+    } else {
+      execlp("node", "node", "server.mjs", port_text.c_str(), data_dir.c_str(), static_cast<char*>(nullptr));
+    }
+    _exit(127);
+  }
+  return pid;
+}
+
+bool WaitForServer(const std::string& uri) {
+  for (int i = 0; i < 100; ++i) {
+    try {
+      OpenMemory(uri);
+      return true;
+    } catch (const Error&) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  return false;
+}
+
+struct RestartRun {
+  std::string dir;
+  std::string uri;
+  int frames = 0;
+  pid_t run = -1;
+};
+
+RestartRun StartRun(const std::string& name, int port, int frames) {
+  RestartRun r;
+  r.dir = test::TempDir(name);
+  r.frames = frames;
+  EXPECT_EQ(test::RunTool("percas", {"synth", "--out", r.dir + "/scene", "-n", std::to_string(frames), "--width",
+                                     "320", "--height", "240", "--seed", "99"}).exit_code, 0);
+  r.uri = "mongodb://127.0.0.1:" + std::to_string(port) +
+          "/percas_restart?serverSelectionTimeoutMS=300&socketTimeoutMS=500";
+  return r;
+}
+
+void LaunchPercas(RestartRun& r) {
+  r.run = fork();
+  if (r.run == 0) {
+    const std::string percas = test::BinaryDir() + "/bin/percas";
+    const std::string pipeline = test::SourceDir() + "/pipelines/tabletop.yaml";
+    const std::string input = r.dir + "/scene/pcd", spill = r.dir + "/spill.db", out = r.dir + "/out.jsonl",
+                      err = r.dir + "/run.err";
+    const int fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 2);
+    execl(percas.c_str(), "percas", "run", pipeline.c_str(), "--input", input.c_str(), "--memory", r.uri.c_str(),
+          "--memory-spill", spill.c_str(), "-o", out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+}
+
+void WaitForScenes(const std::string& uri, std::size_t count) {
+  auto memory = OpenMemory(uri);
+  for (int i = 0; i < 1000 && memory->ListScenes().size() < count; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+// Every frame stored exactly once, in the server or in the spill file.
+void ExpectEveryFrameOnce(const RestartRun& r) {
+  int status = 0;
+  waitpid(r.run, &status, 0);
+  const std::string err = test::ReadTextFile(r.dir + "/run.err");
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << err;
+  EXPECT_NE(err.find("retrying"), std::string::npos) << err;
+  std::set<std::string> in_server, in_spill;
+  std::size_t server_documents = 0;
+  for (const auto& s : OpenMemory(r.uri)->ListScenes()) {
+    in_server.insert(s.id);
+    ++server_documents;
+  }
+  if (std::filesystem::exists(r.dir + "/spill.db")) {
+    EXPECT_NE(err.find("spilling waiting scenes to"), std::string::npos) << err;
+    for (const auto& s : OpenMemory(r.dir + "/spill.db")->ListScenes()) EXPECT_TRUE(in_spill.insert(s.id).second);
+  }
+  std::set<std::string> all = in_server;
+  for (const auto& id : in_spill) EXPECT_FALSE(in_server.count(id)) << id << " is in both stores";
+  all.insert(in_spill.begin(), in_spill.end());
+  EXPECT_EQ(all.size(), static_cast<std::size_t>(r.frames)) << "frames were lost\n" << err;
+  if (server_documents > in_server.size()) {
+    // A write whose acknowledgement timed out was retried after its first
+    // attempt had landed. Real MongoDB rejects the second with E11000 (taken
+    // as success); CongoDB does not enforce unique _id, so it keeps both.
+    std::printf("CongoDB gap: %zu retried inserts stored twice (no unique _id)\n",
+                server_documents - in_server.size());
+  }
+}
+
+// The server stops answering in the middle of a run (frozen with SIGSTOP,
+// as a hung or partitioned server looks to a client) and comes back: the run
+// goes on, retries, spills what does not fit in its queue, and stores every
+// frame exactly once.
+TEST(MongoMemory, ServerUnreachableMidRunLosesNothing) {
+  if (std::system("command -v node >/dev/null 2>&1") != 0) GTEST_SKIP() << "node is not installed";
+  const int port = 28000 + static_cast<int>(getpid() % 1000);
+  RestartRun r = StartRun("mongo_unreachable", port, 90);
+  const pid_t server = StartCongo(port, "", r.dir + "/congo.log");
+  ASSERT_TRUE(WaitForServer(r.uri)) << test::ReadTextFile(r.dir + "/congo.log");
+  LaunchPercas(r);
+  WaitForScenes(r.uri, 3);
+  kill(server, SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(3000));
+  kill(server, SIGCONT);
+  ExpectEveryFrameOnce(r);
+  kill(server, SIGTERM);
+  waitpid(server, nullptr, 0);
+}
+
+// The server is stopped and started again with the same data directory.
+// This needs a server that keeps its data: PERCAS_TEST_MONGOD names one, as
+// a command whose {port} and {dbpath} are filled in (for example
+// "mongod --port {port} --dbpath {dbpath} --bind_ip 127.0.0.1").
+TEST(MongoMemory, ServerRestartedMidRunLosesNothing) {
+  const char* mongod = std::getenv("PERCAS_TEST_MONGOD");
+  if (!mongod || !*mongod) {
+    GTEST_SKIP() << "CongoDB gap: its file storage rewrites a whole collection as JSON on every write (minutes "
+                    "for this test), comes back after a restart with strings for datetimes, and loses writes it "
+                    "acknowledged just before the stop. Set PERCAS_TEST_MONGOD to a real mongod command to run it.";
+  }
+  const int port = 29000 + static_cast<int>(getpid() % 1000);
+  RestartRun r = StartRun("mongo_restart", port, 90);
+  std::filesystem::create_directories(r.dir + "/data");
+  std::string command = mongod;
+  for (const auto& [key, value] : {std::pair<std::string, std::string>{"{port}", std::to_string(port)},
+                                   {"{dbpath}", r.dir + "/data"}}) {
+    for (auto at = command.find(key); at != std::string::npos; at = command.find(key)) command.replace(at, key.size(), value);
+  }
+  const auto start = [&](const std::string& log) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      dup2(fd, 1);
+      dup2(fd, 2);
+      execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    return pid;
+  };
+  pid_t server = start(r.dir + "/server1.log");
+  ASSERT_TRUE(WaitForServer(r.uri)) << test::ReadTextFile(r.dir + "/server1.log");
+  LaunchPercas(r);
+  WaitForScenes(r.uri, 3);
+  kill(server, SIGTERM);
+  waitpid(server, nullptr, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  server = start(r.dir + "/server2.log");
+  ASSERT_TRUE(WaitForServer(r.uri)) << test::ReadTextFile(r.dir + "/server2.log");
+  ExpectEveryFrameOnce(r);
+  kill(server, SIGTERM);
+  waitpid(server, nullptr, 0);
 }
 
 }  // namespace

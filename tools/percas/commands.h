@@ -21,6 +21,7 @@ struct RunArguments {
   std::size_t limit = 0;
   std::vector<std::string> overrides;
   std::string memory;  // overrides the descriptor's memory:
+  std::string memory_spill;  // server stores: embedded store for scenes the server cannot take
   std::string from;    // replay: time range of the stored scenes (ISO 8601 UTC or ns since the epoch)
   std::string to;
   bool quiet = false;

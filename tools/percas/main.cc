@@ -37,6 +37,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--set", run.overrides, "override a parameter: STEP.PARAM=VALUE");
   run_cmd->add_option("--memory", run.memory,
                       "store every analysed frame in this perceptual memory (sqlite:PATH or a file path)");
+  run_cmd->add_option("--memory-spill", run.memory_spill,
+                      "with a MongoDB memory: embedded store for scenes queued while the server is "
+                      "unreachable (default: percas-spill.db)");
   run_cmd->add_option("--from", run.from,
                       "replay (--input sqlite:PATH): first stored time, ISO 8601 UTC "
                       "(2026-12-13T23:12:19Z) or ns since the epoch");

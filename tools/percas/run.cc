@@ -12,6 +12,7 @@
 #include "percas/error.h"
 #include "percas/io/frame_json.h"
 #include "percas/io/frame_source.h"
+#include "percas/memory/async_scene_writer.h"
 #include "percas/memory/memory_source.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/pipeline/pipeline_loader.h"
@@ -112,7 +113,6 @@ int Run(const Registry& registry, const RunArguments& args) {
   const std::string memory_uri = args.memory.empty() ? config.memory : args.memory;
   std::unique_ptr<PerceptualMemory> memory;
   if (!memory_uri.empty()) memory = OpenMemory(memory_uri);
-  std::size_t stored = 0;
   std::string memory_error;
 
   Engine engine(config, registry);
@@ -121,6 +121,18 @@ int Run(const Registry& registry, const RunArguments& args) {
   options.stop_on_read_error = config.source.stop_on_error;
   const std::size_t total = options.limit ? std::min(options.limit, source->size()) : source->size();
   Progress progress(total, args.quiet);
+  // Storing runs on a background thread. The embedded store keeps one frame
+  // in flight (a crash loses at most that one); a server store queues more
+  // and spills to an embedded file while the server is unreachable.
+  std::unique_ptr<AsyncSceneWriter> writer;
+  if (memory) {
+    AsyncWriterOptions writer_options;
+    const bool server = memory->uri().rfind("mongodb", 0) == 0;
+    writer_options.capacity = server ? 64 : 1;
+    writer_options.spill_uri = server ? (args.memory_spill.empty() ? "percas-spill.db" : args.memory_spill) : "";
+    writer_options.report = [&progress](const std::string& m) { progress.Message("memory: " + m); };
+    writer = std::make_unique<AsyncSceneWriter>(*memory, writer_options);
+  }
   std::size_t done = 0;
   std::size_t mask_errors = 0;
 
@@ -137,11 +149,10 @@ int Run(const Registry& registry, const RunArguments& args) {
             info.timings = result.timings;
             // A replayed scene of this same memory gets a layer; anything else a new scene.
             if (cas.origin() && cas.origin()->memory == memory->uri()) {
-              memory->StoreSceneLayer(cas, std::move(info));
+              writer->Submit(EncodeLayerDocument(cas, std::move(info)));
             } else {
-              memory->StoreScene(cas, std::move(info));
+              writer->Submit(EncodeSceneDocument(cas, std::move(info)));
             }
-            ++stored;
           } catch (const Error& e) {
             memory_error = e.what();
             progress.Message("memory: " + memory_error + " (no further frames are stored)");
@@ -165,6 +176,8 @@ int Run(const Registry& registry, const RunArguments& args) {
         progress.Message("frame " + std::to_string(index) + " skipped: " + message);
       });
   for (const auto& f : engine.Close()) progress.Message(f.message);
+  AsyncWriterSummary written;
+  if (writer) written = writer->Close();
   progress.Finish();
   if (!out) throw IoError((args.output.empty() ? "stdout" : args.output) + ": write failed");
 
@@ -172,9 +185,14 @@ int Run(const Registry& registry, const RunArguments& args) {
     std::fprintf(stderr, "percas: %zu frames processed, %zu dropped, %zu unreadable, %zu step failures\n",
                  summary.frames_processed, summary.frames_dropped, summary.read_errors,
                  summary.step_failures);
-    if (memory) std::fprintf(stderr, "percas: %zu scenes stored in %s\n", stored, memory->uri().c_str());
+    if (memory) {
+      std::fprintf(stderr, "percas: %zu scenes stored in %s", written.stored, memory->uri().c_str());
+      if (written.spilled) std::fprintf(stderr, ", %zu spilled to %s", written.spilled, writer->spill_uri().c_str());
+      if (written.failed) std::fprintf(stderr, ", %zu NOT stored", written.failed);
+      std::fprintf(stderr, "\n");
+    }
   }
-  if (!memory_error.empty()) return kExitFailure;
+  if (!memory_error.empty() || written.failed > 0) return kExitFailure;
   if (summary.stopped) {
     std::fprintf(stderr, "percas: run stopped: %s\n", summary.stop_reason.c_str());
     return kExitFailure;

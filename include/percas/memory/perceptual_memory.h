@@ -52,6 +52,30 @@ struct MemoryStats {
   std::int64_t last_ns = 0;
 };
 
+// A scene or layer document ready for a store, with the fields stores index
+// it by. Encoding is separate from storing so that a background writer can
+// store what the pipeline thread encoded.
+struct EncodedDocument {
+  enum class Kind { kScene, kLayer };
+  Kind kind = Kind::kScene;
+  std::string id;        // the document's _id (24 hex digits)
+  std::string scene_id;  // layers: the scene they belong to
+  std::int64_t time_ns = 0;
+  std::int64_t stored_at_ns = 0;
+  std::uint64_t frame_index = 0;
+  std::string frame_id;
+  std::string source;
+  std::string pipeline;
+  std::int64_t hypotheses = 0;
+  std::vector<std::pair<std::string, std::int64_t>> types;  // annotation type → count
+  std::vector<std::uint8_t> bson;
+};
+
+// Encodes a frame as a new scene (info.id and stored_at_ns are filled in
+// when empty), or, for a CAS loaded from a memory, what it gained as a layer.
+EncodedDocument EncodeSceneDocument(const Cas& cas, SceneInfo info);
+EncodedDocument EncodeLayerDocument(const Cas& cas, SceneInfo info);
+
 // The robot's perceptual memory: every analysed frame as a scene document
 // and every remembered object (docs/memory.md). Stores are chosen by URI
 // (OpenMemory). StoreScene returns only once the scene is stored as the
@@ -63,8 +87,18 @@ class PerceptualMemory {
 
   virtual const std::string& uri() const noexcept = 0;
 
+  // Stores an encoded scene or layer; returns once it is stored as the store
+  // promises. Throws IoError when the store cannot be reached or written
+  // (retrying may help), Error when the document can never be stored
+  // (a layer of an unknown scene, a duplicate id).
+  virtual void StoreEncoded(const EncodedDocument& document) = 0;
+
   // Stores the frame; returns its scene id. `info.id` is set when empty.
-  virtual std::string StoreScene(const Cas& cas, SceneInfo info) = 0;
+  std::string StoreScene(const Cas& cas, SceneInfo info) {
+    EncodedDocument document = EncodeSceneDocument(cas, std::move(info));
+    StoreEncoded(document);
+    return document.id;
+  }
   virtual std::vector<StoredScene> ListScenes(const SceneQuery& query = {}) const = 0;
   // The scene document; throws Error naming the id when there is none.
   virtual std::vector<std::uint8_t> LoadSceneDocument(const std::string& id) const = 0;
@@ -72,7 +106,11 @@ class PerceptualMemory {
   // Stores what a replay added to a scene of this memory (cas.origin()
   // names it) as a layer beside it; returns the layer's id. Throws Error
   // when the scene is not in this memory.
-  virtual std::string StoreSceneLayer(const Cas& cas, SceneInfo info) = 0;
+  std::string StoreSceneLayer(const Cas& cas, SceneInfo info) {
+    EncodedDocument document = EncodeLayerDocument(cas, std::move(info));
+    StoreEncoded(document);
+    return document.id;
+  }
   // The layers of a scene, oldest first.
   virtual std::vector<std::vector<std::uint8_t>> LoadSceneLayers(const std::string& scene_id) const = 0;
 
