@@ -14,6 +14,9 @@ namespace {
 
 using bson_detail::OwnedBson;
 
+// MongoDB's document limit, less room for the insert command around it.
+constexpr std::size_t kMaxDocumentBytes = 16 * 1024 * 1024 - 16 * 1024;
+
 void AppendOid(bson_t* doc, const char* key, const std::string& hex) {
   bson_oid_t oid;
   bson_oid_init_from_string(&oid, hex.c_str());
@@ -162,11 +165,15 @@ void MongoMemory::CreateIndexes() {
 void MongoMemory::Insert(const char* collection_name, const std::uint8_t* data, std::size_t size) {
   bson_t doc;
   bson_detail::InitStaticChecked(&doc, data, size, std::string(collection_name) + " document");
-  if (size > 16 * 1024 * 1024 - 16 * 1024) {
-    throw IoError(uri_text_ + ": a " + std::to_string(size / 1000000) + " MB " + collection_name +
-                  " document exceeds MongoDB's 16 MB limit (GridFS storage is not implemented yet)");
-  }
   PooledClient client(pool_);
+  if (size > kMaxDocumentBytes) {
+    if (std::string(collection_name) != "scenes") {
+      throw IoError(uri_text_ + ": a " + std::to_string(size / 1000000) + " MB " + collection_name +
+                    " document exceeds MongoDB's 16 MB limit");
+    }
+    InsertThroughGridFs(client.get(), doc);
+    return;
+  }
   Collection collection(client.get(), database_, collection_name);
   bson_error_t error;
   // Majority write concern: acknowledged means it survives the primary's loss.
@@ -181,6 +188,121 @@ void MongoMemory::Insert(const char* collection_name, const std::uint8_t* data, 
     if (error.code == 11000) return;
     throw IoError(uri_text_ + ": insert into " + collection_name + " failed: " + error.message);
   }
+}
+
+// A scene over MongoDB's 16 MB document limit (an HD cloud): the document
+// goes to the GridFS bucket "scene_documents" under the scene's id, and the
+// scenes collection gets a reference with what listing and queries need.
+void MongoMemory::InsertThroughGridFs(mongoc_client_t* client, const bson_t& doc) {
+  bson_iter_t root;
+  bson_iter_init(&root, &doc);
+  if (!bson_iter_find(&root, "_id") || !BSON_ITER_HOLDS_OID(&root)) {
+    throw TypeError("a scene for GridFS needs an ObjectId _id");
+  }
+  const bson_value_t* id = bson_iter_value(&root);
+  mongoc_database_t* db = mongoc_client_get_database(client, database_.c_str());
+  OwnedBson bucket_opts;
+  BSON_APPEND_UTF8(bucket_opts.get(), "bucketName", "scene_documents");
+  bson_error_t error;
+  mongoc_gridfs_bucket_t* bucket = mongoc_gridfs_bucket_new(db, bucket_opts.get(), nullptr, &error);
+  if (!bucket) {
+    mongoc_database_destroy(db);
+    throw IoError(uri_text_ + ": GridFS: " + error.message);
+  }
+  char hex[25];
+  bson_oid_to_string(&id->value.v_oid, hex);
+  mongoc_stream_t* stream = mongoc_gridfs_bucket_open_upload_stream_with_id(bucket, id, hex, nullptr, &error);
+  bool ok = stream != nullptr;
+  if (ok) {
+    ok = mongoc_stream_write(stream, const_cast<std::uint8_t*>(bson_get_data(&doc)), doc.len, 0) ==
+         static_cast<ssize_t>(doc.len);
+    if (!ok) mongoc_gridfs_bucket_stream_error(stream, &error);
+    mongoc_stream_close(stream);
+    if (ok && mongoc_gridfs_bucket_stream_error(stream, &error)) ok = false;
+    mongoc_stream_destroy(stream);
+  }
+  mongoc_gridfs_bucket_destroy(bucket);
+  mongoc_database_destroy(db);
+  if (!ok) throw IoError(uri_text_ + ": GridFS upload of scene " + hex + " failed: " + error.message);
+
+  // The reference: the scene's small top-level fields, without views and
+  // with hypotheses reduced to their count.
+  OwnedBson reference;
+  bson_iter_init(&root, &doc);
+  while (bson_iter_next(&root)) {
+    const std::string key = bson_iter_key(&root);
+    if (key == "views" || key == "annotations" || key == "hypotheses") continue;
+    if (key == "format") {
+      BSON_APPEND_UTF8(reference.get(), "format", "percas.scene_ref");
+      continue;
+    }
+    bson_append_iter(reference.get(), key.c_str(), -1, &root);
+  }
+  std::int32_t hypotheses = 0;
+  bson_iter_init(&root, &doc);
+  if (bson_iter_find(&root, "hypotheses") && BSON_ITER_HOLDS_ARRAY(&root)) {
+    bson_iter_t it;
+    bson_iter_recurse(&root, &it);
+    while (bson_iter_next(&it)) ++hypotheses;
+  }
+  BSON_APPEND_INT32(reference.get(), "hypothesis_count", hypotheses);
+  BSON_APPEND_INT64(reference.get(), "document_bytes", doc.len);
+  BSON_APPEND_UTF8(reference.get(), "gridfs_bucket", "scene_documents");
+  Collection scenes(client, database_, "scenes");
+  if (!mongoc_collection_insert_one(scenes.get(), reference.get(), nullptr, nullptr, &error) && error.code != 11000) {
+    throw IoError(uri_text_ + ": insert into scenes failed: " + error.message);
+  }
+}
+
+// Reads the GridFS chunks in order with small batches: a reply batch of
+// 255 kB chunks must stay under the wire limit on any server.
+std::vector<std::uint8_t> MongoMemory::DownloadFromGridFs(mongoc_client_t* client, const bson_t& reference) const {
+  bson_iter_t root;
+  bson_iter_init(&root, &reference);
+  if (!bson_iter_find(&root, "_id") || !BSON_ITER_HOLDS_OID(&root)) throw TypeError("scene reference without _id");
+  const bson_oid_t oid = *bson_iter_oid(&root);
+  char hex[25];
+  bson_oid_to_string(&oid, hex);
+  std::int64_t expected = -1;
+  if (bson_iter_init_find(&root, &reference, "document_bytes")) expected = bson_detail::ReadInteger(root, "document_bytes");
+  Collection chunks(client, database_, "scene_documents.chunks");
+  OwnedBson filter, opts;
+  bson_append_oid(filter.get(), "files_id", -1, &oid);
+  bson_t sort;
+  bson_append_document_begin(opts.get(), "sort", -1, &sort);
+  BSON_APPEND_INT32(&sort, "n", 1);
+  bson_append_document_end(opts.get(), &sort);
+  BSON_APPEND_INT32(opts.get(), "batchSize", 8);
+  Cursor cursor(mongoc_collection_find_with_opts(chunks.get(), filter.get(), opts.get(), nullptr));
+  std::vector<std::uint8_t> out;
+  const bson_t* chunk = nullptr;
+  std::int64_t next = 0;
+  while (cursor.Next(&chunk, uri_text_ + ": GridFS download of scene " + hex)) {
+    bson_iter_t it;
+    if (!bson_iter_init_find(&it, chunk, "n")) throw IoError(uri_text_ + ": GridFS chunk of " + hex + " without n");
+    if (bson_detail::ReadInteger(it, "n") != next++) {
+      throw IoError(uri_text_ + ": GridFS chunks of scene " + std::string(hex) + " are missing or out of order");
+    }
+    if (!bson_iter_init_find(&it, chunk, "data") || !BSON_ITER_HOLDS_BINARY(&it)) {
+      throw IoError(uri_text_ + ": GridFS chunk of " + std::string(hex) + " without data");
+    }
+    bson_subtype_t subtype;
+    std::uint32_t length = 0;
+    const std::uint8_t* data = nullptr;
+    bson_iter_binary(&it, &subtype, &length, &data);
+    out.insert(out.end(), data, data + length);
+  }
+  if (expected >= 0 && static_cast<std::int64_t>(out.size()) != expected) {
+    throw IoError(uri_text_ + ": GridFS holds " + std::to_string(out.size()) + " of the " + std::to_string(expected) +
+                  " bytes of scene " + hex);
+  }
+  return out;
+}
+
+bool MongoMemory::IsGridFsReference(const bson_t& doc) {
+  bson_iter_t it;
+  return bson_iter_init_find(&it, &doc, "format") && BSON_ITER_HOLDS_UTF8(&it) &&
+         std::string(bson_iter_utf8(&it, nullptr)) == "percas.scene_ref";
 }
 
 void MongoMemory::StoreEncoded(const EncodedDocument& d) {
@@ -252,9 +374,14 @@ std::vector<StoredScene> MongoMemory::ListScenes(const SceneQuery& query) const 
     if (s.time_ns < query.from_ns || s.time_ns > query.to_ns) continue;
     const bson_iter_t pipeline = bson_detail::Recurse(bson_detail::RequireField(root, "pipeline", ""), false, "pipeline");
     s.pipeline = bson_detail::ReadString(bson_detail::RequireField(pipeline, "name", "pipeline"), "pipeline.name");
-    bson_iter_t hypotheses = bson_detail::Recurse(bson_detail::RequireField(root, "hypotheses", ""), true, "hypotheses");
-    while (bson_iter_next(&hypotheses)) ++s.hypotheses;
-    s.bytes = doc->len;  // without the views
+    if (IsGridFsReference(*doc)) {
+      s.hypotheses = bson_detail::ReadInteger(bson_detail::RequireField(root, "hypothesis_count", ""), "hypothesis_count");
+      s.bytes = bson_detail::ReadInteger(bson_detail::RequireField(root, "document_bytes", ""), "document_bytes");
+    } else {
+      bson_iter_t hypotheses = bson_detail::Recurse(bson_detail::RequireField(root, "hypotheses", ""), true, "hypotheses");
+      while (bson_iter_next(&hypotheses)) ++s.hypotheses;
+      s.bytes = doc->len;  // without the views
+    }
     out.push_back(std::move(s));
     if (query.limit && out.size() >= query.limit) break;
   }
@@ -270,6 +397,7 @@ std::vector<std::uint8_t> MongoMemory::LoadSceneDocument(const std::string& id) 
   Cursor cursor(mongoc_collection_find_with_opts(scenes.get(), filter.get(), nullptr, nullptr));
   const bson_t* doc = nullptr;
   if (!cursor.Next(&doc, uri_text_ + ": loading scene " + id)) throw Error(uri_text_ + ": no scene " + id);
+  if (IsGridFsReference(*doc)) return DownloadFromGridFs(client.get(), *doc);
   return BytesOf(doc);
 }
 
@@ -349,7 +477,14 @@ void MongoMemory::ForEachDocument(const std::string& collection_name,
   OwnedBson filter;
   Cursor cursor(mongoc_collection_find_with_opts(collection.get(), filter.get(), nullptr, nullptr));
   const bson_t* doc = nullptr;
-  while (cursor.Next(&doc, uri_text_ + ": reading " + collection_name)) visit(bson_get_data(doc), doc->len);
+  while (cursor.Next(&doc, uri_text_ + ": reading " + collection_name)) {
+    if (collection_name == "scenes" && IsGridFsReference(*doc)) {
+      const auto full = DownloadFromGridFs(client.get(), *doc);
+      visit(full.data(), full.size());
+    } else {
+      visit(bson_get_data(doc), doc->len);
+    }
+  }
 }
 
 void MongoMemory::InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) {

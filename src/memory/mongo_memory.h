@@ -4,7 +4,10 @@
 
 #include "percas/memory/perceptual_memory.h"
 
+#include <bson/bson.h>
+
 struct _mongoc_client_pool_t;
+struct _mongoc_client_t;
 
 namespace percas {
 
@@ -35,6 +38,9 @@ class MongoMemory final : public PerceptualMemory {
   void CreateIndexes();
   void Insert(const char* collection, const std::uint8_t* data, std::size_t size);
   void LoadSceneSummaryOrThrow(const std::string& id) const;
+  void InsertThroughGridFs(_mongoc_client_t* client, const bson_t& doc);
+  std::vector<std::uint8_t> DownloadFromGridFs(_mongoc_client_t* client, const bson_t& reference) const;
+  static bool IsGridFsReference(const bson_t& doc);
 
   std::string uri_text_;
   std::string database_;

@@ -91,6 +91,42 @@ TEST(MongoMemory, FramesRoundTripThroughTheServer) {
   EXPECT_EQ(memory->Stats().scenes, 4);
 }
 
+// A 1280×1024 frame with colours, normals, colour and depth images is a
+// 40 MB document, past MongoDB's 16 MB limit: it goes through GridFS and
+// comes back whole, and exports as one document.
+TEST(MongoMemory, ScenesOverSixteenMegabytesGoThroughGridFs) {
+  PERCAS_REQUIRE_MONGODB(uri, "gridfs");
+  Cas cas = Frame(0, 7'000'000'000LL);
+  PointCloud big = test::MakePlaneCloud(1280, 1024, 1.5f);
+  big.colors().assign(big.size(), Rgb{10, 200, 30});
+  big.EnableNormals();
+  for (std::size_t i = 0; i < big.size(); ++i) big.normals()[i] = {0.f, static_cast<float>(i % 7) * 0.1f, -1.f};
+  cas.cloud() = std::move(big);
+  cas.depth() = Image(1280, 1024, PixelFormat::kMono16);
+  cas.color() = Image(1280, 1024, PixelFormat::kRgb8);
+  for (std::size_t i = 0; i < cas.color()->byte_size(); ++i) cas.color()->data()[i] = static_cast<std::uint8_t>(i * 13);
+  auto memory = OpenMemory(uri);
+  const std::string id = memory->StoreScene(cas, {});
+  const auto listed = memory->ListScenes();
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_EQ(listed[0].id, id);
+  EXPECT_GT(listed[0].bytes, 16 * 1024 * 1024);
+  EXPECT_EQ(listed[0].hypotheses, 1);
+  const Registry registry;
+  const DecodedScene back = LoadScene(*memory, id, registry);
+  ASSERT_EQ(back.cas.cloud()->size(), cas.cloud()->size());
+  EXPECT_EQ(std::memcmp(back.cas.cloud()->normals().data(), cas.cloud()->normals().data(), cas.cloud()->size() * 12), 0);
+  EXPECT_EQ(std::memcmp(back.cas.color()->data(), cas.color()->data(), cas.color()->byte_size()), 0);
+  std::size_t exported = 0, largest = 0;
+  memory->ForEachDocument("scenes", [&](const std::uint8_t*, std::size_t size) {
+    ++exported;
+    largest = std::max(largest, size);
+  });
+  EXPECT_EQ(exported, 1u);
+  EXPECT_EQ(largest, memory->LoadSceneDocument(id).size());
+  EXPECT_GT(largest, 16u * 1024 * 1024);
+}
+
 TEST(MongoMemory, ReplayLayersAndExportImportBetweenStores) {
   PERCAS_REQUIRE_MONGODB(uri, "replay");
   const std::string dir = test::TempDir("mongo_replay");
