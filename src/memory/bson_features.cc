@@ -1,5 +1,6 @@
 #include "bson_features.h"
 
+#include <algorithm>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -339,6 +340,33 @@ class BsonReader final : public FeatureVisitor {
 };
 
 }  // namespace
+
+VectorBson::VectorBson(std::size_t expected_bytes) {
+  bytes_.resize(std::max<std::size_t>(expected_bytes, 4096));
+  bytes_[0] = 5;  // an empty document: length 5, then the terminating zero
+  bytes_[1] = bytes_[2] = bytes_[3] = bytes_[4] = 0;
+  buffer_ = bytes_.data();
+  buffer_size_ = bytes_.size();
+  doc_ = bson_new_from_buffer(&buffer_, &buffer_size_, &VectorBson::Grow, this);
+}
+
+VectorBson::~VectorBson() {
+  if (doc_) bson_destroy(doc_);
+}
+
+void* VectorBson::Grow(void*, std::size_t bytes, void* self) {
+  auto* me = static_cast<VectorBson*>(self);
+  me->bytes_.resize(bytes);
+  return me->bytes_.data();
+}
+
+std::vector<std::uint8_t> VectorBson::Release() {
+  const std::size_t length = doc_->len;
+  bson_destroy(doc_);
+  doc_ = nullptr;
+  bytes_.resize(length);
+  return std::move(bytes_);
+}
 
 std::vector<std::uint8_t> OwnedBson::Bytes() const {
   const std::uint8_t* data = bson_get_data(&doc_);

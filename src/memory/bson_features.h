@@ -28,6 +28,26 @@ class OwnedBson {
   bson_t doc_;
 };
 
+// A document built straight into a std::vector reserved for its expected
+// size: a VGA scene is 10 MB, and growing a bson_t by doubling and then
+// copying it out would copy it three times.
+class VectorBson {
+ public:
+  explicit VectorBson(std::size_t expected_bytes);
+  ~VectorBson();
+  VectorBson(const VectorBson&) = delete;
+  VectorBson& operator=(const VectorBson&) = delete;
+  bson_t* get() noexcept { return doc_; }
+  std::vector<std::uint8_t> Release();  // the finished document
+
+ private:
+  static void* Grow(void* memory, std::size_t bytes, void* self);
+  std::vector<std::uint8_t> bytes_;
+  std::uint8_t* buffer_ = nullptr;
+  std::size_t buffer_size_ = 0;
+  bson_t* doc_ = nullptr;
+};
+
 // Appends {dtype, shape, byte_order, encoding, data} under `key`.
 void AppendBlob(bson_t* parent, const std::string& key, ScalarType dtype, const std::vector<std::int64_t>& shape,
                 const std::uint8_t* data, std::size_t bytes, const char* encoding = "raw");

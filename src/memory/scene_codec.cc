@@ -411,7 +411,17 @@ void ApplySceneLayer(Cas& cas, const std::uint8_t* data, std::size_t size, const
 }
 
 std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, const SceneCodecOptions& options) {
-  OwnedBson doc;
+  // The blobs dominate the size; 64 kB more covers the rest of most scenes.
+  std::size_t expected = 65536;
+  if (cas.color()) expected += cas.color()->byte_size();
+  if (cas.depth()) expected += cas.depth()->byte_size();
+  if (cas.cloud()) {
+    const auto& c = *cas.cloud();
+    expected += c.size() * (12 + (c.has_colors() ? 3 : 0) + (c.has_normals() ? 12 : 0) + (c.has_labels() ? 4 : 0) +
+                            4 * c.attributes().size());
+  }
+  for (const auto& h : cas.hypotheses()) expected += h.indices().size() * 4 + 1024;
+  VectorBson doc(expected);
   bson_t* d = doc.get();
   if (!info.id.empty()) AppendObjectId(d, "_id", info.id, "scene id");
   bson_append_utf8(d, "format", -1, kFormat, -1);
@@ -468,7 +478,7 @@ std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, con
   std::size_t i = 0;
   for (const auto& h : cas.hypotheses()) AppendHypothesis(&hypotheses, Key(i++), h, h.annotations());
   bson_append_array_end(d, &hypotheses);
-  return doc.Bytes();
+  return doc.Release();
 }
 
 DecodedScene DecodeScene(const std::uint8_t* data, std::size_t size, const Registry& registry) {
