@@ -72,11 +72,28 @@ std::vector<Eigen::Vector2f> HullInPlane(const PlaneFrame& frame, const std::vec
 }
 
 bool InsideConvexPolygon(const std::vector<Eigen::Vector2f>& polygon, const Eigen::Vector2f& p) {
-  if (polygon.size() < 3) return false;
-  for (std::size_t i = 0; i < polygon.size(); ++i) {
-    if (Cross(polygon[i], polygon[(i + 1) % polygon.size()], p) < 0) return false;
+  const std::size_t n = polygon.size();
+  if (n < 3) return false;
+  if (n < 8) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (Cross(polygon[i], polygon[(i + 1) % n], p) < 0) return false;
+    }
+    return true;
   }
-  return true;
+  // Called for every pixel of a table: find the wedge around polygon[0]
+  // holding p by bisection, O(log n), then test that wedge's edge.
+  const Eigen::Vector2f& o = polygon[0];
+  if (Cross(o, polygon[1], p) < 0 || Cross(o, polygon[n - 1], p) > 0) return false;
+  std::size_t lo = 1, hi = n - 1;  // cross(o, polygon[lo], p) >= 0 > cross(o, polygon[hi], p), or on the last ray
+  while (hi - lo > 1) {
+    const std::size_t mid = (lo + hi) / 2;
+    if (Cross(o, polygon[mid], p) >= 0) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return Cross(polygon[lo], polygon[hi], p) >= 0;
 }
 
 Rectangle2D MinAreaRectangle(const std::vector<Eigen::Vector2f>& hull) {

@@ -19,24 +19,29 @@ namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
-// Least-squares plane through the given points (PCA), normal towards the sensor.
+// Least-squares plane through the given points (PCA), normal towards the
+// sensor. Large sets are evenly subsampled to 20k points: a table's plane is
+// as well determined by 20k of its points as by 200k, and refits happen at
+// every merge.
 Eigen::Vector4f FitPlane(const PointCloud& cloud, const std::vector<int>& indices) {
+  const std::size_t step = std::max<std::size_t>(1, indices.size() / 20000);
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (int i : indices) mean += cloud.positions()[i].cast<double>();
-  mean /= static_cast<double>(indices.size());
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < indices.size(); k += step, ++n) mean += cloud.positions()[indices[k]].cast<double>();
+  mean /= static_cast<double>(n);
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  for (int i : indices) {
-    const Eigen::Vector3d r = cloud.positions()[i].cast<double>() - mean;
+  for (std::size_t k = 0; k < indices.size(); k += step) {
+    const Eigen::Vector3d r = cloud.positions()[indices[k]].cast<double>() - mean;
     covariance += r * r.transpose();
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
-  Eigen::Vector3d n = solver.eigenvectors().col(0);
-  double d = -n.dot(mean);
+  Eigen::Vector3d normal = solver.eigenvectors().col(0);
+  double d = -normal.dot(mean);
   if (d < 0) {
-    n = -n;
+    normal = -normal;
     d = -d;
   }
-  return Eigen::Vector4f(static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()),
+  return Eigen::Vector4f(static_cast<float>(normal.x()), static_cast<float>(normal.y()), static_cast<float>(normal.z()),
                          static_cast<float>(d));
 }
 

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <cmath>
 
 #include "plane_geometry.h"
@@ -47,6 +49,33 @@ TEST(MinAreaRectangle, RotatedRectangle) {
   EXPECT_NEAR(rect.size.y(), 0.1f, 1e-5f);
   EXPECT_NEAR(std::abs(rect.axis.dot(a)), 1.f, 1e-5f);
   EXPECT_TRUE(rect.center.isApprox(Eigen::Vector2f(2, 3), 1e-5f));
+}
+
+// The bisection must agree with testing every edge, boundary included.
+TEST(PlaneGeometry, InsideConvexPolygonAgreesWithTheEdgeByEdgeTest) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.5f, 1.5f);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<Eigen::Vector2f> points;
+    for (int i = 0; i < 40; ++i) points.emplace_back(u(rng), u(rng));
+    const auto hull = ConvexHull2D(points);
+    ASSERT_GE(hull.size(), 3u);
+    auto reference = [&](const Eigen::Vector2f& p) {
+      for (std::size_t i = 0; i < hull.size(); ++i) {
+        const auto& a = hull[i];
+        const auto& b = hull[(i + 1) % hull.size()];
+        if ((a.x() - p.x()) * (b.y() - p.y()) - (a.y() - p.y()) * (b.x() - p.x()) < 0) return false;
+      }
+      return true;
+    };
+    for (int k = 0; k < 400; ++k) {
+      const Eigen::Vector2f p(u(rng), u(rng));
+      ASSERT_EQ(InsideConvexPolygon(hull, p), reference(p)) << p.transpose();
+    }
+    for (const auto& vertex : hull) EXPECT_TRUE(InsideConvexPolygon(hull, vertex));
+    const Eigen::Vector2f mid = (hull[2] + hull[3 % hull.size()]) / 2;
+    EXPECT_EQ(InsideConvexPolygon(hull, mid), reference(mid));
+  }
 }
 
 }  // namespace
