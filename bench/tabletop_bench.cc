@@ -181,10 +181,14 @@ int main(int argc, char** argv) {
     const double area = static_cast<double>(width) * height / (640.0 * 480.0);
     const std::string min_inliers = std::to_string(std::max(200, static_cast<int>(2000 * area)));
     const std::string min_points = std::to_string(std::max(30, static_cast<int>(100 * area)));
-    Engine engine(LoadPipeline(pipeline, registry,
-                               {"planes.min_inliers=" + min_inliers, "clusters.min_points=" + min_points,
-                                "flat_objects.min_points=" + min_points}),
-                  registry);
+    // Only for the steps this pipeline has (--pipeline may name a shorter chain).
+    std::vector<std::string> overrides;
+    for (const auto& step : LoadPipeline(pipeline, registry).steps) {
+      if (step.name == "planes") overrides.push_back("planes.min_inliers=" + min_inliers);
+      if (step.name == "clusters") overrides.push_back("clusters.min_points=" + min_points);
+      if (step.name == "flat_objects") overrides.push_back("flat_objects.min_points=" + min_points);
+    }
+    Engine engine(LoadPipeline(pipeline, registry, overrides), registry);
     synth::GeneratorOptions options;
     options.width = width;
     options.height = height;
