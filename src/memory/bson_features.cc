@@ -441,9 +441,22 @@ std::int64_t NowNs() {
 std::string NewObjectIdHex() {
   bson_oid_t oid;
   bson_oid_init(&oid, nullptr);
+  return ObjectIdHex(oid);
+}
+
+std::string ObjectIdHex(const bson_oid_t& oid) {
   char hex[25];
   bson_oid_to_string(&oid, hex);
   return hex;
+}
+
+void AppendObjectId(bson_t* doc, const char* key, const std::string& hex, const char* what) {
+  if (!bson_oid_is_valid(hex.c_str(), hex.size())) {
+    throw TypeError(std::string(what) + " '" + hex + "' is not 24 hex digits (a BSON ObjectId)");
+  }
+  bson_oid_t oid;
+  bson_oid_init_from_string(&oid, hex.c_str());
+  bson_append_oid(doc, key, -1, &oid);
 }
 
 void InitStaticChecked(bson_t* doc, const std::uint8_t* data, std::size_t size, const std::string& what) {

@@ -72,6 +72,10 @@ void ReadFeatures(const bson_iter_t& doc, FeatureStructure& value, const std::st
 // Wall-clock nanoseconds since the epoch, and a fresh ObjectId as 24 hex digits.
 std::int64_t NowNs();
 std::string NewObjectIdHex();
+// An ObjectId as 24 hex digits, and one appended from them (TypeError naming
+// `what` when they are not 24 hex digits).
+std::string ObjectIdHex(const bson_oid_t& oid);
+void AppendObjectId(bson_t* doc, const char* key, const std::string& hex, const char* what);
 
 // Validated view of untrusted bytes as a document; throws TypeError.
 void InitStaticChecked(bson_t* doc, const std::uint8_t* data, std::size_t size, const std::string& what);

@@ -7,7 +7,6 @@
 
 #include "bson_features.h"
 #include "percas/error.h"
-#include "percas/registry.h"
 
 namespace percas {
 namespace {
@@ -16,12 +15,6 @@ using bson_detail::OwnedBson;
 
 // MongoDB's document limit, less room for the insert command around it.
 constexpr std::size_t kMaxDocumentBytes = 16 * 1024 * 1024 - 16 * 1024;
-
-void AppendOid(bson_t* doc, const char* key, const std::string& hex) {
-  bson_oid_t oid;
-  bson_oid_init_from_string(&oid, hex.c_str());
-  bson_append_oid(doc, key, -1, &oid);
-}
 
 // libmongoc is initialised once per process, and never cleaned up: other
 // code in the process (a robot executive) may use it too.
@@ -209,9 +202,9 @@ void MongoMemory::InsertThroughGridFs(mongoc_client_t* client, const bson_t& doc
     mongoc_database_destroy(db);
     throw IoError(uri_text_ + ": GridFS: " + error.message);
   }
-  char hex[25];
-  bson_oid_to_string(&id->value.v_oid, hex);
-  mongoc_stream_t* stream = mongoc_gridfs_bucket_open_upload_stream_with_id(bucket, id, hex, nullptr, &error);
+  const std::string hex = bson_detail::ObjectIdHex(id->value.v_oid);
+  mongoc_stream_t* stream =
+      mongoc_gridfs_bucket_open_upload_stream_with_id(bucket, id, hex.c_str(), nullptr, &error);
   bool ok = stream != nullptr;
   if (ok) {
     ok = mongoc_stream_write(stream, const_cast<std::uint8_t*>(bson_get_data(&doc)), doc.len, 0) ==
@@ -261,8 +254,7 @@ std::vector<std::uint8_t> MongoMemory::DownloadFromGridFs(mongoc_client_t* clien
   bson_iter_init(&root, &reference);
   if (!bson_iter_find(&root, "_id") || !BSON_ITER_HOLDS_OID(&root)) throw TypeError("scene reference without _id");
   const bson_oid_t oid = *bson_iter_oid(&root);
-  char hex[25];
-  bson_oid_to_string(&oid, hex);
+  const std::string hex = bson_detail::ObjectIdHex(oid);
   std::int64_t expected = -1;
   if (bson_iter_init_find(&root, &reference, "document_bytes")) expected = bson_detail::ReadInteger(root, "document_bytes");
   Collection chunks(client, database_, "scene_documents.chunks");
@@ -319,7 +311,7 @@ void MongoMemory::LoadSceneSummaryOrThrow(const std::string& id) const {
   PooledClient client(pool_);
   Collection scenes(client.get(), database_, "scenes");
   OwnedBson filter;
-  AppendOid(filter.get(), "_id", id);
+  bson_detail::AppendObjectId(filter.get(), "_id", id, "scene id");
   bson_error_t error;
   const std::int64_t n = mongoc_collection_count_documents(scenes.get(), filter.get(), nullptr, nullptr, nullptr, &error);
   if (n < 0) throw IoError(uri_text_ + ": " + error.message);
@@ -360,9 +352,7 @@ std::vector<StoredScene> MongoMemory::ListScenes(const SceneQuery& query) const 
     bson_iter_init(&root, doc);
     StoredScene s;
     if (bson_detail::FindField(root, "_id", &it) && BSON_ITER_HOLDS_OID(&it)) {
-      char hex[25];
-      bson_oid_to_string(bson_iter_oid(&it), hex);
-      s.id = hex;
+      s.id = bson_detail::ObjectIdHex(*bson_iter_oid(&it));
     }
     const bson_iter_t frame = bson_detail::Recurse(bson_detail::RequireField(root, "frame", ""), false, "frame");
     s.frame_index = static_cast<std::uint64_t>(bson_detail::ReadInteger(bson_detail::RequireField(frame, "index", "frame"), "frame.index"));
@@ -393,7 +383,7 @@ std::vector<std::uint8_t> MongoMemory::LoadSceneDocument(const std::string& id) 
   PooledClient client(pool_);
   Collection scenes(client.get(), database_, "scenes");
   OwnedBson filter;
-  AppendOid(filter.get(), "_id", id);
+  bson_detail::AppendObjectId(filter.get(), "_id", id, "scene id");
   Cursor cursor(mongoc_collection_find_with_opts(scenes.get(), filter.get(), nullptr, nullptr));
   const bson_t* doc = nullptr;
   if (!cursor.Next(&doc, uri_text_ + ": loading scene " + id)) throw Error(uri_text_ + ": no scene " + id);
@@ -405,7 +395,7 @@ std::vector<std::vector<std::uint8_t>> MongoMemory::LoadSceneLayers(const std::s
   PooledClient client(pool_);
   Collection layers(client.get(), database_, "scene_layers");
   OwnedBson filter, opts;
-  AppendOid(filter.get(), "scene_id", scene_id);
+  bson_detail::AppendObjectId(filter.get(), "scene_id", scene_id, "scene id");
   bson_t sort;
   bson_append_document_begin(opts.get(), "sort", -1, &sort);
   BSON_APPEND_INT32(&sort, "stored_at", 1);
@@ -421,16 +411,15 @@ void MongoMemory::PutObject(const StoredObject& object) {
   // Object documents are updated in place, so they hold no binary fields
   // (see docs/memory.md) and are replaced whole, keyed by identity.
   const std::vector<std::uint8_t> stored = EncodeObjectDocument(object);
-  bson_t doc_view;
-  bson_init_static(&doc_view, stored.data(), stored.size());
-  const bson_t* doc = &doc_view;
+  bson_t doc;
+  bson_init_static(&doc, stored.data(), stored.size());
   PooledClient client(pool_);
   Collection objects(client.get(), database_, "objects");
   OwnedBson filter, opts;
   BSON_APPEND_UTF8(filter.get(), "identity", object.id.c_str());
   BSON_APPEND_BOOL(opts.get(), "upsert", true);
   bson_error_t error;
-  if (!mongoc_collection_replace_one(objects.get(), filter.get(), doc, opts.get(), nullptr, &error)) {
+  if (!mongoc_collection_replace_one(objects.get(), filter.get(), &doc, opts.get(), nullptr, &error)) {
     throw IoError(uri_text_ + ": storing object " + object.id + " failed: " + error.message);
   }
 }
@@ -485,25 +474,6 @@ void MongoMemory::ForEachDocument(const std::string& collection_name,
       visit(bson_get_data(doc), doc->len);
     }
   }
-}
-
-void MongoMemory::InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) {
-  if (collection == "scenes") {
-    const Registry registry;
-    const DecodedScene scene = DecodeScene(data, size, registry);  // checks it before storing
-    if (scene.info.id.empty()) throw TypeError("scene document without _id");
-    Insert("scenes", data, size);
-    return;
-  }
-  if (collection == "scene_layers") {
-    Insert("scene_layers", data, size);
-    return;
-  }
-  if (collection == "objects") {
-    PutObject(DecodeObjectDocument(data, size));
-    return;
-  }
-  throw ConfigError("collection '" + collection + "': expected scenes, scene_layers or objects");
 }
 
 }  // namespace percas

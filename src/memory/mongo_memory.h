@@ -32,7 +32,6 @@ class MongoMemory final : public PerceptualMemory {
   MemoryStats Stats() const override;
   void ForEachDocument(const std::string& collection,
                        const std::function<void(const std::uint8_t*, std::size_t)>& visit) const override;
-  void InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) override;
 
  private:
   void CreateIndexes();

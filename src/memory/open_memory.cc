@@ -1,9 +1,10 @@
-#include "percas/error.h"
-#include "percas/memory/perceptual_memory.h"
 #include <map>
 
 #include "bson_features.h"
 #include "mongo_memory.h"
+#include "percas/error.h"
+#include "percas/memory/perceptual_memory.h"
+#include "percas/registry.h"
 #include "sqlite_memory.h"
 
 namespace percas {
@@ -26,12 +27,12 @@ std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri) {
   return std::make_unique<SqliteMemory>(uri);
 }
 
-EncodedDocument EncodeSceneDocument(const Cas& cas, SceneInfo info) {
-  if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
-  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
+namespace {
+
+// The fields stores index a scene by, from its CAS and info.
+EncodedDocument DescribeScene(const Cas& cas, const SceneInfo& info) {
   EncodedDocument d;
   d.kind = EncodedDocument::Kind::kScene;
-  d.bson = EncodeScene(cas, info);
   d.id = info.id;
   d.stored_at_ns = info.stored_at_ns;
   d.time_ns = cas.stamp_ns() ? cas.stamp_ns() : info.stored_at_ns;
@@ -46,6 +47,22 @@ EncodedDocument EncodeSceneDocument(const Cas& cas, SceneInfo info) {
     for (const auto& a : h.annotations()) ++types[std::string(a.value->type_name())];
   }
   d.types.assign(types.begin(), types.end());
+  return d;
+}
+
+std::string ObjectIdField(const bson_iter_t& root, const char* key, const char* what) {
+  const bson_iter_t field = bson_detail::RequireField(root, key, "");
+  if (!BSON_ITER_HOLDS_OID(&field)) throw TypeError(std::string(key) + ": " + what + " is an ObjectId");
+  return bson_detail::ObjectIdHex(*bson_iter_oid(&field));
+}
+
+}  // namespace
+
+EncodedDocument EncodeSceneDocument(const Cas& cas, SceneInfo info) {
+  if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
+  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
+  EncodedDocument d = DescribeScene(cas, info);
+  d.bson = EncodeScene(cas, info);
   return d;
 }
 
@@ -98,6 +115,39 @@ StoredObject DecodeObjectDocument(const std::uint8_t* data, std::size_t size) {
     o.document.assign(body, body + length);
   }
   return o;
+}
+
+void PerceptualMemory::InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) {
+  if (collection == "scenes") {
+    // Decoding checks the document and gives what stores index it by; the
+    // document itself is stored as it came. Unknown types need no plugin.
+    const Registry registry;
+    const DecodedScene scene = DecodeScene(data, size, registry);
+    if (scene.info.id.empty()) throw TypeError("scene document without _id");
+    EncodedDocument d = DescribeScene(scene.cas, scene.info);
+    d.bson.assign(data, data + size);
+    StoreEncoded(d);
+    return;
+  }
+  if (collection == "scene_layers") {
+    bson_t doc;
+    bson_detail::InitStaticChecked(&doc, data, size, "scene layer");
+    bson_iter_t root;
+    bson_iter_init(&root, &doc);
+    EncodedDocument d;
+    d.kind = EncodedDocument::Kind::kLayer;
+    d.id = ObjectIdField(root, "_id", "a layer id");
+    d.scene_id = ObjectIdField(root, "scene_id", "a scene id");
+    d.stored_at_ns = bson_detail::ReadInteger(bson_detail::RequireField(root, "stored_at_ns", ""), "stored_at_ns");
+    d.bson.assign(data, data + size);
+    StoreEncoded(d);
+    return;
+  }
+  if (collection == "objects") {
+    PutObject(DecodeObjectDocument(data, size));
+    return;
+  }
+  throw ConfigError("collection '" + collection + "': expected scenes, scene_layers or objects");
 }
 
 DecodedScene LoadScene(const PerceptualMemory& memory, const std::string& id, const Registry& registry) {

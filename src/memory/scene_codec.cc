@@ -155,15 +155,6 @@ void AppendPipeline(bson_t* d, const SceneInfo& info) {
   bson_append_document_end(d, &pipeline);
 }
 
-void AppendObjectId(bson_t* d, const char* key, const std::string& hex, const char* what) {
-  if (!bson_oid_is_valid(hex.c_str(), hex.size())) {
-    throw TypeError(std::string(what) + " '" + hex + "' is not 24 hex digits (a BSON ObjectId)");
-  }
-  bson_oid_t oid;
-  bson_oid_init_from_string(&oid, hex.c_str());
-  bson_append_oid(d, key, -1, &oid);
-}
-
 // ------------------------------------------------------------ decoding
 
 Image ReadImage(const bson_iter_t& it, const std::string& path) {
@@ -197,11 +188,7 @@ Image ReadImage(const bson_iter_t& it, const std::string& path) {
   }
   Image image(static_cast<int>(width), static_cast<int>(height), pf);
   if (blob.encoding == "raw") {
-    if (blob.size != image.byte_size()) {
-      throw TypeError(path + ".pixels: " + std::to_string(blob.size) + " bytes for a " + std::to_string(width) + "×" +
-                      std::to_string(height) + " " + format + " image");
-    }
-    std::copy_n(blob.data, blob.size, image.data());
+    std::copy_n(blob.data, blob.size, image.data());  // size checked above
   } else if (blob.encoding == "png") {
     const cv::Mat encoded(1, static_cast<int>(blob.size), CV_8U, const_cast<std::uint8_t*>(blob.data));
     cv::Mat decoded = cv::imdecode(encoded, cv::IMREAD_UNCHANGED);
@@ -498,9 +485,7 @@ DecodedScene DecodeScene(const std::uint8_t* data, std::size_t size, const Regis
   bson_iter_t id_field;
   if (FindField(root, "_id", &id_field)) {
     if (!BSON_ITER_HOLDS_OID(&id_field)) throw TypeError("_id: a scene id is an ObjectId");
-    char hex[25];
-    bson_oid_to_string(bson_iter_oid(&id_field), hex);
-    out.info.id = hex;
+    out.info.id = ObjectIdHex(*bson_iter_oid(&id_field));
   }
   const bson_iter_t frame = Recurse(RequireField(root, "frame", ""), false, "frame");
   const auto index = ReadInteger(RequireField(frame, "index", "frame"), "frame.index");

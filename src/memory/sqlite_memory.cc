@@ -9,7 +9,6 @@
 
 #include "bson_features.h"
 #include "percas/error.h"
-#include "percas/registry.h"
 
 namespace percas {
 namespace {
@@ -302,43 +301,6 @@ void SqliteMemory::ForEachDocument(const std::string& collection,
     const auto doc = select.Blob(0);
     visit(doc.data(), doc.size());
   }
-}
-
-void SqliteMemory::InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) {
-  if (collection == "scenes") {
-    // Decoding checks the document before it is stored; the registry is
-    // not needed for that (unknown types stay raw).
-    const Registry registry;
-    DecodedScene scene = DecodeScene(data, size, registry);
-    if (scene.info.id.empty()) throw TypeError("scene document without _id");
-    StoreScene(scene.cas, std::move(scene.info));
-    return;
-  }
-  if (collection == "scene_layers") {
-    bson_t doc;
-    bson_detail::InitStaticChecked(&doc, data, size, "scene layer");
-    bson_iter_t root;
-    bson_iter_init(&root, &doc);
-    bson_iter_t field = bson_detail::RequireField(root, "_id", "");
-    if (!BSON_ITER_HOLDS_OID(&field)) throw TypeError("_id: a layer id is an ObjectId");
-    char id[25], scene[25];
-    bson_oid_to_string(bson_iter_oid(&field), id);
-    field = bson_detail::RequireField(root, "scene_id", "");
-    if (!BSON_ITER_HOLDS_OID(&field)) throw TypeError("scene_id: a scene id is an ObjectId");
-    bson_oid_to_string(bson_iter_oid(&field), scene);
-    const std::int64_t stored_at =
-        bson_detail::ReadInteger(bson_detail::RequireField(root, "stored_at_ns", ""), "stored_at_ns");
-    std::lock_guard lock(mutex_);
-    Statement insert(db_, "INSERT INTO scene_layers(id, scene_id, stored_at_ns, doc) VALUES (?, ?, ?, ?)", path_);
-    insert.Bind(1, std::string(id)).Bind(2, std::string(scene)).Bind(3, stored_at).BindBlob(4, data, size);
-    insert.Step();
-    return;
-  }
-  if (collection == "objects") {
-    PutObject(DecodeObjectDocument(data, size));
-    return;
-  }
-  throw ConfigError("collection '" + collection + "': expected scenes, scene_layers or objects");
 }
 
 }  // namespace percas

@@ -27,7 +27,6 @@ class SqliteMemory final : public PerceptualMemory {
   MemoryStats Stats() const override;
   void ForEachDocument(const std::string& collection,
                        const std::function<void(const std::uint8_t*, std::size_t)>& visit) const override;
-  void InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) override;
 
  private:
   void Exec(const std::string& sql);

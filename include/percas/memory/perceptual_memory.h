@@ -120,10 +120,12 @@ class PerceptualMemory {
   virtual MemoryStats Stats() const = 0;
 
   // Raw documents of a collection ("scenes", "scene_layers" or "objects"), for export and
-  // import between stores; Insert keeps the document's own _id.
+  // import between stores. InsertDocument checks a document, keeps its own
+  // _id and stores it through StoreEncoded or PutObject, the same in every
+  // store; a layer's scene must be stored first.
   virtual void ForEachDocument(const std::string& collection,
                                const std::function<void(const std::uint8_t*, std::size_t)>& visit) const = 0;
-  virtual void InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) = 0;
+  void InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size);
 };
 
 // Opens (creating when absent) the store a URI names:
