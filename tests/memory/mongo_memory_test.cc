@@ -14,6 +14,7 @@
 #include "percas/registry.h"
 #include "percas/types/feature_json.h"
 #include "percas/typesystem/plane.h"
+#include "stored_frame.h"
 #include "support/test_support.h"
 
 namespace percas {
@@ -35,21 +36,7 @@ std::string TestDatabaseUri(const std::string& name) {
   if (var.empty()) GTEST_SKIP() << "PERCAS_TEST_MONGODB_URI is not set (scripts/test.sh starts " \
                                    "a CongoDB server and sets it)"
 
-Cas Frame(std::uint64_t index, std::int64_t stamp_ns) {
-  Cas cas = test::MakeCas(test::MakePlaneCloud(32, 24, 1.0f + 0.1f * static_cast<float>(index)), index,
-                          "frame_" + std::to_string(index) + ".pcd");
-  cas.set_stamp_ns(stamp_ns);
-  cas.set_frame_id("frame_" + std::to_string(index));
-  Plane plane;
-  plane.coefficients = Eigen::Vector4f(0, 0, -1, 1.0f + 0.1f * static_cast<float>(index));
-  plane.inlier_count = 700 + static_cast<std::int64_t>(index);
-  plane.hull = {{0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
-  cas.set_producer("planes");
-  cas.Annotate(plane, 0.9f);
-  Hypothesis& h = cas.AddHypothesis({1, 2, 3}, Roi{1, 0, 3, 1});
-  cas.Annotate(h, plane, 0.5f);
-  return cas;
-}
+Cas Frame(std::uint64_t index, std::int64_t stamp_ns) { return test::StoredFrame(index, stamp_ns); }
 
 TEST(MongoMemory, FramesRoundTripThroughTheServer) {
   PERCAS_REQUIRE_MONGODB(uri, "roundtrip");

@@ -14,6 +14,7 @@
 #include "percas/registry.h"
 #include "percas/typesystem/global_descriptor.h"
 #include "percas/typesystem/plane.h"
+#include "stored_frame.h"
 #include "support/test_support.h"
 
 namespace percas {
@@ -21,19 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-Cas Frame(std::uint64_t index, std::int64_t stamp_ns) {
-  Cas cas = test::MakeCas(test::MakePlaneCloud(32, 24, 1.0f + 0.1f * static_cast<float>(index)), index,
-                          "frame_" + std::to_string(index) + ".pcd");
-  cas.set_stamp_ns(stamp_ns);
-  cas.set_frame_id("frame_" + std::to_string(index));
-  Plane plane;
-  plane.coefficients = Eigen::Vector4f(0, 0, -1, 1.0f + 0.1f * static_cast<float>(index));
-  plane.inlier_count = 700 + static_cast<std::int64_t>(index);
-  cas.set_producer("planes");
-  cas.Annotate(plane, 0.9f);
-  cas.AddHypothesis({1, 2, 3}, Roi{1, 0, 3, 1});
-  return cas;
-}
+Cas Frame(std::uint64_t index, std::int64_t stamp_ns) { return test::StoredFrame(index, stamp_ns); }
 
 std::string IntegrityOf(const std::string& path) {
   sqlite3* db = nullptr;
