@@ -1,10 +1,13 @@
 // Cost of remembering a frame: BSON encoding, and storing into the
 // embedded SQLite store, for a 640×480 frame with colour, depth, a cloud
-// with normals and ten hypotheses with annotations.
+// with normals and ten hypotheses with annotations. `source:1` frames have
+// the RGB-D source's cloud (rebuilt from depth, so stored as a reference);
+// `source:0` frames a cloud that is not their depth image's, as from a PCD.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
 
+#include "percas/cas/depth_cloud.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/oriented_box.h"
@@ -12,10 +15,17 @@
 
 namespace {
 
-percas::Cas VgaFrame() {
+percas::Cas VgaFrame(bool rgbd) {
   percas::synth::RenderedFrame frame = percas::synth::Render(percas::synth::RandomScene(4242));
   percas::Cas cas;
-  cas.cloud() = std::move(frame.cloud);
+  if (rgbd) {
+    const auto k = percas::synth::KinectIntrinsics(frame.depth.width(), frame.depth.height());
+    cas.cloud() = percas::CloudFromDepth(frame.depth, k);
+    percas::ColorsFromImage(frame.color, cas.cloud()->colors());
+    cas.intrinsics() = k;
+  } else {
+    cas.cloud() = std::move(frame.cloud);
+  }
   cas.cloud()->EnableNormals();
   cas.color() = std::move(frame.color);
   cas.depth() = std::move(frame.depth);
@@ -35,9 +45,10 @@ percas::Cas VgaFrame() {
 }
 
 void BM_EncodeScene(benchmark::State& state) {
-  const percas::Cas cas = VgaFrame();
+  const percas::Cas cas = VgaFrame(state.range(0) != 0);
   percas::SceneCodecOptions options;
-  options.png_images = state.range(0) != 0;
+  options.png_images = state.range(1) != 0;
+  options.store_normals = state.range(2) != 0;
   std::size_t bytes = 0;
   for (auto _ : state) {
     const auto doc = percas::EncodeScene(cas, {}, options);
@@ -47,10 +58,16 @@ void BM_EncodeScene(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(bytes) * state.iterations());
   state.counters["MB_per_frame"] = static_cast<double>(bytes) / 1e6;
 }
-BENCHMARK(BM_EncodeScene)->Arg(0)->Arg(1)->ArgName("png")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EncodeScene)
+    ->ArgNames({"rgbd", "png", "normals"})
+    ->Args({1, 0, 0})
+    ->Args({1, 1, 0})
+    ->Args({0, 0, 0})
+    ->Args({0, 0, 1})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_StoreSceneSqlite(benchmark::State& state) {
-  const percas::Cas cas = VgaFrame();
+  const percas::Cas cas = VgaFrame(state.range(0) != 0);
   const auto path = std::filesystem::temp_directory_path() / "percas_bench_memory.db";
   std::filesystem::remove(path);
   std::filesystem::remove(path.string() + "-wal");
@@ -65,7 +82,7 @@ void BM_StoreSceneSqlite(benchmark::State& state) {
   std::filesystem::remove(path.string() + "-wal");
   std::filesystem::remove(path.string() + "-shm");
 }
-BENCHMARK(BM_StoreSceneSqlite)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StoreSceneSqlite)->ArgName("rgbd")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

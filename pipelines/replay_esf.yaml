@@ -6,6 +6,10 @@ description: ESF global descriptors for the hypotheses of stored scenes.
 source:
   type: memory
 steps:
+  # Stored scenes keep no normals (a derived view); the descriptor's
+  # contract reads them, so they are rebuilt first.
+  - annotator: NormalEstimator
+    name: normals
   - annotator: GlobalFeatureAnnotator
     name: esf
     params:

@@ -9,6 +9,7 @@ add_library(percas SHARED
   cas/view.cc
   cas/image.cc
   cas/point_cloud.cc
+  cas/depth_cloud.cc
   cas/cas.cc
   annotator/parameter.cc
   pipeline/pipeline_loader.cc

@@ -8,6 +8,7 @@
 #include <map>
 
 #include "io/frame_stamp.h"
+#include "percas/cas/depth_cloud.h"
 #include "percas/error.h"
 #include "percas/io/image_io.h"
 #include "percas/io/natural_order.h"
@@ -148,21 +149,8 @@ Cas RgbdSource::Read(std::size_t index) const {
     }
   }
 
-  PointCloud cloud(k.width, k.height);
-  auto& colors = cloud.EnableColors();
-  auto& positions = cloud.positions();
-  for (int v = 0; v < k.height; ++v) {
-    const auto* d = depth.row<std::uint16_t>(v);
-    const auto* c = color.row<std::uint8_t>(v);
-    for (int u = 0; u < k.width; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * k.width + u;
-      colors[i] = Rgb{c[3 * u], c[3 * u + 1], c[3 * u + 2]};
-      if (d[u] == 0) continue;  // no measurement: stays NaN
-      const double z = d[u] * k.depth_scale;
-      positions[i] = Eigen::Vector3f(static_cast<float>((u - k.cx) * z / k.fx),
-                                     static_cast<float>((v - k.cy) * z / k.fy), static_cast<float>(z));
-    }
-  }
+  PointCloud cloud = CloudFromDepth(depth, k);
+  ColorsFromImage(color, cloud.colors());
 
   Cas cas;
   cas.set_source(paths.color);

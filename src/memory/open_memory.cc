@@ -58,11 +58,11 @@ std::string ObjectIdField(const bson_iter_t& root, const char* key, const char* 
 
 }  // namespace
 
-EncodedDocument EncodeSceneDocument(const Cas& cas, SceneInfo info) {
+EncodedDocument EncodeSceneDocument(const Cas& cas, SceneInfo info, const SceneCodecOptions& options) {
   if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
   if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
   EncodedDocument d = DescribeScene(cas, info);
-  d.bson = EncodeScene(cas, info);
+  d.bson = EncodeScene(cas, info, options);
   return d;
 }
 

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "bson_features.h"
+#include "percas/cas/depth_cloud.h"
 #include "percas/error.h"
 #include "percas/memory/opaque_feature_structure.h"
 #include "percas/registry.h"
@@ -19,8 +20,11 @@ using namespace bson_detail;
 
 namespace {
 
-constexpr const char* kFormat = "percas.scene";
-constexpr int kFormatVersion = 1;
+constexpr const char* kSceneFormat = "percas.scene";
+// Version 2 added clouds stored as references to their depth and colour
+// images (positions_from, colors_from); version 1 documents still decode.
+constexpr int kSceneFormatVersion = 2;
+constexpr int kOldestSceneFormatVersion = 1;
 
 std::string Key(std::size_t i) { return std::to_string(i); }
 
@@ -57,7 +61,23 @@ void AppendImage(bson_t* views, const char* key, const Image& image, bool png) {
   bson_append_document_end(views, &doc);
 }
 
-void AppendCloud(bson_t* views, const PointCloud& cloud) {
+// Which parts of the cloud are stored as references to other views.
+struct CloudReferences {
+  bool positions_from_depth = false;
+  bool colors_from_color = false;
+};
+
+CloudReferences FindCloudReferences(const Cas& cas) {
+  CloudReferences r;
+  const PointCloud& cloud = *cas.cloud();
+  r.positions_from_depth =
+      cas.depth() && cas.intrinsics() && PositionsMatchDepth(cloud.positions(), *cas.depth(), *cas.intrinsics());
+  r.colors_from_color = cloud.has_colors() && cas.color() && ColorsMatchImage(cloud.colors(), *cas.color());
+  return r;
+}
+
+void AppendCloud(bson_t* views, const PointCloud& cloud, const CloudReferences& references,
+                 const SceneCodecOptions& options) {
   bson_t doc;
   bson_append_document_begin(views, "cloud", -1, &doc);
   bson_append_int32(&doc, "width", -1, cloud.width());
@@ -74,16 +94,22 @@ void AppendCloud(bson_t* views, const PointCloud& cloud) {
   if (cloud.has_labels()) check(cloud.labels().size(), "labels");
   for (const auto& [name, values] : cloud.attributes()) check(values.size(), "attributes." + name);
   const auto bytes = [](const auto& v) { return reinterpret_cast<const std::uint8_t*>(v.data()); };
-  AppendBlob(&doc, "positions", ScalarType::kFloat32, {n, 3}, bytes(cloud.positions()),
-             cloud.positions().size() * sizeof(Eigen::Vector3f));
-  if (cloud.has_colors()) {
+  if (references.positions_from_depth) {
+    bson_append_utf8(&doc, "positions_from", -1, "depth", -1);
+  } else {
+    AppendBlob(&doc, "positions", ScalarType::kFloat32, {n, 3}, bytes(cloud.positions()),
+               cloud.positions().size() * sizeof(Eigen::Vector3f));
+  }
+  if (references.colors_from_color) {
+    bson_append_utf8(&doc, "colors_from", -1, "color", -1);
+  } else if (cloud.has_colors()) {
     AppendBlob(&doc, "colors", ScalarType::kUInt8, {n, 3}, bytes(cloud.colors()), cloud.colors().size() * 3);
   }
-  if (cloud.has_normals()) {
+  if (cloud.has_normals() && options.store_normals) {
     AppendBlob(&doc, "normals", ScalarType::kFloat32, {n, 3}, bytes(cloud.normals()),
                cloud.normals().size() * sizeof(Eigen::Vector3f));
   }
-  if (cloud.has_labels()) {
+  if (cloud.has_labels() && options.store_labels) {
     AppendBlob(&doc, "labels", ScalarType::kUInt32, {n}, bytes(cloud.labels()), cloud.labels().size() * 4);
   }
   bson_t attributes;
@@ -221,23 +247,52 @@ void ReadArrayInto(const bson_iter_t& doc, const char* key, const std::string& p
   std::memcpy(static_cast<void*>(out.data()), blob.data, blob.size);
 }
 
-PointCloud ReadCloud(const bson_iter_t& it, const std::string& path) {
+PointCloud ReadCloud(const bson_iter_t& it, const std::string& path, const Cas& cas) {
   const bson_iter_t doc = Recurse(it, false, path);
   const auto width = ReadInteger(RequireField(doc, "width", path), path + ".width");
   const auto height = ReadInteger(RequireField(doc, "height", path), path + ".height");
   if (width < 0 || height < 0 || width * height > (std::int64_t{1} << 32)) {
     throw TypeError(path + ": " + std::to_string(width) + "×" + std::to_string(height) + " is not a cloud size");
   }
-  // Checked before allocating: a corrupt size must not ask for gigabytes.
-  const Blob positions = ReadBlob(RequireField(doc, "positions", path), path + ".positions");
-  if (static_cast<std::uint64_t>(positions.size) != static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) * 12) {
-    throw TypeError(path + ".positions: " + std::to_string(positions.size) + " bytes for " + std::to_string(width) +
-                    "×" + std::to_string(height) + " points");
-  }
-  PointCloud cloud(static_cast<int>(width), static_cast<int>(height));
-  const std::size_t n = cloud.size();
-  ReadArrayInto(doc, "positions", path, ScalarType::kFloat32, 3, n, cloud.positions());
   bson_iter_t field;
+  PointCloud cloud;
+  if (FindField(doc, "positions_from", &field)) {
+    const std::string from = ReadString(field, path + ".positions_from");
+    if (from != "depth") throw TypeError(path + ".positions_from: '" + from + "' (expected depth)");
+    if (!cas.depth() || !cas.intrinsics()) {
+      throw TypeError(path + ".positions_from: depth, but the scene has no depth image and intrinsics");
+    }
+    try {
+      cloud = CloudFromDepth(*cas.depth(), *cas.intrinsics());
+    } catch (const Error& e) {
+      throw TypeError(path + ".positions_from: " + e.what());
+    }
+    if (cloud.width() != width || cloud.height() != height) {
+      throw TypeError(path + ": " + std::to_string(width) + "×" + std::to_string(height) +
+                      ", but its depth image gives " + std::to_string(cloud.width()) + "×" +
+                      std::to_string(cloud.height()));
+    }
+  } else {
+    // Checked before allocating: a corrupt size must not ask for gigabytes.
+    const Blob positions = ReadBlob(RequireField(doc, "positions", path), path + ".positions");
+    if (static_cast<std::uint64_t>(positions.size) != static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) * 12) {
+      throw TypeError(path + ".positions: " + std::to_string(positions.size) + " bytes for " + std::to_string(width) +
+                      "×" + std::to_string(height) + " points");
+    }
+    cloud = PointCloud(static_cast<int>(width), static_cast<int>(height));
+    ReadArrayInto(doc, "positions", path, ScalarType::kFloat32, 3, cloud.size(), cloud.positions());
+  }
+  const std::size_t n = cloud.size();
+  if (FindField(doc, "colors_from", &field)) {
+    const std::string from = ReadString(field, path + ".colors_from");
+    if (from != "color") throw TypeError(path + ".colors_from: '" + from + "' (expected color)");
+    if (!cas.color() || cas.color()->format() != PixelFormat::kRgb8 ||
+        static_cast<std::size_t>(cas.color()->width()) * static_cast<std::size_t>(cas.color()->height()) != n) {
+      throw TypeError(path + ".colors_from: color, but the scene has no RGB colour image of " + std::to_string(n) +
+                      " pixels");
+    }
+    ColorsFromImage(*cas.color(), cloud.colors());
+  }
   if (FindField(doc, "colors", &field)) ReadArrayInto(doc, "colors", path, ScalarType::kUInt8, 3, n, cloud.colors());
   if (FindField(doc, "normals", &field)) {
     cloud.EnableNormals();
@@ -331,7 +386,7 @@ std::vector<std::uint8_t> EncodeSceneLayer(const Cas& cas, const SceneInfo& info
   bson_t* d = doc.get();
   AppendObjectId(d, "_id", info.id.empty() ? bson_detail::NewObjectIdHex() : info.id, "layer id");
   bson_append_utf8(d, "format", -1, "percas.scene_layer", -1);
-  bson_append_int32(d, "format_version", -1, kFormatVersion);
+  bson_append_int32(d, "format_version", -1, kSceneFormatVersion);
   AppendObjectId(d, "scene_id", origin.scene_id, "scene id");
   AppendPipeline(d, info);
   const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : bson_detail::NowNs();
@@ -402,17 +457,21 @@ std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, con
   std::size_t expected = 65536;
   if (cas.color()) expected += cas.color()->byte_size();
   if (cas.depth()) expected += cas.depth()->byte_size();
+  CloudReferences references;
   if (cas.cloud()) {
+    references = FindCloudReferences(cas);
     const auto& c = *cas.cloud();
-    expected += c.size() * (12 + (c.has_colors() ? 3 : 0) + (c.has_normals() ? 12 : 0) + (c.has_labels() ? 4 : 0) +
-                            4 * c.attributes().size());
+    expected += c.size() * ((references.positions_from_depth ? 0 : 12) +
+                            (c.has_colors() && !references.colors_from_color ? 3 : 0) +
+                            (c.has_normals() && options.store_normals ? 12 : 0) +
+                            (c.has_labels() && options.store_labels ? 4 : 0) + 4 * c.attributes().size());
   }
   for (const auto& h : cas.hypotheses()) expected += h.indices().size() * 4 + 1024;
   VectorBson doc(expected);
   bson_t* d = doc.get();
   if (!info.id.empty()) AppendObjectId(d, "_id", info.id, "scene id");
-  bson_append_utf8(d, "format", -1, kFormat, -1);
-  bson_append_int32(d, "format_version", -1, kFormatVersion);
+  bson_append_utf8(d, "format", -1, kSceneFormat, -1);
+  bson_append_int32(d, "format_version", -1, kSceneFormatVersion);
   const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : bson_detail::NowNs();
 
   bson_t frame;
@@ -433,7 +492,7 @@ std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, con
   bson_append_document_begin(d, "views", -1, &views);
   if (cas.color()) AppendImage(&views, "color", *cas.color(), options.png_images);
   if (cas.depth()) AppendImage(&views, "depth", *cas.depth(), options.png_images);
-  if (cas.cloud()) AppendCloud(&views, *cas.cloud());
+  if (cas.cloud()) AppendCloud(&views, *cas.cloud(), references, options);
   if (cas.intrinsics()) {
     const auto& k = *cas.intrinsics();
     bson_t intrinsics;
@@ -474,11 +533,11 @@ DecodedScene DecodeScene(const std::uint8_t* data, std::size_t size, const Regis
   bson_iter_t root;
   if (!bson_iter_init(&root, &doc)) throw TypeError("scene document: unreadable");
   const std::string format = ReadString(RequireField(root, "format", ""), "format");
-  if (format != kFormat) throw TypeError("format: '" + format + "' is not a percas scene");
+  if (format != kSceneFormat) throw TypeError("format: '" + format + "' is not a percas scene");
   const auto version = ReadInteger(RequireField(root, "format_version", ""), "format_version");
-  if (version != kFormatVersion) {
-    throw TypeError("format_version: " + std::to_string(version) + " (this percas reads version " +
-                    std::to_string(kFormatVersion) + ")");
+  if (version < kOldestSceneFormatVersion || version > kSceneFormatVersion) {
+    throw TypeError("format_version: " + std::to_string(version) + " (this percas reads versions " +
+                    std::to_string(kOldestSceneFormatVersion) + " to " + std::to_string(kSceneFormatVersion) + ")");
   }
   DecodedScene out;
   Cas& cas = out.cas;
@@ -510,7 +569,6 @@ DecodedScene DecodeScene(const std::uint8_t* data, std::size_t size, const Regis
   bson_iter_t field;
   if (FindField(views, "color", &field)) cas.color() = ReadImage(field, "views.color");
   if (FindField(views, "depth", &field)) cas.depth() = ReadImage(field, "views.depth");
-  if (FindField(views, "cloud", &field)) cas.cloud() = ReadCloud(field, "views.cloud");
   if (FindField(views, "intrinsics", &field)) {
     const bson_iter_t k = Recurse(field, false, "views.intrinsics");
     CameraIntrinsics intrinsics;
@@ -523,6 +581,8 @@ DecodedScene DecodeScene(const std::uint8_t* data, std::size_t size, const Regis
     intrinsics.depth_scale = ReadNumber(RequireField(k, "depth_scale", "views.intrinsics"), "views.intrinsics.depth_scale");
     cas.intrinsics() = intrinsics;
   }
+  // After the images and intrinsics: a cloud may be stored as a reference to them.
+  if (FindField(views, "cloud", &field)) cas.cloud() = ReadCloud(field, "views.cloud", cas);
   if (FindField(views, "camera_to_world", &field)) {
     bson_iter_t values = Recurse(field, true, "views.camera_to_world");
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();

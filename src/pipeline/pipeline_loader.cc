@@ -257,6 +257,32 @@ YAML::Node LoadYaml(std::string_view text, const std::string& display_name) {
   }
 }
 
+// `memory: URI`, or `memory: {uri: URI, store: [normals, labels]}`.
+void ParseMemory(const YAML::Node& node, const Context& ctx, PipelineConfig& config) {
+  if (node.IsMap()) {
+    CheckKeys(node, ctx, {"uri", "store"});
+    if (!node["uri"]) ctx.Fail(node, "missing key 'uri' (e.g. sqlite:memory.db)");
+    config.memory = ScalarString(node["uri"], ctx.Child("uri"));
+    if (const auto store = node["store"]) {
+      const Context store_ctx = ctx.Child("store");
+      if (!store.IsSequence()) store_ctx.Fail(store, "expected a list of derived views (normals, labels), got " + Quote(store));
+      for (const auto& item : store) {
+        const std::string view = ScalarString(item, store_ctx);
+        if (view == "normals") {
+          config.memory_store_normals = true;
+        } else if (view == "labels") {
+          config.memory_store_labels = true;
+        } else {
+          store_ctx.Fail(item, "'" + view + "' is not a derived view (normals, labels); the sensor's views are always stored");
+        }
+      }
+    }
+  } else {
+    config.memory = ScalarString(node, ctx);
+  }
+  if (config.memory.empty()) ctx.Fail(node, "empty (expected sqlite:PATH or mongodb://HOST:PORT/DB)");
+}
+
 PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const Registry& registry) {
   const Context ctx{file, "", true};
   if (!root.IsDefined() || root.IsNull()) throw ConfigError(file + ": the file is empty");
@@ -269,10 +295,7 @@ PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const 
   if (root["description"]) {
     config.description = ScalarString(root["description"], ctx.Child("description"));
   }
-  if (root["memory"]) {
-    config.memory = ScalarString(root["memory"], ctx.Child("memory"));
-    if (config.memory.empty()) ctx.Child("memory").Fail(root["memory"], "empty (expected sqlite:PATH)");
-  }
+  if (root["memory"]) ParseMemory(root["memory"], ctx.Child("memory"), config);
 
   const auto source = root["source"];
   const auto source_ctx = ctx.Child("source");
@@ -341,10 +364,11 @@ std::string SourceLocation::ToString() const {
 std::vector<View> SourceViews(const std::string& source_type) {
   if (source_type == "pcd") return {View::kCloud, View::kColor};
   if (source_type == "rgbd") return {View::kColor, View::kDepth, View::kIntrinsics, View::kCloud};
-  // Stored scenes hold whatever the pipeline that stored them produced.
+  // Stored scenes hold the sensor's views and the hypotheses; normals and
+  // labels only when the storing run asked for them, so a replay that reads
+  // them must rebuild them.
   if (source_type == "memory") {
-    return {View::kColor, View::kDepth, View::kCloud, View::kNormals, View::kLabels, View::kIntrinsics,
-            View::kHypotheses};
+    return {View::kColor, View::kDepth, View::kCloud, View::kIntrinsics, View::kHypotheses};
   }
   return {};
 }

@@ -93,7 +93,9 @@ TEST(MongoMemory, ScenesOverSixteenMegabytesGoThroughGridFs) {
   cas.color() = Image(1280, 1024, PixelFormat::kRgb8);
   for (std::size_t i = 0; i < cas.color()->byte_size(); ++i) cas.color()->data()[i] = static_cast<std::uint8_t>(i * 13);
   auto memory = OpenMemory(uri);
-  const std::string id = memory->StoreScene(cas, {});
+  SceneCodecOptions with_normals;
+  with_normals.store_normals = true;
+  const std::string id = memory->StoreScene(cas, {}, with_normals);
   const auto listed = memory->ListScenes();
   ASSERT_EQ(listed.size(), 1u);
   EXPECT_EQ(listed[0].id, id);

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
+#include "percas/cas/depth_cloud.h"
 #include "percas/error.h"
 #include "percas/memory/opaque_feature_structure.h"
 #include "percas/registry.h"
@@ -122,7 +124,9 @@ TEST(SceneCodec, EveryRegisteredTypeRoundTripsExactly) {
   info.pipeline = "tabletop";
   info.pipeline_file = "pipelines/tabletop.yaml";
   info.timings = {{"normals", 12.5}, {"planes", 3.25}};
-  const auto bson = EncodeScene(cas, info);
+  SceneCodecOptions everything;
+  everything.store_normals = everything.store_labels = true;
+  const auto bson = EncodeScene(cas, info, everything);
   const DecodedScene decoded = DecodeScene(bson, *registry);
   const Cas& back = decoded.cas;
 
@@ -171,7 +175,80 @@ TEST(SceneCodec, EveryRegisteredTypeRoundTripsExactly) {
 
   // Stored again, the document is the same byte for byte.
   SceneInfo again = decoded.info;
-  EXPECT_EQ(EncodeScene(back, again), bson);
+  EXPECT_EQ(EncodeScene(back, again, everything), bson);
+}
+
+TEST(SceneCodec, DerivedNormalsAndLabelsAreStoredOnlyWhenAsked) {
+  const Cas cas = FullFrame();
+  const auto lean = EncodeScene(cas, {});
+  SceneCodecOptions everything;
+  everything.store_normals = everything.store_labels = true;
+  const auto full = EncodeScene(cas, {}, everything);
+  // The normals' and labels' bytes, and two blob headers.
+  EXPECT_GE(full.size() - lean.size(), 192u * (12 + 4));
+  EXPECT_LE(full.size() - lean.size(), 192u * (12 + 4) + 300);
+  const auto back = DecodeScene(lean, Registry()).cas;
+  EXPECT_FALSE(back.cloud()->has_normals());
+  EXPECT_FALSE(back.cloud()->has_labels());
+  EXPECT_EQ(back.cloud()->colors(), cas.cloud()->colors());
+}
+
+// The RGB-D source's frame: the cloud is the depth image back-projected and
+// coloured by the colour image, so it is stored as references to them.
+Cas RgbdFrame() {
+  Cas cas = FullFrame();
+  cas.cloud() = CloudFromDepth(*cas.depth(), *cas.intrinsics());
+  ColorsFromImage(*cas.color(), cas.cloud()->colors());
+  cas.depth()->row<std::uint16_t>(3)[5] = 0;  // no measurement: a NaN point
+  cas.cloud()->positions()[3 * 16 + 5] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  return cas;
+}
+
+TEST(SceneCodec, CloudsOfTheirDepthImageAreStoredAsReferencesAndRebuiltExactly) {
+  const Cas cas = RgbdFrame();
+  const auto bson = EncodeScene(cas, {});
+  const std::string json = BsonToJson(bson.data(), bson.size());
+  EXPECT_NE(json.find("\"positions_from\" : \"depth\""), std::string::npos) << json.substr(0, 3000);
+  EXPECT_NE(json.find("\"colors_from\" : \"color\""), std::string::npos);
+  EXPECT_EQ(json.find("\"positions\" :"), std::string::npos);
+  const DecodedScene decoded = DecodeScene(bson, Registry());
+  const Cas& back = decoded.cas;
+  const auto& c0 = *cas.cloud();
+  const auto& c1 = *back.cloud();
+  ASSERT_EQ(c1.size(), c0.size());
+  EXPECT_EQ(std::memcmp(c0.positions().data(), c1.positions().data(), c0.size() * 12), 0);
+  EXPECT_TRUE(std::isnan(c1.positions()[3 * 16 + 5].z()));
+  EXPECT_FLOAT_EQ(c1.positions()[2 * 16 + 3].x(), static_cast<float>((3 - 7.5) * 1.113 / 13.125));
+  EXPECT_EQ(c1.colors(), c0.colors());
+  EXPECT_EQ(EncodeScene(back, decoded.info), bson);
+
+  // One point changed by an annotator: no longer its depth image's, stored whole.
+  Cas edited = RgbdFrame();
+  edited.cloud()->positions()[7].x() += 0.001f;
+  edited.cloud()->colors()[9][0] ^= 1;
+  const auto raw = EncodeScene(edited, {});
+  EXPECT_GT(raw.size(), bson.size() + 192u * 15);
+  const Cas raw_back = DecodeScene(raw, Registry()).cas;
+  EXPECT_EQ(std::memcmp(edited.cloud()->positions().data(), raw_back.cloud()->positions().data(), c0.size() * 12), 0);
+  EXPECT_EQ(raw_back.cloud()->colors(), edited.cloud()->colors());
+}
+
+TEST(SceneCodec, ACloudReferenceWithoutItsDepthImageIsNamed) {
+  Cas cas = RgbdFrame();
+  auto bson = EncodeScene(cas, {});
+  // Rename the depth view so that the reference points at nothing.
+  const std::string key("depth");
+  const std::string doc(bson.begin(), bson.end());
+  const auto at = doc.find(std::string("\x03") + key + '\0');
+  ASSERT_NE(at, std::string::npos);
+  bson[at + 1] = 'D';
+  try {
+    DecodeScene(bson, Registry());
+    FAIL() << "a cloud without its depth image decoded";
+  } catch (const TypeError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "views.cloud.positions_from: depth, but the scene has no depth image and intrinsics");
+  }
 }
 
 TEST(SceneCodec, PngImagesAreLossless) {

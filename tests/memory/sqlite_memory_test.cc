@@ -274,6 +274,17 @@ TEST(MemoryReplay, ReanalysedScenesGetLayersNotCopies) {
   EXPECT_GT(before[0].hypotheses + before[1].hypotheses + before[2].hypotheses, 3);
   std::vector<std::size_t> hypotheses;
   for (const auto& s : before) hypotheses.push_back(LoadScene(*OpenMemory(db), s.id, *registry).cas.hypotheses().size());
+  // Normals are a derived view: stored only when the run asks for them.
+  EXPECT_FALSE(LoadScene(*OpenMemory(db), before[0].id, *registry).cas.cloud()->has_normals());
+  const std::string kept = dir + "/kept.db";
+  ASSERT_EQ(test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/tabletop.yaml", "--input",
+                                     dir + "/scene/pcd", "--memory", kept, "--memory-store", "normals", "-q", "-n",
+                                     "1", "-o", dir + "/kept.jsonl"}).exit_code, 0);
+  const auto kept_memory = OpenMemory(kept);
+  const Cas with_normals = LoadScene(*kept_memory, kept_memory->ListScenes().at(0).id, *registry).cas;
+  ASSERT_TRUE(with_normals.cloud()->has_normals());
+  EXPECT_GT(with_normals.cloud()->CountValid(), 10000u);
+  EXPECT_NEAR(with_normals.cloud()->normals()[80 * 160 + 80].norm(), 1.0f, 1e-3f);
 
   const auto replay = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/replay_esf.yaml", "--input",
                                                "sqlite:" + db, "--memory", "sqlite:" + db, "-q", "-o",

@@ -74,6 +74,23 @@ TEST_F(PipelineLoader, UnknownKeysAreErrorsWithLineAndKey) {
             "p.yaml:1:21: source.pth: unknown key 'pth' (allowed: on_error, path, type)");
 }
 
+TEST_F(PipelineLoader, MemoryIsAUriOrAMappingWithTheDerivedViewsToStore) {
+  const std::string tail = "source: {type: pcd}\nsteps: [{annotator: Recorder}]\n";
+  const auto plain = ParsePipeline("memory: sqlite:m.db\n" + tail, "p.yaml", *registry_);
+  EXPECT_EQ(plain.memory, "sqlite:m.db");
+  EXPECT_FALSE(plain.memory_store_normals);
+  const auto mapped = ParsePipeline("memory: {uri: sqlite:m.db, store: [normals]}\n" + tail, "p.yaml", *registry_);
+  EXPECT_EQ(mapped.memory, "sqlite:m.db");
+  EXPECT_TRUE(mapped.memory_store_normals);
+  EXPECT_FALSE(mapped.memory_store_labels);
+  EXPECT_EQ(ErrorOf("memory: {uri: sqlite:m.db, store: [normals, color]}\n" + tail),
+            "p.yaml:1:45: memory.store: 'color' is not a derived view (normals, labels); the sensor's views are "
+            "always stored");
+  EXPECT_EQ(ErrorOf("memory: {url: sqlite:m.db}\n" + tail),
+            "p.yaml:1:10: memory.url: unknown key 'url' (allowed: store, uri)");
+  EXPECT_EQ(ErrorOf("memory: {store: [labels]}\n" + tail), "p.yaml:1:9: memory: missing key 'uri' (e.g. sqlite:memory.db)");
+}
+
 TEST_F(PipelineLoader, UnknownAnnotatorListsCloseNames) {
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps:\n  - annotator: PointCountr\n"),
             "p.yaml:3:16: steps[0].annotator: unknown annotator 'PointCountr'; did you mean PointCounter?");

@@ -22,6 +22,7 @@ struct RunArguments {
   std::vector<std::string> overrides;
   std::string memory;  // overrides the descriptor's memory:
   std::string memory_spill;  // server stores: embedded store for scenes the server cannot take
+  std::vector<std::string> memory_store;  // derived views stored too (normals, labels)
   std::string from;    // replay: time range of the stored scenes (ISO 8601 UTC or ns since the epoch)
   std::string to;
   bool quiet = false;

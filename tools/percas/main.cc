@@ -40,6 +40,11 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--memory-spill", run.memory_spill,
                       "with a MongoDB memory: embedded store for scenes queued while the server is "
                       "unreachable (default: percas-spill.db)");
+  run_cmd
+      ->add_option("--memory-store", run.memory_store,
+                   "derived views stored besides the sensor's (default: none; rebuilt on replay)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"normals", "labels"}));
   run_cmd->add_option("--from", run.from,
                       "replay (--input sqlite:PATH): first stored time, ISO 8601 UTC "
                       "(2026-12-13T23:12:19Z) or ns since the epoch");

@@ -133,6 +133,13 @@ int Run(const Registry& registry, const RunArguments& args) {
     writer_options.report = [&progress](const std::string& m) { progress.Message("memory: " + m); };
     writer = std::make_unique<AsyncSceneWriter>(*memory, writer_options);
   }
+  SceneCodecOptions codec_options;
+  codec_options.store_normals = config.memory_store_normals;
+  codec_options.store_labels = config.memory_store_labels;
+  for (const auto& view : args.memory_store) {
+    codec_options.store_normals |= view == "normals";
+    codec_options.store_labels |= view == "labels";
+  }
   std::size_t done = 0;
   std::size_t mask_errors = 0;
 
@@ -151,7 +158,7 @@ int Run(const Registry& registry, const RunArguments& args) {
             if (cas.origin() && cas.origin()->memory == memory->uri()) {
               writer->Submit(EncodeLayerDocument(cas, std::move(info)));
             } else {
-              writer->Submit(EncodeSceneDocument(cas, std::move(info)));
+              writer->Submit(EncodeSceneDocument(cas, std::move(info), codec_options));
             }
           } catch (const Error& e) {
             memory_error = e.what();

@@ -73,7 +73,7 @@ struct EncodedDocument {
 
 // Encodes a frame as a new scene (info.id and stored_at_ns are filled in
 // when empty), or, for a CAS loaded from a memory, what it gained as a layer.
-EncodedDocument EncodeSceneDocument(const Cas& cas, SceneInfo info);
+EncodedDocument EncodeSceneDocument(const Cas& cas, SceneInfo info, const SceneCodecOptions& options = {});
 EncodedDocument EncodeLayerDocument(const Cas& cas, SceneInfo info);
 
 // The robot's perceptual memory: every analysed frame as a scene document
@@ -94,8 +94,8 @@ class PerceptualMemory {
   virtual void StoreEncoded(const EncodedDocument& document) = 0;
 
   // Stores the frame; returns its scene id. `info.id` is set when empty.
-  std::string StoreScene(const Cas& cas, SceneInfo info) {
-    EncodedDocument document = EncodeSceneDocument(cas, std::move(info));
+  std::string StoreScene(const Cas& cas, SceneInfo info, const SceneCodecOptions& options = {}) {
+    EncodedDocument document = EncodeSceneDocument(cas, std::move(info), options);
     StoreEncoded(document);
     return document.id;
   }

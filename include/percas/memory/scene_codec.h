@@ -25,12 +25,21 @@ struct SceneCodecOptions {
   // Lossless PNG for colour and depth images: ~3× smaller, ~10 ms per VGA
   // frame to encode; off by default, since memory must not slow the loop.
   bool png_images = false;
+  // Per-point normals and labels are derived views: a replay rebuilds them
+  // by running their annotators, and hypotheses keep their point indices.
+  // Stored only when asked for (each is 4–12 bytes a point).
+  bool store_normals = false;
+  bool store_labels = false;
 };
 
 // One scene as a BSON document (docs/memory.md gives the layout): frame
 // metadata, every view, hypotheses and annotations. Features are written
 // by the type system: small values as native BSON (queryable), numeric
 // arrays, images and clouds as binary with dtype, shape and byte order.
+// A cloud that is exactly its depth image back-projected (CloudFromDepth)
+// and coloured by its colour image is stored as a reference to those
+// views, not as 4.6 MB of copies per VGA frame; decoding rebuilds it bit
+// for bit.
 std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info,
                                       const SceneCodecOptions& options = {});
 

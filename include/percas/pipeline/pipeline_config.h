@@ -49,6 +49,10 @@ struct PipelineConfig {
   // Perceptual memory every analysed frame is stored in (a URI for
   // OpenMemory); empty: none. `percas run --memory` overrides it.
   std::string memory;
+  // Derived per-point views stored besides what the sensor gave (normals,
+  // labels); by default they are rebuilt on replay (docs/memory.md).
+  bool memory_store_normals = false;
+  bool memory_store_labels = false;
 };
 
 }  // namespace percas
