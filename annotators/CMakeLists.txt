@@ -34,6 +34,7 @@ add_subdirectory(flat_object_annotator)
 add_subdirectory(feature_annotator)
 add_subdirectory(global_feature_annotator)
 add_subdirectory(semantic_location_annotator)
+add_subdirectory(identity_resolution)
 
 install(DIRECTORY ${PERCAS_PLUGIN_OUTPUT_DIRECTORY}/
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR}

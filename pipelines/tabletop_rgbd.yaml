@@ -30,3 +30,7 @@ steps:
     name: features
   - annotator: GlobalFeatureAnnotator
     name: global_features
+  # Which remembered object each hypothesis is; with `percas run --memory`
+  # the belief state is kept in (and continued from) that memory.
+  - annotator: IdentityResolution
+    name: identity

@@ -37,3 +37,7 @@ steps:
     name: location
     params:
       map: ""
+  # Which remembered object each hypothesis is; with `percas run --memory`
+  # the belief state is kept in (and continued from) that memory.
+  - annotator: IdentityResolution
+    name: identity

@@ -46,6 +46,8 @@ struct SynthArguments {
   int min_objects = 2;
   int max_objects = 6;
   bool no_flat = false;
+  bool sequence = false;  // one table over time instead of independent scenes
+  int event_every = 8;
 };
 
 int Run(const Registry& registry, const RunArguments& args);

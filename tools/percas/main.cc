@@ -98,6 +98,12 @@ int main(int argc, char** argv) {
   synth_cmd->add_option("--min-objects", synth.min_objects, "objects per scene, at least")->check(CLI::Range(0, 30))->capture_default_str();
   synth_cmd->add_option("--max-objects", synth.max_objects, "objects per scene, at most")->check(CLI::Range(0, 30))->capture_default_str();
   synth_cmd->add_flag("--no-flat", synth.no_flat, "no flat objects (cutlery, paper)");
+  synth_cmd->add_flag("--sequence", synth.sequence,
+                      "one table seen by an orbiting camera while objects are added, moved and taken away; "
+                      "--min-objects at the start, --max-objects distinct ones in all; truth ids are identities");
+  synth_cmd->add_option("--event-every", synth.event_every, "with --sequence: frames between changes (0: none)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);

@@ -111,6 +111,13 @@ int Run(const Registry& registry, const RunArguments& args) {
   std::ostream& out = args.output.empty() ? std::cout : file;
 
   const std::string memory_uri = args.memory.empty() ? config.memory : args.memory;
+  // Identity resolution keeps its belief state in the run's memory unless
+  // its step names another one.
+  if (!memory_uri.empty()) {
+    for (auto& step : config.steps) {
+      if (step.annotator == "IdentityResolution" && !step.params.count("memory")) step.params["memory"] = memory_uri;
+    }
+  }
   std::unique_ptr<PerceptualMemory> memory;
   if (!memory_uri.empty()) memory = OpenMemory(memory_uri);
   std::string memory_error;

@@ -1,5 +1,6 @@
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "commands.h"
 #include "percas/error.h"
@@ -22,6 +23,30 @@ int Synth(const SynthArguments& args) {
   options.max_objects = args.max_objects;
   options.include_flat = !args.no_flat;
   std::size_t objects = 0;
+  if (args.sequence) {
+    synth::SequenceOptions sequence_options;
+    sequence_options.width = args.width;
+    sequence_options.height = args.height;
+    sequence_options.frames = args.frames;
+    sequence_options.initial_objects = args.min_objects;
+    sequence_options.max_objects = args.max_objects;
+    sequence_options.event_every = args.event_every;
+    sequence_options.include_flat = !args.no_flat;
+    const synth::Sequence sequence = synth::RandomSequence(args.seed, sequence_options);
+    for (std::size_t i = 0; i < sequence.frames.size(); ++i) {
+      const auto frame = synth::Render(sequence.frames[i]);
+      // Stamped stems, 100 ms apart: the frames are a timed sequence.
+      char stem[48];
+      std::snprintf(stem, sizeof stem, "frame_%019lld", 1765700000000000000LL + static_cast<long long>(i) * 100000000LL);
+      synth::WriteFrame(args.out, stem, frame);
+      objects += frame.objects.size();
+    }
+    std::ofstream(fs::path(args.out) / "sequence.json") << synth::SequenceJson(sequence);
+    std::printf("wrote a sequence of %d frames (%zu events, %zu object views) to %s: pcd/, rgbd/, labels/, truth/, "
+                "semantic_maps/, sequence.json\n",
+                args.frames, sequence.events.size(), objects, args.out.c_str());
+    return kExitOk;
+  }
   for (int i = 0; i < args.frames; ++i) {
     const auto frame = synth::Render(synth::RandomScene(args.seed + static_cast<std::uint64_t>(i), options));
     char stem[32];

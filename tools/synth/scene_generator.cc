@@ -152,6 +152,50 @@ Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& targ
   return pose;
 }
 
+
+ObjectSpec RandomObject(Random& rng, bool include_flat) {
+  ObjectSpec o;
+  const double pick = rng.Uniform();
+  const double flat_share = include_flat ? 0.15 : 0.0;
+  if (pick < flat_share) {
+    o.shape = ShapeName::kFlat;
+    o.dimensions = Eigen::Vector3d(rng.Uniform(0.10, 0.25), rng.Uniform(0.05, 0.20), rng.Uniform(0.004, 0.010));
+  } else if (pick < flat_share + 0.35) {
+    o.shape = ShapeName::kBox;
+    o.dimensions = Eigen::Vector3d(rng.Uniform(0.06, 0.22), rng.Uniform(0.06, 0.22), rng.Uniform(0.06, 0.28));
+  } else if (pick < flat_share + 0.70) {
+    o.shape = ShapeName::kCylinder;
+    const double d = rng.Uniform(0.06, 0.13);
+    o.dimensions = Eigen::Vector3d(d, d, rng.Uniform(0.08, 0.25));
+  } else {
+    o.shape = ShapeName::kSphere;
+    const double d = rng.Uniform(0.07, 0.16);
+    o.dimensions = Eigen::Vector3d(d, d, d);
+  }
+  o.color = static_cast<ColorName>(rng.Integer(0, 10));
+  o.yaw = rng.Uniform(0, kPi);
+  return o;
+}
+
+// Rejection sampling for a free spot on the table (within `half` of its
+// centre); false when none was found.
+bool PlaceObject(Random& rng, const SceneSpec& spec, const Eigen::Vector2d& half, ObjectSpec& o) {
+  for (int attempt = 0; attempt < 60; ++attempt) {
+    const Eigen::Vector2d p(rng.Uniform(-half.x(), half.x()), rng.Uniform(-half.y(), half.y()));
+    bool free = true;
+    for (const auto& other : spec.objects) {
+      if (other.id != o.id && (other.position - (spec.table.center + p)).norm() <
+                                  FootprintRadius(other) + FootprintRadius(o) + 0.03) {
+        free = false;
+      }
+    }
+    if (free) {
+      o.position = spec.table.center + p;
+      return true;
+    }
+  }
+  return false;
+}
 }  // namespace
 
 CameraIntrinsics KinectIntrinsics(int width, int height) {
@@ -193,40 +237,9 @@ SceneSpec RandomScene(std::uint64_t seed, const GeneratorOptions& options) {
   const int count = rng.Integer(options.min_objects, options.max_objects);
   const Eigen::Vector2d half = spec.table.size / 2 - Eigen::Vector2d::Constant(0.08);
   for (int i = 0; i < count; ++i) {
-    ObjectSpec o;
+    ObjectSpec o = RandomObject(rng, options.include_flat);
     o.id = "o" + std::to_string(spec.objects.size());
-    const double pick = rng.Uniform();
-    const double flat_share = options.include_flat ? 0.15 : 0.0;
-    if (pick < flat_share) {
-      o.shape = ShapeName::kFlat;
-      o.dimensions = Eigen::Vector3d(rng.Uniform(0.10, 0.25), rng.Uniform(0.05, 0.20), rng.Uniform(0.004, 0.010));
-    } else if (pick < flat_share + 0.35) {
-      o.shape = ShapeName::kBox;
-      o.dimensions = Eigen::Vector3d(rng.Uniform(0.06, 0.22), rng.Uniform(0.06, 0.22), rng.Uniform(0.06, 0.28));
-    } else if (pick < flat_share + 0.70) {
-      o.shape = ShapeName::kCylinder;
-      const double d = rng.Uniform(0.06, 0.13);
-      o.dimensions = Eigen::Vector3d(d, d, rng.Uniform(0.08, 0.25));
-    } else {
-      o.shape = ShapeName::kSphere;
-      const double d = rng.Uniform(0.07, 0.16);
-      o.dimensions = Eigen::Vector3d(d, d, d);
-    }
-    o.color = static_cast<ColorName>(rng.Integer(0, 10));
-    o.yaw = rng.Uniform(0, kPi);
-    // Rejection sampling for a free spot; give up on this object if none.
-    for (int attempt = 0; attempt < 60; ++attempt) {
-      const Eigen::Vector2d p(rng.Uniform(-half.x(), half.x()), rng.Uniform(-half.y(), half.y()));
-      bool free = true;
-      for (const auto& other : spec.objects) {
-        if ((other.position - p).norm() < FootprintRadius(other) + FootprintRadius(o) + 0.03) free = false;
-      }
-      if (free) {
-        o.position = spec.table.center + p;
-        spec.objects.push_back(o);
-        break;
-      }
-    }
+    if (PlaceObject(rng, spec, half, o)) spec.objects.push_back(o);
   }
 
   // The camera stands beyond a random side of the table, looking down at it.
@@ -241,6 +254,79 @@ SceneSpec RandomScene(std::uint64_t seed, const GeneratorOptions& options) {
                                spec.table.center.y() + rng.Uniform(-0.1, 0.1) + 0.2 * dir.y(), spec.table.height);
   spec.camera_to_world = LookAt(eye, target);
   return spec;
+}
+
+Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
+  Random rng(seed * 104729 + 3);
+  SceneSpec world;
+  world.intrinsics = KinectIntrinsics(options.width, options.height);
+  world.table.size = Eigen::Vector2d(rng.Uniform(1.1, 1.5), rng.Uniform(0.7, 1.0));
+  world.table.height = rng.Uniform(0.70, 0.80);
+  const Eigen::Vector2d half = world.table.size / 2 - Eigen::Vector2d::Constant(0.08);
+  int next_id = 0;
+  // New objects are often look-alikes of one already there: the same shape,
+  // colour and size, which only position (and history) tells apart.
+  const auto add = [&]() {
+    ObjectSpec o = RandomObject(rng, options.include_flat);
+    if (!world.objects.empty() && rng.Uniform() < options.look_alike_share) {
+      const ObjectSpec& model = world.objects[static_cast<std::size_t>(rng.Integer(0, static_cast<int>(world.objects.size()) - 1))];
+      o.shape = model.shape;
+      o.color = model.color;
+      o.dimensions = model.dimensions;
+    }
+    o.id = "o" + std::to_string(next_id);
+    if (!PlaceObject(rng, world, half, o)) return std::string();
+    ++next_id;
+    world.objects.push_back(o);
+    return o.id;
+  };
+  Sequence sequence;
+  for (int i = 0; i < options.initial_objects; ++i) add();
+
+  const double yaw0 = rng.Uniform(0, 2 * kPi);
+  const double distance = 0.5 * world.table.size.norm() + rng.Uniform(0.35, 0.5);
+  const double eye_height = world.table.height + rng.Uniform(0.55, 0.7);
+  static const char* kKinds[] = {"moved", "added", "removed"};
+  int event = 0;
+  for (int f = 0; f < options.frames; ++f) {
+    if (options.event_every > 0 && f > 0 && f % options.event_every == 0) {
+      const std::string kind = kKinds[event++ % 3];
+      std::string id;
+      if (kind == "added" && next_id < options.max_objects) {
+        id = add();
+      } else if (kind == "removed" && world.objects.size() > 2) {
+        const auto at = rng.Integer(0, static_cast<int>(world.objects.size()) - 1);
+        id = world.objects[static_cast<std::size_t>(at)].id;
+        world.objects.erase(world.objects.begin() + at);
+      } else if (kind == "moved" && !world.objects.empty()) {
+        ObjectSpec& o = world.objects[static_cast<std::size_t>(rng.Integer(0, static_cast<int>(world.objects.size()) - 1))];
+        ObjectSpec moved = o;
+        if (PlaceObject(rng, world, half, moved) && (moved.position - o.position).norm() > 0.15) {
+          o.position = moved.position;
+          o.yaw = rng.Uniform(0, kPi);
+          id = o.id;
+        }
+      }
+      if (!id.empty()) sequence.events.push_back({f, kind, id});
+    }
+    SceneSpec frame = world;
+    frame.seed = seed * 1000 + static_cast<std::uint64_t>(f);
+    const double yaw = yaw0 + options.orbit * f / std::max(1, options.frames - 1);
+    const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
+    const Eigen::Vector3d eye(world.table.center.x() + distance * dir.x(), world.table.center.y() + distance * dir.y(),
+                              eye_height);
+    const Eigen::Vector3d target(world.table.center.x() + 0.1 * dir.x(), world.table.center.y() + 0.1 * dir.y(),
+                                 world.table.height);
+    frame.camera_to_world = LookAt(eye, target);
+    sequence.frames.push_back(std::move(frame));
+  }
+  return sequence;
+}
+
+std::string SequenceJson(const Sequence& sequence) {
+  nlohmann::json events = nlohmann::json::array();
+  for (const auto& e : sequence.events) events.push_back({{"frame", e.frame}, {"kind", e.kind}, {"object", e.object}});
+  return nlohmann::json{{"frames", sequence.frames.size()}, {"events", events}}.dump(2) + "\n";
 }
 
 RenderedFrame Render(const SceneSpec& spec) {

@@ -90,6 +90,35 @@ CameraIntrinsics KinectIntrinsics(int width, int height);
 // Reproducible: the same seed gives the same scene on every machine.
 SceneSpec RandomScene(std::uint64_t seed, const GeneratorOptions& options = {});
 
+struct SequenceOptions {
+  int width = 640;
+  int height = 480;
+  int frames = 60;
+  int initial_objects = 6;
+  int max_objects = 11;         // distinct objects over the whole sequence
+  int event_every = 8;          // frames between changes (0: a static scene)
+  double orbit = 2.0;           // camera yaw travelled over the sequence, radians
+  double look_alike_share = 0.4;  // added objects copying an existing one's shape, colour and size
+  bool include_flat = false;
+};
+
+// What happened to an object at a frame: "added", "removed" or "moved".
+struct SequenceEvent {
+  int frame = 0;
+  std::string kind;
+  std::string object;
+};
+
+// A camera orbiting one table while objects are added, taken away and
+// moved; object ids ("o0", "o1", ...) are the ground-truth identities,
+// the same in every frame an object is on the table.
+struct Sequence {
+  std::vector<SceneSpec> frames;
+  std::vector<SequenceEvent> events;
+};
+Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options = {});
+std::string SequenceJson(const Sequence& sequence);  // sequence.json: frame count and events
+
 // Ray-casts the scene with shading, Kinect-like depth noise (σ growing with
 // the square of depth), millimetre quantisation and missing pixels.
 RenderedFrame Render(const SceneSpec& spec);

@@ -1,0 +1,218 @@
+#include "identity_resolver.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "assignment.h"
+
+namespace percas::identity {
+
+namespace {
+
+// Half the L1 distance of two normalised histograms: 0 equal, 1 disjoint.
+double HistogramDistance(const std::vector<float>& a, const std::vector<float>& b) {
+  double sa = 0, sb = 0;
+  for (float x : a) sa += x;
+  for (float x : b) sb += x;
+  if (sa <= 0 || sb <= 0) return 1;
+  double d = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) d += std::abs(a[i] / sa - b[i] / sb);
+  return std::min(1.0, d / 2);
+}
+
+std::optional<ShapeName> VotedShape(const ObjectBelief& b) {
+  std::optional<ShapeName> best;
+  float most = 0;
+  for (std::size_t i = 0; i < b.shape_names.size() && i < b.shape_votes.size(); ++i) {
+    if (b.shape_votes[i] > most) {
+      most = b.shape_votes[i];
+      best = b.shape_names[i];
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+double AppearanceDistance(const Observation& o, const ObjectBelief& b, const ResolverParams& params) {
+  double sum = 0, weights = 0;
+  if (!o.color_histogram.empty() && o.color_histogram.size() == b.color_histogram.size()) {
+    sum += params.color_weight * HistogramDistance(o.color_histogram, b.color_histogram);
+    weights += params.color_weight;
+  }
+  if (o.extent.minCoeff() > 0 && b.extent.minCoeff() > 0) {
+    double relative = 0;
+    for (int k = 0; k < 3; ++k) relative += std::abs(o.extent[k] - b.extent[k]) / std::max(o.extent[k], b.extent[k]);
+    sum += params.size_weight * std::min(1.0, relative / 3 / params.size_scale);
+    weights += params.size_weight;
+  }
+  const auto voted = VotedShape(b);
+  if (o.shape && voted) {
+    sum += params.shape_weight * (*o.shape == *voted ? 0.0 : 1.0);
+    weights += params.shape_weight;
+  }
+  return weights > 0 ? sum / weights : 1.0;
+}
+
+double MatchCost(const Observation& o, const ObjectBelief& b, bool place_empty, const ResolverParams& params) {
+  const double appearance = AppearanceDistance(o, b, params);
+  if (appearance > params.appearance_gate) return kForbidden;
+  const double distance = (o.position - b.position).norm();
+  const double appearance_share = 1 - params.position_weight;
+  if (distance <= params.position_gate) {
+    return appearance_share * appearance + params.position_weight * distance / params.position_gate;
+  }
+  // Away from its place: the same object only if that place is known to be
+  // empty (or it was already gone) and it looks the same.
+  if ((place_empty || b.state == ObjectState::kGone) && appearance <= params.moved_appearance_gate) {
+    return appearance_share * appearance + params.position_weight;
+  }
+  return kForbidden;
+}
+
+double MatchProbability(double cost, const ResolverParams& params) {
+  const double boundary = params.new_object_cost + params.not_seen_cost;
+  return 1 / (1 + std::exp((cost - boundary) / (0.1 * boundary)));
+}
+
+Resolution Resolve(const std::vector<Observation>& observations, const std::vector<ObjectBelief>& beliefs,
+                   const std::vector<bool>& place_empty, const ResolverParams& params) {
+  const int h = static_cast<int>(observations.size());
+  const int t = static_cast<int>(beliefs.size());
+  Resolution out;
+  out.belief_of.assign(static_cast<std::size_t>(h), -1);
+  out.probability.assign(static_cast<std::size_t>(h), 1.0);
+  if (h == 0) return out;
+  // Rows: observations, then one per belief (its "not seen" slot).
+  // Columns: beliefs, then one per observation (its "new object" slot).
+  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(h + t, t + h, kForbidden);
+  Eigen::MatrixXd match(h, t);
+  for (int i = 0; i < h; ++i) {
+    for (int j = 0; j < t; ++j) {
+      const bool empty = j < static_cast<int>(place_empty.size()) && place_empty[static_cast<std::size_t>(j)];
+      match(i, j) = MatchCost(observations[static_cast<std::size_t>(i)], beliefs[static_cast<std::size_t>(j)], empty, params);
+      cost(i, j) = match(i, j);
+    }
+    cost(i, t + i) = params.new_object_cost;
+  }
+  for (int j = 0; j < t; ++j) {
+    cost(h + j, j) = params.not_seen_cost;
+    for (int k = 0; k < h; ++k) cost(h + j, t + k) = 0;
+  }
+  const std::vector<int> column = SolveAssignment(cost);
+  for (int i = 0; i < h; ++i) {
+    const int j = column[static_cast<std::size_t>(i)];
+    if (j < t) {
+      out.belief_of[static_cast<std::size_t>(i)] = j;
+      out.probability[static_cast<std::size_t>(i)] = MatchProbability(match(i, j), params);
+    } else {
+      double best = kForbidden;
+      for (int k = 0; k < t; ++k) best = std::min(best, match(i, k));
+      out.probability[static_cast<std::size_t>(i)] = std::isfinite(best) ? 1 - MatchProbability(best, params) : 1.0;
+    }
+  }
+  return out;
+}
+
+void Observe(ObjectBelief& belief, const Observation& o, std::int64_t stamp_ns, std::int64_t frame_index,
+             const std::string& frame_id) {
+  const double n = static_cast<double>(belief.sightings);
+  // Running means, capped so that a long-lived object still adapts.
+  const double keep = std::min(n, 9.0) / (std::min(n, 9.0) + 1);
+  if (belief.sightings == 0 || belief.extent.minCoeff() <= 0) {
+    belief.extent = o.extent;
+  } else {
+    belief.extent = keep * belief.extent + (1 - keep) * o.extent;
+  }
+  if (!o.color_histogram.empty()) {
+    if (belief.color_histogram.size() != o.color_histogram.size()) {
+      belief.color_histogram = o.color_histogram;
+    } else {
+      for (std::size_t i = 0; i < o.color_histogram.size(); ++i) {
+        belief.color_histogram[i] = static_cast<float>(keep * belief.color_histogram[i] + (1 - keep) * o.color_histogram[i]);
+      }
+    }
+  }
+  if (!o.colors.empty()) belief.colors = o.colors;
+  if (o.shape) {
+    const auto at = std::find(belief.shape_names.begin(), belief.shape_names.end(), *o.shape);
+    if (at == belief.shape_names.end()) {
+      belief.shape_names.push_back(*o.shape);
+      belief.shape_votes.push_back(std::max(o.shape_confidence, 0.01f));
+    } else {
+      belief.shape_votes[static_cast<std::size_t>(at - belief.shape_names.begin())] += std::max(o.shape_confidence, 0.01f);
+    }
+  }
+  belief.position = o.position;
+  belief.orientation = o.orientation;
+  belief.state = ObjectState::kPresent;
+  if (belief.sightings == 0) belief.first_seen_ns = stamp_ns;
+  ++belief.sightings;
+  belief.last_seen_ns = stamp_ns;
+  belief.last_frame_index = frame_index;
+  belief.last_frame_id = frame_id;
+  belief.recent_frames.push_back(frame_id);
+  if (belief.recent_frames.size() > 20) belief.recent_frames.erase(belief.recent_frames.begin());
+}
+
+PlaceView CheckPlace(const PointCloud& cloud, const Pinhole& camera, const Eigen::Isometry3d& beliefs_to_camera,
+                     const Eigen::Vector3d& position, const Eigen::Vector3d& extent) {
+  if (!cloud.organized() || camera.fx <= 0 || camera.fy <= 0) return PlaceView::kUnknown;
+  // Samples well inside the box: its centre and points a quarter of the
+  // way to its sides. Only the sensor's frame matters for the rays, so the
+  // box's yaw does not.
+  const double r = 0.25 * std::min(extent.x(), extent.y());
+  const double hz = 0.25 * extent.z();
+  // Not below the centre: rays through the bottom of an empty place meet
+  // the table just behind it, too close to tell.
+  const Eigen::Vector3d offsets[] = {{0, 0, 0}, {r, 0, 0}, {-r, 0, 0}, {0, r, 0}, {0, -r, 0}, {0, 0, hz}};
+  int empty = 0, occupied = 0;
+  const double tolerance = std::max(0.02, 0.25 * std::min(extent.x(), extent.y()));
+  for (const auto& offset : offsets) {
+    const Eigen::Vector3d p = beliefs_to_camera * (position + offset);
+    if (p.z() <= 0.05) continue;
+    const long u = std::lround(camera.fx * p.x() / p.z() + camera.cx);
+    const long v = std::lround(camera.fy * p.y() / p.z() + camera.cy);
+    if (u < 0 || v < 0 || u >= cloud.width() || v >= cloud.height()) continue;
+    const Eigen::Vector3f& measured = cloud.positions()[static_cast<std::size_t>(v) * cloud.width() + u];
+    if (!PointCloud::IsValid(measured)) continue;
+    // Seeing beyond a point inside the box means the box is not there.
+    if (measured.z() > p.z() + tolerance) {
+      ++empty;
+    } else {
+      ++occupied;
+    }
+  }
+  if (empty + occupied < 3) return PlaceView::kUnknown;
+  return empty >= 0.7 * (empty + occupied) ? PlaceView::kEmpty : PlaceView::kOccupied;
+}
+
+std::optional<Pinhole> EstimatePinhole(const PointCloud& cloud) {
+  if (!cloud.organized()) return std::nullopt;
+  // u = fx·(x/z) + cx and v = fy·(y/z) + cy, fitted on a grid of points.
+  double su = 0, sa = 0, saa = 0, sau = 0, sv = 0, sb = 0, sbb = 0, sbv = 0;
+  int n = 0;
+  const int step = std::max(1, std::min(cloud.width(), cloud.height()) / 40);
+  for (int v = 0; v < cloud.height(); v += step) {
+    for (int u = 0; u < cloud.width(); u += step) {
+      const Eigen::Vector3f& p = cloud.positions()[static_cast<std::size_t>(v) * cloud.width() + u];
+      if (!PointCloud::IsValid(p) || p.z() <= 0) continue;
+      const double a = p.x() / p.z(), b = p.y() / p.z();
+      su += u, sa += a, saa += a * a, sau += a * u;
+      sv += v, sb += b, sbb += b * b, sbv += b * v;
+      ++n;
+    }
+  }
+  if (n < 20) return std::nullopt;
+  const double da = n * saa - sa * sa, db = n * sbb - sb * sb;
+  if (std::abs(da) < 1e-12 || std::abs(db) < 1e-12) return std::nullopt;
+  Pinhole k;
+  k.fx = (n * sau - sa * su) / da;
+  k.cx = (su - k.fx * sa) / n;
+  k.fy = (n * sbv - sb * sv) / db;
+  k.cy = (sv - k.fy * sb) / n;
+  if (k.fx <= 0 || k.fy <= 0) return std::nullopt;
+  return k;
+}
+
+}  // namespace percas::identity

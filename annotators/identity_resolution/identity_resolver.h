@@ -1,0 +1,97 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "percas/cas/point_cloud.h"
+#include "percas/typesystem/object_belief.h"
+
+namespace percas::identity {
+
+// What one hypothesis of this frame says about its object, in the frame the
+// beliefs use (world when the camera pose is known, else sensor).
+struct Observation {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // box centre
+  Eigen::Vector3d extent = Eigen::Vector3d::Zero();    // larger horizontal, smaller horizontal, height
+  Eigen::Vector4d orientation = Eigen::Vector4d(0, 0, 0, 1);
+  std::vector<float> color_histogram;                  // normalised; empty: unknown
+  std::vector<ColorName> colors;
+  std::optional<ShapeName> shape;
+  float shape_confidence = 0;
+};
+
+struct ResolverParams {
+  // Weights of the per-annotation distances, each normalised to [0, 1].
+  double position_weight = 0.4;
+  double color_weight = 0.3;
+  double size_weight = 0.2;
+  double shape_weight = 0.1;
+  // An object within this distance of its last position counts as in place;
+  // the position distance is normalised by it.
+  double position_gate = 0.2;
+  // Relative size difference (mean over the three sides) that costs the full size distance.
+  double size_scale = 0.5;
+  // Appearance (colour, size, shape) distance above which two views are
+  // never the same object; and the stricter one for an object seen away
+  // from its last place, which is allowed only when that place was seen
+  // empty this frame or the object is gone.
+  double appearance_gate = 0.35;
+  double moved_appearance_gate = 0.15;
+  // Explicit costs of the alternatives to a match: the hypothesis is a new
+  // object; the remembered object was not seen this frame. A match costing
+  // more than their sum is never taken.
+  double new_object_cost = 0.5;
+  double not_seen_cost = 0.1;
+};
+
+// What the depth measurements say about an object's remembered place.
+enum class PlaceView {
+  kUnknown,   // out of view or no measurements there
+  kOccupied,  // something is where the object was (or in front of it)
+  kEmpty,     // the sensor sees through where the object was
+};
+
+// Looks at the remembered box through the camera: samples points inside
+// it, projects them into the organized cloud (pinhole `fx fy cx cy`) and
+// compares the measured depth along each ray with the sample's depth.
+struct Pinhole {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+};
+PlaceView CheckPlace(const PointCloud& cloud, const Pinhole& camera, const Eigen::Isometry3d& beliefs_to_camera,
+                     const Eigen::Vector3d& position, const Eigen::Vector3d& extent);
+
+// The pinhole of an organized cloud from its own points (least squares of
+// pixel coordinates on x/z and y/z), for sources without intrinsics.
+std::optional<Pinhole> EstimatePinhole(const PointCloud& cloud);
+
+// Appearance (colour, size, shape) distance in [0, 1]; terms unknown on
+// either side are left out of the weighted mean.
+double AppearanceDistance(const Observation& o, const ObjectBelief& b, const ResolverParams& params);
+
+// The cost of explaining observation `o` by belief `b` (kForbidden when
+// gated out); `place_empty`: b's place was seen empty this frame.
+double MatchCost(const Observation& o, const ObjectBelief& b, bool place_empty, const ResolverParams& params);
+
+// Match probability of a cost: 0.5 at the cost where matching and "new +
+// not seen" are equal, towards 1 for a perfect match.
+double MatchProbability(double cost, const ResolverParams& params);
+
+struct Resolution {
+  std::vector<int> belief_of;        // per observation: index into beliefs, or -1 for a new object
+  std::vector<double> probability;   // per observation: match probability (new: 1 - the best rejected one's)
+};
+
+// One global assignment for the frame (Hungarian method over the match
+// costs, with a "new object" alternative per observation and a "not seen"
+// alternative per belief); never greedy, never two observations to one object.
+Resolution Resolve(const std::vector<Observation>& observations, const std::vector<ObjectBelief>& beliefs,
+                   const std::vector<bool>& place_empty, const ResolverParams& params);
+
+// Folds a sighting into a belief: position and pose replaced, size and
+// colour histogram averaged, shape voted, times and frames recorded.
+void Observe(ObjectBelief& belief, const Observation& o, std::int64_t stamp_ns, std::int64_t frame_index,
+             const std::string& frame_id);
+
+}  // namespace percas::identity

@@ -1,0 +1,256 @@
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "../assignment.h"
+#include "../identity_resolver.h"
+#include "percas/cas/depth_cloud.h"
+#include "percas/engine.h"
+#include "percas/memory/perceptual_memory.h"
+#include "percas/pipeline/pipeline_loader.h"
+#include "percas/testing/annotator_runner.h"
+#include "percas/typesystem/object_identity.h"
+#include "percas/typesystem/oriented_box.h"
+#include "scene_generator.h"
+#include "support/test_support.h"
+
+namespace percas::identity {
+namespace {
+
+TEST(SolveAssignment, FindsTheGlobalOptimumWhereGreedyFails) {
+  Eigen::MatrixXd cost(2, 2);
+  cost << 1, 2,
+          2, 100;  // greedy takes (0, 0) first and pays 101; the optimum pays 4
+  EXPECT_EQ(SolveAssignment(cost), (std::vector<int>{1, 0}));
+  Eigen::MatrixXd wide(2, 3);
+  wide << 5, kForbidden, 1,
+          kForbidden, 2, 0.5;
+  EXPECT_EQ(SolveAssignment(wide), (std::vector<int>{2, 1}));
+  Eigen::MatrixXd impossible(2, 2);
+  impossible << 1, kForbidden,
+                2, kForbidden;
+  EXPECT_THROW(SolveAssignment(impossible), std::invalid_argument);
+}
+
+Observation Mug(const Eigen::Vector3d& at) {
+  Observation o;
+  o.position = at;
+  o.extent = Eigen::Vector3d(0.09, 0.08, 0.11);
+  o.color_histogram.assign(12, 0.0f);
+  o.color_histogram[3] = 0.8f;
+  o.color_histogram[4] = 0.2f;
+  o.shape = ShapeName::kCylinder;
+  o.shape_confidence = 0.9f;
+  return o;
+}
+
+ObjectBelief Remembered(const std::string& id, const Observation& o) {
+  ObjectBelief b;
+  b.identity = id;
+  Observe(b, o, 1000, 0, "f0");
+  return b;
+}
+
+TEST(Resolve, AnObjectInPlaceKeepsItsIdentityAndAStrangerIsNew) {
+  const std::vector<ObjectBelief> beliefs = {Remembered("a", Mug({0, 0, 0.8}))};
+  Observation box = Mug({0.02, 0, 0.8});
+  box.shape = ShapeName::kBox;
+  box.color_histogram.assign(12, 0.0f);
+  box.color_histogram[9] = 1.0f;
+  const Resolution r = Resolve({Mug({0.01, 0.01, 0.8}), box}, beliefs, {false}, ResolverParams{});
+  EXPECT_EQ(r.belief_of, (std::vector<int>{0, -1}));
+  EXPECT_GT(r.probability[0], 0.9);
+  EXPECT_EQ(r.probability[1], 1.0);  // nothing it could have been
+}
+
+TEST(Resolve, AMovedObjectKeepsItsIdentityOnlyWhenItsPlaceWasSeenEmpty) {
+  const std::vector<ObjectBelief> beliefs = {Remembered("a", Mug({0, 0, 0.8}))};
+  const Observation moved = Mug({0.6, 0.1, 0.8});
+  EXPECT_EQ(Resolve({moved}, beliefs, {true}, ResolverParams{}).belief_of, (std::vector<int>{0}));
+  // Its place unseen (or still occupied): a look-alike elsewhere is another object.
+  EXPECT_EQ(Resolve({moved}, beliefs, {false}, ResolverParams{}).belief_of, (std::vector<int>{-1}));
+}
+
+TEST(Resolve, IdenticalLookingObjectsFarApartAreNotMerged) {
+  const std::vector<ObjectBelief> beliefs = {Remembered("a", Mug({0, 0, 0.8})), Remembered("b", Mug({1.2, 0, 0.8}))};
+  // Both seen: each keeps its own identity, never both the same one.
+  EXPECT_EQ(Resolve({Mug({1.19, 0.01, 0.8}), Mug({0.01, 0, 0.8})}, beliefs, {false, false}, ResolverParams{}).belief_of,
+            (std::vector<int>{1, 0}));
+  // Only b's look-alike seen far from a, with a's place not seen: not a.
+  const std::vector<ObjectBelief> only_a = {beliefs[0]};
+  EXPECT_EQ(Resolve({Mug({1.2, 0, 0.8})}, only_a, {false}, ResolverParams{}).belief_of, (std::vector<int>{-1}));
+}
+
+TEST(Resolve, TheAssignmentIsGlobal) {
+  // o0 is nearest a, but o1 can only be a: the frame's best is o0 → b, o1 → a.
+  ObjectBelief a = Remembered("a", Mug({0, 0, 0.8}));
+  ObjectBelief b = Remembered("b", Mug({0.15, 0, 0.8}));
+  const Resolution r = Resolve({Mug({0.06, 0, 0.8}), Mug({-0.12, 0, 0.8})}, {a, b}, {false, false}, ResolverParams{});
+  EXPECT_EQ(r.belief_of, (std::vector<int>{1, 0}));
+}
+
+// A camera looking along +z at a wall 2 m away; `object_mm` puts a box's
+// front at that depth in the pixels of [u0, u1) × [v0, v1).
+PointCloud WallScene(std::uint16_t object_mm, int u0, int u1, int v0, int v1, CameraIntrinsics* k_out) {
+  const CameraIntrinsics k = synth::KinectIntrinsics(320, 240);
+  Image depth(320, 240, PixelFormat::kMono16);
+  for (int v = 0; v < 240; ++v) {
+    for (int u = 0; u < 320; ++u) {
+      depth.row<std::uint16_t>(v)[u] = (u >= u0 && u < u1 && v >= v0 && v < v1) ? object_mm : 2000;
+    }
+  }
+  *k_out = k;
+  return CloudFromDepth(depth, k);
+}
+
+TEST(CheckPlace, EmptyOnlyWhenTheSensorSeesThroughThePlace) {
+  CameraIntrinsics k;
+  const PointCloud empty = WallScene(2000, 0, 0, 0, 0, &k);
+  const Pinhole camera{k.fx, k.fy, k.cx, k.cy};
+  const Eigen::Vector3d extent(0.1, 0.1, 0.1);
+  const Eigen::Isometry3d identity = Eigen::Isometry3d::Identity();
+  EXPECT_EQ(CheckPlace(empty, camera, identity, {0, 0, 1.5}, extent), PlaceView::kEmpty);
+  // The box is there (its front at 1.45 m covers pixels 140-180 × 100-140).
+  const PointCloud occupied = WallScene(1450, 140, 180, 100, 140, &k);
+  EXPECT_EQ(CheckPlace(occupied, camera, identity, {0, 0, 1.5}, extent), PlaceView::kOccupied);
+  // Something in front of the place hides it: not empty either.
+  const PointCloud hidden = WallScene(900, 100, 220, 60, 180, &k);
+  EXPECT_EQ(CheckPlace(hidden, camera, identity, {0, 0, 1.5}, extent), PlaceView::kOccupied);
+  // Behind the camera or outside the image: unknown.
+  EXPECT_EQ(CheckPlace(empty, camera, identity, {0, 0, -1.5}, extent), PlaceView::kUnknown);
+  EXPECT_EQ(CheckPlace(empty, camera, identity, {4, 0, 1.5}, extent), PlaceView::kUnknown);
+  // The pinhole estimated from the cloud itself agrees.
+  const auto estimated = EstimatePinhole(empty);
+  ASSERT_TRUE(estimated);
+  EXPECT_NEAR(estimated->fx, k.fx, 0.5);
+  EXPECT_NEAR(estimated->cx, k.cx, 0.5);
+  EXPECT_NEAR(estimated->cy, k.cy, 0.5);
+}
+
+// One frame of the wall scene with, optionally, the box and its hypothesis.
+Cas WallFrame(bool with_box, const Eigen::Isometry3d& camera_to_world, std::int64_t stamp) {
+  CameraIntrinsics k;
+  Cas cas;
+  cas.cloud() = with_box ? WallScene(1450, 140, 180, 100, 140, &k) : WallScene(2000, 0, 0, 0, 0, &k);
+  cas.intrinsics() = k;
+  cas.camera_to_world() = camera_to_world;
+  cas.set_stamp_ns(stamp);
+  cas.set_frame_id("f" + std::to_string(stamp));
+  if (with_box) {
+    std::vector<int> indices;
+    for (int v = 100; v < 140; ++v) {
+      for (int u = 140; u < 180; ++u) indices.push_back(v * 320 + u);
+    }
+    Hypothesis& h = cas.AddHypothesis(std::move(indices), Roi{140, 100, 40, 40});
+    OrientedBox box;
+    box.position = Eigen::Vector3f(0, 0, 1.5);
+    box.centroid = box.position;
+    box.extent = Eigen::Vector3f(0.1, 0.1, 0.1);
+    cas.Annotate(h, box);
+  }
+  return cas;
+}
+
+std::string IdentityOf(const Cas& cas) {
+  const auto* id = cas.hypotheses().at(0).Find<ObjectIdentity>();
+  return id ? id->object_id : "";
+}
+
+std::map<std::string, std::string> States(PerceptualMemory& memory) {
+  std::map<std::string, std::string> out;
+  for (const auto& o : memory.ListObjects()) out[o.id] = o.state;
+  return out;
+}
+
+TEST(IdentityResolution, GoneOnlyWhenItsPlaceWasVisibleAndTheMemoryContinuesAfterARestart) {
+  const std::string db = test::TempDir("identity_memory") + "/mem.db";
+  const std::string params = "{memory: 'sqlite:" + db + "'}";
+  const Eigen::Isometry3d looking = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d away = Eigen::Isometry3d::Identity();
+  away.rotate(Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitY()));  // the place is behind the camera
+  std::string id;
+  {
+    testing::AnnotatorRunner runner("IdentityResolution", params);
+    Cas first = WallFrame(true, looking, 1);
+    ASSERT_TRUE(runner.Process(first).ok());
+    id = IdentityOf(first);
+    ASSERT_FALSE(id.empty());
+    Cas second = WallFrame(true, looking, 2);
+    ASSERT_TRUE(runner.Process(second).ok());
+    EXPECT_EQ(IdentityOf(second), id);  // a static scene keeps its identity
+    EXPECT_GT(second.hypotheses()[0].annotations().back().confidence, 0.9f);
+
+    Cas turned = WallFrame(false, away, 3);  // not seen, and its place not visible
+    ASSERT_TRUE(runner.Process(turned).ok());
+    auto memory = OpenMemory(db);
+    EXPECT_EQ(States(*memory), (std::map<std::string, std::string>{{id, "occluded"}}));
+    Cas taken = WallFrame(false, looking, 4);  // its place visible, and empty
+    ASSERT_TRUE(runner.Process(taken).ok());
+    EXPECT_EQ(States(*memory), (std::map<std::string, std::string>{{id, "gone"}}));
+  }
+  // A new run with the same memory: the object put back is the same object.
+  testing::AnnotatorRunner again("IdentityResolution", params);
+  Cas back = WallFrame(true, looking, 5);
+  ASSERT_TRUE(again.Process(back).ok());
+  EXPECT_EQ(IdentityOf(back), id);
+  const auto objects = OpenMemory(db)->ListObjects();
+  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(objects[0].state, "present");
+  EXPECT_EQ(objects[0].first_seen_ns, 1);
+  EXPECT_EQ(objects[0].last_seen_ns, 5);
+  ObjectBelief belief;
+  DecodeFeatures(objects[0].document.data(), objects[0].document.size(), belief);
+  EXPECT_EQ(belief.sightings, 3);
+  EXPECT_EQ(belief.recent_frames, (std::vector<std::string>{"f1", "f2", "f5"}));
+  EXPECT_NEAR(belief.position.z(), 1.5, 1e-6);
+}
+
+TEST(IdentityResolution, ABadMemoryIsANamedError) {
+  testing::AnnotatorRunner runner("IdentityResolution", "{memory: 'sqlite:/nonexistent-dir/x.db'}");
+  Cas cas = WallFrame(true, Eigen::Isometry3d::Identity(), 1);
+  const Status status = runner.Process(cas);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("parameter memory: /nonexistent-dir/x.db"), std::string::npos) << status.message();
+}
+
+// The shipped pipeline over a generated sequence: an orbiting camera, a
+// static table. Every object keeps one identity; no identity holds two.
+TEST(IdentityResolution, AStaticSceneSeenFromAMovingCameraKeepsEveryIdentity) {
+  Registry registry;
+  registry.LoadDefaultPlugins();
+  const auto config = LoadPipeline(test::SourceDir() + "/pipelines/tabletop.yaml", registry,
+                                   {"planes.min_inliers=500", "clusters.min_points=30", "flat_objects.min_points=30"});
+  Engine engine(config, registry);
+  synth::SequenceOptions options;
+  options.width = 320;
+  options.height = 240;
+  options.frames = 10;
+  options.initial_objects = 5;
+  options.event_every = 0;
+  options.orbit = 0.8;
+  const synth::Sequence sequence = synth::RandomSequence(11, options);
+  std::map<std::string, std::set<std::string>> identities_of_truth, truths_of_identity;
+  for (std::size_t f = 0; f < sequence.frames.size(); ++f) {
+    synth::RenderedFrame frame = synth::Render(sequence.frames[f]);
+    Cas cas;
+    cas.cloud() = frame.cloud;
+    cas.camera_to_world() = frame.spec.camera_to_world;
+    cas.set_frame_index(f);
+    engine.Process(cas);
+    for (const auto& h : cas.hypotheses()) {
+      const auto* id = h.Find<ObjectIdentity>();
+      const auto label = synth::MajorityLabelOf(frame.labels, h.indices());
+      if (!id || label.label < synth::kFirstObjectLabel) continue;
+      const std::string truth = frame.spec.objects.at(label.label - synth::kFirstObjectLabel).id;
+      identities_of_truth[truth].insert(id->object_id);
+      truths_of_identity[id->object_id].insert(truth);
+    }
+  }
+  EXPECT_GE(identities_of_truth.size(), 4u);
+  for (const auto& [truth, ids] : identities_of_truth) EXPECT_EQ(ids.size(), 1u) << truth;
+  for (const auto& [id, truths] : truths_of_identity) EXPECT_EQ(truths.size(), 1u) << id;
+}
+
+}  // namespace
+}  // namespace percas::identity
