@@ -23,3 +23,11 @@ target_compile_options(percas_bench_memory_cost PRIVATE ${PERCAS_WARNINGS})
 add_dependencies(percas_bench_memory_cost normal_estimator plane_annotator cluster_extractor color_annotator
                  geometry_annotator primitive_shape_annotator sac_model_annotator shape_annotator
                  flat_object_annotator feature_annotator global_feature_annotator)
+
+add_executable(percas_bench_identity identity_bench.cc)
+target_link_libraries(percas_bench_identity PRIVATE percas percas_synth identity_resolution_algorithm CLI11::CLI11)
+target_compile_definitions(percas_bench_identity PRIVATE PERCAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(percas_bench_identity PRIVATE ${PERCAS_WARNINGS})
+add_dependencies(percas_bench_identity normal_estimator plane_annotator cluster_extractor color_annotator
+                 geometry_annotator primitive_shape_annotator sac_model_annotator shape_annotator
+                 flat_object_annotator feature_annotator global_feature_annotator identity_resolution)

@@ -49,6 +49,14 @@ class IdentityResolution final : public Annotator {
                "appearance distance within which an object away from its place, whose place was seen empty, "
                "keeps its identity")
         .Range(0, 1);
+    spec.Param("move_weight", &IdentityResolution::move_weight_,
+               "added to a moved match at move_scale metres and beyond (prefers short moves among look-alikes)")
+        .Range(0, 1);
+    spec.Param("move_scale", &IdentityResolution::move_scale_, "metres of a move that cost the full move_weight")
+        .Range(0.01, 100);
+    spec.Param("return_penalty", &IdentityResolution::return_penalty_,
+               "added to matching a gone object in its old place")
+        .Range(0, 10);
     spec.Param("new_object_cost", &IdentityResolution::new_object_cost_,
                "cost of explaining a hypothesis as a new object")
         .Range(0, 10);
@@ -66,6 +74,9 @@ class IdentityResolution final : public Annotator {
     params_.size_scale = size_scale_;
     params_.appearance_gate = appearance_gate_;
     params_.moved_appearance_gate = moved_appearance_gate_;
+    params_.move_weight = move_weight_;
+    params_.move_scale = move_scale_;
+    params_.return_penalty = return_penalty_;
     params_.new_object_cost = new_object_cost_;
     params_.not_seen_cost = not_seen_cost_;
     beliefs_.clear();
@@ -200,9 +211,16 @@ class IdentityResolution final : public Annotator {
     o.orientation = Eigen::Vector4d(qw.x(), qw.y(), qw.z(), qw.w());
     if (const auto* colors = h.Find<ColorLabels>()) {
       o.colors = colors->colors;
-      if (colors->hsv_histogram.dtype() == ScalarType::kFloat32) {
-        const auto* values = colors->hsv_histogram.data<float>();
-        o.color_histogram.assign(values, values + colors->hsv_histogram.element_count());
+      // Hue × saturation only: brightness changes with the viewpoint's shading.
+      const auto& hist = colors->hsv_histogram;
+      if (hist.dtype() == ScalarType::kFloat32 && hist.shape().size() == 3) {
+        const auto* values = hist.data<float>();
+        const std::size_t hues = static_cast<std::size_t>(hist.shape()[0]), sats = static_cast<std::size_t>(hist.shape()[1]),
+                          vals = static_cast<std::size_t>(hist.shape()[2]);
+        o.color_histogram.assign(hues * sats, 0.0f);
+        for (std::size_t i = 0; i < hues * sats; ++i) {
+          for (std::size_t v = 0; v < vals; ++v) o.color_histogram[i] += values[i * vals + v];
+        }
       }
     }
     for (const auto& a : h.annotations()) {
@@ -229,10 +247,13 @@ class IdentityResolution final : public Annotator {
   double color_weight_ = 0.3;
   double size_weight_ = 0.2;
   double shape_weight_ = 0.1;
-  double position_gate_ = 0.2;
-  double size_scale_ = 0.5;
-  double appearance_gate_ = 0.35;
-  double moved_appearance_gate_ = 0.15;
+  double position_gate_ = 0.12;
+  double size_scale_ = 0.75;
+  double appearance_gate_ = 0.5;
+  double moved_appearance_gate_ = 0.2;
+  double move_weight_ = 0.05;
+  double move_scale_ = 1.5;
+  double return_penalty_ = 0.25;
   double new_object_cost_ = 0.5;
   double not_seen_cost_ = 0.1;
   identity::ResolverParams params_;

@@ -20,18 +20,6 @@ double HistogramDistance(const std::vector<float>& a, const std::vector<float>& 
   return std::min(1.0, d / 2);
 }
 
-std::optional<ShapeName> VotedShape(const ObjectBelief& b) {
-  std::optional<ShapeName> best;
-  float most = 0;
-  for (std::size_t i = 0; i < b.shape_names.size() && i < b.shape_votes.size(); ++i) {
-    if (b.shape_votes[i] > most) {
-      most = b.shape_votes[i];
-      best = b.shape_names[i];
-    }
-  }
-  return best;
-}
-
 }  // namespace
 
 double AppearanceDistance(const Observation& o, const ObjectBelief& b, const ResolverParams& params) {
@@ -46,9 +34,15 @@ double AppearanceDistance(const Observation& o, const ObjectBelief& b, const Res
     sum += params.size_weight * std::min(1.0, relative / 3 / params.size_scale);
     weights += params.size_weight;
   }
-  const auto voted = VotedShape(b);
-  if (o.shape && voted) {
-    sum += params.shape_weight * (*o.shape == *voted ? 0.0 : 1.0);
+  // Shape classes from partial views disagree now and then: the distance is
+  // the share of the belief's votes for other classes.
+  float votes = 0, agreeing = 0;
+  for (std::size_t i = 0; i < b.shape_names.size() && i < b.shape_votes.size(); ++i) {
+    votes += b.shape_votes[i];
+    if (o.shape && b.shape_names[i] == *o.shape) agreeing += b.shape_votes[i];
+  }
+  if (o.shape && votes > 0) {
+    sum += params.shape_weight * (1.0 - agreeing / votes);
     weights += params.shape_weight;
   }
   return weights > 0 ? sum / weights : 1.0;
@@ -60,12 +54,18 @@ double MatchCost(const Observation& o, const ObjectBelief& b, bool place_empty, 
   const double distance = (o.position - b.position).norm();
   const double appearance_share = 1 - params.position_weight;
   if (distance <= params.position_gate) {
-    return appearance_share * appearance + params.position_weight * distance / params.position_gate;
+    // A gone object showing up in its old place again is less likely than
+    // a look-alike moved there while its own place was seen empty.
+    return appearance_share * appearance + params.position_weight * distance / params.position_gate +
+           (b.state == ObjectState::kGone ? params.return_penalty : 0.0);
   }
-  // Away from its place: the same object only if that place is known to be
-  // empty (or it was already gone) and it looks the same.
-  if ((place_empty || b.state == ObjectState::kGone) && appearance <= params.moved_appearance_gate) {
-    return appearance_share * appearance + params.position_weight;
+  // Away from its place: the same object only if that place was seen empty
+  // this very frame, and it looks the same; a short move beats a long one
+  // among look-alikes. An object gone earlier that shows up elsewhere is
+  // not assumed to be the same one (a look-alike may have been added).
+  if (place_empty && appearance <= params.moved_appearance_gate) {
+    return appearance_share * appearance + params.position_weight +
+           params.move_weight * std::min(1.0, distance / params.move_scale);
   }
   return kForbidden;
 }

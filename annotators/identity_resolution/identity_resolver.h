@@ -16,7 +16,7 @@ struct Observation {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // box centre
   Eigen::Vector3d extent = Eigen::Vector3d::Zero();    // larger horizontal, smaller horizontal, height
   Eigen::Vector4d orientation = Eigen::Vector4d(0, 0, 0, 1);
-  std::vector<float> color_histogram;                  // normalised; empty: unknown
+  std::vector<float> color_histogram;                  // hue × saturation, normalised; empty: unknown
   std::vector<ColorName> colors;
   std::optional<ShapeName> shape;
   float shape_confidence = 0;
@@ -30,15 +30,21 @@ struct ResolverParams {
   double shape_weight = 0.1;
   // An object within this distance of its last position counts as in place;
   // the position distance is normalised by it.
-  double position_gate = 0.2;
+  double position_gate = 0.12;
   // Relative size difference (mean over the three sides) that costs the full size distance.
-  double size_scale = 0.5;
+  double size_scale = 0.75;
   // Appearance (colour, size, shape) distance above which two views are
   // never the same object; and the stricter one for an object seen away
   // from its last place, which is allowed only when that place was seen
-  // empty this frame or the object is gone.
-  double appearance_gate = 0.35;
-  double moved_appearance_gate = 0.15;
+  // empty this frame.
+  double appearance_gate = 0.5;
+  double moved_appearance_gate = 0.2;
+  // A moved match also pays up to move_weight for the distance moved (full
+  // at move_scale metres).
+  double move_weight = 0.05;
+  // Added to matching a gone object in its old place.
+  double return_penalty = 0.25;
+  double move_scale = 1.5;
   // Explicit costs of the alternatives to a match: the hypothesis is a new
   // object; the remembered object was not seen this frame. A match costing
   // more than their sum is never taken.

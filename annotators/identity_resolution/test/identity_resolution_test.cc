@@ -252,5 +252,29 @@ TEST(IdentityResolution, AStaticSceneSeenFromAMovingCameraKeepsEveryIdentity) {
   for (const auto& [id, truths] : truths_of_identity) EXPECT_EQ(truths.size(), 1u) << id;
 }
 
+// What a user runs: a generated sequence through `percas run --memory`,
+// identities in the JSON output, the objects and their states listed.
+TEST(IdentityResolution, PercasRunWritesIdentitiesAndTheMemoryListsTheObjects) {
+  const std::string dir = test::TempDir("identity_cli");
+  ASSERT_EQ(test::RunTool("percas", {"synth", "--sequence", "--out", dir + "/seq", "-n", "6", "--width", "320",
+                                     "--height", "240", "--min-objects", "4", "--event-every", "3", "--seed", "5"})
+                .exit_code,
+            0);
+  const auto run = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/tabletop_rgbd.yaml", "--input",
+                                            dir + "/seq/rgbd", "--memory", "sqlite:" + dir + "/mem.db", "-q", "--set",
+                                            "planes.min_inliers=500", "--set", "clusters.min_points=30", "-o",
+                                            dir + "/out.jsonl"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::string json = test::ReadTextFile(dir + "/out.jsonl");
+  EXPECT_NE(json.find("\"identity\":\"obj-"), std::string::npos) << json.substr(0, 500);
+  EXPECT_EQ(json.find("\"identity\":null"), std::string::npos);
+  const auto listed = test::RunTool("percas", {"memory", "ls", "--objects", dir + "/mem.db"});
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  EXPECT_NE(listed.out.find("present"), std::string::npos) << listed.out;
+  const auto objects = OpenMemory(dir + "/mem.db")->ListObjects();
+  EXPECT_GE(objects.size(), 3u);
+  EXPECT_LE(objects.size(), 8u);
+}
+
 }  // namespace
 }  // namespace percas::identity
