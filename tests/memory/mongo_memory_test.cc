@@ -20,19 +20,8 @@
 namespace percas {
 namespace {
 
-// A database of its own for each test, on the server the test run started.
-std::string TestDatabaseUri(const std::string& name) {
-  const char* base = std::getenv("PERCAS_TEST_MONGODB_URI");
-  if (!base || !*base) return "";
-  std::string uri = base;
-  const auto slash = uri.find('/', uri.find("://") + 3);
-  std::mt19937_64 rng(std::random_device{}());
-  const std::string db = "percas_" + name + "_" + std::to_string(rng() % 1000000000);
-  return (slash == std::string::npos ? uri : uri.substr(0, slash)) + "/" + db;
-}
-
 #define PERCAS_REQUIRE_MONGODB(var, name)                                                        \
-  const std::string var = TestDatabaseUri(name);                                                 \
+  const std::string var = test::TestDatabaseUri(name);                                                 \
   if (var.empty()) GTEST_SKIP() << "PERCAS_TEST_MONGODB_URI is not set (scripts/test.sh starts " \
                                    "a CongoDB server and sets it)"
 
@@ -137,7 +126,7 @@ TEST(MongoMemory, ReplayLayersAndExportImportBetweenStores) {
   ASSERT_EQ(test::RunTool("percas", {"memory", "export", uri, dir + "/from_mongo"}).exit_code, 0);
   ASSERT_EQ(test::RunTool("percas", {"memory", "import", dir + "/copy.db", dir + "/from_mongo"}).exit_code, 0);
   ASSERT_EQ(test::RunTool("percas", {"memory", "export", dir + "/copy.db", dir + "/from_sqlite"}).exit_code, 0);
-  const std::string second = TestDatabaseUri("replay_copy");
+  const std::string second = test::TestDatabaseUri("replay_copy");
   ASSERT_EQ(test::RunTool("percas", {"memory", "import", second, dir + "/from_sqlite"}).exit_code, 0);
   const auto sqlite = OpenMemory(dir + "/copy.db");
   const auto mongo2 = OpenMemory(second);

@@ -6,10 +6,21 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 namespace percas::test {
 namespace fs = std::filesystem;
+
+std::string TestDatabaseUri(const std::string& name) {
+  const char* base = std::getenv("PERCAS_TEST_MONGODB_URI");
+  if (!base || !*base) return "";
+  std::string uri = base;
+  const auto slash = uri.find('/', uri.find("://") + 3);
+  std::mt19937_64 rng(std::random_device{}());
+  const std::string db = "percas_" + name + "_" + std::to_string(rng() % 1000000000);
+  return (slash == std::string::npos ? uri : uri.substr(0, slash)) + "/" + db;
+}
 
 std::string TempDir(const std::string& name) {
   auto dir = fs::temp_directory_path() / ("percas_test_" + name + "_" + std::to_string(getpid()));

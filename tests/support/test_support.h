@@ -10,6 +10,9 @@ namespace percas::test {
 
 // A fresh, empty directory under the system temp dir.
 std::string TempDir(const std::string& name);
+// A database of its own on the MongoDB-compatible server the test run
+// started (PERCAS_TEST_MONGODB_URI), or "" when none was started.
+std::string TestDatabaseUri(const std::string& name);
 // The shared real-data directory, or "" when it is absent (tests then skip).
 std::string SharedData(const std::string& relative);
 std::string SourceDir();

@@ -163,9 +163,10 @@ std::map<std::string, std::string> States(PerceptualMemory& memory) {
   return out;
 }
 
-TEST(IdentityResolution, GoneOnlyWhenItsPlaceWasVisibleAndTheMemoryContinuesAfterARestart) {
-  const std::string db = test::TempDir("identity_memory") + "/mem.db";
-  const std::string params = "{memory: 'sqlite:" + db + "'}";
+// The scenario of the next two tests, against the memory at `uri`.
+void GoneOnlyWhenVisibleAndContinuedAfterARestart(const std::string& uri) {
+  const std::string params = "{memory: '" + uri + "'}";
+  const std::string& db = uri;
   const Eigen::Isometry3d looking = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d away = Eigen::Isometry3d::Identity();
   away.rotate(Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitY()));  // the place is behind the camera
@@ -204,6 +205,16 @@ TEST(IdentityResolution, GoneOnlyWhenItsPlaceWasVisibleAndTheMemoryContinuesAfte
   EXPECT_EQ(belief.sightings, 3);
   EXPECT_EQ(belief.recent_frames, (std::vector<std::string>{"f1", "f2", "f5"}));
   EXPECT_NEAR(belief.position.z(), 1.5, 1e-6);
+}
+
+TEST(IdentityResolution, GoneOnlyWhenItsPlaceWasVisibleAndTheMemoryContinuesAfterARestart) {
+  GoneOnlyWhenVisibleAndContinuedAfterARestart("sqlite:" + test::TempDir("identity_memory") + "/mem.db");
+}
+
+TEST(IdentityResolution, TheBeliefStateLivesInAMongoDbToo) {
+  const std::string uri = test::TestDatabaseUri("identity");
+  if (uri.empty()) GTEST_SKIP() << "PERCAS_TEST_MONGODB_URI is not set (scripts/test.sh starts a server and sets it)";
+  GoneOnlyWhenVisibleAndContinuedAfterARestart(uri);
 }
 
 TEST(IdentityResolution, ABadMemoryIsANamedError) {
