@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 #include <map>
+#include <thread>
 
 #include "bson_features.h"
 #include "percas/error.h"
@@ -109,15 +110,18 @@ SqliteMemory::SqliteMemory(const std::string& path)
   sqlite3_busy_timeout(db_, 5000);
   try {
     // The first read tells a foreign or damaged file from ours.
-    std::int64_t tables = 0;
-    bool has_meta = false;
-    {
+    const auto list_tables = [&](bool& has_meta) {
+      std::int64_t tables = 0;
+      has_meta = false;
       Statement list(db_, "SELECT name FROM sqlite_master WHERE type = 'table'", path_);
       while (list.Step()) {
         ++tables;
         has_meta |= list.Text(0) == "percas_meta";
       }
-    }
+      return tables;
+    };
+    bool has_meta = false;
+    std::int64_t tables = list_tables(has_meta);
     if (tables > 0 && !has_meta) {
       throw IoError(path + ": a SQLite database, but not a percas memory (it has no percas_meta table); "
                            "refusing to change it");
@@ -126,10 +130,24 @@ SqliteMemory::SqliteMemory(const std::string& path)
       // Scenes are megabytes of blobs: 64 kB pages write them in a sixteenth
       // of the page operations (measured: 41 → 13 ms CPU for a 10 MB scene).
       Exec("PRAGMA page_size = 65536");
-      Exec("PRAGMA journal_mode = WAL");
-      Exec(std::string("BEGIN; ") + kSchema + "INSERT INTO percas_meta VALUES ('format', '" + kFormat +
-           "'), ('schema_version', '" + std::to_string(kSchemaVersion) + "'); COMMIT;");
-    } else {
+      ExecWhileBusy("PRAGMA journal_mode = WAL");
+      // Processes opening a new file at once (a run, its identity step, a
+      // `percas memory` reader) serialise here; later ones find the tables.
+      ExecWhileBusy("BEGIN IMMEDIATE");
+      try {
+        tables = list_tables(has_meta);
+        if (tables == 0) {
+          Exec(std::string(kSchema) + "INSERT INTO percas_meta VALUES ('format', '" + kFormat +
+               "'), ('schema_version', '" + std::to_string(kSchemaVersion) + "');");
+          has_meta = true;
+        }
+        Exec("COMMIT");
+      } catch (...) {
+        sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+        throw;
+      }
+    }
+    {
       Statement meta(db_, "SELECT key, value FROM percas_meta", path_);
       std::map<std::string, std::string> values;
       while (meta.Step()) values[meta.Text(0)] = meta.Text(1);
@@ -140,8 +158,8 @@ SqliteMemory::SqliteMemory(const std::string& path)
         throw IoError(path + ": schema version " + values["schema_version"] + "; this percas reads version " +
                       std::to_string(kSchemaVersion));
       }
-      Exec("PRAGMA journal_mode = WAL");
     }
+    ExecWhileBusy("PRAGMA journal_mode = WAL");
     // WAL with synchronous NORMAL: a committed frame survives a crash of
     // the process (kill -9); only an OS crash or power loss can lose the
     // last commits, and never corrupts earlier ones.
@@ -156,6 +174,20 @@ SqliteMemory::SqliteMemory(const std::string& path)
 
 SqliteMemory::~SqliteMemory() {
   if (db_) sqlite3_close(db_);
+}
+
+void SqliteMemory::ExecWhileBusy(const std::string& sql) {
+  // Lock upgrades and journal-mode changes can fail at once with BUSY
+  // (SQLite skips the busy handler where waiting could deadlock): retry
+  // for as long as the busy timeout.
+  for (int attempt = 0;; ++attempt) {
+    const int rc = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, nullptr);
+    if (rc == SQLITE_OK) return;
+    if ((rc != SQLITE_BUSY && rc != SQLITE_LOCKED) || attempt >= 500) {
+      throw IoError(path_ + ": " + sqlite3_errmsg(db_) + " (" + sql + ")");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
 }
 
 void SqliteMemory::Exec(const std::string& sql) {

@@ -30,6 +30,7 @@ class SqliteMemory final : public PerceptualMemory {
 
  private:
   void Exec(const std::string& sql);
+  void ExecWhileBusy(const std::string& sql);
 
   std::string path_;
   std::string uri_;

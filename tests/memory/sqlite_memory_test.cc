@@ -141,6 +141,39 @@ TEST(SqliteMemory, ForeignTruncatedAndNonDatabaseFilesAreClearErrorsAndLeftUntou
   EXPECT_NE(ErrorOpening(dir + "/absent/mem.db").find("cannot open the memory"), std::string::npos);
 }
 
+// A run, its identity step and a reader may all open a new file at once:
+// they serialise on the schema's creation instead of failing with "locked".
+TEST(SqliteMemory, ProcessesOpeningANewFileAtOnceAllSucceed) {
+  for (int round = 0; round < 5; ++round) {
+    const std::string db = test::TempDir("sqlite_race") + "/mem.db";
+    std::vector<pid_t> children;
+    for (int k = 0; k < 4; ++k) {
+      const pid_t child = fork();
+      ASSERT_GE(child, 0);
+      if (child == 0) {
+        try {
+          auto memory = OpenMemory(db);
+          StoredObject object;
+          object.id = "obj-" + std::to_string(k);
+          object.state = "present";
+          memory->PutObject(object);
+          _exit(memory->Stats().objects >= 1 ? 0 : 2);
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "open %d: %s\n", k, e.what());
+          _exit(1);
+        }
+      }
+      children.push_back(child);
+    }
+    for (pid_t child : children) {
+      int status = 0;
+      waitpid(child, &status, 0);
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "round " << round;
+    }
+    EXPECT_EQ(OpenMemory(db)->Stats().objects, 4);
+  }
+}
+
 // A run killed with SIGKILL while it stores frames loses at most the frame
 // in flight: the file passes SQLite's integrity check and every scene it
 // lists decodes.
