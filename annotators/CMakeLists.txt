@@ -35,6 +35,7 @@ add_subdirectory(feature_annotator)
 add_subdirectory(global_feature_annotator)
 add_subdirectory(semantic_location_annotator)
 add_subdirectory(identity_resolution)
+add_subdirectory(psorr)
 
 install(DIRECTORY ${PERCAS_PLUGIN_OUTPUT_DIRECTORY}/
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR}

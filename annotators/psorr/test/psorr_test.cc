@@ -1,0 +1,193 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "../oriented_box.h"
+#include "../primitive_decomposition.h"
+
+namespace percas::psorr {
+namespace {
+
+struct OrientedPoints {
+  std::vector<Eigen::Vector3d> points, normals;
+  void Add(const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
+    points.push_back(p);
+    normals.push_back(n.normalized());
+  }
+};
+
+// Points every `step` metres on the faces of a box of `size` centred at
+// the origin, with outward normals; `faces` selects them (bit k: face k of
+// +x, -x, +y, -y, +z, -z).
+OrientedPoints BoxSurface(const Eigen::Vector3d& size, double step, int faces = 0x3f) {
+  OrientedPoints out;
+  const Eigen::Vector3d h = size / 2;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int sign = 0; sign < 2; ++sign) {
+      if (!(faces & (1 << (2 * axis + sign)))) continue;
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      n[axis] = sign == 0 ? 1 : -1;
+      // Inset by half a step so that edges belong to one face.
+      for (double a = -h[u] + step / 2; a < h[u]; a += step) {
+        for (double b = -h[v] + step / 2; b < h[v]; b += step) {
+          Eigen::Vector3d p;
+          p[axis] = n[axis] * h[axis];
+          p[u] = a;
+          p[v] = b;
+          out.Add(p, n);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector3d> SortedNormals(const PrimitiveGraph& g) {
+  std::vector<Eigen::Vector3d> normals;
+  for (const auto& p : g.primitives) normals.push_back(p.normal);
+  std::sort(normals.begin(), normals.end(), [](const auto& a, const auto& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  });
+  return normals;
+}
+
+TEST(Decompose, ABoxGivesSixPlanesWithItsFaceNormals) {
+  const OrientedPoints box = BoxSurface({0.2, 0.12, 0.3}, 0.005);
+  const PrimitiveGraph g = Decompose(box.points, box.normals);
+  ASSERT_EQ(g.primitives.size(), 6u);
+  std::vector<Eigen::Vector3d> expected = {{-1, 0, 0}, {0, -1, 0}, {0, 0, -1}, {0, 0, 1}, {0, 1, 0}, {1, 0, 0}};
+  const auto normals = SortedNormals(g);
+  for (std::size_t k = 0; k < 6; ++k) {
+    EXPECT_GT(normals[k].dot(expected[k]), std::cos(2.0 * 3.14159265 / 180)) << k << ": " << normals[k].transpose();
+  }
+  std::size_t explained = 0;
+  for (const auto& p : g.primitives) {
+    EXPECT_EQ(p.kind, PrimitiveKind::kPlane);
+    explained += p.inliers.size();
+  }
+  EXPECT_GE(explained, box.points.size() * 97 / 100);
+  // Each face touches four others: 12 edges, one per box edge.
+  EXPECT_EQ(g.adjacency.size(), 12u);
+}
+
+TEST(Decompose, ABoxSeenFromOneSideGivesThreePlanes) {
+  const OrientedPoints seen = BoxSurface({0.2, 0.12, 0.3}, 0.005, 0b010101);  // +x, +y, +z
+  const PrimitiveGraph g = Decompose(seen.points, seen.normals);
+  ASSERT_EQ(g.primitives.size(), 3u);
+  const auto normals = SortedNormals(g);
+  EXPECT_GT(normals[0].z(), 0.999);
+  EXPECT_GT(normals[1].y(), 0.999);
+  EXPECT_GT(normals[2].x(), 0.999);
+  // The +z face's box: 0.2 × 0.12, flat, at z = 0.15.
+  for (const auto& p : g.primitives) {
+    if (p.normal.z() < 0.9) continue;
+    std::vector<double> sides = {2 * p.box.half_extent[0], 2 * p.box.half_extent[1]};
+    std::sort(sides.begin(), sides.end());
+    EXPECT_NEAR(sides[0], 0.115, 0.006);
+    EXPECT_NEAR(sides[1], 0.195, 0.006);
+    EXPECT_NEAR(p.box.center.z(), 0.15, 1e-6);
+  }
+}
+
+TEST(Decompose, ACylindersAxisAndRadiusAreRecovered) {
+  OrientedPoints cylinder;
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.2, -0.1, 1).normalized();
+  const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u), base(0.3, 0.1, 0.9);
+  const double r = 0.04;
+  for (double t = 0; t < 0.15; t += 0.004) {
+    for (double a = 0; a < 2 * 3.14159265358979; a += 0.1) {
+      const Eigen::Vector3d radial = std::cos(a) * u + std::sin(a) * v;
+      cylinder.Add(base + t * axis + r * radial, radial);
+    }
+  }
+  const PrimitiveGraph g = Decompose(cylinder.points, cylinder.normals);
+  ASSERT_GE(g.primitives.size(), 1u);
+  const Primitive& p = g.primitives.front();
+  ASSERT_EQ(p.kind, PrimitiveKind::kCylinder);
+  EXPECT_GT(std::abs(p.axis.dot(axis)), std::cos(3.0 * 3.14159265 / 180));
+  EXPECT_NEAR(p.radius, r, 0.003);
+  EXPECT_GE(p.inliers.size(), cylinder.points.size() * 9 / 10);
+  EXPECT_NEAR(2 * p.box.half_extent.z(), 0.148, 0.006);
+}
+
+TEST(Decompose, MdlMergingJoinsTwoHalvesOfOnePlane) {
+  // One plane with a 5 cm gap down its middle: two patches, one model.
+  OrientedPoints halves;
+  for (double x = -0.2; x <= 0.2; x += 0.005) {
+    if (std::abs(x) < 0.025) continue;
+    for (double y = -0.1; y <= 0.1; y += 0.005) halves.Add({x, y, 0.8}, {0, 0, 1});
+  }
+  DecomposeOptions no_merge;
+  no_merge.merge = false;
+  EXPECT_EQ(Decompose(halves.points, halves.normals, no_merge).primitives.size(), 2u);
+  const PrimitiveGraph merged = Decompose(halves.points, halves.normals);
+  ASSERT_EQ(merged.primitives.size(), 1u);
+  EXPECT_EQ(merged.primitives[0].inliers.size(), halves.points.size());
+  EXPECT_NEAR(std::abs(merged.primitives[0].d), 0.8, 1e-9);
+  // Two parallel planes 3 cm apart are not one plane.
+  OrientedPoints steps = halves;
+  for (auto& p : steps.points) {
+    if (p.x() > 0) p.z() += 0.03;
+  }
+  EXPECT_EQ(Decompose(steps.points, steps.normals).primitives.size(), 2u);
+}
+
+OrientedBox3 AxisAligned(const Eigen::Vector3d& center, const Eigen::Vector3d& size) {
+  OrientedBox3 b;
+  b.center = center;
+  b.half_extent = size / 2;
+  return b;
+}
+
+TEST(IntersectionVolume, KnownBoxesAreExact) {
+  const OrientedBox3 unit = AxisAligned({0, 0, 0}, {1, 1, 1});
+  EXPECT_NEAR(IntersectionVolume(unit, AxisAligned({0.5, 0, 0}, {1, 1, 1})), 0.5, 1e-12);
+  EXPECT_NEAR(IntersectionVolume(unit, AxisAligned({0.5, 0.5, 0.5}, {1, 1, 1})), 0.125, 1e-12);
+  EXPECT_EQ(IntersectionVolume(unit, AxisAligned({2, 0, 0}, {1, 1, 1})), 0.0);
+  EXPECT_NEAR(IntersectionVolume(unit, AxisAligned({0.1, 0, 0}, {0.2, 0.3, 0.4})), 0.024, 1e-12);  // contained
+  // Turned by 45° about z: a regular octagon of area 2(√2 − 1), 1 high.
+  OrientedBox3 turned = unit;
+  turned.axes = Eigen::AngleAxisd(3.14159265358979323846 / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  EXPECT_NEAR(IntersectionVolume(unit, turned), 2 * (std::sqrt(2.0) - 1), 1e-12);
+  EXPECT_NEAR(IntersectionVolume(turned, unit), 2 * (std::sqrt(2.0) - 1), 1e-12);
+  EXPECT_NEAR(IntersectionVolume(turned, turned), 1.0, 1e-12);
+}
+
+// Random boxes: the clipped volume is symmetric and agrees with counting
+// grid points inside both.
+TEST(IntersectionVolume, AgreesWithCountingForTurnedBoxes) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uni(-1, 1);
+  for (int trial = 0; trial < 10; ++trial) {
+    OrientedBox3 a, b;
+    for (OrientedBox3* box : {&a, &b}) {
+      box->center = 0.15 * Eigen::Vector3d(uni(rng), uni(rng), uni(rng));
+      box->half_extent = Eigen::Vector3d(0.1 + 0.1 * std::abs(uni(rng)), 0.1 + 0.1 * std::abs(uni(rng)), 0.1 + 0.1 * std::abs(uni(rng)));
+      box->axes = Eigen::Quaterniond(uni(rng), uni(rng), uni(rng), uni(rng)).normalized().toRotationMatrix();
+    }
+    const auto inside = [](const OrientedBox3& box, const Eigen::Vector3d& p) {
+      return ((box.axes.transpose() * (p - box.center)).cwiseAbs() - box.half_extent).maxCoeff() <= 0;
+    };
+    const double step = 0.006;
+    double counted = 0;
+    for (double x = -0.5; x < 0.5; x += step) {
+      for (double y = -0.5; y < 0.5; y += step) {
+        for (double z = -0.5; z < 0.5; z += step) {
+          const Eigen::Vector3d p(x, y, z);
+          counted += inside(a, p) && inside(b, p);
+        }
+      }
+    }
+    counted *= step * step * step;
+    const double clipped = IntersectionVolume(a, b);
+    EXPECT_NEAR(clipped, IntersectionVolume(b, a), 1e-12);
+    EXPECT_NEAR(clipped, counted, 0.03 * std::max(counted, 1e-3)) << trial;
+  }
+}
+
+}  // namespace
+}  // namespace percas::psorr
