@@ -7,6 +7,7 @@
 
 #include "../oriented_box.h"
 #include "../primitive_decomposition.h"
+#include "../recognition.h"
 
 namespace percas::psorr {
 namespace {
@@ -187,6 +188,55 @@ TEST(IntersectionVolume, AgreesWithCountingForTurnedBoxes) {
     EXPECT_NEAR(clipped, IntersectionVolume(b, a), 1e-12);
     EXPECT_NEAR(clipped, counted, 0.03 * std::max(counted, 1e-3)) << trial;
   }
+}
+
+OrientedPoints Moved(const OrientedPoints& in, const Eigen::Isometry3d& pose) {
+  OrientedPoints out;
+  for (std::size_t i = 0; i < in.points.size(); ++i) out.Add(pose * in.points[i], pose.linear() * in.normals[i]);
+  return out;
+}
+
+// Largest distance from a corner of the box moved by `a` to the nearest
+// corner of it moved by `b`: 0 for poses equal up to the box's symmetries.
+double CornerError(const Eigen::Vector3d& size, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  OrientedBox3 box;
+  box.half_extent = size / 2;
+  double worst = 0;
+  for (const auto& ca : box.Corners()) {
+    double nearest = 1e9;
+    for (const auto& cb : box.Corners()) nearest = std::min(nearest, (a * ca - b * cb).norm());
+    worst = std::max(worst, nearest);
+  }
+  return worst;
+}
+
+TEST(Recognize, AKnownModelIsFoundAtItsPoseFromAPartialView) {
+  const Eigen::Vector3d size(0.2, 0.12, 0.3), other_size(0.1, 0.1, 0.1);
+  ModelLibrary library;
+  const OrientedPoints model = BoxSurface(size, 0.005);
+  const OrientedPoints cube = BoxSurface(other_size, 0.005);
+  library.Add("cube", cube.points, cube.normals);
+  library.Add("box", model.points, model.normals);
+  ASSERT_EQ(library.models()[1].graph.primitives.size(), 6u);
+  EXPECT_GT(library.pair_count(), 10000u);
+
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.rotate(Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, 0.5).normalized()));
+  truth.translation() = Eigen::Vector3d(0.1, -0.2, 0.9);
+  // Three faces, as a camera sees a box, from a denser scan than the model's.
+  const OrientedPoints seen = Moved(BoxSurface(size, 0.004, 0b010101), truth);
+  const PrimitiveGraph scene = Decompose(seen.points, seen.normals);
+  ASSERT_EQ(scene.primitives.size(), 3u);
+  RecognitionStats stats;
+  const auto found = Recognize(scene, library, &stats);
+  ASSERT_GE(found.size(), 1u);
+  EXPECT_EQ(found[0].name, "box");
+  EXPECT_GT(found[0].score, 0.3);
+  EXPECT_LT(CornerError(size, found[0].pose, truth), 0.005);
+  EXPECT_GT(stats.hypotheses, 0u);
+  // A pose equal up to symmetry is a rotation by 0 or 180° about a box axis.
+  const Eigen::Matrix3d relative = truth.linear().transpose() * found[0].pose.linear();
+  EXPECT_NEAR(std::abs(relative.trace()), relative.trace() > 2 ? 3.0 : 1.0, 0.01);
 }
 
 }  // namespace

@@ -1,0 +1,208 @@
+#include "recognition.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+
+namespace percas::psorr {
+
+namespace {
+
+constexpr double kRecognitionPi = 3.14159265358979323846;
+
+double Angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
+}
+
+// Planes' boxes get a minimum thickness: a face sampled without noise has none.
+OrientedBox3 Thick(OrientedBox3 box, const Primitive& p, double thickness) {
+  if (p.kind == PrimitiveKind::kPlane) box.half_extent.z() = std::max(box.half_extent.z(), thickness / 2);
+  return box;
+}
+
+OrientedBox3 Moved(const OrientedBox3& box, const Eigen::Isometry3d& pose) {
+  OrientedBox3 out = box;
+  out.center = pose * box.center;
+  out.axes = pose.linear() * box.axes;
+  return out;
+}
+
+Eigen::Vector3d Centroid(const Primitive& p) { return p.box.center; }
+
+struct Hypothesis {
+  int model = -1;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  double score = 0;
+};
+
+double Verify(const ModelEntry& model, const Eigen::Isometry3d& pose, const std::vector<OrientedBox3>& scene_boxes,
+              double thickness) {
+  double overlap = 0;
+  for (const Primitive& p : model.graph.primitives) {
+    const OrientedBox3 moved = Moved(Thick(p.box, p, thickness), pose);
+    // A cheap reject: boxes whose bounding spheres do not meet.
+    const double r = moved.half_extent.norm();
+    for (const OrientedBox3& s : scene_boxes) {
+      if ((s.center - moved.center).norm() > r + s.half_extent.norm()) continue;
+      overlap += IntersectionVolume(moved, s);
+    }
+  }
+  return model.primitives_volume > 0 ? overlap / model.primitives_volume : 0;
+}
+
+// Rotation and translation from matched planes: normals aligned (Kabsch),
+// offsets fitted by least squares, anchored to the hypothesis where the
+// planes leave a direction free.
+Eigen::Isometry3d Refine(const ModelEntry& model, const PrimitiveGraph& scene, const Eigen::Isometry3d& pose,
+                         double thickness) {
+  std::vector<std::pair<const Primitive*, const Primitive*>> matches;  // (model, scene)
+  for (const Primitive& s : scene.primitives) {
+    if (s.kind != PrimitiveKind::kPlane) continue;
+    const OrientedBox3 sb = Thick(s.box, s, thickness);
+    const Primitive* best = nullptr;
+    double best_volume = 0;
+    for (const Primitive& m : model.graph.primitives) {
+      if (m.kind != PrimitiveKind::kPlane || (pose.linear() * m.normal).dot(s.normal) < std::cos(20 * kRecognitionPi / 180)) continue;
+      const double v = IntersectionVolume(Moved(Thick(m.box, m, thickness), pose), sb);
+      if (v > best_volume) best_volume = v, best = &m;
+    }
+    if (best) matches.emplace_back(best, &s);
+  }
+  if (matches.size() < 2) return pose;
+  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+  for (const auto& [m, s] : matches) h += m->normal * s->normal.transpose();
+  if (matches.size() == 2) {
+    h += matches[0].first->normal.cross(matches[1].first->normal) *
+         matches[0].second->normal.cross(matches[1].second->normal).transpose();
+  }
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d r = svd.matrixV() * svd.matrixU().transpose();
+  if (r.determinant() < 0) {
+    Eigen::Matrix3d v = svd.matrixV();
+    v.col(2) = -v.col(2);
+    r = v * svd.matrixU().transpose();
+  }
+  const double lambda = 1e-3;
+  Eigen::Matrix3d a = lambda * Eigen::Matrix3d::Identity();
+  Eigen::Vector3d b = lambda * pose.translation();
+  for (const auto& [m, s] : matches) {
+    const Eigen::Vector3d q = -m->d * m->normal;  // a point of the model plane
+    const double rhs = -s->d - s->normal.dot(r * q);
+    a += s->normal * s->normal.transpose();
+    b += s->normal * rhs;
+  }
+  Eigen::Isometry3d refined = Eigen::Isometry3d::Identity();
+  refined.linear() = r;
+  refined.translation() = a.ldlt().solve(b);
+  return refined;
+}
+
+}  // namespace
+
+std::uint64_t PairKey(const Eigen::Vector3d& pu, const Eigen::Vector3d& nu, const Eigen::Vector3d& pv,
+                      const Eigen::Vector3d& nv, const PairFeatureOptions& o) {
+  const Eigen::Vector3d d = pv - pu;
+  const double distance = d.norm();
+  if (distance < 1e-6) return 0;
+  const Eigen::Vector3d dir = d / distance;
+  const double step = o.angle_step_deg * kRecognitionPi / 180;
+  const auto bin = [](double x, double s) { return static_cast<std::uint64_t>(std::floor(x / s)) & 0xff; };
+  const std::uint64_t dist_bin = static_cast<std::uint64_t>(std::floor(distance / o.distance_step)) & 0xffff;
+  return ((dist_bin << 24) | (bin(Angle(nu, nv), step) << 16) | (bin(Angle(nu, dir), step) << 8) | bin(Angle(nv, -dir), step)) + 1;
+}
+
+Eigen::Isometry3d PairFrame(const Eigen::Vector3d& pu, const Eigen::Vector3d& nu, const Eigen::Vector3d& pv) {
+  const Eigen::Vector3d x = nu.normalized();
+  Eigen::Vector3d y = (pv - pu) - (pv - pu).dot(x) * x;
+  if (y.norm() < 1e-9) y = x.unitOrthogonal();
+  y.normalize();
+  Eigen::Isometry3d f = Eigen::Isometry3d::Identity();
+  f.linear().col(0) = x;
+  f.linear().col(1) = y;
+  f.linear().col(2) = x.cross(y);
+  f.translation() = pu;
+  return f;
+}
+
+int ModelLibrary::Add(const std::string& name, const std::vector<Eigen::Vector3d>& points,
+                      const std::vector<Eigen::Vector3d>& normals) {
+  ModelEntry entry;
+  entry.name = name;
+  entry.graph = Decompose(points, normals, options_.decompose);
+  for (const Primitive& p : entry.graph.primitives) entry.primitives_volume += Thick(p.box, p, options_.box_thickness).Volume();
+  const int index = static_cast<int>(models_.size());
+  std::mt19937_64 rng(options_.seed + static_cast<std::uint64_t>(index));
+  const auto& prims = entry.graph.primitives;
+  for (const Primitive& a : prims) {
+    for (const Primitive& b : prims) {
+      if (&a == &b || a.kind != PrimitiveKind::kPlane || b.kind != PrimitiveKind::kPlane) continue;
+      std::uniform_int_distribution<std::size_t> ua(0, a.inliers.size() - 1), ub(0, b.inliers.size() - 1);
+      for (int k = 0; k < options_.pairs_per_primitive_pair; ++k) {
+        const Eigen::Vector3d& pu = points[static_cast<std::size_t>(a.inliers[ua(rng)])];
+        const Eigen::Vector3d& pv = points[static_cast<std::size_t>(b.inliers[ub(rng)])];
+        const std::uint64_t key = PairKey(pu, a.normal, pv, b.normal, options_.feature);
+        if (key == 0) continue;
+        table_[key].push_back({index, PairFrame(pu, a.normal, pv)});
+        ++pairs_;
+      }
+    }
+  }
+  models_.push_back(std::move(entry));
+  return index;
+}
+
+const std::vector<ModelPair>* ModelLibrary::Find(std::uint64_t key) const {
+  const auto it = table_.find(key);
+  return it == table_.end() ? nullptr : &it->second;
+}
+
+std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibrary& library, RecognitionStats* stats) {
+  const auto& o = library.options();
+  std::vector<OrientedBox3> scene_boxes;
+  for (const Primitive& p : scene.primitives) scene_boxes.push_back(Thick(p.box, p, o.box_thickness));
+  std::vector<Hypothesis> hypotheses;
+  std::size_t generated = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (const Primitive& u : scene.primitives) {
+    for (const Primitive& v : scene.primitives) {
+      if (&u == &v || u.kind != PrimitiveKind::kPlane || v.kind != PrimitiveKind::kPlane) continue;
+      const std::uint64_t key = PairKey(Centroid(u), u.normal, Centroid(v), v.normal, o.feature);
+      const auto* matches = key ? library.Find(key) : nullptr;
+      if (!matches) continue;
+      const Eigen::Isometry3d scene_frame = PairFrame(Centroid(u), u.normal, Centroid(v));
+      for (const ModelPair& m : *matches) {
+        ++generated;
+        Hypothesis h;
+        h.model = m.model;
+        h.pose = scene_frame * m.frame.inverse();
+        h.score = Verify(library.models()[static_cast<std::size_t>(m.model)], h.pose, scene_boxes, o.box_thickness);
+        if (h.score >= o.min_score) hypotheses.push_back(h);
+      }
+    }
+  }
+  if (stats) {
+    stats->hypotheses = generated;
+    stats->verify_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  std::sort(hypotheses.begin(), hypotheses.end(), [](const auto& a, const auto& b) { return a.score > b.score; });
+  // The best hypotheses whose model centres are apart win.
+  std::vector<Recognition> out;
+  for (const Hypothesis& h : hypotheses) {
+    const ModelEntry& model = library.models()[static_cast<std::size_t>(h.model)];
+    double radius = 0;
+    for (const Primitive& p : model.graph.primitives) radius = std::max(radius, p.box.center.norm() + p.box.half_extent.norm());
+    bool apart = true;
+    for (const Recognition& r : out) apart &= (r.pose.translation() - h.pose.translation()).norm() > radius;
+    if (!apart) continue;
+    Recognition r;
+    r.model = h.model;
+    r.name = model.name;
+    r.pose = Refine(model, scene, h.pose, o.box_thickness);
+    r.score = Verify(model, r.pose, scene_boxes, o.box_thickness);
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace percas::psorr

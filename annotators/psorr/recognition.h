@@ -1,0 +1,91 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "primitive_decomposition.h"
+
+namespace percas::psorr {
+
+// The quantisation of the point-pair feature f(u, v) = (‖pv − pu‖,
+// ∠(nu, nv), ∠(nu, pv − pu), ∠(nv, pu − pv)) that keys the hash table.
+struct PairFeatureOptions {
+  double distance_step = 0.01;   // metres per bin
+  double angle_step_deg = 10;    // degrees per bin
+};
+
+// A model: its decomposition (in model coordinates) and its name.
+struct ModelEntry {
+  std::string name;
+  PrimitiveGraph graph;
+  double primitives_volume = 0;  // sum of the primitives' box volumes
+};
+
+struct ModelPair {
+  int model = 0;
+  Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();  // F_uv: pair frame to model coordinates
+};
+
+struct RecognitionOptions {
+  PairFeatureOptions feature;
+  DecomposeOptions decompose;
+  int pairs_per_primitive_pair = 400;   // sampled model point pairs for each pair of distinct primitives
+  double box_thickness = 0.01;          // planes' boxes are at least this thick for verification
+  double min_score = 0.3;               // intersection volume / model primitives' volume
+  std::uint64_t seed = 7;
+};
+
+// A model library: models and the hash table of their oriented point
+// pairs. Model pairs are sampled from points of every pair of distinct
+// model planes, so that any two visible faces of a partial view find them.
+class ModelLibrary {
+ public:
+  explicit ModelLibrary(RecognitionOptions options = {}) : options_(std::move(options)) {}
+
+  // Decomposes a model given as oriented points (model coordinates) and adds
+  // its pairs to the table; returns the model's index.
+  int Add(const std::string& name, const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals);
+
+  const std::vector<ModelEntry>& models() const noexcept { return models_; }
+  std::size_t pair_count() const noexcept { return pairs_; }
+  const RecognitionOptions& options() const noexcept { return options_; }
+  const std::vector<ModelPair>* Find(std::uint64_t key) const;
+
+ private:
+  RecognitionOptions options_;
+  std::vector<ModelEntry> models_;
+  std::unordered_map<std::uint64_t, std::vector<ModelPair>> table_;
+  std::size_t pairs_ = 0;
+};
+
+// The hash key of an oriented point pair (0 when the pair has no stable frame).
+std::uint64_t PairKey(const Eigen::Vector3d& pu, const Eigen::Vector3d& nu, const Eigen::Vector3d& pv,
+                      const Eigen::Vector3d& nv, const PairFeatureOptions& options);
+// F_uv: origin pu, x along nu, y towards pv across nu.
+Eigen::Isometry3d PairFrame(const Eigen::Vector3d& pu, const Eigen::Vector3d& nu, const Eigen::Vector3d& pv);
+
+struct Recognition {
+  int model = -1;
+  std::string name;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // model coordinates to scene coordinates
+  double score = 0;                                         // intersection volume / model primitives' volume
+};
+
+struct RecognitionStats {
+  std::size_t hypotheses = 0;      // poses generated from hash matches
+  double verify_seconds = 0;       // time spent verifying them
+};
+
+// Recognises library models in a decomposed scene: every ordered pair of
+// scene planes (centroid + normal) is looked up; each match gives a pose
+// F_scene · F_model⁻¹, verified by intersecting the model primitives'
+// boxes, moved by the pose, with the scene primitives' boxes. The best
+// non-overlapping hypotheses above min_score win, refined by fitting the
+// matched planes.
+std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibrary& library,
+                                   RecognitionStats* stats = nullptr);
+
+}  // namespace percas::psorr
