@@ -7,7 +7,10 @@
 
 #include "../oriented_box.h"
 #include "../primitive_decomposition.h"
+#include "../model_io.h"
 #include "../recognition.h"
+#include "percas/error.h"
+#include "support/test_support.h"
 
 namespace percas::psorr {
 namespace {
@@ -237,6 +240,83 @@ TEST(Recognize, AKnownModelIsFoundAtItsPoseFromAPartialView) {
   // A pose equal up to symmetry is a rotation by 0 or 180° about a box axis.
   const Eigen::Matrix3d relative = truth.linear().transpose() * found[0].pose.linear();
   EXPECT_NEAR(std::abs(relative.trace()), relative.trace() > 2 ? 3.0 : 1.0, 0.01);
+}
+
+// A box as an OBJ mesh: 8 vertices, 6 quads wound counter-clockwise from outside.
+std::string BoxObj(const Eigen::Vector3d& size) {
+  std::string obj = "# box\n";
+  for (int i = 0; i < 8; ++i) {
+    obj += "v " + std::to_string((i & 1 ? 0.5 : -0.5) * size.x()) + " " + std::to_string((i & 2 ? 0.5 : -0.5) * size.y()) +
+           " " + std::to_string((i & 4 ? 0.5 : -0.5) * size.z()) + "\n";
+  }
+  obj += "f 1 5 7 3\nf 2 4 8 6\nf 1 2 6 5\nf 3 7 8 4\nf 1 3 4 2\nf 5 6 8 7\n";
+  return obj;
+}
+
+TEST(ModelFiles, AMeshIsSampledWithOutwardNormalsAndALibraryRoundTrips) {
+  const std::string dir = test::TempDir("psorr_models");
+  const Eigen::Vector3d size(0.2, 0.12, 0.3);
+  test::WriteTextFile(dir + "/box.obj", BoxObj(size));
+  const OrientedPointSet box = LoadModelFile(dir + "/box.obj", 0.004);
+  ASSERT_GT(box.points.size(), 5000u);
+  for (std::size_t i = 0; i < box.points.size(); i += 97) {
+    EXPECT_GT(box.normals[i].dot(box.points[i]), 0) << "normal " << i << " points inwards";
+    EXPECT_NEAR((box.points[i].cwiseAbs() - size / 2).maxCoeff(), 0, 1e-9);
+  }
+  SaveLibrary(dir + "/lib.psorr", {{"box", box}, {"cube", LoadModelFile(dir + "/box.obj", 0.01)}});
+  const auto models = LoadLibraryModels(dir + "/lib.psorr");
+  ASSERT_EQ(models.size(), 2u);
+  EXPECT_EQ(models[0].first, "box");
+  ASSERT_EQ(models[0].second.points.size(), box.points.size());
+  EXPECT_NEAR((models[0].second.points[10] - box.points[10]).norm(), 0, 1e-6);  // stored as float32
+
+  // The library file recognises the box in a partial view.
+  const ModelLibrary library = LoadLibrary(dir + "/lib.psorr");
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.rotate(Eigen::AngleAxisd(-0.4, Eigen::Vector3d(0.3, 1, 0.2).normalized()));
+  truth.translation() = Eigen::Vector3d(-0.1, 0.05, 1.1);
+  const OrientedPoints seen = Moved(BoxSurface(size, 0.004, 0b101001), truth);  // -x, -y, +z
+  const auto found = Recognize(Decompose(seen.points, seen.normals), library);
+  ASSERT_FALSE(found.empty());
+  EXPECT_EQ(found[0].name, "box");
+  EXPECT_LT(CornerError(size, found[0].pose, truth), 0.005);
+}
+
+TEST(ModelFiles, BadFilesAreNamed) {
+  const std::string dir = test::TempDir("psorr_bad");
+  test::WriteTextFile(dir + "/bad.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n");
+  try {
+    LoadModelFile(dir + "/bad.obj");
+    FAIL() << "a face of a missing vertex loaded";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()), dir + "/bad.obj:3: face vertex '9' does not exist");
+  }
+  EXPECT_THROW(LoadModelFile(dir + "/model.stl"), IoError);
+  test::WriteTextFile(dir + "/box.obj", BoxObj({0.1, 0.1, 0.1}));
+  SaveLibrary(dir + "/lib.psorr", {{"box", LoadModelFile(dir + "/box.obj")}});
+  const std::string whole = test::ReadTextFile(dir + "/lib.psorr");
+  test::WriteTextFile(dir + "/cut.psorr", whole.substr(0, whole.size() / 2));
+  try {
+    LoadLibraryModels(dir + "/cut.psorr");
+    FAIL() << "a truncated library loaded";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()), dir + "/cut.psorr: model 0 is truncated or not BSON");
+  }
+}
+
+TEST(ModelFiles, TheYcbCrackerBoxDecomposesIntoItsFaces) {
+  const std::string mesh = test::SharedData("models/ycb/YcbCrackerBox/textured_simple_reoriented.obj");
+  if (mesh.empty()) GTEST_SKIP() << "shared data absent";
+  const OrientedPointSet box = LoadModelFile(mesh, 0.004);
+  const PrimitiveGraph g = Decompose(box.points, box.normals);
+  int planes = 0;
+  std::size_t explained = 0;
+  for (const auto& p : g.primitives) {
+    planes += p.kind == PrimitiveKind::kPlane && p.inliers.size() > box.points.size() / 50;
+    explained += p.inliers.size();
+  }
+  EXPECT_EQ(planes, 6);
+  EXPECT_GT(explained, box.points.size() * 8 / 10);
 }
 
 }  // namespace

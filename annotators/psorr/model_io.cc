@@ -1,0 +1,238 @@
+#include "model_io.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <tuple>
+
+#include "percas/error.h"
+#include "percas/io/pcd_io.h"
+#include "percas/memory/scene_codec.h"
+#include "percas/types/feature_structure.h"
+#include "percas/types/numeric_array.h"
+
+namespace percas::psorr {
+
+namespace {
+
+// One model of a library file.
+struct PsorrModel : FeatureStructureOf<PsorrModel> {
+  static constexpr std::string_view kTypeName = "percas.PsorrModel";
+  static constexpr int kTypeVersion = 1;
+  static constexpr std::string_view kTypeDoc = "A PSORR model: its name and oriented surface points (model frame).";
+  std::string name;
+  NumericArray points;
+  NumericArray normals;
+  void Serialize(FeatureVisitor& v) {
+    v("name", name, "model name");
+    v("points", points, "float32 [n, 3] surface points, metres, model frame");
+    v("normals", normals, "float32 [n, 3] unit outward normals");
+  }
+};
+
+NumericArray Pack(const std::vector<Eigen::Vector3d>& v) {
+  std::vector<float> flat;
+  flat.reserve(v.size() * 3);
+  for (const auto& p : v) flat.insert(flat.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
+  return NumericArray::FromVector(flat, {static_cast<std::int64_t>(v.size()), 3});
+}
+
+std::vector<Eigen::Vector3d> Unpack(const NumericArray& a, const std::string& where) {
+  if (a.dtype() != ScalarType::kFloat32 || a.shape().size() != 2 || a.shape()[1] != 3) {
+    throw Error(where + ": expected float32 [n, 3]");
+  }
+  const float* d = a.data<float>();
+  std::vector<Eigen::Vector3d> out(static_cast<std::size_t>(a.shape()[0]));
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = Eigen::Vector3d(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+  return out;
+}
+
+}  // namespace
+
+OrientedPointSet SampleObjMesh(const std::string& path, double spacing, std::uint64_t seed) {
+  std::ifstream in(path);
+  if (!in) throw IoError(path + ": cannot open the mesh");
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::array<int, 3>> triangles;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    std::istringstream s(line);
+    std::string tag;
+    s >> tag;
+    if (tag == "v") {
+      Eigen::Vector3d v;
+      if (!(s >> v.x() >> v.y() >> v.z())) throw IoError(path + ":" + std::to_string(number) + ": a vertex needs x y z");
+      vertices.push_back(v);
+    } else if (tag == "f") {
+      std::vector<int> face;
+      std::string item;
+      while (s >> item) {
+        const int index = std::atoi(item.c_str());  // "7", "7/2" and "7/2/5" all start with the vertex
+        const int resolved = index < 0 ? static_cast<int>(vertices.size()) + index : index - 1;
+        if (index == 0 || resolved < 0 || resolved >= static_cast<int>(vertices.size())) {
+          throw IoError(path + ":" + std::to_string(number) + ": face vertex '" + item + "' does not exist");
+        }
+        face.push_back(resolved);
+      }
+      for (std::size_t k = 1; k + 1 < face.size(); ++k) triangles.push_back({face[0], face[k], face[k + 1]});
+    }
+  }
+  if (triangles.empty()) throw IoError(path + ": no faces");
+  std::vector<double> cumulative;
+  double total = 0;
+  for (const auto& t : triangles) {
+    total += 0.5 * (vertices[static_cast<std::size_t>(t[1])] - vertices[static_cast<std::size_t>(t[0])])
+                       .cross(vertices[static_cast<std::size_t>(t[2])] - vertices[static_cast<std::size_t>(t[0])])
+                       .norm();
+    cumulative.push_back(total);
+  }
+  const std::size_t count = static_cast<std::size_t>(std::max(100.0, total / (spacing * spacing)));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uni(0, 1);
+  OrientedPointSet out;
+  for (std::size_t k = 0; k < count; ++k) {
+    const auto at = std::lower_bound(cumulative.begin(), cumulative.end(), uni(rng) * total) - cumulative.begin();
+    const auto& t = triangles[static_cast<std::size_t>(std::min<std::ptrdiff_t>(at, static_cast<std::ptrdiff_t>(triangles.size()) - 1))];
+    const Eigen::Vector3d &a = vertices[static_cast<std::size_t>(t[0])], &b = vertices[static_cast<std::size_t>(t[1])],
+                          &c = vertices[static_cast<std::size_t>(t[2])];
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-15) continue;
+    double r1 = uni(rng), r2 = uni(rng);
+    if (r1 + r2 > 1) r1 = 1 - r1, r2 = 1 - r2;
+    out.points.push_back(a + r1 * (b - a) + r2 * (c - a));
+    out.normals.push_back(n.normalized());  // OBJ faces wind counter-clockwise seen from outside
+  }
+  return out;
+}
+
+OrientedPointSet FromModelCloud(const std::vector<Eigen::Vector3d>& points, double spacing) {
+  std::map<std::tuple<long, long, long>, std::pair<Eigen::Vector3d, int>> cells;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  int valid = 0;
+  for (const auto& p : points) {
+    if (!p.allFinite()) continue;
+    auto& cell = cells[{std::lround(std::floor(p.x() / spacing)), std::lround(std::floor(p.y() / spacing)),
+                        std::lround(std::floor(p.z() / spacing))}];
+    cell.first += p;
+    ++cell.second;
+    centre += p;
+    ++valid;
+  }
+  OrientedPointSet out;
+  if (valid == 0) return out;
+  centre /= valid;
+  std::vector<Eigen::Vector3d> thinned;
+  for (const auto& [key, cell] : cells) thinned.push_back(cell.first / cell.second);
+  // Local plane of the thinned points within 2.5 spacings.
+  const double radius = 2.5 * spacing;
+  std::map<std::tuple<long, long, long>, std::vector<int>> grid;
+  const auto key_of = [&](const Eigen::Vector3d& p) {
+    return std::make_tuple(std::lround(std::floor(p.x() / radius)), std::lround(std::floor(p.y() / radius)),
+                           std::lround(std::floor(p.z() / radius)));
+  };
+  for (std::size_t i = 0; i < thinned.size(); ++i) grid[key_of(thinned[i])].push_back(static_cast<int>(i));
+  for (const auto& p : thinned) {
+    const auto [kx, ky, kz] = key_of(p);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> near;
+    for (long dx = -1; dx <= 1; ++dx) {
+      for (long dy = -1; dy <= 1; ++dy) {
+        for (long dz = -1; dz <= 1; ++dz) {
+          const auto it = grid.find({kx + dx, ky + dy, kz + dz});
+          if (it == grid.end()) continue;
+          for (int j : it->second) {
+            if ((thinned[static_cast<std::size_t>(j)] - p).norm() <= radius) near.push_back(thinned[static_cast<std::size_t>(j)]);
+          }
+        }
+      }
+    }
+    if (near.size() < 5) continue;
+    for (const auto& q : near) mean += q;
+    mean /= static_cast<double>(near.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& q : near) cov += (q - mean) * (q - mean).transpose();
+    Eigen::Vector3d n = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+    if (n.dot(p - centre) < 0) n = -n;
+    out.points.push_back(p);
+    out.normals.push_back(n);
+  }
+  return out;
+}
+
+OrientedPointSet LoadModelFile(const std::string& path, double spacing) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".obj" || ext == ".OBJ") return SampleObjMesh(path, spacing);
+  if (ext == ".pcd" || ext == ".PCD") {
+    const PointCloud cloud = ReadPcd(path);
+    std::vector<Eigen::Vector3d> points;
+    for (const auto& p : cloud.positions()) points.push_back(p.cast<double>());
+    OrientedPointSet set = FromModelCloud(points, spacing);
+    if (set.points.size() < 50) throw IoError(path + ": too few points for a model (" + std::to_string(set.points.size()) + ")");
+    return set;
+  }
+  throw IoError(path + ": '" + ext + "' is not a model format (.obj mesh or .pcd cloud)");
+}
+
+void SaveLibrary(const std::string& path, const std::vector<std::pair<std::string, OrientedPointSet>>& models) {
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) throw IoError(path + ": cannot write the model library");
+    for (const auto& [name, set] : models) {
+      PsorrModel m;
+      m.name = name;
+      m.points = Pack(set.points);
+      m.normals = Pack(set.normals);
+      const std::vector<std::uint8_t> doc = EncodeFeatures(m);
+      out.write(reinterpret_cast<const char*>(doc.data()), static_cast<std::streamsize>(doc.size()));
+    }
+    if (!out) throw IoError(path + ": writing the model library failed");
+  }
+  // Replaced whole, so a failed write never leaves half a library.
+  std::filesystem::rename(temporary, path);
+}
+
+std::vector<std::pair<std::string, OrientedPointSet>> LoadLibraryModels(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path + ": cannot open the model library");
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::pair<std::string, OrientedPointSet>> out;
+  std::size_t at = 0;
+  while (at < bytes.size()) {
+    if (bytes.size() - at < 5) throw IoError(path + ": truncated after " + std::to_string(out.size()) + " models");
+    std::uint32_t length = 0;
+    std::memcpy(&length, bytes.data() + at, 4);  // BSON lengths are little-endian, as is every supported host
+    if (length < 5 || length > bytes.size() - at) {
+      throw IoError(path + ": model " + std::to_string(out.size()) + " is truncated or not BSON");
+    }
+    PsorrModel m;
+    try {
+      DecodeFeatures(bytes.data() + at, length, m);
+      OrientedPointSet set;
+      set.points = Unpack(m.points, "points");
+      set.normals = Unpack(m.normals, "normals");
+      if (set.points.size() != set.normals.size()) throw Error("points and normals differ in count");
+      out.emplace_back(m.name, std::move(set));
+    } catch (const Error& e) {
+      throw IoError(path + ": model " + std::to_string(out.size()) + ": " + e.what());
+    }
+    at += length;
+  }
+  return out;
+}
+
+ModelLibrary LoadLibrary(const std::string& path, RecognitionOptions options) {
+  ModelLibrary library(std::move(options));
+  for (const auto& [name, set] : LoadLibraryModels(path)) library.Add(name, set.points, set.normals);
+  return library;
+}
+
+}  // namespace percas::psorr

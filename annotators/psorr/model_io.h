@@ -1,0 +1,37 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "recognition.h"
+
+namespace percas::psorr {
+
+struct OrientedPointSet {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3d> normals;  // unit
+};
+
+// Samples a triangle mesh from a Wavefront OBJ file (v and f records; any
+// polygon is fanned into triangles) with about one point per spacing²,
+// area-weighted, each with its face's normal. Throws Error naming the file
+// and line for anything it cannot read.
+OrientedPointSet SampleObjMesh(const std::string& path, double spacing = 0.004, std::uint64_t seed = 1);
+
+// Oriented points of a model cloud (e.g. a PCD): thinned to one point per
+// spacing-sized cell, normals by local plane fits, turned away from the
+// cloud's centre.
+OrientedPointSet FromModelCloud(const std::vector<Eigen::Vector3d>& points, double spacing = 0.004);
+
+// The model of a file by its extension: .obj meshes, .pcd clouds.
+OrientedPointSet LoadModelFile(const std::string& path, double spacing = 0.004);
+
+// A model library file: one BSON document per model (name, oriented points
+// as float32 [n, 3] blobs with byte order), written by the type system's
+// codec; the table is rebuilt when it is read. Throws Error naming the file.
+void SaveLibrary(const std::string& path, const std::vector<std::pair<std::string, OrientedPointSet>>& models);
+std::vector<std::pair<std::string, OrientedPointSet>> LoadLibraryModels(const std::string& path);
+ModelLibrary LoadLibrary(const std::string& path, RecognitionOptions options = {});
+
+}  // namespace percas::psorr
