@@ -5,6 +5,7 @@
 #include "percas/typesystem/footprint.h"
 #include "percas/typesystem/global_descriptor.h"
 #include "percas/typesystem/image_features.h"
+#include "percas/typesystem/model_recognition.h"
 #include "percas/typesystem/object_belief.h"
 #include "percas/typesystem/object_identity.h"
 #include "percas/typesystem/oriented_box.h"
@@ -30,6 +31,7 @@ void RegisterBuiltinTypes(Registry& registry) {
   registry.AddType(MakeTypeInfo<GlobalDescriptor>(origin));
   registry.AddType(MakeTypeInfo<SemanticLocation>(origin));
   registry.AddType(MakeTypeInfo<ObjectBelief>(origin));
+  registry.AddType(MakeTypeInfo<ModelRecognition>(origin));
 }
 
 }  // namespace percas

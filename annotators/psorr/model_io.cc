@@ -131,8 +131,8 @@ OrientedPointSet FromModelCloud(const std::vector<Eigen::Vector3d>& points, doub
   centre /= valid;
   std::vector<Eigen::Vector3d> thinned;
   for (const auto& [key, cell] : cells) thinned.push_back(cell.first / cell.second);
-  // Local plane of the thinned points within 2.5 spacings.
-  const double radius = 2.5 * spacing;
+  // Local plane of the thinned points within 2.5 spacings (at least 1.5 cm).
+  const double radius = std::max(2.5 * spacing, 0.015);  // real clouds are noisy at the millimetre scale
   std::map<std::tuple<long, long, long>, std::vector<int>> grid;
   const auto key_of = [&](const Eigen::Vector3d& p) {
     return std::make_tuple(std::lround(std::floor(p.x() / radius)), std::lround(std::floor(p.y() / radius)),

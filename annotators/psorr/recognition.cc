@@ -94,8 +94,43 @@ Eigen::Isometry3d Refine(const ModelEntry& model, const PrimitiveGraph& scene, c
   }
   Eigen::Isometry3d refined = Eigen::Isometry3d::Identity();
   refined.linear() = r;
-  refined.translation() = a.ldlt().solve(b);
+  Eigen::Vector3d t = a.ldlt().solve(b);
+  // Directions no matched plane fixes (along the edge of two faces): the
+  // matched faces' boxes are centred on each other there, which holds for
+  // faces seen whole.
+  Eigen::Matrix3d normals = Eigen::Matrix3d::Zero();
+  for (const auto& [m, s] : matches) normals += s->normal * s->normal.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(normals);
+  for (int k = 0; k < 3; ++k) {
+    if (eig.eigenvalues()[k] > 0.1 * eig.eigenvalues().maxCoeff()) continue;
+    const Eigen::Vector3d e = eig.eigenvectors().col(k);
+    double shift = 0;
+    for (const auto& [m, s] : matches) shift += e.dot(s->box.center - (r * m->box.center + t));
+    t += e * (shift / static_cast<double>(matches.size()));
+  }
+  refined.translation() = t;
   return refined;
+}
+
+// The key and its neighbours: ±1 bin in each of the four features.
+std::vector<std::uint64_t> NeighbourKeys(std::uint64_t key) {
+  const std::uint64_t k = key - 1;
+  const long fields[4] = {static_cast<long>(k >> 24), static_cast<long>((k >> 16) & 0xff), static_cast<long>((k >> 8) & 0xff),
+                          static_cast<long>(k & 0xff)};
+  std::vector<std::uint64_t> out;
+  for (int a = -1; a <= 1; ++a) {
+    for (int b = -1; b <= 1; ++b) {
+      for (int c = -1; c <= 1; ++c) {
+        for (int d = -1; d <= 1; ++d) {
+          const long f0 = fields[0] + a, f1 = fields[1] + b, f2 = fields[2] + c, f3 = fields[3] + d;
+          if (f0 < 0 || f1 < 0 || f2 < 0 || f3 < 0 || f1 > 0xff || f2 > 0xff || f3 > 0xff) continue;
+          out.push_back(((static_cast<std::uint64_t>(f0) << 24) | (static_cast<std::uint64_t>(f1) << 16) |
+                         (static_cast<std::uint64_t>(f2) << 8) | static_cast<std::uint64_t>(f3)) + 1);
+        }
+      }
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -168,16 +203,21 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
     for (const Primitive& v : scene.primitives) {
       if (&u == &v || u.kind != PrimitiveKind::kPlane || v.kind != PrimitiveKind::kPlane) continue;
       const std::uint64_t key = PairKey(Centroid(u), u.normal, Centroid(v), v.normal, o.feature);
-      const auto* matches = key ? library.Find(key) : nullptr;
-      if (!matches) continue;
+      if (key == 0) continue;
       const Eigen::Isometry3d scene_frame = PairFrame(Centroid(u), u.normal, Centroid(v));
+      // The neighbouring bins too: measured distances and angles fall on
+      // either side of a bin edge (two faces at 90° sit right on one).
+      for (std::uint64_t neighbour : NeighbourKeys(key)) {
+      const auto* matches = library.Find(neighbour);
+      if (!matches) continue;
       for (const ModelPair& m : *matches) {
         ++generated;
         Hypothesis h;
         h.model = m.model;
         h.pose = scene_frame * m.frame.inverse();
         h.score = Verify(library.models()[static_cast<std::size_t>(m.model)], h.pose, scene_boxes, o.box_thickness);
-        if (h.score >= o.min_score) hypotheses.push_back(h);
+        if (h.score > 0) hypotheses.push_back(h);
+      }
       }
     }
   }
@@ -185,10 +225,20 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
     stats->hypotheses = generated;
     stats->verify_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
+  // A hash match gives a pose only to within a bin: the best coarse
+  // hypotheses are refined on their matched planes and verified again.
+  std::sort(hypotheses.begin(), hypotheses.end(), [](const auto& a, const auto& b) { return a.score > b.score; });
+  if (hypotheses.size() > static_cast<std::size_t>(o.refined_hypotheses)) hypotheses.resize(static_cast<std::size_t>(o.refined_hypotheses));
+  for (Hypothesis& h : hypotheses) {
+    const ModelEntry& model = library.models()[static_cast<std::size_t>(h.model)];
+    h.pose = Refine(model, scene, h.pose, o.box_thickness);
+    h.score = Verify(model, h.pose, scene_boxes, o.box_thickness);
+  }
   std::sort(hypotheses.begin(), hypotheses.end(), [](const auto& a, const auto& b) { return a.score > b.score; });
   // The best hypotheses whose model centres are apart win.
   std::vector<Recognition> out;
   for (const Hypothesis& h : hypotheses) {
+    if (h.score < o.min_score) break;
     const ModelEntry& model = library.models()[static_cast<std::size_t>(h.model)];
     double radius = 0;
     for (const Primitive& p : model.graph.primitives) radius = std::max(radius, p.box.center.norm() + p.box.half_extent.norm());
@@ -198,8 +248,8 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
     Recognition r;
     r.model = h.model;
     r.name = model.name;
-    r.pose = Refine(model, scene, h.pose, o.box_thickness);
-    r.score = Verify(model, r.pose, scene_boxes, o.box_thickness);
+    r.pose = h.pose;
+    r.score = h.score;
     out.push_back(r);
   }
   return out;

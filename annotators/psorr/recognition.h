@@ -34,7 +34,10 @@ struct RecognitionOptions {
   DecomposeOptions decompose;
   int pairs_per_primitive_pair = 400;   // sampled model point pairs for each pair of distinct primitives
   double box_thickness = 0.01;          // planes' boxes are at least this thick for verification
-  double min_score = 0.3;               // intersection volume / model primitives' volume
+  // Intersection volume / model primitives' volume: at most the visible
+  // share of the model's surface, about 1/3 for a box seen from one side.
+  double min_score = 0.1;
+  int refined_hypotheses = 300;         // best coarse hypotheses refined and verified again
   std::uint64_t seed = 7;
 };
 

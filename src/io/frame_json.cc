@@ -5,6 +5,7 @@
 
 #include "percas/error.h"
 #include "percas/typesystem/color_labels.h"
+#include "percas/typesystem/model_recognition.h"
 #include "percas/typesystem/object_identity.h"
 #include "percas/typesystem/oriented_box.h"
 #include "percas/typesystem/plane.h"
@@ -56,6 +57,13 @@ json ObjectJson(const Hypothesis& h) {
   if (const auto* shape = h.Find<ShapeLabel>()) out["shape"] = std::string(EnumName(shape->shape));
   if (const auto* size = h.Find<SizeLabel>()) out["size"] = std::string(EnumName(size->size));
   if (const auto* location = h.Find<SemanticLocation>()) out["location"] = location->location;
+  if (const auto* r = h.Find<ModelRecognition>()) {
+    out["recognition"] = {{"model", r->model},
+                          {"score", r->score},
+                          {"pose",
+                           {{"position", {r->position.x(), r->position.y(), r->position.z()}},
+                            {"orientation", {r->orientation.x(), r->orientation.y(), r->orientation.z(), r->orientation.w()}}}}};
+  }
   const auto* identity = h.Find<ObjectIdentity>();
   out["identity"] = identity ? json(identity->object_id) : json(nullptr);
   out["annotations"] = AnnotationsByType(h.annotations(), {});

@@ -50,7 +50,16 @@ struct SynthArguments {
   int event_every = 8;
 };
 
+struct ModelArguments {
+  std::string action;   // add | ls
+  std::string library;  // model library file
+  std::string name;
+  std::string file;     // .obj mesh or .pcd cloud
+  double spacing = 0.004;
+};
+
 int Run(const Registry& registry, const RunArguments& args);
+int Model(const ModelArguments& args);
 int Synth(const SynthArguments& args);
 int Memory(const Registry& registry, const MemoryArguments& args);
 int Validate(const Registry& registry, const std::vector<std::string>& files);

@@ -105,12 +105,34 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
 
+  ModelArguments model;
+  auto* model_cmd = app.add_subcommand("model", "PSORR model libraries: add models from meshes or clouds, list them");
+  model_cmd->require_subcommand(1);
+  auto* model_add = model_cmd->add_subcommand("add", "add (or replace) a model: LIBRARY NAME FILE (.obj or .pcd)");
+  model_add->add_option("library", model.library, "model library file (created when absent)")->required();
+  model_add->add_option("name", model.name, "model name")->required();
+  model_add->add_option("file", model.file, "mesh (.obj) or point cloud (.pcd), metres")->required()->check(CLI::ExistingFile);
+  model_add->add_option("--spacing", model.spacing, "surface sampling distance, metres")
+      ->check(CLI::Range(0.0005, 0.1))
+      ->capture_default_str();
+  auto* model_ls = model_cmd->add_subcommand("ls", "list the models of a library: LIBRARY");
+  model_ls->add_option("library", model.library, "model library file")->required()->check(CLI::ExistingFile);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitInvalid;
   }
 
+  if (*model_cmd) {
+    try {
+      model.action = *model_add ? "add" : "ls";
+      return Model(model);
+    } catch (const std::exception& e) {
+      std::cerr << "percas: " << e.what() << "\n";
+      return kExitFailure;
+    }
+  }
   if (*synth_cmd) {
     try {
       return Synth(synth);

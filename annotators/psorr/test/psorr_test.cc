@@ -10,6 +10,11 @@
 #include "../model_io.h"
 #include "../recognition.h"
 #include "percas/error.h"
+#include "percas/engine.h"
+#include "percas/pipeline/pipeline_loader.h"
+#include "percas/registry.h"
+#include "percas/typesystem/model_recognition.h"
+#include "scene_generator.h"
 #include "support/test_support.h"
 
 namespace percas::psorr {
@@ -263,7 +268,8 @@ TEST(ModelFiles, AMeshIsSampledWithOutwardNormalsAndALibraryRoundTrips) {
     EXPECT_GT(box.normals[i].dot(box.points[i]), 0) << "normal " << i << " points inwards";
     EXPECT_NEAR((box.points[i].cwiseAbs() - size / 2).maxCoeff(), 0, 1e-9);
   }
-  SaveLibrary(dir + "/lib.psorr", {{"box", box}, {"cube", LoadModelFile(dir + "/box.obj", 0.01)}});
+  test::WriteTextFile(dir + "/cube.obj", BoxObj({0.1, 0.1, 0.1}));
+  SaveLibrary(dir + "/lib.psorr", {{"box", box}, {"cube", LoadModelFile(dir + "/cube.obj", 0.004)}});
   const auto models = LoadLibraryModels(dir + "/lib.psorr");
   ASSERT_EQ(models.size(), 2u);
   EXPECT_EQ(models[0].first, "box");
@@ -304,6 +310,24 @@ TEST(ModelFiles, BadFilesAreNamed) {
   }
 }
 
+TEST(ModelFiles, PercasModelAddBuildsALibraryAndRefusesUnrecognisableModels) {
+  const std::string dir = test::TempDir("psorr_cli");
+  test::WriteTextFile(dir + "/box.obj", BoxObj({0.2, 0.12, 0.3}));
+  const auto added = test::RunTool("percas", {"model", "add", dir + "/lib.psorr", "box", dir + "/box.obj"});
+  ASSERT_EQ(added.exit_code, 0) << added.err;
+  EXPECT_NE(added.out.find("added model 'box'"), std::string::npos) << added.out;
+  EXPECT_NE(added.out.find("6 planes, 0 cylinders"), std::string::npos) << added.out;
+  const auto again = test::RunTool("percas", {"model", "add", dir + "/lib.psorr", "box", dir + "/box.obj"});
+  EXPECT_NE(again.out.find("replaced model 'box'"), std::string::npos) << again.out;
+  test::WriteTextFile(dir + "/plate.obj", "v 0 0 0\nv 0.2 0 0\nv 0.2 0.2 0\nv 0 0.2 0\nf 1 2 3 4\n");
+  const auto refused = test::RunTool("percas", {"model", "add", dir + "/lib.psorr", "plate", dir + "/plate.obj"});
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.err.find("no two planes to hash"), std::string::npos) << refused.err;
+  const auto listed = test::RunTool("percas", {"model", "ls", dir + "/lib.psorr"});
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  EXPECT_NE(listed.out.find("1 models"), std::string::npos) << listed.out;  // the plate was not stored
+}
+
 TEST(ModelFiles, TheYcbCrackerBoxDecomposesIntoItsFaces) {
   const std::string mesh = test::SharedData("models/ycb/YcbCrackerBox/textured_simple_reoriented.obj");
   if (mesh.empty()) GTEST_SKIP() << "shared data absent";
@@ -317,6 +341,59 @@ TEST(ModelFiles, TheYcbCrackerBoxDecomposesIntoItsFaces) {
   }
   EXPECT_EQ(planes, 6);
   EXPECT_GT(explained, box.points.size() * 8 / 10);
+}
+
+// The shipped pipeline on rendered scenes: boxes with enough visible points
+// are recognised as their model at their pose (up to the box's symmetry).
+TEST(PsorrAnnotator, RecognisesRenderedBoxesAtTheirPoses) {
+  const std::string dir = test::TempDir("psorr_scene");
+  Registry registry;
+  registry.LoadDefaultPlugins();
+  int checked = 0, recognised = 0;
+  for (std::uint64_t seed = 300; seed < 330 && checked < 4; ++seed) {
+    const synth::SceneSpec spec = synth::RandomScene(seed);
+    const synth::ObjectSpec* box = nullptr;
+    for (const auto& o : spec.objects) {
+      if (o.shape == ShapeName::kBox && o.dimensions.minCoeff() > 0.08) box = &o;
+    }
+    if (!box) continue;
+    test::WriteTextFile(dir + "/box.obj", BoxObj(box->dimensions));
+    SaveLibrary(dir + "/lib.psorr", {{"box", LoadModelFile(dir + "/box.obj")}});
+    Engine engine(LoadPipeline(test::SourceDir() + "/pipelines/recognition.yaml", registry,
+                               {"psorr.library=" + dir + "/lib.psorr"}),
+                  registry);
+    synth::RenderedFrame frame = synth::Render(spec);
+    Cas cas;
+    cas.cloud() = frame.cloud;
+    engine.Process(cas);
+    const std::size_t k = static_cast<std::size_t>(box - spec.objects.data());
+    for (const auto& h : cas.hypotheses()) {
+      const auto label = synth::MajorityLabelOf(frame.labels, h.indices());
+      if (label.label != synth::kFirstObjectLabel + k || h.indices().size() < 3000) continue;
+      ++checked;
+      const auto* r = h.Find<ModelRecognition>();
+      if (!r) {
+        std::printf("seed %llu: box not recognised\n", static_cast<unsigned long long>(seed));  // see docs/psorr.md
+        continue;
+      }
+      Eigen::Isometry3d model_to_world = Eigen::Isometry3d::Identity();
+      model_to_world.rotate(Eigen::AngleAxisd(box->yaw, Eigen::Vector3d::UnitZ()));
+      model_to_world.translation() = Eigen::Vector3d(box->position.x(), box->position.y(),
+                                                     spec.table.height + box->dimensions.z() / 2);
+      const Eigen::Isometry3d truth = spec.camera_to_world.inverse() * model_to_world;
+      Eigen::Isometry3d found = Eigen::Isometry3d::Identity();
+      found.linear() = Eigen::Quaterniond(r->orientation.w(), r->orientation.x(), r->orientation.y(), r->orientation.z())
+                           .toRotationMatrix();
+      found.translation() = r->position;
+      const double error = CornerError(box->dimensions, found, truth);
+      EXPECT_LT(error, 0.015) << "seed " << seed;
+      recognised += r->model == "box" && error < 0.015;
+    }
+  }
+  // Every recognised box is at its pose; half of them are recognised so far
+  // (docs/psorr.md: some views decompose into one small patch).
+  ASSERT_GE(checked, 3);
+  EXPECT_GE(2 * recognised, checked);
 }
 
 }  // namespace
