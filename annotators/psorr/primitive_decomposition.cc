@@ -15,14 +15,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 int Parameters(PrimitiveKind kind) { return kind == PrimitiveKind::kPlane ? 4 : 7; }
 
-struct Model {
-  PrimitiveKind kind = PrimitiveKind::kPlane;
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-  double d = 0;
-  Eigen::Vector3d axis_point = Eigen::Vector3d::Zero();
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
-  double radius = 0;
-};
+using Model = PrimitiveModel;
 
 bool IsInlier(const Model& m, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double distance, double cos_max) {
   if (m.kind == PrimitiveKind::kPlane) {
@@ -152,12 +145,7 @@ std::vector<int> LargestComponent(const std::vector<int>& idx, const std::vector
 Primitive MakePrimitive(const Model& m, std::vector<int> inliers, const std::vector<Eigen::Vector3d>& points,
                         std::size_t total, const DecomposeOptions& o) {
   Primitive p;
-  p.kind = m.kind;
-  p.normal = m.normal;
-  p.d = m.d;
-  p.axis_point = m.axis_point;
-  p.axis = m.axis;
-  p.radius = m.radius;
+  static_cast<PrimitiveModel&>(p) = m;
   std::vector<Eigen::Vector3d> pts;
   pts.reserve(inliers.size());
   for (int i : inliers) pts.push_back(points[static_cast<std::size_t>(i)]);
@@ -167,16 +155,7 @@ Primitive MakePrimitive(const Model& m, std::vector<int> inliers, const std::vec
   return p;
 }
 
-Model ModelOf(const Primitive& p) {
-  Model m;
-  m.kind = p.kind;
-  m.normal = p.normal;
-  m.d = p.d;
-  m.axis_point = p.axis_point;
-  m.axis = p.axis;
-  m.radius = p.radius;
-  return m;
-}
+Model ModelOf(const Primitive& p) { return static_cast<const PrimitiveModel&>(p); }
 
 }  // namespace
 

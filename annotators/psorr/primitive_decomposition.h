@@ -11,15 +11,20 @@ namespace percas::psorr {
 
 enum class PrimitiveKind { kPlane, kCylinder };
 
+// The model of a primitive: a plane n·x + d = 0 (n towards the points'
+// normals), or a cylinder by a point on its axis, the unit axis and radius.
+struct PrimitiveModel {
+  PrimitiveKind kind = PrimitiveKind::kPlane;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double d = 0;
+  Eigen::Vector3d axis_point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  double radius = 0;
+};
+
 // One primitive of a decomposition (PSORR, Somani et al.): its model, the
 // points it explains and its (approximately) minimum-volume bounding box.
-struct Primitive {
-  PrimitiveKind kind = PrimitiveKind::kPlane;
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // plane: n·x + d = 0, n towards the points' normals
-  double d = 0;
-  Eigen::Vector3d axis_point = Eigen::Vector3d::Zero();  // cylinder: a point on the axis
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();       // cylinder: unit axis
-  double radius = 0;
+struct Primitive : PrimitiveModel {
   std::vector<int> inliers;  // indices into the decomposed points
   OrientedBox3 box;
   double fitness = 0;        // inliers / points − K · parameters
