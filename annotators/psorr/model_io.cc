@@ -119,8 +119,11 @@ OrientedPointSet FromModelCloud(const std::vector<Eigen::Vector3d>& points, doub
   int valid = 0;
   for (const auto& p : points) {
     if (!p.allFinite()) continue;
-    auto& cell = cells[{std::lround(std::floor(p.x() / spacing)), std::lround(std::floor(p.y() / spacing)),
-                        std::lround(std::floor(p.z() / spacing))}];
+    // Eigen vectors are not zeroed by construction: the cell starts explicitly at zero.
+    auto& cell = cells.try_emplace({std::lround(std::floor(p.x() / spacing)), std::lround(std::floor(p.y() / spacing)),
+                                    std::lround(std::floor(p.z() / spacing))},
+                                   Eigen::Vector3d::Zero(), 0)
+                     .first->second;
     cell.first += p;
     ++cell.second;
     centre += p;

@@ -54,8 +54,12 @@ class PsorrAnnotator final : public Annotator {
         const Eigen::Vector3f& p = cloud.positions()[static_cast<std::size_t>(i)];
         const Eigen::Vector3f& n = cloud.normals()[static_cast<std::size_t>(i)];
         if (!p.allFinite() || !n.allFinite()) continue;
-        auto& [ps, ns, count] = cells[{std::lround(std::floor(p.x() / spacing_)), std::lround(std::floor(p.y() / spacing_)),
-                                       std::lround(std::floor(p.z() / spacing_))}];
+        // Eigen vectors are not zeroed by construction: the cell starts explicitly at zero.
+        const auto [it, fresh] = cells.try_emplace({std::lround(std::floor(p.x() / spacing_)),
+                                                    std::lround(std::floor(p.y() / spacing_)),
+                                                    std::lround(std::floor(p.z() / spacing_))},
+                                                   Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0);
+        auto& [ps, ns, count] = it->second;
         ps += p.cast<double>();
         ns += n.cast<double>();
         ++count;

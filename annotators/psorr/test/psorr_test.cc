@@ -394,11 +394,10 @@ TEST(PsorrAnnotator, RecognisesRenderedBoxesAtTheirPoses) {
       }
     }
   }
-  // So far half of the boxes are recognised at their pose, and a wrong pose
-  // is rare (docs/psorr.md: some views decompose into one small patch, and
-  // which ones depends on floating-point details of the build).
+  // All but one box are recognised at their pose so far (docs/psorr.md: a
+  // face seen as a thin sliver can lead to a wrong pose).
   ASSERT_GE(checked, 3);
-  EXPECT_GE(2 * recognised, checked) << recognised << " of " << checked;
+  EXPECT_GE(recognised, checked - 1) << recognised << " of " << checked;
   EXPECT_LE(wrong, 1) << wrong << " of " << checked << " at a wrong pose";
 }
 
