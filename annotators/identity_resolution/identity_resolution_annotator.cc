@@ -108,46 +108,36 @@ class IdentityResolution final : public Annotator {
     std::vector<Hypothesis*> observed;
     std::vector<Observation> observations;
     for (auto& h : cas.hypotheses()) {
-      if (auto o = Observe(h, to_beliefs)) {
+      if (auto o = ObservationOf(h, to_beliefs, frame)) {
         observed.push_back(&h);
         observations.push_back(std::move(*o));
       }
     }
-    // Beliefs in another frame (an earlier run without poses) are not compared.
-    std::vector<std::size_t> active;
-    for (std::size_t j = 0; j < beliefs_.size(); ++j) {
-      if (beliefs_[j].frame == frame) active.push_back(j);
-    }
-    std::optional<identity::Pinhole> camera;
-    if (cas.intrinsics()) {
-      const auto& k = *cas.intrinsics();
-      camera = identity::Pinhole{k.fx, k.fy, k.cx, k.cy};
-    } else {
-      camera = identity::EstimatePinhole(cloud);
-    }
+    const std::optional<CameraIntrinsics> camera =
+        cas.intrinsics() ? cas.intrinsics() : identity::EstimateIntrinsics(cloud);
     const Eigen::Isometry3d to_camera = to_beliefs.inverse();
-    std::vector<ObjectBelief> candidates;
-    std::vector<bool> empty;
-    std::vector<identity::PlaceView> views;
-    for (std::size_t j : active) {
+    // Beliefs in another frame (an earlier run without poses) are neither
+    // matched (MatchCost) nor looked for here.
+    const std::size_t remembered = beliefs_.size();
+    std::vector<identity::PlaceView> views(remembered, identity::PlaceView::kUnknown);
+    std::vector<bool> empty(remembered, false);
+    for (std::size_t j = 0; j < remembered; ++j) {
       const ObjectBelief& b = beliefs_[j];
-      views.push_back(camera && b.state != ObjectState::kGone
-                          ? identity::CheckPlace(cloud, *camera, to_camera, b.position, b.extent)
-                          : identity::PlaceView::kUnknown);
-      empty.push_back(views.back() == identity::PlaceView::kEmpty);
-      candidates.push_back(b);
+      if (!camera || b.frame != frame || b.state == ObjectState::kGone) continue;
+      views[j] = identity::CheckPlace(cloud, *camera, to_camera, b.position, b.extent);
+      empty[j] = views[j] == identity::PlaceView::kEmpty;
     }
-    const identity::Resolution resolution = identity::Resolve(observations, candidates, empty, params_);
+    const identity::Resolution resolution = identity::Resolve(observations, beliefs_, empty, params_);
 
     const std::int64_t stamp = cas.stamp_ns() ? cas.stamp_ns() : NowNs();
-    std::vector<bool> seen(active.size(), false);
+    std::vector<bool> seen(remembered, false);
     std::vector<std::size_t> touched;
     for (std::size_t i = 0; i < observations.size(); ++i) {
       const int match = resolution.belief_of[i];
       std::size_t index;
       if (match >= 0) {
-        index = active[static_cast<std::size_t>(match)];
-        seen[static_cast<std::size_t>(match)] = true;
+        index = static_cast<std::size_t>(match);
+        seen[index] = true;
       } else {
         ObjectBelief fresh;
         fresh.identity = NewIdentity();
@@ -162,16 +152,16 @@ class IdentityResolution final : public Annotator {
       id.object_id = beliefs_[index].identity;
       cas.Annotate(*observed[i], std::move(id), static_cast<float>(resolution.probability[i]));
     }
-    for (std::size_t k = 0; k < active.size(); ++k) {
-      if (seen[k]) continue;
-      ObjectBelief& b = beliefs_[active[k]];
+    for (std::size_t k = 0; k < remembered; ++k) {
+      ObjectBelief& b = beliefs_[k];
+      if (seen[k] || b.frame != frame) continue;
       const ObjectState before = b.state;
       if (views[k] == identity::PlaceView::kEmpty) {
         b.state = ObjectState::kGone;
       } else if (b.state == ObjectState::kPresent) {
         b.state = ObjectState::kOccluded;
       }
-      if (b.state != before) touched.push_back(active[k]);
+      if (b.state != before) touched.push_back(k);
     }
     if (memory_) {
       try {
@@ -199,10 +189,12 @@ class IdentityResolution final : public Annotator {
     return text;
   }
 
-  static std::optional<Observation> Observe(const Hypothesis& h, const Eigen::Isometry3d& to_beliefs) {
+  static std::optional<Observation> ObservationOf(const Hypothesis& h, const Eigen::Isometry3d& to_beliefs,
+                                                 PositionFrame frame) {
     const auto* box = h.Find<OrientedBox>();
     if (!box || !box->position.allFinite() || box->extent.minCoeff() <= 0) return std::nullopt;
     Observation o;
+    o.frame = frame;
     o.position = to_beliefs * box->position.cast<double>();
     const float side_x = box->extent.x(), side_y = box->extent.y();
     o.extent = Eigen::Vector3d(std::max(side_x, side_y), std::min(side_x, side_y), box->extent.z());

@@ -49,6 +49,7 @@ double AppearanceDistance(const Observation& o, const ObjectBelief& b, const Res
 }
 
 double MatchCost(const Observation& o, const ObjectBelief& b, bool place_empty, const ResolverParams& params) {
+  if (o.frame != b.frame) return kForbidden;
   const double appearance = AppearanceDistance(o, b, params);
   if (appearance > params.appearance_gate) return kForbidden;
   const double distance = (o.position - b.position).norm();
@@ -155,7 +156,7 @@ void Observe(ObjectBelief& belief, const Observation& o, std::int64_t stamp_ns, 
   if (belief.recent_frames.size() > 20) belief.recent_frames.erase(belief.recent_frames.begin());
 }
 
-PlaceView CheckPlace(const PointCloud& cloud, const Pinhole& camera, const Eigen::Isometry3d& beliefs_to_camera,
+PlaceView CheckPlace(const PointCloud& cloud, const CameraIntrinsics& camera, const Eigen::Isometry3d& beliefs_to_camera,
                      const Eigen::Vector3d& position, const Eigen::Vector3d& extent) {
   if (!cloud.organized() || camera.fx <= 0 || camera.fy <= 0) return PlaceView::kUnknown;
   // Samples well inside the box: its centre and points a quarter of the
@@ -187,7 +188,7 @@ PlaceView CheckPlace(const PointCloud& cloud, const Pinhole& camera, const Eigen
   return empty >= 0.7 * (empty + occupied) ? PlaceView::kEmpty : PlaceView::kOccupied;
 }
 
-std::optional<Pinhole> EstimatePinhole(const PointCloud& cloud) {
+std::optional<CameraIntrinsics> EstimateIntrinsics(const PointCloud& cloud) {
   if (!cloud.organized()) return std::nullopt;
   // u = fx·(x/z) + cx and v = fy·(y/z) + cy, fitted on a grid of points.
   double su = 0, sa = 0, saa = 0, sau = 0, sv = 0, sb = 0, sbb = 0, sbv = 0;
@@ -206,7 +207,9 @@ std::optional<Pinhole> EstimatePinhole(const PointCloud& cloud) {
   if (n < 20) return std::nullopt;
   const double da = n * saa - sa * sa, db = n * sbb - sb * sb;
   if (std::abs(da) < 1e-12 || std::abs(db) < 1e-12) return std::nullopt;
-  Pinhole k;
+  CameraIntrinsics k;
+  k.width = cloud.width();
+  k.height = cloud.height();
   k.fx = (n * sau - sa * su) / da;
   k.cx = (su - k.fx * sa) / n;
   k.fy = (n * sbv - sb * sv) / db;

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "percas/cas/camera_intrinsics.h"
 #include "percas/cas/point_cloud.h"
 #include "percas/typesystem/object_belief.h"
 
@@ -13,6 +14,7 @@ namespace percas::identity {
 // What one hypothesis of this frame says about its object, in the frame the
 // beliefs use (world when the camera pose is known, else sensor).
 struct Observation {
+  PositionFrame frame = PositionFrame::kWorld;         // beliefs in another frame are never matched
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // box centre
   Eigen::Vector3d extent = Eigen::Vector3d::Zero();    // larger horizontal, smaller horizontal, height
   Eigen::Vector4d orientation = Eigen::Vector4d(0, 0, 0, 1);
@@ -60,17 +62,14 @@ enum class PlaceView {
 };
 
 // Looks at the remembered box through the camera: samples points inside
-// it, projects them into the organized cloud (pinhole `fx fy cx cy`) and
+// it, projects them into the organized cloud (the pinhole of `camera`) and
 // compares the measured depth along each ray with the sample's depth.
-struct Pinhole {
-  double fx = 0, fy = 0, cx = 0, cy = 0;
-};
-PlaceView CheckPlace(const PointCloud& cloud, const Pinhole& camera, const Eigen::Isometry3d& beliefs_to_camera,
+PlaceView CheckPlace(const PointCloud& cloud, const CameraIntrinsics& camera, const Eigen::Isometry3d& beliefs_to_camera,
                      const Eigen::Vector3d& position, const Eigen::Vector3d& extent);
 
 // The pinhole of an organized cloud from its own points (least squares of
 // pixel coordinates on x/z and y/z), for sources without intrinsics.
-std::optional<Pinhole> EstimatePinhole(const PointCloud& cloud);
+std::optional<CameraIntrinsics> EstimateIntrinsics(const PointCloud& cloud);
 
 // Appearance (colour, size, shape) distance in [0, 1]; terms unknown on
 // either side are left out of the weighted mean.

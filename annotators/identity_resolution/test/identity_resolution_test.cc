@@ -70,6 +70,10 @@ TEST(Resolve, AMovedObjectKeepsItsIdentityOnlyWhenItsPlaceWasSeenEmpty) {
   EXPECT_EQ(Resolve({moved}, beliefs, {true}, ResolverParams{}).belief_of, (std::vector<int>{0}));
   // Its place unseen (or still occupied): a look-alike elsewhere is another object.
   EXPECT_EQ(Resolve({moved}, beliefs, {false}, ResolverParams{}).belief_of, (std::vector<int>{-1}));
+  // A sensor-frame view (no camera pose) is never one of the world-frame beliefs.
+  Observation unposed = Mug({0, 0, 0.8});
+  unposed.frame = PositionFrame::kSensor;
+  EXPECT_EQ(Resolve({unposed}, beliefs, {true}, ResolverParams{}).belief_of, (std::vector<int>{-1}));
 }
 
 TEST(Resolve, IdenticalLookingObjectsFarApartAreNotMerged) {
@@ -107,21 +111,20 @@ PointCloud WallScene(std::uint16_t object_mm, int u0, int u1, int v0, int v1, Ca
 TEST(CheckPlace, EmptyOnlyWhenTheSensorSeesThroughThePlace) {
   CameraIntrinsics k;
   const PointCloud empty = WallScene(2000, 0, 0, 0, 0, &k);
-  const Pinhole camera{k.fx, k.fy, k.cx, k.cy};
   const Eigen::Vector3d extent(0.1, 0.1, 0.1);
   const Eigen::Isometry3d identity = Eigen::Isometry3d::Identity();
-  EXPECT_EQ(CheckPlace(empty, camera, identity, {0, 0, 1.5}, extent), PlaceView::kEmpty);
+  EXPECT_EQ(CheckPlace(empty, k, identity, {0, 0, 1.5}, extent), PlaceView::kEmpty);
   // The box is there (its front at 1.45 m covers pixels 140-180 × 100-140).
   const PointCloud occupied = WallScene(1450, 140, 180, 100, 140, &k);
-  EXPECT_EQ(CheckPlace(occupied, camera, identity, {0, 0, 1.5}, extent), PlaceView::kOccupied);
+  EXPECT_EQ(CheckPlace(occupied, k, identity, {0, 0, 1.5}, extent), PlaceView::kOccupied);
   // Something in front of the place hides it: not empty either.
   const PointCloud hidden = WallScene(900, 100, 220, 60, 180, &k);
-  EXPECT_EQ(CheckPlace(hidden, camera, identity, {0, 0, 1.5}, extent), PlaceView::kOccupied);
+  EXPECT_EQ(CheckPlace(hidden, k, identity, {0, 0, 1.5}, extent), PlaceView::kOccupied);
   // Behind the camera or outside the image: unknown.
-  EXPECT_EQ(CheckPlace(empty, camera, identity, {0, 0, -1.5}, extent), PlaceView::kUnknown);
-  EXPECT_EQ(CheckPlace(empty, camera, identity, {4, 0, 1.5}, extent), PlaceView::kUnknown);
-  // The pinhole estimated from the cloud itself agrees.
-  const auto estimated = EstimatePinhole(empty);
+  EXPECT_EQ(CheckPlace(empty, k, identity, {0, 0, -1.5}, extent), PlaceView::kUnknown);
+  EXPECT_EQ(CheckPlace(empty, k, identity, {4, 0, 1.5}, extent), PlaceView::kUnknown);
+  // The intrinsics estimated from the cloud itself agree.
+  const auto estimated = EstimateIntrinsics(empty);
   ASSERT_TRUE(estimated);
   EXPECT_NEAR(estimated->fx, k.fx, 0.5);
   EXPECT_NEAR(estimated->cx, k.cx, 0.5);
