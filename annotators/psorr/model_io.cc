@@ -113,27 +113,42 @@ OrientedPointSet SampleObjMesh(const std::string& path, double spacing, std::uin
   return out;
 }
 
+OrientedPointSet ThinToCells(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>* normals,
+                             double spacing) {
+  struct Cell {
+    Eigen::Vector3d point = Eigen::Vector3d::Zero();  // Eigen does not zero by construction
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+    int count = 0;
+  };
+  std::map<std::tuple<long, long, long>, Cell> cells;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d& p = points[i];
+    if (!p.allFinite() || (normals && !(*normals)[i].allFinite())) continue;
+    Cell& cell = cells[{std::lround(std::floor(p.x() / spacing)), std::lround(std::floor(p.y() / spacing)),
+                        std::lround(std::floor(p.z() / spacing))}];
+    cell.point += p;
+    if (normals) cell.normal += (*normals)[i];
+    ++cell.count;
+  }
+  OrientedPointSet out;
+  for (const auto& [key, cell] : cells) {
+    if (normals && cell.normal.norm() < 1e-9) continue;
+    out.points.push_back(cell.point / cell.count);
+    if (normals) out.normals.push_back(cell.normal.normalized());
+  }
+  return out;
+}
+
 OrientedPointSet FromModelCloud(const std::vector<Eigen::Vector3d>& points, double spacing) {
-  std::map<std::tuple<long, long, long>, std::pair<Eigen::Vector3d, int>> cells;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   int valid = 0;
   for (const auto& p : points) {
-    if (!p.allFinite()) continue;
-    // Eigen vectors are not zeroed by construction: the cell starts explicitly at zero.
-    auto& cell = cells.try_emplace({std::lround(std::floor(p.x() / spacing)), std::lround(std::floor(p.y() / spacing)),
-                                    std::lround(std::floor(p.z() / spacing))},
-                                   Eigen::Vector3d::Zero(), 0)
-                     .first->second;
-    cell.first += p;
-    ++cell.second;
-    centre += p;
-    ++valid;
+    if (p.allFinite()) centre += p, ++valid;
   }
   OrientedPointSet out;
   if (valid == 0) return out;
   centre /= valid;
-  std::vector<Eigen::Vector3d> thinned;
-  for (const auto& [key, cell] : cells) thinned.push_back(cell.first / cell.second);
+  const std::vector<Eigen::Vector3d> thinned = ThinToCells(points, nullptr, spacing).points;
   // Local plane of the thinned points within 2.5 spacings (at least 1.5 cm).
   const double radius = std::max(2.5 * spacing, 0.015);  // real clouds are noisy at the millimetre scale
   std::map<std::tuple<long, long, long>, std::vector<int>> grid;

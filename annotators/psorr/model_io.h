@@ -19,6 +19,12 @@ struct OrientedPointSet {
 // and line for anything it cannot read.
 OrientedPointSet SampleObjMesh(const std::string& path, double spacing = 0.004, std::uint64_t seed = 1);
 
+// One averaged point per spacing-sized cell, in cell order, and with
+// `normals` the cell's averaged normal too (cells whose normals cancel out
+// are dropped). Points or normals that are not finite are skipped.
+OrientedPointSet ThinToCells(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>* normals,
+                             double spacing);
+
 // Oriented points of a model cloud (e.g. a PCD): thinned to one point per
 // spacing-sized cell, normals by local plane fits, turned away from the
 // cloud's centre.

@@ -1,7 +1,5 @@
 #include <Eigen/Geometry>
-#include <map>
 #include <memory>
-#include <tuple>
 
 #include "model_io.h"
 #include "percas/annotator/annotator_spec.h"
@@ -48,31 +46,16 @@ class PsorrAnnotator final : public Annotator {
     if (!cloud.has_normals()) return Status::Error("the cloud has no normals (put a NormalEstimator first)");
     for (auto& h : cas.hypotheses()) {
       if (static_cast<double>(h.indices().size()) < min_points_) continue;
-      // Thinned to one averaged oriented point per cell.
-      std::map<std::tuple<long, long, long>, std::tuple<Eigen::Vector3d, Eigen::Vector3d, int>> cells;
-      for (int i : h.indices()) {
-        const Eigen::Vector3f& p = cloud.positions()[static_cast<std::size_t>(i)];
-        const Eigen::Vector3f& n = cloud.normals()[static_cast<std::size_t>(i)];
-        if (!p.allFinite() || !n.allFinite()) continue;
-        // Eigen vectors are not zeroed by construction: the cell starts explicitly at zero.
-        const auto [it, fresh] = cells.try_emplace({std::lround(std::floor(p.x() / spacing_)),
-                                                    std::lround(std::floor(p.y() / spacing_)),
-                                                    std::lround(std::floor(p.z() / spacing_))},
-                                                   Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 0);
-        auto& [ps, ns, count] = it->second;
-        ps += p.cast<double>();
-        ns += n.cast<double>();
-        ++count;
-      }
       std::vector<Eigen::Vector3d> points, normals;
-      for (const auto& [key, cell] : cells) {
-        const auto& [ps, ns, count] = cell;
-        if (ns.norm() < 1e-9) continue;
-        points.push_back(ps / count);
-        normals.push_back(ns.normalized());
+      points.reserve(h.indices().size());
+      normals.reserve(h.indices().size());
+      for (int i : h.indices()) {
+        points.push_back(cloud.positions()[static_cast<std::size_t>(i)].cast<double>());
+        normals.push_back(cloud.normals()[static_cast<std::size_t>(i)].cast<double>());
       }
+      const psorr::OrientedPointSet thinned = psorr::ThinToCells(points, &normals, spacing_);
       psorr::DecomposeOptions decompose = library_->options().decompose;
-      const psorr::PrimitiveGraph scene = psorr::Decompose(points, normals, decompose);
+      const psorr::PrimitiveGraph scene = psorr::Decompose(thinned.points, thinned.normals, decompose);
       const auto found = psorr::Recognize(scene, *library_);
       if (found.empty()) continue;
       const psorr::Recognition& best = found.front();
