@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <random>
 #include <sstream>
 #include <tuple>
@@ -16,6 +17,7 @@
 #include "percas/memory/scene_codec.h"
 #include "percas/types/feature_structure.h"
 #include "percas/types/numeric_array.h"
+#include "point_grid.h"
 
 namespace percas::psorr {
 
@@ -151,27 +153,15 @@ OrientedPointSet FromModelCloud(const std::vector<Eigen::Vector3d>& points, doub
   const std::vector<Eigen::Vector3d> thinned = ThinToCells(points, nullptr, spacing).points;
   // Local plane of the thinned points within 2.5 spacings (at least 1.5 cm).
   const double radius = std::max(2.5 * spacing, 0.015);  // real clouds are noisy at the millimetre scale
-  std::map<std::tuple<long, long, long>, std::vector<int>> grid;
-  const auto key_of = [&](const Eigen::Vector3d& p) {
-    return std::make_tuple(std::lround(std::floor(p.x() / radius)), std::lround(std::floor(p.y() / radius)),
-                           std::lround(std::floor(p.z() / radius)));
-  };
-  for (std::size_t i = 0; i < thinned.size(); ++i) grid[key_of(thinned[i])].push_back(static_cast<int>(i));
+  std::vector<int> all(thinned.size());
+  std::iota(all.begin(), all.end(), 0);
+  const PointGrid grid(thinned, all, radius);
   for (const auto& p : thinned) {
-    const auto [kx, ky, kz] = key_of(p);
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     std::vector<Eigen::Vector3d> near;
-    for (long dx = -1; dx <= 1; ++dx) {
-      for (long dy = -1; dy <= 1; ++dy) {
-        for (long dz = -1; dz <= 1; ++dz) {
-          const auto it = grid.find({kx + dx, ky + dy, kz + dz});
-          if (it == grid.end()) continue;
-          for (int j : it->second) {
-            if ((thinned[static_cast<std::size_t>(j)] - p).norm() <= radius) near.push_back(thinned[static_cast<std::size_t>(j)]);
-          }
-        }
-      }
-    }
+    grid.ForNeighbours(p, [&](int j) {
+      if ((thinned[static_cast<std::size_t>(j)] - p).norm() <= radius) near.push_back(thinned[static_cast<std::size_t>(j)]);
+    });
     if (near.size() < 5) continue;
     for (const auto& q : near) mean += q;
     mean /= static_cast<double>(near.size());

@@ -5,7 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
-#include <unordered_map>
+
+#include "point_grid.h"
 
 namespace percas::psorr {
 
@@ -81,40 +82,9 @@ bool CylinderFrom(const Eigen::Vector3d& p1, const Eigen::Vector3d& n1, const Ei
   return true;
 }
 
-// Grid of cells of one size over point indices, for neighbourhood queries.
-class Grid {
- public:
-  Grid(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& idx, double cell) : cell_(cell) {
-    for (int i : idx) cells_[Key(points[static_cast<std::size_t>(i)])].push_back(i);
-  }
-  template <class F>
-  void ForNeighbours(const Eigen::Vector3d& p, F&& f) const {
-    const Eigen::Vector3i c = Cell(p);
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(Pack(c + Eigen::Vector3i(dx, dy, dz)));
-          if (it == cells_.end()) continue;
-          for (int j : it->second) f(j);
-        }
-      }
-    }
-  }
-
- private:
-  Eigen::Vector3i Cell(const Eigen::Vector3d& p) const { return (p / cell_).array().floor().cast<int>(); }
-  static std::int64_t Pack(const Eigen::Vector3i& c) {
-    return (static_cast<std::int64_t>(c.x() & 0x1fffff) << 42) | (static_cast<std::int64_t>(c.y() & 0x1fffff) << 21) |
-           static_cast<std::int64_t>(c.z() & 0x1fffff);
-  }
-  std::int64_t Key(const Eigen::Vector3d& p) const { return Pack(Cell(p)); }
-  double cell_;
-  std::unordered_map<std::int64_t, std::vector<int>> cells_;
-};
-
 std::vector<int> LargestComponent(const std::vector<int>& idx, const std::vector<Eigen::Vector3d>& points, double spacing) {
   if (idx.empty()) return {};
-  const Grid grid(points, idx, spacing);
+  const PointGrid grid(points, idx, spacing);
   std::unordered_map<int, int> label;
   for (int i : idx) label[i] = -1;
   std::vector<int> best;
@@ -182,7 +152,7 @@ PrimitiveGraph Decompose(const std::vector<Eigen::Vector3d>& points, const std::
       sample.resize(3000);
     }
     const double scale = static_cast<double>(pool.size()) / static_cast<double>(sample.size());
-    const Grid near(points, sample, 0.05);
+    const PointGrid near(points, sample, 0.05);
     Model best;
     double best_score = -1;
     for (int c = 0; c < o.candidates_per_round; ++c) {
@@ -273,7 +243,7 @@ PrimitiveGraph Decompose(const std::vector<Eigen::Vector3d>& points, const std::
   for (std::size_t k = 0; k < graph.primitives.size(); ++k) {
     for (int i : graph.primitives[k].inliers) owner[static_cast<std::size_t>(i)] = static_cast<int>(k), all.push_back(i);
   }
-  const Grid grid(points, all, o.adjacency_distance);
+  const PointGrid grid(points, all, o.adjacency_distance);
   std::vector<std::pair<int, int>> edges;
   for (int i : all) {
     grid.ForNeighbours(points[static_cast<std::size_t>(i)], [&](int j) {
