@@ -7,6 +7,20 @@
 
 namespace percas::cli {
 
+namespace {
+
+struct PrimitiveCounts {
+  int planes = 0, cylinders = 0;
+};
+
+PrimitiveCounts CountPrimitives(const psorr::PrimitiveGraph& graph) {
+  PrimitiveCounts c;
+  for (const auto& p : graph.primitives) (p.kind == psorr::PrimitiveKind::kPlane ? c.planes : c.cylinders)++;
+  return c;
+}
+
+}  // namespace
+
 int Model(const ModelArguments& args) {
   namespace fs = std::filesystem;
   std::vector<std::pair<std::string, psorr::OrientedPointSet>> models;
@@ -27,20 +41,21 @@ int Model(const ModelArguments& args) {
     }
     if (!replaced) models.emplace_back(args.name, set);
     psorr::SaveLibrary(args.library, models);
-    int planes = 0, cylinders = 0;
-    for (const auto& p : graph.primitives) (p.kind == psorr::PrimitiveKind::kPlane ? planes : cylinders)++;
+    const PrimitiveCounts counts = CountPrimitives(graph);
     std::printf("%s model '%s' in %s: %zu points, %d planes, %d cylinders, %zu hashed pairs (%zu models)\n",
-                replaced ? "replaced" : "added", args.name.c_str(), args.library.c_str(), set.points.size(), planes,
-                cylinders, probe.pair_count(), models.size());
+                replaced ? "replaced" : "added", args.name.c_str(), args.library.c_str(), set.points.size(), counts.planes,
+                counts.cylinders, probe.pair_count(), models.size());
     return kExitOk;
   }
-  if (models.empty() && !fs::exists(args.library)) throw IoError(args.library + ": no such model library");
-  const psorr::ModelLibrary library = psorr::LoadLibrary(args.library);
+  if (!fs::exists(args.library)) throw IoError(args.library + ": no such model library");
+  // The models already read build the table: the file is read once.
+  psorr::ModelLibrary library;
+  for (const auto& [name, set] : models) library.Add(name, set.points, set.normals);
   std::printf("%-24s %8s %7s %9s\n", "model", "points", "planes", "cylinders");
   for (std::size_t i = 0; i < models.size(); ++i) {
-    int planes = 0, cylinders = 0;
-    for (const auto& p : library.models()[i].graph.primitives) (p.kind == psorr::PrimitiveKind::kPlane ? planes : cylinders)++;
-    std::printf("%-24s %8zu %7d %9d\n", models[i].first.c_str(), models[i].second.points.size(), planes, cylinders);
+    const PrimitiveCounts counts = CountPrimitives(library.models()[i].graph);
+    std::printf("%-24s %8zu %7d %9d\n", models[i].first.c_str(), models[i].second.points.size(), counts.planes,
+                counts.cylinders);
   }
   std::printf("%zu models, %zu hashed pairs\n", models.size(), library.pair_count());
   return kExitOk;
