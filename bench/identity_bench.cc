@@ -21,17 +21,14 @@
 #include "percas/pipeline/pipeline_loader.h"
 #include "percas/registry.h"
 #include "percas/typesystem/object_identity.h"
+#include "percentile.h"
 #include "scene_generator.h"
 
 using namespace percas;
 
 namespace {
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
+using percas::bench::Percentile;
 
 // 20 remembered objects and 11 observations, as a busy table gives them.
 double ResolutionMicroseconds(int beliefs_count, int observation_count) {

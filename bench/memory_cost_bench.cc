@@ -18,6 +18,7 @@
 #include "percas/memory/perceptual_memory.h"
 #include "percas/pipeline/pipeline_loader.h"
 #include "percas/registry.h"
+#include "percentile.h"
 #include "scene_generator.h"
 
 using namespace percas;
@@ -56,11 +57,6 @@ Cas CopyOfInput(const Cas& input) {
 
 void RemoveDatabase(const std::string& path) {
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
 }
 
 }  // namespace
@@ -148,7 +144,7 @@ int main(int argc, char** argv) {
       memory.reset();
     }
     RemoveDatabase(db);
-    const double off = Median(off_fps), on = Median(on_fps);
+    const double off = bench::Percentile(off_fps, 0.5), on = bench::Percentile(on_fps, 0.5);
     std::printf("\n%d %s frames (640x480), %s, %d rounds each:\n", frames, source.c_str(),
                 std::filesystem::path(pipeline).filename().c_str(), rounds);
     std::printf("  memory off      %6.2f frames/s (median)\n", off);

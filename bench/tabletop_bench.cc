@@ -24,17 +24,14 @@
 #include "percas/typesystem/oriented_box.h"
 #include "percas/typesystem/shape_label.h"
 #include "percas/typesystem/size_label.h"
+#include "percentile.h"
 #include "scene_generator.h"
 
 namespace {
 
-using namespace percas;
+using percas::bench::Percentile;
 
-double Percentile(std::vector<double> values, double q) {
-  if (values.empty()) return 0;
-  std::sort(values.begin(), values.end());
-  return values[static_cast<std::size_t>(q * static_cast<double>(values.size() - 1) + 0.5)];
-}
+using namespace percas;
 
 struct Accuracy {
   int truth = 0, truth_found = 0;            // objects with enough visible points
