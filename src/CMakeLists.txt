@@ -10,6 +10,7 @@ add_library(percas SHARED
   cas/image.cc
   cas/point_cloud.cc
   cas/depth_cloud.cc
+  cas/triangle_mesh.cc
   cas/cas.cc
   annotator/parameter.cc
   pipeline/pipeline_loader.cc
@@ -22,6 +23,7 @@ add_library(percas SHARED
   io/rgbd_source.cc
   io/frame_source.cc
   io/frame_json.cc
+  io/obj_io.cc
   frame_memory.cc
   memory/bson_features.cc
   memory/scene_codec.cc

@@ -13,6 +13,7 @@
 #include <tuple>
 
 #include "percas/error.h"
+#include "percas/io/obj_io.h"
 #include "percas/io/pcd_io.h"
 #include "percas/memory/scene_codec.h"
 #include "percas/types/feature_structure.h"
@@ -58,36 +59,13 @@ std::vector<Eigen::Vector3d> Unpack(const NumericArray& a, const std::string& wh
 }  // namespace
 
 OrientedPointSet SampleObjMesh(const std::string& path, double spacing, std::uint64_t seed) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path + ": cannot open the mesh");
-  std::vector<Eigen::Vector3d> vertices;
-  std::vector<std::array<int, 3>> triangles;
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    std::istringstream s(line);
-    std::string tag;
-    s >> tag;
-    if (tag == "v") {
-      Eigen::Vector3d v;
-      if (!(s >> v.x() >> v.y() >> v.z())) throw IoError(path + ":" + std::to_string(number) + ": a vertex needs x y z");
-      vertices.push_back(v);
-    } else if (tag == "f") {
-      std::vector<int> face;
-      std::string item;
-      while (s >> item) {
-        const int index = std::atoi(item.c_str());  // "7", "7/2" and "7/2/5" all start with the vertex
-        const int resolved = index < 0 ? static_cast<int>(vertices.size()) + index : index - 1;
-        if (index == 0 || resolved < 0 || resolved >= static_cast<int>(vertices.size())) {
-          throw IoError(path + ":" + std::to_string(number) + ": face vertex '" + item + "' does not exist");
-        }
-        face.push_back(resolved);
-      }
-      for (std::size_t k = 1; k + 1 < face.size(); ++k) triangles.push_back({face[0], face[k], face[k + 1]});
-    }
-  }
-  if (triangles.empty()) throw IoError(path + ": no faces");
+  return SampleMesh(ReadObj(path), spacing, seed);
+}
+
+OrientedPointSet SampleMesh(const TriangleMesh& mesh, double spacing, std::uint64_t seed) {
+  const auto& vertices = mesh.vertices;
+  const auto& triangles = mesh.triangles;
+  if (triangles.empty()) throw Error("the mesh has no triangles");
   std::vector<double> cumulative;
   double total = 0;
   for (const auto& t : triangles) {

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "percas/cas/triangle_mesh.h"
 #include "recognition.h"
 
 namespace percas::psorr {
@@ -13,10 +14,11 @@ struct OrientedPointSet {
   std::vector<Eigen::Vector3d> normals;  // unit
 };
 
-// Samples a triangle mesh from a Wavefront OBJ file (v and f records; any
-// polygon is fanned into triangles) with about one point per spacing²,
-// area-weighted, each with its face's normal. Throws Error naming the file
-// and line for anything it cannot read.
+// Samples a triangle mesh with about one point per spacing², area-weighted,
+// each with its face's (outward) normal.
+OrientedPointSet SampleMesh(const TriangleMesh& mesh, double spacing = 0.004, std::uint64_t seed = 1);
+// The same for a Wavefront OBJ file (percas/io/obj_io.h). Throws IoError
+// naming the file and line for anything it cannot read.
 OrientedPointSet SampleObjMesh(const std::string& path, double spacing = 0.004, std::uint64_t seed = 1);
 
 // One averaged point per spacing-sized cell, in cell order, and with

@@ -123,3 +123,98 @@ TEST(SceneGenerator, WrittenFramesReadBackThroughBothSources) {
 
 }  // namespace
 }  // namespace percas::synth
+
+namespace percas::synth {
+namespace {
+
+// Distance of p (model frame) from the surface of a centred box of half extents h.
+double BoxSurfaceDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
+  const Eigen::Vector3d q = p.cwiseAbs() - h;
+  if ((q.array() <= 0).all()) return -q.maxCoeff();             // inside: to the nearest face
+  return q.cwiseMax(0.0).norm();                                  // outside
+}
+
+TEST(ModelObjects, MeshesAreClosedAndFaceOutwards) {
+  const TriangleMesh box = BoxMesh({0.2, 0.1, 0.05});
+  EXPECT_NEAR(box.Area(), 2 * (0.2 * 0.1 + 0.2 * 0.05 + 0.1 * 0.05), 1e-12);
+  const TriangleMesh cylinder = CylinderMesh(0.05, 0.1, 48);
+  // 48 facets: the inscribed polygon's area and perimeter.
+  const double side = 2 * 0.05 * std::sin(3.14159265358979323846 / 48);
+  EXPECT_NEAR(cylinder.Area(), 48 * side * 0.1 + 2 * 48 * 0.5 * 0.05 * 0.05 * std::sin(2 * 3.14159265358979323846 / 48), 1e-9);
+  for (const TriangleMesh* m : {&box, &cylinder}) {
+    // Outward: every face normal points away from the centre (signed volume > 0).
+    double volume = 0;
+    for (const Eigen::Vector3i& t : m->triangles) {
+      volume += m->vertices[static_cast<std::size_t>(t[0])].dot(
+                    m->vertices[static_cast<std::size_t>(t[1])].cross(m->vertices[static_cast<std::size_t>(t[2])])) / 6;
+    }
+    EXPECT_GT(volume, 0);
+  }
+}
+
+TEST(ModelObjects, CanonicalFrameAlignsABoxWithItsEdges) {
+  Eigen::Isometry3d tilted = Eigen::Isometry3d::Identity();
+  tilted.linear() = (Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())).toRotationMatrix();
+  tilted.translation() = Eigen::Vector3d(0.3, -0.1, 0.2);
+  const CatalogueModel model = Canonical("box", BoxMesh({0.06, 0.2, 0.13}, tilted));
+  // x along the longest edge, z along the shortest, centred.
+  const Eigen::AlignedBox3d b = model.mesh->Bounds();
+  EXPECT_TRUE(b.sizes().isApprox(Eigen::Vector3d(0.2, 0.13, 0.06), 1e-9)) << b.sizes().transpose();
+  EXPECT_LT(b.center().norm(), 1e-12);
+}
+
+TEST(ModelObjects, TruthPosesPutEveryVisiblePointOnTheModelSurface) {
+  const std::vector<CatalogueModel> catalogue = {Canonical("box", BoxMesh({0.16, 0.09, 0.05}))};
+  ModelSceneOptions options;
+  options.width = 320;
+  options.height = 240;
+  options.min_models = options.max_models = 2;
+  options.min_distractors = options.max_distractors = 2;
+  int checked = 0, faces_down = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    SceneSpec spec = RandomModelScene(seed, catalogue, options);
+    spec.noise.enabled = false;
+    const RenderedFrame frame = Render(spec);
+    ASSERT_EQ(frame.models.size(), 2u);
+    ASSERT_EQ(frame.objects.size(), spec.objects.size());
+    for (const ModelTruth& m : frame.models) {
+      EXPECT_EQ(m.label, kFirstObjectLabel + frame.objects.size() + static_cast<std::size_t>(&m - frame.models.data()));
+      // It rests on the table: its lowest corner is at the table top.
+      const double bottom = m.spec.model.mesh->Transformed(m.spec.model_to_world).Bounds().min().z();
+      EXPECT_NEAR(bottom, spec.table.height, 1e-9);
+      faces_down += std::abs((m.spec.model_to_world.linear() * Eigen::Vector3d::UnitZ()).z()) > 0.99;
+      std::int64_t seen = 0;
+      const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
+      for (std::size_t i = 0; i < frame.cloud.positions().size(); ++i) {
+        if (labels[i] != m.label || !frame.cloud.positions()[i].allFinite()) continue;
+        const Eigen::Vector3d p = m.model_to_camera.inverse() * frame.cloud.positions()[i].cast<double>();
+        // Millimetre depth quantisation at up to ~1.5 m, seen at a slant.
+        ASSERT_LT(BoxSurfaceDistance(p, Eigen::Vector3d(0.08, 0.045, 0.025)), 0.004) << "seed " << seed;
+        ++seen;
+      }
+      EXPECT_EQ(seen, m.visible_points);
+      EXPECT_LE(m.visible_points, m.silhouette_pixels);
+      checked += m.visible_points > 0;
+    }
+    const nlohmann::json truth = nlohmann::json::parse(TruthJson(frame));
+    ASSERT_EQ(truth["models"].size(), 2u);
+    EXPECT_EQ(truth["models"][0]["model"], "box");
+    EXPECT_EQ(truth["models"][1]["visible_points"], frame.models[1].visible_points);
+  }
+  EXPECT_GE(checked, 10);
+  EXPECT_GE(faces_down, 1);  // resting on its big face (±z) happens
+}
+
+TEST(ModelObjects, WorkpiecesAreCompoundsOfTheirParts) {
+  const std::vector<CatalogueModel> w = Workpieces();
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_EQ(w[0].name, "l_bracket");
+  EXPECT_EQ(w[1].name, "flanged_shaft");
+  EXPECT_EQ(w[2].name, "boss_block");
+  // The L-bracket in its canonical frame: 16 × 12 × 8 cm, edges along the axes.
+  EXPECT_TRUE(w[0].mesh->Bounds().sizes().isApprox(Eigen::Vector3d(0.16, 0.12, 0.08), 1e-9)) << w[0].mesh->Bounds().sizes().transpose();
+  EXPECT_EQ(w[1].mesh->triangles.size(), 2u * 4 * 48);
+}
+
+}  // namespace
+}  // namespace percas::synth

@@ -48,6 +48,9 @@ struct SynthArguments {
   bool no_flat = false;
   bool sequence = false;  // one table over time instead of independent scenes
   int event_every = 8;
+  bool workpieces = false;          // place the built-in compound workpieces
+  std::vector<std::string> models;  // [NAME=]FILE.obj meshes to place
+  int max_models = 3;
 };
 
 struct ModelArguments {

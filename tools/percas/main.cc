@@ -105,6 +105,15 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
 
+  synth_cmd->add_flag("--workpieces", synth.workpieces,
+                      "place model objects: the built-in workpieces l_bracket, flanged_shaft and boss_block");
+  synth_cmd->add_option("--model", synth.models,
+                        "place model objects: a mesh ([NAME=]FILE.obj; NAME defaults to the file's stem); repeatable")
+      ->type_name("[NAME=]FILE");
+  synth_cmd->add_option("--max-models", synth.max_models, "with model objects: 1 to this many per scene, among 0-3 distractors")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
+
   ModelArguments model;
   auto* model_cmd = app.add_subcommand("model", "PSORR model libraries: add models from meshes or clouds, list them");
   model_cmd->require_subcommand(1);

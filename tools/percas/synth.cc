@@ -4,6 +4,7 @@
 
 #include "commands.h"
 #include "percas/error.h"
+#include "percas/io/obj_io.h"
 #include "scene_generator.h"
 
 namespace percas::cli {
@@ -45,6 +46,37 @@ int Synth(const SynthArguments& args) {
     std::printf("wrote a sequence of %d frames (%zu events, %zu object views) to %s: pcd/, rgbd/, labels/, truth/, "
                 "semantic_maps/, sequence.json\n",
                 args.frames, sequence.events.size(), objects, args.out.c_str());
+    return kExitOk;
+  }
+  std::vector<synth::CatalogueModel> catalogue;
+  if (args.workpieces) catalogue = synth::Workpieces();
+  for (const std::string& item : args.models) {
+    const auto eq = item.find('=');
+    const std::string file = eq == std::string::npos ? item : item.substr(eq + 1);
+    const std::string name = eq == std::string::npos ? fs::path(file).stem().string() : item.substr(0, eq);
+    if (name.empty()) throw ConfigError("--model " + item + ": empty model name");
+    catalogue.push_back(synth::Canonical(name, ReadObj(file)));
+  }
+  if (!catalogue.empty()) {
+    if (args.sequence) throw ConfigError("--sequence does not place model objects (--workpieces, --model)");
+    // The meshes in the frame the truth poses refer to, for `percas model add`.
+    fs::create_directories(fs::path(args.out) / "models");
+    for (const auto& m : catalogue) WriteObj((fs::path(args.out) / "models" / (m.name + ".obj")).string(), *m.mesh);
+    synth::ModelSceneOptions model_options;
+    model_options.width = args.width;
+    model_options.height = args.height;
+    model_options.max_models = args.max_models;
+    std::size_t models = 0;
+    for (int i = 0; i < args.frames; ++i) {
+      const auto frame = synth::Render(synth::RandomModelScene(args.seed + static_cast<std::uint64_t>(i), catalogue, model_options));
+      char stem[32];
+      std::snprintf(stem, sizeof stem, "scene_%05d", i);
+      synth::WriteFrame(args.out, stem, frame);
+      models += frame.models.size();
+    }
+    std::printf("wrote %d frames (%zu model objects) to %s: pcd/, rgbd/, labels/, truth/ (\"models\": poses), "
+                "semantic_maps/, models/ (meshes in the truth poses' model frame)\n",
+                args.frames, models, args.out.c_str());
     return kExitOk;
   }
   for (int i = 0; i < args.frames; ++i) {

@@ -132,6 +132,72 @@ void IntersectSphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const E
   *best = Hit{t, (oc + t * d).normalized(), label, color};
 }
 
+// The model objects' triangles, depth-buffered: per pixel the nearest hit,
+// with t the depth as in the ray caster (camera-frame direction z = 1).
+// `silhouettes` gets each object's pixel count with nothing in front.
+std::vector<Hit> RasteriseModels(const SceneSpec& spec, std::uint16_t first_label, std::vector<std::int64_t>* silhouettes) {
+  const auto& k = spec.intrinsics;
+  const std::size_t pixels = static_cast<std::size_t>(k.width) * static_cast<std::size_t>(k.height);
+  std::vector<Hit> hits(pixels);
+  std::vector<double> own(pixels, std::numeric_limits<double>::infinity());
+  std::vector<std::size_t> touched;
+  const Eigen::Isometry3d world_to_camera = spec.camera_to_world.inverse();
+  const Eigen::Matrix3d camera_to_world = spec.camera_to_world.linear();
+  for (std::size_t m = 0; m < spec.models.size(); ++m) {
+    const ModelObjectSpec& object = spec.models[m];
+    const Eigen::Isometry3d to_camera = world_to_camera * object.model_to_world;
+    const auto label = static_cast<std::uint16_t>(first_label + m);
+    Rgb color;
+    for (int ch = 0; ch < 3; ++ch) color[ch] = static_cast<std::uint8_t>(std::clamp(object.rgb[ch], 0, 255));
+    std::vector<Eigen::Vector3d> vertices;
+    vertices.reserve(object.model.mesh->vertices.size());
+    for (const Eigen::Vector3d& v : object.model.mesh->vertices) vertices.push_back(to_camera * v);
+    for (const Eigen::Vector3i& tri : object.model.mesh->triangles) {
+      const Eigen::Vector3d& a = vertices[static_cast<std::size_t>(tri[0])];
+      const Eigen::Vector3d& b = vertices[static_cast<std::size_t>(tri[1])];
+      const Eigen::Vector3d& c = vertices[static_cast<std::size_t>(tri[2])];
+      if (std::min({a.z(), b.z(), c.z()}) < 0.05) continue;  // behind or at the lens
+      const Eigen::Vector3d e1 = b - a, e2 = c - a;
+      const Eigen::Vector3d normal = e1.cross(e2);
+      if (normal.norm() < 1e-15) continue;
+      double u_lo = 1e18, u_hi = -1e18, v_lo = 1e18, v_hi = -1e18;
+      for (const Eigen::Vector3d* p : {&a, &b, &c}) {
+        const double u = k.fx * p->x() / p->z() + k.cx, v = k.fy * p->y() / p->z() + k.cy;
+        u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u), v_lo = std::min(v_lo, v), v_hi = std::max(v_hi, v);
+      }
+      const int u0 = std::max(0, static_cast<int>(std::ceil(u_lo))), u1 = std::min(k.width - 1, static_cast<int>(std::floor(u_hi)));
+      const int v0 = std::max(0, static_cast<int>(std::ceil(v_lo))), v1 = std::min(k.height - 1, static_cast<int>(std::floor(v_hi)));
+      const Eigen::Vector3d world_normal = camera_to_world * normal.normalized();
+      for (int v = v0; v <= v1; ++v) {
+        for (int u = u0; u <= u1; ++u) {
+          // Möller–Trumbore from the camera centre.
+          const Eigen::Vector3d dc((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+          const Eigen::Vector3d pvec = dc.cross(e2);
+          const double det = e1.dot(pvec);
+          if (std::abs(det) < 1e-15) continue;
+          const double inv = 1.0 / det;
+          const Eigen::Vector3d tvec = -a;
+          const double bu = tvec.dot(pvec) * inv;
+          if (bu < 0 || bu > 1) continue;
+          const Eigen::Vector3d qvec = tvec.cross(e1);
+          const double bv = dc.dot(qvec) * inv;
+          if (bv < 0 || bu + bv > 1) continue;
+          const double t = e2.dot(qvec) * inv;
+          const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(k.width) + static_cast<std::size_t>(u);
+          if (t <= 0 || t >= own[i]) continue;
+          if (!std::isfinite(own[i])) touched.push_back(i);
+          own[i] = t;
+          if (t < hits[i].t) hits[i] = Hit{t, world_normal, label, color};
+        }
+      }
+    }
+    silhouettes->push_back(static_cast<std::int64_t>(touched.size()));
+    for (std::size_t i : touched) own[i] = std::numeric_limits<double>::infinity();
+    touched.clear();
+  }
+  return hits;
+}
+
 Eigen::Vector3d ObjectCenter(const ObjectSpec& o, double table_height) {
   return Eigen::Vector3d(o.position.x(), o.position.y(), table_height + o.dimensions.z() / 2);
 }
@@ -256,6 +322,58 @@ SceneSpec RandomScene(std::uint64_t seed, const GeneratorOptions& options) {
   return spec;
 }
 
+SceneSpec RandomModelScene(std::uint64_t seed, const std::vector<CatalogueModel>& catalogue,
+                           const ModelSceneOptions& options) {
+  Random rng(seed * 7727 + 11);
+  SceneSpec spec;
+  spec.seed = seed;
+  spec.intrinsics = KinectIntrinsics(options.width, options.height);
+  spec.table.size = Eigen::Vector2d(rng.Uniform(0.9, 1.3), rng.Uniform(0.6, 0.9));
+  spec.table.height = rng.Uniform(0.70, 0.80);
+  // Objects crowd the middle of the table, where they hide each other.
+  const Eigen::Vector2d half = 0.3 * spec.table.size;
+  const int model_count = catalogue.empty() ? 0 : rng.Integer(options.min_models, options.max_models);
+  for (int n = 0; n < model_count; ++n) {
+    ModelObjectSpec m;
+    m.id = "m" + std::to_string(spec.models.size());
+    m.model = catalogue[static_cast<std::size_t>(rng.Integer(0, static_cast<int>(catalogue.size()) - 1))];
+    const std::vector<double> faces = RestingFaces(m.model);
+    double pick = rng.Uniform() * (faces[0] + faces[1] + faces[2] + faces[3] + faces[4] + faces[5]);
+    int face = 0;
+    while (face < 5 && pick > faces[static_cast<std::size_t>(face)]) pick -= faces[static_cast<std::size_t>(face++)];
+    const double yaw = rng.Uniform(0, 2 * kPi);
+    // A stand-in object of the model's footprint keeps others off its place.
+    const Eigen::Vector3d extent = m.model.mesh->Transformed(RestingPose(m.model, face, yaw, Eigen::Vector2d::Zero(), 0)).Bounds().sizes();
+    ObjectSpec footprint;
+    footprint.id = m.id;
+    footprint.dimensions = extent;
+    if (!PlaceObject(rng, spec, half, footprint)) continue;
+    m.model_to_world = RestingPose(m.model, face, yaw, footprint.position, spec.table.height);
+    const Rgb base = BaseColor(static_cast<ColorName>(rng.Integer(0, 10)));
+    m.rgb = Eigen::Vector3i(base[0], base[1], base[2]);
+    spec.objects.push_back(footprint);
+    spec.models.push_back(m);
+  }
+  const int distractors = rng.Integer(options.min_distractors, options.max_distractors);
+  for (int n = 0; n < distractors; ++n) {
+    ObjectSpec o = RandomObject(rng, false);
+    o.id = "o" + std::to_string(spec.objects.size());
+    if (PlaceObject(rng, spec, half, o)) spec.objects.push_back(o);
+  }
+  spec.objects.erase(spec.objects.begin(), spec.objects.begin() + static_cast<std::ptrdiff_t>(spec.models.size()));
+  for (std::size_t n = 0; n < spec.objects.size(); ++n) spec.objects[n].id = "o" + std::to_string(n);
+
+  const double yaw = rng.Uniform(0, 2 * kPi);
+  const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
+  const double distance = 0.75 + rng.Uniform(0.0, 0.35);
+  const Eigen::Vector3d eye(spec.table.center.x() + distance * dir.x(), spec.table.center.y() + distance * dir.y(),
+                            spec.table.height + rng.Uniform(0.35, 0.7));
+  const Eigen::Vector3d target(spec.table.center.x() + rng.Uniform(-0.05, 0.05), spec.table.center.y() + rng.Uniform(-0.05, 0.05),
+                               spec.table.height + 0.05);
+  spec.camera_to_world = LookAt(eye, target);
+  return spec;
+}
+
 Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
   Random rng(seed * 104729 + 3);
   SceneSpec world;
@@ -345,6 +463,9 @@ RenderedFrame Render(const SceneSpec& spec) {
   const Eigen::Vector3d light = Eigen::Vector3d(0.3, 0.2, 1.0).normalized();
   const double table_top = spec.table.height;
   std::vector<double> depth_m(static_cast<std::size_t>(k.width) * k.height, 0.0);
+  const auto first_model_label = static_cast<std::uint16_t>(kFirstObjectLabel + spec.objects.size());
+  std::vector<std::int64_t> silhouettes;
+  const std::vector<Hit> model_hits = RasteriseModels(spec, first_model_label, &silhouettes);
 
   for (int v = 0; v < k.height; ++v) {
     for (int u = 0; u < k.width; ++u) {
@@ -377,6 +498,7 @@ RenderedFrame Render(const SceneSpec& spec) {
             break;
         }
       }
+      if (model_hits[i].t < hit.t) hit = model_hits[i];
       if (!std::isfinite(hit.t) || hit.t > 4.5) continue;  // beyond the sensor's range
 
       const double shade = 0.7 + 0.3 * std::max(0.0, hit.normal.dot(light));
@@ -425,6 +547,14 @@ RenderedFrame Render(const SceneSpec& spec) {
     truth.center_camera = spec.camera_to_world.inverse() * truth.center_world;
     frame.objects.push_back(truth);
   }
+  for (std::size_t m = 0; m < spec.models.size(); ++m) {
+    ModelTruth truth;
+    truth.spec = spec.models[m];
+    truth.model_to_camera = spec.camera_to_world.inverse() * truth.spec.model_to_world;
+    truth.label = static_cast<std::uint16_t>(first_model_label + m);
+    truth.silhouette_pixels = silhouettes[m];
+    frame.models.push_back(truth);
+  }
   std::vector<Eigen::Vector3d> sums(spec.objects.size(), Eigen::Vector3d::Zero());
   for (int v = 0; v < k.height; ++v) {
     for (int u = 0; u < k.width; ++u) {
@@ -436,12 +566,17 @@ RenderedFrame Render(const SceneSpec& spec) {
       frame.cloud.positions()[i] = p;
       frame.depth.row<std::uint16_t>(v)[u] = static_cast<std::uint16_t>(std::lround(z * 1000.0));
       const auto label = frame.labels.row<std::uint16_t>(v)[u];
-      if (label >= kFirstObjectLabel) {
+      if (label >= first_model_label) {
+        ++frame.models[label - first_model_label].visible_points;
+      } else if (label >= kFirstObjectLabel) {
         auto& truth = frame.objects[label - kFirstObjectLabel];
         ++truth.visible_points;
         sums[label - kFirstObjectLabel] += p.cast<double>();
       }
     }
+  }
+  for (ModelTruth& m : frame.models) {
+    if (m.silhouette_pixels > 0) m.visible_fraction = static_cast<double>(m.visible_points) / static_cast<double>(m.silhouette_pixels);
   }
   for (std::size_t n = 0; n < frame.objects.size(); ++n) {
     if (frame.objects[n].visible_points > 0) {
@@ -480,6 +615,22 @@ std::string TruthJson(const RenderedFrame& frame) {
                        {"visible_points", o.visible_points}});
   }
   out["objects"] = std::move(objects);
+  json models = json::array();
+  const auto pose = [&](const Eigen::Isometry3d& p) {
+    const Eigen::Quaterniond pq(p.linear());
+    return json{{"position", vec(p.translation())}, {"orientation", json::array({pq.x(), pq.y(), pq.z(), pq.w()})}};
+  };
+  for (const auto& m : frame.models) {
+    models.push_back({{"id", m.spec.id},
+                      {"model", m.spec.model.name},
+                      {"label", m.label},
+                      {"pose_world", pose(m.spec.model_to_world)},
+                      {"pose_camera", pose(m.model_to_camera)},
+                      {"visible_points", m.visible_points},
+                      {"silhouette_pixels", m.silhouette_pixels},
+                      {"visible_fraction", m.visible_fraction}});
+  }
+  out["models"] = std::move(models);
   return out.dump(2);
 }
 

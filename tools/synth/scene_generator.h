@@ -8,6 +8,7 @@
 #include "percas/cas/camera_intrinsics.h"
 #include "percas/cas/image.h"
 #include "percas/cas/point_cloud.h"
+#include "model_objects.h"
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/shape_label.h"
 #include "percas/typesystem/size_label.h"
@@ -46,6 +47,7 @@ struct SceneSpec {
   Eigen::Isometry3d camera_to_world = Eigen::Isometry3d::Identity();
   TableSpec table;
   std::vector<ObjectSpec> objects;
+  std::vector<ModelObjectSpec> models;  // meshes, after the objects in the label image
   NoiseSpec noise;
 };
 
@@ -69,6 +71,18 @@ struct ObjectTruth {
   std::uint16_t label = 0;  // value in the label image
 };
 
+// What the renderer knows about each model object in a frame.
+struct ModelTruth {
+  ModelObjectSpec spec;
+  Eigen::Isometry3d model_to_camera = Eigen::Isometry3d::Identity();
+  std::uint16_t label = 0;
+  std::int64_t visible_points = 0;     // pixels with depth showing it
+  std::int64_t silhouette_pixels = 0;  // pixels it would cover with nothing in front
+  // visible_points / silhouette_pixels: 1 unoccluded (less the sensor's
+  // missing pixels), lower when other objects hide it.
+  double visible_fraction = 0;
+};
+
 struct RenderedFrame {
   SceneSpec spec;
   PointCloud cloud;  // organized, coloured, camera frame
@@ -76,6 +90,7 @@ struct RenderedFrame {
   Image depth;       // Mono16, millimetres
   Image labels;      // Mono16: 0 nothing, 1 floor, 2 table, 100 + k object k
   std::vector<ObjectTruth> objects;
+  std::vector<ModelTruth> models;
 };
 
 inline constexpr std::uint16_t kFloorLabel = 1;
@@ -89,6 +104,19 @@ CameraIntrinsics KinectIntrinsics(int width, int height);
 // colours, and a camera looking at the table from a random side.
 // Reproducible: the same seed gives the same scene on every machine.
 SceneSpec RandomScene(std::uint64_t seed, const GeneratorOptions& options = {});
+
+struct ModelSceneOptions {
+  int width = 640;
+  int height = 480;
+  int min_models = 1, max_models = 3;            // model objects per scene
+  int min_distractors = 0, max_distractors = 3;  // primitive objects (boxes, cylinders, spheres) among them
+};
+
+// A tabletop scene with model objects from `catalogue` resting on random
+// faces at random yaw, distractors between them, and the camera on a random
+// side: partial views, and occlusion where objects stand behind each other.
+SceneSpec RandomModelScene(std::uint64_t seed, const std::vector<CatalogueModel>& catalogue,
+                           const ModelSceneOptions& options = {});
 
 struct SequenceOptions {
   int width = 640;

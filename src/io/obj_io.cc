@@ -1,0 +1,59 @@
+#include "percas/io/obj_io.h"
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "percas/error.h"
+
+namespace percas {
+
+TriangleMesh ReadObj(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw IoError(path + ": cannot open the mesh");
+  TriangleMesh mesh;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    std::istringstream s(line);
+    std::string tag;
+    s >> tag;
+    if (tag == "v") {
+      Eigen::Vector3d v;
+      if (!(s >> v.x() >> v.y() >> v.z()) || !v.allFinite()) {
+        throw IoError(path + ":" + std::to_string(number) + ": a vertex needs three finite numbers x y z");
+      }
+      mesh.vertices.push_back(v);
+    } else if (tag == "f") {
+      std::vector<int> face;
+      std::string item;
+      while (s >> item) {
+        const int index = std::atoi(item.c_str());  // "7", "7/2" and "7/2/5" all start with the vertex
+        const int resolved = index < 0 ? static_cast<int>(mesh.vertices.size()) + index : index - 1;
+        if (index == 0 || resolved < 0 || resolved >= static_cast<int>(mesh.vertices.size())) {
+          throw IoError(path + ":" + std::to_string(number) + ": face vertex '" + item + "' does not exist");
+        }
+        face.push_back(resolved);
+      }
+      if (face.size() < 3) throw IoError(path + ":" + std::to_string(number) + ": a face needs at least 3 vertices");
+      for (std::size_t k = 1; k + 1 < face.size(); ++k) mesh.triangles.emplace_back(face[0], face[k], face[k + 1]);
+    }
+  }
+  if (in.bad()) throw IoError(path + ": read error");
+  if (mesh.triangles.empty()) throw IoError(path + ": no faces");
+  return mesh;
+}
+
+void WriteObj(const std::string& path, const TriangleMesh& mesh) {
+  std::ofstream out(path);
+  if (!out) throw IoError(path + ": cannot create");
+  out.precision(9);
+  out << "# written by percas\n";
+  for (const Eigen::Vector3d& v : mesh.vertices) out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+  for (const Eigen::Vector3i& t : mesh.triangles) out << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+  out.close();
+  if (!out) throw IoError(path + ": cannot write");
+}
+
+}  // namespace percas
