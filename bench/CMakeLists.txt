@@ -21,3 +21,14 @@ percas_add_pipeline_bench(percas_bench_identity identity_bench.cc identity_resol
 add_executable(percas_bench_memory memory_bench.cc)
 target_link_libraries(percas_bench_memory PRIVATE percas percas_synth benchmark::benchmark)
 target_compile_options(percas_bench_memory PRIVATE ${PERCAS_WARNINGS})
+
+# PSORR against PCL's ObjRecRANSAC; the latter's header lives in orr_baseline.cc only.
+add_executable(percas_bench_psorr psorr_bench.cc orr_baseline.cc)
+find_library(PCL_recognition_LIBRARY NAMES pcl_recognition REQUIRED)
+target_link_libraries(percas_bench_psorr PRIVATE percas percas_synth psorr_algorithm normal_estimation CLI11::CLI11
+                      percas_pcl ${PCL_recognition_LIBRARY})
+target_compile_definitions(percas_bench_psorr PRIVATE PERCAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(percas_bench_psorr PRIVATE ${PERCAS_WARNINGS})
+# GCC 12 reports a false -Warray-bounds inside Eigen's umeyama, which PCL's
+# trimmed_icp.h instantiates; only this file sees that header.
+set_source_files_properties(orr_baseline.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON COMPILE_OPTIONS -Wno-array-bounds)

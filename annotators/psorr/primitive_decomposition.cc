@@ -83,32 +83,10 @@ bool CylinderFrom(const Eigen::Vector3d& p1, const Eigen::Vector3d& n1, const Ei
 }
 
 std::vector<int> LargestComponent(const std::vector<int>& idx, const std::vector<Eigen::Vector3d>& points, double spacing) {
-  if (idx.empty()) return {};
-  const PointGrid grid(points, idx, spacing);
-  std::unordered_map<int, int> label;
-  for (int i : idx) label[i] = -1;
   std::vector<int> best;
-  int next = 0;
-  for (int seed : idx) {
-    if (label[seed] >= 0) continue;
-    std::vector<int> component{seed}, stack{seed};
-    label[seed] = next;
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      grid.ForNeighbours(points[static_cast<std::size_t>(i)], [&](int j) {
-        auto it = label.find(j);
-        if (it->second >= 0) return;
-        if ((points[static_cast<std::size_t>(j)] - points[static_cast<std::size_t>(i)]).squaredNorm() > spacing * spacing) return;
-        it->second = next;
-        component.push_back(j);
-        stack.push_back(j);
-      });
-    }
-    ++next;
-    if (component.size() > best.size()) best = std::move(component);
+  for (auto& c : ConnectedComponents(idx, points, spacing)) {
+    if (c.size() > best.size()) best = std::move(c);
   }
-  std::sort(best.begin(), best.end());
   return best;
 }
 
@@ -128,6 +106,35 @@ Primitive MakePrimitive(const Model& m, std::vector<int> inliers, const std::vec
 Model ModelOf(const Primitive& p) { return static_cast<const PrimitiveModel&>(p); }
 
 }  // namespace
+
+std::vector<std::vector<int>> ConnectedComponents(const std::vector<int>& idx, const std::vector<Eigen::Vector3d>& points,
+                                                  double spacing) {
+  std::vector<std::vector<int>> out;
+  if (idx.empty()) return out;
+  const PointGrid grid(points, idx, spacing);
+  std::unordered_map<int, bool> done;
+  for (int i : idx) done[i] = false;
+  for (int seed : idx) {
+    if (done[seed]) continue;
+    std::vector<int> component{seed}, stack{seed};
+    done[seed] = true;
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      grid.ForNeighbours(points[static_cast<std::size_t>(i)], [&](int j) {
+        auto it = done.find(j);
+        if (it->second) return;
+        if ((points[static_cast<std::size_t>(j)] - points[static_cast<std::size_t>(i)]).squaredNorm() > spacing * spacing) return;
+        it->second = true;
+        component.push_back(j);
+        stack.push_back(j);
+      });
+    }
+    std::sort(component.begin(), component.end());
+    out.push_back(std::move(component));
+  }
+  return out;
+}
 
 PrimitiveGraph Decompose(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
                          const DecomposeOptions& o) {

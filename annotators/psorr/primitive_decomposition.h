@@ -53,6 +53,11 @@ struct DecomposeOptions {
   std::uint64_t seed = 1;
 };
 
+// The points of `idx` in groups linked by steps of at most `spacing`, each
+// group's indices sorted.
+std::vector<std::vector<int>> ConnectedComponents(const std::vector<int>& idx, const std::vector<Eigen::Vector3d>& points,
+                                                  double spacing);
+
 // Decomposes oriented points (normals unit length) into planes and
 // cylinders: candidates from random minimal samples (one oriented point
 // for a plane, two for a cylinder), every remaining point tested against

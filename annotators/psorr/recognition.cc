@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <unordered_set>
 
 namespace percas::psorr {
 
@@ -33,11 +34,15 @@ Eigen::Vector3d Centroid(const Primitive& p) { return p.box.center; }
 struct Hypothesis {
   int model = -1;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  double score = 0;
+  double score = 0;        // share of the model explained
+  double scene_share = 0;  // share of the scene explained
+  double Rank() const { return score + scene_share > 0 ? 2 * score * scene_share / (score + scene_share) : 0; }
 };
 
-double Verify(const ModelEntry& model, const Eigen::Isometry3d& pose, const std::vector<OrientedBox3>& scene_boxes,
-              double thickness) {
+// Both shares of the boxes' intersection volume: of the model primitives'
+// volume and of the scene primitives'.
+void Verify(const ModelEntry& model, const Eigen::Isometry3d& pose, const std::vector<OrientedBox3>& scene_boxes,
+            double scene_volume, double thickness, Hypothesis& h) {
   double overlap = 0;
   for (const Primitive& p : model.graph.primitives) {
     const OrientedBox3 moved = Moved(Thick(p.box, p, thickness), pose);
@@ -48,28 +53,17 @@ double Verify(const ModelEntry& model, const Eigen::Isometry3d& pose, const std:
       overlap += IntersectionVolume(moved, s);
     }
   }
-  return model.primitives_volume > 0 ? overlap / model.primitives_volume : 0;
+  h.score = model.primitives_volume > 0 ? overlap / model.primitives_volume : 0;
+  h.scene_share = scene_volume > 0 ? std::min(1.0, overlap / scene_volume) : 0;
 }
 
+using PlaneMatch = std::pair<const Primitive*, const Primitive*>;  // (model, scene)
+
 // Rotation and translation from matched planes: normals aligned (Kabsch),
-// offsets fitted by least squares, anchored to the hypothesis where the
-// planes leave a direction free.
-Eigen::Isometry3d Refine(const ModelEntry& model, const PrimitiveGraph& scene, const Eigen::Isometry3d& pose,
-                         double thickness) {
-  std::vector<std::pair<const Primitive*, const Primitive*>> matches;  // (model, scene)
-  for (const Primitive& s : scene.primitives) {
-    if (s.kind != PrimitiveKind::kPlane) continue;
-    const OrientedBox3 sb = Thick(s.box, s, thickness);
-    const Primitive* best = nullptr;
-    double best_volume = 0;
-    for (const Primitive& m : model.graph.primitives) {
-      if (m.kind != PrimitiveKind::kPlane || (pose.linear() * m.normal).dot(s.normal) < std::cos(20 * kRecognitionPi / 180)) continue;
-      const double v = IntersectionVolume(Moved(Thick(m.box, m, thickness), pose), sb);
-      if (v > best_volume) best_volume = v, best = &m;
-    }
-    if (best) matches.emplace_back(best, &s);
-  }
-  if (matches.size() < 2) return pose;
+// offsets fitted by least squares, anchored to `anchor` where the planes
+// leave a direction free; there (along the edge of two faces) the matched
+// faces' boxes are centred on each other, which holds for faces seen whole.
+Eigen::Isometry3d PoseFromPlanes(const std::vector<PlaneMatch>& matches, const Eigen::Vector3d& anchor) {
   Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
   for (const auto& [m, s] : matches) h += m->normal * s->normal.transpose();
   if (matches.size() == 2) {
@@ -85,19 +79,16 @@ Eigen::Isometry3d Refine(const ModelEntry& model, const PrimitiveGraph& scene, c
   }
   const double lambda = 1e-3;
   Eigen::Matrix3d a = lambda * Eigen::Matrix3d::Identity();
-  Eigen::Vector3d b = lambda * pose.translation();
+  Eigen::Vector3d b = lambda * anchor;
   for (const auto& [m, s] : matches) {
     const Eigen::Vector3d q = -m->d * m->normal;  // a point of the model plane
     const double rhs = -s->d - s->normal.dot(r * q);
     a += s->normal * s->normal.transpose();
     b += s->normal * rhs;
   }
-  Eigen::Isometry3d refined = Eigen::Isometry3d::Identity();
-  refined.linear() = r;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = r;
   Eigen::Vector3d t = a.ldlt().solve(b);
-  // Directions no matched plane fixes (along the edge of two faces): the
-  // matched faces' boxes are centred on each other there, which holds for
-  // faces seen whole.
   Eigen::Matrix3d normals = Eigen::Matrix3d::Zero();
   for (const auto& [m, s] : matches) normals += s->normal * s->normal.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(normals);
@@ -108,8 +99,38 @@ Eigen::Isometry3d Refine(const ModelEntry& model, const PrimitiveGraph& scene, c
     for (const auto& [m, s] : matches) shift += e.dot(s->box.center - (r * m->box.center + t));
     t += e * (shift / static_cast<double>(matches.size()));
   }
-  refined.translation() = t;
-  return refined;
+  pose.translation() = t;
+  return pose;
+}
+
+// The pose refitted on every scene plane the hypothesis puts on a model
+// plane (normals within 20°, boxes intersecting most).
+Eigen::Isometry3d Refine(const ModelEntry& model, const PrimitiveGraph& scene, const Eigen::Isometry3d& pose,
+                         double thickness) {
+  std::vector<PlaneMatch> matches;
+  for (const Primitive& s : scene.primitives) {
+    if (s.kind != PrimitiveKind::kPlane) continue;
+    const OrientedBox3 sb = Thick(s.box, s, thickness);
+    const Primitive* best = nullptr;
+    double best_volume = 0;
+    for (const Primitive& m : model.graph.primitives) {
+      if (m.kind != PrimitiveKind::kPlane || (pose.linear() * m.normal).dot(s.normal) < std::cos(20 * kRecognitionPi / 180)) continue;
+      const double v = IntersectionVolume(Moved(Thick(m.box, m, thickness), pose), sb);
+      if (v > best_volume) best_volume = v, best = &m;
+    }
+    if (best) matches.emplace_back(best, &s);
+  }
+  if (matches.size() < 2) return pose;
+  return PoseFromPlanes(matches, pose.translation());
+}
+
+// A visible face fits within the model face it shows.
+bool FitsWithin(const Primitive& scene, const Primitive& model, const RecognitionOptions& o) {
+  const auto sorted = [](const OrientedBox3& b) -> Eigen::Vector2d {
+    return Eigen::Vector2d(std::max(b.half_extent.x(), b.half_extent.y()), std::min(b.half_extent.x(), b.half_extent.y())) * 2;
+  };
+  const Eigen::Vector2d s = sorted(scene.box), m = sorted(model.box);
+  return (s.array() <= m.array() * (1 + o.extent_tolerance) + o.extent_margin).all();
 }
 
 // The key and its neighbours: ±1 bin in each of the four features.
@@ -169,16 +190,18 @@ int ModelLibrary::Add(const std::string& name, const std::vector<Eigen::Vector3d
   const int index = static_cast<int>(models_.size());
   std::mt19937_64 rng(options_.seed + static_cast<std::uint64_t>(index));
   const auto& prims = entry.graph.primitives;
-  for (const Primitive& a : prims) {
-    for (const Primitive& b : prims) {
-      if (&a == &b || a.kind != PrimitiveKind::kPlane || b.kind != PrimitiveKind::kPlane) continue;
+  for (std::size_t ia = 0; ia < prims.size(); ++ia) {
+    for (std::size_t ib = 0; ib < prims.size(); ++ib) {
+      const Primitive& a = prims[ia];
+      const Primitive& b = prims[ib];
+      if (ia == ib || a.kind != PrimitiveKind::kPlane || b.kind != PrimitiveKind::kPlane) continue;
       std::uniform_int_distribution<std::size_t> ua(0, a.inliers.size() - 1), ub(0, b.inliers.size() - 1);
       for (int k = 0; k < options_.pairs_per_primitive_pair; ++k) {
         const Eigen::Vector3d& pu = points[static_cast<std::size_t>(a.inliers[ua(rng)])];
         const Eigen::Vector3d& pv = points[static_cast<std::size_t>(b.inliers[ub(rng)])];
         const std::uint64_t key = PairKey(pu, a.normal, pv, b.normal, options_.feature);
         if (key == 0) continue;
-        table_[key].push_back({index, PairFrame(pu, a.normal, pv)});
+        table_[key].push_back({index, static_cast<int>(ia), static_cast<int>(ib), PairFrame(pu, a.normal, pv)});
         ++pairs_;
       }
     }
@@ -195,50 +218,68 @@ const std::vector<ModelPair>* ModelLibrary::Find(std::uint64_t key) const {
 std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibrary& library, RecognitionStats* stats) {
   const auto& o = library.options();
   std::vector<OrientedBox3> scene_boxes;
-  for (const Primitive& p : scene.primitives) scene_boxes.push_back(Thick(p.box, p, o.box_thickness));
+  double scene_volume = 0;
+  for (const Primitive& p : scene.primitives) {
+    scene_boxes.push_back(Thick(p.box, p, o.box_thickness));
+    scene_volume += scene_boxes.back().Volume();
+  }
   std::vector<Hypothesis> hypotheses;
-  std::size_t generated = 0;
+  RecognitionStats counted;
   const auto start = std::chrono::steady_clock::now();
+  std::unordered_set<std::uint64_t> seen;  // (model, first, second) per scene pair
   for (const Primitive& u : scene.primitives) {
     for (const Primitive& v : scene.primitives) {
       if (&u == &v || u.kind != PrimitiveKind::kPlane || v.kind != PrimitiveKind::kPlane) continue;
       const std::uint64_t key = PairKey(Centroid(u), u.normal, Centroid(v), v.normal, o.feature);
       if (key == 0) continue;
+      seen.clear();
       const Eigen::Isometry3d scene_frame = PairFrame(Centroid(u), u.normal, Centroid(v));
       // The neighbouring bins too: measured distances and angles fall on
       // either side of a bin edge (two faces at 90° sit right on one).
       for (std::uint64_t neighbour : NeighbourKeys(key)) {
-      const auto* matches = library.Find(neighbour);
-      if (!matches) continue;
-      for (const ModelPair& m : *matches) {
-        ++generated;
-        Hypothesis h;
-        h.model = m.model;
-        h.pose = scene_frame * m.frame.inverse();
-        h.score = Verify(library.models()[static_cast<std::size_t>(m.model)], h.pose, scene_boxes, o.box_thickness);
-        if (h.score > 0) hypotheses.push_back(h);
-      }
+        const auto* matches = library.Find(neighbour);
+        if (!matches) continue;
+        counted.matches += matches->size();
+        for (const ModelPair& m : *matches) {
+          const std::uint64_t id = (static_cast<std::uint64_t>(m.model) << 40) | (static_cast<std::uint64_t>(m.first) << 20) |
+                                   static_cast<std::uint64_t>(m.second);
+          if (!seen.insert(id).second) continue;
+          const ModelEntry& model = library.models()[static_cast<std::size_t>(m.model)];
+          const Primitive& a = model.graph.primitives[static_cast<std::size_t>(m.first)];
+          const Primitive& b = model.graph.primitives[static_cast<std::size_t>(m.second)];
+          if (!FitsWithin(u, a, o) || !FitsWithin(v, b, o)) continue;
+          ++counted.hypotheses;
+          Hypothesis h;
+          h.model = m.model;
+          // The sampled pair's frames fix the pose only to within a bin;
+          // two planes at an angle fix it to within their noise.
+          h.pose = scene_frame * m.frame.inverse();
+          if (std::abs(a.normal.dot(b.normal)) < std::cos(15 * kRecognitionPi / 180)) {
+            h.pose = PoseFromPlanes({{&a, &u}, {&b, &v}}, h.pose.translation());
+          }
+          Verify(model, h.pose, scene_boxes, scene_volume, o.box_thickness, h);
+          if (h.score > 0) hypotheses.push_back(h);
+        }
       }
     }
   }
-  if (stats) {
-    stats->hypotheses = generated;
-    stats->verify_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  }
-  // A hash match gives a pose only to within a bin: the best coarse
-  // hypotheses are refined on their matched planes and verified again.
-  std::sort(hypotheses.begin(), hypotheses.end(), [](const auto& a, const auto& b) { return a.score > b.score; });
+  counted.verify_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (stats) *stats = counted;
+  const auto by_rank = [](const Hypothesis& x, const Hypothesis& y) { return x.Rank() > y.Rank(); };
+  std::sort(hypotheses.begin(), hypotheses.end(), by_rank);
   if (hypotheses.size() > static_cast<std::size_t>(o.refined_hypotheses)) hypotheses.resize(static_cast<std::size_t>(o.refined_hypotheses));
   for (Hypothesis& h : hypotheses) {
     const ModelEntry& model = library.models()[static_cast<std::size_t>(h.model)];
-    h.pose = Refine(model, scene, h.pose, o.box_thickness);
-    h.score = Verify(model, h.pose, scene_boxes, o.box_thickness);
+    Hypothesis refined = h;
+    refined.pose = Refine(model, scene, h.pose, o.box_thickness);
+    Verify(model, refined.pose, scene_boxes, scene_volume, o.box_thickness, refined);
+    if (refined.Rank() > h.Rank()) h = refined;
   }
-  std::sort(hypotheses.begin(), hypotheses.end(), [](const auto& a, const auto& b) { return a.score > b.score; });
+  std::sort(hypotheses.begin(), hypotheses.end(), by_rank);
   // The best hypotheses whose model centres are apart win.
   std::vector<Recognition> out;
   for (const Hypothesis& h : hypotheses) {
-    if (h.score < o.min_score) break;
+    if (h.score < o.min_score || h.scene_share < o.min_scene_share) continue;
     const ModelEntry& model = library.models()[static_cast<std::size_t>(h.model)];
     double radius = 0;
     for (const Primitive& p : model.graph.primitives) radius = std::max(radius, p.box.center.norm() + p.box.half_extent.norm());
@@ -250,6 +291,7 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
     r.name = model.name;
     r.pose = h.pose;
     r.score = h.score;
+    r.scene_share = h.scene_share;
     out.push_back(r);
   }
   return out;

@@ -26,6 +26,7 @@ struct ModelEntry {
 
 struct ModelPair {
   int model = 0;
+  int first = 0, second = 0;  // the model's primitives the two points lie on
   Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();  // F_uv: pair frame to model coordinates
 };
 
@@ -37,7 +38,16 @@ struct RecognitionOptions {
   // Intersection volume / model primitives' volume: at most the visible
   // share of the model's surface, about 1/3 for a box seen from one side.
   double min_score = 0.1;
-  int refined_hypotheses = 300;         // best coarse hypotheses refined and verified again
+  // Intersection volume / scene primitives' volume: how much of what is
+  // seen the model explains. A hypothesis segment that the model covers
+  // only in part (a larger look-alike box, another object) is rejected.
+  double min_scene_share = 0.5;
+  // A visible face is no larger than the model face it shows: the scene
+  // plane's in-plane extents may exceed the model plane's by this share
+  // plus extent_margin (noise, the cells' size).
+  double extent_tolerance = 0.15;
+  double extent_margin = 0.012;
+  int refined_hypotheses = 20;          // best hypotheses refined on all their matched planes and verified again
   std::uint64_t seed = 7;
 };
 
@@ -75,19 +85,27 @@ struct Recognition {
   std::string name;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // model coordinates to scene coordinates
   double score = 0;                                         // intersection volume / model primitives' volume
+  double scene_share = 0;                                   // intersection volume / scene primitives' volume
 };
 
 struct RecognitionStats {
-  std::size_t hypotheses = 0;      // poses generated from hash matches
+  std::size_t matches = 0;         // model pairs found in the hash table's bins
+  std::size_t hypotheses = 0;      // distinct poses verified: one per scene plane pair and model plane pair
   double verify_seconds = 0;       // time spent verifying them
 };
 
-// Recognises library models in a decomposed scene: every ordered pair of
-// scene planes (centroid + normal) is looked up; each match gives a pose
-// F_scene · F_model⁻¹, verified by intersecting the model primitives'
-// boxes, moved by the pose, with the scene primitives' boxes. The best
-// non-overlapping hypotheses above min_score win, refined by fitting the
-// matched planes.
+// Recognises library models in a decomposed scene (one object's segment,
+// or a scene of objects apart): every ordered pair of scene planes
+// (centroid + normal) is looked up in the hash table and its neighbouring
+// bins. The matches of one model plane pair all align the same two planes,
+// so they make one hypothesis: the pose that fits the two model planes onto
+// the two scene planes (normals, offsets, centred along their common edge),
+// kept only when both scene faces fit within their model faces. Each is
+// verified by intersecting the model primitives' boxes, moved by the pose,
+// with the scene primitives' boxes; the best are refined on every plane
+// they match and verified again. The hypotheses explaining the most of
+// both model and scene (min_score, min_scene_share), apart from each
+// other, win.
 std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibrary& library,
                                    RecognitionStats* stats = nullptr);
 

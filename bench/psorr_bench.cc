@@ -1,0 +1,336 @@
+// PSORR against PCL's ObjRecRANSAC, side by side in one run: the same
+// generated scenes (model objects resting on random faces among
+// distractors, partial views and occlusion), the same model points, the
+// same scene points and normals. Reports per method the recognition rate
+// (right model, pose within 1 cm and 10° up to the model's symmetries),
+// false detections, hypotheses, verification time per hypothesis and time
+// per scene, and the ratios. `--real-scene` and `--real-model` run both on
+// a real cloud (e.g. the milk carton) as well.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "model_io.h"
+#include "normal_estimation.h"
+#include "orr_baseline.h"
+#include "percas/io/obj_io.h"
+#include "percas/io/pcd_io.h"
+#include "percentile.h"
+#include "point_grid.h"
+#include "primitive_decomposition.h"
+#include "recognition.h"
+#include "scene_generator.h"
+
+using namespace percas;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using percas::bench::Percentile;
+constexpr double kBenchPi = 3.14159265358979323846;
+
+double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+double RotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return std::acos(std::clamp(((a.transpose() * b).trace() - 1) / 2, -1.0, 1.0));
+}
+
+struct BenchModel {
+  std::string name;
+  psorr::OrientedPointSet points;       // what both methods are given
+  std::vector<Eigen::Matrix3d> symmetries;  // rotations about the origin that map the model onto itself
+};
+
+// The rotations (about the model's axes, in 5° steps, with and without a
+// half turn about another axis) under which the model's surface lands on
+// itself within 2.5 mm on average: a box's half turns, a can's spin.
+std::vector<Eigen::Matrix3d> Symmetries(const psorr::OrientedPointSet& model) {
+  const double cell = 0.005;
+  std::vector<int> all(model.points.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  const psorr::PointGrid grid(model.points, all, cell);
+  std::vector<Eigen::Matrix3d> out;
+  const std::size_t stride = std::max<std::size_t>(1, model.points.size() / 400);
+  const auto lands_on_itself = [&](const Eigen::Matrix3d& r) {
+    double sum = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < model.points.size(); i += stride, ++n) {
+      const Eigen::Vector3d q = r * model.points[i];
+      double best = 1.5 * cell;
+      grid.ForNeighbours(q, [&](int j) { best = std::min(best, (model.points[static_cast<std::size_t>(j)] - q).norm()); });
+      sum += best;
+    }
+    return sum / static_cast<double>(n) < 0.0025;
+  };
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int flip = -1; flip < 3; ++flip) {
+      if (flip == axis) continue;
+      for (int step = 0; step < 72; ++step) {
+        Eigen::Matrix3d r = Eigen::AngleAxisd(step * 5 * kBenchPi / 180, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
+        if (flip >= 0) r = r * Eigen::AngleAxisd(kBenchPi, Eigen::Vector3d::Unit(flip)).toRotationMatrix();
+        bool known = false;
+        for (const auto& s : out) known |= RotationAngle(s, r) < 1e-6;
+        if (!known && lands_on_itself(r)) out.push_back(r);
+      }
+    }
+  }
+  return out;
+}
+
+struct PoseError {
+  double translation = 1e9;  // metres, model origin
+  double rotation_deg = 1e9; // the smallest over the model's symmetries
+};
+
+PoseError ErrorOf(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth, const BenchModel& model) {
+  PoseError e;
+  e.translation = (estimate.translation() - truth.translation()).norm();
+  for (const auto& s : model.symmetries) {
+    e.rotation_deg = std::min(e.rotation_deg, RotationAngle(truth.linear() * s, estimate.linear()) * 180 / kBenchPi);
+  }
+  return e;
+}
+
+struct Detection {
+  std::string model;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+};
+
+struct MethodTally {
+  std::string name;
+  int instances = 0, recognised = 0, occluded_instances = 0, occluded_recognised = 0, false_detections = 0;
+  std::vector<double> ms, hypotheses, verified;
+  double verify_seconds = 0, verified_total = 0;
+  std::vector<double> translation_mm, rotation_deg;  // of the recognised
+};
+
+// Matches detections to the visible truth instances: right model, pose within 1 cm and 10°.
+void Score(const std::vector<Detection>& found, const std::vector<synth::ModelTruth>& truth,
+           const std::map<std::string, BenchModel>& models, int min_points, MethodTally& tally) {
+  std::vector<bool> used(found.size(), false);
+  for (const synth::ModelTruth& t : truth) {
+    if (t.visible_points < min_points) continue;
+    const bool occluded = t.visible_fraction < 0.9;
+    ++tally.instances;
+    tally.occluded_instances += occluded;
+    for (std::size_t d = 0; d < found.size(); ++d) {
+      if (used[d] || found[d].model != t.spec.model.name) continue;
+      const PoseError e = ErrorOf(found[d].pose, t.model_to_camera, models.at(t.spec.model.name));
+      if (e.translation <= 0.01 && e.rotation_deg <= 10) {
+        used[d] = true;
+        ++tally.recognised;
+        tally.occluded_recognised += occluded;
+        tally.translation_mm.push_back(e.translation * 1000);
+        tally.rotation_deg.push_back(e.rotation_deg);
+        break;
+      }
+    }
+  }
+  for (bool u : used) tally.false_detections += !u;
+  if (std::getenv("PERCAS_BENCH_VERBOSE")) {
+    for (const auto& f : found) std::printf("  %s found %s at %.3f %.3f %.3f\n", tally.name.c_str(), f.model.c_str(), f.pose.translation().x(), f.pose.translation().y(), f.pose.translation().z());
+    for (std::size_t d = 0; d < found.size(); ++d) {
+      for (const synth::ModelTruth& t : truth) {
+        if (found[d].model != t.spec.model.name) continue;
+        const PoseError e = ErrorOf(found[d].pose, t.model_to_camera, models.at(t.spec.model.name));
+        std::printf("  %s %s %s vs %s: %.1f mm %.1f deg (visible %lld)\n", tally.name.c_str(), used[d] ? "ok " : "bad",
+                    found[d].model.c_str(), t.spec.id.c_str(), e.translation * 1000, e.rotation_deg, static_cast<long long>(t.visible_points));
+      }
+    }
+  }
+}
+
+struct ScenePoints {
+  std::vector<Eigen::Vector3d> points, normals;
+};
+
+// The object points of a frame (table and floor removed by the renderer's
+// labels, so that both methods get the same input and only recognition is
+// measured) with the project's normals.
+ScenePoints ObjectPoints(synth::RenderedFrame& frame) {
+  annotators::NormalEstimationOptions options;
+  annotators::EstimateNormals(frame.cloud, options);
+  ScenePoints out;
+  const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
+  for (std::size_t i = 0; i < frame.cloud.positions().size(); ++i) {
+    if (labels[i] < synth::kFirstObjectLabel) continue;
+    const Eigen::Vector3f& p = frame.cloud.positions()[i];
+    const Eigen::Vector3f& n = frame.cloud.normals()[i];
+    if (!p.allFinite() || !n.allFinite()) continue;
+    out.points.push_back(p.cast<double>());
+    out.normals.push_back(n.cast<double>());
+  }
+  return out;
+}
+
+struct PsorrRun {
+  std::vector<Detection> found;
+  psorr::RecognitionStats stats;
+  double seconds = 0;
+};
+
+// PSORR as the pipeline runs it: on each object segment (points linked
+// within 1.5 cm, as the cluster step gives them), the best recognition of each.
+PsorrRun RunPsorr(const ScenePoints& scene, const psorr::ModelLibrary& library, double spacing, int min_segment) {
+  PsorrRun run;
+  const auto start = Clock::now();
+  const psorr::OrientedPointSet thinned = psorr::ThinToCells(scene.points, &scene.normals, spacing);
+  std::vector<int> all(thinned.points.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  for (const std::vector<int>& segment : psorr::ConnectedComponents(all, thinned.points, 0.015)) {
+    if (static_cast<int>(segment.size()) < min_segment) continue;
+    psorr::OrientedPointSet part;
+    for (int i : segment) {
+      part.points.push_back(thinned.points[static_cast<std::size_t>(i)]);
+      part.normals.push_back(thinned.normals[static_cast<std::size_t>(i)]);
+    }
+    const psorr::PrimitiveGraph graph = psorr::Decompose(part.points, part.normals, library.options().decompose);
+    psorr::RecognitionStats stats;
+    const auto found = psorr::Recognize(graph, library, &stats);
+    run.stats.matches += stats.matches;
+    run.stats.hypotheses += stats.hypotheses;
+    run.stats.verify_seconds += stats.verify_seconds;
+    if (!found.empty()) run.found.push_back({found.front().name, found.front().pose});
+  }
+  run.seconds = Seconds(start, Clock::now());
+  return run;
+}
+
+std::string Row(const MethodTally& t, int scenes) {
+  char line[512];
+  const double rate = t.instances ? static_cast<double>(t.recognised) / t.instances : 0;
+  const double occluded = t.occluded_instances ? static_cast<double>(t.occluded_recognised) / t.occluded_instances : 0;
+  const double us_per = t.verified_total > 0 ? 1e6 * t.verify_seconds / t.verified_total : 0;
+  std::snprintf(line, sizeof line,
+                "| %-13s | %3d/%3d = %.3f | %2d/%2d = %.3f | %5.2f | %9.0f | %8.0f | %9.2f | %7.1f | %7.1f | %4.1f / %4.1f |",
+                t.name.c_str(), t.recognised, t.instances, rate, t.occluded_recognised, t.occluded_instances, occluded,
+                static_cast<double>(t.false_detections) / std::max(1, scenes), Percentile(t.hypotheses, 0.5),
+                Percentile(t.verified, 0.5), us_per, Percentile(t.ms, 0.5), Percentile(t.ms, 0.9),
+                Percentile(t.translation_mm, 0.5), Percentile(t.rotation_deg, 0.5));
+  return line;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app("PSORR and PCL's ObjRecRANSAC on the same generated scenes");
+  int scenes = 50, width = 640, height = 480, min_points = 150, min_segment = 40;
+  std::uint64_t seed = 1000;
+  double spacing = 0.005, model_spacing = 0.004;
+  std::string data = std::string(PERCAS_SOURCE_DIR) + "/../shared/data";
+  std::string real_scene, real_model;
+  bool no_ycb = false, skip_orr = false;
+  bench::OrrOptions orr;
+  app.add_option("--scenes", scenes, "generated scenes")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--seed", seed, "first scene's seed")->capture_default_str();
+  app.add_option("--width", width, "image width")->capture_default_str();
+  app.add_option("--height", height, "image height")->capture_default_str();
+  app.add_option("--min-points", min_points, "model instances with fewer visible points are not counted")->capture_default_str();
+  app.add_option("--min-segment", min_segment, "PSORR: segments with fewer thinned points are skipped")->capture_default_str();
+  app.add_option("--spacing", spacing, "PSORR: scene points thinned to one per cell of this size, metres")->capture_default_str();
+  app.add_option("--model-spacing", model_spacing, "model meshes sampled at this spacing, metres")->capture_default_str();
+  app.add_option("--data", data, "shared data folder (YCB meshes under models/ycb)")->capture_default_str();
+  app.add_flag("--no-ycb", no_ycb, "only the built-in workpieces");
+  app.add_flag("--skip-orr", skip_orr, "PSORR only");
+  app.add_option("--orr-pair-width", orr.pair_width, "ObjRecRANSAC pair width, metres")->capture_default_str();
+  app.add_option("--orr-voxel", orr.voxel_size, "ObjRecRANSAC voxel size, metres")->capture_default_str();
+  app.add_option("--orr-visibility", orr.visibility, "ObjRecRANSAC visibility")->capture_default_str();
+  app.add_option("--orr-object-size", orr.relative_object_size, "ObjRecRANSAC relative object size")->capture_default_str();
+  app.add_option("--orr-unit-scale", orr.unit_scale, "ObjRecRANSAC gets coordinates times this (1000: millimetres)")->capture_default_str();
+  app.add_option("--orr-success", orr.success_probability, "ObjRecRANSAC success probability")->capture_default_str();
+  app.add_option("--real-scene", real_scene, "also run both on this PCD scene (plane removed)");
+  app.add_option("--real-model", real_model, "with --real-scene: the model (.pcd cloud or .obj mesh)");
+  CLI11_PARSE(app, argc, argv);
+
+  // The catalogue: workpieces, and the YCB meshes when the data is there.
+  std::vector<synth::CatalogueModel> catalogue = synth::Workpieces();
+  const std::pair<const char*, const char*> ycb[] = {{"cracker_box", "YcbCrackerBox"}, {"gelatin_box", "YcbGelatinBox"},
+                                                     {"master_chef_can", "YcbMasterChefCan"}, {"potted_meat_can", "YcbPottedMeatCan"},
+                                                     {"mustard_bottle", "YcbMustardBottle"}};
+  if (!no_ycb) {
+    for (const auto& [name, folder] : ycb) {
+      const std::string path = data + "/models/ycb/" + folder + "/textured_simple_reoriented.obj";
+      if (std::filesystem::exists(path)) catalogue.push_back(synth::Canonical(name, ReadObj(path)));
+      else std::printf("note: %s absent, %s left out\n", path.c_str(), name);
+    }
+  }
+
+  psorr::ModelLibrary library;
+  bench::OrrBaseline baseline(orr);
+  std::map<std::string, BenchModel> models;
+  for (const auto& c : catalogue) {
+    BenchModel m;
+    m.name = c.name;
+    m.points = psorr::SampleMesh(*c.mesh, model_spacing);
+    m.symmetries = Symmetries(m.points);
+    library.Add(c.name, m.points.points, m.points.normals);
+    if (!skip_orr && !baseline.AddModel(c.name, m.points.points, m.points.normals)) {
+      std::fprintf(stderr, "ObjRecRANSAC refused model %s\n", c.name.c_str());
+      return 1;
+    }
+    const auto& g = library.models().back().graph;
+    int planes = 0;
+    for (const auto& p : g.primitives) planes += p.kind == psorr::PrimitiveKind::kPlane;
+    std::printf("model %-16s %5zu points, %2zu primitives (%d planes), %3zu symmetries\n", c.name.c_str(), m.points.points.size(),
+                g.primitives.size(), planes, m.symmetries.size());
+    models[c.name] = std::move(m);
+  }
+  std::printf("PSORR library: %zu pairs; ObjRecRANSAC: pair width %.0f mm, voxel %.1f mm, visibility %.2f, object size %.2f\n",
+              library.pair_count(), orr.pair_width * 1000, orr.voxel_size * 1000, orr.visibility, orr.relative_object_size);
+
+  synth::ModelSceneOptions options;
+  options.width = width;
+  options.height = height;
+  MethodTally psorr_tally, orr_tally;
+  psorr_tally.name = "PSORR";
+  orr_tally.name = "ObjRecRANSAC";
+  for (int s = -1; s < scenes; ++s) {
+    // Scene −1 warms both up (page faults, caches) and is not counted.
+    synth::RenderedFrame frame = synth::Render(synth::RandomModelScene(seed + static_cast<std::uint64_t>(std::max(s, 0)), catalogue, options));
+    const ScenePoints scene = ObjectPoints(frame);
+    const PsorrRun p = RunPsorr(scene, library, spacing, min_segment);
+    bench::OrrResult o;
+    if (!skip_orr) o = baseline.Recognize(scene.points, scene.normals);
+    if (s < 0) continue;
+    Score(p.found, frame.models, models, min_points, psorr_tally);
+    psorr_tally.ms.push_back(p.seconds * 1000);
+    psorr_tally.hypotheses.push_back(static_cast<double>(p.stats.hypotheses));
+    psorr_tally.verified.push_back(static_cast<double>(p.stats.hypotheses));
+    psorr_tally.verify_seconds += p.stats.verify_seconds;
+    psorr_tally.verified_total += static_cast<double>(p.stats.hypotheses);
+    if (!skip_orr) {
+      std::vector<Detection> found;
+      for (const auto& d : o.found) found.push_back({d.model, d.pose});
+      Score(found, frame.models, models, min_points, orr_tally);
+      orr_tally.ms.push_back(o.total_seconds * 1000);
+      orr_tally.hypotheses.push_back(static_cast<double>(o.hypotheses));
+      orr_tally.verified.push_back(static_cast<double>(o.verified));
+      orr_tally.verify_seconds += o.verify_seconds;
+      orr_tally.verified_total += static_cast<double>(o.verified);
+    }
+  }
+  std::printf("\n%d scenes %dx%d, seeds %llu-%llu; instances with >= %d visible points count; occluded: < 90 %% of the silhouette visible\n\n",
+              scenes, width, height, static_cast<unsigned long long>(seed), static_cast<unsigned long long>(seed) + scenes - 1, min_points);
+  std::printf("| method        | recognised        | occluded          | false/scene | hypotheses | verified | µs/verified | ms p50 | ms p90 | err mm / ° |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("%s\n", Row(psorr_tally, scenes).c_str());
+  if (!skip_orr) {
+    std::printf("%s\n", Row(orr_tally, scenes).c_str());
+    const double hyp_ratio = Percentile(orr_tally.hypotheses, 0.5) / std::max(1.0, Percentile(psorr_tally.hypotheses, 0.5));
+    const double speed_ratio = Percentile(orr_tally.ms, 0.5) / std::max(1e-9, Percentile(psorr_tally.ms, 0.5));
+    const double verify_ratio = (orr_tally.verify_seconds / std::max(1.0, orr_tally.verified_total)) /
+                                std::max(1e-12, psorr_tally.verify_seconds / std::max(1.0, psorr_tally.verified_total));
+    std::printf("\nratios ObjRecRANSAC / PSORR: hypotheses %.1fx, time per scene %.1fx, verification per hypothesis %.1fx\n",
+                hyp_ratio, speed_ratio, verify_ratio);
+  }
+  return 0;
+}
