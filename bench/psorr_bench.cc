@@ -50,38 +50,54 @@ struct BenchModel {
   std::vector<Eigen::Matrix3d> symmetries;  // rotations about the origin that map the model onto itself
 };
 
-// The rotations (about the model's axes, in 5° steps, with and without a
-// half turn about another axis) under which the model's surface lands on
-// itself within 2.5 mm on average: a box's half turns, a can's spin.
-std::vector<Eigen::Matrix3d> Symmetries(const psorr::OrientedPointSet& model) {
-  const double cell = 0.005;
-  std::vector<int> all(model.points.size());
+// The model's symmetries, as rotations about its origin (the bounding-box
+// centre): the half turns about its axes under which its surface lands on
+// itself (90 % of it within 6 mm), and every turn about an axis when all
+// 5° steps do (a can's spin), with the half turns across it.
+std::vector<Eigen::Matrix3d> Symmetries(const TriangleMesh& mesh) {
+  // Sparse points turned, measured against dense ones: the sampling's own
+  // gaps (half the spacing) stay well below the tolerance.
+  const psorr::OrientedPointSet dense = psorr::SampleMesh(mesh, 0.0015, 3);
+  const psorr::OrientedPointSet sparse = psorr::SampleMesh(mesh, 0.006, 4);
+  const double cell = 0.01;
+  std::vector<int> all(dense.points.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-  const psorr::PointGrid grid(model.points, all, cell);
-  std::vector<Eigen::Matrix3d> out;
-  const std::size_t stride = std::max<std::size_t>(1, model.points.size() / 400);
-  const auto lands_on_itself = [&](const Eigen::Matrix3d& r) {
-    double sum = 0;
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < model.points.size(); i += stride, ++n) {
-      const Eigen::Vector3d q = r * model.points[i];
+  const psorr::PointGrid grid(dense.points, all, cell);
+  // The 90th percentile: a small off-centre part (a boss) must land too.
+  const auto mean_distance = [&](const Eigen::Matrix3d& r) {
+    std::vector<double> d;
+    for (const Eigen::Vector3d& p : sparse.points) {
+      const Eigen::Vector3d q = r * p;
       double best = 1.5 * cell;
-      grid.ForNeighbours(q, [&](int j) { best = std::min(best, (model.points[static_cast<std::size_t>(j)] - q).norm()); });
-      sum += best;
+      grid.ForNeighbours(q, [&](int j) { best = std::min(best, (dense.points[static_cast<std::size_t>(j)] - q).norm()); });
+      d.push_back(best);
     }
-    return sum / static_cast<double>(n) < 0.0025;
+    return Percentile(d, 0.9);
   };
+  const auto turn = [](int axis, double degrees) {
+    return Eigen::AngleAxisd(degrees * kBenchPi / 180, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
+  };
+  // The pose criterion allows 1 cm: a turn that moves the surface onto
+  // itself within 6 mm cannot be told apart at that tolerance (the scanned
+  // YCB cracker box is 3-6 mm off its own half turns).
+  const double tolerance = 0.006;
+  std::vector<Eigen::Matrix3d> base{Eigen::Matrix3d::Identity()};
   for (int axis = 0; axis < 3; ++axis) {
-    for (int flip = -1; flip < 3; ++flip) {
-      if (flip == axis) continue;
-      for (int step = 0; step < 72; ++step) {
-        Eigen::Matrix3d r = Eigen::AngleAxisd(step * 5 * kBenchPi / 180, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
-        if (flip >= 0) r = r * Eigen::AngleAxisd(kBenchPi, Eigen::Vector3d::Unit(flip)).toRotationMatrix();
-        bool known = false;
-        for (const auto& s : out) known |= RotationAngle(s, r) < 1e-6;
-        if (!known && lands_on_itself(r)) out.push_back(r);
-      }
+    if (mean_distance(turn(axis, 180)) < tolerance) base.push_back(turn(axis, 180));
+  }
+  std::vector<Eigen::Matrix3d> out = base;
+  for (int axis = 0; axis < 3; ++axis) {
+    bool spins = true;
+    for (int step = 1; step < 72 && spins; ++step) spins = mean_distance(turn(axis, step * 5)) < tolerance;
+    if (!spins) continue;
+    for (int step = 1; step < 72; ++step) {
+      for (const auto& b : base) out.push_back(turn(axis, step * 5) * b);
     }
+  }
+  if (std::getenv("PERCAS_BENCH_VERBOSE")) {
+    std::printf("  half turns: %.2f %.2f %.2f mm; 45 deg turns: %.2f %.2f %.2f mm\n", 1000 * mean_distance(turn(0, 180)),
+                1000 * mean_distance(turn(1, 180)), 1000 * mean_distance(turn(2, 180)), 1000 * mean_distance(turn(0, 45)),
+                1000 * mean_distance(turn(1, 45)), 1000 * mean_distance(turn(2, 45)));
   }
   return out;
 }
@@ -133,6 +149,12 @@ void Score(const std::vector<Detection>& found, const std::vector<synth::ModelTr
         tally.rotation_deg.push_back(e.rotation_deg);
         break;
       }
+    }
+    if (std::getenv("PERCAS_BENCH_VERBOSE") && (tally.translation_mm.empty() || tally.recognised == 0 || true)) {
+      bool hit = false;
+      for (std::size_t d = 0; d < found.size(); ++d) hit |= used[d] && found[d].model == t.spec.model.name;
+      if (!hit) std::printf("  %s missed %s %s (%lld points, %.2f visible)\n", tally.name.c_str(), t.spec.model.name.c_str(), t.spec.id.c_str(),
+                            static_cast<long long>(t.visible_points), t.visible_fraction);
     }
   }
   for (bool u : used) tally.false_detections += !u;
@@ -195,7 +217,7 @@ PsorrRun RunPsorr(const ScenePoints& scene, const psorr::ModelLibrary& library, 
     }
     const psorr::PrimitiveGraph graph = psorr::Decompose(part.points, part.normals, library.options().decompose);
     psorr::RecognitionStats stats;
-    const auto found = psorr::Recognize(graph, library, &stats);
+    const auto found = psorr::Recognize(graph, library, &stats, &part.points);
     run.stats.matches += stats.matches;
     run.stats.hypotheses += stats.hypotheses;
     run.stats.verify_seconds += stats.verify_seconds;
@@ -230,6 +252,8 @@ int main(int argc, char** argv) {
   std::string real_scene, real_model;
   bool no_ycb = false, skip_orr = false;
   bench::OrrOptions orr;
+  psorr::RecognitionOptions recognition;
+  std::string only;
   app.add_option("--scenes", scenes, "generated scenes")->check(CLI::Range(1, 100000))->capture_default_str();
   app.add_option("--seed", seed, "first scene's seed")->capture_default_str();
   app.add_option("--width", width, "image width")->capture_default_str();
@@ -240,6 +264,10 @@ int main(int argc, char** argv) {
   app.add_option("--model-spacing", model_spacing, "model meshes sampled at this spacing, metres")->capture_default_str();
   app.add_option("--data", data, "shared data folder (YCB meshes under models/ycb)")->capture_default_str();
   app.add_flag("--no-ycb", no_ycb, "only the built-in workpieces");
+  app.add_option("--only", only, "only this model in the catalogue");
+  app.add_option("--min-score", recognition.min_score, "PSORR: model share a recognition needs")->capture_default_str();
+  app.add_option("--min-scene-share", recognition.min_scene_share, "PSORR: scene share a recognition needs")->capture_default_str();
+  app.add_option("--min-point-share", recognition.min_point_share, "PSORR: share of segment points on the model")->capture_default_str();
   app.add_flag("--skip-orr", skip_orr, "PSORR only");
   app.add_option("--orr-pair-width", orr.pair_width, "ObjRecRANSAC pair width, metres")->capture_default_str();
   app.add_option("--orr-voxel", orr.voxel_size, "ObjRecRANSAC voxel size, metres")->capture_default_str();
@@ -264,14 +292,21 @@ int main(int argc, char** argv) {
     }
   }
 
-  psorr::ModelLibrary library;
+  if (!only.empty()) {
+    std::erase_if(catalogue, [&](const synth::CatalogueModel& c) { return c.name != only; });
+    if (catalogue.empty()) {
+      std::fprintf(stderr, "--only %s: no such model\n", only.c_str());
+      return 2;
+    }
+  }
+  psorr::ModelLibrary library(recognition);
   bench::OrrBaseline baseline(orr);
   std::map<std::string, BenchModel> models;
   for (const auto& c : catalogue) {
     BenchModel m;
     m.name = c.name;
     m.points = psorr::SampleMesh(*c.mesh, model_spacing);
-    m.symmetries = Symmetries(m.points);
+    m.symmetries = Symmetries(*c.mesh);
     library.Add(c.name, m.points.points, m.points.normals);
     if (!skip_orr && !baseline.AddModel(c.name, m.points.points, m.points.normals)) {
       std::fprintf(stderr, "ObjRecRANSAC refused model %s\n", c.name.c_str());
@@ -301,6 +336,13 @@ int main(int argc, char** argv) {
     bench::OrrResult o;
     if (!skip_orr) o = baseline.Recognize(scene.points, scene.normals);
     if (s < 0) continue;
+    if (std::getenv("PERCAS_BENCH_VERBOSE")) {
+      for (const auto& m : frame.models) {
+        const Eigen::Quaterniond q(m.model_to_camera.linear());
+        std::printf("TRUTH %s t %.3f %.3f %.3f q %.3f %.3f %.3f %.3f\n", m.spec.model.name.c_str(), m.model_to_camera.translation().x(),
+                    m.model_to_camera.translation().y(), m.model_to_camera.translation().z(), q.x(), q.y(), q.z(), q.w());
+      }
+    }
     Score(p.found, frame.models, models, min_points, psorr_tally);
     psorr_tally.ms.push_back(p.seconds * 1000);
     psorr_tally.hypotheses.push_back(static_cast<double>(p.stats.hypotheses));

@@ -56,7 +56,7 @@ class PsorrAnnotator final : public Annotator {
       const psorr::OrientedPointSet thinned = psorr::ThinToCells(points, &normals, spacing_);
       psorr::DecomposeOptions decompose = library_->options().decompose;
       const psorr::PrimitiveGraph scene = psorr::Decompose(thinned.points, thinned.normals, decompose);
-      const auto found = psorr::Recognize(scene, *library_);
+      const auto found = psorr::Recognize(scene, *library_, nullptr, &thinned.points);
       if (found.empty()) continue;
       const psorr::Recognition& best = found.front();
       ModelRecognition r;

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <cstdio>
+#include <cstdlib>
 #include <unordered_set>
 
 namespace percas::psorr {
@@ -124,6 +126,25 @@ Eigen::Isometry3d Refine(const ModelEntry& model, const PrimitiveGraph& scene, c
   return PoseFromPlanes(matches, pose.translation());
 }
 
+// The share of the scene points (at most 500 of them, evenly) that lie
+// within `distance` of a model point at the pose.
+double PointShare(const ModelEntry& model, const Eigen::Isometry3d& pose, const std::vector<Eigen::Vector3d>& points,
+                  double distance) {
+  if (points.empty() || !model.surface) return 0;
+  const Eigen::Isometry3d to_model = pose.inverse();
+  const std::size_t stride = std::max<std::size_t>(1, points.size() / 500);
+  std::size_t near = 0, total = 0;
+  for (std::size_t i = 0; i < points.size(); i += stride, ++total) {
+    const Eigen::Vector3d q = to_model * points[i];
+    bool found = false;
+    model.surface->ForNeighbours(q, [&](int j) {
+      found = found || (model.points[static_cast<std::size_t>(j)] - q).squaredNorm() <= distance * distance;
+    });
+    near += found;
+  }
+  return static_cast<double>(near) / static_cast<double>(total);
+}
+
 // A visible face fits within the model face it shows.
 bool FitsWithin(const Primitive& scene, const Primitive& model, const RecognitionOptions& o) {
   const auto sorted = [](const OrientedBox3& b) -> Eigen::Vector2d {
@@ -152,6 +173,60 @@ std::vector<std::uint64_t> NeighbourKeys(std::uint64_t key) {
     }
   }
   return out;
+}
+
+// Poses that put model cylinder k on scene cylinder c: the axes aligned
+// (either way round), the axis lines made one, and along the axis either
+// the plane pair (u on a) fixed or, without one, the cylinders' boxes
+// centred on each other. What the axis leaves free — a turn about it — is
+// fixed by the plane when it lies at an angle to the axis, and tried in
+// steps of `turns` otherwise.
+void CylinderPoses(const Primitive& c, const Primitive& k, const Primitive* u, const Primitive* a, int turns,
+                   std::vector<Eigen::Isometry3d>& out) {
+  for (double sign : {1.0, -1.0}) {
+    const Eigen::Vector3d model_axis = sign * k.axis;
+    std::vector<Eigen::Matrix3d> rotations;
+    const bool plane_fixes_turn = u && std::abs(a->normal.dot(k.axis)) < std::cos(15 * kRecognitionPi / 180);
+    if (plane_fixes_turn) {
+      // The plane's normal and the axis must make the same angle.
+      if (std::abs(a->normal.dot(model_axis) - u->normal.dot(c.axis)) > std::sin(12 * kRecognitionPi / 180)) continue;
+      Eigen::Matrix3d h = a->normal * u->normal.transpose() + model_axis * c.axis.transpose() +
+                          a->normal.cross(model_axis) * u->normal.cross(c.axis).transpose();
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix3d r = svd.matrixV() * svd.matrixU().transpose();
+      if (r.determinant() < 0) {
+        Eigen::Matrix3d v = svd.matrixV();
+        v.col(2) = -v.col(2);
+        r = v * svd.matrixU().transpose();
+      }
+      rotations.push_back(r);
+    } else {
+      if (u && a->normal.dot(model_axis) * u->normal.dot(c.axis) < 0) continue;  // a cap faces the other way
+      const Eigen::Matrix3d align = Eigen::Quaterniond::FromTwoVectors(model_axis, c.axis).toRotationMatrix();
+      for (int t = 0; t < turns; ++t) {
+        rotations.push_back(Eigen::AngleAxisd(2 * kRecognitionPi * t / turns, c.axis).toRotationMatrix() * align);
+      }
+    }
+    for (const Eigen::Matrix3d& r : rotations) {
+      const Eigen::Vector3d across = (Eigen::Matrix3d::Identity() - c.axis * c.axis.transpose()) * (c.axis_point - r * k.axis_point);
+      double along = 0;
+      if (u && std::abs(u->normal.dot(c.axis)) > std::sin(15 * kRecognitionPi / 180)) {
+        const Eigen::Vector3d q = -a->d * a->normal;  // a point of the model plane
+        along = -(u->d + u->normal.dot(r * q + across)) / u->normal.dot(c.axis);
+      } else {
+        along = c.axis.dot(c.box.center - (r * k.box.center + across));
+      }
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.linear() = r;
+      pose.translation() = across + along * c.axis;
+      out.push_back(pose);
+    }
+  }
+}
+
+bool CylindersFit(const Primitive& c, const Primitive& k, const RecognitionOptions& o) {
+  return std::abs(c.radius - k.radius) <= std::max(0.006, 0.2 * k.radius) &&
+         2 * c.box.half_extent.z() <= 2 * k.box.half_extent.z() * (1 + o.extent_tolerance) + o.extent_margin;
 }
 
 }  // namespace
@@ -187,6 +262,10 @@ int ModelLibrary::Add(const std::string& name, const std::vector<Eigen::Vector3d
   entry.name = name;
   entry.graph = Decompose(points, normals, options_.decompose);
   for (const Primitive& p : entry.graph.primitives) entry.primitives_volume += Thick(p.box, p, options_.box_thickness).Volume();
+  entry.points = points;
+  std::vector<int> all(points.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  entry.surface = std::make_shared<const PointGrid>(entry.points, all, options_.point_distance);
   const int index = static_cast<int>(models_.size());
   std::mt19937_64 rng(options_.seed + static_cast<std::uint64_t>(index));
   const auto& prims = entry.graph.primitives;
@@ -215,7 +294,8 @@ const std::vector<ModelPair>* ModelLibrary::Find(std::uint64_t key) const {
   return it == table_.end() ? nullptr : &it->second;
 }
 
-std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibrary& library, RecognitionStats* stats) {
+std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibrary& library, RecognitionStats* stats,
+                                   const std::vector<Eigen::Vector3d>* scene_points) {
   const auto& o = library.options();
   std::vector<OrientedBox3> scene_boxes;
   double scene_volume = 0;
@@ -263,6 +343,37 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
       }
     }
   }
+  // Cylinders: each scene cylinder on each model cylinder of its radius,
+  // with a scene plane on a model plane where there is one.
+  std::vector<Eigen::Isometry3d> poses;
+  for (const Primitive& c : scene.primitives) {
+    if (c.kind != PrimitiveKind::kCylinder) continue;
+    for (std::size_t mi = 0; mi < library.models().size(); ++mi) {
+      const ModelEntry& model = library.models()[mi];
+      for (const Primitive& k : model.graph.primitives) {
+        if (k.kind != PrimitiveKind::kCylinder || !CylindersFit(c, k, o)) continue;
+        poses.clear();
+        bool with_plane = false;
+        for (const Primitive& u : scene.primitives) {
+          if (u.kind != PrimitiveKind::kPlane) continue;
+          for (const Primitive& a : model.graph.primitives) {
+            if (a.kind != PrimitiveKind::kPlane || !FitsWithin(u, a, o)) continue;
+            with_plane = true;
+            CylinderPoses(c, k, &u, &a, o.cylinder_turns, poses);
+          }
+        }
+        if (!with_plane) CylinderPoses(c, k, nullptr, nullptr, o.cylinder_turns, poses);
+        for (const Eigen::Isometry3d& pose : poses) {
+          ++counted.hypotheses;
+          Hypothesis h;
+          h.model = static_cast<int>(mi);
+          h.pose = pose;
+          Verify(model, h.pose, scene_boxes, scene_volume, o.box_thickness, h);
+          if (h.score > 0) hypotheses.push_back(h);
+        }
+      }
+    }
+  }
   counted.verify_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (stats) *stats = counted;
   const auto by_rank = [](const Hypothesis& x, const Hypothesis& y) { return x.Rank() > y.Rank(); };
@@ -275,11 +386,35 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
     Verify(model, refined.pose, scene_boxes, scene_volume, o.box_thickness, refined);
     if (refined.Rank() > h.Rank()) h = refined;
   }
-  std::sort(hypotheses.begin(), hypotheses.end(), by_rank);
+  // With the scene's points, a winner must lie on the model's surface, and
+  // the share that does weighs in: of two poses that put the same faces on
+  // the same planes (a block upside down), the one that also explains its
+  // boss wins.
+  std::vector<double> point_share(hypotheses.size(), 1.0);
+  if (scene_points) {
+    for (std::size_t i = 0; i < hypotheses.size(); ++i) {
+      point_share[i] = PointShare(library.models()[static_cast<std::size_t>(hypotheses[i].model)], hypotheses[i].pose,
+                                  *scene_points, o.point_distance);
+    }
+  }
+  std::vector<std::size_t> order(hypotheses.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return hypotheses[x].Rank() * point_share[x] > hypotheses[y].Rank() * point_share[y];
+  });
+  if (std::getenv("PSORR_DEBUG")) {
+    for (std::size_t i : order) {
+      const auto& h = hypotheses[i];
+      const Eigen::Quaterniond q(h.pose.linear());
+      std::printf("DBG %s score %.3f scene %.3f points %.3f t %.3f %.3f %.3f q %.3f %.3f %.3f %.3f\n", library.models()[static_cast<std::size_t>(h.model)].name.c_str(), h.score, h.scene_share, point_share[i],
+                  h.pose.translation().x(), h.pose.translation().y(), h.pose.translation().z(), q.x(), q.y(), q.z(), q.w());
+    }
+  }
   // The best hypotheses whose model centres are apart win.
   std::vector<Recognition> out;
-  for (const Hypothesis& h : hypotheses) {
-    if (h.score < o.min_score || h.scene_share < o.min_scene_share) continue;
+  for (std::size_t i : order) {
+    const Hypothesis& h = hypotheses[i];
+    if (h.score < o.min_score || h.scene_share < o.min_scene_share || point_share[i] < o.min_point_share) continue;
     const ModelEntry& model = library.models()[static_cast<std::size_t>(h.model)];
     double radius = 0;
     for (const Primitive& p : model.graph.primitives) radius = std::max(radius, p.box.center.norm() + p.box.half_extent.norm());

@@ -2,10 +2,12 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
+#include "point_grid.h"
 #include "primitive_decomposition.h"
 
 namespace percas::psorr {
@@ -22,6 +24,8 @@ struct ModelEntry {
   std::string name;
   PrimitiveGraph graph;
   double primitives_volume = 0;  // sum of the primitives' box volumes
+  std::shared_ptr<const PointGrid> surface;  // the model's points, for the final point check
+  std::vector<Eigen::Vector3d> points;
 };
 
 struct ModelPair {
@@ -47,6 +51,13 @@ struct RecognitionOptions {
   // plus extent_margin (noise, the cells' size).
   double extent_tolerance = 0.15;
   double extent_margin = 0.012;
+  // A cylinder with no plane at an angle to its axis leaves the turn about
+  // the axis free: tried in this many steps.
+  int cylinder_turns = 8;
+  // The final check, when the scene's points are given: the share of them
+  // within point_distance of the model's surface, at the pose.
+  double min_point_share = 0.6;
+  double point_distance = 0.006;
   int refined_hypotheses = 20;          // best hypotheses refined on all their matched planes and verified again
   std::uint64_t seed = 7;
 };
@@ -100,13 +111,17 @@ struct RecognitionStats {
 // bins. The matches of one model plane pair all align the same two planes,
 // so they make one hypothesis: the pose that fits the two model planes onto
 // the two scene planes (normals, offsets, centred along their common edge),
-// kept only when both scene faces fit within their model faces. Each is
+// kept only when both scene faces fit within their model faces. Scene
+// cylinders add hypotheses of their own: on each model cylinder of their
+// radius, with a plane pair fixing what the axis leaves free. Each is
 // verified by intersecting the model primitives' boxes, moved by the pose,
 // with the scene primitives' boxes; the best are refined on every plane
 // they match and verified again. The hypotheses explaining the most of
 // both model and scene (min_score, min_scene_share), apart from each
 // other, win.
+// With `scene_points` (the points `scene` was decomposed from), a winner
+// must also lie on the model's surface (min_point_share).
 std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibrary& library,
-                                   RecognitionStats* stats = nullptr);
+                                   RecognitionStats* stats = nullptr, const std::vector<Eigen::Vector3d>* scene_points = nullptr);
 
 }  // namespace percas::psorr

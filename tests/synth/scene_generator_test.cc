@@ -214,6 +214,16 @@ TEST(ModelObjects, WorkpiecesAreCompoundsOfTheirParts) {
   // The L-bracket in its canonical frame: 16 × 12 × 8 cm, edges along the axes.
   EXPECT_TRUE(w[0].mesh->Bounds().sizes().isApprox(Eigen::Vector3d(0.16, 0.12, 0.08), 1e-9)) << w[0].mesh->Bounds().sizes().transpose();
   EXPECT_EQ(w[1].mesh->triangles.size(), 2u * 4 * 48);
+  // It stands on its flange (or lies on a plate), never on the shaft's end
+  // nor the boss's top: too small to stand on.
+  const std::vector<double> shaft = RestingFaces(w[1]);  // x along the shaft: the flange at one end
+  EXPECT_EQ(std::count_if(shaft.begin(), shaft.end(), [](double a) { return a > 0; }), 1);
+  EXPECT_NEAR(*std::max_element(shaft.begin(), shaft.end()), 48 * 0.5 * 0.06 * 0.06 * std::sin(2 * 3.14159265358979323846 / 48), 1e-9);
+  const std::vector<double> block = RestingFaces(w[2]);
+  EXPECT_EQ(std::count_if(block.begin(), block.end(), [](double a) { return a > 0; }), 5);
+  const std::vector<double> box = RestingFaces(Canonical("box", BoxMesh({0.2, 0.1, 0.05})));
+  EXPECT_NEAR(box[4], 0.2 * 0.1, 1e-12);
+  EXPECT_NEAR(box[1], 0.1 * 0.05, 1e-12);
 }
 
 }  // namespace

@@ -150,8 +150,37 @@ std::vector<CatalogueModel> Workpieces() {
 }
 
 std::vector<double> RestingFaces(const CatalogueModel& model) {
-  const Eigen::Vector3d e = model.mesh->Bounds().sizes();
-  return {e.y() * e.z(), e.y() * e.z(), e.x() * e.z(), e.x() * e.z(), e.x() * e.y(), e.x() * e.y()};
+  // The mesh's own area in each face of its bounding box, facing out of it:
+  // what the model stands on. Faces it touches in too small a part (a
+  // boss's top, a cylinder's side) are no support.
+  const Eigen::AlignedBox3d bounds = model.mesh->Bounds();
+  const Eigen::Vector3d e = bounds.sizes();
+  const double face_area[3] = {e.y() * e.z(), e.x() * e.z(), e.x() * e.y()};
+  std::vector<double> support(6, 0.0);
+  const TriangleMesh& m = *model.mesh;
+  for (const Eigen::Vector3i& t : m.triangles) {
+    const Eigen::Vector3d& a = m.vertices[static_cast<std::size_t>(t[0])];
+    const Eigen::Vector3d& b = m.vertices[static_cast<std::size_t>(t[1])];
+    const Eigen::Vector3d& c = m.vertices[static_cast<std::size_t>(t[2])];
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-15) continue;
+    for (int face = 0; face < 6; ++face) {
+      const int axis = face / 2;
+      const double sign = face % 2 == 0 ? -1.0 : 1.0;
+      const double plane = face % 2 == 0 ? bounds.min()[axis] : bounds.max()[axis];
+      if (sign * n[axis] / n.norm() < 0.99) continue;
+      if (std::max({std::abs(a[axis] - plane), std::abs(b[axis] - plane), std::abs(c[axis] - plane)}) > 0.001) continue;
+      support[static_cast<std::size_t>(face)] += 0.5 * n.norm();
+    }
+  }
+  for (int face = 0; face < 6; ++face) {
+    if (support[static_cast<std::size_t>(face)] < 0.3 * face_area[face / 2]) support[static_cast<std::size_t>(face)] = 0;
+  }
+  // A freeform model touches no face flat: any face then, by its area.
+  if (std::all_of(support.begin(), support.end(), [](double x) { return x == 0; })) {
+    for (int face = 0; face < 6; ++face) support[static_cast<std::size_t>(face)] = face_area[face / 2];
+  }
+  return support;
 }
 
 Eigen::Isometry3d RestingPose(const CatalogueModel& model, int face, double yaw, const Eigen::Vector2d& xy, double z) {

@@ -44,11 +44,13 @@ struct ModelObjectSpec {
 };
 
 // A resting pose on a horizontal surface at height `z`: the model lies on
-// one of its bounding-box faces (the larger faces are the likelier ones, as
-// a dropped box most often lands), turned by `yaw`, its footprint centred
-// at `xy`. `face` picks one of the six faces (0..5); see RestingFaces.
+// one of its bounding-box faces, turned by `yaw`, its footprint centred at
+// `xy`. `face` picks one of the six faces (0..5); see RestingFaces.
 Eigen::Isometry3d RestingPose(const CatalogueModel& model, int face, double yaw, const Eigen::Vector2d& xy, double z);
-// The area of each bounding-box face a model can rest on (−x, +x, −y, +y, −z, +z).
+// How well a model stands on each face of its bounding box (−x, +x, −y, +y,
+// −z, +z): the mesh's area lying in that face, or 0 where that is under 30 %
+// of the face (a boss's top, a cylinder's side). The generator picks faces
+// in proportion, as a dropped box most often lands on a large face.
 std::vector<double> RestingFaces(const CatalogueModel& model);
 
 }  // namespace percas::synth
