@@ -197,7 +197,7 @@ ScenePoints ObjectPoints(synth::RenderedFrame& frame) {
 struct PsorrRun {
   std::vector<Detection> found;
   psorr::RecognitionStats stats;
-  double seconds = 0;
+  double seconds = 0, decompose_seconds = 0;
 };
 
 // PSORR as the pipeline runs it: on each object segment (points linked
@@ -215,11 +215,23 @@ PsorrRun RunPsorr(const ScenePoints& scene, const psorr::ModelLibrary& library, 
       part.points.push_back(thinned.points[static_cast<std::size_t>(i)]);
       part.normals.push_back(thinned.normals[static_cast<std::size_t>(i)]);
     }
+    const auto decompose_start = Clock::now();
     const psorr::PrimitiveGraph graph = psorr::Decompose(part.points, part.normals, library.options().decompose);
+    run.decompose_seconds += Seconds(decompose_start, Clock::now());
+    if (std::getenv("PSORR_DEBUG")) {
+      std::printf("SEGMENT %zu points, %zu primitives\n", part.points.size(), graph.primitives.size());
+      for (const auto& pr : graph.primitives) {
+        std::printf("  %s %zu inliers n %.2f %.2f %.2f r %.3f box %.3f %.3f %.3f at %.3f %.3f %.3f\n", pr.kind == psorr::PrimitiveKind::kPlane ? "plane" : "cyl",
+                    pr.inliers.size(), pr.kind == psorr::PrimitiveKind::kPlane ? pr.normal.x() : pr.axis.x(), pr.kind == psorr::PrimitiveKind::kPlane ? pr.normal.y() : pr.axis.y(),
+                    pr.kind == psorr::PrimitiveKind::kPlane ? pr.normal.z() : pr.axis.z(), pr.radius, 2 * pr.box.half_extent.x(), 2 * pr.box.half_extent.y(),
+                    2 * pr.box.half_extent.z(), pr.box.center.x(), pr.box.center.y(), pr.box.center.z());
+      }
+    }
     psorr::RecognitionStats stats;
     const auto found = psorr::Recognize(graph, library, &stats, &part.points);
     run.stats.matches += stats.matches;
     run.stats.hypotheses += stats.hypotheses;
+    run.stats.cylinder_hypotheses += stats.cylinder_hypotheses;
     run.stats.verify_seconds += stats.verify_seconds;
     if (!found.empty()) run.found.push_back({found.front().name, found.front().pose});
   }
@@ -326,6 +338,7 @@ int main(int argc, char** argv) {
   options.width = width;
   options.height = height;
   MethodTally psorr_tally, orr_tally;
+  std::vector<double> decompose_ms, cylinder_share;
   psorr_tally.name = "PSORR";
   orr_tally.name = "ObjRecRANSAC";
   for (int s = -1; s < scenes; ++s) {
@@ -345,6 +358,8 @@ int main(int argc, char** argv) {
     }
     Score(p.found, frame.models, models, min_points, psorr_tally);
     psorr_tally.ms.push_back(p.seconds * 1000);
+    decompose_ms.push_back(p.decompose_seconds * 1000);
+    cylinder_share.push_back(p.stats.hypotheses ? static_cast<double>(p.stats.cylinder_hypotheses) / static_cast<double>(p.stats.hypotheses) : 0);
     psorr_tally.hypotheses.push_back(static_cast<double>(p.stats.hypotheses));
     psorr_tally.verified.push_back(static_cast<double>(p.stats.hypotheses));
     psorr_tally.verify_seconds += p.stats.verify_seconds;
@@ -374,5 +389,7 @@ int main(int argc, char** argv) {
     std::printf("\nratios ObjRecRANSAC / PSORR: hypotheses %.1fx, time per scene %.1fx, verification per hypothesis %.1fx\n",
                 hyp_ratio, speed_ratio, verify_ratio);
   }
+  std::printf("\nPSORR: decomposition %.1f ms p50 of its %.1f ms per scene; %.0f %% of its hypotheses from cylinders (p50)\n",
+              Percentile(decompose_ms, 0.5), Percentile(psorr_tally.ms, 0.5), 100 * Percentile(cylinder_share, 0.5));
   return 0;
 }

@@ -85,6 +85,33 @@ double Volume(const std::vector<Polygon>& faces) {
   return volume;
 }
 
+// The separating-axis test of two boxes (Gottschalk et al.): a face normal
+// of either or a cross product of an edge of each parts them. Much cheaper
+// than clipping, and most box pairs a hypothesis brings close are apart.
+bool Separated(const OrientedBox3& a, const OrientedBox3& b) {
+  const Eigen::Matrix3d r = a.axes.transpose() * b.axes;
+  const Eigen::Vector3d t = a.axes.transpose() * (b.center - a.center);
+  const Eigen::Matrix3d abs_r = r.cwiseAbs().array() + 1e-12;
+  const Eigen::Vector3d& ha = a.half_extent;
+  const Eigen::Vector3d& hb = b.half_extent;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(t[i]) > ha[i] + hb.dot(abs_r.row(i))) return true;
+  }
+  for (int j = 0; j < 3; ++j) {
+    if (std::abs(t.dot(r.col(j))) > ha.dot(abs_r.col(j)) + hb[j]) return true;
+  }
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = 0; j < 3; ++j) {
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double ra = ha[i1] * abs_r(i2, j) + ha[i2] * abs_r(i1, j);
+      const double rb = hb[j1] * abs_r(i, j2) + hb[j2] * abs_r(i, j1);
+      if (std::abs(t[i2] * r(i1, j) - t[i1] * r(i2, j)) > ra + rb) return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 std::array<Eigen::Vector3d, 8> OrientedBox3::Corners() const {
@@ -97,13 +124,26 @@ std::array<Eigen::Vector3d, 8> OrientedBox3::Corners() const {
 }
 
 double IntersectionVolume(const OrientedBox3& a, const OrientedBox3& b) {
+  if (Separated(a, b)) return 0;
+  // Clipping by a plane that all of the polyhedron lies inside changes
+  // nothing: skipped, and a box inside the other is its own volume.
+  const auto inside = [](const std::vector<Polygon>& faces, const Eigen::Vector3d& n, double d) {
+    for (const Polygon& f : faces) {
+      for (const Eigen::Vector3d& p : f) {
+        if (n.dot(p) > d) return false;
+      }
+    }
+    return true;
+  };
   std::vector<Polygon> faces = Faces(a);
+  bool clipped = false;
   for (int k = 0; k < 3 && !faces.empty(); ++k) {
     const Eigen::Vector3d axis = b.axes.col(k);
     const double c = axis.dot(b.center);
-    faces = Clip(faces, axis, c + b.half_extent[k]);
-    if (!faces.empty()) faces = Clip(faces, -axis, -(c - b.half_extent[k]));
+    if (!inside(faces, axis, c + b.half_extent[k])) faces = Clip(faces, axis, c + b.half_extent[k]), clipped = true;
+    if (!faces.empty() && !inside(faces, -axis, -(c - b.half_extent[k]))) faces = Clip(faces, -axis, -(c - b.half_extent[k])), clipped = true;
   }
+  if (!clipped) return a.Volume();
   return faces.size() >= 4 ? Volume(faces) : 0.0;
 }
 

@@ -145,6 +145,51 @@ double PointShare(const ModelEntry& model, const Eigen::Isometry3d& pose, const 
   return static_cast<double>(near) / static_cast<double>(total);
 }
 
+// The scene points by viewing direction (x/z, y/z in bins of `step`),
+// the nearest depth of each bin: what the sensor saw along each ray.
+class RayDepths {
+ public:
+  RayDepths(const std::vector<Eigen::Vector3d>& points, double step) : step_(step) {
+    for (const Eigen::Vector3d& p : points) {
+      if (p.z() <= 0) continue;
+      const auto key = Key(p);
+      const auto it = nearest_.find(key);
+      if (it == nearest_.end() || p.z() < it->second) nearest_[key] = p.z();
+    }
+  }
+  // 0 where nothing was seen along the ray.
+  double Nearest(const Eigen::Vector3d& p) const {
+    const auto it = nearest_.find(Key(p));
+    return it == nearest_.end() ? 0 : it->second;
+  }
+
+ private:
+  std::int64_t Key(const Eigen::Vector3d& p) const {
+    const auto u = static_cast<std::int64_t>(std::floor(p.x() / p.z() / step_));
+    const auto v = static_cast<std::int64_t>(std::floor(p.y() / p.z() / step_));
+    return (u << 32) ^ (v & 0xffffffff);
+  }
+  double step_;
+  std::unordered_map<std::int64_t, double> nearest_;
+};
+
+// The share of the model's points facing the sensor, with a measurement on
+// their ray, that lie in front of it by more than `margin`: surfaces the
+// pose puts where the sensor saw through.
+double FreeSpaceShare(const ModelEntry& model, const Eigen::Isometry3d& pose, const RayDepths& seen, double margin) {
+  const std::size_t stride = std::max<std::size_t>(1, model.points.size() / 800);
+  std::size_t checked = 0, violations = 0;
+  for (std::size_t i = 0; i < model.points.size(); i += stride) {
+    const Eigen::Vector3d p = pose * model.points[i];
+    if (p.z() <= 0 || (pose.linear() * model.normals[i]).dot(p) >= 0) continue;  // faces away
+    const double depth = seen.Nearest(p);
+    if (depth == 0) continue;
+    ++checked;
+    violations += depth > p.z() + margin;
+  }
+  return checked ? static_cast<double>(violations) / static_cast<double>(checked) : 0;
+}
+
 // A visible face fits within the model face it shows.
 bool FitsWithin(const Primitive& scene, const Primitive& model, const RecognitionOptions& o) {
   const auto sorted = [](const OrientedBox3& b) -> Eigen::Vector2d {
@@ -224,6 +269,12 @@ void CylinderPoses(const Primitive& c, const Primitive& k, const Primitive* u, c
   }
 }
 
+bool Adjacent(const PrimitiveGraph& graph, const Primitive& x, const Primitive& y) {
+  const int i = static_cast<int>(&x - graph.primitives.data()), j = static_cast<int>(&y - graph.primitives.data());
+  const std::pair<int, int> edge(std::min(i, j), std::max(i, j));
+  return std::find(graph.adjacency.begin(), graph.adjacency.end(), edge) != graph.adjacency.end();
+}
+
 bool CylindersFit(const Primitive& c, const Primitive& k, const RecognitionOptions& o) {
   return std::abs(c.radius - k.radius) <= std::max(0.006, 0.2 * k.radius) &&
          2 * c.box.half_extent.z() <= 2 * k.box.half_extent.z() * (1 + o.extent_tolerance) + o.extent_margin;
@@ -263,6 +314,7 @@ int ModelLibrary::Add(const std::string& name, const std::vector<Eigen::Vector3d
   entry.graph = Decompose(points, normals, options_.decompose);
   for (const Primitive& p : entry.graph.primitives) entry.primitives_volume += Thick(p.box, p, options_.box_thickness).Volume();
   entry.points = points;
+  entry.normals = normals;
   std::vector<int> all(points.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
   entry.surface = std::make_shared<const PointGrid>(entry.points, all, options_.point_distance);
@@ -307,9 +359,11 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
   RecognitionStats counted;
   const auto start = std::chrono::steady_clock::now();
   std::unordered_set<std::uint64_t> seen;  // (model, first, second) per scene pair
+  // Unordered scene pairs: (v, u) would find the same model pairs the other
+  // way round (the table holds both orders) and so the same poses.
   for (const Primitive& u : scene.primitives) {
     for (const Primitive& v : scene.primitives) {
-      if (&u == &v || u.kind != PrimitiveKind::kPlane || v.kind != PrimitiveKind::kPlane) continue;
+      if (&v <= &u || u.kind != PrimitiveKind::kPlane || v.kind != PrimitiveKind::kPlane) continue;
       const std::uint64_t key = PairKey(Centroid(u), u.normal, Centroid(v), v.normal, o.feature);
       if (key == 0) continue;
       seen.clear();
@@ -354,10 +408,11 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
         if (k.kind != PrimitiveKind::kCylinder || !CylindersFit(c, k, o)) continue;
         poses.clear();
         bool with_plane = false;
+        // Only planes next to the cylinder, in the scene's graph and in the model's.
         for (const Primitive& u : scene.primitives) {
-          if (u.kind != PrimitiveKind::kPlane) continue;
+          if (u.kind != PrimitiveKind::kPlane || !Adjacent(scene, c, u)) continue;
           for (const Primitive& a : model.graph.primitives) {
-            if (a.kind != PrimitiveKind::kPlane || !FitsWithin(u, a, o)) continue;
+            if (a.kind != PrimitiveKind::kPlane || !Adjacent(model.graph, k, a) || !FitsWithin(u, a, o)) continue;
             with_plane = true;
             CylinderPoses(c, k, &u, &a, o.cylinder_turns, poses);
           }
@@ -365,6 +420,7 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
         if (!with_plane) CylinderPoses(c, k, nullptr, nullptr, o.cylinder_turns, poses);
         for (const Eigen::Isometry3d& pose : poses) {
           ++counted.hypotheses;
+          ++counted.cylinder_hypotheses;
           Hypothesis h;
           h.model = static_cast<int>(mi);
           h.pose = pose;
@@ -386,27 +442,43 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
     Verify(model, refined.pose, scene_boxes, scene_volume, o.box_thickness, refined);
     if (refined.Rank() > h.Rank()) h = refined;
   }
+  // Hypotheses from different plane pairs often refine to one pose: each
+  // pose is checked once.
+  {
+    std::vector<Hypothesis> distinct;
+    for (const Hypothesis& h : hypotheses) {
+      bool known = false;
+      for (const Hypothesis& d : distinct) {
+        known = known || (d.model == h.model && (d.pose.translation() - h.pose.translation()).norm() < 0.003 &&
+                          Eigen::AngleAxisd(d.pose.linear().transpose() * h.pose.linear()).angle() < 2 * kRecognitionPi / 180);
+      }
+      if (!known) distinct.push_back(h);
+    }
+    hypotheses.swap(distinct);
+  }
   // With the scene's points, a winner must lie on the model's surface, and
   // the share that does weighs in: of two poses that put the same faces on
   // the same planes (a block upside down), the one that also explains its
   // boss wins.
-  std::vector<double> point_share(hypotheses.size(), 1.0);
+  std::vector<double> point_share(hypotheses.size(), 1.0), free_space(hypotheses.size(), 0.0);
   if (scene_points) {
+    const RayDepths rays(*scene_points, 0.004);
     for (std::size_t i = 0; i < hypotheses.size(); ++i) {
-      point_share[i] = PointShare(library.models()[static_cast<std::size_t>(hypotheses[i].model)], hypotheses[i].pose,
-                                  *scene_points, o.point_distance);
+      const ModelEntry& model = library.models()[static_cast<std::size_t>(hypotheses[i].model)];
+      point_share[i] = PointShare(model, hypotheses[i].pose, *scene_points, o.point_distance);
+      free_space[i] = FreeSpaceShare(model, hypotheses[i].pose, rays, o.free_space_margin);
     }
   }
   std::vector<std::size_t> order(hypotheses.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
-    return hypotheses[x].Rank() * point_share[x] > hypotheses[y].Rank() * point_share[y];
+    return hypotheses[x].Rank() * point_share[x] * (1 - free_space[x]) > hypotheses[y].Rank() * point_share[y] * (1 - free_space[y]);
   });
   if (std::getenv("PSORR_DEBUG")) {
     for (std::size_t i : order) {
       const auto& h = hypotheses[i];
       const Eigen::Quaterniond q(h.pose.linear());
-      std::printf("DBG %s score %.3f scene %.3f points %.3f t %.3f %.3f %.3f q %.3f %.3f %.3f %.3f\n", library.models()[static_cast<std::size_t>(h.model)].name.c_str(), h.score, h.scene_share, point_share[i],
+      std::printf("DBG %s free %.3f score %.3f scene %.3f points %.3f t %.3f %.3f %.3f q %.3f %.3f %.3f %.3f\n", library.models()[static_cast<std::size_t>(h.model)].name.c_str(), free_space[i], h.score, h.scene_share, point_share[i],
                   h.pose.translation().x(), h.pose.translation().y(), h.pose.translation().z(), q.x(), q.y(), q.z(), q.w());
     }
   }
@@ -414,7 +486,10 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
   std::vector<Recognition> out;
   for (std::size_t i : order) {
     const Hypothesis& h = hypotheses[i];
-    if (h.score < o.min_score || h.scene_share < o.min_scene_share || point_share[i] < o.min_point_share) continue;
+    if (h.score < o.min_score || h.scene_share < o.min_scene_share || point_share[i] < o.min_point_share ||
+        free_space[i] > o.max_free_space_share) {
+      continue;
+    }
     const ModelEntry& model = library.models()[static_cast<std::size_t>(h.model)];
     double radius = 0;
     for (const Primitive& p : model.graph.primitives) radius = std::max(radius, p.box.center.norm() + p.box.half_extent.norm());

@@ -24,8 +24,8 @@ struct ModelEntry {
   std::string name;
   PrimitiveGraph graph;
   double primitives_volume = 0;  // sum of the primitives' box volumes
-  std::shared_ptr<const PointGrid> surface;  // the model's points, for the final point check
-  std::vector<Eigen::Vector3d> points;
+  std::shared_ptr<const PointGrid> surface;  // the model's points, for the final checks
+  std::vector<Eigen::Vector3d> points, normals;
 };
 
 struct ModelPair {
@@ -58,6 +58,11 @@ struct RecognitionOptions {
   // within point_distance of the model's surface, at the pose.
   double min_point_share = 0.6;
   double point_distance = 0.006;
+  // And free space: model points facing the sensor (at the origin) must not
+  // lie more than free_space_margin in front of what the sensor measured
+  // along their ray; at most this share of them may.
+  double max_free_space_share = 0.1;
+  double free_space_margin = 0.015;
   int refined_hypotheses = 20;          // best hypotheses refined on all their matched planes and verified again
   std::uint64_t seed = 7;
 };
@@ -101,7 +106,8 @@ struct Recognition {
 
 struct RecognitionStats {
   std::size_t matches = 0;         // model pairs found in the hash table's bins
-  std::size_t hypotheses = 0;      // distinct poses verified: one per scene plane pair and model plane pair
+  std::size_t hypotheses = 0;      // poses verified: one per scene plane pair and model plane pair, and the cylinders'
+  std::size_t cylinder_hypotheses = 0;  // of them, from cylinders
   double verify_seconds = 0;       // time spent verifying them
 };
 
@@ -119,8 +125,11 @@ struct RecognitionStats {
 // they match and verified again. The hypotheses explaining the most of
 // both model and scene (min_score, min_scene_share), apart from each
 // other, win.
-// With `scene_points` (the points `scene` was decomposed from), a winner
-// must also lie on the model's surface (min_point_share).
+// With `scene_points` (the points `scene` was decomposed from, in sensor
+// coordinates), a winner must also lie on the model's surface
+// (min_point_share) and leave free what the sensor saw through
+// (max_free_space_share): a block seen from its plain side is not the
+// pose that would put its boss in front of it.
 std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibrary& library,
                                    RecognitionStats* stats = nullptr, const std::vector<Eigen::Vector3d>* scene_points = nullptr);
 

@@ -228,3 +228,55 @@ TEST(ModelObjects, WorkpiecesAreCompoundsOfTheirParts) {
 
 }  // namespace
 }  // namespace percas::synth
+
+namespace percas::synth {
+namespace {
+
+double PointTriangleDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  // Closest point by projecting onto the plane, else onto the edges.
+  const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
+  const Eigen::Vector3d q = p - n.dot(p - a) * n;
+  const auto inside = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) { return (v - u).cross(q - u).dot(n) >= 0; };
+  if (inside(a, b) && inside(b, c) && inside(c, a)) return (p - q).norm();
+  const auto segment = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
+    const double t = std::clamp((p - u).dot(v - u) / (v - u).squaredNorm(), 0.0, 1.0);
+    return (p - (u + t * (v - u))).norm();
+  };
+  return std::min({segment(a, b), segment(b, c), segment(c, a)});
+}
+
+TEST(ModelObjects, WorkpieceTruthPosesPutVisiblePointsOnTheirMeshes) {
+  ModelSceneOptions options;
+  options.width = 320;
+  options.height = 240;
+  options.min_models = options.max_models = 3;
+  int checked = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    SceneSpec spec = RandomModelScene(seed, Workpieces(), options);
+    spec.noise.enabled = false;
+    const RenderedFrame frame = Render(spec);
+    const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
+    for (const ModelTruth& m : frame.models) {
+      const TriangleMesh& mesh = *m.spec.model.mesh;
+      const Eigen::Isometry3d to_model = m.model_to_camera.inverse();
+      int n = 0;
+      for (std::size_t i = 0; i < frame.cloud.positions().size(); i += 7) {
+        if (labels[i] != m.label || !frame.cloud.positions()[i].allFinite()) continue;
+        const Eigen::Vector3d p = to_model * frame.cloud.positions()[i].cast<double>();
+        double best = 1e9;
+        for (const Eigen::Vector3i& t : mesh.triangles) {
+          best = std::min(best, PointTriangleDistance(p, mesh.vertices[static_cast<std::size_t>(t[0])],
+                                                      mesh.vertices[static_cast<std::size_t>(t[1])],
+                                                      mesh.vertices[static_cast<std::size_t>(t[2])]));
+        }
+        ASSERT_LT(best, 0.004) << m.spec.model.name << " seed " << seed;
+        ++n;
+      }
+      checked += n > 10;
+    }
+  }
+  EXPECT_GE(checked, 8);
+}
+
+}  // namespace
+}  // namespace percas::synth

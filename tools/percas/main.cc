@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
   synth_cmd->add_option("--model", synth.models,
                         "place model objects: a mesh ([NAME=]FILE.obj; NAME defaults to the file's stem); repeatable")
       ->type_name("[NAME=]FILE");
-  synth_cmd->add_option("--max-models", synth.max_models, "with model objects: 1 to this many per scene, among 0-3 distractors")
+  synth_cmd->add_option("--max-models", synth.max_models, "with model objects: 1 to this many per scene, among 1-4 distractors")
       ->check(CLI::Range(1, 20))
       ->capture_default_str();
 

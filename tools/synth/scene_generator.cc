@@ -367,7 +367,7 @@ SceneSpec RandomModelScene(std::uint64_t seed, const std::vector<CatalogueModel>
   const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
   const double distance = 0.75 + rng.Uniform(0.0, 0.35);
   const Eigen::Vector3d eye(spec.table.center.x() + distance * dir.x(), spec.table.center.y() + distance * dir.y(),
-                            spec.table.height + rng.Uniform(0.35, 0.7));
+                            spec.table.height + rng.Uniform(0.3, 0.6));
   const Eigen::Vector3d target(spec.table.center.x() + rng.Uniform(-0.05, 0.05), spec.table.center.y() + rng.Uniform(-0.05, 0.05),
                                spec.table.height + 0.05);
   spec.camera_to_world = LookAt(eye, target);

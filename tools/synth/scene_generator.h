@@ -109,7 +109,7 @@ struct ModelSceneOptions {
   int width = 640;
   int height = 480;
   int min_models = 1, max_models = 3;            // model objects per scene
-  int min_distractors = 0, max_distractors = 3;  // primitive objects (boxes, cylinders, spheres) among them
+  int min_distractors = 1, max_distractors = 4;  // primitive objects (boxes, cylinders, spheres) among them
 };
 
 // A tabletop scene with model objects from `catalogue` resting on random
