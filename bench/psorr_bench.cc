@@ -127,6 +127,7 @@ struct MethodTally {
   std::vector<double> ms, hypotheses, verified;
   double verify_seconds = 0, verified_total = 0;
   std::vector<double> translation_mm, rotation_deg;  // of the recognised
+  std::map<std::string, std::pair<int, int>> per_model;  // recognised, instances
 };
 
 // Matches detections to the visible truth instances: right model, pose within 1 cm and 10°.
@@ -137,6 +138,7 @@ void Score(const std::vector<Detection>& found, const std::vector<synth::ModelTr
     if (t.visible_points < min_points) continue;
     const bool occluded = t.visible_fraction < 0.9;
     ++tally.instances;
+    ++tally.per_model[t.spec.model.name].second;
     tally.occluded_instances += occluded;
     for (std::size_t d = 0; d < found.size(); ++d) {
       if (used[d] || found[d].model != t.spec.model.name) continue;
@@ -144,6 +146,7 @@ void Score(const std::vector<Detection>& found, const std::vector<synth::ModelTr
       if (e.translation <= 0.01 && e.rotation_deg <= 10) {
         used[d] = true;
         ++tally.recognised;
+        ++tally.per_model[t.spec.model.name].first;
         tally.occluded_recognised += occluded;
         tally.translation_mm.push_back(e.translation * 1000);
         tally.rotation_deg.push_back(e.rotation_deg);
@@ -173,6 +176,7 @@ void Score(const std::vector<Detection>& found, const std::vector<synth::ModelTr
 
 struct ScenePoints {
   std::vector<Eigen::Vector3d> points, normals;
+  std::vector<Eigen::Vector3d> everything;  // all measured points, table and floor included
 };
 
 // The object points of a frame (table and floor removed by the renderer's
@@ -184,9 +188,13 @@ ScenePoints ObjectPoints(synth::RenderedFrame& frame) {
   ScenePoints out;
   const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
   for (std::size_t i = 0; i < frame.cloud.positions().size(); ++i) {
-    if (labels[i] < synth::kFirstObjectLabel) continue;
     const Eigen::Vector3f& p = frame.cloud.positions()[i];
+    if (labels[i] < synth::kFirstObjectLabel) {
+      if (p.allFinite()) out.everything.push_back(p.cast<double>());
+      continue;
+    }
     const Eigen::Vector3f& n = frame.cloud.normals()[i];
+    if (p.allFinite()) out.everything.push_back(p.cast<double>());
     if (!p.allFinite() || !n.allFinite()) continue;
     out.points.push_back(p.cast<double>());
     out.normals.push_back(n.cast<double>());
@@ -206,6 +214,7 @@ PsorrRun RunPsorr(const ScenePoints& scene, const psorr::ModelLibrary& library, 
   PsorrRun run;
   const auto start = Clock::now();
   const psorr::OrientedPointSet thinned = psorr::ThinToCells(scene.points, &scene.normals, spacing);
+  const psorr::SensorView view(scene.everything);
   std::vector<int> all(thinned.points.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
   for (const std::vector<int>& segment : psorr::ConnectedComponents(all, thinned.points, 0.015)) {
@@ -218,17 +227,8 @@ PsorrRun RunPsorr(const ScenePoints& scene, const psorr::ModelLibrary& library, 
     const auto decompose_start = Clock::now();
     const psorr::PrimitiveGraph graph = psorr::Decompose(part.points, part.normals, library.options().decompose);
     run.decompose_seconds += Seconds(decompose_start, Clock::now());
-    if (std::getenv("PSORR_DEBUG")) {
-      std::printf("SEGMENT %zu points, %zu primitives\n", part.points.size(), graph.primitives.size());
-      for (const auto& pr : graph.primitives) {
-        std::printf("  %s %zu inliers n %.2f %.2f %.2f r %.3f box %.3f %.3f %.3f at %.3f %.3f %.3f\n", pr.kind == psorr::PrimitiveKind::kPlane ? "plane" : "cyl",
-                    pr.inliers.size(), pr.kind == psorr::PrimitiveKind::kPlane ? pr.normal.x() : pr.axis.x(), pr.kind == psorr::PrimitiveKind::kPlane ? pr.normal.y() : pr.axis.y(),
-                    pr.kind == psorr::PrimitiveKind::kPlane ? pr.normal.z() : pr.axis.z(), pr.radius, 2 * pr.box.half_extent.x(), 2 * pr.box.half_extent.y(),
-                    2 * pr.box.half_extent.z(), pr.box.center.x(), pr.box.center.y(), pr.box.center.z());
-      }
-    }
     psorr::RecognitionStats stats;
-    const auto found = psorr::Recognize(graph, library, &stats, &part.points);
+    const auto found = psorr::Recognize(graph, library, &stats, &part.points, &view);
     run.stats.matches += stats.matches;
     run.stats.hypotheses += stats.hypotheses;
     run.stats.cylinder_hypotheses += stats.cylinder_hypotheses;
@@ -389,6 +389,13 @@ int main(int argc, char** argv) {
     std::printf("\nratios ObjRecRANSAC / PSORR: hypotheses %.1fx, time per scene %.1fx, verification per hypothesis %.1fx\n",
                 hyp_ratio, speed_ratio, verify_ratio);
   }
+  std::printf("\nper model (recognised / instances):");
+  for (const auto& [name, counts] : psorr_tally.per_model) {
+    std::printf(" %s PSORR %d/%d", name.c_str(), counts.first, counts.second);
+    if (!skip_orr) std::printf(" ORR %d/%d", orr_tally.per_model[name].first, orr_tally.per_model[name].second);
+    std::printf(";");
+  }
+  std::printf("\n");
   std::printf("\nPSORR: decomposition %.1f ms p50 of its %.1f ms per scene; %.0f %% of its hypotheses from cylinders (p50)\n",
               Percentile(decompose_ms, 0.5), Percentile(psorr_tally.ms, 0.5), 100 * Percentile(cylinder_share, 0.5));
   return 0;

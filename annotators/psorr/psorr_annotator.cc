@@ -44,6 +44,12 @@ class PsorrAnnotator final : public Annotator {
   Status Process(Cas& cas) override {
     const PointCloud& cloud = cas.RequireCloud();
     if (!cloud.has_normals()) return Status::Error("the cloud has no normals (put a NormalEstimator first)");
+    std::vector<Eigen::Vector3d> measured;
+    measured.reserve(cloud.positions().size());
+    for (const auto& p : cloud.positions()) {
+      if (p.allFinite()) measured.push_back(p.cast<double>());
+    }
+    const psorr::SensorView view(measured);
     for (auto& h : cas.hypotheses()) {
       if (static_cast<double>(h.indices().size()) < min_points_) continue;
       std::vector<Eigen::Vector3d> points, normals;
@@ -56,7 +62,7 @@ class PsorrAnnotator final : public Annotator {
       const psorr::OrientedPointSet thinned = psorr::ThinToCells(points, &normals, spacing_);
       psorr::DecomposeOptions decompose = library_->options().decompose;
       const psorr::PrimitiveGraph scene = psorr::Decompose(thinned.points, thinned.normals, decompose);
-      const auto found = psorr::Recognize(scene, *library_, nullptr, &thinned.points);
+      const auto found = psorr::Recognize(scene, *library_, nullptr, &thinned.points, &view);
       if (found.empty()) continue;
       const psorr::Recognition& best = found.front();
       ModelRecognition r;

@@ -4,8 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <random>
-#include <cstdio>
-#include <cstdlib>
 #include <unordered_set>
 
 namespace percas::psorr {
@@ -55,7 +53,8 @@ void Verify(const ModelEntry& model, const Eigen::Isometry3d& pose, const std::v
       overlap += IntersectionVolume(moved, s);
     }
   }
-  h.score = model.primitives_volume > 0 ? overlap / model.primitives_volume : 0;
+  // Scene boxes may overlap each other (a cylinder's and its cap's): the shares are capped at 1.
+  h.score = model.primitives_volume > 0 ? std::min(1.0, overlap / model.primitives_volume) : 0;
   h.scene_share = scene_volume > 0 ? std::min(1.0, overlap / scene_volume) : 0;
 }
 
@@ -145,38 +144,10 @@ double PointShare(const ModelEntry& model, const Eigen::Isometry3d& pose, const 
   return static_cast<double>(near) / static_cast<double>(total);
 }
 
-// The scene points by viewing direction (x/z, y/z in bins of `step`),
-// the nearest depth of each bin: what the sensor saw along each ray.
-class RayDepths {
- public:
-  RayDepths(const std::vector<Eigen::Vector3d>& points, double step) : step_(step) {
-    for (const Eigen::Vector3d& p : points) {
-      if (p.z() <= 0) continue;
-      const auto key = Key(p);
-      const auto it = nearest_.find(key);
-      if (it == nearest_.end() || p.z() < it->second) nearest_[key] = p.z();
-    }
-  }
-  // 0 where nothing was seen along the ray.
-  double Nearest(const Eigen::Vector3d& p) const {
-    const auto it = nearest_.find(Key(p));
-    return it == nearest_.end() ? 0 : it->second;
-  }
-
- private:
-  std::int64_t Key(const Eigen::Vector3d& p) const {
-    const auto u = static_cast<std::int64_t>(std::floor(p.x() / p.z() / step_));
-    const auto v = static_cast<std::int64_t>(std::floor(p.y() / p.z() / step_));
-    return (u << 32) ^ (v & 0xffffffff);
-  }
-  double step_;
-  std::unordered_map<std::int64_t, double> nearest_;
-};
-
 // The share of the model's points facing the sensor, with a measurement on
 // their ray, that lie in front of it by more than `margin`: surfaces the
 // pose puts where the sensor saw through.
-double FreeSpaceShare(const ModelEntry& model, const Eigen::Isometry3d& pose, const RayDepths& seen, double margin) {
+double FreeSpaceShare(const ModelEntry& model, const Eigen::Isometry3d& pose, const SensorView& seen, double margin) {
   const std::size_t stride = std::max<std::size_t>(1, model.points.size() / 800);
   std::size_t checked = 0, violations = 0;
   for (std::size_t i = 0; i < model.points.size(); i += stride) {
@@ -346,8 +317,50 @@ const std::vector<ModelPair>* ModelLibrary::Find(std::uint64_t key) const {
   return it == table_.end() ? nullptr : &it->second;
 }
 
+SensorView::SensorView(const std::vector<Eigen::Vector3d>& points, double step) : step_(step) {
+  double lo_u = 1e9, hi_u = -1e9, lo_v = 1e9, hi_v = -1e9;
+  for (const Eigen::Vector3d& p : points) {
+    if (!(p.z() > 0) || !p.allFinite()) continue;
+    lo_u = std::min(lo_u, p.x() / p.z()), hi_u = std::max(hi_u, p.x() / p.z());
+    lo_v = std::min(lo_v, p.y() / p.z()), hi_v = std::max(hi_v, p.y() / p.z());
+  }
+  if (lo_u > hi_u) return;
+  u0_ = lo_u, v0_ = lo_v;
+  width_ = static_cast<int>((hi_u - lo_u) / step_) + 1;
+  height_ = static_cast<int>((hi_v - lo_v) / step_) + 1;
+  nearest_.assign(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_), 0.0f);
+  for (const Eigen::Vector3d& p : points) {
+    if (!(p.z() > 0) || !p.allFinite()) continue;
+    float& d = nearest_[Index(p)];
+    if (d == 0 || p.z() < d) d = static_cast<float>(p.z());
+  }
+}
+
+std::size_t SensorView::Index(const Eigen::Vector3d& p) const {
+  const int u = static_cast<int>((p.x() / p.z() - u0_) / step_), v = static_cast<int>((p.y() / p.z() - v0_) / step_);
+  return static_cast<std::size_t>(v) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(u);
+}
+
+double SensorView::Nearest(const Eigen::Vector3d& p) const {
+  if (!(p.z() > 0) || nearest_.empty()) return 0;
+  const int u = static_cast<int>(std::floor((p.x() / p.z() - u0_) / step_));
+  const int v = static_cast<int>(std::floor((p.y() / p.z() - v0_) / step_));
+  // The nearest of the 3 × 3 bins around: a pose a few millimetres off at
+  // an object's outline does not see through it.
+  float best = 0;
+  for (int dv = -1; dv <= 1; ++dv) {
+    for (int du = -1; du <= 1; ++du) {
+      const int x = u + du, y = v + dv;
+      if (x < 0 || y < 0 || x >= width_ || y >= height_) continue;
+      const float d = nearest_[static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x)];
+      if (d > 0 && (best == 0 || d < best)) best = d;
+    }
+  }
+  return best;
+}
+
 std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibrary& library, RecognitionStats* stats,
-                                   const std::vector<Eigen::Vector3d>* scene_points) {
+                                   const std::vector<Eigen::Vector3d>* scene_points, const SensorView* view) {
   const auto& o = library.options();
   std::vector<OrientedBox3> scene_boxes;
   double scene_volume = 0;
@@ -461,27 +474,16 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
   // the same planes (a block upside down), the one that also explains its
   // boss wins.
   std::vector<double> point_share(hypotheses.size(), 1.0), free_space(hypotheses.size(), 0.0);
-  if (scene_points) {
-    const RayDepths rays(*scene_points, 0.004);
-    for (std::size_t i = 0; i < hypotheses.size(); ++i) {
-      const ModelEntry& model = library.models()[static_cast<std::size_t>(hypotheses[i].model)];
-      point_share[i] = PointShare(model, hypotheses[i].pose, *scene_points, o.point_distance);
-      free_space[i] = FreeSpaceShare(model, hypotheses[i].pose, rays, o.free_space_margin);
-    }
+  for (std::size_t i = 0; i < hypotheses.size(); ++i) {
+    const ModelEntry& model = library.models()[static_cast<std::size_t>(hypotheses[i].model)];
+    if (scene_points) point_share[i] = PointShare(model, hypotheses[i].pose, *scene_points, o.point_distance);
+    if (view) free_space[i] = FreeSpaceShare(model, hypotheses[i].pose, *view, o.free_space_margin);
   }
   std::vector<std::size_t> order(hypotheses.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
     return hypotheses[x].Rank() * point_share[x] * (1 - free_space[x]) > hypotheses[y].Rank() * point_share[y] * (1 - free_space[y]);
   });
-  if (std::getenv("PSORR_DEBUG")) {
-    for (std::size_t i : order) {
-      const auto& h = hypotheses[i];
-      const Eigen::Quaterniond q(h.pose.linear());
-      std::printf("DBG %s free %.3f score %.3f scene %.3f points %.3f t %.3f %.3f %.3f q %.3f %.3f %.3f %.3f\n", library.models()[static_cast<std::size_t>(h.model)].name.c_str(), free_space[i], h.score, h.scene_share, point_share[i],
-                  h.pose.translation().x(), h.pose.translation().y(), h.pose.translation().z(), q.x(), q.y(), q.z(), q.w());
-    }
-  }
   // The best hypotheses whose model centres are apart win.
   std::vector<Recognition> out;
   for (std::size_t i : order) {

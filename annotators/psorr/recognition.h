@@ -125,12 +125,31 @@ struct RecognitionStats {
 // they match and verified again. The hypotheses explaining the most of
 // both model and scene (min_score, min_scene_share), apart from each
 // other, win.
-// With `scene_points` (the points `scene` was decomposed from, in sensor
-// coordinates), a winner must also lie on the model's surface
-// (min_point_share) and leave free what the sensor saw through
-// (max_free_space_share): a block seen from its plain side is not the
-// pose that would put its boss in front of it.
+// What the sensor (at the origin) measured along each ray: the nearest
+// depth per bin of viewing direction (x/z, y/z in steps of `step`, about
+// 2 pixels of a VGA Kinect). Built once per frame from all its points.
+class SensorView {
+ public:
+  explicit SensorView(const std::vector<Eigen::Vector3d>& points, double step = 0.004);
+  // The nearest depth measured around p's ray (its bin and the 8 next to
+  // it); 0 where nothing was measured.
+  double Nearest(const Eigen::Vector3d& p) const;
+
+ private:
+  std::size_t Index(const Eigen::Vector3d& p) const;
+  double step_;
+  double u0_ = 0, v0_ = 0;
+  int width_ = 0, height_ = 0;
+  std::vector<float> nearest_;
+};
+
+// With `scene_points` (the points `scene` was decomposed from), a winner
+// must also lie on the model's surface (min_point_share); with `view` (all
+// of the frame, sensor coordinates), it must leave free what the sensor saw
+// through (max_free_space_share): a block seen from its plain side is not
+// the pose that would put its boss in front of it.
 std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibrary& library,
-                                   RecognitionStats* stats = nullptr, const std::vector<Eigen::Vector3d>* scene_points = nullptr);
+                                   RecognitionStats* stats = nullptr, const std::vector<Eigen::Vector3d>* scene_points = nullptr,
+                                   const SensorView* view = nullptr);
 
 }  // namespace percas::psorr
