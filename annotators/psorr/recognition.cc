@@ -39,23 +39,39 @@ struct Hypothesis {
   double Rank() const { return score + scene_share > 0 ? 2 * score * scene_share / (score + scene_share) : 0; }
 };
 
-// Both shares of the boxes' intersection volume: of the model primitives'
-// volume and of the scene primitives'.
-void Verify(const ModelEntry& model, const Eigen::Isometry3d& pose, const std::vector<OrientedBox3>& scene_boxes,
-            double scene_volume, double thickness, Hypothesis& h) {
+// The scene's primitives as verification sees them: boxes, and the share
+// of the scene's inliers each holds.
+struct SceneBoxes {
+  std::vector<OrientedBox3> boxes;
+  std::vector<double> weights;  // sums to 1
+};
+
+// The shares of the boxes' intersection: of the model primitives' volume
+// (the paper's score), and of the scene, where each scene box counts by
+// how much of it is covered, weighted by its inliers — a box's volume would
+// let a spurious fat cylinder of a few dozen points outweigh the faces.
+void Verify(const ModelEntry& model, const Eigen::Isometry3d& pose, const SceneBoxes& scene, double thickness, Hypothesis& h) {
   double overlap = 0;
+  std::vector<double> covered(scene.boxes.size(), 0.0);
   for (const Primitive& p : model.graph.primitives) {
     const OrientedBox3 moved = Moved(Thick(p.box, p, thickness), pose);
     // A cheap reject: boxes whose bounding spheres do not meet.
     const double r = moved.half_extent.norm();
-    for (const OrientedBox3& s : scene_boxes) {
+    for (std::size_t k = 0; k < scene.boxes.size(); ++k) {
+      const OrientedBox3& s = scene.boxes[k];
       if ((s.center - moved.center).norm() > r + s.half_extent.norm()) continue;
-      overlap += IntersectionVolume(moved, s);
+      const double v = IntersectionVolume(moved, s);
+      overlap += v;
+      covered[k] += v;
     }
   }
   // Scene boxes may overlap each other (a cylinder's and its cap's): the shares are capped at 1.
   h.score = model.primitives_volume > 0 ? std::min(1.0, overlap / model.primitives_volume) : 0;
-  h.scene_share = scene_volume > 0 ? std::min(1.0, overlap / scene_volume) : 0;
+  h.scene_share = 0;
+  for (std::size_t k = 0; k < scene.boxes.size(); ++k) {
+    const double volume = scene.boxes[k].Volume();
+    if (volume > 0) h.scene_share += scene.weights[k] * std::min(1.0, covered[k] / volume);
+  }
 }
 
 using PlaneMatch = std::pair<const Primitive*, const Primitive*>;  // (model, scene)
@@ -152,7 +168,9 @@ double FreeSpaceShare(const ModelEntry& model, const Eigen::Isometry3d& pose, co
   std::size_t checked = 0, violations = 0;
   for (std::size_t i = 0; i < model.points.size(); i += stride) {
     const Eigen::Vector3d p = pose * model.points[i];
-    if (p.z() <= 0 || (pose.linear() * model.normals[i]).dot(p) >= 0) continue;  // faces away
+    // Faces turned away, or seen at a grazing angle (where sensors measure
+    // nothing and the ray reaches what lies behind), are not checked.
+    if (p.z() <= 0 || (pose.linear() * model.normals[i]).dot(p) > -0.3 * p.norm()) continue;
     const double depth = seen.Nearest(p);
     if (depth == 0) continue;
     ++checked;
@@ -362,11 +380,12 @@ double SensorView::Nearest(const Eigen::Vector3d& p) const {
 std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibrary& library, RecognitionStats* stats,
                                    const std::vector<Eigen::Vector3d>* scene_points, const SensorView* view) {
   const auto& o = library.options();
-  std::vector<OrientedBox3> scene_boxes;
-  double scene_volume = 0;
+  SceneBoxes scene_boxes;
+  double inliers = 0;
+  for (const Primitive& p : scene.primitives) inliers += static_cast<double>(p.inliers.size());
   for (const Primitive& p : scene.primitives) {
-    scene_boxes.push_back(Thick(p.box, p, o.box_thickness));
-    scene_volume += scene_boxes.back().Volume();
+    scene_boxes.boxes.push_back(Thick(p.box, p, o.box_thickness));
+    scene_boxes.weights.push_back(inliers > 0 ? static_cast<double>(p.inliers.size()) / inliers : 0);
   }
   std::vector<Hypothesis> hypotheses;
   RecognitionStats counted;
@@ -404,7 +423,7 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
           if (std::abs(a.normal.dot(b.normal)) < std::cos(15 * kRecognitionPi / 180)) {
             h.pose = PoseFromPlanes({{&a, &u}, {&b, &v}}, h.pose.translation());
           }
-          Verify(model, h.pose, scene_boxes, scene_volume, o.box_thickness, h);
+          Verify(model, h.pose, scene_boxes, o.box_thickness, h);
           if (h.score > 0) hypotheses.push_back(h);
         }
       }
@@ -437,7 +456,7 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
           Hypothesis h;
           h.model = static_cast<int>(mi);
           h.pose = pose;
-          Verify(model, h.pose, scene_boxes, scene_volume, o.box_thickness, h);
+          Verify(model, h.pose, scene_boxes, o.box_thickness, h);
           if (h.score > 0) hypotheses.push_back(h);
         }
       }
@@ -452,7 +471,7 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
     const ModelEntry& model = library.models()[static_cast<std::size_t>(h.model)];
     Hypothesis refined = h;
     refined.pose = Refine(model, scene, h.pose, o.box_thickness);
-    Verify(model, refined.pose, scene_boxes, scene_volume, o.box_thickness, refined);
+    Verify(model, refined.pose, scene_boxes, o.box_thickness, refined);
     if (refined.Rank() > h.Rank()) h = refined;
   }
   // Hypotheses from different plane pairs often refine to one pose: each

@@ -42,8 +42,8 @@ struct RecognitionOptions {
   // Intersection volume / model primitives' volume: at most the visible
   // share of the model's surface, about 1/3 for a box seen from one side.
   double min_score = 0.1;
-  // Intersection volume / scene primitives' volume: how much of what is
-  // seen the model explains. A hypothesis segment that the model covers
+  // The scene primitives' covered share, each weighted by its inliers: how
+  // much of what is seen the model explains. A hypothesis segment that the model covers
   // only in part (a larger look-alike box, another object) is rejected.
   double min_scene_share = 0.5;
   // A visible face is no larger than the model face it shows: the scene
@@ -101,7 +101,7 @@ struct Recognition {
   std::string name;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // model coordinates to scene coordinates
   double score = 0;                                         // intersection volume / model primitives' volume
-  double scene_share = 0;                                   // intersection volume / scene primitives' volume
+  double scene_share = 0;                                   // share of the scene primitives (by inliers) covered
 };
 
 struct RecognitionStats {
