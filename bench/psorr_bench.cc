@@ -123,7 +123,7 @@ struct Detection {
 
 struct MethodTally {
   std::string name;
-  int instances = 0, recognised = 0, occluded_instances = 0, occluded_recognised = 0, false_detections = 0;
+  int instances = 0, recognised = 0, recognised_loose = 0, occluded_instances = 0, occluded_recognised = 0, false_detections = 0;
   std::vector<double> ms, hypotheses, verified;
   double verify_seconds = 0, verified_total = 0;
   std::vector<double> translation_mm, rotation_deg;  // of the recognised
@@ -153,7 +153,7 @@ void Score(const std::vector<Detection>& found, const std::vector<synth::ModelTr
         break;
       }
     }
-    if (std::getenv("PERCAS_BENCH_VERBOSE") && (tally.translation_mm.empty() || tally.recognised == 0 || true)) {
+    if (std::getenv("PERCAS_BENCH_VERBOSE")) {
       bool hit = false;
       for (std::size_t d = 0; d < found.size(); ++d) hit |= used[d] && found[d].model == t.spec.model.name;
       if (!hit) std::printf("  %s missed %s %s (%lld points, %.2f visible)\n", tally.name.c_str(), t.spec.model.name.c_str(), t.spec.id.c_str(),
@@ -161,6 +161,20 @@ void Score(const std::vector<Detection>& found, const std::vector<synth::ModelTr
     }
   }
   for (bool u : used) tally.false_detections += !u;
+  // The same with a looser criterion (2 cm, 15°): found, if coarsely.
+  std::vector<bool> loose(found.size(), false);
+  for (const synth::ModelTruth& t : truth) {
+    if (t.visible_points < min_points) continue;
+    for (std::size_t d = 0; d < found.size(); ++d) {
+      if (loose[d] || found[d].model != t.spec.model.name) continue;
+      const PoseError e = ErrorOf(found[d].pose, t.model_to_camera, models.at(t.spec.model.name));
+      if (e.translation <= 0.02 && e.rotation_deg <= 15) {
+        loose[d] = true;
+        ++tally.recognised_loose;
+        break;
+      }
+    }
+  }
   if (std::getenv("PERCAS_BENCH_VERBOSE")) {
     for (const auto& f : found) std::printf("  %s found %s at %.3f %.3f %.3f\n", tally.name.c_str(), f.model.c_str(), f.pose.translation().x(), f.pose.translation().y(), f.pose.translation().z());
     for (std::size_t d = 0; d < found.size(); ++d) {
@@ -244,9 +258,10 @@ std::string Row(const MethodTally& t, int scenes) {
   const double rate = t.instances ? static_cast<double>(t.recognised) / t.instances : 0;
   const double occluded = t.occluded_instances ? static_cast<double>(t.occluded_recognised) / t.occluded_instances : 0;
   const double us_per = t.verified_total > 0 ? 1e6 * t.verify_seconds / t.verified_total : 0;
+  const double loose = t.instances ? static_cast<double>(t.recognised_loose) / t.instances : 0;
   std::snprintf(line, sizeof line,
-                "| %-13s | %3d/%3d = %.3f | %2d/%2d = %.3f | %5.2f | %9.0f | %8.0f | %9.2f | %7.1f | %7.1f | %4.1f / %4.1f |",
-                t.name.c_str(), t.recognised, t.instances, rate, t.occluded_recognised, t.occluded_instances, occluded,
+                "| %-13s | %3d/%3d = %.3f | %.3f | %2d/%2d = %.3f | %5.2f | %9.0f | %8.0f | %9.2f | %7.1f | %7.1f | %4.1f / %4.1f |",
+                t.name.c_str(), t.recognised, t.instances, rate, loose, t.occluded_recognised, t.occluded_instances, occluded,
                 static_cast<double>(t.false_detections) / std::max(1, scenes), Percentile(t.hypotheses, 0.5),
                 Percentile(t.verified, 0.5), us_per, Percentile(t.ms, 0.5), Percentile(t.ms, 0.9),
                 Percentile(t.translation_mm, 0.5), Percentile(t.rotation_deg, 0.5));
@@ -262,8 +277,9 @@ int main(int argc, char** argv) {
   double spacing = 0.005, model_spacing = 0.004;
   std::string data = std::string(PERCAS_SOURCE_DIR) + "/../shared/data";
   std::string real_scene, real_model;
-  bool no_ycb = false, skip_orr = false;
+  bool no_ycb = false, skip_orr = false, orr_per_segment = false;
   bench::OrrOptions orr;
+  synth::ModelSceneOptions options;
   psorr::RecognitionOptions recognition;
   std::string only;
   app.add_option("--scenes", scenes, "generated scenes")->check(CLI::Range(1, 100000))->capture_default_str();
@@ -277,10 +293,16 @@ int main(int argc, char** argv) {
   app.add_option("--data", data, "shared data folder (YCB meshes under models/ycb)")->capture_default_str();
   app.add_flag("--no-ycb", no_ycb, "only the built-in workpieces");
   app.add_option("--only", only, "only this model in the catalogue");
+  app.add_option("--max-models", options.max_models, "model objects per scene, at most")->capture_default_str();
+  app.add_option("--min-distractors", options.min_distractors, "distractors per scene, at least")->capture_default_str();
+  app.add_option("--max-distractors", options.max_distractors, "distractors per scene, at most")->capture_default_str();
   app.add_option("--min-score", recognition.min_score, "PSORR: model share a recognition needs")->capture_default_str();
   app.add_option("--min-scene-share", recognition.min_scene_share, "PSORR: scene share a recognition needs")->capture_default_str();
   app.add_option("--min-point-share", recognition.min_point_share, "PSORR: share of segment points on the model")->capture_default_str();
   app.add_flag("--skip-orr", skip_orr, "PSORR only");
+  app.add_flag("--orr-per-segment", orr_per_segment,
+               "ObjRecRANSAC on each segment PSORR gets (the best detection of each) instead of the whole scene; "
+               "set --orr-object-size to about 0.5 then");
   app.add_option("--orr-pair-width", orr.pair_width, "ObjRecRANSAC pair width, metres")->capture_default_str();
   app.add_option("--orr-voxel", orr.voxel_size, "ObjRecRANSAC voxel size, metres")->capture_default_str();
   app.add_option("--orr-visibility", orr.visibility, "ObjRecRANSAC visibility")->capture_default_str();
@@ -334,7 +356,6 @@ int main(int argc, char** argv) {
   std::printf("PSORR library: %zu pairs; ObjRecRANSAC: pair width %.0f mm, voxel %.1f mm, visibility %.2f, object size %.2f\n",
               library.pair_count(), orr.pair_width * 1000, orr.voxel_size * 1000, orr.visibility, orr.relative_object_size);
 
-  synth::ModelSceneOptions options;
   options.width = width;
   options.height = height;
   MethodTally psorr_tally, orr_tally;
@@ -347,7 +368,28 @@ int main(int argc, char** argv) {
     const ScenePoints scene = ObjectPoints(frame);
     const PsorrRun p = RunPsorr(scene, library, spacing, min_segment);
     bench::OrrResult o;
-    if (!skip_orr) o = baseline.Recognize(scene.points, scene.normals);
+    if (!skip_orr && !orr_per_segment) o = baseline.Recognize(scene.points, scene.normals);
+    if (!skip_orr && orr_per_segment) {
+      const auto start = Clock::now();
+      std::vector<int> all(scene.points.size());
+      for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+      for (const std::vector<int>& segment : psorr::ConnectedComponents(all, scene.points, 0.015)) {
+        if (static_cast<int>(segment.size()) < 4 * min_segment) continue;  // raw points: ~4 per thinned cell
+        std::vector<Eigen::Vector3d> points, normals;
+        for (int i : segment) {
+          points.push_back(scene.points[static_cast<std::size_t>(i)]);
+          normals.push_back(scene.normals[static_cast<std::size_t>(i)]);
+        }
+        bench::OrrResult part = baseline.Recognize(points, normals);
+        o.hypotheses += part.hypotheses;
+        o.verified += part.verified;
+        o.verify_seconds += part.verify_seconds;
+        const auto best = std::max_element(part.found.begin(), part.found.end(),
+                                           [](const auto& a, const auto& b) { return a.confidence < b.confidence; });
+        if (best != part.found.end()) o.found.push_back(*best);
+      }
+      o.total_seconds = Seconds(start, Clock::now());
+    }
     if (s < 0) continue;
     if (std::getenv("PERCAS_BENCH_VERBOSE")) {
       for (const auto& m : frame.models) {
@@ -377,8 +419,8 @@ int main(int argc, char** argv) {
   }
   std::printf("\n%d scenes %dx%d, seeds %llu-%llu; instances with >= %d visible points count; occluded: < 90 %% of the silhouette visible\n\n",
               scenes, width, height, static_cast<unsigned long long>(seed), static_cast<unsigned long long>(seed) + scenes - 1, min_points);
-  std::printf("| method        | recognised        | occluded          | false/scene | hypotheses | verified | µs/verified | ms p50 | ms p90 | err mm / ° |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| method        | recognised (1 cm, 10°) | within 2 cm, 15° | occluded ones | false/scene | hypotheses p50 | verified p50 | µs/verified | ms p50 | ms p90 | err mm / ° p50 |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::printf("%s\n", Row(psorr_tally, scenes).c_str());
   if (!skip_orr) {
     std::printf("%s\n", Row(orr_tally, scenes).c_str());
