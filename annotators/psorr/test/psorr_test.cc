@@ -247,6 +247,114 @@ TEST(Recognize, AKnownModelIsFoundAtItsPoseFromAPartialView) {
   EXPECT_NEAR(std::abs(relative.trace()), relative.trace() > 2 ? 3.0 : 1.0, 0.01);
 }
 
+// The side and caps of a cylinder along z, centred at `center`, radius r, height h.
+OrientedPoints CylinderSurface(double r, double h, const Eigen::Vector3d& center, double step, bool bottom = true) {
+  OrientedPoints out;
+  const int around = static_cast<int>(2 * 3.14159265358979323846 * r / step);
+  for (int k = 0; k < around; ++k) {
+    const double a = 2 * 3.14159265358979323846 * k / around;
+    const Eigen::Vector3d radial(std::cos(a), std::sin(a), 0);
+    for (double z = -h / 2 + step / 2; z < h / 2; z += step) out.Add(center + r * radial + Eigen::Vector3d(0, 0, z), radial);
+  }
+  for (double x = -r; x <= r; x += step) {
+    for (double y = -r; y <= r; y += step) {
+      if (x * x + y * y > r * r) continue;
+      out.Add(center + Eigen::Vector3d(x, y, h / 2), Eigen::Vector3d::UnitZ());
+      if (bottom) out.Add(center + Eigen::Vector3d(x, y, -h / 2), -Eigen::Vector3d::UnitZ());
+    }
+  }
+  return out;
+}
+
+// Only the points whose normals face a sensor at the origin.
+OrientedPoints Facing(const OrientedPoints& in) {
+  OrientedPoints out;
+  for (std::size_t i = 0; i < in.points.size(); ++i) {
+    if (in.normals[i].dot(in.points[i]) < -0.2 * in.points[i].norm()) out.Add(in.points[i], in.normals[i]);
+  }
+  return out;
+}
+
+TEST(Recognize, ACanIsFoundFromItsSideAndTopByItsCylinder) {
+  ModelLibrary library;
+  const OrientedPoints can = CylinderSurface(0.04, 0.14, Eigen::Vector3d::Zero(), 0.004);
+  library.Add("can", can.points, can.normals);
+  const OrientedPoints box = BoxSurface({0.1, 0.08, 0.14}, 0.005);
+  library.Add("box", box.points, box.normals);
+  // Standing upright 0.8 m in front of the sensor, seen from above at 40°.
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.rotate(Eigen::AngleAxisd(-0.7 - 3.14159265358979323846 / 2, Eigen::Vector3d::UnitX()));
+  truth.translation() = Eigen::Vector3d(0.05, 0.02, 0.8);
+  const OrientedPoints seen = Facing(Moved(CylinderSurface(0.04, 0.14, Eigen::Vector3d::Zero(), 0.003), truth));
+  const PrimitiveGraph scene = Decompose(seen.points, seen.normals);
+  int cylinders = 0;
+  for (const auto& p : scene.primitives) cylinders += p.kind == PrimitiveKind::kCylinder;
+  ASSERT_GE(cylinders, 1);
+  RecognitionStats stats;
+  const auto found = Recognize(scene, library, &stats, &seen.points);
+  ASSERT_GE(found.size(), 1u);
+  EXPECT_EQ(found[0].name, "can");
+  EXPECT_GT(stats.cylinder_hypotheses, 0u);
+  // The axis and the centre; the turn about the axis is free.
+  const Eigen::Vector3d axis = found[0].pose.linear() * Eigen::Vector3d::UnitZ();
+  EXPECT_GT(std::abs(axis.dot(truth.linear() * Eigen::Vector3d::UnitZ())), std::cos(3 * 3.14159265358979323846 / 180));
+  EXPECT_LT((found[0].pose.translation() - truth.translation()).norm(), 0.005);
+}
+
+TEST(Recognize, FreeSpaceRulesOutAPoseThatPutsABossWhereTheSensorSawThrough) {
+  // A block 14 × 10 × 6 cm with a boss on top, and the same block plain.
+  const Eigen::Vector3d size(0.14, 0.10, 0.06);
+  OrientedPoints boss_block = BoxSurface(size, 0.005);
+  const OrientedPoints boss = CylinderSurface(0.025, 0.04, Eigen::Vector3d(0.03, 0, 0.05), 0.004, false);
+  for (std::size_t i = 0; i < boss.points.size(); ++i) boss_block.Add(boss.points[i], boss.normals[i]);
+  ModelLibrary library;
+  library.Add("boss_block", boss_block.points, boss_block.normals);
+  ModelLibrary both;
+  both.Add("boss_block", boss_block.points, boss_block.normals);
+  const OrientedPoints plain = BoxSurface(size, 0.005);
+  both.Add("block", plain.points, plain.normals);
+
+  // A plain block seen on its top and two sides, a wall 0.5 m behind it.
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d(1, 1, 1.5).normalized(), -Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  truth.translation() = Eigen::Vector3d(0, 0, 0.8);
+  const OrientedPoints seen = Facing(Moved(BoxSurface(size, 0.004), truth));
+  std::vector<Eigen::Vector3d> view = seen.points;
+  for (double x = -0.6; x <= 0.6; x += 0.004) {
+    for (double y = -0.6; y <= 0.6; y += 0.004) view.emplace_back(x, y, 1.3);
+  }
+  const SensorView sensor(view);
+  const PrimitiveGraph scene = Decompose(seen.points, seen.normals);
+  ASSERT_EQ(scene.primitives.size(), 3u);
+
+  // Where a pose puts the boss: facing the sensor (where it saw the top
+  // face and the wall instead) or turned away, hidden under the block.
+  const auto boss_faces_sensor = [](const Recognition& r) {
+    const Eigen::Vector3d top = r.pose * Eigen::Vector3d(0.03, 0, 0.07);
+    return (r.pose.linear() * Eigen::Vector3d::UnitZ()).dot(top) < 0;
+  };
+  // Without the view the block's faces fit the boss block's with the boss
+  // on the seen top face as well as under it: the first is what wins.
+  const auto blind = Recognize(scene, library, nullptr, &seen.points);
+  ASSERT_GE(blind.size(), 1u);
+  EXPECT_EQ(blind[0].name, "boss_block");
+  EXPECT_TRUE(boss_faces_sensor(blind[0]));
+  // With it, only the boss turned away is left, and the plain block beats that.
+  for (const Recognition& r : Recognize(scene, library, nullptr, &seen.points, &sensor)) EXPECT_FALSE(boss_faces_sensor(r));
+  const auto found = Recognize(scene, both, nullptr, &seen.points, &sensor);
+  ASSERT_GE(found.size(), 1u);
+  EXPECT_EQ(found[0].name, "block");
+  EXPECT_LT(CornerError(size, found[0].pose, truth), 0.005);
+}
+
+TEST(SensorView, GivesTheNearestDepthAroundARay) {
+  const SensorView view({{0, 0, 1.0}, {0.0005, 0, 0.5}, {0.2, 0.1, 2.0}, {-0.2, -0.1, 3.0}}, 0.004);
+  EXPECT_DOUBLE_EQ(view.Nearest({0, 0, 0.7}), 0.5);        // the nearer of the two on that ray
+  EXPECT_DOUBLE_EQ(view.Nearest({0.1, 0.05, 1.0}), 2.0);   // the same direction as (0.2, 0.1, 2)
+  EXPECT_DOUBLE_EQ(view.Nearest({0.0, 0.05, 1.0}), 0.0);   // nothing measured there
+  EXPECT_DOUBLE_EQ(view.Nearest({0.0, 0.0, -1.0}), 0.0);   // behind the sensor
+}
+
 // A box as an OBJ mesh: 8 vertices, 6 quads wound counter-clockwise from outside.
 std::string BoxObj(const Eigen::Vector3d& size) {
   std::string obj = "# box\n";
