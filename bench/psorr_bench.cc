@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@
 #include "model_io.h"
 #include "normal_estimation.h"
 #include "orr_baseline.h"
+#include "percas/error.h"
 #include "percas/io/obj_io.h"
 #include "percas/io/pcd_io.h"
 #include "percentile.h"
@@ -268,6 +270,67 @@ std::string Row(const MethodTally& t, int scenes) {
   return line;
 }
 
+// The points off the large planes (RANSAC on 5 mm cells, 1 cm; each
+// plane holding at least 15 % of the cells left, three at most): the
+// objects on a table, with the floor and a wall gone too. The largest plane
+// need not be the table (the floor often is larger).
+ScenePoints OffLargePlanes(PointCloud& cloud) {
+  annotators::NormalEstimationOptions options;
+  annotators::EstimateNormals(cloud, options);
+  ScenePoints out;
+  for (std::size_t i = 0; i < cloud.positions().size(); ++i) {
+    const Eigen::Vector3f& p = cloud.positions()[i];
+    if (!p.allFinite()) continue;
+    out.everything.push_back(p.cast<double>());
+    if (!cloud.normals()[i].allFinite()) continue;
+    out.points.push_back(p.cast<double>());
+    out.normals.push_back(cloud.normals()[i].cast<double>());
+  }
+  std::mt19937 rng(5);
+  for (int plane = 0; plane < 3; ++plane) {
+    const psorr::OrientedPointSet cells = psorr::ThinToCells(out.points, nullptr, 0.005);
+    if (cells.points.size() < 3) break;
+    Eigen::Vector4d best(0, 0, 1, 0);
+    std::size_t best_count = 0;
+    std::uniform_int_distribution<std::size_t> pick(0, cells.points.size() - 1);
+    for (int iteration = 0; iteration < 300; ++iteration) {
+      const Eigen::Vector3d a = cells.points[pick(rng)], b = cells.points[pick(rng)], c = cells.points[pick(rng)];
+      Eigen::Vector3d n = (b - a).cross(c - a);
+      if (n.norm() < 1e-9) continue;
+      n.normalize();
+      std::size_t count = 0;
+      for (const auto& p : cells.points) count += std::abs(n.dot(p - a)) < 0.01;
+      if (count > best_count) best_count = count, best = Eigen::Vector4d(n.x(), n.y(), n.z(), -n.dot(a));
+    }
+    if (best_count < 0.15 * static_cast<double>(cells.points.size())) break;
+    ScenePoints kept;
+    kept.everything = std::move(out.everything);
+    for (std::size_t i = 0; i < out.points.size(); ++i) {
+      if (std::abs(best.head<3>().dot(out.points[i]) + best[3]) > 0.01) {
+        kept.points.push_back(out.points[i]);
+        kept.normals.push_back(out.normals[i]);
+      }
+    }
+    out = std::move(kept);
+  }
+  return out;
+}
+
+void PrintDetections(const char* method, const std::vector<Detection>& found, const Eigen::Isometry3d* truth,
+                     const BenchModel& model) {
+  for (const Detection& d : found) {
+    const Eigen::Quaterniond q(d.pose.linear());
+    std::printf("  %s: %s at [%.4f, %.4f, %.4f] orientation [%.4f, %.4f, %.4f, %.4f]", method, d.model.c_str(), d.pose.translation().x(),
+                d.pose.translation().y(), d.pose.translation().z(), q.x(), q.y(), q.z(), q.w());
+    if (truth) {
+      const PoseError e = ErrorOf(d.pose, *truth, model);
+      std::printf(" — %.1f mm, %.1f° from the given pose", e.translation * 1000, e.rotation_deg);
+    }
+    std::printf("\n");
+  }
+  if (found.empty()) std::printf("  %s: nothing\n", method);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -309,9 +372,62 @@ int main(int argc, char** argv) {
   app.add_option("--orr-object-size", orr.relative_object_size, "ObjRecRANSAC relative object size")->capture_default_str();
   app.add_option("--orr-unit-scale", orr.unit_scale, "ObjRecRANSAC gets coordinates times this (1000: millimetres)")->capture_default_str();
   app.add_option("--orr-success", orr.success_probability, "ObjRecRANSAC success probability")->capture_default_str();
-  app.add_option("--real-scene", real_scene, "also run both on this PCD scene (plane removed)");
+  std::vector<double> real_truth;
+  app.add_option("--real-scene", real_scene, "run both on this PCD scene instead (its large planes removed)");
   app.add_option("--real-model", real_model, "with --real-scene: the model (.pcd cloud or .obj mesh)");
+  app.add_option("--real-truth", real_truth, "with --real-scene: the model's pose in it, x y z qx qy qz qw, to score against")
+      ->expected(7);
   CLI11_PARSE(app, argc, argv);
+
+  if (!real_scene.empty()) {
+    // One real scene and one model, through both methods.
+    if (real_model.empty()) {
+      std::fprintf(stderr, "--real-scene needs --real-model\n");
+      return 2;
+    }
+    try {
+      BenchModel model;
+      model.name = std::filesystem::path(real_model).stem().string();
+      model.points = psorr::LoadModelFile(real_model, model_spacing);
+      // A mesh's symmetries are found as for the generated scenes; a cloud's are not known.
+      const std::string ext = std::filesystem::path(real_model).extension().string();
+      model.symmetries = ext == ".obj" ? Symmetries(ReadObj(real_model)) : std::vector<Eigen::Matrix3d>{Eigen::Matrix3d::Identity()};
+      psorr::ModelLibrary library(recognition);
+      library.Add(model.name, model.points.points, model.points.normals);
+      bench::OrrBaseline baseline(orr);
+      if (!skip_orr && !baseline.AddModel(model.name, model.points.points, model.points.normals)) {
+        std::fprintf(stderr, "ObjRecRANSAC refused model %s\n", real_model.c_str());
+        return 1;
+      }
+      PointCloud cloud = ReadPcd(real_scene);
+      const ScenePoints scene = OffLargePlanes(cloud);
+      Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+      if (real_truth.size() == 7) {
+        truth.linear() = Eigen::Quaterniond(real_truth[6], real_truth[3], real_truth[4], real_truth[5]).normalized().toRotationMatrix();
+        truth.translation() = Eigen::Vector3d(real_truth[0], real_truth[1], real_truth[2]);
+      }
+      std::printf("%s: %zu points off the large planes; model %s: %zu points\n", real_scene.c_str(), scene.points.size(),
+                  real_model.c_str(), model.points.points.size());
+      for (int round = 0; round < 2; ++round) {  // the first warms up
+        const PsorrRun p = RunPsorr(scene, library, spacing, min_segment);
+        bench::OrrResult o;
+        if (!skip_orr) o = baseline.Recognize(scene.points, scene.normals);
+        if (round == 0) continue;
+        std::printf("PSORR: %.1f ms, %zu hypotheses\n", p.seconds * 1000, p.stats.hypotheses);
+        PrintDetections("PSORR", p.found, real_truth.size() == 7 ? &truth : nullptr, model);
+        if (!skip_orr) {
+          std::vector<Detection> found;
+          for (const auto& d : o.found) found.push_back({d.model, d.pose});
+          std::printf("ObjRecRANSAC: %.1f ms, %zu hypotheses\n", o.total_seconds * 1000, o.hypotheses);
+          PrintDetections("ObjRecRANSAC", found, real_truth.size() == 7 ? &truth : nullptr, model);
+        }
+      }
+    } catch (const Error& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 1;
+    }
+    return 0;
+  }
 
   // The catalogue: workpieces, and the YCB meshes when the data is there.
   std::vector<synth::CatalogueModel> catalogue = synth::Workpieces();
