@@ -4,5 +4,5 @@ percas_annotator(psorr
   ALGORITHM psorr_algorithm oriented_box.cc primitive_decomposition.cc recognition.cc model_io.cc
   ADAPTER psorr_annotator.cc
   LINKS percas Eigen3::Eigen
-  TEST_LIBRARIES percas_synth
+  TEST_LIBRARIES percas_synth nlohmann_json::nlohmann_json
   TEST_PLUGINS normal_estimator plane_annotator cluster_extractor)

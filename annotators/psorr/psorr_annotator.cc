@@ -29,8 +29,8 @@ class PsorrAnnotator final : public Annotator {
   Status Open() override {
     if (library_path_.empty()) return Status::Error("parameter library: no model library given (--set STEP.library=FILE)");
     psorr::RecognitionOptions options;
+    // The decomposition's own defaults otherwise, as percas_bench_psorr measures them.
     options.decompose.distance = distance_;
-    options.decompose.min_inliers = 20;
     options.min_score = min_score_;
     try {
       library_ = std::make_unique<psorr::ModelLibrary>(psorr::LoadLibrary(library_path_, options));
@@ -79,7 +79,7 @@ class PsorrAnnotator final : public Annotator {
  private:
   std::string library_path_;
   double spacing_ = 0.005;
-  double distance_ = 0.006;
+  double distance_ = 0.004;
   double min_score_ = 0.1;
   double min_points_ = 200;
   std::unique_ptr<psorr::ModelLibrary> library_;

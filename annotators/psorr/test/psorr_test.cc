@@ -3,7 +3,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 
 #include "../oriented_box.h"
 #include "../primitive_decomposition.h"
@@ -434,6 +438,44 @@ TEST(ModelFiles, PercasModelAddBuildsALibraryAndRefusesUnrecognisableModels) {
   const auto listed = test::RunTool("percas", {"model", "ls", dir + "/lib.psorr"});
   ASSERT_EQ(listed.exit_code, 0) << listed.err;
   EXPECT_NE(listed.out.find("1 models"), std::string::npos) << listed.out;  // the plate was not stored
+}
+
+// What a user does (docs/psorr.md): generated scenes of workpieces, a
+// library of their meshes, the recognition pipeline over the scenes.
+TEST(PercasCli, GeneratedWorkpiecesAreRecognisedAtTheirTruthPoses) {
+  const std::string dir = test::TempDir("psorr_workpieces");
+  const auto synth = test::RunTool("percas", {"synth", "--workpieces", "-n", "3", "--seed", "1000", "-o", dir});
+  ASSERT_EQ(synth.exit_code, 0) << synth.err;
+  for (const char* name : {"l_bracket", "flanged_shaft", "boss_block"}) {
+    const auto added = test::RunTool("percas", {"model", "add", dir + "/lib.psorr", name, dir + "/models/" + name + ".obj"});
+    ASSERT_EQ(added.exit_code, 0) << added.err;
+  }
+  const auto run = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/recognition.yaml", "--set",
+                                            "psorr.library=" + dir + "/lib.psorr", "--input", dir + "/pcd"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  int right = 0, wrong = 0;
+  std::istringstream lines(run.out);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] != '{') continue;
+    const nlohmann::json frame = nlohmann::json::parse(line);
+    const std::string stem = std::filesystem::path(frame["source"].get<std::string>()).stem().string();
+    const nlohmann::json truth = nlohmann::json::parse(std::ifstream(dir + "/truth/" + stem + ".json"));
+    for (const auto& object : frame["objects"]) {
+      if (!object.contains("recognition")) continue;
+      const auto& r = object["recognition"];
+      const Eigen::Vector3d at(r["pose"]["position"][0], r["pose"]["position"][1], r["pose"]["position"][2]);
+      bool matched = false;
+      for (const auto& m : truth["models"]) {
+        const Eigen::Vector3d t(m["pose_camera"]["position"][0], m["pose_camera"]["position"][1], m["pose_camera"]["position"][2]);
+        matched = matched || (m["model"] == r["model"] && (t - at).norm() < 0.02);
+      }
+      (matched ? right : wrong) += 1;
+    }
+  }
+  // Measured: 5 of the 6 instances (1.0-1.3 m away), none wrong.
+  EXPECT_GE(right, 4);
+  EXPECT_LE(wrong, 1);
 }
 
 TEST(ModelFiles, TheYcbCrackerBoxDecomposesIntoItsFaces) {
