@@ -75,18 +75,15 @@ void Verify(const ModelEntry& model, const Eigen::Isometry3d& pose, const SceneB
 }
 
 using PlaneMatch = std::pair<const Primitive*, const Primitive*>;  // (model, scene)
+using DirectionPair = std::pair<Eigen::Vector3d, Eigen::Vector3d>;   // (model, scene)
 
-// Rotation and translation from matched planes: normals aligned (Kabsch),
-// offsets fitted by least squares, anchored to `anchor` where the planes
-// leave a direction free; there (along the edge of two faces) the matched
-// faces' boxes are centred on each other, which holds for faces seen whole.
-Eigen::Isometry3d PoseFromPlanes(const std::vector<PlaneMatch>& matches, const Eigen::Vector3d& anchor) {
+// The rotation that best turns the model directions onto the scene ones
+// (Kabsch, reflections excluded). With exactly two pairs their cross
+// products count as a third, so that two directions at an angle fix it.
+Eigen::Matrix3d AlignDirections(const std::vector<DirectionPair>& pairs) {
   Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
-  for (const auto& [m, s] : matches) h += m->normal * s->normal.transpose();
-  if (matches.size() == 2) {
-    h += matches[0].first->normal.cross(matches[1].first->normal) *
-         matches[0].second->normal.cross(matches[1].second->normal).transpose();
-  }
+  for (const auto& [m, s] : pairs) h += m * s.transpose();
+  if (pairs.size() == 2) h += pairs[0].first.cross(pairs[1].first) * pairs[0].second.cross(pairs[1].second).transpose();
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d r = svd.matrixV() * svd.matrixU().transpose();
   if (r.determinant() < 0) {
@@ -94,6 +91,17 @@ Eigen::Isometry3d PoseFromPlanes(const std::vector<PlaneMatch>& matches, const E
     v.col(2) = -v.col(2);
     r = v * svd.matrixU().transpose();
   }
+  return r;
+}
+
+// Rotation and translation from matched planes: normals aligned (Kabsch),
+// offsets fitted by least squares, anchored to `anchor` where the planes
+// leave a direction free; there (along the edge of two faces) the matched
+// faces' boxes are centred on each other, which holds for faces seen whole.
+Eigen::Isometry3d PoseFromPlanes(const std::vector<PlaneMatch>& matches, const Eigen::Vector3d& anchor) {
+  std::vector<DirectionPair> normal_pairs;
+  for (const auto& [m, s] : matches) normal_pairs.emplace_back(m->normal, s->normal);
+  const Eigen::Matrix3d r = AlignDirections(normal_pairs);
   const double lambda = 1e-3;
   Eigen::Matrix3d a = lambda * Eigen::Matrix3d::Identity();
   Eigen::Vector3d b = lambda * anchor;
@@ -224,16 +232,7 @@ void CylinderPoses(const Primitive& c, const Primitive& k, const Primitive* u, c
     if (plane_fixes_turn) {
       // The plane's normal and the axis must make the same angle.
       if (std::abs(a->normal.dot(model_axis) - u->normal.dot(c.axis)) > std::sin(12 * kRecognitionPi / 180)) continue;
-      Eigen::Matrix3d h = a->normal * u->normal.transpose() + model_axis * c.axis.transpose() +
-                          a->normal.cross(model_axis) * u->normal.cross(c.axis).transpose();
-      Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      Eigen::Matrix3d r = svd.matrixV() * svd.matrixU().transpose();
-      if (r.determinant() < 0) {
-        Eigen::Matrix3d v = svd.matrixV();
-        v.col(2) = -v.col(2);
-        r = v * svd.matrixU().transpose();
-      }
-      rotations.push_back(r);
+      rotations.push_back(AlignDirections({{a->normal, u->normal}, {model_axis, c.axis}}));
     } else {
       if (u && a->normal.dot(model_axis) * u->normal.dot(c.axis) < 0) continue;  // a cap faces the other way
       const Eigen::Matrix3d align = Eigen::Quaterniond::FromTwoVectors(model_axis, c.axis).toRotationMatrix();
