@@ -44,12 +44,7 @@ class PsorrAnnotator final : public Annotator {
   Status Process(Cas& cas) override {
     const PointCloud& cloud = cas.RequireCloud();
     if (!cloud.has_normals()) return Status::Error("the cloud has no normals (put a NormalEstimator first)");
-    std::vector<Eigen::Vector3d> measured;
-    measured.reserve(cloud.positions().size());
-    for (const auto& p : cloud.positions()) {
-      if (p.allFinite()) measured.push_back(p.cast<double>());
-    }
-    const psorr::SensorView view(measured);
+    const psorr::SensorView view(cloud.positions());
     for (auto& h : cas.hypotheses()) {
       if (static_cast<double>(h.indices().size()) < min_points_) continue;
       std::vector<Eigen::Vector3d> points, normals;

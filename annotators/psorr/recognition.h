@@ -131,11 +131,15 @@ struct RecognitionStats {
 class SensorView {
  public:
   explicit SensorView(const std::vector<Eigen::Vector3d>& points, double step = 0.004);
+  // A cloud's positions as they are (NaN where nothing was measured).
+  explicit SensorView(const std::vector<Eigen::Vector3f>& points, double step = 0.004);
   // The nearest depth measured around p's ray (its bin and the 8 next to
   // it); 0 where nothing was measured.
   double Nearest(const Eigen::Vector3d& p) const;
 
  private:
+  template <class Points>
+  void Build(const Points& points);
   std::size_t Index(const Eigen::Vector3d& p) const;
   double step_;
   double u0_ = 0, v0_ = 0;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -352,11 +353,15 @@ TEST(Recognize, FreeSpaceRulesOutAPoseThatPutsABossWhereTheSensorSawThrough) {
 }
 
 TEST(SensorView, GivesTheNearestDepthAroundARay) {
-  const SensorView view({{0, 0, 1.0}, {0.0005, 0, 0.5}, {0.2, 0.1, 2.0}, {-0.2, -0.1, 3.0}}, 0.004);
+  const SensorView view(std::vector<Eigen::Vector3d>{{0, 0, 1.0}, {0.0005, 0, 0.5}, {0.2, 0.1, 2.0}, {-0.2, -0.1, 3.0}}, 0.004);
   EXPECT_DOUBLE_EQ(view.Nearest({0, 0, 0.7}), 0.5);        // the nearer of the two on that ray
   EXPECT_DOUBLE_EQ(view.Nearest({0.1, 0.05, 1.0}), 2.0);   // the same direction as (0.2, 0.1, 2)
   EXPECT_DOUBLE_EQ(view.Nearest({0.0, 0.05, 1.0}), 0.0);   // nothing measured there
   EXPECT_DOUBLE_EQ(view.Nearest({0.0, 0.0, -1.0}), 0.0);   // behind the sensor
+  // A cloud's float positions, pixels without depth (NaN) among them.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const SensorView cloud(std::vector<Eigen::Vector3f>{{0, 0, 1.0f}, {nan, nan, nan}, {0.0005f, 0, 0.5f}}, 0.004);
+  EXPECT_NEAR(cloud.Nearest({0, 0, 0.7}), 0.5, 1e-7);
 }
 
 // A box as an OBJ mesh: 8 vertices, 6 quads wound counter-clockwise from outside.
