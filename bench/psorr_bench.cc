@@ -65,8 +65,9 @@ std::vector<Eigen::Matrix3d> Symmetries(const TriangleMesh& mesh) {
   std::vector<int> all(dense.points.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
   const psorr::PointGrid grid(dense.points, all, cell);
-  // The 90th percentile: a small off-centre part (a boss) must land too.
-  const auto mean_distance = [&](const Eigen::Matrix3d& r) {
+  // How far 90 % of the turned surface lies from the surface: a small
+  // off-centre part (a boss) must land too.
+  const auto surface_gap = [&](const Eigen::Matrix3d& r) {
     std::vector<double> d;
     for (const Eigen::Vector3d& p : sparse.points) {
       const Eigen::Vector3d q = r * p;
@@ -85,21 +86,21 @@ std::vector<Eigen::Matrix3d> Symmetries(const TriangleMesh& mesh) {
   const double tolerance = 0.006;
   std::vector<Eigen::Matrix3d> base{Eigen::Matrix3d::Identity()};
   for (int axis = 0; axis < 3; ++axis) {
-    if (mean_distance(turn(axis, 180)) < tolerance) base.push_back(turn(axis, 180));
+    if (surface_gap(turn(axis, 180)) < tolerance) base.push_back(turn(axis, 180));
   }
   std::vector<Eigen::Matrix3d> out = base;
   for (int axis = 0; axis < 3; ++axis) {
     bool spins = true;
-    for (int step = 1; step < 72 && spins; ++step) spins = mean_distance(turn(axis, step * 5)) < tolerance;
+    for (int step = 1; step < 72 && spins; ++step) spins = surface_gap(turn(axis, step * 5)) < tolerance;
     if (!spins) continue;
     for (int step = 1; step < 72; ++step) {
       for (const auto& b : base) out.push_back(turn(axis, step * 5) * b);
     }
   }
   if (std::getenv("PERCAS_BENCH_VERBOSE")) {
-    std::printf("  half turns: %.2f %.2f %.2f mm; 45 deg turns: %.2f %.2f %.2f mm\n", 1000 * mean_distance(turn(0, 180)),
-                1000 * mean_distance(turn(1, 180)), 1000 * mean_distance(turn(2, 180)), 1000 * mean_distance(turn(0, 45)),
-                1000 * mean_distance(turn(1, 45)), 1000 * mean_distance(turn(2, 45)));
+    std::printf("  half turns: %.2f %.2f %.2f mm; 45 deg turns: %.2f %.2f %.2f mm\n", 1000 * surface_gap(turn(0, 180)),
+                1000 * surface_gap(turn(1, 180)), 1000 * surface_gap(turn(2, 180)), 1000 * surface_gap(turn(0, 45)),
+                1000 * surface_gap(turn(1, 45)), 1000 * surface_gap(turn(2, 45)));
   }
   return out;
 }
@@ -132,59 +133,73 @@ struct MethodTally {
   std::map<std::string, std::pair<int, int>> per_model;  // recognised, instances
 };
 
-// Matches detections to the visible truth instances: right model, pose within 1 cm and 10°.
+// For each truth instance with at least min_points visible, the detection
+// matched to it (right model, pose within the bounds; each detection used
+// once), or −1; instances too little visible get −2.
+std::vector<int> Match(const std::vector<Detection>& found, const std::vector<synth::ModelTruth>& truth,
+                       const std::map<std::string, BenchModel>& models, int min_points, double max_translation,
+                       double max_rotation_deg) {
+  std::vector<int> matched(truth.size(), -2);
+  std::vector<bool> used(found.size(), false);
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    const synth::ModelTruth& t = truth[k];
+    if (t.visible_points < min_points) continue;
+    matched[k] = -1;
+    for (std::size_t d = 0; d < found.size(); ++d) {
+      if (used[d] || found[d].model != t.spec.model.name) continue;
+      const PoseError e = ErrorOf(found[d].pose, t.model_to_camera, models.at(t.spec.model.name));
+      if (e.translation <= max_translation && e.rotation_deg <= max_rotation_deg) {
+        used[d] = true;
+        matched[k] = static_cast<int>(d);
+        break;
+      }
+    }
+  }
+  return matched;
+}
+
+// Scores detections against the visible truth instances: right model, pose
+// within 1 cm and 10° (and, looser, 2 cm and 15°: found, if coarsely).
 void Score(const std::vector<Detection>& found, const std::vector<synth::ModelTruth>& truth,
            const std::map<std::string, BenchModel>& models, int min_points, MethodTally& tally) {
+  const std::vector<int> matched = Match(found, truth, models, min_points, 0.01, 10);
+  const bool verbose = std::getenv("PERCAS_BENCH_VERBOSE") != nullptr;
   std::vector<bool> used(found.size(), false);
-  for (const synth::ModelTruth& t : truth) {
-    if (t.visible_points < min_points) continue;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    if (matched[k] == -2) continue;
+    const synth::ModelTruth& t = truth[k];
     const bool occluded = t.visible_fraction < 0.9;
     ++tally.instances;
     ++tally.per_model[t.spec.model.name].second;
     tally.occluded_instances += occluded;
-    for (std::size_t d = 0; d < found.size(); ++d) {
-      if (used[d] || found[d].model != t.spec.model.name) continue;
-      const PoseError e = ErrorOf(found[d].pose, t.model_to_camera, models.at(t.spec.model.name));
-      if (e.translation <= 0.01 && e.rotation_deg <= 10) {
-        used[d] = true;
-        ++tally.recognised;
-        ++tally.per_model[t.spec.model.name].first;
-        tally.occluded_recognised += occluded;
-        tally.translation_mm.push_back(e.translation * 1000);
-        tally.rotation_deg.push_back(e.rotation_deg);
-        break;
+    if (matched[k] < 0) {
+      if (verbose) {
+        std::printf("  %s missed %s %s (%lld points, %.2f visible)\n", tally.name.c_str(), t.spec.model.name.c_str(), t.spec.id.c_str(),
+                    static_cast<long long>(t.visible_points), t.visible_fraction);
       }
+      continue;
     }
-    if (std::getenv("PERCAS_BENCH_VERBOSE")) {
-      bool hit = false;
-      for (std::size_t d = 0; d < found.size(); ++d) hit |= used[d] && found[d].model == t.spec.model.name;
-      if (!hit) std::printf("  %s missed %s %s (%lld points, %.2f visible)\n", tally.name.c_str(), t.spec.model.name.c_str(), t.spec.id.c_str(),
-                            static_cast<long long>(t.visible_points), t.visible_fraction);
-    }
+    used[static_cast<std::size_t>(matched[k])] = true;
+    const PoseError e = ErrorOf(found[static_cast<std::size_t>(matched[k])].pose, t.model_to_camera, models.at(t.spec.model.name));
+    ++tally.recognised;
+    ++tally.per_model[t.spec.model.name].first;
+    tally.occluded_recognised += occluded;
+    tally.translation_mm.push_back(e.translation * 1000);
+    tally.rotation_deg.push_back(e.rotation_deg);
   }
   for (bool u : used) tally.false_detections += !u;
-  // The same with a looser criterion (2 cm, 15°): found, if coarsely.
-  std::vector<bool> loose(found.size(), false);
-  for (const synth::ModelTruth& t : truth) {
-    if (t.visible_points < min_points) continue;
+  for (int d : Match(found, truth, models, min_points, 0.02, 15)) tally.recognised_loose += d >= 0;
+  if (verbose) {
+    // Each false detection, with how far it is from the instances of its model.
     for (std::size_t d = 0; d < found.size(); ++d) {
-      if (loose[d] || found[d].model != t.spec.model.name) continue;
-      const PoseError e = ErrorOf(found[d].pose, t.model_to_camera, models.at(t.spec.model.name));
-      if (e.translation <= 0.02 && e.rotation_deg <= 15) {
-        loose[d] = true;
-        ++tally.recognised_loose;
-        break;
-      }
-    }
-  }
-  if (std::getenv("PERCAS_BENCH_VERBOSE")) {
-    for (const auto& f : found) std::printf("  %s found %s at %.3f %.3f %.3f\n", tally.name.c_str(), f.model.c_str(), f.pose.translation().x(), f.pose.translation().y(), f.pose.translation().z());
-    for (std::size_t d = 0; d < found.size(); ++d) {
+      if (used[d]) continue;
+      std::printf("  %s false %s at %.3f %.3f %.3f\n", tally.name.c_str(), found[d].model.c_str(), found[d].pose.translation().x(),
+                  found[d].pose.translation().y(), found[d].pose.translation().z());
       for (const synth::ModelTruth& t : truth) {
         if (found[d].model != t.spec.model.name) continue;
         const PoseError e = ErrorOf(found[d].pose, t.model_to_camera, models.at(t.spec.model.name));
-        std::printf("  %s %s %s vs %s: %.1f mm %.1f deg (visible %lld)\n", tally.name.c_str(), used[d] ? "ok " : "bad",
-                    found[d].model.c_str(), t.spec.id.c_str(), e.translation * 1000, e.rotation_deg, static_cast<long long>(t.visible_points));
+        std::printf("    %.1f mm, %.1f deg from %s (%lld points visible)\n", e.translation * 1000, e.rotation_deg, t.spec.id.c_str(),
+                    static_cast<long long>(t.visible_points));
       }
     }
   }
@@ -195,27 +210,32 @@ struct ScenePoints {
   std::vector<Eigen::Vector3d> everything;  // all measured points, table and floor included
 };
 
-// The object points of a frame (table and floor removed by the renderer's
-// labels, so that both methods get the same input and only recognition is
-// measured) with the project's normals.
-ScenePoints ObjectPoints(synth::RenderedFrame& frame) {
+// A cloud's points with the project's normals: every measured point in
+// `everything`, and those that `keep(i)` selects and that have a normal in
+// `points` and `normals`.
+template <class Keep>
+ScenePoints CollectPoints(PointCloud& cloud, Keep keep) {
   annotators::NormalEstimationOptions options;
-  annotators::EstimateNormals(frame.cloud, options);
+  annotators::EstimateNormals(cloud, options);
   ScenePoints out;
-  const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
-  for (std::size_t i = 0; i < frame.cloud.positions().size(); ++i) {
-    const Eigen::Vector3f& p = frame.cloud.positions()[i];
-    if (labels[i] < synth::kFirstObjectLabel) {
-      if (p.allFinite()) out.everything.push_back(p.cast<double>());
-      continue;
-    }
-    const Eigen::Vector3f& n = frame.cloud.normals()[i];
-    if (p.allFinite()) out.everything.push_back(p.cast<double>());
-    if (!p.allFinite() || !n.allFinite()) continue;
+  for (std::size_t i = 0; i < cloud.positions().size(); ++i) {
+    const Eigen::Vector3f& p = cloud.positions()[i];
+    if (!p.allFinite()) continue;
+    out.everything.push_back(p.cast<double>());
+    const Eigen::Vector3f& n = cloud.normals()[i];
+    if (!keep(i) || !n.allFinite()) continue;
     out.points.push_back(p.cast<double>());
     out.normals.push_back(n.cast<double>());
   }
   return out;
+}
+
+// The object points of a frame (table and floor removed by the renderer's
+// labels, so that both methods get the same input and only recognition is
+// measured) with the project's normals.
+ScenePoints ObjectPoints(synth::RenderedFrame& frame) {
+  const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
+  return CollectPoints(frame.cloud, [&](std::size_t i) { return labels[i] >= synth::kFirstObjectLabel; });
 }
 
 struct PsorrRun {
@@ -275,17 +295,7 @@ std::string Row(const MethodTally& t, int scenes) {
 // objects on a table, with the floor and a wall gone too. The largest plane
 // need not be the table (the floor often is larger).
 ScenePoints OffLargePlanes(PointCloud& cloud) {
-  annotators::NormalEstimationOptions options;
-  annotators::EstimateNormals(cloud, options);
-  ScenePoints out;
-  for (std::size_t i = 0; i < cloud.positions().size(); ++i) {
-    const Eigen::Vector3f& p = cloud.positions()[i];
-    if (!p.allFinite()) continue;
-    out.everything.push_back(p.cast<double>());
-    if (!cloud.normals()[i].allFinite()) continue;
-    out.points.push_back(p.cast<double>());
-    out.normals.push_back(cloud.normals()[i].cast<double>());
-  }
+  ScenePoints out = CollectPoints(cloud, [](std::size_t) { return true; });
   std::mt19937 rng(5);
   for (int plane = 0; plane < 3; ++plane) {
     const psorr::OrientedPointSet cells = psorr::ThinToCells(out.points, nullptr, 0.005);
@@ -507,13 +517,6 @@ int main(int argc, char** argv) {
       o.total_seconds = Seconds(start, Clock::now());
     }
     if (s < 0) continue;
-    if (std::getenv("PERCAS_BENCH_VERBOSE")) {
-      for (const auto& m : frame.models) {
-        const Eigen::Quaterniond q(m.model_to_camera.linear());
-        std::printf("TRUTH %s t %.3f %.3f %.3f q %.3f %.3f %.3f %.3f\n", m.spec.model.name.c_str(), m.model_to_camera.translation().x(),
-                    m.model_to_camera.translation().y(), m.model_to_camera.translation().z(), q.x(), q.y(), q.z(), q.w());
-      }
-    }
     Score(p.found, frame.models, models, min_points, psorr_tally);
     psorr_tally.ms.push_back(p.seconds * 1000);
     decompose_ms.push_back(p.decompose_seconds * 1000);
