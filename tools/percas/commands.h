@@ -48,6 +48,7 @@ struct SynthArguments {
   bool no_flat = false;
   bool sequence = false;  // one table over time instead of independent scenes
   int event_every = 8;
+  bool clutter = false;             // touching and stacked pairs (RandomClutterScene)
   bool workpieces = false;          // place the built-in compound workpieces
   std::vector<std::string> models;  // [NAME=]FILE.obj meshes to place
   int max_models = 3;

@@ -24,6 +24,9 @@ int Synth(const SynthArguments& args) {
   options.max_objects = args.max_objects;
   options.include_flat = !args.no_flat;
   std::size_t objects = 0;
+  if (args.clutter && (args.sequence || args.workpieces || !args.models.empty())) {
+    throw ConfigError("--clutter does not combine with --sequence, --workpieces or --model");
+  }
   if (args.sequence) {
     synth::SequenceOptions sequence_options;
     sequence_options.width = args.width;
@@ -79,8 +82,13 @@ int Synth(const SynthArguments& args) {
                 args.frames, models, args.out.c_str());
     return kExitOk;
   }
+  synth::ClutterSceneOptions clutter_options;
+  clutter_options.width = args.width;
+  clutter_options.height = args.height;
   for (int i = 0; i < args.frames; ++i) {
-    const auto frame = synth::Render(synth::RandomScene(args.seed + static_cast<std::uint64_t>(i), options));
+    const auto seed = args.seed + static_cast<std::uint64_t>(i);
+    const auto frame =
+        synth::Render(args.clutter ? synth::RandomClutterScene(seed, clutter_options) : synth::RandomScene(seed, options));
     char stem[32];
     std::snprintf(stem, sizeof stem, "scene_%05d", i);
     synth::WriteFrame(args.out, stem, frame);

@@ -199,7 +199,7 @@ std::vector<Hit> RasteriseModels(const SceneSpec& spec, std::uint16_t first_labe
 }
 
 Eigen::Vector3d ObjectCenter(const ObjectSpec& o, double table_height) {
-  return Eigen::Vector3d(o.position.x(), o.position.y(), table_height + o.dimensions.z() / 2);
+  return Eigen::Vector3d(o.position.x(), o.position.y(), table_height + o.base_height + o.dimensions.z() / 2);
 }
 
 double FootprintRadius(const ObjectSpec& o) {
@@ -319,6 +319,85 @@ SceneSpec RandomScene(std::uint64_t seed, const GeneratorOptions& options) {
   const Eigen::Vector3d target(spec.table.center.x() + rng.Uniform(-0.1, 0.1) + 0.2 * dir.x(),
                                spec.table.center.y() + rng.Uniform(-0.1, 0.1) + 0.2 * dir.y(), spec.table.height);
   spec.camera_to_world = LookAt(eye, target);
+  return spec;
+}
+
+SceneSpec RandomClutterScene(std::uint64_t seed, const ClutterSceneOptions& options) {
+  Random rng(seed * 4973 + 5);
+  SceneSpec spec;
+  spec.seed = seed;
+  spec.intrinsics = KinectIntrinsics(options.width, options.height);
+  spec.table.size = Eigen::Vector2d(rng.Uniform(1.0, 1.4), rng.Uniform(0.7, 0.9));
+  spec.table.height = rng.Uniform(0.70, 0.80);
+  auto random_box = [&](double min_side, double max_side, double min_height, double max_height) {
+    ObjectSpec o;
+    o.shape = ShapeName::kBox;
+    o.dimensions = Eigen::Vector3d(rng.Uniform(min_side, max_side), rng.Uniform(min_side, max_side),
+                                   rng.Uniform(min_height, max_height));
+    return o;
+  };
+  auto random_can = [&](double min_d, double max_d) {
+    ObjectSpec o;
+    o.shape = ShapeName::kCylinder;
+    const double d = rng.Uniform(min_d, max_d);
+    o.dimensions = Eigen::Vector3d(d, d, rng.Uniform(0.08, 0.2));
+    return o;
+  };
+  // Colours far enough apart for a colour split: one of each pair from
+  // the warm half of the palette, the other from the cool half.
+  const ColorName warm[] = {ColorName::kRed, ColorName::kOrange, ColorName::kYellow, ColorName::kPurple};
+  const ColorName cool[] = {ColorName::kGreen, ColorName::kBlue, ColorName::kCyan, ColorName::kWhite};
+  const int groups = rng.Integer(options.min_groups, options.max_groups);
+  const Eigen::Vector2d half = spec.table.size / 2 - Eigen::Vector2d::Constant(0.2);
+  std::vector<Eigen::Vector2d> centres;
+  for (int g = 0; g < groups; ++g) {
+    Eigen::Vector2d centre;
+    bool free = false;
+    for (int attempt = 0; attempt < 60 && !free; ++attempt) {
+      centre = spec.table.center + Eigen::Vector2d(rng.Uniform(-half.x(), half.x()), rng.Uniform(-half.y(), half.y()));
+      free = std::all_of(centres.begin(), centres.end(),
+                         [&](const Eigen::Vector2d& c) { return (c - centre).norm() > 0.42; });
+    }
+    if (!free) break;
+    centres.push_back(centre);
+    const double yaw = rng.Uniform(0, kPi);
+    const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw));
+    const int kind = rng.Integer(0, 4);  // 0-2 touching, 3-4 stacked
+    ObjectSpec a, b;
+    if (kind <= 2) {
+      a = kind == 2 ? random_can(0.06, 0.1) : random_box(0.07, 0.16, 0.08, 0.22);
+      b = kind == 0 ? random_box(0.07, 0.16, 0.08, 0.22) : random_can(0.06, 0.1);
+      a.yaw = b.yaw = yaw;
+      // Along the shared axis, a box reaches half its x side, a can its radius.
+      const double gap = rng.Uniform(0.0, options.max_gap);
+      const double reach = a.dimensions.x() / 2 + b.dimensions.x() / 2 + gap;
+      a.position = centre - axis * (reach / 2);
+      b.position = centre + axis * (reach / 2);
+    } else {
+      a = random_box(0.12, 0.2, 0.04, 0.12);
+      b = kind == 3 ? random_box(0.07, 0.11, 0.05, 0.15) : random_can(0.06, 0.09);
+      a.yaw = yaw;
+      b.yaw = yaw + rng.Uniform(-0.3, 0.3);
+      a.position = centre;
+      b.position = centre + axis * rng.Uniform(-0.02, 0.02);
+      b.base_height = a.dimensions.z();
+    }
+    a.color = warm[rng.Integer(0, 3)];
+    b.color = cool[rng.Integer(0, 3)];
+    if (rng.Uniform() < 0.5) std::swap(a.color, b.color);
+    for (ObjectSpec* o : {&a, &b}) {
+      o->id = "o" + std::to_string(spec.objects.size());
+      spec.objects.push_back(*o);
+    }
+  }
+  const double yaw = rng.Uniform(0, 2 * kPi);
+  const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
+  const double to_edge = std::min(spec.table.size.x() / 2 / std::max(std::abs(dir.x()), 1e-6),
+                                  spec.table.size.y() / 2 / std::max(std::abs(dir.y()), 1e-6));
+  const double distance = to_edge + rng.Uniform(0.2, 0.45);
+  const Eigen::Vector3d eye(spec.table.center.x() + distance * dir.x(), spec.table.center.y() + distance * dir.y(),
+                            spec.table.height + rng.Uniform(0.45, 0.75));
+  spec.camera_to_world = LookAt(eye, Eigen::Vector3d(spec.table.center.x(), spec.table.center.y(), spec.table.height));
   return spec;
 }
 
@@ -490,7 +569,8 @@ RenderedFrame Render(const SceneSpec& spec) {
             IntersectBox(eye, d, ObjectCenter(o, table_top), o.dimensions / 2, o.yaw, label, base, &hit);
             break;
           case ShapeName::kCylinder:
-            IntersectCylinder(eye, d, o.position, o.dimensions.x() / 2, table_top, table_top + o.dimensions.z(), label,
+            IntersectCylinder(eye, d, o.position, o.dimensions.x() / 2, table_top + o.base_height,
+                              table_top + o.base_height + o.dimensions.z(), label,
                               base, &hit);
             break;
           case ShapeName::kSphere:

@@ -25,6 +25,9 @@ struct ObjectSpec {
   Eigen::Vector3d dimensions = Eigen::Vector3d(0.1, 0.1, 0.1);
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  // footprint centre on the table, world x y
   double yaw = 0;                                       // rotation about world z, radians
+  // Height of the object's base above the table top: 0 stands on the
+  // table, an object stacked on a box stands at the box's height.
+  double base_height = 0;
 };
 
 struct TableSpec {
@@ -104,6 +107,19 @@ CameraIntrinsics KinectIntrinsics(int width, int height);
 // colours, and a camera looking at the table from a random side.
 // Reproducible: the same seed gives the same scene on every machine.
 SceneSpec RandomScene(std::uint64_t seed, const GeneratorOptions& options = {});
+
+struct ClutterSceneOptions {
+  int width = 640;
+  int height = 480;
+  int min_groups = 1, max_groups = 3;  // touching or stacked pairs per scene
+  double max_gap = 0.002;              // between touching objects, metres
+};
+
+// Scenes of what merges objects on real tables: pairs of objects of
+// different colours that touch (0 to max_gap apart: two boxes, a box and a
+// can, two cans) or stand stacked (a box or a can on a box), each pair away
+// from the others, and the camera on a random side.
+SceneSpec RandomClutterScene(std::uint64_t seed, const ClutterSceneOptions& options = {});
 
 struct ModelSceneOptions {
   int width = 640;
