@@ -13,6 +13,10 @@ steps:
     name: planes
   - annotator: ClusterExtractor
     name: clusters
+    # Workpieces have concave inner corners (an L-bracket's, a flange's):
+    # recognition matches whole objects, so they are not split there.
+    params:
+      split_concave: false
   - annotator: PsorrAnnotator
     name: psorr
     params:

@@ -86,6 +86,14 @@ std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eig
   const auto mask = HeightBandMask(cloud, frame, options);
   auto clusters = cloud.organized() ? OrganizedComponents(cloud, mask, options.tolerance)
                                     : EuclideanComponents(cloud, mask, options);
+  if (options.split_concave && cloud.has_normals()) {
+    std::vector<std::vector<int>> parts;
+    for (const auto& component : clusters) {
+      if (static_cast<int>(component.size()) < options.min_points) continue;
+      for (auto& part : SplitAtConcaveBoundaries(cloud, component, options.convexity)) parts.push_back(std::move(part));
+    }
+    clusters = std::move(parts);
+  }
   clusters.erase(std::remove_if(clusters.begin(), clusters.end(),
                                 [&](const std::vector<int>& c) {
                                   const auto n = static_cast<int>(c.size());

@@ -5,6 +5,7 @@
 
 #include "percas/cas/point_cloud.h"
 #include "cluster_roi.h"
+#include "convex_segmentation.h"
 
 namespace percas::annotators {
 
@@ -20,11 +21,16 @@ struct ClusterOptions {
   // within base_height) and its centroid is within hull_margin of the hull.
   float hull_margin = 0.1f;
   float base_height = 0.03f;
+  // Connected components are split at concave boundaries (touching and
+  // stacked objects) when the cloud has normals.
+  bool split_concave = true;
+  ConvexSegmentationOptions convexity;
 };
 
 // Object hypotheses on a supporting plane: the points between min_height and
 // max_height above it, split into connected components (8-neighbour pixels
-// on organized clouds, PCL's Euclidean clustering otherwise), keeping the
+// on organized clouds, PCL's Euclidean clustering otherwise), each split at
+// its concave boundaries (SplitAtConcaveBoundaries), keeping the
 // components that stand on the plane: at least half of their points project
 // inside its hull, or their base touches it near the hull (see hull_margin).
 // Largest first.

@@ -26,6 +26,18 @@ class ClusterExtractor final : public Annotator {
                "a cluster mostly outside the plane's hull is kept when its base touches the plane and "
                "its centroid is this close to the hull, metres (objects at the edge of the view)")
         .Range(0.0, 2.0);
+    spec.Param("split_concave", &ClusterExtractor::split_concave_,
+               "split clusters at concave boundaries between surface patches (touching and stacked objects); "
+               "needs normals");
+    spec.Param("patch_size", &ClusterExtractor::patch_size_,
+               "side of the surface patches whose normals decide convexity, metres")
+        .Range(0.005, 0.2);
+    spec.Param("concavity_tolerance", &ClusterExtractor::concavity_tolerance_,
+               "concave connections whose normals differ by less than this still join, degrees")
+        .Range(0.0, 90.0);
+    spec.Param("min_segment_points", &ClusterExtractor::min_segment_points_,
+               "parts smaller than this join the neighbouring part they touch most, points")
+        .Range(1, 1e7);
   }
 
   Status Open() override {
@@ -44,6 +56,11 @@ class ClusterExtractor final : public Annotator {
     options.min_points = static_cast<int>(min_points_);
     options.max_points = static_cast<int>(max_points_);
     options.hull_margin = static_cast<float>(hull_margin_);
+    options.split_concave = split_concave_;
+    options.convexity.patch_size = static_cast<float>(patch_size_);
+    options.convexity.concavity_tolerance_deg = static_cast<float>(concavity_tolerance_);
+    options.convexity.min_segment_points = static_cast<int>(min_segment_points_);
+    options.convexity.tolerance = options.tolerance;
     const PointCloud& cloud = cas.RequireCloud();
     for (auto& indices : ExtractClusters(cloud, support->coefficients, support->hull, options)) {
       const Roi roi = cloud.organized() ? RoiOf(indices, cloud.width()) : Roi{};
@@ -59,6 +76,10 @@ class ClusterExtractor final : public Annotator {
   std::int64_t min_points_ = 100;
   std::int64_t max_points_ = 500000;
   double hull_margin_ = 0.1;
+  bool split_concave_ = true;
+  double patch_size_ = 0.015;
+  double concavity_tolerance_ = 35.0;
+  std::int64_t min_segment_points_ = 300;
 };
 
 PERCAS_REGISTER_ANNOTATOR(ClusterExtractor, "ClusterExtractor");

@@ -80,9 +80,22 @@ std::vector<std::vector<int>> DetectFlatObjects(const PointCloud& cloud, const E
 
   std::vector<char> mask(cloud.size(), 0);
   const double limit = static_cast<double>(o.min_distance) * o.min_distance;
+  const double mean_norm2 = mean.squaredNorm();
   for (int i : near) {
-    const Eigen::Vector3d d = rgb(i) - mean;
-    mask[static_cast<std::size_t>(i)] = d.dot(inverse * d) > limit;
+    const Eigen::Vector3d c = rgb(i);
+    const Eigen::Vector3d d = c - mean;
+    if (d.dot(inverse * d) <= limit) continue;
+    // The plane's own colour under less light is a shadow (an object's
+    // foot, an arm), not an object: the colour lies on the line from black
+    // to the plane's mean, within the plane's spread scaled to that
+    // brightness.
+    const double scale = mean_norm2 > 0 ? c.dot(mean) / mean_norm2 : 0.0;
+    if (scale >= o.min_shadow_brightness && scale < 1.0) {
+      const Eigen::Vector3d off_line = c - scale * mean;
+      const Eigen::Matrix3d scaled = covariance * (scale * scale) + Eigen::Matrix3d::Identity() * 4.0;
+      if (off_line.dot(scaled.inverse() * off_line) <= limit) continue;
+    }
+    mask[static_cast<std::size_t>(i)] = 1;
   }
   // A component touching a hypothesis is that object's base (below the
   // clusters' height band), not an object of its own.

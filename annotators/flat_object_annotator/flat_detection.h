@@ -19,12 +19,17 @@ struct FlatObjectOptions {
   // covering more of the visible plane than that is missed, and several
   // large flat objects of one colour can hide each other.
   float max_plane_share = 0.15f;
+  // Points whose colour is the plane's colour dimmed to between this share
+  // of its brightness and all of it are shadow on the plane. Darker than
+  // this, chromaticity is too noisy to tell a shadow from a dark object.
+  float min_shadow_brightness = 0.3f;
 };
 
 // Flat objects on a plane (cutlery, paper): points near the plane, facing
 // up like it, inside its hull, not already in a hypothesis, whose colour lies
 // more than min_distance standard deviations (Mahalanobis, RGB) from the
-// colour of the plane's own near points, split into connected components.
+// colour of the plane's own near points and is not that colour in shadow,
+// split into connected components.
 // Components within 2 pixels of an existing hypothesis are its base and are
 // dropped. Points of colours common on the plane (texture, see
 // max_plane_share) belong to no object. Largest first.

@@ -25,6 +25,10 @@ class FlatObjectAnnotator final : public Annotator {
                "colours covering more than this share of the plane's near points are its texture, "
                "not objects")
         .Range(0.0, 1.0);
+    spec.Param("min_shadow_brightness", &FlatObjectAnnotator::min_shadow_brightness_,
+               "the plane's colour dimmed to between this share of its brightness and all of it is shadow, "
+               "not an object (1 disables)")
+        .Range(0.0, 1.0);
   }
 
   Status Process(Cas& cas) override {
@@ -41,6 +45,7 @@ class FlatObjectAnnotator final : public Annotator {
     options.tolerance = static_cast<float>(tolerance_);
     options.min_points = static_cast<int>(min_points_);
     options.max_plane_share = static_cast<float>(max_plane_share_);
+    options.min_shadow_brightness = static_cast<float>(min_shadow_brightness_);
     for (auto& indices : DetectFlatObjects(cloud, support->coefficients, support->hull, taken, options)) {
       const Roi roi = RoiOf(indices, cloud.width());
       cas.AddHypothesis(std::move(indices), roi);
@@ -54,6 +59,7 @@ class FlatObjectAnnotator final : public Annotator {
   double tolerance_ = 0.015;
   std::int64_t min_points_ = 100;
   double max_plane_share_ = 0.15;
+  double min_shadow_brightness_ = 0.3;
 };
 
 PERCAS_REGISTER_ANNOTATOR(FlatObjectAnnotator, "FlatObjectAnnotator");

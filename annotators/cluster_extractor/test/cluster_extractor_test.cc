@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <pcl/console/print.h>
+
 #include <map>
 
 #include "../../normal_estimator/normal_estimation.h"
@@ -101,6 +103,14 @@ TEST(ClusterExtraction, TwoSeparateObjectsGiveTwoClustersWithTheirRois) {
     EXPECT_GE(i % 320, roi.x);
     EXPECT_LT(i % 320, roi.x + roi.width);
   }
+}
+
+// PCL's complaints ("RANSAC found no model") must not reach stderr between
+// a run's progress lines: loading a plugin that uses PCL silences it.
+TEST(ClusterExtractor, LoadingThePluginSilencesPclsConsole) {
+  pcl::console::setVerbosityLevel(pcl::console::L_INFO);
+  testing::AnnotatorRunner runner("ClusterExtractor");
+  EXPECT_EQ(pcl::console::getVerbosityLevel(), pcl::console::L_ALWAYS);
 }
 
 TEST(ClusterExtractor, NoSupportPlaneMeansNoHypotheses) {
