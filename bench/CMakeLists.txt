@@ -32,3 +32,11 @@ target_compile_options(percas_bench_psorr PRIVATE ${PERCAS_WARNINGS})
 # GCC 12 reports a false -Warray-bounds inside Eigen's umeyama, which PCL's
 # trimmed_icp.h instantiates; only this file sees that header.
 set_source_files_properties(orr_baseline.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON COMPILE_OPTIONS -Wno-array-bounds)
+
+# Real labelled frames, percas's CLI beside the PCL reference program, both end to end.
+add_executable(percas_bench_real real_segmentation_bench.cc)
+target_link_libraries(percas_bench_real PRIVATE percas CLI11::CLI11)
+target_compile_definitions(percas_bench_real PRIVATE PERCAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           PERCAS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_compile_options(percas_bench_real PRIVATE ${PERCAS_WARNINGS})
+add_dependencies(percas_bench_real percas_cli)

@@ -1,8 +1,23 @@
 #include "pcl_bridge.h"
 
+#include <pcl/console/print.h>
+
 namespace percas::annotators {
+namespace {
+
+// PCL prints its algorithms' complaints ("RANSAC found no model") to
+// stderr, between a run's progress lines. What matters to a user reaches
+// the frame's warnings or the step's status instead. Every plugin that
+// converts to PCL links this file, so loading it silences PCL's console.
+const bool kPclConsoleQuiet = [] {
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  return true;
+}();
+
+}  // namespace
 
 pcl::PointCloud<pcl::PointXYZ>::Ptr ToPclXyz(const PointCloud& cloud) {
+  static_cast<void>(kPclConsoleQuiet);
   auto out = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   out->width = static_cast<std::uint32_t>(cloud.width());
   out->height = static_cast<std::uint32_t>(cloud.height());

@@ -2,7 +2,7 @@
 
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/features/normal_3d.h>
-#include <pcl/search/kdtree.h>
+#include <pcl/kdtree/kdtree_flann.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -146,23 +146,36 @@ void EstimateNormals(PointCloud& cloud, const NormalEstimationOptions& options) 
     estimator.setInputCloud(input);
     estimator.compute(normals);
   } else {
-    // k-NN needs finite points only; results are scattered back by index.
-    auto finite = std::make_shared<pcl::Indices>();
+    // k-NN on the finite points; one k-d tree, searched from both cores
+    // (FLANN's searches on a built tree are read-only).
+    std::vector<int> finite;
     for (std::size_t i = 0; i < cloud.size(); ++i) {
-      if (PointCloud::IsValid(cloud.positions()[i])) finite->push_back(static_cast<int>(i));
+      if (PointCloud::IsValid(cloud.positions()[i])) finite.push_back(static_cast<int>(i));
     }
-    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> estimator;
-    estimator.setInputCloud(input);
-    estimator.setIndices(finite);
-    estimator.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
-    estimator.setKSearch(options.k_neighbours);
-    estimator.setViewPoint(0.f, 0.f, 0.f);
-    pcl::PointCloud<pcl::Normal> dense;
-    estimator.compute(dense);
     pcl::Normal nan;
     nan.normal_x = nan.normal_y = nan.normal_z = nan.curvature = std::numeric_limits<float>::quiet_NaN();
     normals.points.assign(cloud.size(), nan);
-    for (std::size_t k = 0; k < finite->size(); ++k) normals.points[(*finite)[k]] = dense.points[k];
+    if (!finite.empty()) {
+      pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+      tree.setInputCloud(input, std::make_shared<pcl::Indices>(finite.begin(), finite.end()));
+      const int k = std::max(3, options.k_neighbours);
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, finite.size(), 2048), [&](const tbb::blocked_range<std::size_t>& r) {
+        pcl::Indices neighbours;
+        std::vector<float> distances;
+        for (std::size_t f = r.begin(); f < r.end(); ++f) {
+          const auto i = static_cast<std::size_t>(finite[f]);
+          if (tree.nearestKSearch((*input)[i], k, neighbours, distances) < 3) continue;
+          Eigen::Vector4f plane;
+          float curvature = 0.f;
+          pcl::computePointNormal(*input, neighbours, plane, curvature);
+          pcl::Normal& n = normals.points[i];
+          n.normal_x = plane[0];
+          n.normal_y = plane[1];
+          n.normal_z = plane[2];
+          n.curvature = curvature;
+        }
+      });
+    }
   }
 
   auto& out = cloud.EnableNormals();

@@ -1,3 +1,6 @@
+#include <algorithm>
+#include <string>
+
 #include "percas/annotator/annotator_spec.h"
 #include "percas/plugin.h"
 #include "plane_detection.h"
@@ -47,7 +50,17 @@ class PlaneAnnotator final : public Annotator {
     options.max_support_height = max_support_height_;
     options.floor_max_height = floor_max_height_;
     options.decimation = static_cast<int>(decimation_);
-    for (auto& detected : DetectPlanes(cas.RequireCloud(), cas.camera_to_world(), options)) {
+    auto planes = DetectPlanes(cas.RequireCloud(), cas.camera_to_world(), options);
+    if (std::none_of(planes.begin(), planes.end(), [](const DetectedPlane& p) { return p.role == PlaneRole::kSupport; })) {
+      std::string message = "no support plane among " + std::to_string(planes.size()) + " planes of at least " +
+                            std::to_string(min_inliers_) + " points";
+      if (!planes.empty() && cas.camera_to_world()) {
+        message += " (with the camera pose, supports are level planes " + std::to_string(min_support_height_) +
+                   "-" + std::to_string(max_support_height_) + " m high in the world frame)";
+      }
+      cas.AddWarning(message + ": no object hypotheses on this frame");
+    }
+    for (auto& detected : planes) {
       Plane plane;
       plane.coefficients = detected.coefficients;
       plane.inlier_count = static_cast<std::int64_t>(detected.inliers.size());

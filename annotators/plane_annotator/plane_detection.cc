@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <random>
 
 #include "pcl_bridge.h"
 #include "percas/error.h"
@@ -113,15 +115,14 @@ void AssignRolesWithoutPose(std::vector<DetectedPlane>& planes, const PlaneDetec
 // Segments stop where normal noise grows (far points), so each plane takes
 // every point of the frame that lies on it: within the depth-scaled distance
 // threshold and with a normal that agrees within 30°. One pass for all
-// planes, rows split between threads; a point goes to the first (largest)
+// planes, points split between threads; a point goes to the first (largest)
 // plane it fits.
 void CollectInliers(const PointCloud& cloud, std::vector<DetectedPlane>& planes, double distance_threshold) {
   if (planes.empty()) return;
   const float cos_limit = 0.866f;
-  const int w = cloud.width(), h = cloud.height();
   std::vector<std::int8_t> owner(cloud.size(), -1);
-  tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
-    for (std::size_t i = static_cast<std::size_t>(rows.begin()) * w; i < static_cast<std::size_t>(rows.end()) * w; ++i) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud.size(), 8192), [&](const tbb::blocked_range<std::size_t>& chunk) {
+    for (std::size_t i = chunk.begin(); i < chunk.end(); ++i) {
       const auto& p = cloud.positions()[i];
       if (!PointCloud::IsValid(p)) continue;
       const float limit = static_cast<float>(distance_threshold) * std::max(1.f, p.z());
@@ -148,14 +149,9 @@ void CollectInliers(const PointCloud& cloud, std::vector<DetectedPlane>& planes,
   }
 }
 
-}  // namespace
-
-std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
-                                        const std::optional<Eigen::Isometry3d>& camera_to_world,
-                                        const PlaneDetectionOptions& options) {
-  if (!cloud.organized()) throw Error("plane detection needs an organized cloud");
-  if (!cloud.has_normals()) throw Error("plane detection needs normals (run NormalEstimator first)");
-
+// Organized clouds: PCL's multi-plane segmentation (region growing on the
+// normals of the pixel grid) on a decimated grid.
+std::vector<DetectedPlane> OrganizedSegments(const PointCloud& cloud, const PlaneDetectionOptions& options) {
   // Segmentation input: every step-th pixel of every step-th row.
   const int step = std::max(1, options.decimation);
   const int w = (cloud.width() + step - 1) / step, h = (cloud.height() + step - 1) / step;
@@ -200,6 +196,91 @@ std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
     p.coefficients = FitPlane(cloud, p.inliers);  // also orients it towards the sensor
     segments.push_back(std::move(p));
   }
+  return segments;
+}
+
+// Unorganized clouds (filtered, merged, LiDAR): RANSAC with normals on an
+// even sample of at most 20k points (a plane of min_inliers still has
+// hundreds of sample points), one plane at a time, each plane's sample
+// inliers removed before the next. A sample point supports a plane when it
+// lies within the distance threshold and its normal agrees within 30°. A
+// plane is kept when its share of the sample, scaled to the whole cloud,
+// reaches min_inliers; completion then collects every point of the cloud on
+// it. Seeded, so a frame always gives the same planes. (PCL's
+// SampleConsensusModelNormalPlane spends most of its time in acos.)
+std::vector<DetectedPlane> SampledRansacSegments(const PointCloud& cloud, const PlaneDetectionOptions& options) {
+  constexpr std::size_t kSample = 20000;
+  constexpr int kMaxPlanes = 8;
+  constexpr int kMaxIterations = 300;
+  constexpr float kNormalCos = 0.866f;
+  std::vector<int> valid;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (PointCloud::IsValid(cloud.positions()[i]) && cloud.normals()[i].allFinite()) valid.push_back(static_cast<int>(i));
+  }
+  const std::size_t step = std::max<std::size_t>(1, valid.size() / kSample);
+  std::vector<int> sample;
+  for (std::size_t k = 0; k < valid.size(); k += step) sample.push_back(valid[k]);
+  const double scale = static_cast<double>(valid.size()) / std::max<std::size_t>(1, sample.size());
+  const auto& pts = cloud.positions();
+  const auto& normals = cloud.normals();
+  const auto threshold = static_cast<float>(options.distance_threshold);
+  std::mt19937 rng(12345);
+  std::vector<DetectedPlane> segments;
+  std::vector<int> remaining = sample;
+  for (int found = 0; found < kMaxPlanes; ++found) {
+    if (remaining.size() < 3 || static_cast<double>(remaining.size()) * scale < options.min_inliers) break;
+    std::uniform_int_distribution<std::size_t> pick(0, remaining.size() - 1);
+    auto supports = [&](const Eigen::Vector3f& n, float d, int i) {
+      const auto& p = pts[static_cast<std::size_t>(i)];
+      return std::abs(n.dot(p) + d) <= threshold * std::max(1.f, p.z()) &&
+             std::abs(n.dot(normals[static_cast<std::size_t>(i)])) >= kNormalCos;
+    };
+    std::size_t best_count = 0;
+    Eigen::Vector3f best_n = Eigen::Vector3f::Zero();
+    float best_d = 0;
+    int iterations = kMaxIterations;
+    for (int it = 0; it < iterations; ++it) {
+      const auto& a = pts[static_cast<std::size_t>(remaining[pick(rng)])];
+      const auto& b = pts[static_cast<std::size_t>(remaining[pick(rng)])];
+      const auto& c = pts[static_cast<std::size_t>(remaining[pick(rng)])];
+      Eigen::Vector3f n = (b - a).cross(c - a);
+      if (n.norm() < 1e-9f) continue;
+      n.normalize();
+      const float d = -n.dot(a);
+      std::size_t count = 0;
+      for (int i : remaining) count += supports(n, d, i);
+      if (count > best_count) {
+        best_count = count;
+        best_n = n;
+        best_d = d;
+        // Iterations for 99 % confidence of one all-inlier sample at this share.
+        const double share = static_cast<double>(count) / static_cast<double>(remaining.size());
+        const double miss = 1.0 - share * share * share;
+        if (miss <= 0) break;
+        // In double before the cast: a small share asks for more than INT_MAX.
+        const double needed = std::ceil(std::log(0.01) / std::log(miss)) + 1;
+        iterations = static_cast<int>(std::min<double>(kMaxIterations, needed));
+      }
+    }
+    if (static_cast<double>(best_count) * scale < options.min_inliers) break;
+    DetectedPlane p;
+    std::vector<int> rest;
+    for (int i : remaining) (supports(best_n, best_d, i) ? p.inliers : rest).push_back(i);
+    p.coefficients = FitPlane(cloud, p.inliers);
+    segments.push_back(std::move(p));
+    remaining = std::move(rest);
+  }
+  return segments;
+}
+
+}  // namespace
+
+std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
+                                        const std::optional<Eigen::Isometry3d>& camera_to_world,
+                                        const PlaneDetectionOptions& options) {
+  if (!cloud.has_normals()) throw Error("plane detection needs normals (run NormalEstimator first)");
+  std::vector<DetectedPlane> segments =
+      cloud.organized() ? OrganizedSegments(cloud, options) : SampledRansacSegments(cloud, options);
   std::sort(segments.begin(), segments.end(),
             [](const DetectedPlane& a, const DetectedPlane& b) { return a.inliers.size() > b.inliers.size(); });
 

@@ -89,6 +89,11 @@ std::string FrameToJsonLine(const Cas& cas, const FrameResult& result) {
     for (const auto& f : result.failures) failures.push_back({{"step", f.step}, {"message", f.message}});
     out["failures"] = std::move(failures);
   }
+  if (!cas.warnings().empty()) {
+    json warnings = json::array();
+    for (const auto& w : cas.warnings()) warnings.push_back({{"step", w.step}, {"message", w.message}});
+    out["warnings"] = std::move(warnings);
+  }
 
   json planes = json::array();
   for (const auto& a : cas.scene_annotations()) {

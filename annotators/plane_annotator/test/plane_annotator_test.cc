@@ -61,6 +61,60 @@ TEST(PlaneDetection, FindsTheTableTopOnSyntheticScenesWithAndWithoutPose) {
   EXPECT_GE(without_pose, scenes - 1);
 }
 
+// The valid points of an organized frame, in raster order, as an
+// unorganized cloud (what filtering or exporting tools write).
+PointCloud Unorganized(const PointCloud& organized) {
+  std::vector<Eigen::Vector3f> points;
+  for (const auto& p : organized.positions()) {
+    if (PointCloud::IsValid(p)) points.push_back(p);
+  }
+  PointCloud cloud(static_cast<int>(points.size()), 1);
+  cloud.positions() = std::move(points);
+  return cloud;
+}
+
+TEST(PlaneDetection, FindsTheTableTopOfUnorganizedClouds) {
+  PlaneDetectionOptions options;
+  options.min_inliers = 500;
+  int right = 0;
+  const int scenes = 4;
+  for (int s = 0; s < scenes; ++s) {
+    const synth::RenderedFrame frame = Scene(100 + static_cast<std::uint64_t>(s));
+    PointCloud cloud = Unorganized(frame.cloud);
+    ASSERT_FALSE(cloud.organized());
+    EstimateNormals(cloud, {});
+    const Eigen::Vector4f truth = TruthTablePlane(frame);
+    for (bool use_pose : {true, false}) {
+      const auto planes = DetectPlanes(cloud, use_pose ? std::optional(frame.spec.camera_to_world) : std::nullopt, options);
+      const DetectedPlane* support = Support(planes);
+      ASSERT_NE(support, nullptr) << "scene " << s << (use_pose ? " with pose" : " without pose");
+      const float angle = std::acos(std::min(1.f, support->coefficients.head<3>().dot(truth.head<3>())));
+      right += angle < 0.035f && std::abs(support->coefficients[3] - truth[3]) < 0.01f;
+      EXPECT_GE(support->hull.size(), 4u);
+    }
+    // Seeded: the same cloud gives the same planes.
+    const auto again = DetectPlanes(cloud, std::nullopt, options);
+    const auto first = DetectPlanes(cloud, std::nullopt, options);
+    ASSERT_EQ(again.size(), first.size());
+    for (std::size_t k = 0; k < again.size(); ++k) EXPECT_EQ(again[k].inliers, first[k].inliers);
+  }
+  EXPECT_GE(right, 2 * scenes - 1);
+}
+
+TEST(PlaneAnnotator, WarnsWhenNoSupportPlaneIsFound) {
+  // With the camera's z axis along world z (up), the plane 1 m in front
+  // of it is a ceiling: level, but above the camera, so no support.
+  Cas cas = test::MakeCas(test::MakePlaneCloud(80, 60, 1.f));
+  cas.camera_to_world() = Eigen::Isometry3d::Identity();
+  testing::AnnotatorRunner normals("NormalEstimator");
+  testing::AnnotatorRunner planes("PlaneAnnotator", "{min_inliers: 500}");
+  ASSERT_TRUE(normals.Process(cas).ok());
+  ASSERT_TRUE(planes.Process(cas).ok());
+  ASSERT_EQ(cas.warnings().size(), 1u);
+  EXPECT_NE(cas.warnings()[0].message.find("no support plane among 1 planes"), std::string::npos)
+      << cas.warnings()[0].message;
+}
+
 TEST(PlaneDetection, FloorIsNotTheSupportEvenWhenLarger) {
   PlaneDetectionOptions options;
   options.min_inliers = 500;

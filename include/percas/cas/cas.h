@@ -105,6 +105,17 @@ class Cas {
   // The annotation a reference points to (scene or any hypothesis), or nullptr.
   const Annotation* Find(FsRef ref) const noexcept;
 
+  // --- diagnostics ----------------------------------------------------------
+  // What a user must hear about this frame although no step failed (no
+  // support plane, so no objects): once per frame and step, in the JSON
+  // output's "warnings". The step is the producer at the time.
+  struct Warning {
+    std::string step;
+    std::string message;
+  };
+  void AddWarning(std::string message) { warnings_.push_back({producer_, std::move(message)}); }
+  const std::vector<Warning>& warnings() const noexcept { return warnings_; }
+
   // --- hypotheses -----------------------------------------------------------
   // References stay valid while hypotheses are added (deque).
   Hypothesis& AddHypothesis(std::vector<int> indices, Roi roi);
@@ -135,6 +146,7 @@ class Cas {
   std::uint64_t next_hypothesis_id_ = 0;
   std::vector<Annotation> scene_annotations_;
   std::deque<Hypothesis> hypotheses_;
+  std::vector<Warning> warnings_;
 };
 
 }  // namespace percas
