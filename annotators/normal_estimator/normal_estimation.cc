@@ -17,22 +17,35 @@ namespace percas::annotators {
 
 namespace {
 
-// Summed-area table of one value per pixel, (width+1) × (height+1), so a
-// window sum is four lookups. Doubles: float sums over 300k pixels lose the
-// millimetre differences the normals are made of.
-class SummedArea {
+// Summed-area tables of the six gradient channels (dx and dy, x y z each),
+// (width+1) × (height+1), interleaved so that a window sum reads four
+// cache lines rather than twenty-four. Doubles: float sums over 300k
+// pixels lose the millimetre differences the normals are made of.
+struct Gradients {
+  double v[6];
+};
+
+class SummedGradients {
  public:
-  SummedArea(int width, int height) : width_(width + 1), table_(static_cast<std::size_t>(width + 1) * (height + 1)) {}
-  double* row(int y) { return table_.data() + static_cast<std::size_t>(y) * width_; }
-  // Sum over pixels x0 <= x < x1, y0 <= y < y1.
-  double Sum(int x0, int y0, int x1, int y1) const {
-    const double* t = table_.data();
-    return t[y1 * width_ + x1] - t[y0 * width_ + x1] - t[y1 * width_ + x0] + t[y0 * width_ + x0];
+  SummedGradients(int width, int height)
+      : width_(width + 1), table_(static_cast<std::size_t>(width + 1) * (height + 1), Gradients{}) {}
+  Gradients* row(int y) { return table_.data() + static_cast<std::size_t>(y) * width_; }
+  // Sums over pixels x0 <= x < x1, y0 <= y < y1.
+  void Sum(int x0, int y0, int x1, int y1, Eigen::Vector3d& gx, Eigen::Vector3d& gy) const {
+    const Gradients* t = table_.data();
+    const Gradients& a = t[y1 * width_ + x1];
+    const Gradients& b = t[y0 * width_ + x1];
+    const Gradients& c = t[y1 * width_ + x0];
+    const Gradients& d = t[y0 * width_ + x0];
+    for (int k = 0; k < 3; ++k) {
+      gx[k] = a.v[k] - b.v[k] - c.v[k] + d.v[k];
+      gy[k] = a.v[3 + k] - b.v[3 + k] - c.v[3 + k] + d.v[3 + k];
+    }
   }
 
  private:
   int width_;
-  std::vector<double> table_;
+  std::vector<Gradients> table_;
 };
 
 }  // namespace
@@ -72,23 +85,30 @@ void EstimateOrganizedNormals(PointCloud& cloud, float max_depth_change_factor, 
   cv::Mat distance;
   cv::distanceTransform(smooth, distance, cv::DIST_L1, 3, CV_32F);
 
-  // 2. Summed-area tables of the six difference channels, one per task.
-  std::array<SummedArea, 6> tables{SummedArea(w, h), SummedArea(w, h), SummedArea(w, h),
-                                   SummedArea(w, h), SummedArea(w, h), SummedArea(w, h)};
-  tbb::parallel_for(0, 6, [&](int c) {
-    const auto& diffs = c < 3 ? dx : dy;
-    const int component = c % 3;
-    SummedArea& table = tables[c];
-    std::fill_n(table.row(0), w + 1, 0.0);
-    for (int y = 0; y < h; ++y) {
-      const double* above = table.row(y);
-      double* out = table.row(y + 1);
-      out[0] = 0;
-      double running = 0;
-      const Eigen::Vector3f* d = diffs.data() + static_cast<std::size_t>(y) * w;
+  // 2. Summed-area tables of the six difference channels: running sums
+  //    along each row (rows in parallel), then down each column (column
+  //    blocks in parallel).
+  SummedGradients table(w, h);
+  tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y < rows.end(); ++y) {
+      Gradients* out = table.row(y + 1);
+      Gradients running{};
+      const std::size_t base = static_cast<std::size_t>(y) * w;
       for (int x = 0; x < w; ++x) {
-        running += d[x][component];
-        out[x + 1] = above[x + 1] + running;
+        for (int k = 0; k < 3; ++k) {
+          running.v[k] += dx[base + x][k];
+          running.v[3 + k] += dy[base + x][k];
+        }
+        out[x + 1] = running;
+      }
+    }
+  });
+  tbb::parallel_for(tbb::blocked_range<int>(1, w + 1, 64), [&](const tbb::blocked_range<int>& columns) {
+    for (int y = 2; y <= h; ++y) {
+      const Gradients* above = table.row(y - 1);
+      Gradients* out = table.row(y);
+      for (int x = columns.begin(); x < columns.end(); ++x) {
+        for (int k = 0; k < 6; ++k) out[x].v[k] += above[x].v[k];
       }
     }
   });
@@ -111,10 +131,7 @@ void EstimateOrganizedNormals(PointCloud& cloud, float max_depth_change_factor, 
         const int x0 = std::max(0, x - half), x1 = std::min(w, x + half + 1);
         const int y0 = std::max(0, y - half), y1 = std::min(h, y + half + 1);
         Eigen::Vector3d gx, gy;
-        for (int k = 0; k < 3; ++k) {
-          gx[k] = tables[k].Sum(x0, y0, x1, y1);
-          gy[k] = tables[3 + k].Sum(x0, y0, x1, y1);
-        }
+        table.Sum(x0, y0, x1, y1, gx, gy);
         Eigen::Vector3d c = gx.cross(gy);
         const double norm = c.norm();
         if (!(norm > 0)) {
