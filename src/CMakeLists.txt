@@ -15,6 +15,7 @@ add_library(percas SHARED
   annotator/parameter.cc
   pipeline/pipeline_loader.cc
   io/pcd_io.cc
+  io/pcd_direct_reader.cc
   io/image_io.cc
   io/natural_order.cc
   io/camera_poses.cc

@@ -12,6 +12,7 @@
 #include <limits>
 #include <set>
 
+#include "pcd_direct_reader.h"
 #include "percas/error.h"
 
 namespace percas {
@@ -46,6 +47,17 @@ std::uintmax_t ExpectedBinaryBytes(const pcl::PCLPointCloud2& header) {
 }  // namespace
 
 PointCloud ReadPcd(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw IoError(path + ": no such PCD file");
+  }
+  const auto file_size = std::filesystem::file_size(path, ec);
+  if (file_size == 0) throw IoError(path + ": the file is empty");
+  if (auto direct = pcd_detail::ReadPcdDirect(path, file_size)) return std::move(*direct);
+  return ReadPcdWithPcl(path);
+}
+
+PointCloud ReadPcdWithPcl(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw IoError(path + ": no such PCD file");

@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
 #include "percas/error.h"
+#include "../../src/io/pcd_direct_reader.h"
 #include "percas/io/pcd_io.h"
 #include "support/test_support.h"
 
@@ -229,6 +231,103 @@ TEST(PcdReal, RealFrameSurvivesEveryEncoding) {
     WritePcd(copy, original, encoding);
     ExpectSameCloud(original, ReadPcd(copy));
   }
+}
+
+}  // namespace
+}  // namespace percas
+
+namespace percas {
+namespace {
+
+// Bit for bit, NaN payloads included: the direct reader must give exactly
+// what PCL's reader gives.
+void ExpectIdenticalClouds(const PointCloud& a, const PointCloud& b) {
+  ASSERT_EQ(a.width(), b.width());
+  ASSERT_EQ(a.height(), b.height());
+  auto same_bytes = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && (x.empty() || std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0);
+  };
+  EXPECT_TRUE(same_bytes(a.positions(), b.positions()));
+  EXPECT_EQ(a.has_colors(), b.has_colors());
+  EXPECT_TRUE(same_bytes(a.colors(), b.colors()));
+  EXPECT_EQ(a.has_normals(), b.has_normals());
+  EXPECT_TRUE(same_bytes(a.normals(), b.normals()));
+  EXPECT_EQ(a.has_labels(), b.has_labels());
+  EXPECT_TRUE(same_bytes(a.labels(), b.labels()));
+  ASSERT_EQ(a.attributes().size(), b.attributes().size());
+  for (const auto& [name, values] : a.attributes()) {
+    ASSERT_NE(b.FindAttribute(name), nullptr) << name;
+    EXPECT_TRUE(same_bytes(values, *b.FindAttribute(name))) << name;
+  }
+}
+
+TEST(PcdDirectReader, MatchesPclsReaderByteForByte) {
+  const auto dir = test::TempDir("pcd_direct");
+  PointCloud big(640, 480);
+  auto& colors = big.EnableColors();
+  for (std::size_t i = 0; i < big.size(); ++i) {
+    if (i % 7 == 0) continue;  // NaN points
+    big.positions()[i] = Eigen::Vector3f(0.001f * static_cast<float>(i % 640), -0.002f * static_cast<float>(i / 640),
+                                         0.5f + 1e-6f * static_cast<float>(i));
+    colors[i] = Rgb{static_cast<std::uint8_t>(i * 13), static_cast<std::uint8_t>(i * 7), static_cast<std::uint8_t>(i)};
+  }
+  int compared = 0;
+  for (const PointCloud* cloud : {&big}) {
+    for (auto encoding : {PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
+      const auto path = dir + "/cloud_" + std::to_string(compared++) + ".pcd";
+      WritePcd(path, *cloud, encoding);
+      ExpectIdenticalClouds(ReadPcd(path), ReadPcdWithPcl(path));
+    }
+  }
+  const PointCloud rich = MakeRichCloud();  // colours, NaNs, normals, labels, an extra field
+  for (auto encoding : {PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
+    const auto path = dir + "/rich_" + std::to_string(compared++) + ".pcd";
+    WritePcd(path, rich, encoding);
+    ExpectIdenticalClouds(ReadPcd(path), ReadPcdWithPcl(path));
+    ExpectSameCloud(ReadPcd(path), rich);
+  }
+}
+
+TEST(PcdDirectReader, RealFilesMatchPclsReaderByteForByte) {
+  int files = 0;
+  for (const char* relative : {"real/mosd-learn/learn0.pcd", "real/mosd-learn/learn33.pcd",
+                               "real/pcl/table_scene_mug_stereo_textured.pcd",
+                               "real/pcl/region_growing_rgb_tutorial.pcd",
+                               "real/robosherlock-table/test_point_cloud_01.pcd"}) {
+    const std::string path = test::SharedData(relative);
+    if (path.empty()) continue;
+    SCOPED_TRACE(path);
+    ExpectIdenticalClouds(ReadPcd(path), ReadPcdWithPcl(path));
+    ++files;
+  }
+  if (files == 0) GTEST_SKIP() << "no shared real PCD files";
+}
+
+TEST(PcdDirectReader, CorruptCompressedDataIsAnErrorNamingTheFile) {
+  const auto dir = test::TempDir("pcd_corrupt_lzf");
+  const auto path = dir + "/corrupt.pcd";
+  WritePcd(path, test::MakePlaneCloud(40, 30, 1.f), PcdEncoding::kBinaryCompressed);
+  std::fstream file(path, std::ios::in | std::ios::out | std::ios::binary);
+  file.seekp(static_cast<std::streamoff>(DataOffset(path) + 8));
+  const std::string junk(40, '\xff');  // back references before the start of the output
+  file.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+  file.close();
+  const std::string message = ErrorOf(path);
+  EXPECT_EQ(message.rfind(path + ": corrupt: the binary_compressed data does not unpack", 0), 0u) << message;
+}
+
+TEST(Lzf, DecompressesLiteralsAndOverlappingBackReferencesAndRefusesOverruns) {
+  // "abc", then a back reference of length 6 at distance 3: "abcabcabc".
+  const std::uint8_t stream[] = {2, 'a', 'b', 'c', (4 << 5) | 0, 2};
+  std::uint8_t out[9] = {};
+  ASSERT_TRUE(pcd_detail::LzfDecompress(stream, sizeof stream, out, sizeof out));
+  EXPECT_EQ(std::string(reinterpret_cast<char*>(out), 9), "abcabcabc");
+  std::uint8_t short_out[8] = {};
+  EXPECT_FALSE(pcd_detail::LzfDecompress(stream, sizeof stream, short_out, sizeof short_out));
+  const std::uint8_t before_start[] = {0, 'a', (1 << 5) | 0, 5};  // distance 6 > 1 byte written
+  EXPECT_FALSE(pcd_detail::LzfDecompress(before_start, sizeof before_start, out, 4));
+  const std::uint8_t cut_literal[] = {5, 'a', 'b'};
+  EXPECT_FALSE(pcd_detail::LzfDecompress(cut_literal, sizeof cut_literal, out, 6));
 }
 
 }  // namespace

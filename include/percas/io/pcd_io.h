@@ -12,7 +12,14 @@ enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
 // rgba, normal_x/y/z, label, others kept as float attributes). Organized
 // clouds keep width × height and NaN points. Throws IoError naming the file
 // and the reason (missing xyz, truncated data, unreadable header).
+// Binary and binary_compressed files whose fields all have count 1 are
+// decoded by percas's own reader (a VGA frame in a few milliseconds instead
+// of PCL's ~50); every other layout goes through PCL's reader.
 PointCloud ReadPcd(const std::string& path);
+
+// The same through PCL's reader alone, for any layout: the reference the
+// direct reader is tested against byte for byte.
+PointCloud ReadPcdWithPcl(const std::string& path);
 
 // Writes positions, colours (as rgb), normals and labels.
 void WritePcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding);

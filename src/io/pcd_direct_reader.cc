@@ -1,0 +1,297 @@
+// A direct reader for the PCD layouts sensors and PCL's own writers produce
+// (binary and binary_compressed, every field of count 1). PCL's reader
+// takes ~50 ms for a VGA frame, most of it in generic per-field copying;
+// this one decodes the same file in a few milliseconds, on the prefetch
+// thread that feeds the annotators. Other layouts return nullopt and go
+// through PCL (pcd_io.cc). Everything the header announces is checked
+// against the file's size before anything is allocated.
+#include "pcd_direct_reader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include "percas/error.h"
+
+namespace percas::pcd_detail {
+namespace {
+
+struct Field {
+  std::string name;
+  int size = 0;
+  char type = 'F';
+  int count = 1;
+  std::size_t offset = 0;  // within a point record (binary) or field block (compressed)
+};
+
+struct Header {
+  std::vector<Field> fields;
+  std::uint64_t width = 0, height = 0;
+  std::string data;
+  std::size_t data_offset = 0;  // first byte after the DATA line
+  std::size_t point_step = 0;
+};
+
+std::vector<std::string> Words(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
+}
+
+// The header, or nullopt when it is not one this reader takes.
+std::optional<Header> ParseHeader(const std::string& path, std::ifstream& in) {
+  Header h;
+  std::vector<std::string> names, sizes, types, counts;
+  std::string line;
+  std::size_t consumed = 0;
+  while (std::getline(in, line)) {
+    consumed += line.size() + 1;
+    if (consumed > 64 * 1024) return std::nullopt;  // not a header we know
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    const auto words = Words(line);
+    if (words.empty()) continue;
+    const std::string& key = words[0];
+    const std::vector<std::string> values(words.begin() + 1, words.end());
+    try {
+      if (key == "FIELDS" || key == "COLUMNS") names = values;
+      else if (key == "SIZE") sizes = values;
+      else if (key == "TYPE") types = values;
+      else if (key == "COUNT") counts = values;
+      else if (key == "WIDTH" && values.size() == 1) h.width = std::stoull(values[0]);
+      else if (key == "HEIGHT" && values.size() == 1) h.height = std::stoull(values[0]);
+      else if (key == "DATA" && values.size() == 1) {
+        h.data = values[0];
+        h.data_offset = consumed;
+        break;
+      }
+    } catch (const std::exception&) {
+      return std::nullopt;  // PCL's reader names what is wrong
+    }
+  }
+  if (h.data.empty() || names.empty() || sizes.size() != names.size() || types.size() != names.size()) {
+    return std::nullopt;
+  }
+  if (!counts.empty() && counts.size() != names.size()) return std::nullopt;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    Field f;
+    f.name = names[k];
+    if (sizes[k].size() != 1 || types[k].size() != 1) return std::nullopt;
+    f.size = sizes[k][0] - '0';
+    f.type = types[k][0];
+    f.count = counts.empty() ? 1 : (counts[k] == "1" ? 1 : 0);
+    const bool known = (f.type == 'F' && (f.size == 4 || f.size == 8)) ||
+                       ((f.type == 'U' || f.type == 'I') && (f.size == 1 || f.size == 2 || f.size == 4));
+    if (!known || f.count != 1) return std::nullopt;
+    h.fields.push_back(f);
+  }
+  static_cast<void>(path);
+  return h;
+}
+
+double Decode(const std::uint8_t* p, const Field& f) {
+  switch (f.type) {
+    case 'F':
+      if (f.size == 4) {
+        float v;
+        std::memcpy(&v, p, 4);
+        return v;
+      } else {
+        double v;
+        std::memcpy(&v, p, 8);
+        return v;
+      }
+    case 'U':
+      if (f.size == 1) return *p;
+      if (f.size == 2) {
+        std::uint16_t v;
+        std::memcpy(&v, p, 2);
+        return v;
+      } else {
+        std::uint32_t v;
+        std::memcpy(&v, p, 4);
+        return v;
+      }
+    default:
+      if (f.size == 1) return static_cast<std::int8_t>(*p);
+      if (f.size == 2) {
+        std::int16_t v;
+        std::memcpy(&v, p, 2);
+        return v;
+      } else {
+        std::int32_t v;
+        std::memcpy(&v, p, 4);
+        return v;
+      }
+  }
+}
+
+}  // namespace
+
+bool LzfDecompress(const std::uint8_t* in, std::size_t in_size, std::uint8_t* out, std::size_t out_size) {
+  const std::uint8_t* ip = in;
+  const std::uint8_t* const in_end = in + in_size;
+  std::uint8_t* op = out;
+  std::uint8_t* const out_end = out + out_size;
+  while (ip < in_end) {
+    std::size_t ctrl = *ip++;
+    if (ctrl < 32) {  // a run of ctrl + 1 literal bytes
+      ++ctrl;
+      if (static_cast<std::size_t>(out_end - op) < ctrl || static_cast<std::size_t>(in_end - ip) < ctrl) return false;
+      std::memcpy(op, ip, ctrl);
+      op += ctrl;
+      ip += ctrl;
+    } else {  // a back reference: length, then distance
+      std::size_t length = ctrl >> 5;
+      if (length == 7) {
+        if (ip >= in_end) return false;
+        length += *ip++;
+      }
+      if (ip >= in_end) return false;
+      const std::size_t distance = ((ctrl & 0x1f) << 8) + *ip++ + 1;
+      length += 2;
+      if (distance > static_cast<std::size_t>(op - out) || static_cast<std::size_t>(out_end - op) < length) return false;
+      const std::uint8_t* ref = op - distance;
+      for (std::size_t k = 0; k < length; ++k) *op++ = *ref++;  // may overlap: byte by byte
+    }
+  }
+  return op == out_end;
+}
+
+std::optional<PointCloud> ReadPcdDirect(const std::string& path, std::uintmax_t file_size) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path + ": cannot open the PCD file");
+  auto header = ParseHeader(path, in);
+  if (!header || (header->data != "binary" && header->data != "binary_compressed")) return std::nullopt;
+  Header& h = *header;
+  const Field* fx = nullptr;
+  const Field* fy = nullptr;
+  const Field* fz = nullptr;
+  for (auto& f : h.fields) {
+    f.offset = h.point_step;
+    h.point_step += static_cast<std::size_t>(f.size);
+  }
+  for (const auto& f : h.fields) {
+    if (f.name == "x") fx = &f;
+    if (f.name == "y") fy = &f;
+    if (f.name == "z") fz = &f;
+  }
+  if (!fx || !fy || !fz) return std::nullopt;  // PCL's path names the missing fields
+  const std::uint64_t points = h.width * h.height;
+  // The largest cloud a frame can be: keeps a hostile header from asking
+  // for terabytes before the size check below could see it.
+  if (h.width == 0 || h.height == 0 || h.width > (1u << 24) || h.height > (1u << 24) || points > (1ull << 28)) {
+    return std::nullopt;
+  }
+  const std::uint64_t raw_bytes = points * h.point_step;
+  std::vector<std::uint8_t> raw;
+  if (h.data == "binary") {
+    if (h.data_offset + raw_bytes > file_size) return std::nullopt;  // PCL's path reports the truncation
+    raw.resize(raw_bytes);
+    in.seekg(static_cast<std::streamoff>(h.data_offset));
+    if (!in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw_bytes))) return std::nullopt;
+  } else {
+    std::uint32_t sizes[2] = {0, 0};
+    in.seekg(static_cast<std::streamoff>(h.data_offset));
+    if (!in.read(reinterpret_cast<char*>(sizes), sizeof sizes)) return std::nullopt;
+    if (h.data_offset + 8 + std::uint64_t{sizes[0]} > file_size || sizes[1] != raw_bytes) return std::nullopt;
+    std::vector<std::uint8_t> packed(sizes[0]);
+    if (!in.read(reinterpret_cast<char*>(packed.data()), static_cast<std::streamsize>(packed.size()))) {
+      return std::nullopt;
+    }
+    // Unpacked, the data is field-major: every point's first field, then
+    // every point's second field, and so on.
+    std::vector<std::uint8_t> fields(raw_bytes);
+    if (!LzfDecompress(packed.data(), packed.size(), fields.data(), fields.size())) {
+      throw IoError(path + ": corrupt: the binary_compressed data does not unpack (LZF) to the " +
+                    std::to_string(raw_bytes) + " bytes the header's fields need");
+    }
+    raw.resize(raw_bytes);
+    std::size_t block = 0;
+    for (const auto& f : h.fields) {
+      const std::uint8_t* src = fields.data() + block * points;
+      for (std::uint64_t i = 0; i < points; ++i) {
+        std::memcpy(raw.data() + i * h.point_step + f.offset, src + i * static_cast<std::size_t>(f.size),
+                    static_cast<std::size_t>(f.size));
+      }
+      block += static_cast<std::size_t>(f.size);
+    }
+  }
+
+  const auto width = static_cast<int>(h.width), height = static_cast<int>(h.height);
+  PointCloud cloud(width, height);
+  const std::size_t n = cloud.size();
+  auto at = [&](std::size_t i, const Field& f) { return raw.data() + i * h.point_step + f.offset; };
+  auto& positions = cloud.positions();
+  const bool float_xyz = fx->type == 'F' && fx->size == 4 && fy->type == 'F' && fy->size == 4 && fz->type == 'F' &&
+                         fz->size == 4;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (float_xyz) {
+      float v[3];
+      std::memcpy(&v[0], at(i, *fx), 4);
+      std::memcpy(&v[1], at(i, *fy), 4);
+      std::memcpy(&v[2], at(i, *fz), 4);
+      positions[i] = Eigen::Vector3f(v[0], v[1], v[2]);
+    } else {
+      positions[i] = Eigen::Vector3f(static_cast<float>(Decode(at(i, *fx), *fx)), static_cast<float>(Decode(at(i, *fy), *fy)),
+                                     static_cast<float>(Decode(at(i, *fz), *fz)));
+    }
+  }
+  // The same fields, in the same way, as the PCL path: rgb (or rgba) packed
+  // 0xAARRGGBB in 4 bytes, normals, label, the rest as float attributes.
+  std::vector<std::string> used{"x", "y", "z"};
+  const Field* frgb = nullptr;
+  for (const char* name : {"rgb", "rgba"}) {
+    for (const auto& f : h.fields) {
+      if (!frgb && f.name == name) frgb = &f;
+    }
+  }
+  if (frgb && frgb->size == 4) {
+    used.push_back(frgb->name);
+    auto& colors = cloud.EnableColors();
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint32_t packed;
+      std::memcpy(&packed, at(i, *frgb), 4);
+      colors[i] = Rgb{static_cast<std::uint8_t>((packed >> 16) & 0xff), static_cast<std::uint8_t>((packed >> 8) & 0xff),
+                      static_cast<std::uint8_t>(packed & 0xff)};
+    }
+  }
+  auto find = [&](const char* name) -> const Field* {
+    for (const auto& f : h.fields) {
+      if (f.name == name) return &f;
+    }
+    return nullptr;
+  };
+  const Field* nx = find("normal_x");
+  const Field* ny = find("normal_y");
+  const Field* nz = find("normal_z");
+  if (nx && ny && nz) {
+    used.insert(used.end(), {"normal_x", "normal_y", "normal_z"});
+    auto& normals = cloud.EnableNormals();
+    for (std::size_t i = 0; i < n; ++i) {
+      normals[i] = Eigen::Vector3f(static_cast<float>(Decode(at(i, *nx), *nx)), static_cast<float>(Decode(at(i, *ny), *ny)),
+                                   static_cast<float>(Decode(at(i, *nz), *nz)));
+    }
+  }
+  if (const Field* fl = find("label")) {
+    used.push_back("label");
+    auto& labels = cloud.EnableLabels();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v = Decode(at(i, *fl), *fl);
+      labels[i] = v >= 0 && std::isfinite(v) ? static_cast<std::uint32_t>(v) : 0u;
+    }
+  }
+  for (const auto& f : h.fields) {
+    if (std::find(used.begin(), used.end(), f.name) != used.end() || f.name.empty() || f.name[0] == '_') continue;
+    auto& values = cloud.Attribute(f.name);
+    for (std::size_t i = 0; i < n; ++i) values[i] = static_cast<float>(Decode(at(i, f), f));
+  }
+  return cloud;
+}
+
+}  // namespace percas::pcd_detail
