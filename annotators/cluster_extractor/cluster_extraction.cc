@@ -3,7 +3,10 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "organized_components.h"
@@ -78,6 +81,44 @@ std::vector<std::vector<int>> EuclideanComponents(const PointCloud& cloud, const
 
 }  // namespace
 
+bool IsBoundingWall(const PointCloud& cloud, const std::vector<int>& cluster, const Eigen::Vector4f& support) {
+  if (cluster.size() < 50) return false;
+  const auto& pts = cloud.positions();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int i : cluster) mean += pts[static_cast<std::size_t>(i)].cast<double>();
+  mean /= static_cast<double>(cluster.size());
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (int i : cluster) {
+    const Eigen::Vector3d r = pts[static_cast<std::size_t>(i)].cast<double>() - mean;
+    covariance += r * r.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance / static_cast<double>(cluster.size()));
+  Eigen::Vector3f n = solver.eigenvectors().col(0).cast<float>();
+  const Eigen::Vector3f up = support.head<3>();
+  if (std::abs(n.dot(up)) > 0.26f) return false;  // not within 15° of vertical
+  // At least 30 cm across: the plane's larger spread (standard deviation of
+  // a uniform 30 cm span is 8.7 cm).
+  if (std::sqrt(solver.eigenvalues()[2]) < 0.087) return false;
+  float d = -n.dot(mean.cast<float>());
+  if (d < 0) {  // the sensor on the positive side
+    n = -n;
+    d = -d;
+  }
+  std::size_t on_plane = 0;
+  for (int i : cluster) on_plane += std::abs(n.dot(pts[static_cast<std::size_t>(i)]) + d) < 0.02f;
+  if (static_cast<double>(on_plane) < 0.85 * static_cast<double>(cluster.size())) return false;
+  // The support's points (every 3rd) more than 3 cm beyond the plane, on
+  // the side away from the sensor.
+  std::size_t on_support = 0, beyond = 0;
+  for (std::size_t i = 0; i < cloud.size(); i += 3) {
+    const auto& p = pts[i];
+    if (!PointCloud::IsValid(p) || std::abs(up.dot(p) + support[3]) > 0.01f * std::max(1.f, p.z())) continue;
+    ++on_support;
+    beyond += n.dot(p) + d < -0.03f;
+  }
+  return on_support > 100 && static_cast<double>(beyond) < 0.02 * static_cast<double>(on_support);
+}
+
 std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eigen::Vector4f& plane,
                                               const std::vector<Eigen::Vector3f>& hull,
                                               const ClusterOptions& options) {
@@ -98,7 +139,8 @@ std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eig
                                 [&](const std::vector<int>& c) {
                                   const auto n = static_cast<int>(c.size());
                                   return n < options.min_points || n > options.max_points ||
-                                         !StandsOnPlane(cloud, c, frame, footprint, options);
+                                         !StandsOnPlane(cloud, c, frame, footprint, options) ||
+                                         (options.drop_walls && IsBoundingWall(cloud, c, plane));
                                 }),
                  clusters.end());
   std::stable_sort(clusters.begin(), clusters.end(),

@@ -25,14 +25,26 @@ struct ClusterOptions {
   // stacked objects) when the cloud has normals.
   bool split_concave = true;
   ConvexSegmentationOptions convexity;
+  // Clusters that are walls, backsplashes or cupboard sides are dropped
+  // (IsBoundingWall).
+  bool drop_walls = true;
 };
+
+// True for a cluster that is one vertical plane bounding the support: at
+// least 85 % of its points within 2 cm of their least-squares plane, that
+// plane within 15° of perpendicular to the support, at least 30 cm across,
+// and (almost) none of the support's own points beyond it, as with a wall
+// behind a counter. A box's face is vertical and planar too, but the table
+// continues beyond its plane beside the box.
+bool IsBoundingWall(const PointCloud& cloud, const std::vector<int>& cluster, const Eigen::Vector4f& support);
 
 // Object hypotheses on a supporting plane: the points between min_height and
 // max_height above it, split into connected components (8-neighbour pixels
 // on organized clouds, PCL's Euclidean clustering otherwise), each split at
 // its concave boundaries (SplitAtConcaveBoundaries), keeping the
 // components that stand on the plane: at least half of their points project
-// inside its hull, or their base touches it near the hull (see hull_margin).
+// inside its hull, or their base touches it near the hull (see hull_margin),
+// and that are not walls bounding it (IsBoundingWall).
 // Largest first.
 std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eigen::Vector4f& plane,
                                               const std::vector<Eigen::Vector3f>& hull,

@@ -29,6 +29,9 @@ class ClusterExtractor final : public Annotator {
     spec.Param("split_concave", &ClusterExtractor::split_concave_,
                "split clusters at concave boundaries between surface patches (touching and stacked objects); "
                "needs normals");
+    spec.Param("drop_walls", &ClusterExtractor::drop_walls_,
+               "drop clusters that are one vertical plane bounding the support (walls, backsplashes, cupboard "
+               "sides: no support points beyond them)");
     spec.Param("patch_size", &ClusterExtractor::patch_size_,
                "side of the surface patches whose normals decide convexity, metres")
         .Range(0.005, 0.2);
@@ -57,6 +60,7 @@ class ClusterExtractor final : public Annotator {
     options.max_points = static_cast<int>(max_points_);
     options.hull_margin = static_cast<float>(hull_margin_);
     options.split_concave = split_concave_;
+    options.drop_walls = drop_walls_;
     options.convexity.patch_size = static_cast<float>(patch_size_);
     options.convexity.concavity_tolerance_deg = static_cast<float>(concavity_tolerance_);
     options.convexity.min_segment_points = static_cast<int>(min_segment_points_);
@@ -77,6 +81,7 @@ class ClusterExtractor final : public Annotator {
   std::int64_t max_points_ = 500000;
   double hull_margin_ = 0.1;
   bool split_concave_ = true;
+  bool drop_walls_ = true;
   double patch_size_ = 0.015;
   double concavity_tolerance_ = 35.0;
   std::int64_t min_segment_points_ = 300;

@@ -173,3 +173,65 @@ TEST_F(Cli, ValidateDescribeAndVersion) {
 
 }  // namespace
 }  // namespace percas
+
+namespace percas {
+namespace {
+
+std::vector<nlohmann::json> JsonLines(const std::string& text) {
+  std::vector<nlohmann::json> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty()) out.push_back(nlohmann::json::parse(line));
+  }
+  return out;
+}
+
+// robosherlock-kitchen: a counter with a wall behind it and a cupboard
+// side to its left. Those two are not objects (they were 39k- and
+// 35k-point "big boxes"); the milk carton and cereal box standing against
+// the wall are, each whole. stderr holds PCL's console output, if any.
+TEST(CliReal, KitchenWallsAreNotObjectsAndWhatStandsAgainstThemIs) {
+  PERCAS_REQUIRE_SHARED(dir, "real/robosherlock-kitchen");
+  const auto r = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/tabletop_rgbd.yaml", "-i", dir, "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("[pcl::"), std::string::npos) << r.err;
+  const auto lines = JsonLines(r.out);
+  ASSERT_EQ(lines.size(), 1u);
+  int upright_boxes = 0;
+  for (const auto& o : lines[0]["objects"]) {
+    EXPECT_LT(o["points"].get<int>(), 20000) << o.dump();
+    const auto roi = o["roi"];  // the milk and the cereal stand in the upper middle of the image
+    if (o["shape"] == "box" && o["points"].get<int>() > 3000 && roi[1].get<int>() < 120 && roi[3].get<int>() > 80) {
+      ++upright_boxes;
+    }
+  }
+  EXPECT_EQ(upright_boxes, 2) << lines[0]["objects"].dump();
+}
+
+// slambook-dining: poses from visual odometry whose world is the first
+// camera's optical frame (y down). The table is found from the data on the
+// frames that show it, with a warning saying why the pose was not used.
+TEST(CliReal, SlambookDiningTableIsFoundThoughItsWorldIsYDown) {
+  PERCAS_REQUIRE_SHARED(dir, "real/slambook-dining");
+  const auto r = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/tabletop_rgbd.yaml", "-i", dir, "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = JsonLines(r.out);
+  ASSERT_EQ(lines.size(), 5u);
+  int with_support = 0, warned = 0;
+  for (const auto& frame : lines) {
+    bool support = false;
+    for (const auto& p : frame["planes"]) support |= p["features"]["role"] == "support";
+    with_support += support;
+    if (frame.contains("warnings")) {
+      for (const auto& w : frame["warnings"]) warned += w["message"].get<std::string>().find("world z is not up") != std::string::npos;
+    }
+    if (support) {
+      EXPECT_GT(frame["objects"].size(), 0u);
+    }
+  }
+  EXPECT_GE(with_support, 3);
+  EXPECT_EQ(warned, with_support);
+}
+
+}  // namespace
+}  // namespace percas

@@ -105,6 +105,32 @@ TEST(ClusterExtraction, TwoSeparateObjectsGiveTwoClustersWithTheirRois) {
   }
 }
 
+// A table (y = 0.3 m below the camera, z 0.6-1.5 m), a wall at its far
+// edge and a box face standing on it: the wall bounds the table (no table
+// beyond it), the box face does not (the table continues beside the box).
+TEST(ClusterExtraction, AWallBoundingTheTableIsNotAnObjectABoxFaceIs) {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<int> wall, face;
+  for (float x = -0.5f; x <= 0.5f; x += 0.01f) {
+    for (float z = 0.6f; z <= 1.5f; z += 0.01f) points.emplace_back(x, 0.3f, z);
+    for (float y = -0.3f; y < 0.28f; y += 0.01f) {
+      wall.push_back(static_cast<int>(points.size()));
+      points.emplace_back(x, y, 1.5f);
+    }
+  }
+  for (float x = -0.2f; x <= 0.2f; x += 0.005f) {
+    for (float y = 0.f; y < 0.28f; y += 0.005f) {
+      face.push_back(static_cast<int>(points.size()));
+      points.emplace_back(x, y, 1.0f);
+    }
+  }
+  PointCloud cloud(static_cast<int>(points.size()), 1);
+  cloud.positions() = points;
+  const Eigen::Vector4f support(0, -1, 0, 0.3f);
+  EXPECT_TRUE(IsBoundingWall(cloud, wall, support));
+  EXPECT_FALSE(IsBoundingWall(cloud, face, support));
+}
+
 // PCL's complaints ("RANSAC found no model") must not reach stderr between
 // a run's progress lines: loading a plugin that uses PCL silences it.
 TEST(ClusterExtractor, LoadingThePluginSilencesPclsConsole) {
