@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cstdio>
 #include <string>
 
 #include "percas/annotator/annotator_spec.h"
@@ -51,12 +52,25 @@ class PlaneAnnotator final : public Annotator {
     options.floor_max_height = floor_max_height_;
     options.decimation = static_cast<int>(decimation_);
     auto planes = DetectPlanes(cas.RequireCloud(), cas.camera_to_world(), options);
+    if (cas.camera_to_world() && !PoseIsGravityAligned(planes, *cas.camera_to_world(), options)) {
+      const Eigen::Vector3d up = cas.camera_to_world()->linear() * planes.front().coefficients.head<3>().cast<double>();
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "the camera pose's world z is not up (the large planes' shared normal is (%.2f, %.2f, %.2f) in "
+                    "the world frame): plane roles were chosen from the data, without the pose",
+                    up.x(), up.y(), up.z());
+      cas.AddWarning(text);
+    }
     if (std::none_of(planes.begin(), planes.end(), [](const DetectedPlane& p) { return p.role == PlaneRole::kSupport; })) {
-      std::string message = "no support plane among " + std::to_string(planes.size()) + " planes of at least " +
-                            std::to_string(min_inliers_) + " points";
-      if (!planes.empty() && cas.camera_to_world()) {
-        message += " (with the camera pose, supports are level planes " + std::to_string(min_support_height_) +
-                   "-" + std::to_string(max_support_height_) + " m high in the world frame)";
+      char text[240];
+      std::snprintf(text, sizeof text, "no support plane among %zu planes of at least %lld points", planes.size(),
+                    static_cast<long long>(min_inliers_));
+      std::string message = text;
+      if (!planes.empty() && cas.camera_to_world() && PoseIsGravityAligned(planes, *cas.camera_to_world(), options)) {
+        std::snprintf(text, sizeof text,
+                      " (with the camera pose, supports are level planes %.2f-%.2f m high in the world frame)",
+                      min_support_height_, max_support_height_);
+        message += text;
       }
       cas.AddWarning(message + ": no object hypotheses on this frame");
     }

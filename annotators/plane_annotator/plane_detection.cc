@@ -87,6 +87,53 @@ void AssignRolesWithPose(std::vector<DetectedPlane>& planes, const Eigen::Isomet
   }
 }
 
+}  // namespace
+
+bool PoseIsGravityAligned(const std::vector<DetectedPlane>& planes, const Eigen::Isometry3d& camera_to_world,
+                          const PlaneDetectionOptions& o) {
+  if (planes.empty()) return true;
+  const double level_cos = std::cos(o.horizontal_tolerance_deg * kDegToRad);
+  // Planes of at least 5 % of the largest one's points: a table seen past a
+  // large floor still counts, fragments do not.
+  const std::size_t enough = std::max<std::size_t>(1, planes.front().inliers.size() / 20);
+  std::vector<const DetectedPlane*> large;
+  for (const auto& p : planes) {
+    if (p.inliers.size() < enough) continue;
+    const Eigen::Vector3d n_world = camera_to_world.linear() * p.coefficients.head<3>().cast<double>();
+    if (std::abs(n_world.z()) > level_cos) return true;  // a large level plane: z is up
+    large.push_back(&p);
+  }
+  // No large plane is level in the world frame, yet two of them share one
+  // normal at different offsets (floor and table, table and shelf): that
+  // normal is up, and the pose's world frame is not gravity-aligned.
+  for (std::size_t a = 0; a < large.size(); ++a) {
+    for (std::size_t b = a + 1; b < large.size(); ++b) {
+      const float cos = large[a]->coefficients.head<3>().dot(large[b]->coefficients.head<3>());
+      if (cos > level_cos && std::abs(large[a]->coefficients[3] - large[b]->coefficients[3]) > 0.1f) return false;
+    }
+  }
+  return true;
+}
+
+namespace {
+
+// Without a pose, a support with fewer than a quarter of the largest
+// plane's points (but at least 5 %) must be parallel to it within the merge
+// angle, lie this far (metres) nearer than it along the normal and cover
+// this much (square metres): a table above a floor.
+constexpr float kTableOverFloor = 0.4f;
+constexpr float kMinSupportArea = 0.15f;
+
+float PolygonArea(const std::vector<Eigen::Vector2f>& polygon) {
+  float twice = 0;
+  for (std::size_t k = 0; k < polygon.size(); ++k) {
+    const auto& a = polygon[k];
+    const auto& b = polygon[(k + 1) % polygon.size()];
+    twice += a.x() * b.y() - b.x() * a.y();
+  }
+  return std::abs(twice) / 2;
+}
+
 void AssignRolesWithoutPose(std::vector<DetectedPlane>& planes, const PlaneDetectionOptions& o) {
   if (planes.empty()) return;
   const double parallel_cos = std::cos(o.horizontal_tolerance_deg * kDegToRad);
@@ -101,7 +148,17 @@ void AssignRolesWithoutPose(std::vector<DetectedPlane>& planes, const PlaneDetec
       }
       continue;
     }
-    if (p.inliers.size() < enough) continue;
+    // A table seen past a larger floor may have fewer points than a
+    // quarter of the floor's; it stands well above it (a box top on a
+    // table does not) and spans more than a box top.
+    // Parallel within the merge angle: a plane cut across object tops by
+    // noise is a few degrees off.
+    const bool table_over_floor =
+        p.coefficients.head<3>().dot(up) >= std::cos(o.merge_angle_deg * kDegToRad) &&
+        p.inliers.size() * 20 >= planes.front().inliers.size() &&
+        planes.front().coefficients[3] - p.coefficients[3] > kTableOverFloor &&
+        PolygonArea(HullInPlane(PlaneFrame(p.coefficients), p.hull)) >= kMinSupportArea;
+    if (p.inliers.size() < enough && !table_over_floor) continue;
     if (nearest < 0 || p.coefficients[3] < planes[nearest].coefficients[3]) nearest = static_cast<int>(i);
     if (farthest < 0 || p.coefficients[3] > planes[farthest].coefficients[3]) farthest = static_cast<int>(i);
   }
@@ -303,12 +360,12 @@ std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
   std::sort(planes.begin(), planes.end(),
             [](const DetectedPlane& a, const DetectedPlane& b) { return a.inliers.size() > b.inliers.size(); });
 
-  if (camera_to_world) {
+  for (auto& p : planes) p.hull = HullOf(cloud, p, options.hull_samples);
+  if (camera_to_world && PoseIsGravityAligned(planes, *camera_to_world, options)) {
     AssignRolesWithPose(planes, *camera_to_world, options);
   } else {
     AssignRolesWithoutPose(planes, options);
   }
-  for (auto& p : planes) p.hull = HullOf(cloud, p, options.hull_samples);
   return planes;
 }
 

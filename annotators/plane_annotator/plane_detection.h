@@ -39,13 +39,23 @@ struct DetectedPlane {
 // Planes of an organized cloud with normals (multi-plane segmentation),
 // coplanar segments merged and completed with every point of the frame on
 // them, largest first, each with a convex hull and a role. Exactly one plane is the support when any horizontal plane exists:
-//  - with a camera pose: the largest level plane whose world height lies in
+//  - with a camera pose whose world z is up (PoseIsGravityAligned): the
+//    largest level plane whose world height lies in
 //    [min_support_height, max_support_height] below the camera; level
 //    planes under floor_max_height are the floor, vertical ones walls;
 //  - without: the planes parallel to the largest one are the level ones;
 //    the support is the one nearest the camera along that normal, among
 //    those with at least a quarter of the largest one's points, and the
 //    farthest is the floor.
+// "Up" from the data: false when a pose is given but its world z is not up.
+// That is when no plane with 5 % of the largest one's points is level in
+// the world frame, while two such planes share one normal at offsets 10 cm
+// or more apart (floor and table, table and shelves): visual odometry's world is often the first
+// camera's optical frame, y down. DetectPlanes then assigns roles as
+// without a pose (that shared normal is up, no absolute heights).
+bool PoseIsGravityAligned(const std::vector<DetectedPlane>& planes, const Eigen::Isometry3d& camera_to_world,
+                          const PlaneDetectionOptions& options);
+
 std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
                                         const std::optional<Eigen::Isometry3d>& camera_to_world,
                                         const PlaneDetectionOptions& options);

@@ -101,6 +101,31 @@ TEST(PlaneDetection, FindsTheTableTopOfUnorganizedClouds) {
   EXPECT_GE(right, 2 * scenes - 1);
 }
 
+// Visual odometry's world is often the first camera's optical frame (y
+// down, not z up). The table must still be found, from the data: floor and
+// table share one normal, which is up.
+TEST(PlaneDetection, UpComesFromTheDataWhenThePosesWorldIsNotZUp) {
+  PlaneDetectionOptions options;
+  options.min_inliers = 500;
+  int found = 0;
+  for (std::uint64_t seed : {100u, 101u, 102u}) {
+    synth::RenderedFrame frame = Scene(seed);
+    EstimateNormals(frame.cloud, {});
+    const Eigen::Vector4f truth = TruthTablePlane(frame);
+    // The same world, expressed with y down: x right, y = -z_up, z = y_up.
+    const Eigen::Isometry3d y_down(Eigen::AngleAxisd(-1.5707963267948966, Eigen::Vector3d::UnitX()));
+    const Eigen::Isometry3d odometry_pose = y_down * frame.spec.camera_to_world;
+    const auto planes = DetectPlanes(frame.cloud, odometry_pose, options);
+    EXPECT_FALSE(PoseIsGravityAligned(planes, odometry_pose, options)) << "seed " << seed;
+    EXPECT_TRUE(PoseIsGravityAligned(planes, frame.spec.camera_to_world, options)) << "seed " << seed;
+    const DetectedPlane* support = Support(planes);
+    ASSERT_NE(support, nullptr) << "seed " << seed;
+    const float angle = std::acos(std::min(1.f, support->coefficients.head<3>().dot(truth.head<3>())));
+    found += angle < 0.035f && std::abs(support->coefficients[3] - truth[3]) < 0.01f;
+  }
+  EXPECT_EQ(found, 3);
+}
+
 TEST(PlaneAnnotator, WarnsWhenNoSupportPlaneIsFound) {
   // With the camera's z axis along world z (up), the plane 1 m in front
   // of it is a ceiling: level, but above the camera, so no support.
