@@ -83,6 +83,56 @@ void ScoreFrame(const synth::RenderedFrame& frame, const Cas& cas, int min_visib
   }
 }
 
+// Touching and stacked pairs (RandomClutterScene): how many objects come
+// out as their own hypothesis (IoU >= 0.5), and the mean best IoU.
+void ScoreClutter(int scenes, std::uint64_t seed, int width, int height, int min_visible, Engine& engine) {
+  synth::ClutterSceneOptions options;
+  options.width = width;
+  options.height = height;
+  int objects = 0, own = 0, pairs = 0, pairs_split = 0;
+  double iou_sum = 0;
+  for (int s = 0; s < scenes; ++s) {
+    synth::RenderedFrame frame = synth::Render(synth::RandomClutterScene(seed + static_cast<std::uint64_t>(s), options));
+    Cas cas;
+    cas.cloud() = frame.cloud;
+    cas.camera_to_world() = frame.spec.camera_to_world;
+    engine.Process(cas);
+    const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
+    std::map<std::uint16_t, std::int64_t> truth_points;
+    for (std::size_t i = 0; i < frame.cloud.size(); ++i) {
+      if (PointCloud::IsValid(frame.cloud.positions()[i])) ++truth_points[labels[i]];
+    }
+    std::vector<bool> own_of(frame.objects.size(), false), counted(frame.objects.size(), false);
+    for (std::size_t k = 0; k < frame.objects.size(); ++k) {
+      const auto& truth = frame.objects[k];
+      if (truth.visible_points < min_visible) continue;
+      counted[k] = true;
+      double best = 0;
+      for (const auto& h : cas.hypotheses()) {
+        std::int64_t shared = 0;
+        for (int i : h.indices()) shared += labels[i] == truth.label;
+        best = std::max(best, static_cast<double>(shared) / static_cast<double>(truth_points[truth.label] +
+                                                                                static_cast<std::int64_t>(h.indices().size()) - shared));
+      }
+      ++objects;
+      iou_sum += best;
+      own_of[k] = best >= 0.5;
+      own += own_of[k];
+    }
+    for (std::size_t k = 0; k + 1 < frame.objects.size(); k += 2) {  // objects come in pairs
+      if (!counted[k] || !counted[k + 1]) continue;
+      ++pairs;
+      pairs_split += own_of[k] && own_of[k + 1];
+    }
+  }
+  std::printf("\ntouching and stacked pairs (%d generated scenes, %dx%d, seeds %llu-):\n", scenes, width, height,
+              static_cast<unsigned long long>(seed));
+  std::printf("  objects as their own hypothesis      %d / %d = %.3f\n", own, objects, objects ? static_cast<double>(own) / objects : 0.0);
+  std::printf("  pairs split into both objects        %d / %d = %.3f\n", pairs_split, pairs,
+              pairs ? static_cast<double>(pairs_split) / pairs : 0.0);
+  std::printf("  mean best mask IoU                   %.3f\n", objects ? iou_sum / objects : 0.0);
+}
+
 void ScoreMosd(const std::string& dir, Engine& engine) {
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec)) {
@@ -169,6 +219,9 @@ int main(int argc, char** argv) {
   app.add_option("--height", height)->check(CLI::Range(48, 4096));
   app.add_option("--pipeline", pipeline, "pipeline descriptor");
   app.add_option("--mosd", mosd, "directory of the labelled mOSD scenes");
+  int clutter = 0;
+  app.add_option("--clutter", clutter, "also score this many generated scenes of touching and stacked pairs")
+      ->check(CLI::Range(0, 100000));
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -239,6 +292,8 @@ int main(int argc, char** argv) {
     for (const auto& [step, times] : steps) {
       std::printf("  %-16s %8.1f / %.1f\n", step.c_str(), Percentile(times, 0.5), Percentile(times, 0.95));
     }
+
+    if (clutter > 0) ScoreClutter(clutter, seed, width, height, min_visible, engine);
 
     Engine real_engine(LoadPipeline(pipeline, registry), registry);
     ScoreMosd(mosd, real_engine);
