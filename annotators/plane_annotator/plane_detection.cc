@@ -11,6 +11,7 @@
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <unordered_map>
 
 #include "pcl_bridge.h"
 #include "percas/error.h"
@@ -85,6 +86,67 @@ void AssignRolesWithPose(std::vector<DetectedPlane>& planes, const Eigen::Isomet
       p.role = PlaneRole::kWall;
     }
   }
+}
+
+// Completion gives a plane every point of the frame on it, so a table's
+// plane also takes a sideboard at the same height across the room. Its
+// inliers are binned on a grid in the plane; occupied cells within
+// region_gap of each other form one region (objects on a table occlude
+// less than that of it, so a table stays one region around them). Each
+// region with min_inliers points is a plane of its own; smaller ones are
+// dropped from it.
+std::vector<DetectedPlane> SplitIntoRegions(const PointCloud& cloud, std::vector<DetectedPlane> planes,
+                                            const PlaneDetectionOptions& o) {
+  const float cell = static_cast<float>(o.region_cell);
+  const int reach = std::max(1, static_cast<int>(std::ceil(o.region_gap / o.region_cell)));
+  std::vector<DetectedPlane> out;
+  for (auto& plane : planes) {
+    const PlaneFrame frame(plane.coefficients);
+    std::unordered_map<std::uint64_t, int> cell_index;
+    std::vector<Eigen::Vector2i> cells;
+    std::vector<int> cell_of(plane.inliers.size());
+    auto key = [](int x, int y) {
+      return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) | static_cast<std::uint32_t>(y);
+    };
+    for (std::size_t k = 0; k < plane.inliers.size(); ++k) {
+      const Eigen::Vector3f q = frame.ToPlane(cloud.positions()[static_cast<std::size_t>(plane.inliers[k])]);
+      const int x = static_cast<int>(std::floor(q.x() / cell)), y = static_cast<int>(std::floor(q.y() / cell));
+      auto [it, added] = cell_index.try_emplace(key(x, y), static_cast<int>(cells.size()));
+      if (added) cells.emplace_back(x, y);
+      cell_of[k] = it->second;
+    }
+    std::vector<int> parent(cells.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](int a) {
+      while (parent[static_cast<std::size_t>(a)] != a) a = parent[static_cast<std::size_t>(a)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
+      return a;
+    };
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      for (int dx = -reach; dx <= reach; ++dx) {
+        for (int dy = -reach; dy <= reach; ++dy) {
+          const auto it = cell_index.find(key(cells[c].x() + dx, cells[c].y() + dy));
+          if (it == cell_index.end()) continue;
+          const int a = find(static_cast<int>(c)), b = find(it->second);
+          if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+        }
+      }
+    }
+    std::unordered_map<int, std::vector<int>> regions;
+    for (std::size_t k = 0; k < plane.inliers.size(); ++k) regions[find(cell_of[k])].push_back(plane.inliers[k]);
+    if (regions.size() == 1) {
+      out.push_back(std::move(plane));
+      continue;
+    }
+    for (auto& [root, inliers] : regions) {
+      if (static_cast<int>(inliers.size()) < o.min_inliers) continue;
+      DetectedPlane region;
+      std::sort(inliers.begin(), inliers.end());
+      region.inliers = std::move(inliers);
+      region.coefficients = FitPlane(cloud, region.inliers);
+      out.push_back(std::move(region));
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -357,6 +419,7 @@ std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
     }
   }
   CollectInliers(cloud, planes, options.distance_threshold);
+  planes = SplitIntoRegions(cloud, std::move(planes), options);
   std::sort(planes.begin(), planes.end(),
             [](const DetectedPlane& a, const DetectedPlane& b) { return a.inliers.size() > b.inliers.size(); });
 

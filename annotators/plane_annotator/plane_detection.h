@@ -23,6 +23,11 @@ struct PlaneDetectionOptions {
   double max_support_height = 1.6;
   double floor_max_height = 0.2;        // with a camera pose: horizontal planes below are the floor
   int hull_samples = 3000;              // inliers used for the hull
+  // Coplanar surfaces farther apart than region_gap in the plane (a table
+  // and a sideboard at its height) are separate planes; cells of
+  // region_cell bin the inliers. Metres.
+  double region_cell = 0.05;
+  double region_gap = 0.25;
   // Segmentation runs on every decimation-th pixel of every decimation-th
   // row (min_inliers counts full-resolution points); completion then takes
   // every full-resolution point, so planes lose nothing but small segments.

@@ -126,6 +126,36 @@ TEST(PlaneDetection, UpComesFromTheDataWhenThePosesWorldIsNotZUp) {
   EXPECT_EQ(found, 3);
 }
 
+// A table and a sideboard at the same height 1 m apart are two planes, so
+// the table's hull does not span the room; a table with a 15 cm gap
+// (what an object occludes of it) stays one.
+TEST(PlaneDetection, CoplanarSurfacesFarApartAreSeparatePlanes) {
+  auto surface = [](std::vector<Eigen::Vector3f>& points, float x0, float x1, float z0, float z1) {
+    for (float x = x0; x <= x1; x += 0.01f) {
+      for (float z = z0; z <= z1; z += 0.01f) points.emplace_back(x, 0.5f, z);
+    }
+  };
+  auto planes_of = [](std::vector<Eigen::Vector3f> points) {
+    PointCloud cloud(static_cast<int>(points.size()), 1);
+    cloud.positions() = std::move(points);
+    cloud.EnableNormals().assign(cloud.size(), Eigen::Vector3f(0, -1, 0));
+    PlaneDetectionOptions options;
+    options.min_inliers = 500;
+    return DetectPlanes(cloud, std::nullopt, options);
+  };
+  std::vector<Eigen::Vector3f> room;
+  surface(room, -0.5f, 0.3f, 1.0f, 1.6f);  // the table
+  surface(room, 1.3f, 1.7f, 1.0f, 1.3f);   // a sideboard 1 m to its right
+  const auto apart = planes_of(room);
+  ASSERT_EQ(apart.size(), 2u);
+  EXPECT_EQ(apart[0].inliers.size(), 81u * 61u);
+  EXPECT_EQ(apart[0].role, PlaneRole::kSupport);
+  std::vector<Eigen::Vector3f> table;
+  surface(table, -0.5f, 0.0f, 1.0f, 1.6f);
+  surface(table, 0.15f, 0.5f, 1.0f, 1.6f);
+  EXPECT_EQ(planes_of(table).size(), 1u);
+}
+
 TEST(PlaneAnnotator, WarnsWhenNoSupportPlaneIsFound) {
   // With the camera's z axis along world z (up), the plane 1 m in front
   // of it is a ceiling: level, but above the camera, so no support.
