@@ -7,6 +7,8 @@
 // against the file's size before anything is allocated.
 #include "pcd_direct_reader.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -295,3 +297,36 @@ std::optional<PointCloud> ReadPcdDirect(const std::string& path, std::uintmax_t 
 }
 
 }  // namespace percas::pcd_detail
+
+namespace percas {
+
+std::optional<Eigen::Isometry3d> ReadPcdViewpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::size_t consumed = 0;
+  while (in && std::getline(in, line) && consumed < 64 * 1024) {
+    consumed += line.size() + 1;
+    const auto words = pcd_detail::Words(line);
+    if (words.empty()) continue;
+    if (words[0] == "DATA") break;
+    if (words[0] != "VIEWPOINT" || words.size() != 8) continue;
+    double v[7];
+    try {
+      for (int k = 0; k < 7; ++k) v[k] = std::stod(words[static_cast<std::size_t>(k) + 1]);
+    } catch (const std::exception&) {
+      return std::nullopt;
+    }
+    Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+    if (!(q.norm() > 1e-9) || !std::isfinite(q.norm()) || !Eigen::Vector3d(v[0], v[1], v[2]).allFinite()) {
+      return std::nullopt;
+    }
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = q.normalized().toRotationMatrix();
+    pose.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+    if (pose.isApprox(Eigen::Isometry3d::Identity(), 1e-9)) return std::nullopt;
+    return pose;
+  }
+  return std::nullopt;
+}
+
+}  // namespace percas

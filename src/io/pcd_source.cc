@@ -64,6 +64,23 @@ Cas PcdSource::Read(std::size_t index) const {
   }
   cas.camera_to_world() = pose_sets_[frame.poses].Find(stem, frame.index_in_dir);
   if (!cas.camera_to_world()) cas.camera_to_world() = FindViewpointFile(fs::path(path).parent_path().string(), stem);
+  if (!cas.camera_to_world()) {
+    // PCL's VIEWPOINT: the sensor's pose in the frame the points are given
+    // in. The CAS keeps points in the sensor's frame and the pose beside.
+    if (const auto viewpoint = ReadPcdViewpoint(path)) {
+      PointCloud& points = *cas.cloud();
+      const Eigen::Isometry3f to_sensor = viewpoint->inverse().cast<float>();
+      for (auto& p : points.positions()) {
+        if (PointCloud::IsValid(p)) p = to_sensor * p;
+      }
+      if (points.has_normals()) {
+        for (auto& n : points.normals()) {
+          if (n.allFinite()) n = to_sensor.linear() * n;
+        }
+      }
+      cas.camera_to_world() = *viewpoint;
+    }
+  }
   return cas;
 }
 

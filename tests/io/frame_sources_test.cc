@@ -54,6 +54,32 @@ TEST(PcdSource, NaturalOrderPosesAndStamps) {
   EXPECT_EQ(source.Read(3).stamp_ns(), 1522249987296654516LL);
 }
 
+// PCL's VIEWPOINT is the sensor's pose in the frame the points are given
+// in: the frame's pose, with the points brought into the sensor's frame.
+// Without one (or with the identity) the cloud is as in the file.
+TEST(PcdSource, ViewpointHeaderIsTheCameraPose) {
+  const auto dir = test::TempDir("pcd_viewpoint");
+  // The sensor at (1, 2, 3), turned 90° about z.
+  test::WriteTextFile(dir + "/posed.pcd",
+                      "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                      "VIEWPOINT 1 2 3 0.70710678 0 0 0.70710678\nPOINTS 2\nDATA ascii\n1 3 3\n1 2 5\n");
+  test::WriteTextFile(dir + "/plain.pcd",
+                      "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+                      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 3 3\n");
+  const PcdSource posed({dir + "/posed.pcd"});
+  const Cas cas = posed.Read(0);
+  ASSERT_TRUE(cas.camera_to_world().has_value());
+  EXPECT_TRUE(cas.camera_to_world()->translation().isApprox(Eigen::Vector3d(1, 2, 3), 1e-6));
+  // World (1, 3, 3) is 1 m along world y from the sensor: its x axis after the turn.
+  EXPECT_TRUE(cas.cloud()->positions()[0].isApprox(Eigen::Vector3f(1, 0, 0), 1e-5f)) << cas.cloud()->positions()[0];
+  EXPECT_TRUE(cas.cloud()->positions()[1].isApprox(Eigen::Vector3f(0, 0, 2), 1e-5f)) << cas.cloud()->positions()[1];
+  EXPECT_TRUE((*cas.camera_to_world() * cas.cloud()->positions()[1].cast<double>()).isApprox(Eigen::Vector3d(1, 2, 5), 1e-5));
+  const PcdSource plain({dir + "/plain.pcd"});
+  const Cas unposed = plain.Read(0);
+  EXPECT_FALSE(unposed.camera_to_world().has_value());
+  EXPECT_TRUE(unposed.cloud()->positions()[0].isApprox(Eigen::Vector3f(1, 3, 3)));
+}
+
 TEST(PcdSource, EachDirectoryKeepsItsOwnPoses) {
   const auto a = test::TempDir("pcd_source_dir_a");
   const auto b = test::TempDir("pcd_source_dir_b");

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <Eigen/Geometry>
+#include <optional>
 #include <string>
 
 #include "percas/cas/point_cloud.h"
@@ -20,6 +22,11 @@ PointCloud ReadPcd(const std::string& path);
 // The same through PCL's reader alone, for any layout: the reference the
 // direct reader is tested against byte for byte.
 PointCloud ReadPcdWithPcl(const std::string& path);
+
+// The header's VIEWPOINT (PCL's convention: the sensor's pose in the
+// frame the points are given in, "tx ty tz qw qx qy qz"), or nullopt when
+// it is absent, the identity or unreadable.
+std::optional<Eigen::Isometry3d> ReadPcdViewpoint(const std::string& path);
 
 // Writes positions, colours (as rgb), normals and labels.
 void WritePcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding);
