@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "percas/error.h"
 #include "../../src/io/pcd_direct_reader.h"
@@ -314,6 +315,39 @@ TEST(PcdDirectReader, CorruptCompressedDataIsAnErrorNamingTheFile) {
   file.close();
   const std::string message = ErrorOf(path);
   EXPECT_EQ(message.rfind(path + ": corrupt: the binary_compressed data does not unpack", 0), 0u) << message;
+}
+
+// Random byte changes in the LZF payload: every read either gives a cloud
+// of the announced size or an IoError naming the file; never a crash (run
+// under ASan by PERCAS_SANITIZE=1 scripts/test.sh).
+TEST(PcdDirectReader, MutatedCompressedPayloadsNeverCrash) {
+  const auto dir = test::TempDir("pcd_mutated");
+  const auto original = dir + "/original.pcd";
+  WritePcd(original, MakeRichCloud(), PcdEncoding::kBinaryCompressed);
+  const std::string bytes = test::ReadTextFile(original);
+  const std::size_t payload = DataOffset(original) + 8;
+  ASSERT_LT(payload, bytes.size());
+  std::mt19937 rng(7);
+  int clouds = 0, errors = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string mutated = bytes;
+    const int flips = 1 + static_cast<int>(rng() % 4);
+    for (int f = 0; f < flips; ++f) {
+      mutated[payload + rng() % (bytes.size() - payload)] = static_cast<char>(rng() & 0xff);
+    }
+    const auto path = dir + "/mutated.pcd";
+    test::WriteTextFile(path, mutated);
+    try {
+      const PointCloud cloud = ReadPcd(path);
+      EXPECT_EQ(cloud.size(), 35u);
+      ++clouds;
+    } catch (const IoError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(path + ": ", 0), 0u) << e.what();
+      ++errors;
+    }
+  }
+  EXPECT_EQ(clouds + errors, 300);
+  EXPECT_GT(errors, 0);
 }
 
 TEST(Lzf, DecompressesLiteralsAndOverlappingBackReferencesAndRefusesOverruns) {
