@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <unordered_map>
@@ -99,40 +100,69 @@ std::vector<DetectedPlane> SplitIntoRegions(const PointCloud& cloud, std::vector
                                             const PlaneDetectionOptions& o) {
   const float cell = static_cast<float>(o.region_cell);
   const int reach = std::max(1, static_cast<int>(std::ceil(o.region_gap / o.region_cell)));
+  constexpr std::int64_t kMaxCells = 4 << 20;  // a dense grid up to 100 m × 100 m at 5 cm
   std::vector<DetectedPlane> out;
   for (auto& plane : planes) {
     const PlaneFrame frame(plane.coefficients);
-    std::unordered_map<std::uint64_t, int> cell_index;
-    std::vector<Eigen::Vector2i> cells;
-    std::vector<int> cell_of(plane.inliers.size());
-    auto key = [](int x, int y) {
-      return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) | static_cast<std::uint32_t>(y);
-    };
-    for (std::size_t k = 0; k < plane.inliers.size(); ++k) {
-      const Eigen::Vector3f q = frame.ToPlane(cloud.positions()[static_cast<std::size_t>(plane.inliers[k])]);
-      const int x = static_cast<int>(std::floor(q.x() / cell)), y = static_cast<int>(std::floor(q.y() / cell));
-      auto [it, added] = cell_index.try_emplace(key(x, y), static_cast<int>(cells.size()));
-      if (added) cells.emplace_back(x, y);
-      cell_of[k] = it->second;
+    std::vector<Eigen::Vector2i> at(plane.inliers.size());
+    Eigen::Vector2i lo(std::numeric_limits<int>::max(), std::numeric_limits<int>::max());
+    Eigen::Vector2i hi = -lo;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, plane.inliers.size(), 8192),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t k = r.begin(); k < r.end(); ++k) {
+                          const Eigen::Vector3f q =
+                              frame.ToPlane(cloud.positions()[static_cast<std::size_t>(plane.inliers[k])]);
+                          at[k] = Eigen::Vector2i(static_cast<int>(std::floor(q.x() / cell)),
+                                                  static_cast<int>(std::floor(q.y() / cell)));
+                        }
+                      });
+    for (const auto& c : at) {
+      lo = lo.cwiseMin(c);
+      hi = hi.cwiseMax(c);
     }
-    std::vector<int> parent(cells.size());
-    std::iota(parent.begin(), parent.end(), 0);
+    const std::int64_t w = static_cast<std::int64_t>(hi.x()) - lo.x() + 1, h = static_cast<std::int64_t>(hi.y()) - lo.y() + 1;
+    if (plane.inliers.empty() || w * h > kMaxCells || (w <= reach + 1 && h <= reach + 1)) {
+      out.push_back(std::move(plane));  // one region, or too spread to grid densely
+      continue;
+    }
+    // Occupied cells of a dense grid, joined to occupied cells within reach.
+    std::vector<int> parent(static_cast<std::size_t>(w * h), -1);
+    auto index = [&](const Eigen::Vector2i& c) {
+      return static_cast<std::size_t>((c.y() - lo.y()) * w + (c.x() - lo.x()));
+    };
+    for (const auto& c : at) parent[index(c)] = static_cast<int>(index(c));
     auto find = [&](int a) {
-      while (parent[static_cast<std::size_t>(a)] != a) a = parent[static_cast<std::size_t>(a)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
+      while (parent[static_cast<std::size_t>(a)] != a) {
+        a = parent[static_cast<std::size_t>(a)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
+      }
       return a;
     };
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      for (int dx = -reach; dx <= reach; ++dx) {
-        for (int dy = -reach; dy <= reach; ++dy) {
-          const auto it = cell_index.find(key(cells[c].x() + dx, cells[c].y() + dy));
-          if (it == cell_index.end()) continue;
-          const int a = find(static_cast<int>(c)), b = find(it->second);
-          if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+    for (std::int64_t y = 0; y < h; ++y) {
+      for (std::int64_t x = 0; x < w; ++x) {
+        const auto c = static_cast<int>(y * w + x);
+        if (parent[static_cast<std::size_t>(c)] < 0) continue;
+        // Half the neighbourhood: each pair of cells once.
+        for (std::int64_t dy = 0; dy <= reach && y + dy < h; ++dy) {
+          for (std::int64_t dx = dy == 0 ? 1 : -reach; dx <= reach; ++dx) {
+            if (x + dx < 0 || x + dx >= w) continue;
+            const auto n = static_cast<int>((y + dy) * w + x + dx);
+            if (parent[static_cast<std::size_t>(n)] < 0) continue;
+            const int ra = find(c), rb = find(n);
+            if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+          }
         }
       }
     }
+    int roots = 0;
+    for (std::size_t c = 0; c < parent.size(); ++c) roots += parent[c] == static_cast<int>(c);
+    if (roots == 1) {
+      out.push_back(std::move(plane));
+      continue;
+    }
     std::unordered_map<int, std::vector<int>> regions;
-    for (std::size_t k = 0; k < plane.inliers.size(); ++k) regions[find(cell_of[k])].push_back(plane.inliers[k]);
+    for (std::size_t k = 0; k < plane.inliers.size(); ++k) {
+      regions[find(static_cast<int>(index(at[k])))].push_back(plane.inliers[k]);
+    }
     if (regions.size() == 1) {
       out.push_back(std::move(plane));
       continue;
@@ -140,7 +170,6 @@ std::vector<DetectedPlane> SplitIntoRegions(const PointCloud& cloud, std::vector
     for (auto& [root, inliers] : regions) {
       if (static_cast<int>(inliers.size()) < o.min_inliers) continue;
       DetectedPlane region;
-      std::sort(inliers.begin(), inliers.end());
       region.inliers = std::move(inliers);
       region.coefficients = FitPlane(cloud, region.inliers);
       out.push_back(std::move(region));
