@@ -10,8 +10,9 @@ class ClusterExtractor final : public Annotator {
  public:
   static void Declare(AnnotatorSpec<ClusterExtractor>& spec) {
     spec.Doc("Object hypotheses: connected clusters of the points above the support plane that "
-             "stand on it (mostly over its hull, or touching it near the hull). Frames without a "
-             "support plane get none.");
+             "stand on it (mostly over its hull, or touching it near the hull), split at concave "
+             "boundaries (touching and stacked objects), without walls that bound the support. Frames "
+             "without a support plane get none.");
     spec.Reads(View::kCloud).Reads<Plane>().Writes(View::kHypotheses);
     spec.Param("min_height", &ClusterExtractor::min_height_, "lowest point height above the plane, metres")
         .Range(0.0, 1.0);

@@ -11,7 +11,8 @@ namespace percas::annotators {
 class PlaneAnnotator final : public Annotator {
  public:
   static void Declare(AnnotatorSpec<PlaneAnnotator>& spec) {
-    spec.Doc("Planes of an organized cloud with normals, as percas.Plane scene annotations. One of "
+    spec.Doc("Planes of a cloud with normals (organized: region growing; unorganized: RANSAC), as "
+             "percas.Plane scene annotations. One of "
              "them has role 'support': the surface objects stand on (see docs/annotators.md for how "
              "it is chosen, with and without a camera pose).");
     spec.Reads(View::kCloud).Reads(View::kNormals).Writes<Plane>();

@@ -41,7 +41,8 @@ struct DetectedPlane {
   PlaneRole role = PlaneRole::kOther;
 };
 
-// Planes of an organized cloud with normals (multi-plane segmentation),
+// Planes of a cloud with normals (organized: multi-plane segmentation;
+// unorganized: seeded RANSAC on a sample),
 // coplanar segments merged and completed with every point of the frame on
 // them, largest first, each with a convex hull and a role. Exactly one plane is the support when any horizontal plane exists:
 //  - with a camera pose whose world z is up (PoseIsGravityAligned): the
