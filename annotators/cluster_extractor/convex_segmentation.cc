@@ -3,30 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <numeric>
 #include <unordered_map>
+
+#include "union_find.h"
 
 namespace percas::annotators {
 namespace {
 
 constexpr float kDegToRad = 3.14159265358979323846f / 180.f;
-
-class DisjointSets {
- public:
-  explicit DisjointSets(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
-  std::size_t Find(std::size_t x) {
-    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
-    return x;
-  }
-  void Unite(std::size_t a, std::size_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<std::size_t> parent_;
-};
 
 struct Patch {
   Eigen::Vector3d position_sum = Eigen::Vector3d::Zero();
@@ -114,7 +98,7 @@ PatchGraph OrganizedPatches(const PointCloud& cloud, const std::vector<int>& com
   const float smooth_cos = std::cos(30.f * kDegToRad);
 
   PatchGraph graph;
-  DisjointSets sets(component.size());
+  UnionFind sets(component.size());
   auto point = [&](int k) -> const Eigen::Vector3f& { return pts[static_cast<std::size_t>(component[k])]; };
   auto normal = [&](int k) -> const Eigen::Vector3f& { return normals[static_cast<std::size_t>(component[k])]; };
   // Touching 4-neighbour pairs measure how long a boundary two patches share;
@@ -247,7 +231,7 @@ std::vector<std::vector<int>> SplitAtConcaveBoundaries(const PointCloud& cloud, 
   const std::size_t n = graph.patches.size();
   if (n < 2) return {component};
 
-  DisjointSets segments(n);
+  UnionFind segments(n);
   for (const auto& [key, count] : graph.contacts) {
     const auto a = static_cast<std::size_t>(key >> 32), b = static_cast<std::size_t>(key & 0xffffffffu);
     const Patch& pa = graph.patches[a];

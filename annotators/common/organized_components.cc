@@ -1,29 +1,10 @@
 #include "organized_components.h"
 
 #include <algorithm>
-#include <numeric>
+
+#include "union_find.h"
 
 namespace percas::annotators {
-namespace {
-
-class UnionFind {
- public:
-  explicit UnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
-  std::size_t Find(std::size_t x) {
-    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
-    return x;
-  }
-  void Unite(std::size_t a, std::size_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<std::size_t> parent_;
-};
-
-}  // namespace
 
 std::vector<std::vector<int>> OrganizedComponents(const PointCloud& cloud, const std::vector<char>& mask,
                                                   float tolerance) {

@@ -10,13 +10,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <random>
-#include <unordered_map>
 
 #include "pcl_bridge.h"
 #include "percas/error.h"
 #include "plane_geometry.h"
+#include "union_find.h"
 
 namespace percas::annotators {
 namespace {
@@ -126,48 +125,43 @@ std::vector<DetectedPlane> SplitIntoRegions(const PointCloud& cloud, std::vector
       continue;
     }
     // Occupied cells of a dense grid, joined to occupied cells within reach.
-    std::vector<int> parent(static_cast<std::size_t>(w * h), -1);
+    std::vector<char> occupied(static_cast<std::size_t>(w * h), 0);
     auto index = [&](const Eigen::Vector2i& c) {
       return static_cast<std::size_t>((c.y() - lo.y()) * w + (c.x() - lo.x()));
     };
-    for (const auto& c : at) parent[index(c)] = static_cast<int>(index(c));
-    auto find = [&](int a) {
-      while (parent[static_cast<std::size_t>(a)] != a) {
-        a = parent[static_cast<std::size_t>(a)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
-      }
-      return a;
-    };
+    for (const auto& c : at) occupied[index(c)] = 1;
+    UnionFind sets(occupied.size());
     for (std::int64_t y = 0; y < h; ++y) {
       for (std::int64_t x = 0; x < w; ++x) {
-        const auto c = static_cast<int>(y * w + x);
-        if (parent[static_cast<std::size_t>(c)] < 0) continue;
+        const auto c = static_cast<std::size_t>(y * w + x);
+        if (!occupied[c]) continue;
         // Half the neighbourhood: each pair of cells once.
         for (std::int64_t dy = 0; dy <= reach && y + dy < h; ++dy) {
           for (std::int64_t dx = dy == 0 ? 1 : -reach; dx <= reach; ++dx) {
             if (x + dx < 0 || x + dx >= w) continue;
-            const auto n = static_cast<int>((y + dy) * w + x + dx);
-            if (parent[static_cast<std::size_t>(n)] < 0) continue;
-            const int ra = find(c), rb = find(n);
-            if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+            const auto n = static_cast<std::size_t>((y + dy) * w + x + dx);
+            if (occupied[n]) sets.Unite(c, n);
           }
         }
       }
     }
-    int roots = 0;
-    for (std::size_t c = 0; c < parent.size(); ++c) roots += parent[c] == static_cast<int>(c);
-    if (roots == 1) {
-      out.push_back(std::move(plane));
-      continue;
-    }
-    std::unordered_map<int, std::vector<int>> regions;
-    for (std::size_t k = 0; k < plane.inliers.size(); ++k) {
-      regions[find(static_cast<int>(index(at[k])))].push_back(plane.inliers[k]);
+    // Regions in the order of their first cell, so the split is reproducible.
+    std::vector<int> region_of_root(occupied.size(), -1);
+    std::vector<std::vector<int>> regions;
+    for (std::size_t c = 0; c < occupied.size(); ++c) {
+      if (occupied[c] && sets.Find(c) == c) {
+        region_of_root[c] = static_cast<int>(regions.size());
+        regions.emplace_back();
+      }
     }
     if (regions.size() == 1) {
       out.push_back(std::move(plane));
       continue;
     }
-    for (auto& [root, inliers] : regions) {
+    for (std::size_t k = 0; k < plane.inliers.size(); ++k) {
+      regions[static_cast<std::size_t>(region_of_root[sets.Find(index(at[k]))])].push_back(plane.inliers[k]);
+    }
+    for (auto& inliers : regions) {
       if (static_cast<int>(inliers.size()) < o.min_inliers) continue;
       DetectedPlane region;
       region.inliers = std::move(inliers);
