@@ -22,16 +22,8 @@
 namespace percas::pcd_detail {
 namespace {
 
-struct Field {
-  std::string name;
-  int size = 0;
-  char type = 'F';
-  int count = 1;
-  std::size_t offset = 0;  // within a point record (binary) or field block (compressed)
-};
-
 struct Header {
-  std::vector<Field> fields;
+  std::vector<FieldLayout> fields;
   std::uint64_t width = 0, height = 0;
   std::string data;
   std::size_t data_offset = 0;  // first byte after the DATA line
@@ -81,7 +73,7 @@ std::optional<Header> ParseHeader(const std::string& path, std::ifstream& in) {
   }
   if (!counts.empty() && counts.size() != names.size()) return std::nullopt;
   for (std::size_t k = 0; k < names.size(); ++k) {
-    Field f;
+    FieldLayout f;
     f.name = names[k];
     if (sizes[k].size() != 1 || types[k].size() != 1) return std::nullopt;
     f.size = sizes[k][0] - '0';
@@ -96,44 +88,107 @@ std::optional<Header> ParseHeader(const std::string& path, std::ifstream& in) {
   return h;
 }
 
-double Decode(const std::uint8_t* p, const Field& f) {
+}  // namespace
+
+double DecodeField(const std::uint8_t* p, const FieldLayout& f) {
+  auto as = [p](auto value) {
+    std::memcpy(&value, p, sizeof value);
+    return static_cast<double>(value);
+  };
   switch (f.type) {
     case 'F':
-      if (f.size == 4) {
-        float v;
-        std::memcpy(&v, p, 4);
-        return v;
-      } else {
-        double v;
-        std::memcpy(&v, p, 8);
-        return v;
-      }
+      if (f.size == 4) return as(float{});
+      if (f.size == 8) return as(double{});
+      break;
     case 'U':
-      if (f.size == 1) return *p;
-      if (f.size == 2) {
-        std::uint16_t v;
-        std::memcpy(&v, p, 2);
-        return v;
-      } else {
-        std::uint32_t v;
-        std::memcpy(&v, p, 4);
-        return v;
-      }
+      if (f.size == 1) return as(std::uint8_t{});
+      if (f.size == 2) return as(std::uint16_t{});
+      if (f.size == 4) return as(std::uint32_t{});
+      break;
+    case 'I':
+      if (f.size == 1) return as(std::int8_t{});
+      if (f.size == 2) return as(std::int16_t{});
+      if (f.size == 4) return as(std::int32_t{});
+      break;
     default:
-      if (f.size == 1) return static_cast<std::int8_t>(*p);
-      if (f.size == 2) {
-        std::int16_t v;
-        std::memcpy(&v, p, 2);
-        return v;
-      } else {
-        std::int32_t v;
-        std::memcpy(&v, p, 4);
-        return v;
-      }
+      break;
   }
+  return std::numeric_limits<double>::quiet_NaN();
 }
 
-}  // namespace
+PointCloud CloudFromRecords(int width, int height, const std::uint8_t* data, std::size_t point_step,
+                            const std::vector<FieldLayout>& fields) {
+  auto find = [&](const char* name) -> const FieldLayout* {
+    for (const auto& f : fields) {
+      if (f.name == name) return &f;
+    }
+    return nullptr;
+  };
+  const FieldLayout* fx = find("x");
+  const FieldLayout* fy = find("y");
+  const FieldLayout* fz = find("z");
+  PointCloud cloud(width, height);
+  const std::size_t n = cloud.size();
+  auto at = [&](std::size_t i, const FieldLayout& f) { return data + i * point_step + f.offset; };
+  auto& positions = cloud.positions();
+  const bool float_xyz = fx->type == 'F' && fx->size == 4 && fy->type == 'F' && fy->size == 4 && fz->type == 'F' &&
+                         fz->size == 4;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (float_xyz) {  // the same values as through DecodeField, without the detour through double
+      float v[3];
+      std::memcpy(&v[0], at(i, *fx), 4);
+      std::memcpy(&v[1], at(i, *fy), 4);
+      std::memcpy(&v[2], at(i, *fz), 4);
+      positions[i] = Eigen::Vector3f(v[0], v[1], v[2]);
+    } else {
+      positions[i] = Eigen::Vector3f(static_cast<float>(DecodeField(at(i, *fx), *fx)),
+                                     static_cast<float>(DecodeField(at(i, *fy), *fy)),
+                                     static_cast<float>(DecodeField(at(i, *fz), *fz)));
+    }
+  }
+  std::vector<std::string> used{"x", "y", "z"};
+  const FieldLayout* frgb = find("rgb");
+  if (!frgb) frgb = find("rgba");
+  if (frgb && frgb->size == 4 && (frgb->type == 'F' || frgb->type == 'U' || frgb->type == 'I')) {
+    used.push_back(frgb->name);
+    auto& colors = cloud.EnableColors();
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint32_t packed;  // PCL packs 0xAARRGGBB, also when the field is declared float
+      std::memcpy(&packed, at(i, *frgb), 4);
+      colors[i] = Rgb{static_cast<std::uint8_t>((packed >> 16) & 0xff), static_cast<std::uint8_t>((packed >> 8) & 0xff),
+                      static_cast<std::uint8_t>(packed & 0xff)};
+    }
+  }
+  const FieldLayout* nx = find("normal_x");
+  const FieldLayout* ny = find("normal_y");
+  const FieldLayout* nz = find("normal_z");
+  if (nx && ny && nz) {
+    used.insert(used.end(), {"normal_x", "normal_y", "normal_z"});
+    auto& normals = cloud.EnableNormals();
+    for (std::size_t i = 0; i < n; ++i) {
+      normals[i] = Eigen::Vector3f(static_cast<float>(DecodeField(at(i, *nx), *nx)),
+                                   static_cast<float>(DecodeField(at(i, *ny), *ny)),
+                                   static_cast<float>(DecodeField(at(i, *nz), *nz)));
+    }
+  }
+  if (const FieldLayout* fl = find("label")) {
+    used.push_back("label");
+    auto& labels = cloud.EnableLabels();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v = DecodeField(at(i, *fl), *fl);
+      labels[i] = v >= 0 && std::isfinite(v) ? static_cast<std::uint32_t>(v) : 0u;
+    }
+  }
+  for (const auto& f : fields) {
+    if (std::find(used.begin(), used.end(), f.name) != used.end() || f.name.empty() || f.name[0] == '_' ||
+        f.count != 1) {
+      continue;
+    }
+    auto& values = cloud.Attribute(f.name);
+    for (std::size_t i = 0; i < n; ++i) values[i] = static_cast<float>(DecodeField(at(i, f), f));
+  }
+  return cloud;
+}
 
 bool LzfDecompress(const std::uint8_t* in, std::size_t in_size, std::uint8_t* out, std::size_t out_size) {
   const std::uint8_t* ip = in;
@@ -171,19 +226,14 @@ std::optional<PointCloud> ReadPcdDirect(const std::string& path, std::uintmax_t 
   auto header = ParseHeader(path, in);
   if (!header || (header->data != "binary" && header->data != "binary_compressed")) return std::nullopt;
   Header& h = *header;
-  const Field* fx = nullptr;
-  const Field* fy = nullptr;
-  const Field* fz = nullptr;
   for (auto& f : h.fields) {
     f.offset = h.point_step;
     h.point_step += static_cast<std::size_t>(f.size);
   }
-  for (const auto& f : h.fields) {
-    if (f.name == "x") fx = &f;
-    if (f.name == "y") fy = &f;
-    if (f.name == "z") fz = &f;
-  }
-  if (!fx || !fy || !fz) return std::nullopt;  // PCL's path names the missing fields
+  auto has = [&](const char* name) {
+    return std::any_of(h.fields.begin(), h.fields.end(), [&](const FieldLayout& f) { return f.name == name; });
+  };
+  if (!has("x") || !has("y") || !has("z")) return std::nullopt;  // PCL's path names the missing fields
   const std::uint64_t points = h.width * h.height;
   // The largest cloud a frame can be: keeps a hostile header from asking
   // for terabytes before the size check below could see it.
@@ -225,75 +275,7 @@ std::optional<PointCloud> ReadPcdDirect(const std::string& path, std::uintmax_t 
     }
   }
 
-  const auto width = static_cast<int>(h.width), height = static_cast<int>(h.height);
-  PointCloud cloud(width, height);
-  const std::size_t n = cloud.size();
-  auto at = [&](std::size_t i, const Field& f) { return raw.data() + i * h.point_step + f.offset; };
-  auto& positions = cloud.positions();
-  const bool float_xyz = fx->type == 'F' && fx->size == 4 && fy->type == 'F' && fy->size == 4 && fz->type == 'F' &&
-                         fz->size == 4;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (float_xyz) {
-      float v[3];
-      std::memcpy(&v[0], at(i, *fx), 4);
-      std::memcpy(&v[1], at(i, *fy), 4);
-      std::memcpy(&v[2], at(i, *fz), 4);
-      positions[i] = Eigen::Vector3f(v[0], v[1], v[2]);
-    } else {
-      positions[i] = Eigen::Vector3f(static_cast<float>(Decode(at(i, *fx), *fx)), static_cast<float>(Decode(at(i, *fy), *fy)),
-                                     static_cast<float>(Decode(at(i, *fz), *fz)));
-    }
-  }
-  // The same fields, in the same way, as the PCL path: rgb (or rgba) packed
-  // 0xAARRGGBB in 4 bytes, normals, label, the rest as float attributes.
-  std::vector<std::string> used{"x", "y", "z"};
-  const Field* frgb = nullptr;
-  for (const char* name : {"rgb", "rgba"}) {
-    for (const auto& f : h.fields) {
-      if (!frgb && f.name == name) frgb = &f;
-    }
-  }
-  if (frgb && frgb->size == 4) {
-    used.push_back(frgb->name);
-    auto& colors = cloud.EnableColors();
-    for (std::size_t i = 0; i < n; ++i) {
-      std::uint32_t packed;
-      std::memcpy(&packed, at(i, *frgb), 4);
-      colors[i] = Rgb{static_cast<std::uint8_t>((packed >> 16) & 0xff), static_cast<std::uint8_t>((packed >> 8) & 0xff),
-                      static_cast<std::uint8_t>(packed & 0xff)};
-    }
-  }
-  auto find = [&](const char* name) -> const Field* {
-    for (const auto& f : h.fields) {
-      if (f.name == name) return &f;
-    }
-    return nullptr;
-  };
-  const Field* nx = find("normal_x");
-  const Field* ny = find("normal_y");
-  const Field* nz = find("normal_z");
-  if (nx && ny && nz) {
-    used.insert(used.end(), {"normal_x", "normal_y", "normal_z"});
-    auto& normals = cloud.EnableNormals();
-    for (std::size_t i = 0; i < n; ++i) {
-      normals[i] = Eigen::Vector3f(static_cast<float>(Decode(at(i, *nx), *nx)), static_cast<float>(Decode(at(i, *ny), *ny)),
-                                   static_cast<float>(Decode(at(i, *nz), *nz)));
-    }
-  }
-  if (const Field* fl = find("label")) {
-    used.push_back("label");
-    auto& labels = cloud.EnableLabels();
-    for (std::size_t i = 0; i < n; ++i) {
-      const double v = Decode(at(i, *fl), *fl);
-      labels[i] = v >= 0 && std::isfinite(v) ? static_cast<std::uint32_t>(v) : 0u;
-    }
-  }
-  for (const auto& f : h.fields) {
-    if (std::find(used.begin(), used.end(), f.name) != used.end() || f.name.empty() || f.name[0] == '_') continue;
-    auto& values = cloud.Attribute(f.name);
-    for (std::size_t i = 0; i < n; ++i) values[i] = static_cast<float>(Decode(at(i, f), f));
-  }
-  return cloud;
+  return CloudFromRecords(static_cast<int>(h.width), static_cast<int>(h.height), raw.data(), h.point_step, h.fields);
 }
 
 }  // namespace percas::pcd_detail

@@ -3,10 +3,32 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "percas/cas/point_cloud.h"
 
 namespace percas::pcd_detail {
+
+// One PCD field as both readers see it: type 'F', 'U' or 'I' (anything
+// else decodes as NaN), size in bytes, count, and its offset within a
+// point's record.
+struct FieldLayout {
+  std::string name;
+  int size = 0;
+  char type = 'F';
+  int count = 1;
+  std::size_t offset = 0;
+};
+
+// One field value of any PCD type, as double (NaN for an unknown type).
+double DecodeField(const std::uint8_t* p, const FieldLayout& field);
+
+// The cloud from point-major records (PCL's reader and the direct reader
+// both end here): x y z (which must be among the fields), rgb or rgba
+// packed 0xAARRGGBB in 4 bytes, normal_x/y/z, label, every other field of
+// count 1 (not starting with '_') as a float attribute.
+PointCloud CloudFromRecords(int width, int height, const std::uint8_t* data, std::size_t point_step,
+                            const std::vector<FieldLayout>& fields);
 
 // Reads binary and binary_compressed PCD files whose fields all have count
 // 1 (what sensors and PCL's writers produce), giving the same cloud as the

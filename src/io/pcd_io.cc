@@ -9,8 +9,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <limits>
-#include <set>
 
 #include "pcd_direct_reader.h"
 #include "percas/error.h"
@@ -25,46 +23,42 @@ const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& cloud, const std:
   return nullptr;
 }
 
-// Reads one numeric field value of any PCD type as double.
-double ReadAsDouble(const std::uint8_t* p, std::uint8_t datatype) {
-  switch (datatype) {
-    case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
-    case pcl::PCLPointField::UINT8: { std::uint8_t v; std::memcpy(&v, p, 1); return v; }
-    case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
-    default: return std::numeric_limits<double>::quiet_NaN();
+// PCL's field description in the form the shared decoder takes.
+pcd_detail::FieldLayout LayoutOf(const pcl::PCLPointField& f) {
+  pcd_detail::FieldLayout layout;
+  layout.name = f.name;
+  layout.count = static_cast<int>(f.count);
+  layout.offset = f.offset;
+  switch (f.datatype) {
+    case pcl::PCLPointField::INT8: layout.type = 'I', layout.size = 1; break;
+    case pcl::PCLPointField::UINT8: layout.type = 'U', layout.size = 1; break;
+    case pcl::PCLPointField::INT16: layout.type = 'I', layout.size = 2; break;
+    case pcl::PCLPointField::UINT16: layout.type = 'U', layout.size = 2; break;
+    case pcl::PCLPointField::INT32: layout.type = 'I', layout.size = 4; break;
+    case pcl::PCLPointField::UINT32: layout.type = 'U', layout.size = 4; break;
+    case pcl::PCLPointField::FLOAT32: layout.type = 'F', layout.size = 4; break;
+    case pcl::PCLPointField::FLOAT64: layout.type = 'F', layout.size = 8; break;
+    default: layout.type = '?', layout.size = 0; break;  // decodes as NaN
   }
+  return layout;
+}
+
+// The file's size, or IoError when it is missing or empty.
+std::uintmax_t SizeOfPcdFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw IoError(path + ": no such PCD file");
+  }
+  const auto file_size = std::filesystem::file_size(path, ec);
+  if (file_size == 0) throw IoError(path + ": the file is empty");
+  return file_size;
 }
 
 std::uintmax_t ExpectedBinaryBytes(const pcl::PCLPointCloud2& header) {
   return static_cast<std::uintmax_t>(header.point_step) * header.width * header.height;
 }
 
-}  // namespace
-
-PointCloud ReadPcd(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw IoError(path + ": no such PCD file");
-  }
-  const auto file_size = std::filesystem::file_size(path, ec);
-  if (file_size == 0) throw IoError(path + ": the file is empty");
-  if (auto direct = pcd_detail::ReadPcdDirect(path, file_size)) return std::move(*direct);
-  return ReadPcdWithPcl(path);
-}
-
-PointCloud ReadPcdWithPcl(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw IoError(path + ": no such PCD file");
-  }
-  const auto file_size = std::filesystem::file_size(path, ec);
-  if (file_size == 0) throw IoError(path + ": the file is empty");
-
+PointCloud ReadWithPcl(const std::string& path, std::uintmax_t file_size) {
   pcl::PCDReader reader;
   pcl::PCLPointCloud2 header;
   Eigen::Vector4f origin;
@@ -112,75 +106,24 @@ PointCloud ReadPcdWithPcl(const std::string& path) {
                   " point data cannot be read (truncated or corrupt; PCL's reader gave up)");
   }
 
-  const auto* fx = FindField(blob, "x");
-  const auto* fy = FindField(blob, "y");
-  const auto* fz = FindField(blob, "z");
-  if (!fx || !fy || !fz) throw IoError(path + ": the cloud has no x, y, z fields");
-
-  const int width = static_cast<int>(blob.width);
-  const int height = static_cast<int>(blob.height);
-  PointCloud cloud(width, height);
-  const std::size_t n = cloud.size();
-  const std::uint8_t* data = blob.data.data();
-  auto at = [&](std::size_t i, const pcl::PCLPointField* f) {
-    return data + i * blob.point_step + f->offset;
-  };
-
-  auto& positions = cloud.positions();
-  for (std::size_t i = 0; i < n; ++i) {
-    positions[i] = Eigen::Vector3f(static_cast<float>(ReadAsDouble(at(i, fx), fx->datatype)),
-                                   static_cast<float>(ReadAsDouble(at(i, fy), fy->datatype)),
-                                   static_cast<float>(ReadAsDouble(at(i, fz), fz->datatype)));
+  if (!FindField(blob, "x") || !FindField(blob, "y") || !FindField(blob, "z")) {
+    throw IoError(path + ": the cloud has no x, y, z fields");
   }
-
-  std::set<std::string> used{"x", "y", "z"};
-  const auto* frgb = FindField(blob, "rgb");
-  if (!frgb) frgb = FindField(blob, "rgba");
-  if (frgb && (frgb->datatype == pcl::PCLPointField::FLOAT32 ||
-               frgb->datatype == pcl::PCLPointField::UINT32 ||
-               frgb->datatype == pcl::PCLPointField::INT32)) {
-    used.insert(frgb->name);
-    auto& colors = cloud.EnableColors();
-    for (std::size_t i = 0; i < n; ++i) {
-      std::uint32_t packed;  // PCL packs 0xAARRGGBB, also when the field is declared float
-      std::memcpy(&packed, at(i, frgb), 4);
-      colors[i] = Rgb{static_cast<std::uint8_t>((packed >> 16) & 0xff),
-                      static_cast<std::uint8_t>((packed >> 8) & 0xff),
-                      static_cast<std::uint8_t>(packed & 0xff)};
-    }
-  }
-
-  const auto* nx = FindField(blob, "normal_x");
-  const auto* ny = FindField(blob, "normal_y");
-  const auto* nz = FindField(blob, "normal_z");
-  if (nx && ny && nz) {
-    used.insert({"normal_x", "normal_y", "normal_z"});
-    auto& normals = cloud.EnableNormals();
-    for (std::size_t i = 0; i < n; ++i) {
-      normals[i] = Eigen::Vector3f(static_cast<float>(ReadAsDouble(at(i, nx), nx->datatype)),
-                                   static_cast<float>(ReadAsDouble(at(i, ny), ny->datatype)),
-                                   static_cast<float>(ReadAsDouble(at(i, nz), nz->datatype)));
-    }
-  }
-
-  if (const auto* fl = FindField(blob, "label")) {
-    used.insert("label");
-    auto& labels = cloud.EnableLabels();
-    for (std::size_t i = 0; i < n; ++i) {
-      const double v = ReadAsDouble(at(i, fl), fl->datatype);
-      labels[i] = v >= 0 && std::isfinite(v) ? static_cast<std::uint32_t>(v) : 0u;
-    }
-  }
-
-  for (const auto& f : blob.fields) {
-    if (used.count(f.name) || f.name.empty() || f.name[0] == '_' || f.count != 1) continue;
-    auto& values = cloud.Attribute(f.name);
-    for (std::size_t i = 0; i < n; ++i) {
-      values[i] = static_cast<float>(ReadAsDouble(at(i, &f), f.datatype));
-    }
-  }
-  return cloud;
+  std::vector<pcd_detail::FieldLayout> fields;
+  for (const auto& f : blob.fields) fields.push_back(LayoutOf(f));
+  return pcd_detail::CloudFromRecords(static_cast<int>(blob.width), static_cast<int>(blob.height), blob.data.data(),
+                                      blob.point_step, fields);
 }
+
+}  // namespace
+
+PointCloud ReadPcd(const std::string& path) {
+  const auto file_size = SizeOfPcdFile(path);
+  if (auto direct = pcd_detail::ReadPcdDirect(path, file_size)) return std::move(*direct);
+  return ReadWithPcl(path, file_size);
+}
+
+PointCloud ReadPcdWithPcl(const std::string& path) { return ReadWithPcl(path, SizeOfPcdFile(path)); }
 
 void WritePcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding) {
   pcl::PCLPointCloud2 blob;
