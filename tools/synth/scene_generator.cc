@@ -262,7 +262,25 @@ bool PlaceObject(Random& rng, const SceneSpec& spec, const Eigen::Vector2d& half
   }
   return false;
 }
+// A camera position beyond a random side of the table: along a random
+// direction from its centre, between min_margin and max_margin past its
+// edge, 45-75 cm above it. Draws yaw, margin, height in that order.
+struct TableView {
+  Eigen::Vector2d direction;
+  Eigen::Vector3d eye;
+};
+TableView EyeBeyondTable(Random& rng, const TableSpec& table, double min_margin, double max_margin) {
+  const double yaw = rng.Uniform(0, 2 * kPi);
+  const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
+  const double to_edge = std::min(table.size.x() / 2 / std::max(std::abs(dir.x()), 1e-6),
+                                  table.size.y() / 2 / std::max(std::abs(dir.y()), 1e-6));
+  const double distance = to_edge + rng.Uniform(min_margin, max_margin);
+  const Eigen::Vector3d eye(table.center.x() + distance * dir.x(), table.center.y() + distance * dir.y(),
+                            table.height + rng.Uniform(0.45, 0.75));
+  return {dir, eye};
+}
 }  // namespace
+
 
 CameraIntrinsics KinectIntrinsics(int width, int height) {
   CameraIntrinsics k;
@@ -309,13 +327,7 @@ SceneSpec RandomScene(std::uint64_t seed, const GeneratorOptions& options) {
   }
 
   // The camera stands beyond a random side of the table, looking down at it.
-  const double yaw = rng.Uniform(0, 2 * kPi);
-  const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
-  const double to_edge = std::min(spec.table.size.x() / 2 / std::max(std::abs(dir.x()), 1e-6),
-                                  spec.table.size.y() / 2 / std::max(std::abs(dir.y()), 1e-6));
-  const double distance = to_edge + rng.Uniform(0.25, 0.55);
-  const Eigen::Vector3d eye(spec.table.center.x() + distance * dir.x(), spec.table.center.y() + distance * dir.y(),
-                            spec.table.height + rng.Uniform(0.45, 0.75));
+  const auto [dir, eye] = EyeBeyondTable(rng, spec.table, 0.25, 0.55);
   const Eigen::Vector3d target(spec.table.center.x() + rng.Uniform(-0.1, 0.1) + 0.2 * dir.x(),
                                spec.table.center.y() + rng.Uniform(-0.1, 0.1) + 0.2 * dir.y(), spec.table.height);
   spec.camera_to_world = LookAt(eye, target);
@@ -390,13 +402,7 @@ SceneSpec RandomClutterScene(std::uint64_t seed, const ClutterSceneOptions& opti
       spec.objects.push_back(*o);
     }
   }
-  const double yaw = rng.Uniform(0, 2 * kPi);
-  const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
-  const double to_edge = std::min(spec.table.size.x() / 2 / std::max(std::abs(dir.x()), 1e-6),
-                                  spec.table.size.y() / 2 / std::max(std::abs(dir.y()), 1e-6));
-  const double distance = to_edge + rng.Uniform(0.2, 0.45);
-  const Eigen::Vector3d eye(spec.table.center.x() + distance * dir.x(), spec.table.center.y() + distance * dir.y(),
-                            spec.table.height + rng.Uniform(0.45, 0.75));
+  const Eigen::Vector3d eye = EyeBeyondTable(rng, spec.table, 0.2, 0.45).eye;
   spec.camera_to_world = LookAt(eye, Eigen::Vector3d(spec.table.center.x(), spec.table.center.y(), spec.table.height));
   return spec;
 }
