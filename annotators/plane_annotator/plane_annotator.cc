@@ -53,7 +53,9 @@ class PlaneAnnotator final : public Annotator {
     options.floor_max_height = floor_max_height_;
     options.decimation = static_cast<int>(decimation_);
     auto planes = DetectPlanes(cas.RequireCloud(), cas.camera_to_world(), options);
-    if (cas.camera_to_world() && !PoseIsGravityAligned(planes, *cas.camera_to_world(), options)) {
+    // The same decision DetectPlanes made on these planes.
+    const bool roles_from_pose = cas.camera_to_world() && PoseIsGravityAligned(planes, *cas.camera_to_world(), options);
+    if (cas.camera_to_world() && !roles_from_pose) {
       const Eigen::Vector3d up = cas.camera_to_world()->linear() * planes.front().coefficients.head<3>().cast<double>();
       char text[200];
       std::snprintf(text, sizeof text,
@@ -67,7 +69,7 @@ class PlaneAnnotator final : public Annotator {
       std::snprintf(text, sizeof text, "no support plane among %zu planes of at least %lld points", planes.size(),
                     static_cast<long long>(min_inliers_));
       std::string message = text;
-      if (!planes.empty() && cas.camera_to_world() && PoseIsGravityAligned(planes, *cas.camera_to_world(), options)) {
+      if (!planes.empty() && roles_from_pose) {
         std::snprintf(text, sizeof text,
                       " (with the camera pose, supports are level planes %.2f-%.2f m high in the world frame)",
                       min_support_height_, max_support_height_);
