@@ -14,6 +14,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <vector>
 
@@ -30,47 +31,59 @@ struct Header {
   std::size_t point_step = 0;
 };
 
-std::vector<std::string> Words(const std::string& line) {
-  std::istringstream in(line);
-  std::vector<std::string> words;
-  for (std::string w; in >> w;) words.push_back(w);
-  return words;
-}
+// The header's lines up to DATA, by keyword (the last of a repeated
+// keyword counts), and where the data starts; nullopt when there is no
+// DATA line within the first 64 kB.
+struct HeaderLines {
+  std::map<std::string, std::vector<std::string>> values;
+  std::size_t data_offset = 0;  // first byte after the DATA line
+};
 
-// The header, or nullopt when it is not one this reader takes.
-std::optional<Header> ParseHeader(const std::string& path, std::ifstream& in) {
-  Header h;
-  std::vector<std::string> names, sizes, types, counts;
+std::optional<HeaderLines> ReadHeaderLines(std::istream& in) {
+  HeaderLines h;
   std::string line;
   std::size_t consumed = 0;
   while (std::getline(in, line)) {
     consumed += line.size() + 1;
     if (consumed > 64 * 1024) return std::nullopt;  // not a header we know
-    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
-    const auto words = Words(line);
-    if (words.empty()) continue;
-    const std::string& key = words[0];
-    const std::vector<std::string> values(words.begin() + 1, words.end());
-    try {
-      if (key == "FIELDS" || key == "COLUMNS") names = values;
-      else if (key == "SIZE") sizes = values;
-      else if (key == "TYPE") types = values;
-      else if (key == "COUNT") counts = values;
-      else if (key == "WIDTH" && values.size() == 1) h.width = std::stoull(values[0]);
-      else if (key == "HEIGHT" && values.size() == 1) h.height = std::stoull(values[0]);
-      else if (key == "DATA" && values.size() == 1) {
-        h.data = values[0];
-        h.data_offset = consumed;
-        break;
-      }
-    } catch (const std::exception&) {
-      return std::nullopt;  // PCL's reader names what is wrong
+    std::istringstream words(line);
+    std::string key;
+    if (!(words >> key)) continue;
+    std::vector<std::string> values;
+    for (std::string w; words >> w;) values.push_back(w);
+    h.values[key] = std::move(values);
+    if (key == "DATA") {
+      h.data_offset = consumed;
+      return h;
     }
   }
-  if (h.data.empty() || names.empty() || sizes.size() != names.size() || types.size() != names.size()) {
-    return std::nullopt;
+  return std::nullopt;
+}
+
+// The header, or nullopt when it is not one this reader takes.
+std::optional<Header> ParseHeader(std::istream& in) {
+  const auto lines = ReadHeaderLines(in);
+  if (!lines) return std::nullopt;
+  auto get = [&](const char* key) {
+    const auto it = lines->values.find(key);
+    return it == lines->values.end() ? std::vector<std::string>{} : it->second;
+  };
+  Header h;
+  std::vector<std::string> names = get("FIELDS");
+  if (names.empty()) names = get("COLUMNS");
+  const auto sizes = get("SIZE"), types = get("TYPE"), counts = get("COUNT"), data = get("DATA");
+  const auto width = get("WIDTH"), height = get("HEIGHT");
+  try {
+    if (width.size() == 1) h.width = std::stoull(width[0]);
+    if (height.size() == 1) h.height = std::stoull(height[0]);
+  } catch (const std::exception&) {
+    return std::nullopt;  // PCL's reader names what is wrong
   }
+  if (data.size() != 1) return std::nullopt;
+  h.data = data[0];
+  h.data_offset = lines->data_offset;
+  if (names.empty() || sizes.size() != names.size() || types.size() != names.size()) return std::nullopt;
   if (!counts.empty() && counts.size() != names.size()) return std::nullopt;
   for (std::size_t k = 0; k < names.size(); ++k) {
     FieldLayout f;
@@ -84,7 +97,6 @@ std::optional<Header> ParseHeader(const std::string& path, std::ifstream& in) {
     if (!known || f.count != 1) return std::nullopt;
     h.fields.push_back(f);
   }
-  static_cast<void>(path);
   return h;
 }
 
@@ -223,7 +235,7 @@ bool LzfDecompress(const std::uint8_t* in, std::size_t in_size, std::uint8_t* ou
 std::optional<PointCloud> ReadPcdDirect(const std::string& path, std::uintmax_t file_size) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open the PCD file");
-  auto header = ParseHeader(path, in);
+  auto header = ParseHeader(in);
   if (!header || (header->data != "binary" && header->data != "binary_compressed")) return std::nullopt;
   Header& h = *header;
   for (auto& f : h.fields) {
@@ -284,31 +296,25 @@ namespace percas {
 
 std::optional<Eigen::Isometry3d> ReadPcdViewpoint(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  std::string line;
-  std::size_t consumed = 0;
-  while (in && std::getline(in, line) && consumed < 64 * 1024) {
-    consumed += line.size() + 1;
-    const auto words = pcd_detail::Words(line);
-    if (words.empty()) continue;
-    if (words[0] == "DATA") break;
-    if (words[0] != "VIEWPOINT" || words.size() != 8) continue;
-    double v[7];
-    try {
-      for (int k = 0; k < 7; ++k) v[k] = std::stod(words[static_cast<std::size_t>(k) + 1]);
-    } catch (const std::exception&) {
-      return std::nullopt;
-    }
-    Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
-    if (!(q.norm() > 1e-9) || !std::isfinite(q.norm()) || !Eigen::Vector3d(v[0], v[1], v[2]).allFinite()) {
-      return std::nullopt;
-    }
-    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-    pose.linear() = q.normalized().toRotationMatrix();
-    pose.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-    if (pose.isApprox(Eigen::Isometry3d::Identity(), 1e-9)) return std::nullopt;
-    return pose;
+  const auto lines = pcd_detail::ReadHeaderLines(in);
+  if (!lines) return std::nullopt;
+  const auto it = lines->values.find("VIEWPOINT");
+  if (it == lines->values.end() || it->second.size() != 7) return std::nullopt;
+  double v[7];
+  try {
+    for (std::size_t k = 0; k < 7; ++k) v[k] = std::stod(it->second[k]);
+  } catch (const std::exception&) {
+    return std::nullopt;
   }
-  return std::nullopt;
+  const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+  if (!(q.norm() > 1e-9) || !std::isfinite(q.norm()) || !Eigen::Vector3d(v[0], v[1], v[2]).allFinite()) {
+    return std::nullopt;
+  }
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = q.normalized().toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  if (pose.isApprox(Eigen::Isometry3d::Identity(), 1e-9)) return std::nullopt;
+  return pose;
 }
 
 }  // namespace percas
