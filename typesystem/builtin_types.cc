@@ -2,6 +2,8 @@
 
 #include "percas/registry.h"
 #include "percas/typesystem/color_labels.h"
+#include "percas/typesystem/color_regions.h"
+#include "percas/typesystem/color_segmentation.h"
 #include "percas/typesystem/footprint.h"
 #include "percas/typesystem/global_descriptor.h"
 #include "percas/typesystem/image_features.h"
@@ -32,6 +34,8 @@ void RegisterBuiltinTypes(Registry& registry) {
   registry.AddType(MakeTypeInfo<SemanticLocation>(origin));
   registry.AddType(MakeTypeInfo<ObjectBelief>(origin));
   registry.AddType(MakeTypeInfo<ModelRecognition>(origin));
+  registry.AddType(MakeTypeInfo<ColorRegions>(origin));
+  registry.AddType(MakeTypeInfo<ColorSegmentation>(origin));
 }
 
 }  // namespace percas

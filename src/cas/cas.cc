@@ -16,6 +16,7 @@ bool Cas::HasView(View view) const noexcept {
     case View::kIntrinsics: return intrinsics_.has_value();
     case View::kCameraPose: return camera_to_world_.has_value();
     case View::kHypotheses: return !hypotheses_.empty();
+    case View::kColorLabels: return cloud_ && cloud_->FindAttribute(kColorLabelAttribute) != nullptr;
   }
   return false;
 }

@@ -62,7 +62,17 @@ struct ModelArguments {
   double spacing = 0.004;
 };
 
+struct ColorModelArguments {
+  std::vector<std::string> frames;  // .pcd clouds or colour images
+  std::string masks;                // directory of <stem>.png 16-bit masks (PCDs may use their label field)
+  std::string labels;               // mask value → label name YAML
+  std::string output;
+  std::string base = "default";     // default: learned labels replace or extend the built-in ones; none
+  int min_samples = 50;
+};
+
 int Run(const Registry& registry, const RunArguments& args);
+int ColorModelLearn(const ColorModelArguments& args);
 int Model(const ModelArguments& args);
 int Synth(const SynthArguments& args);
 int Memory(const Registry& registry, const MemoryArguments& args);

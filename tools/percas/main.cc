@@ -129,6 +129,28 @@ int main(int argc, char** argv) {
   auto* model_ls = model_cmd->add_subcommand("ls", "list the models of a library: LIBRARY");
   model_ls->add_option("library", model.library, "model library file")->required()->check(CLI::ExistingFile);
 
+  ColorModelArguments colormodel;
+  auto* colormodel_cmd = app.add_subcommand("colormodel", "Colour models of GraphCutColorSegmentation");
+  colormodel_cmd->require_subcommand(1);
+  auto* colormodel_learn = colormodel_cmd->add_subcommand(
+      "learn", "fit label Gaussians from labelled pixels: FRAMES... --masks DIR --labels labels.yaml -o model.yaml");
+  colormodel_learn->add_option("frames", colormodel.frames, "coloured .pcd clouds or colour images")
+      ->required()
+      ->check(CLI::ExistingFile);
+  colormodel_learn->add_option("--masks", colormodel.masks,
+                               "directory of 16-bit <stem>.png masks (without it, a PCD's label field is used)");
+  colormodel_learn->add_option("--labels", colormodel.labels, "YAML mapping mask values to label names ('101: red')")
+      ->required()
+      ->check(CLI::ExistingFile);
+  colormodel_learn->add_option("-o,--output", colormodel.output, "colour model YAML to write")->required();
+  colormodel_learn->add_option("--base", colormodel.base,
+                               "default: learned labels replace or extend the built-in ones; none: only learned labels")
+      ->check(CLI::IsMember({"default", "none"}))
+      ->capture_default_str();
+  colormodel_learn->add_option("--min-samples", colormodel.min_samples, "fewest pixels a label is learned from")
+      ->check(CLI::Range(3, 100000000))
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -139,6 +161,14 @@ int main(int argc, char** argv) {
     try {
       model.action = *model_add ? "add" : "ls";
       return Model(model);
+    } catch (const std::exception& e) {
+      std::cerr << "percas: " << e.what() << "\n";
+      return kExitFailure;
+    }
+  }
+  if (*colormodel_cmd) {
+    try {
+      return ColorModelLearn(colormodel);
     } catch (const std::exception& e) {
       std::cerr << "percas: " << e.what() << "\n";
       return kExitFailure;

@@ -19,9 +19,15 @@ enum class View {
   kIntrinsics,  // camera intrinsics
   kCameraPose,  // camera-to-world transform
   kHypotheses,  // object hypotheses
+  // Per-point colour label: the cloud attribute "color_label" holds an index
+  // into the frame's percas.ColorSegmentation labels, NaN where unlabelled.
+  kColorLabels,
 };
 PERCAS_ENUM_NAMES(View, "color", "depth", "cloud", "normals", "labels", "intrinsics", "camera_pose",
-                  "hypotheses")
+                  "hypotheses", "color_labels")
+
+// Name of the cloud attribute behind View::kColorLabels.
+inline constexpr const char* kColorLabelAttribute = "color_label";
 
 std::optional<View> ParseView(std::string_view name) noexcept;
 

@@ -1,0 +1,6 @@
+percas_annotator(graph_cut_color_segmentation
+  ALGORITHM graph_cut_color color_model.cc multi_label_graph_cut.cc color_graph.cc color_split.cc
+  ADAPTER graph_cut_color_segmentation.cc
+  LINKS percas_annotator_common color_naming yaml-cpp opencv_core TBB::tbb
+  TEST_LIBRARIES percas_synth
+  TEST_PLUGINS normal_estimator plane_annotator cluster_extractor)

@@ -1,0 +1,167 @@
+#include "color_graph.h"
+
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+#include "color_naming.h"
+
+namespace percas::annotators {
+
+ColorDataTerm::ColorDataTerm(const ColorModel& model) {
+  for (const auto& l : model.labels) {
+    const Eigen::Matrix3d inv = l.covariance.inverse();
+    Label out;
+    out.mean_h = static_cast<float>(l.mean[0]);
+    out.mean_s = static_cast<float>(l.mean[1]);
+    out.mean_v = static_cast<float>(l.mean[2]);
+    const double entries[6] = {inv(0, 0), inv(0, 1), inv(0, 2), inv(1, 1), inv(1, 2), inv(2, 2)};
+    for (int i = 0; i < 6; ++i) out.inv[i] = static_cast<float>(entries[i]);
+    out.log_norm = static_cast<float>(0.5 * std::log(l.covariance.determinant()));
+    labels_.push_back(out);
+  }
+}
+
+void ColorDataTerm::Costs(float hue, float sat, float val, float* cost) const noexcept {
+  for (std::size_t l = 0; l < labels_.size(); ++l) {
+    const Label& m = labels_[l];
+    float dh = std::fmod(hue - m.mean_h + 540.f, 360.f) - 180.f;  // shortest signed angle
+    const float ds = sat - m.mean_s, dv = val - m.mean_v;
+    const float* i = m.inv;
+    const float q = i[0] * dh * dh + i[3] * ds * ds + i[5] * dv * dv +
+                    2.f * (i[1] * dh * ds + i[2] * dh * dv + i[4] * ds * dv);
+    cost[l] = 0.5f * q + m.log_norm;
+  }
+}
+
+namespace {
+
+float ColorDistance2(const Rgb& a, const Rgb& b) {
+  const float dr = float(a[0]) - float(b[0]), dg = float(a[1]) - float(b[1]), db = float(a[2]) - float(b[2]);
+  return dr * dr + dg * dg + db * db;
+}
+
+struct RawEdge {
+  int a, b;
+  float geometric;  // 1 or 1/√2 for diagonal pixels
+};
+
+std::vector<RawEdge> OrganizedEdges(const PointCloud& cloud, const std::vector<int>& points,
+                                    const std::vector<int>& node_of, int neighborhood) {
+  std::vector<RawEdge> edges;
+  edges.reserve(points.size() * (neighborhood == 8 ? 4 : 2));
+  const int w = cloud.width(), h = cloud.height();
+  constexpr float kDiagonal = 0.70710678f;
+  for (std::size_t n = 0; n < points.size(); ++n) {
+    const int i = points[n];
+    const int u = i % w, v = i / w;
+    const int a = static_cast<int>(n);
+    auto link = [&](int du, int dv, float g) {
+      const int uu = u + du, vv = v + dv;
+      if (uu < 0 || uu >= w || vv >= h) return;
+      const int m = node_of[static_cast<std::size_t>(vv * w + uu)];
+      if (m >= 0) edges.push_back({a, m, g});
+    };
+    link(1, 0, 1.f);
+    link(0, 1, 1.f);
+    if (neighborhood == 8) {
+      link(1, 1, kDiagonal);
+      link(-1, 1, kDiagonal);
+    }
+  }
+  return edges;
+}
+
+std::vector<RawEdge> NearestNeighbourEdges(const PointCloud& cloud, const std::vector<int>& points, int k) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr xyz(new pcl::PointCloud<pcl::PointXYZ>);
+  xyz->resize(points.size());
+  for (std::size_t n = 0; n < points.size(); ++n) {
+    const auto& p = cloud.positions()[static_cast<std::size_t>(points[n])];
+    (*xyz)[n] = pcl::PointXYZ(p.x(), p.y(), p.z());
+  }
+  std::vector<RawEdge> edges;
+  if (points.size() < 2) return edges;
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(xyz);
+  const int want = std::min<int>(k + 1, static_cast<int>(points.size()));
+  std::vector<std::vector<int>> found(points.size());
+  tbb::parallel_for(std::size_t{0}, points.size(), [&](std::size_t n) {
+    std::vector<float> d2;
+    tree.nearestKSearch((*xyz)[n], want, found[n], d2);
+  });
+  for (std::size_t n = 0; n < points.size(); ++n) {
+    for (int m : found[n]) {
+      if (m == static_cast<int>(n)) continue;
+      // Keep each pair once: from its smaller node, or from the node whose
+      // list alone holds it.
+      const auto& back = found[static_cast<std::size_t>(m)];
+      const bool mutual = std::find(back.begin(), back.end(), static_cast<int>(n)) != back.end();
+      if (mutual && m < static_cast<int>(n)) continue;
+      edges.push_back({static_cast<int>(n), m, 1.f});
+    }
+  }
+  return edges;
+}
+
+}  // namespace
+
+ColorGraph BuildColorGraph(const PointCloud& cloud, const std::vector<int>& indices, const ColorModel& model,
+                           const ColorGraphOptions& options, std::vector<int>& node_of) {
+  ColorGraph graph;
+  for (int i : indices) {
+    if (PointCloud::IsValid(cloud.positions()[static_cast<std::size_t>(i)])) graph.points.push_back(i);
+  }
+  const int num_labels = model.size();
+  LabelingProblem& problem = graph.problem;
+  problem.num_labels = num_labels;
+  // Potts smoothness: any label change between neighbours costs the edge's weight.
+  problem.pair_cost.assign(static_cast<std::size_t>(num_labels) * num_labels, 1.f);
+  for (int a = 0; a < num_labels; ++a) problem.pair_cost[static_cast<std::size_t>(a) * num_labels + a] = 0.f;
+  std::vector<float> swap(static_cast<std::size_t>(num_labels) * num_labels);
+  for (int a = 0; a < num_labels; ++a) {
+    for (int b = 0; b < num_labels; ++b) swap[static_cast<std::size_t>(a) * num_labels + b] = static_cast<float>(model.swap_cost(a, b));
+  }
+  const std::size_t n = graph.points.size();
+  problem.unary.resize(n * static_cast<std::size_t>(num_labels));
+  const ColorDataTerm data(model);
+  const auto& colors = cloud.colors();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t k = r.begin(); k != r.end(); ++k) {
+      const Hsv hsv = ToHsv(colors[static_cast<std::size_t>(graph.points[k])]);
+      float* cost = &problem.unary[k * static_cast<std::size_t>(num_labels)];
+      data.Costs(hsv.h, hsv.s, hsv.v, cost);
+      const int best = static_cast<int>(std::min_element(cost, cost + num_labels) - cost);
+      const float best_cost = cost[best];
+      const float* swap_row = &swap[static_cast<std::size_t>(best) * num_labels];
+      for (int l = 0; l < num_labels; ++l) cost[l] = std::min(swap_row[l] * (cost[l] - best_cost), options.max_data_cost);
+    }
+  });
+
+  std::vector<RawEdge> raw;
+  if (cloud.organized()) {
+    for (std::size_t k = 0; k < n; ++k) node_of[static_cast<std::size_t>(graph.points[k])] = static_cast<int>(k);
+    raw = OrganizedEdges(cloud, graph.points, node_of, options.neighborhood);
+    for (int i : graph.points) node_of[static_cast<std::size_t>(i)] = -1;
+  } else {
+    raw = NearestNeighbourEdges(cloud, graph.points, options.k_neighbors);
+  }
+  if (raw.empty()) return graph;
+  const float inv_contrast2 = 1.f / (2.f * options.contrast_sigma * options.contrast_sigma);
+  const float inv_sigma2 = 1.f / (options.depth_sigma * options.depth_sigma);
+  problem.edges.reserve(raw.size());
+  for (const auto& e : raw) {
+    const std::size_t pa = static_cast<std::size_t>(graph.points[e.a]), pb = static_cast<std::size_t>(graph.points[e.b]);
+    const float d2 = (cloud.positions()[pa] - cloud.positions()[pb]).squaredNorm();
+    if (d2 * inv_sigma2 <= 9.f) graph.neighbours.emplace_back(e.a, e.b);
+    const float w = options.smoothness * e.geometric * std::exp(-ColorDistance2(colors[pa], colors[pb]) * inv_contrast2) *
+                    std::exp(-d2 * inv_sigma2);
+    if (w > 1e-3f * options.smoothness) problem.edges.push_back({e.a, e.b, w});
+  }
+  return graph;
+}
+
+}  // namespace percas::annotators

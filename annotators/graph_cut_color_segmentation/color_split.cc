@@ -1,0 +1,183 @@
+#include "color_split.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <deque>
+#include <map>
+#include <numeric>
+
+#include "union_find.h"
+
+namespace percas::annotators {
+namespace {
+
+struct RegionStats {
+  int label = -1;
+  std::size_t count = 0;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d sum_sq = Eigen::Matrix3d::Zero();
+  Eigen::Vector3f min = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+  Eigen::Vector3f max = Eigen::Vector3f::Constant(std::numeric_limits<float>::lowest());
+
+  void Add(const Eigen::Vector3f& p) {
+    ++count;
+    const Eigen::Vector3d d = p.cast<double>();
+    sum += d;
+    sum_sq += d * d.transpose();
+    min = min.cwiseMin(p);
+    max = max.cwiseMax(p);
+  }
+  void Merge(const RegionStats& o) {
+    count += o.count;
+    sum += o.sum;
+    sum_sq += o.sum_sq;
+    min = min.cwiseMin(o.min);
+    max = max.cwiseMax(o.max);
+  }
+  // Width across the region's longest direction: the middle principal
+  // extent, as the side of a uniform strip with that variance.
+  double Width() const {
+    if (count < 3) return 0;
+    const Eigen::Vector3d mean = sum / static_cast<double>(count);
+    const Eigen::Matrix3d cov = sum_sq / static_cast<double>(count) - mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    return std::sqrt(12.0 * std::max(0.0, eig.eigenvalues()[1]));
+  }
+  bool InsideOf(const RegionStats& o, float margin) const {
+    return (min.array() >= o.min.array() - margin).all() && (max.array() <= o.max.array() + margin).all();
+  }
+};
+
+}  // namespace
+
+std::vector<std::vector<int>> SplitByColor(const PointCloud& cloud, const std::vector<int>& hypothesis,
+                                           const ColorGraph& graph, const std::vector<int>& labels,
+                                           const ColorSplitOptions& options) {
+  const std::size_t n = graph.points.size();
+  auto whole = [&] { return std::vector<std::vector<int>>{hypothesis}; };
+  if (n == 0) return whole();
+  const auto& positions = cloud.positions();
+
+  // 1. Connected regions of one label.
+  UnionFind same_label(n);
+  for (const auto& [a, b] : graph.neighbours) {
+    if (labels[a] == labels[b]) same_label.Unite(a, b);
+  }
+  std::vector<std::size_t> size(n, 0);
+  for (std::size_t k = 0; k < n; ++k) ++size[same_label.Find(k)];
+
+  // 2. Regions too small to be a part dissolve; the large ones grow into
+  // them along neighbour pairs (breadth first, so each dissolved point goes
+  // to the nearest large region in graph steps).
+  std::vector<std::vector<int>> adjacency(n);
+  for (const auto& [a, b] : graph.neighbours) {
+    adjacency[a].push_back(b);
+    adjacency[b].push_back(a);
+  }
+  const std::size_t min_points =
+      std::max<std::size_t>(static_cast<std::size_t>(options.min_part_points),
+                            static_cast<std::size_t>(options.min_part_ratio * static_cast<float>(hypothesis.size())));
+  std::vector<int> region(n, -1);
+  std::map<std::size_t, int> region_of_root;
+  std::deque<int> frontier;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t root = same_label.Find(k);
+    if (size[root] < min_points) continue;
+    auto [it, added] = region_of_root.emplace(root, static_cast<int>(region_of_root.size()));
+    region[k] = it->second;
+    frontier.push_back(static_cast<int>(k));
+  }
+  if (region_of_root.size() < 2) return whole();
+  while (!frontier.empty()) {
+    const int k = frontier.front();
+    frontier.pop_front();
+    for (int m : adjacency[k]) {
+      if (region[m] >= 0) continue;
+      region[m] = region[k];
+      frontier.push_back(m);
+    }
+  }
+
+  // 3. Region statistics and contacts.
+  const int num_regions = static_cast<int>(region_of_root.size());
+  std::vector<RegionStats> stats(static_cast<std::size_t>(num_regions));
+  for (const auto& [root, r] : region_of_root) stats[static_cast<std::size_t>(r)].label = labels[root];
+  for (std::size_t k = 0; k < n; ++k) {
+    if (region[k] >= 0) stats[static_cast<std::size_t>(region[k])].Add(positions[static_cast<std::size_t>(graph.points[k])]);
+  }
+  Eigen::MatrixXd contacts = Eigen::MatrixXd::Zero(num_regions, num_regions);
+  for (const auto& [a, b] : graph.neighbours) {
+    const int ra = region[a], rb = region[b];
+    if (ra >= 0 && rb >= 0 && ra != rb) {
+      contacts(ra, rb) += 1;
+      contacts(rb, ra) += 1;
+    }
+  }
+
+  // 4. Merge until every remaining region is a part: touching regions of
+  // one label are one part; a narrow or enclosed region joins its main
+  // neighbour (smallest first, so a stripe joins before what it separates).
+  UnionFind parts(static_cast<std::size_t>(num_regions));
+  std::vector<bool> alive(static_cast<std::size_t>(num_regions), true);
+  auto merge = [&](int into, int from) {
+    stats[into].Merge(stats[from]);
+    contacts.row(into) += contacts.row(from);
+    contacts.col(into) += contacts.col(from);
+    contacts(into, into) = 0;
+    contacts.row(from).setZero();
+    contacts.col(from).setZero();
+    alive[from] = false;
+    parts.Unite(static_cast<std::size_t>(into), static_cast<std::size_t>(from));
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int a = 0; a < num_regions && !changed; ++a) {
+      for (int b = a + 1; b < num_regions && !changed; ++b) {
+        if (alive[a] && alive[b] && contacts(a, b) > 0 && stats[a].label == stats[b].label) {
+          merge(a, b);
+          changed = true;
+        }
+      }
+    }
+    if (changed) continue;
+    std::vector<int> order;
+    for (int r = 0; r < num_regions; ++r) {
+      if (alive[r]) order.push_back(r);
+    }
+    if (order.size() < 2) break;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return stats[a].count < stats[b].count; });
+    for (int r : order) {
+      Eigen::Index main = -1;
+      if (contacts.row(r).maxCoeff(&main) <= 0) continue;  // touches no other part
+      const int m = static_cast<int>(main);
+      const bool narrow = stats[r].Width() < options.min_part_width;
+      const bool enclosed = stats[r].InsideOf(stats[m], options.containment_margin);
+      if (narrow || enclosed) {
+        merge(m, r);
+        changed = true;
+        break;
+      }
+    }
+  }
+
+  // 5. The parts, largest first; points outside the graph go with the largest.
+  std::map<std::size_t, std::vector<int>> by_part;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (region[k] >= 0) by_part[parts.Find(static_cast<std::size_t>(region[k]))].push_back(graph.points[k]);
+  }
+  std::vector<std::vector<int>> out;
+  for (auto& [part, points] : by_part) out.push_back(std::move(points));
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  if (out.size() < 2) return whole();
+  std::vector<char> placed(positions.size(), 0);
+  for (const auto& part : out) {
+    for (int i : part) placed[static_cast<std::size_t>(i)] = 1;
+  }
+  for (int i : hypothesis) {
+    if (!placed[static_cast<std::size_t>(i)]) out.front().push_back(i);
+  }
+  for (auto& part : out) std::sort(part.begin(), part.end());
+  return out;
+}
+
+}  // namespace percas::annotators

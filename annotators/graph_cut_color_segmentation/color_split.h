@@ -1,0 +1,31 @@
+#pragma once
+
+#include <vector>
+
+#include "color_graph.h"
+#include "percas/cas/point_cloud.h"
+
+namespace percas::annotators {
+
+struct ColorSplitOptions {
+  int min_part_points = 300;     // smaller colour regions join the region around them
+  float min_part_ratio = 0.15f;  // of the hypothesis' points
+  float min_part_width = 0.02f;  // metres: narrower regions are stripes or print, not objects
+  // A region whose box lies inside its main neighbour's box (grown by this
+  // margin, metres) is something printed on it, not an object beside it.
+  float containment_margin = 0.01f;
+};
+
+// Splits one hypothesis into colour-consistent, spatially connected parts
+// (conditional Euclidean clustering with "same colour label" as the
+// condition, over the graph's neighbour pairs). Regions below the size,
+// share or width limits, and regions enclosed by another, join the
+// neighbour they share most contacts with; touching regions of one label
+// are one part. Returns one list of cloud indices per part, largest first;
+// a single part means "do not split". Points of `hypothesis` that are not
+// graph nodes go with the largest part.
+std::vector<std::vector<int>> SplitByColor(const PointCloud& cloud, const std::vector<int>& hypothesis,
+                                           const ColorGraph& graph, const std::vector<int>& labels,
+                                           const ColorSplitOptions& options);
+
+}  // namespace percas::annotators

@@ -1,0 +1,235 @@
+#include "multi_label_graph_cut.h"
+
+// gcgraph.hpp is not self-contained: it needs core for uchar and CV_Assert.
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc/detail/gcgraph.hpp>
+
+#include <algorithm>
+#include <limits>
+
+namespace percas::annotators {
+namespace {
+
+// Incident edges of every node (compressed rows), built once per problem.
+struct Adjacency {
+  std::vector<int> offsets;     // node p's edges are entries [offsets[p], offsets[p+1])
+  std::vector<int> neighbours;
+  std::vector<float> weights;
+  std::vector<float> weight_sums;  // Σ weights at p
+
+  explicit Adjacency(const LabelingProblem& problem) {
+    const int n = problem.num_nodes();
+    offsets.assign(static_cast<std::size_t>(n) + 1, 0);
+    for (const auto& e : problem.edges) {
+      ++offsets[static_cast<std::size_t>(e.a) + 1];
+      ++offsets[static_cast<std::size_t>(e.b) + 1];
+    }
+    for (int p = 0; p < n; ++p) offsets[p + 1] += offsets[p];
+    neighbours.resize(static_cast<std::size_t>(offsets.back()));
+    weights.resize(neighbours.size());
+    weight_sums.assign(static_cast<std::size_t>(n), 0.f);
+    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+    for (const auto& e : problem.edges) {
+      neighbours[fill[e.a]] = e.b;
+      weights[fill[e.a]++] = e.weight;
+      neighbours[fill[e.b]] = e.a;
+      weights[fill[e.b]++] = e.weight;
+      weight_sums[e.a] += e.weight;
+      weight_sums[e.b] += e.weight;
+    }
+  }
+};
+
+// One binary move: node p is variable v (or -1 when it keeps its label);
+// x_v = 1 gives it `to_label[v]`, x_v = 0 `from_label[v]`.
+struct BinaryMove {
+  std::vector<int> vertex_of;  // per node
+  std::vector<int> nodes;      // per vertex
+  std::vector<int> label0, label1;
+};
+
+// Solves the move's binary energy and returns, per vertex, whether it takes label1.
+std::vector<char> SolveMove(const LabelingProblem& problem, const Adjacency& adj, const std::vector<int>& labels,
+                            const BinaryMove& move) {
+  const std::size_t nv = move.nodes.size();
+  std::vector<double> cost0(nv), cost1(nv);
+  std::size_t pair_edges = 0;
+  for (std::size_t v = 0; v < nv; ++v) {
+    const int p = move.nodes[v];
+    cost0[v] = problem.Unary(p, move.label0[v]);
+    cost1[v] = problem.Unary(p, move.label1[v]);
+    for (int k = adj.offsets[p]; k < adj.offsets[p + 1]; ++k) {
+      const int q = adj.neighbours[k];
+      const double w = adj.weights[k];
+      const int vq = move.vertex_of[q];
+      if (vq < 0) {
+        cost0[v] += w * problem.Pair(move.label0[v], labels[q]);
+        cost1[v] += w * problem.Pair(move.label1[v], labels[q]);
+      } else if (vq > static_cast<int>(v)) {
+        ++pair_edges;
+      }
+    }
+  }
+  std::vector<char> take(nv, 0);
+  if (pair_edges == 0) {
+    for (std::size_t v = 0; v < nv; ++v) take[v] = cost1[v] < cost0[v];
+    return take;
+  }
+  // A fresh graph per cut: GCGraph::create only reserves, it does not clear.
+  cv::detail::GCGraph<double> graph(static_cast<unsigned>(nv), static_cast<unsigned>(2 * pair_edges));
+  for (std::size_t v = 0; v < nv; ++v) graph.addVtx();
+  for (std::size_t v = 0; v < nv; ++v) {
+    const int p = move.nodes[v];
+    for (int k = adj.offsets[p]; k < adj.offsets[p + 1]; ++k) {
+      const int vq = move.vertex_of[adj.neighbours[k]];
+      if (vq <= static_cast<int>(v)) continue;
+      const double w = adj.weights[k];
+      const double e00 = w * problem.Pair(move.label0[v], move.label0[vq]);
+      const double e01 = w * problem.Pair(move.label0[v], move.label1[vq]);
+      const double e10 = w * problem.Pair(move.label1[v], move.label0[vq]);
+      const double e11 = w * problem.Pair(move.label1[v], move.label1[vq]);
+      // E = e00 + (e10 - e00) x_p + (e11 - e10) x_q + (e01 + e10 - e00 - e11)(1 - x_p) x_q
+      cost1[v] += e10 - e00;
+      cost1[vq] += e11 - e10;
+      const double cut = std::max(0.0, e01 + e10 - e00 - e11);  // >= 0 for a metric
+      if (cut > 0) graph.addEdges(static_cast<int>(v), vq, cut, 0.0);
+    }
+  }
+  // Node in the sink segment (x = 1) pays the source capacity.
+  for (std::size_t v = 0; v < nv; ++v) graph.addTermWeights(static_cast<int>(v), cost1[v], cost0[v]);
+  graph.maxFlow();
+  for (std::size_t v = 0; v < nv; ++v) take[v] = !graph.inSourceSegment(static_cast<int>(v));
+  return take;
+}
+
+// Energy change if the given nodes take new labels (each edge counted once).
+double EnergyDelta(const LabelingProblem& problem, const Adjacency& adj, const std::vector<int>& labels,
+                   const std::vector<int>& changed, const std::vector<int>& new_labels, std::vector<int>& scratch) {
+  // scratch[p] = new label of a changed node, -1 otherwise.
+  for (std::size_t i = 0; i < changed.size(); ++i) scratch[changed[i]] = new_labels[i];
+  double delta = 0;
+  for (std::size_t i = 0; i < changed.size(); ++i) {
+    const int p = changed[i];
+    const int lp = labels[p], np = new_labels[i];
+    delta += problem.Unary(p, np) - problem.Unary(p, lp);
+    for (int k = adj.offsets[p]; k < adj.offsets[p + 1]; ++k) {
+      const int q = adj.neighbours[k];
+      const int nq = scratch[q];
+      if (nq >= 0 && q < p) continue;  // both changed: counted once, from the smaller node
+      const double w = adj.weights[k];
+      const int new_q = nq >= 0 ? nq : labels[q];
+      delta += w * (problem.Pair(np, new_q) - problem.Pair(lp, labels[q]));
+    }
+  }
+  for (int p : changed) scratch[p] = -1;
+  return delta;
+}
+
+}  // namespace
+
+double LabelingEnergy(const LabelingProblem& problem, const std::vector<int>& labels) {
+  double e = 0;
+  for (int p = 0; p < problem.num_nodes(); ++p) e += problem.Unary(p, labels[p]);
+  for (const auto& edge : problem.edges) e += edge.weight * problem.Pair(labels[edge.a], labels[edge.b]);
+  return e;
+}
+
+LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOptions& options,
+                                std::vector<int> initial) {
+  const int n = problem.num_nodes();
+  const int num_labels = problem.num_labels;
+  LabelingResult result;
+  if (initial.size() != static_cast<std::size_t>(n)) {
+    initial.assign(static_cast<std::size_t>(n), 0);
+    for (int p = 0; p < n; ++p) {
+      const float* row = &problem.unary[static_cast<std::size_t>(p) * num_labels];
+      initial[p] = static_cast<int>(std::min_element(row, row + num_labels) - row);
+    }
+  }
+  result.labels = std::move(initial);
+  result.initial_energy = result.energy = LabelingEnergy(problem, result.labels);
+  if (n == 0 || num_labels < 2) return result;
+
+  const Adjacency adj(problem);
+  const float max_pair = *std::max_element(problem.pair_cost.begin(), problem.pair_cost.end());
+  std::vector<int>& labels = result.labels;
+  std::vector<int> scratch(static_cast<std::size_t>(n), -1);
+  BinaryMove move;
+  move.vertex_of.assign(static_cast<std::size_t>(n), -1);
+
+  // Runs one move given how each node takes part; keeps it only when it lowers E.
+  auto run_move = [&](auto&& classify) {
+    move.nodes.clear();
+    move.label0.clear();
+    move.label1.clear();
+    for (int p = 0; p < n; ++p) {
+      int l0 = -1, l1 = -1;
+      if (!classify(p, l0, l1)) continue;
+      move.vertex_of[p] = static_cast<int>(move.nodes.size());
+      move.nodes.push_back(p);
+      move.label0.push_back(l0);
+      move.label1.push_back(l1);
+    }
+    bool improved = false;
+    if (!move.nodes.empty()) {
+      const std::vector<char> take = SolveMove(problem, adj, labels, move);
+      std::vector<int> changed, new_labels;
+      for (std::size_t v = 0; v < move.nodes.size(); ++v) {
+        const int target = take[v] ? move.label1[v] : move.label0[v];
+        if (target != labels[move.nodes[v]]) {
+          changed.push_back(move.nodes[v]);
+          new_labels.push_back(target);
+        }
+      }
+      if (!changed.empty()) {
+        const double delta = EnergyDelta(problem, adj, labels, changed, new_labels, scratch);
+        if (delta < -1e-9 * std::max(1.0, std::abs(result.energy))) {
+          for (std::size_t i = 0; i < changed.size(); ++i) labels[changed[i]] = new_labels[i];
+          result.energy += delta;
+          improved = true;
+        }
+      }
+    }
+    for (int p : move.nodes) move.vertex_of[p] = -1;
+    return improved;
+  };
+
+  for (int cycle = 0; cycle < options.max_cycles; ++cycle) {
+    bool improved = false;
+    if (options.method == MoveMethod::kExpansion) {
+      for (int alpha = 0; alpha < num_labels; ++alpha) {
+        improved |= run_move([&](int p, int& l0, int& l1) {
+          const int lp = labels[p];
+          if (lp == alpha) return false;
+          // Switching can save at most the node's edges' full pair cost.
+          if (problem.Unary(p, alpha) - problem.Unary(p, lp) > adj.weight_sums[p] * max_pair) return false;
+          l0 = lp;
+          l1 = alpha;
+          return true;
+        });
+      }
+    } else {
+      for (int alpha = 0; alpha < num_labels; ++alpha) {
+        for (int beta = alpha + 1; beta < num_labels; ++beta) {
+          improved |= run_move([&](int p, int& l0, int& l1) {
+            const int lp = labels[p];
+            if (lp != alpha && lp != beta) return false;
+            const int other = lp == alpha ? beta : alpha;
+            if (problem.Unary(p, other) - problem.Unary(p, lp) > adj.weight_sums[p] * max_pair) return false;
+            l0 = alpha;
+            l1 = beta;
+            return true;
+          });
+        }
+      }
+    }
+    ++result.cycles;
+    result.cycle_energies.push_back(result.energy);
+    if (!improved) break;
+  }
+  // The running sum drifts by rounding; report the exact value.
+  result.energy = LabelingEnergy(problem, labels);
+  return result;
+}
+
+}  // namespace percas::annotators

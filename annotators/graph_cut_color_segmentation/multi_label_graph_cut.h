@@ -1,0 +1,58 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace percas::annotators {
+
+// A multi-label energy over a graph (a Potts-like MRF with label-pair costs):
+//
+//   E(l) = Σ_p unary(p, l_p) + Σ_(p,q) weight_pq · pair_cost(l_p, l_q)
+//
+// pair_cost has a zero diagonal. Alpha-expansion needs it to be a metric;
+// alpha-beta swap only needs it symmetric and non-negative.
+struct LabelingProblem {
+  struct Edge {
+    int a;
+    int b;
+    float weight;  // >= 0
+  };
+  int num_labels = 0;
+  std::vector<float> unary;      // node-major: unary[p · num_labels + l]
+  std::vector<Edge> edges;       // each undirected edge once
+  std::vector<float> pair_cost;  // num_labels × num_labels, row-major
+
+  int num_nodes() const noexcept { return num_labels ? static_cast<int>(unary.size()) / num_labels : 0; }
+  float Unary(int p, int l) const noexcept { return unary[static_cast<std::size_t>(p) * num_labels + l]; }
+  float Pair(int a, int b) const noexcept { return pair_cost[static_cast<std::size_t>(a) * num_labels + b]; }
+};
+
+enum class MoveMethod { kExpansion, kSwap };
+
+struct LabelingOptions {
+  MoveMethod method = MoveMethod::kExpansion;
+  int max_cycles = 4;  // a cycle tries every label (or label pair) once
+};
+
+struct LabelingResult {
+  std::vector<int> labels;
+  double initial_energy = 0;
+  double energy = 0;
+  // The energy after each cycle, for checking that moves never increase it.
+  std::vector<double> cycle_energies;
+  int cycles = 0;
+};
+
+// E(labels).
+double LabelingEnergy(const LabelingProblem& problem, const std::vector<int>& labels);
+
+// Minimises E by alpha-expansion or alpha-beta swap moves (Boykov, Veksler
+// & Zabih 2001), each move an s-t minimum cut solved by OpenCV's GCGraph.
+// Starts from `initial` or, when empty, from each node's best unary label.
+// A node whose unary gap to the move's label exceeds everything its edges
+// could ever save is left out of the cut (exact: it cannot change), and a
+// move is kept only when it lowers the energy, so E never increases.
+LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOptions& options,
+                                std::vector<int> initial = {});
+
+}  // namespace percas::annotators
