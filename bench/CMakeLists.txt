@@ -17,6 +17,8 @@ endfunction()
 percas_add_pipeline_bench(percas_bench_tabletop tabletop_bench.cc)
 percas_add_pipeline_bench(percas_bench_memory_cost memory_cost_bench.cc)
 percas_add_pipeline_bench(percas_bench_identity identity_bench.cc identity_resolution_algorithm)
+percas_add_pipeline_bench(percas_bench_graph_cut graph_cut_bench.cc)
+add_dependencies(percas_bench_graph_cut graph_cut_color_segmentation)
 
 add_executable(percas_bench_memory memory_bench.cc)
 target_link_libraries(percas_bench_memory PRIVATE percas percas_synth benchmark::benchmark)

@@ -11,7 +11,12 @@ namespace percas::annotators {
 // its smallest member, so representatives come in a reproducible order.
 class UnionFind {
  public:
-  explicit UnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+  explicit UnionFind(std::size_t n = 0) { Reset(n); }
+  // n singletons again, keeping the memory (for repeated use in a loop).
+  void Reset(std::size_t n) {
+    parent_.resize(n);
+    std::iota(parent_.begin(), parent_.end(), 0);
+  }
   std::size_t Find(std::size_t x) {
     while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
     return x;

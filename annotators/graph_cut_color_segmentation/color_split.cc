@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <deque>
 #include <map>
 #include <numeric>
@@ -10,6 +11,8 @@
 
 namespace percas::annotators {
 namespace {
+
+constexpr int kSeamBandSteps = 8;  // neighbour steps, about 1.5 cm at 1 m
 
 struct RegionStats {
   int label = -1;
@@ -46,6 +49,42 @@ struct RegionStats {
   bool InsideOf(const RegionStats& o, float margin) const {
     return (min.array() >= o.min.array() - margin).all() && (max.array() <= o.max.array() + margin).all();
   }
+};
+
+// The surface on both sides of the boundary between two parts: a band of
+// points a few neighbour steps deep on each side, which averages out
+// noisy normals and colour boundaries that miss the geometric edge.
+class Seam {
+ public:
+  void Add(int side, const PointCloud& cloud, int point) {
+    const Eigen::Vector3f& n = cloud.normals()[static_cast<std::size_t>(point)];
+    if (!n.allFinite()) return;
+    const Eigen::Vector3f& p = cloud.positions()[static_cast<std::size_t>(point)];
+    sides_[side].normal_sum += (n.dot(p) > 0 ? -n : n).cast<double>();  // towards the sensor
+    sides_[side].position.Add(p);
+  }
+
+  // Two objects meet where the surface folds inwards (a concave crease:
+  // an object standing on or against another) or steps (one in front of
+  // the other). Anything else — a convex edge, one smooth surface — is one
+  // object with colours on it.
+  bool SeparatesObjects(const ColorSplitOptions& options) const {
+    if (sides_[0].position.count < 10 || sides_[1].position.count < 10) return true;
+    const Eigen::Vector3d na = sides_[0].normal_sum.normalized(), nb = sides_[1].normal_sum.normalized();
+    const Eigen::Vector3d ca = sides_[0].position.sum / static_cast<double>(sides_[0].position.count);
+    const Eigen::Vector3d cb = sides_[1].position.sum / static_cast<double>(sides_[1].position.count);
+    if (na.dot(nb) < std::cos(options.crease_angle_deg * M_PI / 180.0)) {
+      return (na - nb).dot(ca - cb) < 0;  // LCCP's convexity test, negated
+    }
+    return std::abs((na + nb).normalized().dot(cb - ca)) > options.step;
+  }
+
+ private:
+  struct Side {
+    Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero();
+    RegionStats position;
+  };
+  Side sides_[2];
 };
 
 }  // namespace
@@ -160,7 +199,56 @@ std::vector<std::vector<int>> SplitByColor(const PointCloud& cloud, const std::v
     }
   }
 
-  // 5. The parts, largest first; points outside the graph go with the largest.
+  // 5. With normals, colour boundaries where geometry shows no second
+  // object (a box's printed front and its plain top; print on one face)
+  // join their parts.
+  if (cloud.has_normals()) {
+    std::vector<int> part_of(n, -1), depth(n, -1);
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (std::size_t k = 0; k < n; ++k) {
+        part_of[k] = region[k] < 0 ? -1 : static_cast<int>(parts.Find(static_cast<std::size_t>(region[k])));
+      }
+      std::map<std::pair<int, int>, std::vector<int>> seam_nodes;
+      for (const auto& [a, b] : graph.neighbours) {
+        if (part_of[a] < 0 || part_of[b] < 0 || part_of[a] == part_of[b]) continue;
+        auto& nodes = seam_nodes[{std::min(part_of[a], part_of[b]), std::max(part_of[a], part_of[b])}];
+        nodes.push_back(a);
+        nodes.push_back(b);
+      }
+      for (const auto& [pair, seeds] : seam_nodes) {
+        // Breadth first from the seam into both parts, kSeamBandSteps deep.
+        Seam seam;
+        std::deque<int> queue;
+        std::vector<int> touched;
+        for (int k : seeds) {
+          if (depth[k] >= 0) continue;
+          depth[k] = 0;
+          queue.push_back(k);
+          touched.push_back(k);
+        }
+        while (!queue.empty()) {
+          const int k = queue.front();
+          queue.pop_front();
+          seam.Add(part_of[k] == pair.first ? 0 : 1, cloud, graph.points[k]);
+          if (depth[k] == kSeamBandSteps) continue;
+          for (int m : adjacency[k]) {
+            if (depth[m] >= 0 || part_of[m] != part_of[k]) continue;
+            depth[m] = depth[k] + 1;
+            queue.push_back(m);
+            touched.push_back(m);
+          }
+        }
+        for (int k : touched) depth[k] = -1;
+        if (seam.SeparatesObjects(options)) continue;
+        merge(pair.first, pair.second);
+        changed = true;
+        break;
+      }
+    }
+  }
+
+  // 6. The parts, largest first; points outside the graph go with the largest.
   std::map<std::size_t, std::vector<int>> by_part;
   for (std::size_t k = 0; k < n; ++k) {
     if (region[k] >= 0) by_part[parts.Find(static_cast<std::size_t>(region[k]))].push_back(graph.points[k]);

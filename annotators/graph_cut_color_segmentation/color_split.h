@@ -14,6 +14,12 @@ struct ColorSplitOptions {
   // A region whose box lies inside its main neighbour's box (grown by this
   // margin, metres) is something printed on it, not an object beside it.
   float containment_margin = 0.01f;
+  // With normals, the geometry of a colour boundary decides too: parts are
+  // separate objects only where the surface folds inwards (a concave
+  // crease sharper than crease_angle_deg) or steps by more than `step`
+  // metres; at a convex edge or on one smooth surface they are one object.
+  float crease_angle_deg = 20.f;
+  float step = 0.006f;
 };
 
 // Splits one hypothesis into colour-consistent, spatially connected parts
@@ -21,7 +27,9 @@ struct ColorSplitOptions {
 // condition, over the graph's neighbour pairs). Regions below the size,
 // share or width limits, and regions enclosed by another, join the
 // neighbour they share most contacts with; touching regions of one label
-// are one part. Returns one list of cloud indices per part, largest first;
+// are one part; with normals, parts whose boundary shows no concave crease
+// and no depth step are one part (ColorSplitOptions).
+// Returns one list of cloud indices per part, largest first;
 // a single part means "do not split". Points of `hypothesis` that are not
 // graph nodes go with the largest part.
 std::vector<std::vector<int>> SplitByColor(const PointCloud& cloud, const std::vector<int>& hypothesis,

@@ -108,6 +108,13 @@ class GraphCutColorSegmentation final : public Annotator {
     spec.Param("containment_margin", &GraphCutColorSegmentation::containment_margin_,
                "a region whose box lies within its main neighbour's box grown by this is print on it, metres")
         .Range(0.0, 0.5);
+    spec.Param("crease_angle", &GraphCutColorSegmentation::crease_angle_,
+               "with normals: a colour boundary separates objects only at a concave crease sharper than this "
+               "(degrees) or a depth step")
+        .Range(1.0, 90.0);
+    spec.Param("seam_step", &GraphCutColorSegmentation::seam_step_,
+               "with normals: one side of a colour boundary this far in front of the other separates objects, metres")
+        .Range(0.0, 0.2);
   }
 
   Status Open() override {
@@ -132,6 +139,8 @@ class GraphCutColorSegmentation final : public Annotator {
     split_options_.min_part_ratio = static_cast<float>(min_part_ratio_);
     split_options_.min_part_width = static_cast<float>(min_part_width_);
     split_options_.containment_margin = static_cast<float>(containment_margin_);
+    split_options_.crease_angle_deg = static_cast<float>(crease_angle_);
+    split_options_.step = static_cast<float>(seam_step_);
     return Status::Ok();
   }
 
@@ -245,6 +254,8 @@ class GraphCutColorSegmentation final : public Annotator {
   double min_part_ratio_ = 0.15;
   double min_part_width_ = 0.02;
   double containment_margin_ = 0.01;
+  double crease_angle_ = 20.0;
+  double seam_step_ = 0.006;
 
   ColorModel model_;
   ColorGraphOptions graph_options_;

@@ -4,8 +4,12 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc/detail/gcgraph.hpp>
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <limits>
+
+#include "union_find.h"
 
 namespace percas::annotators {
 namespace {
@@ -48,59 +52,115 @@ struct BinaryMove {
   std::vector<int> label0, label1;
 };
 
-// Solves the move's binary energy and returns, per vertex, whether it takes label1.
-std::vector<char> SolveMove(const LabelingProblem& problem, const Adjacency& adj, const std::vector<int>& labels,
-                            const BinaryMove& move) {
-  const std::size_t nv = move.nodes.size();
-  std::vector<double> cost0(nv), cost1(nv);
-  std::size_t pair_edges = 0;
-  for (std::size_t v = 0; v < nv; ++v) {
-    const int p = move.nodes[v];
-    cost0[v] = problem.Unary(p, move.label0[v]);
-    cost1[v] = problem.Unary(p, move.label1[v]);
-    for (int k = adj.offsets[p]; k < adj.offsets[p + 1]; ++k) {
-      const int q = adj.neighbours[k];
-      const double w = adj.weights[k];
-      const int vq = move.vertex_of[q];
-      if (vq < 0) {
-        cost0[v] += w * problem.Pair(move.label0[v], labels[q]);
-        cost1[v] += w * problem.Pair(move.label1[v], labels[q]);
-      } else if (vq > static_cast<int>(v)) {
-        ++pair_edges;
+// Solves binary moves: per vertex, whether it takes label1. Connected
+// components of a move are independent cuts, solved in parallel. Keeps its
+// buffers from move to move (fresh pages cost more than the cut here).
+class MoveSolver {
+ public:
+  const std::vector<char>& Solve(const LabelingProblem& problem, const Adjacency& adj, const std::vector<int>& labels,
+                                 const BinaryMove& move) {
+    const std::size_t nv = move.nodes.size();
+    cost0_.resize(nv);
+    cost1_.resize(nv);
+    for (std::size_t v = 0; v < nv; ++v) {
+      const int p = move.nodes[v];
+      cost0_[v] = problem.Unary(p, move.label0[v]);
+      cost1_[v] = problem.Unary(p, move.label1[v]);
+    }
+    edges_.clear();
+    components_.Reset(nv);
+    has_edge_.assign(nv, 0);
+    for (std::size_t v = 0; v < nv; ++v) {
+      const int p = move.nodes[v];
+      for (int k = adj.offsets[p]; k < adj.offsets[p + 1]; ++k) {
+        const int q = adj.neighbours[k];
+        const double w = adj.weights[k];
+        const int vq = move.vertex_of[q];
+        if (vq < 0) {  // a neighbour that keeps its label
+          cost0_[v] += w * problem.Pair(move.label0[v], labels[q]);
+          cost1_[v] += w * problem.Pair(move.label1[v], labels[q]);
+          continue;
+        }
+        if (vq <= static_cast<int>(v)) continue;
+        const double e00 = w * problem.Pair(move.label0[v], move.label0[vq]);
+        const double e01 = w * problem.Pair(move.label0[v], move.label1[vq]);
+        const double e10 = w * problem.Pair(move.label1[v], move.label0[vq]);
+        const double e11 = w * problem.Pair(move.label1[v], move.label1[vq]);
+        // E = e00 + (e10 - e00) x_p + (e11 - e10) x_q + (e01 + e10 - e00 - e11)(1 - x_p) x_q
+        cost1_[v] += e10 - e00;
+        cost1_[vq] += e11 - e10;
+        const double cut = e01 + e10 - e00 - e11;  // >= 0 for a metric
+        if (cut <= 0) continue;
+        edges_.push_back({static_cast<int>(v), vq, cut});
+        components_.Unite(v, static_cast<std::size_t>(vq));
+        has_edge_[v] = has_edge_[static_cast<std::size_t>(vq)] = 1;
       }
     }
-  }
-  std::vector<char> take(nv, 0);
-  if (pair_edges == 0) {
-    for (std::size_t v = 0; v < nv; ++v) take[v] = cost1[v] < cost0[v];
-    return take;
-  }
-  // A fresh graph per cut: GCGraph::create only reserves, it does not clear.
-  cv::detail::GCGraph<double> graph(static_cast<unsigned>(nv), static_cast<unsigned>(2 * pair_edges));
-  for (std::size_t v = 0; v < nv; ++v) graph.addVtx();
-  for (std::size_t v = 0; v < nv; ++v) {
-    const int p = move.nodes[v];
-    for (int k = adj.offsets[p]; k < adj.offsets[p + 1]; ++k) {
-      const int vq = move.vertex_of[adj.neighbours[k]];
-      if (vq <= static_cast<int>(v)) continue;
-      const double w = adj.weights[k];
-      const double e00 = w * problem.Pair(move.label0[v], move.label0[vq]);
-      const double e01 = w * problem.Pair(move.label0[v], move.label1[vq]);
-      const double e10 = w * problem.Pair(move.label1[v], move.label0[vq]);
-      const double e11 = w * problem.Pair(move.label1[v], move.label1[vq]);
-      // E = e00 + (e10 - e00) x_p + (e11 - e10) x_q + (e01 + e10 - e00 - e11)(1 - x_p) x_q
-      cost1[v] += e10 - e00;
-      cost1[vq] += e11 - e10;
-      const double cut = std::max(0.0, e01 + e10 - e00 - e11);  // >= 0 for a metric
-      if (cut > 0) graph.addEdges(static_cast<int>(v), vq, cut, 0.0);
+    take_.assign(nv, 0);
+    // Group vertices and edges by component (counting sort); a vertex
+    // without edges decides by itself.
+    component_of_.assign(nv, -1);
+    int num_components = 0;
+    for (std::size_t v = 0; v < nv; ++v) {
+      if (!has_edge_[v]) {
+        take_[v] = cost1_[v] < cost0_[v];
+        continue;
+      }
+      const std::size_t root = components_.Find(v);
+      if (component_of_[root] < 0) component_of_[root] = num_components++;
+      component_of_[v] = component_of_[root];
     }
+    vertex_start_.assign(static_cast<std::size_t>(num_components) + 1, 0);
+    edge_start_.assign(static_cast<std::size_t>(num_components) + 1, 0);
+    for (std::size_t v = 0; v < nv; ++v) {
+      if (component_of_[v] >= 0) ++vertex_start_[static_cast<std::size_t>(component_of_[v]) + 1];
+    }
+    for (const auto& e : edges_) ++edge_start_[static_cast<std::size_t>(component_of_[e.a]) + 1];
+    for (int c = 0; c < num_components; ++c) {
+      vertex_start_[c + 1] += vertex_start_[c];
+      edge_start_[c + 1] += edge_start_[c];
+    }
+    grouped_vertices_.resize(static_cast<std::size_t>(vertex_start_.back()));
+    grouped_edges_.resize(edges_.size());
+    fill_v_.assign(vertex_start_.begin(), vertex_start_.end() - 1);
+    fill_e_.assign(edge_start_.begin(), edge_start_.end() - 1);
+    for (std::size_t v = 0; v < nv; ++v) {
+      if (component_of_[v] >= 0) grouped_vertices_[fill_v_[component_of_[v]]++] = static_cast<int>(v);
+    }
+    for (const auto& e : edges_) grouped_edges_[fill_e_[component_of_[e.a]]++] = e;
+    local_of_.resize(nv);
+    tbb::parallel_for(0, num_components, [&](int c) { SolveComponent(c); });
+    return take_;
   }
-  // Node in the sink segment (x = 1) pays the source capacity.
-  for (std::size_t v = 0; v < nv; ++v) graph.addTermWeights(static_cast<int>(v), cost1[v], cost0[v]);
-  graph.maxFlow();
-  for (std::size_t v = 0; v < nv; ++v) take[v] = !graph.inSourceSegment(static_cast<int>(v));
-  return take;
-}
+
+ private:
+  struct CutEdge {
+    int a, b;
+    double capacity;
+  };
+
+  void SolveComponent(int c) {
+    const int* vertices = &grouped_vertices_[vertex_start_[c]];
+    const int num_vertices = vertex_start_[c + 1] - vertex_start_[c];
+    const CutEdge* edges = &grouped_edges_[edge_start_[c]];
+    const int num_edges = edge_start_[c + 1] - edge_start_[c];
+    for (int i = 0; i < num_vertices; ++i) local_of_[vertices[i]] = i;
+    // A fresh graph per cut: GCGraph::create only reserves, it does not clear.
+    cv::detail::GCGraph<double> graph(static_cast<unsigned>(num_vertices), static_cast<unsigned>(2 * num_edges));
+    for (int i = 0; i < num_vertices; ++i) graph.addVtx();
+    for (int k = 0; k < num_edges; ++k) graph.addEdges(local_of_[edges[k].a], local_of_[edges[k].b], edges[k].capacity, 0.0);
+    // A vertex in the sink segment (x = 1) pays the source capacity.
+    for (int i = 0; i < num_vertices; ++i) graph.addTermWeights(i, cost1_[vertices[i]], cost0_[vertices[i]]);
+    graph.maxFlow();
+    for (int i = 0; i < num_vertices; ++i) take_[vertices[i]] = !graph.inSourceSegment(i);
+  }
+
+  std::vector<double> cost0_, cost1_;
+  std::vector<CutEdge> edges_, grouped_edges_;
+  UnionFind components_;
+  std::vector<char> has_edge_, take_;
+  std::vector<int> component_of_, vertex_start_, edge_start_, grouped_vertices_, fill_v_, fill_e_, local_of_;
+};
 
 // Energy change if the given nodes take new labels (each edge counted once).
 double EnergyDelta(const LabelingProblem& problem, const Adjacency& adj, const std::vector<int>& labels,
@@ -154,6 +214,7 @@ LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOp
   const float max_pair = *std::max_element(problem.pair_cost.begin(), problem.pair_cost.end());
   std::vector<int>& labels = result.labels;
   std::vector<int> scratch(static_cast<std::size_t>(n), -1);
+  MoveSolver solver;
   BinaryMove move;
   move.vertex_of.assign(static_cast<std::size_t>(n), -1);
 
@@ -172,7 +233,7 @@ LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOp
     }
     bool improved = false;
     if (!move.nodes.empty()) {
-      const std::vector<char> take = SolveMove(problem, adj, labels, move);
+      const std::vector<char>& take = solver.Solve(problem, adj, labels, move);
       std::vector<int> changed, new_labels;
       for (std::size_t v = 0; v < move.nodes.size(); ++v) {
         const int target = take[v] ? move.label1[v] : move.label0[v];
@@ -194,11 +255,25 @@ LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOp
     return improved;
   };
 
+  // A move repeated on an unchanged labelling finds nothing new (it is
+  // optimal over all its choices), so each label (or pair) is skipped until
+  // some other move has changed the labelling since it last ran.
+  int moves = 0, last_improvement = -1;
+  std::vector<int> last_run(static_cast<std::size_t>(num_labels) * num_labels, -1);
+  auto stale = [&](std::size_t key) { return last_run[key] >= 0 && last_improvement <= last_run[key]; };
+  auto record = [&](std::size_t key, bool improved_now) {
+    last_run[key] = moves;
+    if (improved_now) last_improvement = moves;
+    ++moves;
+    return improved_now;
+  };
   for (int cycle = 0; cycle < options.max_cycles; ++cycle) {
     bool improved = false;
     if (options.method == MoveMethod::kExpansion) {
       for (int alpha = 0; alpha < num_labels; ++alpha) {
-        improved |= run_move([&](int p, int& l0, int& l1) {
+        const auto key = static_cast<std::size_t>(alpha);
+        if (stale(key)) continue;
+        improved |= record(key, run_move([&](int p, int& l0, int& l1) {
           const int lp = labels[p];
           if (lp == alpha) return false;
           // Switching can save at most the node's edges' full pair cost.
@@ -206,12 +281,14 @@ LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOp
           l0 = lp;
           l1 = alpha;
           return true;
-        });
+        }));
       }
     } else {
       for (int alpha = 0; alpha < num_labels; ++alpha) {
         for (int beta = alpha + 1; beta < num_labels; ++beta) {
-          improved |= run_move([&](int p, int& l0, int& l1) {
+          const auto key = static_cast<std::size_t>(alpha) * num_labels + beta;
+          if (stale(key)) continue;
+          improved |= record(key, run_move([&](int p, int& l0, int& l1) {
             const int lp = labels[p];
             if (lp != alpha && lp != beta) return false;
             const int other = lp == alpha ? beta : alpha;
@@ -219,7 +296,7 @@ LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOp
             l0 = alpha;
             l1 = beta;
             return true;
-          });
+          }));
         }
       }
     }

@@ -397,6 +397,11 @@ SceneSpec RandomClutterScene(std::uint64_t seed, const ClutterSceneOptions& opti
     a.color = warm[rng.Integer(0, 3)];
     b.color = cool[rng.Integer(0, 3)];
     if (rng.Uniform() < 0.5) std::swap(a.color, b.color);
+    if (options.printed_share > 0 && rng.Uniform() < options.printed_share) {
+      ColorName band = a.color;
+      while (band == a.color || band == b.color) band = static_cast<ColorName>(rng.Integer(0, 10));
+      (rng.Uniform() < 0.5 ? a : b).band_color = band;
+    }
     for (ObjectSpec* o : {&a, &b}) {
       o->id = "o" + std::to_string(spec.objects.size());
       spec.objects.push_back(*o);
@@ -582,6 +587,13 @@ RenderedFrame Render(const SceneSpec& spec) {
           case ShapeName::kSphere:
             IntersectSphere(eye, d, ObjectCenter(o, table_top), o.dimensions.x() / 2, label, base, &hit);
             break;
+        }
+      }
+      if (hit.label >= kFirstObjectLabel && hit.label < first_model_label) {
+        const ObjectSpec& o = spec.objects[hit.label - kFirstObjectLabel];
+        if (o.band_color) {
+          const double z = (eye + hit.t * d).z() - (table_top + o.base_height);
+          if (z > 0.35 * o.dimensions.z() && z < 0.65 * o.dimensions.z()) hit.color = BaseColor(*o.band_color);
         }
       }
       if (model_hits[i].t < hit.t) hit = model_hits[i];

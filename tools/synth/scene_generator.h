@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,10 @@ struct ObjectSpec {
   // Height of the object's base above the table top: 0 stands on the
   // table, an object stacked on a box stands at the box's height.
   double base_height = 0;
+  // A printed band of another colour around the object's middle (from 35 %
+  // to 65 % of its height): a can's label, a stripe across a box. One
+  // object with print on it, not two objects.
+  std::optional<ColorName> band_color;
 };
 
 struct TableSpec {
@@ -113,6 +118,10 @@ struct ClutterSceneOptions {
   int height = 480;
   int min_groups = 1, max_groups = 3;  // touching or stacked pairs per scene
   double max_gap = 0.002;              // between touching objects, metres
+  // Share of pairs where one object carries a printed band (ObjectSpec::
+  // band_color) in a colour neither object has. 0 draws no extra random
+  // numbers, so scenes stay what they were.
+  double printed_share = 0;
 };
 
 // Scenes of what merges objects on real tables: pairs of objects of
