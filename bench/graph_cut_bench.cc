@@ -30,7 +30,7 @@ struct Figures {
   std::vector<double> roi_ms, frame_ms, hypotheses;
   std::int64_t roi_points = 0, roi_right = 0, frame_points = 0, frame_right = 0;
   int pairs = 0, pairs_split_before = 0, pairs_split_after = 0;
-  int objects = 0, objects_whole = 0, banded = 0, banded_whole = 0;
+  int objects = 0, objects_whole = 0, objects_whole_before = 0, banded = 0, banded_whole = 0;
 };
 
 double Ms(std::chrono::steady_clock::time_point since) {
@@ -123,6 +123,8 @@ int main(int argc, char** argv) {
       if (!step->Process(cas).ok()) return 1;
     }
     const std::vector<double> before = BestIou(cas, frame);
+    std::vector<bool> split_before;
+    for (const auto& truth : frame.objects) split_before.push_back(SplitInTwo(cas, frame, truth.label));
     Cas frame_cas;
     frame_cas.cloud() = cas.cloud();
     auto start = std::chrono::steady_clock::now();
@@ -144,11 +146,13 @@ int main(int argc, char** argv) {
       f.pairs_split_before += before[k] >= 0.5 && before[k + 1] >= 0.5;
       f.pairs_split_after += after[k] >= 0.5 && after[k + 1] >= 0.5;
     }
-    for (const auto& truth : frame.objects) {
+    for (std::size_t k = 0; k < frame.objects.size(); ++k) {
+      const auto& truth = frame.objects[k];
       if (truth.visible_points < 300) continue;
       const bool whole_object = !SplitInTwo(cas, frame, truth.label);
       ++f.objects;
       f.objects_whole += whole_object;
+      f.objects_whole_before += !split_before[k];
       if (truth.spec.band_color) {
         ++f.banded;
         f.banded_whole += whole_object;
@@ -169,8 +173,8 @@ int main(int argc, char** argv) {
               ratio(f.frame_right, f.frame_points), static_cast<long long>(f.frame_points));
   std::printf("  pairs split into both objects              %d / %d = %.3f (geometry alone: %.3f)\n", f.pairs_split_after,
               f.pairs, ratio(f.pairs_split_after, f.pairs), ratio(f.pairs_split_before, f.pairs));
-  std::printf("  objects not split in two                   %d / %d = %.3f\n", f.objects_whole, f.objects,
-              ratio(f.objects_whole, f.objects));
+  std::printf("  objects not split in two                   %d / %d = %.3f (geometry alone: %.3f)\n", f.objects_whole,
+              f.objects, ratio(f.objects_whole, f.objects), ratio(f.objects_whole_before, f.objects));
   std::printf("  objects with a printed band kept whole     %d / %d = %.3f\n", f.banded_whole, f.banded,
               ratio(f.banded_whole, f.banded));
   return 0;

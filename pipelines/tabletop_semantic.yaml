@@ -17,6 +17,13 @@ steps:
     name: clusters
     params:
       min_points: 100
+  # Colour regions of each hypothesis by graph cut; objects of different
+  # colours that touch or stand stacked are split where geometry shows a
+  # concave crease or a step between the colours (print is not split).
+  - annotator: GraphCutColorSegmentation
+    name: color_regions
+    params:
+      split: true
   - annotator: FlatObjectAnnotator
     name: flat_objects
   - annotator: ColorAnnotator

@@ -52,39 +52,82 @@ struct RegionStats {
 };
 
 // The surface on both sides of the boundary between two parts: a band of
-// points a few neighbour steps deep on each side, which averages out
-// noisy normals and colour boundaries that miss the geometric edge.
+// points a few neighbour steps deep on each side, cut into cells along the
+// boundary. Each cell is judged on its own, because one boundary can run
+// flush along one face and fold at a crease elsewhere (a smaller box on a
+// bigger one), and averaging over it would hide the crease.
 class Seam {
  public:
+  explicit Seam(float cell_size) : cell_size_(cell_size) {}
+
   void Add(int side, const PointCloud& cloud, int point) {
     const Eigen::Vector3f& n = cloud.normals()[static_cast<std::size_t>(point)];
     if (!n.allFinite()) return;
     const Eigen::Vector3f& p = cloud.positions()[static_cast<std::size_t>(point)];
-    sides_[side].normal_sum += (n.dot(p) > 0 ? -n : n).cast<double>();  // towards the sensor
-    sides_[side].position.Add(p);
+    Side& s = cells_[CellOf(p)].sides[side];
+    s.normal_sum += (n.dot(p) > 0 ? -n : n).cast<double>();  // towards the sensor
+    s.position_sum += p.cast<double>();
+    ++s.count;
+  }
+  // Distances between neighbours across the boundary and beside it.
+  void AddCrossing(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    cells_[CellOf(0.5f * (a + b))].crossing.push_back((a - b).norm());
+  }
+  void AddWithin(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    cells_[CellOf(0.5f * (a + b))].within.push_back((a - b).norm());
   }
 
   // Two objects meet where the surface folds inwards (a concave crease:
   // an object standing on or against another) or steps (one in front of
-  // the other). Anything else — a convex edge, one smooth surface — is one
-  // object with colours on it.
-  bool SeparatesObjects(const ColorSplitOptions& options) const {
-    if (sides_[0].position.count < 10 || sides_[1].position.count < 10) return true;
-    const Eigen::Vector3d na = sides_[0].normal_sum.normalized(), nb = sides_[1].normal_sum.normalized();
-    const Eigen::Vector3d ca = sides_[0].position.sum / static_cast<double>(sides_[0].position.count);
-    const Eigen::Vector3d cb = sides_[1].position.sum / static_cast<double>(sides_[1].position.count);
-    if (na.dot(nb) < std::cos(options.crease_angle_deg * M_PI / 180.0)) {
-      return (na - nb).dot(ca - cb) < 0;  // LCCP's convexity test, negated
+  // the other: neighbours across the boundary much further apart than
+  // neighbours beside it). A convex edge or one smooth surface is one
+  // object with colours on it. The boundary separates objects when enough
+  // of its cells say so.
+  bool SeparatesObjects(const ColorSplitOptions& options) {
+    const double crease_cos = std::cos(options.crease_angle_deg * M_PI / 180.0);
+    int judged = 0, separating = 0;
+    for (auto& [key, cell] : cells_) {
+      const Side& a = cell.sides[0];
+      const Side& b = cell.sides[1];
+      if (a.count < kMinCellPoints || b.count < kMinCellPoints) continue;
+      ++judged;
+      const Eigen::Vector3d na = a.normal_sum.normalized(), nb = b.normal_sum.normalized();
+      const Eigen::Vector3d ca = a.position_sum / a.count, cb = b.position_sum / b.count;
+      if (na.dot(nb) < crease_cos) {
+        separating += (na - nb).dot(ca - cb) < 0;  // LCCP's convexity test, negated
+      } else if (!cell.crossing.empty() && !cell.within.empty()) {
+        separating += Median(cell.crossing) > std::max(options.step, 3.f * Median(cell.within));
+      }
     }
-    return std::abs((na + nb).normalized().dot(cb - ca)) > options.step;
+    if (judged == 0) return true;  // too little contact to say: colour decides
+    return separating > 0 && separating >= options.min_separating_share * static_cast<float>(judged);
   }
 
  private:
+  static constexpr int kMinCellPoints = 8;
+
   struct Side {
     Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero();
-    RegionStats position;
+    Eigen::Vector3d position_sum = Eigen::Vector3d::Zero();
+    double count = 0;
   };
-  Side sides_[2];
+  struct Cell {
+    Side sides[2];
+    std::vector<float> crossing, within;
+  };
+
+  std::int64_t CellOf(const Eigen::Vector3f& p) const {
+    const Eigen::Vector3i c = (p / cell_size_).array().floor().cast<int>();
+    return (static_cast<std::int64_t>(c.x() & 0xFFFFF) << 40) | (static_cast<std::int64_t>(c.y() & 0xFFFFF) << 20) |
+           static_cast<std::int64_t>(c.z() & 0xFFFFF);
+  }
+  static float Median(std::vector<float>& v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  }
+
+  float cell_size_;
+  std::map<std::int64_t, Cell> cells_;
 };
 
 }  // namespace
@@ -203,6 +246,7 @@ std::vector<std::vector<int>> SplitByColor(const PointCloud& cloud, const std::v
   // object (a box's printed front and its plain top; print on one face)
   // join their parts.
   if (cloud.has_normals()) {
+    auto Position = [&](int k) -> const Eigen::Vector3f& { return positions[static_cast<std::size_t>(graph.points[k])]; };
     std::vector<int> part_of(n, -1), depth(n, -1);
     for (bool changed = true; changed;) {
       changed = false;
@@ -218,7 +262,7 @@ std::vector<std::vector<int>> SplitByColor(const PointCloud& cloud, const std::v
       }
       for (const auto& [pair, seeds] : seam_nodes) {
         // Breadth first from the seam into both parts, kSeamBandSteps deep.
-        Seam seam;
+        Seam seam(options.seam_cell);
         std::deque<int> queue;
         std::vector<int> touched;
         for (int k : seeds) {
@@ -233,7 +277,14 @@ std::vector<std::vector<int>> SplitByColor(const PointCloud& cloud, const std::v
           seam.Add(part_of[k] == pair.first ? 0 : 1, cloud, graph.points[k]);
           if (depth[k] == kSeamBandSteps) continue;
           for (int m : adjacency[k]) {
-            if (depth[m] >= 0 || part_of[m] != part_of[k]) continue;
+            if (part_of[m] != part_of[k]) {
+              if (k < m && part_of[m] == (part_of[k] == pair.first ? pair.second : pair.first)) {
+                seam.AddCrossing(Position(k), Position(m));
+              }
+              continue;
+            }
+            if (depth[m] >= 0) continue;
+            seam.AddWithin(Position(k), Position(m));
             depth[m] = depth[k] + 1;
             queue.push_back(m);
             touched.push_back(m);

@@ -16,10 +16,17 @@ struct ColorSplitOptions {
   float containment_margin = 0.01f;
   // With normals, the geometry of a colour boundary decides too: parts are
   // separate objects only where the surface folds inwards (a concave
-  // crease sharper than crease_angle_deg) or steps by more than `step`
-  // metres; at a convex edge or on one smooth surface they are one object.
-  float crease_angle_deg = 20.f;
+  // crease sharper than crease_angle_deg) or steps (neighbours across the
+  // boundary at least `step` metres and three times further apart than
+  // neighbours beside it); at a convex edge or on one smooth surface they
+  // are one object.
+  // Each stretch of boundary (cells of seam_cell metres) is judged on its
+  // own; the parts are separate objects when at least min_separating_share
+  // of the stretches show a concave crease or a step.
+  float crease_angle_deg = 12.f;
   float step = 0.006f;
+  float seam_cell = 0.03f;
+  float min_separating_share = 0.3f;
 };
 
 // Splits one hypothesis into colour-consistent, spatially connected parts

@@ -113,7 +113,8 @@ class GraphCutColorSegmentation final : public Annotator {
                "(degrees) or a depth step")
         .Range(1.0, 90.0);
     spec.Param("seam_step", &GraphCutColorSegmentation::seam_step_,
-               "with normals: one side of a colour boundary this far in front of the other separates objects, metres")
+               "with normals: neighbours across a colour boundary this far apart (and 3× further than beside it) "
+               "separate objects: a depth step, metres")
         .Range(0.0, 0.2);
   }
 
@@ -254,7 +255,7 @@ class GraphCutColorSegmentation final : public Annotator {
   double min_part_ratio_ = 0.15;
   double min_part_width_ = 0.02;
   double containment_margin_ = 0.01;
-  double crease_angle_ = 20.0;
+  double crease_angle_ = 12.0;
   double seam_step_ = 0.006;
 
   ColorModel model_;

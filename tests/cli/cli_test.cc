@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <set>
 #include <sstream>
 
 #include "../../annotators/point_counter/point_counter.h"
@@ -77,6 +78,36 @@ TEST_F(Cli, RunWritesOneJsonLinePerFrameWithTheContractFields) {
     EXPECT_EQ(mask.cols, 160);
     EXPECT_EQ(cv::countNonZero(mask), 0);
   }
+}
+
+// Labelled pixels of one generated frame (truth: mask value -> colour) give
+// a colour model that GraphCutColorSegmentation loads.
+TEST_F(Cli, ColorModelLearnFitsLabelledPixelsIntoAModelTheAnnotatorLoads) {
+  const json truth = json::parse(test::ReadTextFile(*scene_ + "/truth/scene_00000.json"));
+  const std::string dir = test::TempDir("cli_colormodel");
+  std::string labels;
+  std::set<std::string> colours;
+  for (const auto& o : truth["objects"]) {
+    labels += std::to_string(o["label"].get<int>()) + ": " + o["color"].get<std::string>() + "\n";
+    colours.insert(o["color"].get<std::string>());
+  }
+  test::WriteTextFile(dir + "/labels.yaml", labels);
+  const std::string model = dir + "/model.yaml";
+  const auto learned = test::RunTool("percas", {"colormodel", "learn", *scene_ + "/rgbd/rgb/scene_00000.png", "--masks",
+                                                *scene_ + "/labels", "--labels", dir + "/labels.yaml", "-o", model,
+                                                "--min-samples", "20"});
+  ASSERT_EQ(learned.exit_code, 0) << learned.err;
+  const std::string text = test::ReadTextFile(model);
+  for (const auto& c : colours) EXPECT_NE(text.find("name: " + c), std::string::npos) << c << " missing in\n" << text;
+  const auto run = test::RunTool("percas", {"run", Pipeline("tabletop.yaml"), "--input", *scene_ + "/pcd", "--set",
+                                            "color_regions.model=" + model, "--limit", "1"});
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+
+  test::WriteTextFile(dir + "/bad_labels.yaml", "101: red\nred: 102\n");
+  const auto bad = test::RunTool("percas", {"colormodel", "learn", *scene_ + "/rgbd/rgb/scene_00000.png", "--masks",
+                                            *scene_ + "/labels", "--labels", dir + "/bad_labels.yaml", "-o", model});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("bad_labels.yaml:2:1: 'red' is not a mask value"), std::string::npos) << bad.err;
 }
 
 TEST_F(Cli, RgbdInputGivesTheSameCountsAsPcd) {
