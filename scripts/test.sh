@@ -34,6 +34,7 @@ ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure --timeout 600
 "$build_dir/bin/percas_bench_io" --benchmark_min_time=0.01 >/dev/null
 "$build_dir/bin/percas_bench_memory" --benchmark_min_time=0.01 >/dev/null
 "$build_dir/bin/percas_bench_tabletop" --scenes 3 --width 320 --height 240
+"$build_dir/bin/percas_bench_graph_cut" --scenes 2 --width 320 --height 240 | tail -7
 "$build_dir/bin/percas_bench_memory_cost" --frames 3 --rounds 1 --db "$build_dir/bench_memory_cost.db" | tail -4
 "$build_dir/bin/percas_bench_identity" --sequences 1 --frames 8 --width 320 --height 240 2>/dev/null | tail -7
 "$build_dir/bin/percas_bench_psorr" --scenes 2 --no-ycb | tail -9

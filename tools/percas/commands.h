@@ -49,6 +49,7 @@ struct SynthArguments {
   bool sequence = false;  // one table over time instead of independent scenes
   int event_every = 8;
   bool clutter = false;             // touching and stacked pairs (RandomClutterScene)
+  double printed = 0;               // with clutter: share of pairs with a printed band on one object
   bool workpieces = false;          // place the built-in compound workpieces
   std::vector<std::string> models;  // [NAME=]FILE.obj meshes to place
   int max_models = 3;

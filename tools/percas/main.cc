@@ -107,6 +107,10 @@ int main(int argc, char** argv) {
 
   synth_cmd->add_flag("--clutter", synth.clutter,
                       "touching (0-2 mm apart) and stacked pairs of objects of different colours, 1-3 pairs per scene");
+  synth_cmd->add_option("--printed", synth.printed,
+                        "with --clutter: share of pairs where one object carries a printed band of a third colour")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   synth_cmd->add_flag("--workpieces", synth.workpieces,
                       "place model objects: the built-in workpieces l_bracket, flanged_shaft and boss_block");
   synth_cmd->add_option("--model", synth.models,

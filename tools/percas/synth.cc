@@ -85,6 +85,7 @@ int Synth(const SynthArguments& args) {
   synth::ClutterSceneOptions clutter_options;
   clutter_options.width = args.width;
   clutter_options.height = args.height;
+  clutter_options.printed_share = args.printed;
   for (int i = 0; i < args.frames; ++i) {
     const auto seed = args.seed + static_cast<std::uint64_t>(i);
     const auto frame =

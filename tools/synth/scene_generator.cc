@@ -711,6 +711,7 @@ std::string TruthJson(const RenderedFrame& frame) {
                        {"center_camera", vec(o.center_camera)},
                        {"visible_centroid_camera", vec(o.visible_centroid_camera)},
                        {"visible_points", o.visible_points}});
+    if (o.spec.band_color) objects.back()["band_color"] = std::string(EnumName(*o.spec.band_color));
   }
   out["objects"] = std::move(objects);
   json models = json::array();
