@@ -187,6 +187,17 @@ std::vector<std::vector<int>> SplitByColor(const PointCloud& cloud, const std::v
   for (std::size_t k = 0; k < n; ++k) {
     if (region[k] >= 0) stats[static_cast<std::size_t>(region[k])].Add(positions[static_cast<std::size_t>(graph.points[k])]);
   }
+  // In an organized cloud, a point with fewer neighbours than the grid
+  // gives lies on the hypothesis' outline; its missing neighbour pairs
+  // measure how much of a region borders the outside.
+  std::size_t full_degree = 0;
+  for (const auto& list : adjacency) full_degree = std::max(full_degree, list.size());
+  std::vector<double> outside(static_cast<std::size_t>(num_regions), 0.0);
+  if (cloud.organized()) {
+    for (std::size_t k = 0; k < n; ++k) {
+      if (region[k] >= 0) outside[static_cast<std::size_t>(region[k])] += static_cast<double>(full_degree - adjacency[k].size());
+    }
+  }
   Eigen::MatrixXd contacts = Eigen::MatrixXd::Zero(num_regions, num_regions);
   for (const auto& [a, b] : graph.neighbours) {
     const int ra = region[a], rb = region[b];
@@ -203,6 +214,7 @@ std::vector<std::vector<int>> SplitByColor(const PointCloud& cloud, const std::v
   std::vector<bool> alive(static_cast<std::size_t>(num_regions), true);
   auto merge = [&](int into, int from) {
     stats[into].Merge(stats[from]);
+    outside[into] += outside[from];
     contacts.row(into) += contacts.row(from);
     contacts.col(into) += contacts.col(from);
     contacts(into, into) = 0;
@@ -233,7 +245,14 @@ std::vector<std::vector<int>> SplitByColor(const PointCloud& cloud, const std::v
       if (contacts.row(r).maxCoeff(&main) <= 0) continue;  // touches no other part
       const int m = static_cast<int>(main);
       const bool narrow = stats[r].Width() < options.min_part_width;
-      const bool enclosed = stats[r].InsideOf(stats[m], options.containment_margin);
+      // Print lies inside what it is printed on: in an organized cloud it
+      // hardly reaches the hypothesis' outline; otherwise its box lies in
+      // its neighbour's. (A box test alone takes the fragment of a
+      // neighbour of the same height for print.)
+      const bool enclosed =
+          cloud.organized()
+              ? outside[r] < options.max_print_outline_share * (outside[r] + contacts.row(r).sum())
+              : stats[r].InsideOf(stats[m], options.containment_margin);
       if (narrow || enclosed) {
         merge(m, r);
         changed = true;

@@ -11,8 +11,12 @@ struct ColorSplitOptions {
   int min_part_points = 300;     // smaller colour regions join the region around them
   float min_part_ratio = 0.15f;  // of the hypothesis' points
   float min_part_width = 0.02f;  // metres: narrower regions are stripes or print, not objects
-  // A region whose box lies inside its main neighbour's box (grown by this
-  // margin, metres) is something printed on it, not an object beside it.
+  // A region enclosed by others is something printed on them, not an object
+  // beside them: in organized clouds, one whose border is less than this
+  // share hypothesis outline (the rest touching other regions); in
+  // unorganized ones, one whose box lies inside its main neighbour's box
+  // grown by containment_margin metres.
+  float max_print_outline_share = 0.15f;
   float containment_margin = 0.01f;
   // With normals, the geometry of a colour boundary decides too: parts are
   // separate objects only where the surface folds inwards (a concave
