@@ -27,8 +27,8 @@ using namespace percas;
 using percas::bench::Percentile;
 
 struct Figures {
-  std::vector<double> roi_ms, frame_ms, hypotheses;
-  std::int64_t roi_points = 0, roi_right = 0, frame_points = 0, frame_right = 0;
+  std::vector<double> roi_ms, frame_ms, fast_ms, hypotheses;
+  std::int64_t roi_points = 0, roi_right = 0, frame_points = 0, frame_right = 0, fast_points = 0, fast_right = 0;
   int pairs = 0, pairs_split_before = 0, pairs_split_after = 0;
   int objects = 0, objects_whole = 0, objects_whole_before = 0, banded = 0, banded_whole = 0;
 };
@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
   testing::AnnotatorRunner clusters("ClusterExtractor");
   testing::AnnotatorRunner roi("GraphCutColorSegmentation", "{split: true}");
   testing::AnnotatorRunner whole("GraphCutColorSegmentation", "{region: frame}");
+  testing::AnnotatorRunner whole_fast("GraphCutColorSegmentation", "{region: frame, candidate_labels: 3, neighborhood: 4}");
   synth::ClutterSceneOptions options;
   options.width = width;
   options.height = height;
@@ -133,12 +134,19 @@ int main(int argc, char** argv) {
     start = std::chrono::steady_clock::now();
     if (frame_mode && !whole.Process(frame_cas).ok()) return 1;
     const double frame_ms = Ms(start);
+    Cas fast_cas;
+    fast_cas.cloud() = cas.cloud();
+    start = std::chrono::steady_clock::now();
+    if (frame_mode && !whole_fast.Process(fast_cas).ok()) return 1;
+    const double fast_ms = Ms(start);
     if (s < 0) continue;
     f.roi_ms.push_back(roi_ms);
     f.frame_ms.push_back(frame_ms);
+    f.fast_ms.push_back(fast_ms);
     f.hypotheses.push_back(static_cast<double>(cas.hypotheses().size()));
     CountColours(cas, frame, f.roi_points, f.roi_right);
     CountColours(frame_cas, frame, f.frame_points, f.frame_right);
+    CountColours(fast_cas, frame, f.fast_points, f.fast_right);
     const std::vector<double> after = BestIou(cas, frame);
     for (std::size_t k = 0; k + 1 < frame.objects.size(); k += 2) {  // objects come in pairs
       if (frame.objects[k].visible_points < 300 || frame.objects[k + 1].visible_points < 300) continue;
@@ -167,10 +175,13 @@ int main(int argc, char** argv) {
               Percentile(f.roi_ms, 0.5), Percentile(f.roi_ms, 0.95));
   std::printf("  time, whole frame (11 labels)              median %.1f ms, p95 %.1f ms\n", Percentile(f.frame_ms, 0.5),
               Percentile(f.frame_ms, 0.95));
+  std::printf("  time, whole frame, 3 labels per point, 4-neighbourhood   median %.1f ms, p95 %.1f ms\n",
+              Percentile(f.fast_ms, 0.5), Percentile(f.fast_ms, 0.95));
   std::printf("  per-point colour accuracy, hypotheses      %.3f (%lld points)\n", ratio(f.roi_right, f.roi_points),
               static_cast<long long>(f.roi_points));
   std::printf("  per-point colour accuracy, whole frame     %.3f (%lld object points)\n",
               ratio(f.frame_right, f.frame_points), static_cast<long long>(f.frame_points));
+  std::printf("  per-point colour accuracy, frame, 3 labels, 4-nbhd  %.3f\n", ratio(f.fast_right, f.fast_points));
   std::printf("  pairs split into both objects              %d / %d = %.3f (geometry alone: %.3f)\n", f.pairs_split_after,
               f.pairs, ratio(f.pairs_split_after, f.pairs), ratio(f.pairs_split_before, f.pairs));
   std::printf("  objects not split in two                   %d / %d = %.3f (geometry alone: %.3f)\n", f.objects_whole,

@@ -95,6 +95,10 @@ class GraphCutColorSegmentation final : public Annotator {
         .Range(1.0, 1000.0);
     spec.Param("max_cycles", &GraphCutColorSegmentation::max_cycles_, "move cycles at most (each tries every label)")
         .Range(1, 50);
+    spec.Param("candidate_labels", &GraphCutColorSegmentation::candidate_labels_,
+               "0: every point may take every label (exact moves); k: only its k best-fitting labels (faster on "
+               "large regions of ambiguous colour, e.g. region: frame)")
+        .Range(0, 32);
     spec.Param("split", &GraphCutColorSegmentation::split_,
                "split hypotheses into colour-consistent connected parts (not yet annotated hypotheses only)");
     spec.Param("min_part_points", &GraphCutColorSegmentation::min_part_points_, "smallest part a split makes, points")
@@ -136,6 +140,7 @@ class GraphCutColorSegmentation final : public Annotator {
     graph_options_.max_data_cost = static_cast<float>(max_data_cost_);
     labeling_options_.method = method_ == "swap" ? MoveMethod::kSwap : MoveMethod::kExpansion;
     labeling_options_.max_cycles = static_cast<int>(max_cycles_);
+    labeling_options_.candidate_labels = static_cast<int>(candidate_labels_);
     split_options_.min_part_points = static_cast<int>(min_part_points_);
     split_options_.min_part_ratio = static_cast<float>(min_part_ratio_);
     split_options_.min_part_width = static_cast<float>(min_part_width_);
@@ -250,6 +255,7 @@ class GraphCutColorSegmentation final : public Annotator {
   double depth_sigma_ = 0.01;
   double max_data_cost_ = 30.0;
   std::int64_t max_cycles_ = 4;
+  std::int64_t candidate_labels_ = 0;
   bool split_ = false;
   std::int64_t min_part_points_ = 300;
   double min_part_ratio_ = 0.15;

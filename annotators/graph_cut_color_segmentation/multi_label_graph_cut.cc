@@ -7,7 +7,9 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <limits>
+#include <numeric>
 
 #include "union_find.h"
 
@@ -211,6 +213,22 @@ LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOp
   if (n == 0 || num_labels < 2) return result;
 
   const Adjacency adj(problem);
+  // Labels each node may take (bit l set), all unless candidate_labels limits them.
+  const bool limited = options.candidate_labels > 0 && options.candidate_labels < num_labels && num_labels <= 32;
+  std::vector<std::uint32_t> allowed;
+  if (limited) {
+    allowed.resize(static_cast<std::size_t>(n));
+    std::vector<int> order(static_cast<std::size_t>(num_labels));
+    for (int p = 0; p < n; ++p) {
+      std::iota(order.begin(), order.end(), 0);
+      std::partial_sort(order.begin(), order.begin() + options.candidate_labels, order.end(),
+                        [&](int a, int b) { return problem.Unary(p, a) < problem.Unary(p, b); });
+      std::uint32_t mask = 1u << result.labels[p];
+      for (int k = 0; k < options.candidate_labels; ++k) mask |= 1u << order[static_cast<std::size_t>(k)];
+      allowed[static_cast<std::size_t>(p)] = mask;
+    }
+  }
+  auto may_take = [&](int p, int label) { return !limited || (allowed[static_cast<std::size_t>(p)] >> label & 1u); };
   const float max_pair = *std::max_element(problem.pair_cost.begin(), problem.pair_cost.end());
   std::vector<int>& labels = result.labels;
   std::vector<int> scratch(static_cast<std::size_t>(n), -1);
@@ -275,7 +293,7 @@ LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOp
         if (stale(key)) continue;
         improved |= record(key, run_move([&](int p, int& l0, int& l1) {
           const int lp = labels[p];
-          if (lp == alpha) return false;
+          if (lp == alpha || !may_take(p, alpha)) return false;
           // Switching can save at most the node's edges' full pair cost.
           if (problem.Unary(p, alpha) - problem.Unary(p, lp) > adj.weight_sums[p] * max_pair) return false;
           l0 = lp;
@@ -292,6 +310,7 @@ LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOp
             const int lp = labels[p];
             if (lp != alpha && lp != beta) return false;
             const int other = lp == alpha ? beta : alpha;
+            if (!may_take(p, other)) return false;
             if (problem.Unary(p, other) - problem.Unary(p, lp) > adj.weight_sums[p] * max_pair) return false;
             l0 = alpha;
             l1 = beta;

@@ -32,6 +32,10 @@ enum class MoveMethod { kExpansion, kSwap };
 struct LabelingOptions {
   MoveMethod method = MoveMethod::kExpansion;
   int max_cycles = 4;  // a cycle tries every label (or label pair) once
+  // 0: every node may take every label. k > 0: a node may only take its k
+  // labels of lowest unary cost (its starting label among them), an
+  // approximation that keeps large graphs of ambiguous colours small.
+  int candidate_labels = 0;
 };
 
 struct LabelingResult {
