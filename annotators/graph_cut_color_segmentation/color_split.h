@@ -9,7 +9,7 @@ namespace percas::annotators {
 
 struct ColorSplitOptions {
   int min_part_points = 300;     // smaller colour regions join the region around them
-  float min_part_ratio = 0.15f;  // of the hypothesis' points
+  float min_part_ratio = 0.1f;   // of the hypothesis' points
   float min_part_width = 0.02f;  // metres: narrower regions are stripes or print, not objects
   // A region enclosed by others is something printed on them, not an object
   // beside them: in organized clouds, one whose border is less than this

@@ -258,7 +258,7 @@ class GraphCutColorSegmentation final : public Annotator {
   std::int64_t candidate_labels_ = 0;
   bool split_ = false;
   std::int64_t min_part_points_ = 300;
-  double min_part_ratio_ = 0.15;
+  double min_part_ratio_ = 0.1;
   double min_part_width_ = 0.02;
   double containment_margin_ = 0.01;
   double crease_angle_ = 12.0;
