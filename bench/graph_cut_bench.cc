@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <map>
 
+#include "percas/frame_memory.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/color_segmentation.h"
@@ -102,6 +103,7 @@ int main(int argc, char** argv) {
   app.add_option("--printed", printed, "share of pairs with a printed band on one object")->check(CLI::Range(0.0, 1.0));
   app.add_option("--whole-frame", frame_mode, "also label every valid point of each frame (slow)");
   CLI11_PARSE(app, argc, argv);
+  RetainFreedFrameMemory();  // as the CLI does: freed buffers are not faulted in again on every frame
 
   testing::AnnotatorRunner normals("NormalEstimator");
   testing::AnnotatorRunner planes("PlaneAnnotator", "{min_inliers: 2000}");
