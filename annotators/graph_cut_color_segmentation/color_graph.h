@@ -11,7 +11,7 @@ namespace percas::annotators {
 struct ColorGraphOptions {
   // λ: the cost of a label change between two neighbours of equal colour
   // and depth, in units of the data term (negative log-likelihood).
-  float smoothness = 3.0f;
+  float smoothness = 1.5f;
   int neighborhood = 8;        // organized clouds: 4 or 8 pixel neighbours
   int k_neighbors = 8;         // unorganized clouds: nearest neighbours
   // RGB distance (0-255 per channel, over the three) at which neighbours

@@ -248,7 +248,7 @@ class GraphCutColorSegmentation final : public Annotator {
   std::string model_path_;
   std::string method_ = "expansion";
   std::string region_ = "hypotheses";
-  double smoothness_ = 3.0;
+  double smoothness_ = 1.5;
   std::int64_t neighborhood_ = 8;
   std::int64_t k_neighbors_ = 8;
   double contrast_sigma_ = 30.0;
