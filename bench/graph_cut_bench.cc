@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
   testing::AnnotatorRunner clusters("ClusterExtractor");
   testing::AnnotatorRunner roi("GraphCutColorSegmentation", "{split: true}");
   testing::AnnotatorRunner whole("GraphCutColorSegmentation", "{region: frame}");
-  testing::AnnotatorRunner whole_fast("GraphCutColorSegmentation", "{region: frame, candidate_labels: 3, neighborhood: 4}");
+  testing::AnnotatorRunner whole_fast("GraphCutColorSegmentation", "{region: frame, candidate_labels: 3}");
   synth::ClutterSceneOptions options;
   options.width = width;
   options.height = height;
@@ -177,13 +177,13 @@ int main(int argc, char** argv) {
               Percentile(f.roi_ms, 0.5), Percentile(f.roi_ms, 0.95));
   std::printf("  time, whole frame (11 labels)              median %.1f ms, p95 %.1f ms\n", Percentile(f.frame_ms, 0.5),
               Percentile(f.frame_ms, 0.95));
-  std::printf("  time, whole frame, 3 labels per point, 4-neighbourhood   median %.1f ms, p95 %.1f ms\n",
+  std::printf("  time, whole frame, 3 labels per point      median %.1f ms, p95 %.1f ms\n",
               Percentile(f.fast_ms, 0.5), Percentile(f.fast_ms, 0.95));
   std::printf("  per-point colour accuracy, hypotheses      %.3f (%lld points)\n", ratio(f.roi_right, f.roi_points),
               static_cast<long long>(f.roi_points));
   std::printf("  per-point colour accuracy, whole frame     %.3f (%lld object points)\n",
               ratio(f.frame_right, f.frame_points), static_cast<long long>(f.frame_points));
-  std::printf("  per-point colour accuracy, frame, 3 labels, 4-nbhd  %.3f\n", ratio(f.fast_right, f.fast_points));
+  std::printf("  per-point colour accuracy, frame, 3 labels  %.3f\n", ratio(f.fast_right, f.fast_points));
   std::printf("  pairs split into both objects              %d / %d = %.3f (geometry alone: %.3f)\n", f.pairs_split_after,
               f.pairs, ratio(f.pairs_split_after, f.pairs), ratio(f.pairs_split_before, f.pairs));
   std::printf("  objects not split in two                   %d / %d = %.3f (geometry alone: %.3f)\n", f.objects_whole,

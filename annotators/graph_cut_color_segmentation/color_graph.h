@@ -12,7 +12,7 @@ struct ColorGraphOptions {
   // λ: the cost of a label change between two neighbours of equal colour
   // and depth, in units of the data term (negative log-likelihood).
   float smoothness = 1.5f;
-  int neighborhood = 8;        // organized clouds: 4 or 8 pixel neighbours
+  int neighborhood = 4;        // organized clouds: 4 or 8 pixel neighbours
   int k_neighbors = 8;         // unorganized clouds: nearest neighbours
   // RGB distance (0-255 per channel, over the three) at which neighbours
   // keep e^-1/2 of the smoothness: label changes are cheap across colour

@@ -249,7 +249,7 @@ class GraphCutColorSegmentation final : public Annotator {
   std::string method_ = "expansion";
   std::string region_ = "hypotheses";
   double smoothness_ = 1.5;
-  std::int64_t neighborhood_ = 8;
+  std::int64_t neighborhood_ = 4;
   std::int64_t k_neighbors_ = 8;
   double contrast_sigma_ = 30.0;
   double depth_sigma_ = 0.01;

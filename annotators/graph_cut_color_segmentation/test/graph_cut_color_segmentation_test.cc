@@ -180,17 +180,21 @@ TEST(GraphCutColor, SwapCostsAbsorbAWhiteGreyBoundaryAndKeepARedBlueOne) {
   no_swap_costs.swap_cost.diagonal().setZero();
 
   // A grey-looking shaded patch on a white surface: white and grey are
-  // cheap to swap, so smoothness absorbs the patch.
+  // cheap to swap, so smoothness absorbs the patch. (A smoothness at which
+  // a 9-pixel patch is worth keeping only without the swap term.)
+  ColorGraphOptions strong;
+  strong.smoothness = 3.f;
+  strong.neighborhood = 8;
   const PointCloud shaded = PaintedCloud(50, 50, PatchIn({215, 215, 215}, {135, 135, 135}, 20, 20, 9));
-  const int grey_default = Label(shaded, model).Count(model, "grey");
-  const int grey_uniform = Label(shaded, no_swap_costs).Count(no_swap_costs, "grey");
+  const int grey_default = Label(shaded, model, MoveMethod::kExpansion, strong).Count(model, "grey");
+  const int grey_uniform = Label(shaded, no_swap_costs, MoveMethod::kExpansion, strong).Count(no_swap_costs, "grey");
   EXPECT_EQ(grey_default, 0);
   EXPECT_GE(grey_uniform, 81);  // without the swap term the patch stays grey
 
   // The same patch in blue on red: red and blue are expensive to swap.
   const PointCloud printed = PaintedCloud(50, 50, PatchIn({200, 30, 30}, {30, 60, 205}, 20, 20, 9));
-  EXPECT_GE(Label(printed, model).Count(model, "blue"), 81);
-  EXPECT_GE(Label(printed, no_swap_costs).Count(no_swap_costs, "blue"), 81);
+  EXPECT_GE(Label(printed, model, MoveMethod::kExpansion, strong).Count(model, "blue"), 81);
+  EXPECT_GE(Label(printed, no_swap_costs, MoveMethod::kExpansion, strong).Count(no_swap_costs, "blue"), 81);
 }
 
 TEST(GraphCutColor, UnorganizedCloudsUseNearestNeighbours) {
