@@ -2,6 +2,7 @@
 
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/LU>
@@ -52,26 +53,30 @@ struct RawEdge {
 
 std::vector<RawEdge> OrganizedEdges(const PointCloud& cloud, const std::vector<int>& points,
                                     const std::vector<int>& node_of, int neighborhood) {
-  std::vector<RawEdge> edges;
-  edges.reserve(points.size() * (neighborhood == 8 ? 4 : 2));
+  // Each node owns the slots of its forward neighbours (right, down, and
+  // the two lower diagonals for 8), filled in parallel, then compacted.
+  const int per_node = neighborhood == 8 ? 4 : 2;
+  std::vector<RawEdge> slots(points.size() * static_cast<std::size_t>(per_node), RawEdge{-1, -1, 0.f});
   const int w = cloud.width(), h = cloud.height();
   constexpr float kDiagonal = 0.70710678f;
-  for (std::size_t n = 0; n < points.size(); ++n) {
-    const int i = points[n];
-    const int u = i % w, v = i / w;
-    const int a = static_cast<int>(n);
-    auto link = [&](int du, int dv, float g) {
-      const int uu = u + du, vv = v + dv;
-      if (uu < 0 || uu >= w || vv >= h) return;
-      const int m = node_of[static_cast<std::size_t>(vv * w + uu)];
-      if (m >= 0) edges.push_back({a, m, g});
-    };
-    link(1, 0, 1.f);
-    link(0, 1, 1.f);
-    if (neighborhood == 8) {
-      link(1, 1, kDiagonal);
-      link(-1, 1, kDiagonal);
+  constexpr int kDu[4] = {1, 0, 1, -1}, kDv[4] = {0, 1, 1, 1};
+  constexpr float kGeometric[4] = {1.f, 1.f, kDiagonal, kDiagonal};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 8192), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t n = r.begin(); n != r.end(); ++n) {
+      const int i = points[n];
+      const int u = i % w, v = i / w;
+      for (int j = 0; j < per_node; ++j) {
+        const int uu = u + kDu[j], vv = v + kDv[j];
+        if (uu < 0 || uu >= w || vv >= h) continue;
+        const int m = node_of[static_cast<std::size_t>(vv * w + uu)];
+        if (m >= 0) slots[n * static_cast<std::size_t>(per_node) + static_cast<std::size_t>(j)] = {static_cast<int>(n), m, kGeometric[j]};
+      }
     }
+  });
+  std::vector<RawEdge> edges;
+  edges.reserve(slots.size());
+  for (const auto& e : slots) {
+    if (e.a >= 0) edges.push_back(e);
   }
   return edges;
 }
@@ -152,14 +157,22 @@ ColorGraph BuildColorGraph(const PointCloud& cloud, const std::vector<int>& indi
   if (raw.empty()) return graph;
   const float inv_contrast2 = 1.f / (2.f * options.contrast_sigma * options.contrast_sigma);
   const float inv_sigma2 = 1.f / (options.depth_sigma * options.depth_sigma);
+  // Weights in parallel (two exponentials per pair), then the lists in order.
+  std::vector<float> weight(raw.size()), depth2(raw.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, raw.size(), 8192), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t k = r.begin(); k != r.end(); ++k) {
+      const auto& e = raw[k];
+      const std::size_t pa = static_cast<std::size_t>(graph.points[e.a]), pb = static_cast<std::size_t>(graph.points[e.b]);
+      depth2[k] = (cloud.positions()[pa] - cloud.positions()[pb]).squaredNorm() * inv_sigma2;
+      weight[k] = options.smoothness * e.geometric * std::exp(-ColorDistance2(colors[pa], colors[pb]) * inv_contrast2) *
+                  std::exp(-depth2[k]);
+    }
+  });
   problem.edges.reserve(raw.size());
-  for (const auto& e : raw) {
-    const std::size_t pa = static_cast<std::size_t>(graph.points[e.a]), pb = static_cast<std::size_t>(graph.points[e.b]);
-    const float d2 = (cloud.positions()[pa] - cloud.positions()[pb]).squaredNorm();
-    if (d2 * inv_sigma2 <= 9.f) graph.neighbours.emplace_back(e.a, e.b);
-    const float w = options.smoothness * e.geometric * std::exp(-ColorDistance2(colors[pa], colors[pb]) * inv_contrast2) *
-                    std::exp(-d2 * inv_sigma2);
-    if (w > 1e-3f * options.smoothness) problem.edges.push_back({e.a, e.b, w});
+  graph.neighbours.reserve(raw.size());
+  for (std::size_t k = 0; k < raw.size(); ++k) {
+    if (depth2[k] <= 9.f) graph.neighbours.emplace_back(raw[k].a, raw[k].b);
+    if (weight[k] > 1e-3f * options.smoothness) problem.edges.push_back({raw[k].a, raw[k].b, weight[k]});
   }
   return graph;
 }
