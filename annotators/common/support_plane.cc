@@ -5,7 +5,8 @@ namespace percas::annotators {
 const Annotation* FindSupportPlaneAnnotation(const Cas& cas) {
   const Annotation* support = nullptr;
   for (const auto& a : cas.scene_annotations()) {
-    if (a.value->type_name() == Plane::kTypeName && static_cast<const Plane&>(*a.value).role == PlaneRole::kSupport) {
+    const Plane* plane = FeatureAs<Plane>(*a.value);
+    if (plane && plane->role == PlaneRole::kSupport) {
       support = &a;
     }
   }

@@ -4,6 +4,7 @@
 
 #include "percas/cas/cas.h"
 #include "percas/error.h"
+#include "percas/memory/opaque_feature_structure.h"
 #include "percas/typesystem/plane.h"
 #include "percas/typesystem/shape_label.h"
 #include "support/test_support.h"
@@ -45,6 +46,26 @@ TEST(Cas, AnnotationsRecordProducerConfidenceAndUniqueIds) {
   EXPECT_NE(h.annotations()[0].id, h.annotations()[1].id);
   EXPECT_EQ(cas.Find(FsRef{}), nullptr);
   EXPECT_EQ(cas.Find(FsRef{999}), nullptr);
+}
+
+// A structure of the same name but another layout (kept opaque by a memory,
+// or made by a plugin built against an older header) is not read as T.
+TEST(Cas, TypedAccessChecksTheTypeVersionNotOnlyTheName) {
+  Cas cas;
+  Hypothesis& h = cas.AddHypothesis({1, 2, 3}, Roi{});
+  ShapeLabel box;
+  box.shape = ShapeName::kBox;
+  cas.Annotate(h, box, 0.9f);
+  auto opaque = [](std::string_view name, int version) -> std::unique_ptr<FeatureStructure> {
+    return std::make_unique<OpaqueFeatureStructure>(std::string(name), version, std::vector<std::uint8_t>{5, 0, 0, 0, 0});
+  };
+  cas.Annotate(opaque(ShapeLabel::kTypeName, ShapeLabel::kTypeVersion + 1), 0.5f, &h);
+  ASSERT_NE(h.Find<ShapeLabel>(), nullptr);
+  EXPECT_EQ(h.Find<ShapeLabel>()->shape, ShapeName::kBox);  // the newer opaque one is skipped
+  EXPECT_EQ(h.Select<ShapeLabel>().size(), 1u);
+  cas.Annotate(opaque(Plane::kTypeName, Plane::kTypeVersion + 1), 1.f);
+  EXPECT_TRUE(cas.Select<Plane>().empty());
+  EXPECT_EQ(cas.scene_annotations().size(), 1u);
 }
 
 TEST(Cas, HypothesesKeepIdsIndicesAndStableReferences) {

@@ -18,13 +18,13 @@ struct Annotation {
   std::unique_ptr<FeatureStructure> value;
 };
 
-// All annotations of type T in `annotations`, in the order they were added.
-// Types are compared by registered name: typeid differs across plugin objects.
+// All annotations of type T (name and version, see FeatureAs) in
+// `annotations`, in the order they were added.
 template <class T>
 std::vector<const T*> SelectByType(const std::vector<Annotation>& annotations) {
   std::vector<const T*> out;
   for (const auto& a : annotations) {
-    if (a.value->type_name() == T::kTypeName) out.push_back(static_cast<const T*>(a.value.get()));
+    if (const T* value = FeatureAs<T>(*a.value)) out.push_back(value);
   }
   return out;
 }

@@ -32,11 +32,11 @@ class Hypothesis {
   std::vector<const T*> Select() const {
     return SelectByType<T>(annotations_);
   }
-  // The last annotation of type T, or nullptr.
+  // The last annotation of type T (name and version, see FeatureAs), or nullptr.
   template <class T>
   const T* Find() const {
     for (auto it = annotations_.rbegin(); it != annotations_.rend(); ++it) {
-      if (it->value->type_name() == T::kTypeName) return static_cast<const T*>(it->value.get());
+      if (const T* value = FeatureAs<T>(*it->value)) return value;
     }
     return nullptr;
   }

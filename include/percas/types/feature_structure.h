@@ -32,4 +32,15 @@ class FeatureStructureOf : public FeatureStructure {
   }
 };
 
+// `value` as a T when it is one: same registered name *and* same type
+// version, else nullptr. typeid differs across plugin objects, so names
+// decide; the version keeps a structure of another layout (one a memory
+// kept opaque, or one a plugin built against an older header made) from
+// being read as T.
+template <class T>
+const T* FeatureAs(const FeatureStructure& value) noexcept {
+  if (value.type_name() != T::kTypeName || value.type_version() != T::kTypeVersion) return nullptr;
+  return static_cast<const T*>(&value);
+}
+
 }  // namespace percas
