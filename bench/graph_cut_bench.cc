@@ -38,39 +38,6 @@ double Ms(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
 }
 
-// Share of the object's points in the hypothesis it overlaps most (IoU).
-std::vector<double> BestIou(const Cas& cas, const synth::RenderedFrame& frame) {
-  const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
-  std::map<std::uint16_t, std::int64_t> truth_points;
-  for (std::size_t i = 0; i < frame.cloud.size(); ++i) {
-    if (PointCloud::IsValid(frame.cloud.positions()[i])) ++truth_points[labels[i]];
-  }
-  std::vector<double> best(frame.objects.size(), 0.0);
-  for (std::size_t k = 0; k < frame.objects.size(); ++k) {
-    const auto label = frame.objects[k].label;
-    for (const auto& h : cas.hypotheses()) {
-      std::int64_t shared = 0;
-      for (int i : h.indices()) shared += labels[i] == label;
-      const double iou = static_cast<double>(shared) /
-                         static_cast<double>(truth_points[label] + static_cast<std::int64_t>(h.indices().size()) - shared);
-      best[k] = std::max(best[k], iou);
-    }
-  }
-  return best;
-}
-
-// An object is split when two or more hypotheses of >= 300 points each lie mostly on it.
-bool SplitInTwo(const Cas& cas, const synth::RenderedFrame& frame, std::uint16_t label) {
-  const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
-  int on_it = 0;
-  for (const auto& h : cas.hypotheses()) {
-    std::int64_t shared = 0;
-    for (int i : h.indices()) shared += labels[i] == label;
-    on_it += h.indices().size() >= 300 && 2 * shared > static_cast<std::int64_t>(h.indices().size());
-  }
-  return on_it >= 2;
-}
-
 void CountColours(const Cas& cas, const synth::RenderedFrame& frame, std::int64_t& points, std::int64_t& right) {
   const auto legend = cas.Select<ColorSegmentation>();
   const auto* view = cas.cloud()->FindAttribute(kColorLabelAttribute);
@@ -125,9 +92,9 @@ int main(int argc, char** argv) {
     for (auto* step : {&normals, &planes, &clusters}) {
       if (!step->Process(cas).ok()) return 1;
     }
-    const std::vector<double> before = BestIou(cas, frame);
+    const std::vector<double> before = synth::BestHypothesisIou(cas, frame);
     std::vector<bool> split_before;
-    for (const auto& truth : frame.objects) split_before.push_back(SplitInTwo(cas, frame, truth.label));
+    for (const auto& truth : frame.objects) split_before.push_back(synth::HypothesesMostlyOn(cas, frame, truth.label, 300) >= 2);
     Cas frame_cas;
     frame_cas.cloud() = cas.cloud();
     auto start = std::chrono::steady_clock::now();
@@ -149,7 +116,7 @@ int main(int argc, char** argv) {
     CountColours(cas, frame, f.roi_points, f.roi_right);
     CountColours(frame_cas, frame, f.frame_points, f.frame_right);
     CountColours(fast_cas, frame, f.fast_points, f.fast_right);
-    const std::vector<double> after = BestIou(cas, frame);
+    const std::vector<double> after = synth::BestHypothesisIou(cas, frame);
     for (std::size_t k = 0; k + 1 < frame.objects.size(); k += 2) {  // objects come in pairs
       if (frame.objects[k].visible_points < 300 || frame.objects[k + 1].visible_points < 300) continue;
       ++f.pairs;
@@ -159,7 +126,7 @@ int main(int argc, char** argv) {
     for (std::size_t k = 0; k < frame.objects.size(); ++k) {
       const auto& truth = frame.objects[k];
       if (truth.visible_points < 300) continue;
-      const bool whole_object = !SplitInTwo(cas, frame, truth.label);
+      const bool whole_object = synth::HypothesesMostlyOn(cas, frame, truth.label, 300) < 2;
       ++f.objects;
       f.objects_whole += whole_object;
       f.objects_whole_before += !split_before[k];

@@ -97,23 +97,12 @@ void ScoreClutter(int scenes, std::uint64_t seed, int width, int height, int min
     cas.cloud() = frame.cloud;
     cas.camera_to_world() = frame.spec.camera_to_world;
     engine.Process(cas);
-    const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
-    std::map<std::uint16_t, std::int64_t> truth_points;
-    for (std::size_t i = 0; i < frame.cloud.size(); ++i) {
-      if (PointCloud::IsValid(frame.cloud.positions()[i])) ++truth_points[labels[i]];
-    }
+    const std::vector<double> best_iou = synth::BestHypothesisIou(cas, frame);
     std::vector<bool> own_of(frame.objects.size(), false), counted(frame.objects.size(), false);
     for (std::size_t k = 0; k < frame.objects.size(); ++k) {
-      const auto& truth = frame.objects[k];
-      if (truth.visible_points < min_visible) continue;
+      if (frame.objects[k].visible_points < min_visible) continue;
       counted[k] = true;
-      double best = 0;
-      for (const auto& h : cas.hypotheses()) {
-        std::int64_t shared = 0;
-        for (int i : h.indices()) shared += labels[i] == truth.label;
-        best = std::max(best, static_cast<double>(shared) / static_cast<double>(truth_points[truth.label] +
-                                                                                static_cast<std::int64_t>(h.indices().size()) - shared));
-      }
+      const double best = best_iou[k];
       ++objects;
       iou_sum += best;
       own_of[k] = best >= 0.5;

@@ -1,5 +1,7 @@
 #include "scene_generator.h"
 
+#include "percas/cas/cas.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "percas/cas/cas.h"
 #include "percas/error.h"
 #include "percas/io/image_io.h"
 #include "percas/io/pcd_io.h"
@@ -302,6 +305,36 @@ MajorityLabel MajorityLabelOf(const Image& labels, const std::vector<int>& indic
     if (count > best.count) best = MajorityLabel{label, count};
   }
   return best;
+}
+
+std::vector<double> BestHypothesisIou(const Cas& cas, const RenderedFrame& frame) {
+  const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
+  std::map<std::uint16_t, std::int64_t> truth_points;
+  for (std::size_t i = 0; i < frame.cloud.size(); ++i) {
+    if (PointCloud::IsValid(frame.cloud.positions()[i])) ++truth_points[labels[i]];
+  }
+  std::vector<double> best(frame.objects.size(), 0.0);
+  for (std::size_t k = 0; k < frame.objects.size(); ++k) {
+    const auto label = frame.objects[k].label;
+    for (const auto& h : cas.hypotheses()) {
+      std::int64_t shared = 0;
+      for (int i : h.indices()) shared += labels[i] == label;
+      best[k] = std::max(best[k], static_cast<double>(shared) /
+                                      static_cast<double>(truth_points[label] + static_cast<std::int64_t>(h.indices().size()) - shared));
+    }
+  }
+  return best;
+}
+
+int HypothesesMostlyOn(const Cas& cas, const RenderedFrame& frame, std::uint16_t label, std::size_t min_points) {
+  const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
+  int on_it = 0;
+  for (const auto& h : cas.hypotheses()) {
+    std::size_t shared = 0;
+    for (int i : h.indices()) shared += labels[i] == label;
+    on_it += h.indices().size() >= min_points && 2 * shared > h.indices().size();
+  }
+  return on_it;
 }
 
 SizeName SizeClassOfVolume(double litres) {

@@ -14,6 +14,10 @@
 #include "percas/typesystem/shape_label.h"
 #include "percas/typesystem/size_label.h"
 
+namespace percas {
+class Cas;
+}
+
 namespace percas::synth {
 
 // One object standing on the table. World frame: z up, metres.
@@ -183,6 +187,14 @@ struct MajorityLabel {
   std::int64_t count = 0;
 };
 MajorityLabel MajorityLabelOf(const Image& labels, const std::vector<int>& indices);
+
+// Per object of the frame (frame.objects' order): the best mask IoU any of
+// the CAS's hypotheses has with the object's valid points.
+std::vector<double> BestHypothesisIou(const Cas& cas, const RenderedFrame& frame);
+
+// How many hypotheses of at least min_points lie mostly (more than half of
+// their points) on the object with this label: 2 or more means it was split.
+int HypothesesMostlyOn(const Cas& cas, const RenderedFrame& frame, std::uint16_t label, std::size_t min_points = 0);
 
 // Bounding-box volume class, as the GeometryAnnotator assigns it.
 SizeName SizeClassOfVolume(double litres);

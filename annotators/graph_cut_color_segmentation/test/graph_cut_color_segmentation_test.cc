@@ -334,20 +334,6 @@ TEST(ColorSplit, PrintedLabelsAndStripesDoNotSplit) {
 
 // --- the annotator ------------------------------------------------------------
 
-// Share of the object's points in the hypothesis that overlaps it most (IoU).
-double BestIou(const Cas& cas, const synth::RenderedFrame& frame, std::uint16_t label) {
-  const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
-  std::int64_t truth = 0;
-  for (std::size_t i = 0; i < frame.cloud.size(); ++i) truth += labels[i] == label && PointCloud::IsValid(frame.cloud.positions()[i]);
-  double best = 0;
-  for (const auto& h : cas.hypotheses()) {
-    std::int64_t shared = 0;
-    for (int i : h.indices()) shared += labels[i] == label;
-    best = std::max(best, static_cast<double>(shared) / static_cast<double>(truth + static_cast<std::int64_t>(h.indices().size()) - shared));
-  }
-  return best;
-}
-
 TEST(GraphCutColorSegmentation, TouchingObjectsOfDifferentColoursComeApartAndPrintedOnesStayWhole) {
   testing::AnnotatorRunner normals("NormalEstimator");
   testing::AnnotatorRunner planes("PlaneAnnotator", "{min_inliers: 2000}");
@@ -361,26 +347,20 @@ TEST(GraphCutColorSegmentation, TouchingObjectsOfDifferentColoursComeApartAndPri
     Cas cas = test::MakeCas(frame.cloud);
     cas.camera_to_world() = frame.spec.camera_to_world;
     for (auto* step : {&normals, &planes, &clusters}) ASSERT_TRUE(step->Process(cas).ok());
-    std::vector<double> before;
-    for (const auto& o : frame.objects) before.push_back(BestIou(cas, frame, o.label));
+    const std::vector<double> before = synth::BestHypothesisIou(cas, frame);
     ASSERT_TRUE(colour.Process(cas).ok());
+    const std::vector<double> after = synth::BestHypothesisIou(cas, frame);
     for (std::size_t k = 0; k + 1 < frame.objects.size(); k += 2) {  // objects come in pairs
       if (frame.objects[k].visible_points < 300 || frame.objects[k + 1].visible_points < 300) continue;
       ++pairs;
       split_before += before[k] >= 0.5 && before[k + 1] >= 0.5;
-      split_after += BestIou(cas, frame, frame.objects[k].label) >= 0.5 && BestIou(cas, frame, frame.objects[k + 1].label) >= 0.5;
+      split_after += after[k] >= 0.5 && after[k + 1] >= 0.5;
     }
-    const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
     for (const auto& o : frame.objects) {
       if (!o.spec.band_color || o.visible_points < 300) continue;
       ++printed;
-      int on_it = 0;  // hypotheses lying mostly on this object
-      for (const auto& h : cas.hypotheses()) {
-        std::size_t shared = 0;
-        for (int i : h.indices()) shared += labels[i] == o.label;
-        on_it += 2 * shared > h.indices().size();
-      }
-      printed_whole += on_it <= 1;  // none when it merged with its partner: not a split
+      // None when it merged with its partner: not a split.
+      printed_whole += synth::HypothesesMostlyOn(cas, frame, o.label) <= 1;
     }
   }
   ASSERT_GE(pairs, 12);
