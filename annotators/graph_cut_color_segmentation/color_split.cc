@@ -327,12 +327,13 @@ std::vector<std::vector<int>> SplitByColor(const PointCloud& cloud, const std::v
   for (auto& [part, points] : by_part) out.push_back(std::move(points));
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
   if (out.size() < 2) return whole();
-  std::vector<char> placed(positions.size(), 0);
-  for (const auto& part : out) {
-    for (int i : part) placed[static_cast<std::size_t>(i)] = 1;
-  }
+  // Not in a part: points without a position (no graph node) and nodes no
+  // large region reached.
   for (int i : hypothesis) {
-    if (!placed[static_cast<std::size_t>(i)]) out.front().push_back(i);
+    if (!PointCloud::IsValid(positions[static_cast<std::size_t>(i)])) out.front().push_back(i);
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (region[k] < 0) out.front().push_back(graph.points[k]);
   }
   for (auto& part : out) std::sort(part.begin(), part.end());
   return out;

@@ -165,10 +165,6 @@ class GraphCutColorSegmentation final : public Annotator {
     } else {
       for (const auto& h : cas.hypotheses()) regions.push_back(h.indices());
     }
-    struct Solved {
-      ColorGraph graph;
-      LabelingResult result;
-    };
     std::vector<Solved> solved(regions.size());
     const bool parallel = regions.size() > 1 && cloud.organized();
     auto solve = [&](std::size_t r, std::vector<int>& node_of) {
@@ -200,7 +196,7 @@ class GraphCutColorSegmentation final : public Annotator {
       summary.labelled_points += static_cast<std::int64_t>(s.graph.points.size());
     }
 
-    if (split_) SplitHypotheses(cas, cloud, solved, regions.size() == cas.hypotheses().size() && region_ != "frame");
+    if (split_) SplitHypotheses(cas, cloud, solved);
     for (auto& h : cas.hypotheses()) {
       ColorRegions colour = RegionsOf(cloud, h.indices(), view, model_);
       if (colour.labels.empty()) continue;
@@ -212,8 +208,14 @@ class GraphCutColorSegmentation final : public Annotator {
   }
 
  private:
-  template <class SolvedList>
-  void SplitHypotheses(Cas& cas, const PointCloud& cloud, const SolvedList& solved, bool one_graph_per_hypothesis) {
+  // One labelling problem and its solution: one per hypothesis, or one for the frame.
+  struct Solved {
+    ColorGraph graph;
+    LabelingResult result;
+  };
+
+  void SplitHypotheses(Cas& cas, const PointCloud& cloud, const std::vector<Solved>& solved) {
+    const bool one_graph_per_hypothesis = region_ == "hypotheses";
     const std::size_t count = cas.hypotheses().size();  // parts added below are not split again
     std::vector<int> node_of;
     for (std::size_t h = 0; h < count; ++h) {
