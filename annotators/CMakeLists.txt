@@ -13,6 +13,10 @@ function(percas_annotator plugin)
   target_compile_options(${algorithm} PRIVATE ${PERCAS_WARNINGS})
   percas_add_plugin(${plugin} SOURCES ${ARG_ADAPTER} LIBRARIES ${algorithm})
   target_compile_options(${plugin} PRIVATE ${PERCAS_WARNINGS})
+  # Installed as a target, so CMake replaces the build tree's RUNPATH with
+  # one that finds the installed libpercas (lib/percas/plugins -> lib).
+  set_target_properties(${plugin} PROPERTIES INSTALL_RPATH "$ORIGIN/../..")
+  install(TARGETS ${plugin} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR})
   if(PERCAS_BUILD_TESTS)
     percas_add_test(${plugin}_test test/${plugin}_test.cc LIBRARIES ${algorithm} ${ARG_TEST_LIBRARIES})
     add_dependencies(${plugin}_test ${plugin} ${ARG_TEST_PLUGINS})
@@ -38,6 +42,4 @@ add_subdirectory(semantic_location_annotator)
 add_subdirectory(identity_resolution)
 add_subdirectory(psorr)
 
-install(DIRECTORY ${PERCAS_PLUGIN_OUTPUT_DIRECTORY}/
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR}
-        FILES_MATCHING PATTERN "percas_*.so")
+

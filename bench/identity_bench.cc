@@ -22,9 +22,10 @@
 #include "percas/registry.h"
 #include "percas/typesystem/object_identity.h"
 #include "percentile.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 
 using namespace percas;
+namespace identity = percas::annotators::identity;
 
 namespace {
 

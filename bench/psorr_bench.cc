@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <numbers>
 #include <random>
 #include <sstream>
 #include <string>
@@ -30,15 +31,16 @@
 #include "point_grid.h"
 #include "primitive_decomposition.h"
 #include "recognition.h"
-#include "scene_generator.h"
+#include "segment_recognition.h"
+#include "percas/synth/scene_generator.h"
 
 using namespace percas;
+namespace psorr = percas::annotators::psorr;
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 using percas::bench::Percentile;
-constexpr double kBenchPi = 3.14159265358979323846;
 
 double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
@@ -78,7 +80,7 @@ std::vector<Eigen::Matrix3d> Symmetries(const TriangleMesh& mesh) {
     return Percentile(d, 0.9);
   };
   const auto turn = [](int axis, double degrees) {
-    return Eigen::AngleAxisd(degrees * kBenchPi / 180, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
+    return Eigen::AngleAxisd(degrees * std::numbers::pi / 180, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
   };
   // The pose criterion allows 1 cm: a turn that moves the surface onto
   // itself within 6 mm cannot be told apart at that tolerance (the scanned
@@ -114,7 +116,7 @@ PoseError ErrorOf(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& tr
   PoseError e;
   e.translation = (estimate.translation() - truth.translation()).norm();
   for (const auto& s : model.symmetries) {
-    e.rotation_deg = std::min(e.rotation_deg, RotationAngle(truth.linear() * s, estimate.linear()) * 180 / kBenchPi);
+    e.rotation_deg = std::min(e.rotation_deg, RotationAngle(truth.linear() * s, estimate.linear()) * 180 / std::numbers::pi);
   }
   return e;
 }
@@ -260,16 +262,13 @@ PsorrRun RunPsorr(const ScenePoints& scene, const psorr::ModelLibrary& library, 
       part.points.push_back(thinned.points[static_cast<std::size_t>(i)]);
       part.normals.push_back(thinned.normals[static_cast<std::size_t>(i)]);
     }
-    const auto decompose_start = Clock::now();
-    const psorr::PrimitiveGraph graph = psorr::Decompose(part.points, part.normals, library.options().decompose);
-    run.decompose_seconds += Seconds(decompose_start, Clock::now());
-    psorr::RecognitionStats stats;
-    const auto found = psorr::Recognize(graph, library, &stats, &part.points, &view);
-    run.stats.matches += stats.matches;
-    run.stats.hypotheses += stats.hypotheses;
-    run.stats.cylinder_hypotheses += stats.cylinder_hypotheses;
-    run.stats.verify_seconds += stats.verify_seconds;
-    if (!found.empty()) run.found.push_back({found.front().name, found.front().pose});
+    const psorr::SegmentRecognition recognised = psorr::RecognizeSegment(part, library, &view);  // as the annotator
+    run.decompose_seconds += recognised.decompose_seconds;
+    run.stats.matches += recognised.stats.matches;
+    run.stats.hypotheses += recognised.stats.hypotheses;
+    run.stats.cylinder_hypotheses += recognised.stats.cylinder_hypotheses;
+    run.stats.verify_seconds += recognised.stats.verify_seconds;
+    if (recognised.best) run.found.push_back({recognised.best->name, recognised.best->pose});
   }
   run.seconds = Seconds(start, Clock::now());
   return run;

@@ -11,5 +11,5 @@ function(percas_add_test name)
                         ${ARG_LIBRARIES})
   target_compile_options(${name} PRIVATE ${PERCAS_WARNINGS})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
-    PROPERTIES ENVIRONMENT "PERCAS_PLUGIN_PATH=")
+    PROPERTIES ENVIRONMENT "PERCAS_PLUGIN_PATH=" ENVIRONMENT_MODIFICATION "PERCAS_CHECK_CONTRACTS=set:1")
 endfunction()

@@ -1,9 +1,12 @@
 #include "percas/engine.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <future>
 #include <iostream>
 
+#include "annotator/contract_check.h"
 #include "percas/error.h"
 
 namespace percas {
@@ -24,9 +27,19 @@ std::string FrameLabel(const Cas& cas) {
          (cas.source().empty() ? std::string() : " (" + cas.source() + ")");
 }
 
+bool CheckContractsByDefault() {
+#ifndef NDEBUG
+  return true;
+#else
+  const char* env = std::getenv("PERCAS_CHECK_CONTRACTS");
+  return env && std::string(env) == "1";
+#endif
+}
+
 }  // namespace
 
-Engine::Engine(PipelineConfig config, const Registry& registry) : config_(std::move(config)) {
+Engine::Engine(PipelineConfig config, const Registry& registry, const Services& services)
+    : config_(std::move(config)), check_contracts_(CheckContractsByDefault()) {
   for (const auto& step_config : config_.steps) {
     const auto& factory = registry.GetAnnotator(step_config.annotator);
     std::string error;
@@ -35,8 +48,8 @@ Engine::Engine(PipelineConfig config, const Registry& registry) : config_(std::m
       Close();
       throw Error(config_.file + ": " + StepLabel(step_config) + ": " + error);
     }
-    steps_.push_back(Step{step_config, std::move(instance)});
-    const Status opened = steps_.back().instance->Open();
+    steps_.push_back(Step{step_config, std::move(instance), factory.description.contract});
+    const Status opened = steps_.back().instance->Open(GrantedServices(factory.description.contract, services));
     if (!opened.ok()) {
       Close();
       throw Error(config_.file + ": " + StepLabel(step_config) + " failed to open: " +
@@ -69,9 +82,18 @@ FrameResult Engine::Process(Cas& cas) {
   const auto frame_start = Clock::now();
   for (auto& step : steps_) {
     cas.set_producer(step.config.name);
+    const detail::StepOutputs before = check_contracts_ ? detail::OutputsOf(cas) : detail::StepOutputs{};
     const auto start = Clock::now();
     const Status status = step.instance->Process(cas);
     result.timings.push_back({step.config.name, MillisecondsSince(start)});
+    if (check_contracts_) {
+      const std::string wrote = detail::UndeclaredWrite(cas, step.config.name, step.contract, before);
+      if (!wrote.empty()) {
+        result.failures.push_back({step.config.name, StepLabel(step.config) + " broke its contract on " +
+                                                         FrameLabel(cas) + ": it wrote " + wrote +
+                                                         ", which its contract does not declare"});
+      }
+    }
     if (status.code() == Status::Code::kDropFrame) {
       result.dropped = true;
       result.dropped_by = step.config.name;

@@ -1,6 +1,8 @@
 // The entry points of a percas plugin, linked into every plugin by
-// percas_add_plugin() (library percas::plugin_entry). Compiled with the
-// plugin, so PERCAS_ABI_VERSION is the one the plugin was built against.
+// percas_add_plugin() (library percas::plugin_entry). This file is compiled
+// once, with libpercas; the ABI a plugin reports is the one its own
+// registrations were compiled with (plugin.h), so a plugin built from older
+// headers against a newer entry library is still refused.
 #include <cstdio>
 #include <cstring>
 #include <vector>
@@ -19,16 +21,31 @@ std::vector<RegistrationFn>& LocalRegistrations() {
   return registrations;
 }
 
+// 0 until the first registration; -1 when sources disagree.
+int& HeaderAbiVersion() {
+  static int version = 0;
+  return version;
+}
+
 }  // namespace
 
-void AddLocalRegistration(RegistrationFn fn) { LocalRegistrations().push_back(fn); }
+void AddLocalRegistration(RegistrationFn fn, int abi_version) {
+  LocalRegistrations().push_back(fn);
+  int& seen = HeaderAbiVersion();
+  if (seen == 0) {
+    seen = abi_version;
+  } else if (seen != abi_version) {
+    seen = -1;  // sources compiled against different percas headers
+  }
+}
 
 }  // namespace percas::plugin_detail
 
 extern "C" {
 
 __attribute__((visibility("default"))) int percas_plugin_abi_version() noexcept {
-  return PERCAS_PLUGIN_ABI_VERSION;
+  const int from_headers = percas::plugin_detail::HeaderAbiVersion();
+  return from_headers != 0 ? from_headers : PERCAS_PLUGIN_ABI_VERSION;
 }
 
 __attribute__((visibility("default"))) const char* percas_plugin_percas_version() noexcept {

@@ -64,7 +64,8 @@ void CheckDescription(const AnnotatorDescription& d) {
   }
 }
 
-// The directory libpercas.so was loaded from.
+}  // namespace
+
 std::string LibraryDirectory() {
   Dl_info info{};
   if (dladdr(reinterpret_cast<void*>(&LibraryAbiVersion), &info) == 0 || !info.dli_fname) return {};
@@ -72,8 +73,6 @@ std::string LibraryDirectory() {
   auto path = fs::canonical(info.dli_fname, ec);
   return ec ? std::string() : path.parent_path().string();
 }
-
-}  // namespace
 
 Registry::Registry() { RegisterBuiltinTypes(*this); }
 Registry::~Registry() = default;
@@ -95,9 +94,12 @@ std::vector<std::string> Registry::DefaultPluginDirs() {
   return dirs;
 }
 
-void Registry::LoadPlugins(const std::vector<std::string>& dirs) {
+void Registry::LoadPlugins(const std::vector<std::string>& dirs, OnBrokenPlugin on_broken) {
   std::set<std::string> seen_names;
   for (const auto& dir : dirs) {
+    if (std::find(searched_dirs_.begin(), searched_dirs_.end(), dir) == searched_dirs_.end()) {
+      searched_dirs_.push_back(dir);
+    }
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;  // search path entries may be absent, like PATH
     std::vector<fs::path> files;
@@ -110,7 +112,15 @@ void Registry::LoadPlugins(const std::vector<std::string>& dirs) {
     std::sort(files.begin(), files.end());
     for (const auto& file : files) {
       if (!seen_names.insert(file.filename().string()).second) continue;
-      LoadPlugin(file.string());
+      if (on_broken == OnBrokenPlugin::kThrow) {
+        LoadPlugin(file.string());
+        continue;
+      }
+      try {
+        LoadPlugin(file.string());
+      } catch (const PluginError& e) {
+        plugin_failures_.emplace_back(e.what());
+      }
     }
   }
 }
@@ -139,6 +149,10 @@ void Registry::LoadPlugin(const std::string& path) {
     throw PluginError("plugin " + file +
                       " is not a percas plugin: it has no percas_plugin_abi_version / "
                       "percas_plugin_register (build it with percas_add_plugin)");
+  }
+  if (abi() == -1) {
+    throw PluginError("plugin " + file + " was compiled from sources that saw different percas headers "
+                      "(their ABI numbers differ); rebuild all of it against this version");
   }
   if (abi() != PERCAS_ABI_VERSION) {
     throw PluginError("plugin " + file + " was built against percas ABI " + std::to_string(abi()) +
@@ -246,6 +260,12 @@ const AnnotatorFactory& Registry::GetAnnotator(std::string_view name) const {
     message += "; known annotators:";
     for (const auto& [known, factory] : annotators_) message += " " + known;
   }
+  if (similar.empty() && !searched_dirs_.empty()) {
+    message += "; plugins were searched in:";
+    for (const auto& dir : searched_dirs_) message += " " + dir;
+    message += " (add a directory with PERCAS_PLUGIN_PATH or --plugin-path)";
+  }
+  for (const auto& failure : plugin_failures_) message += "; not loaded: " + failure;
   throw Error(message);
 }
 

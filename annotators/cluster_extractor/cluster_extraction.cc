@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "organized_components.h"
 #include "pcl_bridge.h"
@@ -119,6 +120,11 @@ bool IsBoundingWall(const PointCloud& cloud, const std::vector<int>& cluster, co
   return on_support > 100 && static_cast<double>(beyond) < 0.02 * static_cast<double>(on_support);
 }
 
+void ClusterOptions::Validate() const {
+  if (min_height >= max_height) throw std::invalid_argument("min_height must be below max_height");
+  if (min_points > max_points) throw std::invalid_argument("min_points is above max_points");
+}
+
 std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eigen::Vector4f& plane,
                                               const std::vector<Eigen::Vector3f>& hull,
                                               const ClusterOptions& options) {
@@ -128,10 +134,12 @@ std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eig
   auto clusters = cloud.organized() ? OrganizedComponents(cloud, mask, options.tolerance)
                                     : EuclideanComponents(cloud, mask, options);
   if (options.split_concave && cloud.has_normals()) {
+    ConvexSegmentationOptions convexity = options.convexity;
+    convexity.tolerance = options.tolerance;  // patches touch as the cluster's points do
     std::vector<std::vector<int>> parts;
     for (const auto& component : clusters) {
       if (static_cast<int>(component.size()) < options.min_points) continue;
-      for (auto& part : SplitAtConcaveBoundaries(cloud, component, options.convexity)) parts.push_back(std::move(part));
+      for (auto& part : SplitAtConcaveBoundaries(cloud, component, convexity)) parts.push_back(std::move(part));
     }
     clusters = std::move(parts);
   }

@@ -28,6 +28,29 @@ struct ClusterOptions {
   // Clusters that are walls, backsplashes or cupboard sides are dropped
   // (IsBoundingWall).
   bool drop_walls = true;
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("min_height", min_height, "lowest point height above the plane, metres").Range(0.0, 1.0);
+    v.Param("max_height", max_height, "highest point height above the plane, metres").Range(0.0, 5.0);
+    v.Param("tolerance", tolerance, "neighbours closer than tolerance · max(1, depth) metres join one cluster")
+        .Range(0.001, 0.5);
+    v.Param("min_points", min_points, "smallest hypothesis, points").Range(1, 1e7);
+    v.Param("max_points", max_points, "largest hypothesis, points").Range(1, 1e8);
+    v.Param("hull_margin", hull_margin,
+            "a cluster mostly outside the plane's hull is kept when its base touches the plane and its "
+            "centroid is this close to the hull, metres (objects at the edge of the view)")
+        .Range(0.0, 2.0);
+    v.Param("split_concave", split_concave,
+            "split clusters at concave boundaries between surface patches (touching and stacked objects); "
+            "needs normals");
+    v.Param("drop_walls", drop_walls,
+            "drop clusters that are one vertical plane bounding the support (walls, backsplashes, cupboard "
+            "sides: no support points beyond them)");
+    convexity.Serialize(v);
+  }
+  // Throws std::invalid_argument when the heights or sizes contradict.
+  void Validate() const;
 };
 
 // True for a cluster that is one vertical plane bounding the support: at

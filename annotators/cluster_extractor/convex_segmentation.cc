@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <unordered_map>
 
 #include "union_find.h"
@@ -10,7 +11,7 @@
 namespace percas::annotators {
 namespace {
 
-constexpr float kDegToRad = 3.14159265358979323846f / 180.f;
+constexpr float kDegToRad = std::numbers::pi_v<float> / 180.f;
 
 struct Patch {
   Eigen::Vector3d position_sum = Eigen::Vector3d::Zero();

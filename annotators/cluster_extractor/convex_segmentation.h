@@ -21,7 +21,20 @@ struct ConvexSegmentationOptions {
   // with: printed labels, handles' stubs and noisy rims are not objects.
   int min_segment_points = 300;
   // Neighbouring points closer than tolerance · max(1, depth) touch.
+  // ExtractClusters sets it to its own tolerance.
   float tolerance = 0.015f;
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("patch_size", patch_size, "side of the surface patches whose normals decide convexity, metres")
+        .Range(0.005, 0.2);
+    v.Param("concavity_tolerance", concavity_tolerance_deg,
+            "concave connections whose normals differ by less than this still join, degrees")
+        .Range(0.0, 90.0);
+    v.Param("min_segment_points", min_segment_points,
+            "parts smaller than this join the neighbouring part they touch most, points")
+        .Range(1, 1e7);
+  }
 };
 
 // Splits a connected set of points at concave boundaries, after the local

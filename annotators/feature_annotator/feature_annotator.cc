@@ -15,21 +15,13 @@ class FeatureAnnotator final : public Annotator {
              "the organized cloud's colours; an unorganized cloud without an image has no pixels "
              "to describe and gets no features.");
     spec.Reads(View::kCloud).Reads(View::kHypotheses).Writes<ImageFeatures>();
-    spec.Param("detector", &FeatureAnnotator::detector_, "keypoint detector and descriptor").OneOf({"orb", "brisk"});
-    spec.Param("max_keypoints", &FeatureAnnotator::max_keypoints_, "strongest keypoints kept per hypothesis")
-        .Range(1, 5000);
-    spec.Param("patch_size", &FeatureAnnotator::patch_size_, "ORB patch size in pixels").Range(7, 63);
+    spec.Options(&FeatureAnnotator::options_);
     spec.Param("min_pixels", &FeatureAnnotator::min_pixels_,
                "hypotheses with fewer image pixels are not described").Range(1, 1000000);
   }
 
   Status Open() override {
-    KeypointOptions options;
-    options.detector = detector_ == "brisk" ? KeypointDetector::kBrisk : KeypointDetector::kOrb;
-    options.max_keypoints = static_cast<int>(max_keypoints_);
-    options.patch_size = static_cast<int>(patch_size_);
-    extractor_ = std::make_unique<KeypointExtractor>(options);
-    detector_kind_ = options.detector;
+    extractor_ = std::make_unique<KeypointExtractor>(options_);
     return Status::Ok();
   }
 
@@ -52,7 +44,7 @@ class FeatureAnnotator final : public Annotator {
       KeypointSet set = extractor_->Extract(grey, h.indices());
       if (set.count == 0) continue;
       ImageFeatures features;
-      features.detector = detector_kind_;
+      features.detector = options_.detector;
       features.keypoints = NumericArray::FromVector(set.keypoints, {set.count, 5});
       features.descriptors = NumericArray::FromVector(set.descriptors, {set.count, set.descriptor_bytes});
       cas.Annotate(h, std::move(features), 1.0f);
@@ -61,11 +53,8 @@ class FeatureAnnotator final : public Annotator {
   }
 
  private:
-  std::string detector_ = "orb";
-  std::int64_t max_keypoints_ = 150;
-  std::int64_t patch_size_ = 31;
+  KeypointOptions options_;
   std::int64_t min_pixels_ = 50;
-  KeypointDetector detector_kind_ = KeypointDetector::kOrb;
   std::unique_ptr<KeypointExtractor> extractor_;
 };
 

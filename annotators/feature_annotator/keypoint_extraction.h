@@ -13,6 +13,14 @@ struct KeypointOptions {
   KeypointDetector detector = KeypointDetector::kOrb;
   int max_keypoints = 150;  // per hypothesis
   int patch_size = 31;      // ORB patch (and border kept free of detections), pixels
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("detector", detector, "keypoint detector and descriptor");
+    v.Param("max_keypoints", max_keypoints, "strongest keypoints kept per hypothesis")
+        .Range(1, 5000);
+    v.Param("patch_size", patch_size, "ORB patch size in pixels").Range(7, 63);
+  }
 };
 
 // Keypoints of one image region: `keypoints` holds count × {x, y, size,

@@ -23,6 +23,26 @@ struct FlatObjectOptions {
   // of its brightness and all of it are shadow on the plane. Darker than
   // this, chromaticity is too noisy to tell a shadow from a dark object.
   float min_shadow_brightness = 0.3f;
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("max_height", max_height, "points within this of the plane, metres")
+        .Range(0.001, 0.1);
+    v.Param("min_distance", min_distance,
+            "colour distance from the plane's colour model, standard deviations")
+        .Range(0.5, 50);
+    v.Param("tolerance", tolerance, "neighbour distance · max(1, depth), metres")
+        .Range(0.001, 0.5);
+    v.Param("min_points", min_points, "smallest flat object, points").Range(1, 1e7);
+    v.Param("max_plane_share", max_plane_share,
+            "colours covering more than this share of the plane's near points are its texture, "
+            "not objects")
+        .Range(0.0, 1.0);
+    v.Param("min_shadow_brightness", min_shadow_brightness,
+            "the plane's colour dimmed to between this share of its brightness and all of it is shadow, "
+            "not an object (1 disables)")
+        .Range(0.0, 1.0);
+  }
 };
 
 // Flat objects on a plane (cutlery, paper): points near the plane, facing

@@ -55,10 +55,4 @@ BoxFit CompleteRoundFootprint(const BoxFit& fit, const Eigen::Vector4f& plane, c
   return out;
 }
 
-SizeName SizeOf(double volume_litres) {
-  if (volume_litres < 0.5) return SizeName::kSmall;
-  if (volume_litres <= 3.0) return SizeName::kMedium;
-  return SizeName::kBig;
-}
-
 }  // namespace percas::annotators

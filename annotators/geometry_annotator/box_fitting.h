@@ -30,7 +30,5 @@ BoxFit FitBoxOnPlane(const PointCloud& cloud, const std::vector<int>& indices, c
 BoxFit CompleteRoundFootprint(const BoxFit& fit, const Eigen::Vector4f& plane, const Eigen::Vector3f& center,
                               float radius);
 
-// small < 0.5 L, medium 0.5-3 L, big > 3 L.
-SizeName SizeOf(double volume_litres);
 
 }  // namespace percas::annotators

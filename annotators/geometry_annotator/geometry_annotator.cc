@@ -15,11 +15,11 @@ class GeometryAnnotator final : public Annotator {
              "normal and the box extended down to the plane, and its size class by box volume. "
              "Round footprints (percas.Footprint) complete the box to the circle's diameter, since "
              "a partial view shows only half of a cylinder or sphere.");
-    spec.Reads(View::kCloud).Reads(View::kHypotheses).Reads<Plane>().Reads<Footprint>();
+    spec.Reads(View::kCloud).Reads(View::kHypotheses).Reads<Plane>().ReadsOptional<Footprint>();
     spec.Writes<OrientedBox>().Writes<SizeLabel>();
     spec.Param("complete_round", &GeometryAnnotator::complete_round_,
                "complete the boxes of round footprints to the circle's diameter");
-    spec.Domain("percas.SizeLabel.size", {"small", "medium", "big"});
+    spec.Domain<SizeName>("percas.SizeLabel.size");
   }
 
   Status Process(Cas& cas) override {
@@ -42,7 +42,7 @@ class GeometryAnnotator final : public Annotator {
       box.supporting_plane = FsRef{support->id};
       cas.Annotate(hypothesis, std::move(box));
       SizeLabel size;
-      size.size = SizeOf(fit.volume_litres);
+      size.size = SizeOfVolume(fit.volume_litres);
       size.volume_litres = fit.volume_litres;
       cas.Annotate(hypothesis, std::move(size));
     }

@@ -10,6 +10,13 @@ namespace percas::annotators {
 struct GlobalDescriptorOptions {
   GlobalDescriptorMethod method = GlobalDescriptorMethod::kVfh;
   int max_points = 1500;  // evenly subsampled above this: VFH and ESF are shape statistics
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("method", method, "which descriptor");
+    v.Param("max_points", max_points,
+            "hypotheses with more points are evenly subsampled to this many").Range(10, 1000000);
+  }
 };
 
 // The descriptor of the cloud's points at `indices` (VFH uses the cloud's

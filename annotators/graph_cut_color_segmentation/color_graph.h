@@ -1,5 +1,7 @@
 #pragma once
 
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "color_model.h"
@@ -20,6 +22,31 @@ struct ColorGraphOptions {
   float contrast_sigma = 30.f;
   float depth_sigma = 0.01f;   // metres: neighbours this far apart keep e^-1 of the smoothness
   float max_data_cost = 30.f;  // data terms are capped so one odd pixel cannot dominate
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("smoothness", smoothness,
+            "cost of a label change between equal-coloured neighbours, in data-term units")
+        .Range(0.0, 100.0);
+    v.Param("neighborhood", neighborhood, "pixel neighbours in organized clouds: 4 or 8")
+        .Range(4, 8);
+    v.Param("k_neighbors", k_neighbors, "nearest neighbours in unorganized clouds")
+        .Range(2, 32);
+    v.Param("contrast_sigma", contrast_sigma,
+            "RGB distance (0-255 per channel) at which neighbours keep e^-1/2 of the smoothness")
+        .Range(1.0, 500.0);
+    v.Param("depth_sigma", depth_sigma,
+            "neighbours this far apart keep e^-1 of the smoothness, metres")
+        .Range(0.0005, 0.5);
+    v.Param("max_data_cost", max_data_cost,
+            "cap of a point's data term (negative log-likelihood above its best label)")
+        .Range(1.0, 1000.0);
+  }
+  void Validate() const {
+    if (neighborhood != 4 && neighborhood != 8) {
+      throw std::invalid_argument("neighborhood: expected 4 or 8, got " + std::to_string(neighborhood));
+    }
+  }
 };
 
 // The colour labelling problem over some points of a cloud: one node per

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -322,12 +323,12 @@ ColorLabelModel FitColorLabel(std::string name, const std::vector<Eigen::Vector3
   double sx = 0, sy = 0;
   Eigen::Vector2d sv_sum = Eigen::Vector2d::Zero();
   for (const auto& p : hsv_samples) {
-    const double rad = p[0] * M_PI / 180.0;
+    const double rad = p[0] * std::numbers::pi / 180.0;
     sx += p[1] * std::cos(rad);
     sy += p[1] * std::sin(rad);
     sv_sum += Eigen::Vector2d(p[1], p[2]);
   }
-  double hue = std::atan2(sy, sx) * 180.0 / M_PI;
+  double hue = std::atan2(sy, sx) * 180.0 / std::numbers::pi;
   if (hue < 0) hue += 360.0;
   if (hue >= 360.0) hue -= 360.0;
   const double n = static_cast<double>(hsv_samples.size());

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <map>
+#include <numbers>
 #include <numeric>
 
 #include "union_find.h"
@@ -84,7 +85,7 @@ class Seam {
   // object with colours on it. The boundary separates objects when enough
   // of its cells say so.
   bool SeparatesObjects(const ColorSplitOptions& options) {
-    const double crease_cos = std::cos(options.crease_angle_deg * M_PI / 180.0);
+    const double crease_cos = std::cos(options.crease_angle_deg * std::numbers::pi / 180.0);
     int judged = 0, separating = 0;
     for (auto& [key, cell] : cells_) {
       const Side& a = cell.sides[0];

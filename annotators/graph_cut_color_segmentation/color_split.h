@@ -31,6 +31,29 @@ struct ColorSplitOptions {
   float step = 0.006f;
   float seam_cell = 0.03f;
   float min_separating_share = 0.3f;
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("min_part_points", min_part_points, "smallest part a split makes, points")
+        .Range(1, 1e7);
+    v.Param("min_part_ratio", min_part_ratio,
+            "smallest part a split makes, share of the hypothesis' points")
+        .Range(0.0, 0.5);
+    v.Param("min_part_width", min_part_width,
+            "narrower colour regions (stripes, print) never become parts, metres")
+        .Range(0.0, 1.0);
+    v.Param("containment_margin", containment_margin,
+            "a region whose box lies within its main neighbour's box grown by this is print on it, metres")
+        .Range(0.0, 0.5);
+    v.Param("crease_angle", crease_angle_deg,
+            "with normals: a colour boundary separates objects only at a concave crease sharper than this "
+            "(degrees) or a depth step")
+        .Range(1.0, 90.0);
+    v.Param("seam_step", step,
+            "with normals: neighbours across a colour boundary this far apart (and 3× further than beside it) "
+            "separate objects: a depth step, metres")
+        .Range(0.0, 0.2);
+  }
 };
 
 // Splits one hypothesis into colour-consistent, spatially connected parts

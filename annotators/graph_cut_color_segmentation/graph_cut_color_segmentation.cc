@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "cluster_roi.h"
 #include "color_graph.h"
@@ -30,7 +31,7 @@ ColorRegions RegionsOf(const PointCloud& cloud, const std::vector<int>& indices,
     if (!std::isfinite(l)) continue;
     const auto label = static_cast<std::size_t>(l);
     const Hsv c = ToHsv(cloud.colors()[static_cast<std::size_t>(i)]);
-    const double rad = c.h * M_PI / 180.0;
+    const double rad = c.h * std::numbers::pi / 180.0;
     sums[label] += Eigen::Vector4d(c.s * std::cos(rad), c.s * std::sin(rad), c.s, c.v);
     ++counts[label];
     ++total;
@@ -44,7 +45,7 @@ ColorRegions RegionsOf(const PointCloud& cloud, const std::vector<int>& indices,
   for (int l : order) {
     const auto& s = sums[static_cast<std::size_t>(l)];
     const double n = static_cast<double>(counts[static_cast<std::size_t>(l)]);
-    double hue = std::atan2(s[1], s[0]) * 180.0 / M_PI;
+    double hue = std::atan2(s[1], s[0]) * 180.0 / std::numbers::pi;
     if (hue < 0) hue += 360.0;
     regions.labels.push_back(model.labels[static_cast<std::size_t>(l)].name);
     regions.point_counts.push_back(counts[static_cast<std::size_t>(l)]);
@@ -55,6 +56,10 @@ ColorRegions RegionsOf(const PointCloud& cloud, const std::vector<int>& indices,
 }
 
 }  // namespace
+
+// Which points one labelling problem holds.
+enum class LabelRegion { kHypotheses, kFrame };
+PERCAS_ENUM_NAMES(LabelRegion, "hypotheses", "frame")
 
 class GraphCutColorSegmentation final : public Annotator {
  public:
@@ -72,81 +77,21 @@ class GraphCutColorSegmentation final : public Annotator {
     spec.Param("model", &GraphCutColorSegmentation::model_path_,
                "colour model YAML (labels and swap costs); empty: ColorAnnotator's vocabulary "
                "(relative paths are taken from the working directory)");
-    spec.Param("method", &GraphCutColorSegmentation::method_, "move-making algorithm")
-        .OneOf({"expansion", "swap"});
     spec.Param("region", &GraphCutColorSegmentation::region_,
-               "label each hypothesis' points (one graph per hypothesis) or every valid point of the frame")
-        .OneOf({"hypotheses", "frame"});
-    spec.Param("smoothness", &GraphCutColorSegmentation::smoothness_,
-               "cost of a label change between equal-coloured neighbours, in data-term units")
-        .Range(0.0, 100.0);
-    spec.Param("neighborhood", &GraphCutColorSegmentation::neighborhood_, "pixel neighbours in organized clouds: 4 or 8")
-        .Range(4, 8);
-    spec.Param("k_neighbors", &GraphCutColorSegmentation::k_neighbors_, "nearest neighbours in unorganized clouds")
-        .Range(2, 32);
-    spec.Param("contrast_sigma", &GraphCutColorSegmentation::contrast_sigma_,
-               "RGB distance (0-255 per channel) at which neighbours keep e^-1/2 of the smoothness")
-        .Range(1.0, 500.0);
-    spec.Param("depth_sigma", &GraphCutColorSegmentation::depth_sigma_,
-               "neighbours this far apart keep e^-1 of the smoothness, metres")
-        .Range(0.0005, 0.5);
-    spec.Param("max_data_cost", &GraphCutColorSegmentation::max_data_cost_,
-               "cap of a point's data term (negative log-likelihood above its best label)")
-        .Range(1.0, 1000.0);
-    spec.Param("max_cycles", &GraphCutColorSegmentation::max_cycles_, "move cycles at most (each tries every label)")
-        .Range(1, 50);
-    spec.Param("candidate_labels", &GraphCutColorSegmentation::candidate_labels_,
-               "0: every point may take every label (exact moves); k: only its k best-fitting labels (faster on "
-               "large regions of ambiguous colour, e.g. region: frame)")
-        .Range(0, 32);
+               "label each hypothesis' points (one graph per hypothesis) or every valid point of the frame");
+    spec.Options(&GraphCutColorSegmentation::graph_options_).Options(&GraphCutColorSegmentation::labeling_options_);
     spec.Param("split", &GraphCutColorSegmentation::split_,
                "split hypotheses into colour-consistent connected parts (not yet annotated hypotheses only)");
-    spec.Param("min_part_points", &GraphCutColorSegmentation::min_part_points_, "smallest part a split makes, points")
-        .Range(1, 1e7);
-    spec.Param("min_part_ratio", &GraphCutColorSegmentation::min_part_ratio_,
-               "smallest part a split makes, share of the hypothesis' points")
-        .Range(0.0, 0.5);
-    spec.Param("min_part_width", &GraphCutColorSegmentation::min_part_width_,
-               "narrower colour regions (stripes, print) never become parts, metres")
-        .Range(0.0, 1.0);
-    spec.Param("containment_margin", &GraphCutColorSegmentation::containment_margin_,
-               "a region whose box lies within its main neighbour's box grown by this is print on it, metres")
-        .Range(0.0, 0.5);
-    spec.Param("crease_angle", &GraphCutColorSegmentation::crease_angle_,
-               "with normals: a colour boundary separates objects only at a concave crease sharper than this "
-               "(degrees) or a depth step")
-        .Range(1.0, 90.0);
-    spec.Param("seam_step", &GraphCutColorSegmentation::seam_step_,
-               "with normals: neighbours across a colour boundary this far apart (and 3× further than beside it) "
-               "separate objects: a depth step, metres")
-        .Range(0.0, 0.2);
+    spec.Options(&GraphCutColorSegmentation::split_options_);
   }
 
   Status Open() override {
-    if (neighborhood_ != 4 && neighborhood_ != 8) {
-      return Status::Error("parameter neighborhood: expected 4 or 8, got " + std::to_string(neighborhood_));
-    }
     try {
       model_ = model_path_.empty() ? DefaultColorModel() : LoadColorModel(model_path_);
     } catch (const ConfigError& e) {
       return Status::Error(std::string("parameter model: ") + e.what());
     }
     if (model_.size() < 2) return Status::Error("the colour model " + model_.source + " needs at least two labels");
-    graph_options_.smoothness = static_cast<float>(smoothness_);
-    graph_options_.neighborhood = static_cast<int>(neighborhood_);
-    graph_options_.k_neighbors = static_cast<int>(k_neighbors_);
-    graph_options_.depth_sigma = static_cast<float>(depth_sigma_);
-    graph_options_.contrast_sigma = static_cast<float>(contrast_sigma_);
-    graph_options_.max_data_cost = static_cast<float>(max_data_cost_);
-    labeling_options_.method = method_ == "swap" ? MoveMethod::kSwap : MoveMethod::kExpansion;
-    labeling_options_.max_cycles = static_cast<int>(max_cycles_);
-    labeling_options_.candidate_labels = static_cast<int>(candidate_labels_);
-    split_options_.min_part_points = static_cast<int>(min_part_points_);
-    split_options_.min_part_ratio = static_cast<float>(min_part_ratio_);
-    split_options_.min_part_width = static_cast<float>(min_part_width_);
-    split_options_.containment_margin = static_cast<float>(containment_margin_);
-    split_options_.crease_angle_deg = static_cast<float>(crease_angle_);
-    split_options_.step = static_cast<float>(seam_step_);
     return Status::Ok();
   }
 
@@ -158,7 +103,7 @@ class GraphCutColorSegmentation final : public Annotator {
 
     // One labelling problem per hypothesis (solved in parallel), or one for the frame.
     std::vector<std::vector<int>> regions;
-    if (region_ == "frame") {
+    if (region_ == LabelRegion::kFrame) {
       std::vector<int> all;
       for (std::size_t i = 0; i < cloud.size(); ++i) all.push_back(static_cast<int>(i));
       regions.push_back(std::move(all));
@@ -185,7 +130,7 @@ class GraphCutColorSegmentation final : public Annotator {
     ColorSegmentation summary;
     for (const auto& l : model_.labels) summary.labels.push_back(l.name);
     summary.model = model_path_.empty() ? "default" : model_path_;
-    summary.method = method_;
+    summary.method = std::string(EnumName(labeling_options_.method));
     for (const auto& s : solved) {
       for (std::size_t k = 0; k < s.graph.points.size(); ++k) {
         view[static_cast<std::size_t>(s.graph.points[k])] = static_cast<float>(s.result.labels[k]);
@@ -215,7 +160,7 @@ class GraphCutColorSegmentation final : public Annotator {
   };
 
   void SplitHypotheses(Cas& cas, const PointCloud& cloud, const std::vector<Solved>& solved) {
-    const bool one_graph_per_hypothesis = region_ == "hypotheses";
+    const bool one_graph_per_hypothesis = region_ == LabelRegion::kHypotheses;
     const std::size_t count = cas.hypotheses().size();  // parts added below are not split again
     std::vector<int> node_of;
     for (std::size_t h = 0; h < count; ++h) {
@@ -248,23 +193,8 @@ class GraphCutColorSegmentation final : public Annotator {
   }
 
   std::string model_path_;
-  std::string method_ = "expansion";
-  std::string region_ = "hypotheses";
-  double smoothness_ = 1.5;
-  std::int64_t neighborhood_ = 4;
-  std::int64_t k_neighbors_ = 8;
-  double contrast_sigma_ = 30.0;
-  double depth_sigma_ = 0.01;
-  double max_data_cost_ = 30.0;
-  std::int64_t max_cycles_ = 4;
-  std::int64_t candidate_labels_ = 0;
+  LabelRegion region_ = LabelRegion::kHypotheses;
   bool split_ = false;
-  std::int64_t min_part_points_ = 300;
-  double min_part_ratio_ = 0.1;
-  double min_part_width_ = 0.02;
-  double containment_margin_ = 0.01;
-  double crease_angle_ = 12.0;
-  double seam_step_ = 0.006;
 
   ColorModel model_;
   ColorGraphOptions graph_options_;

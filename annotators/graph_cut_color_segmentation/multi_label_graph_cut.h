@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "percas/types/enum_names.h"
+
 namespace percas::annotators {
 
 // A multi-label energy over a graph (a Potts-like MRF with label-pair costs):
@@ -28,6 +30,7 @@ struct LabelingProblem {
 };
 
 enum class MoveMethod { kExpansion, kSwap };
+PERCAS_ENUM_NAMES(MoveMethod, "expansion", "swap")
 
 struct LabelingOptions {
   MoveMethod method = MoveMethod::kExpansion;
@@ -36,6 +39,17 @@ struct LabelingOptions {
   // labels of lowest unary cost (its starting label among them), an
   // approximation that keeps large graphs of ambiguous colours small.
   int candidate_labels = 0;
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("method", method, "move-making algorithm");
+    v.Param("max_cycles", max_cycles, "move cycles at most (each tries every label)")
+        .Range(1, 50);
+    v.Param("candidate_labels", candidate_labels,
+            "0: every point may take every label (exact moves); k: only its k best-fitting labels (faster on "
+            "large regions of ambiguous colour, e.g. region: frame)")
+        .Range(0, 32);
+  }
 };
 
 struct LabelingResult {

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace percas::identity {
+namespace percas::annotators::identity {
 
 std::vector<int> SolveAssignment(const Eigen::MatrixXd& cost) {
   const int n = static_cast<int>(cost.rows());
@@ -75,4 +75,4 @@ std::vector<int> SolveAssignment(const Eigen::MatrixXd& cost) {
   return column;
 }
 
-}  // namespace percas::identity
+}  // namespace percas::annotators::identity

@@ -4,7 +4,7 @@
 #include <limits>
 #include <vector>
 
-namespace percas::identity {
+namespace percas::annotators::identity {
 
 // Marks a pair that must not be assigned.
 inline constexpr double kForbidden = std::numeric_limits<double>::infinity();
@@ -15,4 +15,4 @@ inline constexpr double kForbidden = std::numeric_limits<double>::infinity();
 // throws std::invalid_argument otherwise.
 std::vector<int> SolveAssignment(const Eigen::MatrixXd& cost);
 
-}  // namespace percas::identity
+}  // namespace percas::annotators::identity

@@ -28,68 +28,30 @@ class IdentityResolution final : public Annotator {
              "beliefs are loaded at start and every change is stored in the memory's objects, so a new "
              "run continues the same identities (`percas run --memory` fills it in).");
     spec.Reads(View::kCloud).Reads(View::kHypotheses).Reads<OrientedBox>().Writes<ObjectIdentity>();
+    spec.ReadsOptional<ColorLabels>().ReadsOptional<ShapeLabel>().ReadsOptional(View::kIntrinsics);
+    spec.Uses(Service::kMemory).Uses(Service::kClock);
     spec.Param("memory", &IdentityResolution::memory_uri_,
-               "perceptual memory holding the beliefs (sqlite:PATH or mongodb://...); empty: this run only");
-    spec.Param("position_weight", &IdentityResolution::position_weight_, "weight of the position distance").Range(0, 1);
-    spec.Param("color_weight", &IdentityResolution::color_weight_, "weight of the colour-histogram distance")
-        .Range(0, 1);
-    spec.Param("size_weight", &IdentityResolution::size_weight_, "weight of the box-size distance").Range(0, 1);
-    spec.Param("shape_weight", &IdentityResolution::shape_weight_, "weight of the shape-class distance")
-        .Range(0, 1);
-    spec.Param("position_gate", &IdentityResolution::position_gate_,
-               "metres within which an object counts as in its place (and which normalises the position distance)")
-        .Range(0.01, 5);
-    spec.Param("size_scale", &IdentityResolution::size_scale_,
-               "mean relative side difference that costs the full size distance")
-        .Range(0.01, 10);
-    spec.Param("appearance_gate", &IdentityResolution::appearance_gate_,
-               "appearance distance above which two views are never one object")
-        .Range(0, 1);
-    spec.Param("moved_appearance_gate", &IdentityResolution::moved_appearance_gate_,
-               "appearance distance within which an object away from its place, whose place was seen empty, "
-               "keeps its identity")
-        .Range(0, 1);
-    spec.Param("move_weight", &IdentityResolution::move_weight_,
-               "added to a moved match at move_scale metres and beyond (prefers short moves among look-alikes)")
-        .Range(0, 1);
-    spec.Param("move_scale", &IdentityResolution::move_scale_, "metres of a move that cost the full move_weight")
-        .Range(0.01, 100);
-    spec.Param("return_penalty", &IdentityResolution::return_penalty_,
-               "added to matching a gone object in its old place")
-        .Range(0, 10);
-    spec.Param("new_object_cost", &IdentityResolution::new_object_cost_,
-               "cost of explaining a hypothesis as a new object")
-        .Range(0, 10);
-    spec.Param("not_seen_cost", &IdentityResolution::not_seen_cost_,
-               "cost of a remembered object not being seen this frame")
-        .Range(0, 10);
+               "perceptual memory holding the beliefs (sqlite:PATH or mongodb://...); empty: the run's memory "
+               "(percas run --memory), or this run only when it has none");
+    spec.Options(&IdentityResolution::params_);
   }
 
   Status Open() override {
-    params_.position_weight = position_weight_;
-    params_.color_weight = color_weight_;
-    params_.size_weight = size_weight_;
-    params_.shape_weight = shape_weight_;
-    params_.position_gate = position_gate_;
-    params_.size_scale = size_scale_;
-    params_.appearance_gate = appearance_gate_;
-    params_.moved_appearance_gate = moved_appearance_gate_;
-    params_.move_weight = move_weight_;
-    params_.move_scale = move_scale_;
-    params_.return_penalty = return_penalty_;
-    params_.new_object_cost = new_object_cost_;
-    params_.not_seen_cost = not_seen_cost_;
     beliefs_.clear();
-    if (memory_uri_.empty()) return Status::Ok();
+    store_ = memory();
     try {
-      memory_ = OpenMemory(memory_uri_);
-      for (const StoredObject& stored : memory_->ListObjects()) {
+      if (!memory_uri_.empty()) {
+        own_memory_ = OpenMemory(memory_uri_);
+        store_ = own_memory_.get();
+      }
+      if (!store_) return Status::Ok();
+      for (const StoredObject& stored : store_->ListObjects()) {
         ObjectBelief belief;
         try {
           if (stored.document.empty()) throw TypeError("no belief");
           DecodeFeatures(stored.document.data(), stored.document.size(), belief);
         } catch (const TypeError& e) {
-          return Status::Error(memory_->uri() + ": object " + stored.id + ": " + e.what());
+          return Status::Error(store_->uri() + ": object " + stored.id + ": " + e.what());
         }
         beliefs_.push_back(std::move(belief));
       }
@@ -129,7 +91,7 @@ class IdentityResolution final : public Annotator {
     }
     const identity::Resolution resolution = identity::Resolve(observations, beliefs_, empty, params_);
 
-    const std::int64_t stamp = cas.stamp_ns() ? cas.stamp_ns() : NowNs();
+    const std::int64_t stamp = cas.stamp_ns() ? cas.stamp_ns() : Now();
     std::vector<bool> seen(remembered, false);
     std::vector<std::size_t> touched;
     for (std::size_t i = 0; i < observations.size(); ++i) {
@@ -163,28 +125,23 @@ class IdentityResolution final : public Annotator {
       }
       if (b.state != before) touched.push_back(k);
     }
-    if (memory_) {
+    if (store_) {
       try {
         for (std::size_t index : touched) Store(beliefs_[index]);
       } catch (const Error& e) {
-        return Status::Error(memory_->uri() + ": storing the belief state failed: " + e.what());
+        return Status::Error(store_->uri() + ": storing the belief state failed: " + e.what());
       }
     }
     return Status::Ok();
   }
 
  private:
-  static std::int64_t NowNs() {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-        .count();
-  }
-
   // Identities unique across runs and robots: creation second + 32 random bits.
   std::string NewIdentity() {
     if (!rng_) rng_ = std::make_unique<std::mt19937_64>(std::random_device{}());
     char text[32];
     std::snprintf(text, sizeof text, "obj-%08llx-%08llx",
-                  static_cast<unsigned long long>(NowNs() / 1000000000) & 0xffffffffULL,
+                  static_cast<unsigned long long>(Now() / 1000000000) & 0xffffffffULL,
                   static_cast<unsigned long long>((*rng_)()) & 0xffffffffULL);
     return text;
   }
@@ -215,11 +172,9 @@ class IdentityResolution final : public Annotator {
         }
       }
     }
-    for (const auto& a : h.annotations()) {
-      if (const auto* shape = dynamic_cast<const ShapeLabel*>(a.value.get())) {
-        o.shape = shape->shape;
-        o.shape_confidence = a.confidence;
-      }
+    if (const auto shape = h.FindAnnotation<ShapeLabel>()) {
+      o.shape = shape.value->shape;
+      o.shape_confidence = shape.confidence;
     }
     return o;
   }
@@ -231,26 +186,14 @@ class IdentityResolution final : public Annotator {
     stored.first_seen_ns = belief.first_seen_ns;
     stored.last_seen_ns = belief.last_seen_ns;
     stored.document = EncodeFeatures(belief);
-    memory_->PutObject(stored);
+    store_->PutObject(stored);
   }
 
   std::string memory_uri_;
-  double position_weight_ = 0.4;
-  double color_weight_ = 0.3;
-  double size_weight_ = 0.2;
-  double shape_weight_ = 0.1;
-  double position_gate_ = 0.12;
-  double size_scale_ = 0.75;
-  double appearance_gate_ = 0.5;
-  double moved_appearance_gate_ = 0.2;
-  double move_weight_ = 0.05;
-  double move_scale_ = 1.5;
-  double return_penalty_ = 0.25;
-  double new_object_cost_ = 0.5;
-  double not_seen_cost_ = 0.1;
   identity::ResolverParams params_;
   std::vector<ObjectBelief> beliefs_;
-  std::unique_ptr<PerceptualMemory> memory_;
+  std::unique_ptr<PerceptualMemory> own_memory_;  // opened for the memory parameter
+  PerceptualMemory* store_ = nullptr;             // the beliefs' memory: own_memory_ or the run's
   std::unique_ptr<std::mt19937_64> rng_;
 };
 

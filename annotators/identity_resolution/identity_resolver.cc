@@ -5,7 +5,7 @@
 
 #include "assignment.h"
 
-namespace percas::identity {
+namespace percas::annotators::identity {
 
 namespace {
 
@@ -218,4 +218,4 @@ std::optional<CameraIntrinsics> EstimateIntrinsics(const PointCloud& cloud) {
   return k;
 }
 
-}  // namespace percas::identity
+}  // namespace percas::annotators::identity

@@ -9,7 +9,7 @@
 #include "percas/cas/point_cloud.h"
 #include "percas/typesystem/object_belief.h"
 
-namespace percas::identity {
+namespace percas::annotators::identity {
 
 // What one hypothesis of this frame says about its object, in the frame the
 // beliefs use (world when the camera pose is known, else sensor).
@@ -52,6 +52,43 @@ struct ResolverParams {
   // more than their sum is never taken.
   double new_object_cost = 0.5;
   double not_seen_cost = 0.1;
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("position_weight", position_weight, "weight of the position distance").Range(0, 1);
+    v.Param("color_weight", color_weight, "weight of the colour-histogram distance")
+        .Range(0, 1);
+    v.Param("size_weight", size_weight, "weight of the box-size distance").Range(0, 1);
+    v.Param("shape_weight", shape_weight, "weight of the shape-class distance")
+        .Range(0, 1);
+    v.Param("position_gate", position_gate,
+            "metres within which an object counts as in its place (and which normalises the position distance)")
+        .Range(0.01, 5);
+    v.Param("size_scale", size_scale,
+            "mean relative side difference that costs the full size distance")
+        .Range(0.01, 10);
+    v.Param("appearance_gate", appearance_gate,
+            "appearance distance above which two views are never one object")
+        .Range(0, 1);
+    v.Param("moved_appearance_gate", moved_appearance_gate,
+            "appearance distance within which an object away from its place, whose place was seen empty, "
+            "keeps its identity")
+        .Range(0, 1);
+    v.Param("move_weight", move_weight,
+            "added to a moved match at move_scale metres and beyond (prefers short moves among look-alikes)")
+        .Range(0, 1);
+    v.Param("move_scale", move_scale, "metres of a move that cost the full move_weight")
+        .Range(0.01, 100);
+    v.Param("return_penalty", return_penalty,
+            "added to matching a gone object in its old place")
+        .Range(0, 10);
+    v.Param("new_object_cost", new_object_cost,
+            "cost of explaining a hypothesis as a new object")
+        .Range(0, 10);
+    v.Param("not_seen_cost", not_seen_cost,
+            "cost of a remembered object not being seen this frame")
+        .Range(0, 10);
+  }
 };
 
 // What the depth measurements say about an object's remembered place.
@@ -99,4 +136,4 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
 void Observe(ObjectBelief& belief, const Observation& o, std::int64_t stamp_ns, std::int64_t frame_index,
              const std::string& frame_id);
 
-}  // namespace percas::identity
+}  // namespace percas::annotators::identity

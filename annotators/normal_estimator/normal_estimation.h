@@ -3,6 +3,7 @@
 #include <string>
 
 #include "percas/cas/point_cloud.h"
+#include "percas/types/enum_names.h"
 
 namespace percas::annotators {
 
@@ -10,6 +11,7 @@ enum class OrganizedNormalMethod {
   kBoxGradient,  // ours: box-filtered central differences, edge-aware, multi-threaded
   kPcl,          // PCL's IntegralImageNormalEstimation (AVERAGE_3D_GRADIENT)
 };
+PERCAS_ENUM_NAMES(OrganizedNormalMethod, "box_gradient", "pcl")
 
 struct NormalEstimationOptions {
   OrganizedNormalMethod organized_method = OrganizedNormalMethod::kBoxGradient;
@@ -19,6 +21,18 @@ struct NormalEstimationOptions {
   float smoothing_size = 10.f;
   // Unorganized clouds: neighbours per point (k-NN).
   int k_neighbours = 20;
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("max_depth_change_factor", max_depth_change_factor,
+            "organized: relative depth jump that stops smoothing across an edge")
+        .Range(0.001, 1.0);
+    v.Param("smoothing_size", smoothing_size, "organized: smoothing window, pixels")
+        .Range(1.0, 100.0);
+    v.Param("organized_method", organized_method,
+            "organized: box_gradient (ours, fast, multi-threaded) or pcl (PCL's integral images)");
+    v.Param("k_neighbours", k_neighbours, "unorganized: neighbours per point").Range(3, 200);
+  }
 };
 
 // Fills cloud.normals() (unit, towards the sensor at the origin; NaN where

@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <random>
+#include <stdexcept>
 
 #include "pcl_bridge.h"
 #include "percas/error.h"
@@ -20,7 +22,7 @@
 namespace percas::annotators {
 namespace {
 
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 // Least-squares plane through the given points (PCA), normal towards the
 // sensor. Large sets are evenly subsampled to 20k points: a table's plane is
@@ -416,6 +418,12 @@ std::vector<DetectedPlane> SampledRansacSegments(const PointCloud& cloud, const 
 }
 
 }  // namespace
+
+void PlaneDetectionOptions::Validate() const {
+  if (min_support_height > max_support_height) {
+    throw std::invalid_argument("min_support_height is above max_support_height");
+  }
+}
 
 std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
                                         const std::optional<Eigen::Isometry3d>& camera_to_world,

@@ -32,6 +32,28 @@ struct PlaneDetectionOptions {
   // row (min_inliers counts full-resolution points); completion then takes
   // every full-resolution point, so planes lose nothing but small segments.
   int decimation = 2;
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("min_inliers", min_inliers, "smallest plane segment, points").Range(50, 1e7);
+    v.Param("angular_threshold_deg", angular_threshold_deg,
+            "normals within this angle grow one segment").Range(0.5, 30);
+    v.Param("distance_threshold", distance_threshold, "metres").Range(0.001, 0.2);
+    v.Param("max_curvature", max_curvature,
+            "points more curved than this start no plane (noisy far points need more than PCL's 0.001)")
+        .Range(0.0001, 1.0);
+    v.Param("min_support_height", min_support_height,
+            "with a camera pose: lowest world height of a support, metres").Range(-10, 10);
+    v.Param("max_support_height", max_support_height,
+            "with a camera pose: highest world height of a support, metres").Range(-10, 10);
+    v.Param("floor_max_height", floor_max_height,
+            "with a camera pose: level planes below this world height are the floor").Range(-10, 10);
+    v.Param("decimation", decimation,
+            "segment every n-th pixel of every n-th row, then complete planes at full resolution")
+        .Range(1, 8);
+  }
+  // Throws std::invalid_argument when the support heights contradict.
+  void Validate() const;
 };
 
 struct DetectedPlane {

@@ -4,7 +4,7 @@
 
 #include "percas/types/feature_structure.h"
 
-namespace percas::point_counter {
+namespace percas::annotators {
 
 // Registered by the plugin, not by libpercas: plugins own their types.
 struct PointCount : FeatureStructureOf<PointCount> {
@@ -25,4 +25,4 @@ struct PointCount : FeatureStructureOf<PointCount> {
   }
 };
 
-}  // namespace percas::point_counter
+}  // namespace percas::annotators

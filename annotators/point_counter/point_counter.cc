@@ -1,6 +1,16 @@
 #include "point_counter.h"
 
-namespace percas::point_counter {
+#include <stdexcept>
+#include <string>
+
+namespace percas::annotators {
+
+void PointCounterOptions::Validate() const {
+  if (min_depth > max_depth) {
+    throw std::invalid_argument("min_depth (" + std::to_string(min_depth) + ") is above max_depth (" +
+                                std::to_string(max_depth) + ")");
+  }
+}
 
 PointCountResult CountPoints(const PointCloud& cloud, double min_depth, double max_depth) {
   PointCountResult result;
@@ -13,4 +23,4 @@ PointCountResult CountPoints(const PointCloud& cloud, double min_depth, double m
   return result;
 }
 
-}  // namespace percas::point_counter
+}  // namespace percas::annotators

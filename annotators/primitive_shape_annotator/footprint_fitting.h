@@ -18,6 +18,18 @@ struct FootprintOptions {
   float round_ratio = 0.78f;
   int max_points = 600;            // side points sampled for the fits
   int iterations = 200;
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("flat_height", flat_height, "lower hypotheses are flat, metres")
+        .Range(0.0, 0.2);
+    v.Param("distance", distance, "RANSAC inlier distance, metres").Range(0.0005, 0.05);
+    v.Param("round_ratio", round_ratio,
+            "round when the circle explains this share of what two lines explain")
+        .Range(0.0, 2.0);
+    v.Param("max_points", max_points, "side points sampled per hypothesis")
+        .Range(20, 100000);
+  }
 };
 
 struct FootprintFit {

@@ -14,28 +14,16 @@ class PrimitiveShapeAnnotator final : public Annotator {
              "(RANSAC) to its side surface projected on the plane, flat when it is too low "
              "(percas.Footprint).");
     spec.Reads(View::kCloud).Reads(View::kNormals).Reads(View::kHypotheses).Reads<Plane>().Writes<Footprint>();
-    spec.Domain("percas.Footprint.shape", {"box", "round", "flat"});
-    spec.Param("flat_height", &PrimitiveShapeAnnotator::flat_height_, "lower hypotheses are flat, metres")
-        .Range(0.0, 0.2);
-    spec.Param("distance", &PrimitiveShapeAnnotator::distance_, "RANSAC inlier distance, metres").Range(0.0005, 0.05);
-    spec.Param("round_ratio", &PrimitiveShapeAnnotator::round_ratio_,
-               "round when the circle explains this share of what two lines explain")
-        .Range(0.0, 2.0);
-    spec.Param("max_points", &PrimitiveShapeAnnotator::max_points_, "side points sampled per hypothesis")
-        .Range(20, 100000);
+    spec.Domain<FootprintShape>("percas.Footprint.shape");
+    spec.Options(&PrimitiveShapeAnnotator::options_);
   }
 
   Status Process(Cas& cas) override {
     const Plane* support = FindSupportPlane(cas);
     if (!support) return Status::Ok();
-    FootprintOptions options;
-    options.flat_height = static_cast<float>(flat_height_);
-    options.distance = static_cast<float>(distance_);
-    options.round_ratio = static_cast<float>(round_ratio_);
-    options.max_points = static_cast<int>(max_points_);
     const PointCloud& cloud = cas.RequireCloud();
     for (auto& h : cas.hypotheses()) {
-      const FootprintFit fit = FitFootprint(cloud, h.indices(), support->coefficients, options);
+      const FootprintFit fit = FitFootprint(cloud, h.indices(), support->coefficients, options_);
       Footprint footprint;
       footprint.shape = fit.shape;
       footprint.circle_ratio = fit.circle_ratio;
@@ -50,10 +38,7 @@ class PrimitiveShapeAnnotator final : public Annotator {
   }
 
  private:
-  double flat_height_ = 0.015;
-  double distance_ = 0.003;
-  double round_ratio_ = 0.78;
-  std::int64_t max_points_ = 600;
+  FootprintOptions options_;
 };
 
 PERCAS_REGISTER_ANNOTATOR(PrimitiveShapeAnnotator, "PrimitiveShapeAnnotator");

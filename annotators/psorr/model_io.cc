@@ -20,7 +20,7 @@
 #include "percas/types/numeric_array.h"
 #include "point_grid.h"
 
-namespace percas::psorr {
+namespace percas::annotators::psorr {
 
 namespace {
 
@@ -221,4 +221,4 @@ ModelLibrary LoadLibrary(const std::string& path, RecognitionOptions options) {
   return library;
 }
 
-}  // namespace percas::psorr
+}  // namespace percas::annotators::psorr

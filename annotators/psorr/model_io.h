@@ -7,7 +7,7 @@
 #include "percas/cas/triangle_mesh.h"
 #include "recognition.h"
 
-namespace percas::psorr {
+namespace percas::annotators::psorr {
 
 struct OrientedPointSet {
   std::vector<Eigen::Vector3d> points;
@@ -42,4 +42,4 @@ void SaveLibrary(const std::string& path, const std::vector<std::pair<std::strin
 std::vector<std::pair<std::string, OrientedPointSet>> LoadLibraryModels(const std::string& path);
 ModelLibrary LoadLibrary(const std::string& path, RecognitionOptions options = {});
 
-}  // namespace percas::psorr
+}  // namespace percas::annotators::psorr

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-namespace percas::psorr {
+namespace percas::annotators::psorr {
 
 namespace {
 
@@ -222,4 +222,4 @@ OrientedBox3 CylinderBox(const std::vector<Eigen::Vector3d>& points, const Eigen
   return box;
 }
 
-}  // namespace percas::psorr
+}  // namespace percas::annotators::psorr

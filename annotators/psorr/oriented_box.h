@@ -4,7 +4,7 @@
 #include <array>
 #include <vector>
 
-namespace percas::psorr {
+namespace percas::annotators::psorr {
 
 // A box with its own axes: centre, unit axes as the columns of `axes`, and
 // half the side lengths along them.
@@ -31,4 +31,4 @@ OrientedBox3 PlaneBox(const std::vector<Eigen::Vector3d>& points, const Eigen::V
 OrientedBox3 CylinderBox(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& axis_point,
                          const Eigen::Vector3d& axis, double radius);
 
-}  // namespace percas::psorr
+}  // namespace percas::annotators::psorr

@@ -5,7 +5,7 @@
 #include <unordered_map>
 #include <vector>
 
-namespace percas::psorr {
+namespace percas::annotators::psorr {
 
 // Cells of one size over point indices, for neighbourhood queries:
 // ForNeighbours visits the indices in the 27 cells around a point, so every
@@ -40,4 +40,4 @@ class PointGrid {
   std::unordered_map<std::int64_t, std::vector<int>> cells_;
 };
 
-}  // namespace percas::psorr
+}  // namespace percas::annotators::psorr

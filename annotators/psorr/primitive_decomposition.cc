@@ -4,15 +4,15 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "point_grid.h"
 
-namespace percas::psorr {
+namespace percas::annotators::psorr {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 int Parameters(PrimitiveKind kind) { return kind == PrimitiveKind::kPlane ? 4 : 7; }
 
@@ -141,7 +141,7 @@ PrimitiveGraph Decompose(const std::vector<Eigen::Vector3d>& points, const std::
   PrimitiveGraph graph;
   const std::size_t total = points.size();
   if (total == 0 || normals.size() != total) return graph;
-  const double cos_max = std::cos(o.max_normal_deviation_deg * kPi / 180);
+  const double cos_max = std::cos(o.max_normal_deviation_deg * std::numbers::pi / 180);
   std::vector<int> pool;
   for (std::size_t i = 0; i < total; ++i) {
     if (points[i].allFinite() && normals[i].allFinite() && normals[i].norm() > 0.5) pool.push_back(static_cast<int>(i));
@@ -266,4 +266,4 @@ PrimitiveGraph Decompose(const std::vector<Eigen::Vector3d>& points, const std::
   return graph;
 }
 
-}  // namespace percas::psorr
+}  // namespace percas::annotators::psorr

@@ -7,7 +7,7 @@
 
 #include "oriented_box.h"
 
-namespace percas::psorr {
+namespace percas::annotators::psorr {
 
 enum class PrimitiveKind { kPlane, kCylinder };
 
@@ -67,4 +67,4 @@ std::vector<std::vector<int>> ConnectedComponents(const std::vector<int>& idx, c
 PrimitiveGraph Decompose(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
                          const DecomposeOptions& options = {});
 
-}  // namespace percas::psorr
+}  // namespace percas::annotators::psorr

@@ -7,6 +7,7 @@
 #include "percas/plugin.h"
 #include "percas/typesystem/model_recognition.h"
 #include "recognition.h"
+#include "segment_recognition.h"
 
 namespace percas::annotators {
 
@@ -21,19 +22,14 @@ class PsorrAnnotator final : public Annotator {
     spec.Param("library", &PsorrAnnotator::library_path_, "model library file written by `percas model add`");
     spec.Param("spacing", &PsorrAnnotator::spacing_, "hypothesis points are thinned to one per cell of this size, metres")
         .Range(0.001, 0.05);
-    spec.Param("distance", &PsorrAnnotator::distance_, "inlier distance of a primitive, metres").Range(0.0005, 0.05);
-    spec.Param("min_score", &PsorrAnnotator::min_score_, "verification score a recognition needs").Range(0, 1);
     spec.Param("min_points", &PsorrAnnotator::min_points_, "hypotheses with fewer points are skipped").Range(10, 1e9);
+    spec.Options(&PsorrAnnotator::options_);
   }
 
   Status Open() override {
     if (library_path_.empty()) return Status::Error("parameter library: no model library given (--set STEP.library=FILE)");
-    psorr::RecognitionOptions options;
-    // The decomposition's own defaults otherwise, as percas_bench_psorr measures them.
-    options.decompose.distance = distance_;
-    options.min_score = min_score_;
     try {
-      library_ = std::make_unique<psorr::ModelLibrary>(psorr::LoadLibrary(library_path_, options));
+      library_ = std::make_unique<psorr::ModelLibrary>(psorr::LoadLibrary(library_path_, options_));
     } catch (const Error& e) {
       return Status::Error(std::string("parameter library: ") + e.what());
     }
@@ -46,7 +42,7 @@ class PsorrAnnotator final : public Annotator {
     if (!cloud.has_normals()) return Status::Error("the cloud has no normals (put a NormalEstimator first)");
     const psorr::SensorView view(cloud.positions());
     for (auto& h : cas.hypotheses()) {
-      if (static_cast<double>(h.indices().size()) < min_points_) continue;
+      if (static_cast<std::int64_t>(h.indices().size()) < min_points_) continue;
       std::vector<Eigen::Vector3d> points, normals;
       points.reserve(h.indices().size());
       normals.reserve(h.indices().size());
@@ -55,11 +51,9 @@ class PsorrAnnotator final : public Annotator {
         normals.push_back(cloud.normals()[static_cast<std::size_t>(i)].cast<double>());
       }
       const psorr::OrientedPointSet thinned = psorr::ThinToCells(points, &normals, spacing_);
-      psorr::DecomposeOptions decompose = library_->options().decompose;
-      const psorr::PrimitiveGraph scene = psorr::Decompose(thinned.points, thinned.normals, decompose);
-      const auto found = psorr::Recognize(scene, *library_, nullptr, &thinned.points, &view);
-      if (found.empty()) continue;
-      const psorr::Recognition& best = found.front();
+      const psorr::SegmentRecognition recognised = psorr::RecognizeSegment(thinned, *library_, &view);
+      if (!recognised.best) continue;
+      const psorr::Recognition& best = *recognised.best;
       ModelRecognition r;
       r.model = best.name;
       r.score = best.score;
@@ -74,9 +68,8 @@ class PsorrAnnotator final : public Annotator {
  private:
   std::string library_path_;
   double spacing_ = 0.005;
-  double distance_ = 0.004;
-  double min_score_ = 0.1;
-  double min_points_ = 200;
+  std::int64_t min_points_ = 200;
+  psorr::RecognitionOptions options_;
   std::unique_ptr<psorr::ModelLibrary> library_;
 };
 

@@ -3,14 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <unordered_set>
 
-namespace percas::psorr {
+namespace percas::annotators::psorr {
 
 namespace {
 
-constexpr double kRecognitionPi = 3.14159265358979323846;
 
 double Angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
@@ -139,7 +139,7 @@ Eigen::Isometry3d Refine(const ModelEntry& model, const PrimitiveGraph& scene, c
     const Primitive* best = nullptr;
     double best_volume = 0;
     for (const Primitive& m : model.graph.primitives) {
-      if (m.kind != PrimitiveKind::kPlane || (pose.linear() * m.normal).dot(s.normal) < std::cos(20 * kRecognitionPi / 180)) continue;
+      if (m.kind != PrimitiveKind::kPlane || (pose.linear() * m.normal).dot(s.normal) < std::cos(20 * std::numbers::pi / 180)) continue;
       const double v = IntersectionVolume(Moved(Thick(m.box, m, thickness), pose), sb);
       if (v > best_volume) best_volume = v, best = &m;
     }
@@ -228,22 +228,22 @@ void CylinderPoses(const Primitive& c, const Primitive& k, const Primitive* u, c
   for (double sign : {1.0, -1.0}) {
     const Eigen::Vector3d model_axis = sign * k.axis;
     std::vector<Eigen::Matrix3d> rotations;
-    const bool plane_fixes_turn = u && std::abs(a->normal.dot(k.axis)) < std::cos(15 * kRecognitionPi / 180);
+    const bool plane_fixes_turn = u && std::abs(a->normal.dot(k.axis)) < std::cos(15 * std::numbers::pi / 180);
     if (plane_fixes_turn) {
       // The plane's normal and the axis must make the same angle.
-      if (std::abs(a->normal.dot(model_axis) - u->normal.dot(c.axis)) > std::sin(12 * kRecognitionPi / 180)) continue;
+      if (std::abs(a->normal.dot(model_axis) - u->normal.dot(c.axis)) > std::sin(12 * std::numbers::pi / 180)) continue;
       rotations.push_back(AlignDirections({{a->normal, u->normal}, {model_axis, c.axis}}));
     } else {
       if (u && a->normal.dot(model_axis) * u->normal.dot(c.axis) < 0) continue;  // a cap faces the other way
       const Eigen::Matrix3d align = Eigen::Quaterniond::FromTwoVectors(model_axis, c.axis).toRotationMatrix();
       for (int t = 0; t < turns; ++t) {
-        rotations.push_back(Eigen::AngleAxisd(2 * kRecognitionPi * t / turns, c.axis).toRotationMatrix() * align);
+        rotations.push_back(Eigen::AngleAxisd(2 * std::numbers::pi * t / turns, c.axis).toRotationMatrix() * align);
       }
     }
     for (const Eigen::Matrix3d& r : rotations) {
       const Eigen::Vector3d across = (Eigen::Matrix3d::Identity() - c.axis * c.axis.transpose()) * (c.axis_point - r * k.axis_point);
       double along = 0;
-      if (u && std::abs(u->normal.dot(c.axis)) > std::sin(15 * kRecognitionPi / 180)) {
+      if (u && std::abs(u->normal.dot(c.axis)) > std::sin(15 * std::numbers::pi / 180)) {
         const Eigen::Vector3d q = -a->d * a->normal;  // a point of the model plane
         along = -(u->d + u->normal.dot(r * q + across)) / u->normal.dot(c.axis);
       } else {
@@ -276,7 +276,7 @@ std::uint64_t PairKey(const Eigen::Vector3d& pu, const Eigen::Vector3d& nu, cons
   const double distance = d.norm();
   if (distance < 1e-6) return 0;
   const Eigen::Vector3d dir = d / distance;
-  const double step = o.angle_step_deg * kRecognitionPi / 180;
+  const double step = o.angle_step_deg * std::numbers::pi / 180;
   const auto bin = [](double x, double s) { return static_cast<std::uint64_t>(std::floor(x / s)) & 0xff; };
   const std::uint64_t dist_bin = static_cast<std::uint64_t>(std::floor(distance / o.distance_step)) & 0xffff;
   return ((dist_bin << 24) | (bin(Angle(nu, nv), step) << 16) | (bin(Angle(nu, dir), step) << 8) | bin(Angle(nv, -dir), step)) + 1;
@@ -425,7 +425,7 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
           // The sampled pair's frames fix the pose only to within a bin;
           // two planes at an angle fix it to within their noise.
           h.pose = scene_frame * m.frame.inverse();
-          if (std::abs(a.normal.dot(b.normal)) < std::cos(15 * kRecognitionPi / 180)) {
+          if (std::abs(a.normal.dot(b.normal)) < std::cos(15 * std::numbers::pi / 180)) {
             h.pose = PoseFromPlanes({{&a, &u}, {&b, &v}}, h.pose.translation());
           }
           Verify(model, h.pose, scene_boxes, o.box_thickness, h);
@@ -487,7 +487,7 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
       bool known = false;
       for (const Hypothesis& d : distinct) {
         known = known || (d.model == h.model && (d.pose.translation() - h.pose.translation()).norm() < 0.003 &&
-                          Eigen::AngleAxisd(d.pose.linear().transpose() * h.pose.linear()).angle() < 2 * kRecognitionPi / 180);
+                          Eigen::AngleAxisd(d.pose.linear().transpose() * h.pose.linear()).angle() < 2 * std::numbers::pi / 180);
       }
       if (!known) distinct.push_back(h);
     }
@@ -533,4 +533,4 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
   return out;
 }
 
-}  // namespace percas::psorr
+}  // namespace percas::annotators::psorr

@@ -10,7 +10,7 @@
 #include "point_grid.h"
 #include "primitive_decomposition.h"
 
-namespace percas::psorr {
+namespace percas::annotators::psorr {
 
 // The quantisation of the point-pair feature f(u, v) = (‖pv − pu‖,
 // ∠(nu, nv), ∠(nu, pv − pu), ∠(nv, pu − pv)) that keys the hash table.
@@ -65,6 +65,12 @@ struct RecognitionOptions {
   double free_space_margin = 0.015;
   int refined_hypotheses = 20;          // best hypotheses refined on all their matched planes and verified again
   std::uint64_t seed = 7;
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("distance", decompose.distance, "inlier distance of a primitive, metres").Range(0.0005, 0.05);
+    v.Param("min_score", min_score, "verification score a recognition needs").Range(0, 1);
+  }
 };
 
 // A model library: models and the hash table of their oriented point
@@ -156,4 +162,4 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
                                    RecognitionStats* stats = nullptr, const std::vector<Eigen::Vector3d>* scene_points = nullptr,
                                    const SensorView* view = nullptr);
 
-}  // namespace percas::psorr
+}  // namespace percas::annotators::psorr

@@ -5,11 +5,12 @@
 #include <pcl/sample_consensus/sac_model_sphere.h>
 
 #include <cmath>
+#include <numbers>
 
 namespace percas::annotators {
 namespace {
 
-constexpr float kDegToRad = 3.14159265f / 180.f;
+constexpr float kDegToRad = std::numbers::pi_v<float> / 180.f;
 
 // An even sample of the finite points. With `side_of`, only points with a
 // finite normal nearly perpendicular to it: a cylinder's caps are no part of

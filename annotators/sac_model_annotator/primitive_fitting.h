@@ -16,6 +16,13 @@ struct PrimitiveFitOptions {
   float min_radius = 0.01f;
   float max_radius = 0.3f;
   float axis_tolerance_deg = 15.f;  // cylinders stand upright on the plane
+
+  template <class V>
+  void Serialize(V& v) {
+    v.Param("distance", distance, "RANSAC inlier distance, metres").Range(0.0005, 0.05);
+    v.Param("max_points", max_points, "points sampled per hypothesis").Range(20, 100000);
+    v.Param("iterations", iterations, "RANSAC iterations per model").Range(10, 100000);
+  }
 };
 
 struct ModelFit {

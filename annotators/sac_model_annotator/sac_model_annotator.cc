@@ -14,9 +14,7 @@ class SacModelAnnotator final : public Annotator {
              "whose footprint is round; each fit is a percas.PrimitiveFit with its inlier ratio.");
     spec.Reads(View::kCloud).Reads(View::kNormals).Reads(View::kHypotheses).Reads<Plane>().Reads<Footprint>();
     spec.Writes<PrimitiveFit>();
-    spec.Param("distance", &SacModelAnnotator::distance_, "RANSAC inlier distance, metres").Range(0.0005, 0.05);
-    spec.Param("max_points", &SacModelAnnotator::max_points_, "points sampled per hypothesis").Range(20, 100000);
-    spec.Param("iterations", &SacModelAnnotator::iterations_, "RANSAC iterations per model").Range(10, 100000);
+    spec.Options(&SacModelAnnotator::options_);
     spec.Param("only_round", &SacModelAnnotator::only_round_,
                "fit only hypotheses whose footprint is round (boxes cannot be spheres or cylinders)");
   }
@@ -24,16 +22,12 @@ class SacModelAnnotator final : public Annotator {
   Status Process(Cas& cas) override {
     const Plane* support = FindSupportPlane(cas);
     if (!support) return Status::Ok();
-    PrimitiveFitOptions options;
-    options.distance = static_cast<float>(distance_);
-    options.max_points = static_cast<int>(max_points_);
-    options.iterations = static_cast<int>(iterations_);
     const PointCloud& cloud = cas.RequireCloud();
     const Eigen::Vector3f up = support->coefficients.head<3>().normalized();
     for (auto& h : cas.hypotheses()) {
       const Footprint* footprint = h.Find<Footprint>();
       if (only_round_ && !(footprint && footprint->shape == FootprintShape::kRound)) continue;
-      for (const auto& fit : {FitSphere(cloud, h.indices(), options), FitCylinder(cloud, h.indices(), up, options)}) {
+      for (const auto& fit : {FitSphere(cloud, h.indices(), options_), FitCylinder(cloud, h.indices(), up, options_)}) {
         if (!fit) continue;
         PrimitiveFit out;
         out.model = fit->model;
@@ -48,9 +42,7 @@ class SacModelAnnotator final : public Annotator {
   }
 
  private:
-  double distance_ = 0.006;
-  std::int64_t max_points_ = 400;
-  std::int64_t iterations_ = 300;
+  PrimitiveFitOptions options_;
   bool only_round_ = true;
 };
 

@@ -12,7 +12,7 @@ class SemanticLocationAnnotator final : public Annotator {
     spec.Doc("Names the semantic-map region (table, counter, shelf, ...) that contains each "
              "hypothesis' centroid in the world frame (percas.SemanticLocation). Needs the camera "
              "pose: frames without one get no locations.");
-    spec.Reads(View::kCloud).Reads(View::kHypotheses).Writes<SemanticLocation>();
+    spec.Reads(View::kCloud).Reads(View::kHypotheses).ReadsOptional(View::kCameraPose).Writes<SemanticLocation>();
     spec.Param("map", &SemanticLocationAnnotator::map_path_,
                "semantic map YAML file (relative paths are taken from the working directory)");
     spec.Param("margin", &SemanticLocationAnnotator::margin_,

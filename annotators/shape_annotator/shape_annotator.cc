@@ -9,8 +9,8 @@ class ShapeAnnotator final : public Annotator {
   static void Declare(AnnotatorSpec<ShapeAnnotator>& spec) {
     spec.Doc("One final shape per hypothesis (box, cylinder, sphere, flat or other) from its "
              "footprint and 3-D primitive fits, with a confidence (percas.ShapeLabel).");
-    spec.Reads(View::kHypotheses).Reads<Footprint>().Writes<ShapeLabel>();
-    spec.Domain("percas.ShapeLabel.shape", {"box", "cylinder", "sphere", "flat", "other"});
+    spec.Reads(View::kHypotheses).Reads<Footprint>().ReadsOptional<PrimitiveFit>().Writes<ShapeLabel>();
+    spec.Domain<ShapeName>("percas.ShapeLabel.shape");
     spec.Param("min_ratio", &ShapeAnnotator::min_ratio_,
                "a 3-D fit names the shape when at least this share of the points are its inliers "
                "(the RoboSherlock paper used 0.6)")

@@ -10,13 +10,9 @@
 #include "percas/io/frame_source.h"
 #include "percas/pipeline/pipeline_config.h"
 #include "percas/registry.h"
+#include "percas/step_timing.h"
 
 namespace percas {
-
-struct StepTiming {
-  std::string step;
-  double ms = 0;
-};
 
 struct StepFailure {
   std::string step;
@@ -39,7 +35,8 @@ struct FrameResult {
 // Close (or destruction) closes them.
 class Engine {
  public:
-  Engine(PipelineConfig config, const Registry& registry);
+  // `services` are lent to the steps that declare them (Contract::services).
+  Engine(PipelineConfig config, const Registry& registry, const Services& services = {});
   ~Engine();
   Engine(const Engine&) = delete;
   Engine& operator=(const Engine&) = delete;
@@ -48,15 +45,23 @@ class Engine {
   // Returns close failures (also logged at destruction when not called).
   std::vector<StepFailure> Close();
   const PipelineConfig& config() const noexcept { return config_; }
+  // After each step, checks that it wrote only what its contract declares
+  // (annotation types, hypotheses, normals, colour labels) and reports a
+  // failure naming the undeclared write. On by default in debug builds and
+  // when PERCAS_CHECK_CONTRACTS=1 (the tests set it).
+  void set_check_contracts(bool on) noexcept { check_contracts_ = on; }
+  bool check_contracts() const noexcept { return check_contracts_; }
 
  private:
   struct Step {
     StepConfig config;
     std::unique_ptr<AnnotatorInstance> instance;
+    Contract contract;
   };
   PipelineConfig config_;
   std::vector<Step> steps_;
   bool closed_ = false;
+  bool check_contracts_ = false;
 };
 
 struct RunOptions {

@@ -20,10 +20,12 @@ namespace percas::plugin_detail {
 using RegistrationFn = void (*)(PluginRegistrar&);
 
 // Hidden: every plugin has its own list, even when several are loaded.
-__attribute__((visibility("hidden"))) void AddLocalRegistration(RegistrationFn fn);
+// `abi_version` is PERCAS_ABI_VERSION as the plugin's own sources saw it.
+__attribute__((visibility("hidden"))) void AddLocalRegistration(RegistrationFn fn, int abi_version);
 
 struct AutoRegistration {
-  explicit AutoRegistration(RegistrationFn fn) { AddLocalRegistration(fn); }
+  // Inline, so compiled into the plugin with the plugin's headers.
+  explicit AutoRegistration(RegistrationFn fn) { AddLocalRegistration(fn, PERCAS_ABI_VERSION); }
 };
 
 }  // namespace percas::plugin_detail

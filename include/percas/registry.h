@@ -11,6 +11,9 @@
 
 namespace percas {
 
+// The directory libpercas.so was loaded from (empty when unknown).
+std::string LibraryDirectory();
+
 // The annotators and feature-structure types one application knows: the
 // built-in types plus whatever plugins it loaded. Plugin files are opened
 // once per process and never unloaded (their code backs live vtables).
@@ -27,13 +30,23 @@ class Registry {
   static std::vector<std::string> DefaultPluginDirs();
   // Loads every percas_*.so in the directories. A file name found in an
   // earlier directory hides the same name in later ones (like PATH).
-  void LoadPlugins(const std::vector<std::string>& dirs);
-  void LoadDefaultPlugins() { LoadPlugins(DefaultPluginDirs()); }
+  // kThrow stops at the first plugin that cannot be loaded (PluginError);
+  // kSkip records it in plugin_failures() and goes on, so that one broken
+  // file only matters to a pipeline that needs what it would register.
+  enum class OnBrokenPlugin { kThrow, kSkip };
+  void LoadPlugins(const std::vector<std::string>& dirs, OnBrokenPlugin on_broken = OnBrokenPlugin::kThrow);
+  void LoadDefaultPlugins(OnBrokenPlugin on_broken = OnBrokenPlugin::kThrow) {
+    LoadPlugins(DefaultPluginDirs(), on_broken);
+  }
   // Loads one plugin file; throws PluginError naming the file when it is not
   // a percas plugin, was built for another ABI, or clashes with a name
   // already registered. Loading the same file twice is a no-op.
   void LoadPlugin(const std::string& path);
   const std::vector<std::string>& loaded_plugins() const noexcept { return loaded_plugins_; }
+  // The directories LoadPlugins searched, in order.
+  const std::vector<std::string>& searched_dirs() const noexcept { return searched_dirs_; }
+  // Plugins skipped under OnBrokenPlugin::kSkip: the error naming each file.
+  const std::vector<std::string>& plugin_failures() const noexcept { return plugin_failures_; }
 
   // --- types ------------------------------------------------------------------
   void AddType(TypeInfo type);  // throws PluginError on a clash, TypeError on a bad declaration
@@ -55,6 +68,8 @@ class Registry {
   std::map<std::string, TypeInfo, std::less<>> types_;
   std::map<std::string, AnnotatorFactory, std::less<>> annotators_;
   std::vector<std::string> loaded_plugins_;
+  std::vector<std::string> searched_dirs_;
+  std::vector<std::string> plugin_failures_;
 };
 
 }  // namespace percas

@@ -5,7 +5,12 @@
 // Bumped whenever a public header changes a class layout, a virtual table or
 // an inline function that plugins compile in. The loader refuses plugins built
 // against another value, because such a plugin would crash rather than fail.
-#define PERCAS_ABI_VERSION 1
+// A plugin reports the value its own sources saw (plugin.h), not the one the
+// prebuilt entry library was compiled with. 2: contracts gained optional
+// reads, parameters are assigned through Options visitors.
+#ifndef PERCAS_ABI_VERSION
+#define PERCAS_ABI_VERSION 2
+#endif
 
 namespace percas {
 

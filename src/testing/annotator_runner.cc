@@ -1,5 +1,6 @@
 #include "percas/testing/annotator_runner.h"
 
+#include "annotator/contract_check.h"
 #include "percas/error.h"
 #include "percas/pipeline/pipeline_loader.h"
 
@@ -33,12 +34,20 @@ AnnotatorRunner::~AnnotatorRunner() {
 
 Status AnnotatorRunner::Process(Cas& cas) {
   if (!opened_) {
-    const Status opened = instance_->Open();
+    const Status opened = instance_->Open(GrantedServices(registry_->GetAnnotator(name_).description.contract, services_));
     if (!opened.ok()) return opened;
     opened_ = true;
   }
   cas.set_producer(name_);
-  return instance_->Process(cas);
+  // The harness holds every annotator to its contract, as the engine does in tests.
+  const auto& contract = registry_->GetAnnotator(name_).description.contract;
+  const detail::StepOutputs before = detail::OutputsOf(cas);
+  Status status = instance_->Process(cas);
+  const std::string wrote = detail::UndeclaredWrite(cas, name_, contract, before);
+  if (!wrote.empty()) {
+    return Status::Error(name_ + " broke its contract: it wrote " + wrote + ", which its contract does not declare");
+  }
+  return status;
 }
 
 }  // namespace percas::testing

@@ -12,32 +12,13 @@ namespace {
 
 using json = nlohmann::ordered_json;
 
-template <class T>
-json ScalarToJson(const void* value) {
-  return json(*static_cast<const T*>(value));
-}
-
 json ScalarToJson(ScalarType type, const void* value) {
-  switch (type) {
-    case ScalarType::kBool: return ScalarToJson<bool>(value);
-    case ScalarType::kInt8: return ScalarToJson<std::int8_t>(value);
-    case ScalarType::kUInt8: return ScalarToJson<std::uint8_t>(value);
-    case ScalarType::kInt16: return ScalarToJson<std::int16_t>(value);
-    case ScalarType::kUInt16: return ScalarToJson<std::uint16_t>(value);
-    case ScalarType::kInt32: return ScalarToJson<std::int32_t>(value);
-    case ScalarType::kUInt32: return ScalarToJson<std::uint32_t>(value);
-    case ScalarType::kInt64: return ScalarToJson<std::int64_t>(value);
-    case ScalarType::kUInt64: return ScalarToJson<std::uint64_t>(value);
-    case ScalarType::kFloat32: {
-      const float f = *static_cast<const float*>(value);
-      return std::isfinite(f) ? json(f) : json(nullptr);
-    }
-    case ScalarType::kFloat64: {
-      const double d = *static_cast<const double*>(value);
-      return std::isfinite(d) ? json(d) : json(nullptr);
-    }
-  }
-  return json();
+  return DispatchScalarType(type, [value](auto tag) {
+    using T = typename decltype(tag)::type;
+    const T v = *static_cast<const T*>(value);
+    if constexpr (std::is_floating_point_v<T>) return std::isfinite(v) ? json(v) : json(nullptr);
+    return json(v);
+  });
 }
 
 template <class T>
@@ -76,22 +57,17 @@ void FloatFromJson(const json& j, void* out, const std::string& path) {
 }
 
 void ScalarFromJson(const json& j, ScalarType type, void* out, const std::string& path) {
-  switch (type) {
-    case ScalarType::kBool:
+  DispatchScalarType(type, [&](auto tag) {
+    using T = typename decltype(tag)::type;
+    if constexpr (std::is_same_v<T, bool>) {
       if (!j.is_boolean()) throw TypeError(path + ": expected true or false, got " + j.dump());
       *static_cast<bool*>(out) = j.get<bool>();
-      return;
-    case ScalarType::kInt8: return IntegerFromJson<std::int8_t>(j, out, path);
-    case ScalarType::kUInt8: return IntegerFromJson<std::uint8_t>(j, out, path);
-    case ScalarType::kInt16: return IntegerFromJson<std::int16_t>(j, out, path);
-    case ScalarType::kUInt16: return IntegerFromJson<std::uint16_t>(j, out, path);
-    case ScalarType::kInt32: return IntegerFromJson<std::int32_t>(j, out, path);
-    case ScalarType::kUInt32: return IntegerFromJson<std::uint32_t>(j, out, path);
-    case ScalarType::kInt64: return IntegerFromJson<std::int64_t>(j, out, path);
-    case ScalarType::kUInt64: return IntegerFromJson<std::uint64_t>(j, out, path);
-    case ScalarType::kFloat32: return FloatFromJson<float>(j, out, path);
-    case ScalarType::kFloat64: return FloatFromJson<double>(j, out, path);
-  }
+    } else if constexpr (std::is_floating_point_v<T>) {
+      FloatFromJson<T>(j, out, path);
+    } else {
+      IntegerFromJson<T>(j, out, path);
+    }
+  });
 }
 
 // Writes features into an object, or (single) one value into `result`.

@@ -6,6 +6,8 @@
 #include "percas/error.h"
 #include "percas/io/pcd_io.h"
 #include "percas/io/pcd_source.h"
+#include "percas/memory/perceptual_memory.h"
+#include "percas/types/feature_json.h"
 #include "percas/pipeline/pipeline_loader.h"
 #include "support/test_support.h"
 
@@ -149,6 +151,38 @@ TEST_F(EngineTest, LimitBoundsTheFramesRead) {
   options.limit = 3;
   const RunSummary summary = RunPipeline(engine, source, options, nullptr, nullptr);
   EXPECT_EQ(summary.frames_processed, 3u);
+}
+
+// In tests (PERCAS_CHECK_CONTRACTS=1) every step is held to its contract:
+// an undeclared write is a failure naming the step and what it wrote.
+TEST_F(EngineTest, AnUndeclaredWriteIsAFailureNamingIt) {
+  Engine engine(Pipeline("  - {annotator: UndeclaredWriter, name: sneaky}\n  - {annotator: Recorder}\n"), *registry_);
+  EXPECT_TRUE(engine.check_contracts());
+  Cas cas = test::MakeCas(test::MakePlaneCloud(2, 2, 1.f), 4, "f.pcd");
+  const FrameResult result = engine.Process(cas);
+  ASSERT_EQ(result.failures.size(), 1u);
+  EXPECT_EQ(result.failures[0].message,
+            "step 'sneaky' (UndeclaredWriter) broke its contract on frame 4 (f.pcd): it wrote test.Marker, which "
+            "its contract does not declare");
+  EXPECT_EQ(MarkerSteps(cas), (std::vector<std::string>{"sneaky", "Recorder"}));  // the frame goes on
+  engine.set_check_contracts(false);
+  Cas again = test::MakeCas(test::MakePlaneCloud(2, 2, 1.f));
+  EXPECT_TRUE(engine.Process(again).failures.empty());
+}
+
+// A step gets the services it declares and nothing else.
+TEST_F(EngineTest, StepsAreLentOnlyTheServicesTheyDeclare) {
+  auto memory = OpenMemory(test::TempDir("engine_services") + "/mem.db");
+  Services services;
+  services.memory = memory.get();
+  services.clock_ns = [] { return std::int64_t{42}; };
+  Engine engine(Pipeline("  - {annotator: ServiceProbe}\n"), *registry_, services);
+  Cas cas = test::MakeCas(test::MakePlaneCloud(2, 2, 1.f));
+  ASSERT_TRUE(engine.Process(cas).failures.empty());
+  ASSERT_EQ(cas.scene_annotations().size(), 1u);
+  // The marker's type lives in the test plugin: read it through its visitor.
+  EXPECT_NE(FeaturesToJson(*cas.scene_annotations()[0].value).find("clock=42 memory=0"), std::string::npos)
+      << FeaturesToJson(*cas.scene_annotations()[0].value);  // declares the clock, not the memory
 }
 
 }  // namespace

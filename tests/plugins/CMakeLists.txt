@@ -11,12 +11,10 @@ percas_test_plugin(twin_a twins SOURCES twin.cc)
 percas_test_plugin(twin_b twins SOURCES twin.cc)
 percas_test_plugin(bad_default bad SOURCES bad_default.cc)
 
-# Built like a plugin but against a different ABI number.
-add_library(wrong_abi MODULE twin.cc ${PROJECT_SOURCE_DIR}/src/plugin_entry.cc)
-target_link_libraries(wrong_abi PRIVATE percas)
-target_compile_definitions(wrong_abi PRIVATE PERCAS_PLUGIN_ABI_VERSION=999)
-set_target_properties(wrong_abi PROPERTIES PREFIX "" OUTPUT_NAME percas_wrong_abi
-  LIBRARY_OUTPUT_DIRECTORY ${_dir}/abi)
+# Built like any plugin (the prebuilt entry library of this build), but its
+# own sources see headers of another ABI number.
+percas_test_plugin(wrong_abi abi SOURCES twin.cc)
+target_compile_definitions(wrong_abi PRIVATE PERCAS_ABI_VERSION=999)
 
 add_library(not_a_plugin MODULE not_a_plugin.cc)
 set_target_properties(not_a_plugin PROPERTIES PREFIX "" OUTPUT_NAME percas_not_a_plugin

@@ -1,6 +1,7 @@
 // Annotators that exist to exercise the framework: exceptions, policies and
 // contracts. Built as the test plugin percas_test_annotators.so.
 #include <stdexcept>
+#include <string>
 
 #include "percas/annotator/annotator_spec.h"
 #include "percas/plugin.h"
@@ -103,11 +104,44 @@ class NeedsMarker final : public Annotator {
   Status Process(Cas&) override { return Status::Ok(); }
 };
 
+// Writes a test.Marker its contract does not declare (contract checks).
+class UndeclaredWriter final : public Annotator {
+ public:
+  static void Declare(AnnotatorSpec<UndeclaredWriter>& spec) {
+    spec.Doc("Writes test.Marker without declaring it.");
+    spec.Reads(View::kCloud);
+  }
+  Status Process(Cas& cas) override {
+    Marker marker;
+    marker.step = "undeclared";
+    cas.Annotate(marker);
+    return Status::Ok();
+  }
+};
+
+// Says which services it was lent: "clock=<ns> memory=<0|1>". It declares
+// the clock only.
+class ServiceProbe final : public Annotator {
+ public:
+  static void Declare(AnnotatorSpec<ServiceProbe>& spec) {
+    spec.Doc("Reports the services it was lent in a test.Marker.");
+    spec.Uses(Service::kClock).Writes<Marker>();
+  }
+  Status Process(Cas& cas) override {
+    Marker marker;
+    marker.step = "clock=" + std::to_string(Now()) + " memory=" + (memory() ? "1" : "0");
+    cas.Annotate(marker);
+    return Status::Ok();
+  }
+};
+
 PERCAS_REGISTER_TYPE(Marker);
 PERCAS_REGISTER_ANNOTATOR(Thrower, "Thrower");
 PERCAS_REGISTER_ANNOTATOR(Recorder, "Recorder");
 PERCAS_REGISTER_ANNOTATOR(NeedsNormals, "NeedsNormals");
 PERCAS_REGISTER_ANNOTATOR(MakesNormals, "MakesNormals");
 PERCAS_REGISTER_ANNOTATOR(NeedsMarker, "NeedsMarker");
+PERCAS_REGISTER_ANNOTATOR(UndeclaredWriter, "UndeclaredWriter");
+PERCAS_REGISTER_ANNOTATOR(ServiceProbe, "ServiceProbe");
 
 }  // namespace percas::test

@@ -117,7 +117,7 @@ TEST(PluginLoading, UnknownAnnotatorSuggestsCloseNames) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("known annotators: MakesNormals NeedsMarker NeedsNormals "
-                                         "PointCounter Recorder Thrower"),
+                                         "PointCounter Recorder ServiceProbe Thrower UndeclaredWriter"),
               std::string::npos)
         << e.what();
   }

@@ -7,9 +7,10 @@
 #include "../../normal_estimator/normal_estimation.h"
 #include "../../plane_annotator/plane_detection.h"
 #include "../cluster_extraction.h"
+#include "percas/error.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/plane.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {
@@ -162,10 +163,13 @@ TEST(ClusterExtractor, PipelineOfThreeStepsThroughTheHarness) {
   for (const auto& h : cas.hypotheses()) EXPECT_FALSE(h.roi().empty());
 }
 
-TEST(ClusterExtractor, InconsistentParametersFailOpen) {
-  testing::AnnotatorRunner runner("ClusterExtractor", "{min_height: 0.5, max_height: 0.2}");
-  Cas cas = test::MakeCas(test::MakePlaneCloud(4, 4, 1.f));
-  EXPECT_EQ(runner.Process(cas).message(), "min_height must be below max_height");
+TEST(ClusterExtractor, InconsistentParametersAreRefusedBeforeTheFirstFrame) {
+  try {
+    testing::AnnotatorRunner runner("ClusterExtractor", "{min_height: 0.5, max_height: 0.2}");
+    FAIL() << "contradicting parameters were accepted";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "ClusterExtractor: invalid parameters: min_height must be below max_height");
+  }
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <numbers>
 #include <set>
 
 #include "../../normal_estimator/normal_estimation.h"
@@ -8,7 +9,7 @@
 #include "../cluster_extraction.h"
 #include "../convex_segmentation.h"
 #include "percas/io/pcd_io.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {
@@ -24,7 +25,7 @@ TEST(ConvexlyConnected, RidgesJoinValleysAreCut) {
   // Valley: faces slope towards the camera on both sides.
   EXPECT_FALSE(ConvexlyConnected({-0.02f, 0, 0.98f}, {s, 0, -s}, {0.02f, 0, 0.98f}, {-s, 0, -s}, o));
   // A shallow valley (20 degrees between the normals) is within the default tolerance.
-  const float a = 10.f * 3.14159265f / 180.f;
+  const float a = 10.f * std::numbers::pi_v<float> / 180.f;
   const Eigen::Vector3f left(std::sin(a), 0, -std::cos(a)), right(-std::sin(a), 0, -std::cos(a));
   EXPECT_TRUE(ConvexlyConnected({-0.02f, 0, 1.f}, left, {0.02f, 0, 1.f}, right, o));
   ConvexSegmentationOptions strict;

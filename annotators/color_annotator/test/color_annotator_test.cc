@@ -2,7 +2,7 @@
 
 #include "../color_naming.h"
 #include "percas/testing/annotator_runner.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {

@@ -4,7 +4,7 @@
 
 #include "../flat_detection.h"
 #include "percas/testing/annotator_runner.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {

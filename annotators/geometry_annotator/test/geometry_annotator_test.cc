@@ -5,7 +5,7 @@
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/footprint.h"
 #include "percas/typesystem/oriented_box.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {
@@ -34,9 +34,9 @@ TEST(BoxFitting, ExactBoxOfPointsOnAPlane) {
   const Eigen::Vector3f z_axis = fit.orientation * Eigen::Vector3f::UnitZ();
   EXPECT_NEAR(z_axis.z(), 1.f, 1e-5f);
   EXPECT_NEAR(fit.volume_litres, 6.0, 0.35);
-  EXPECT_EQ(SizeOf(fit.volume_litres), SizeName::kBig);
-  EXPECT_EQ(SizeOf(0.49), SizeName::kSmall);
-  EXPECT_EQ(SizeOf(3.0), SizeName::kMedium);
+  EXPECT_EQ(SizeOfVolume(fit.volume_litres), SizeName::kBig);
+  EXPECT_EQ(SizeOfVolume(0.49), SizeName::kSmall);
+  EXPECT_EQ(SizeOfVolume(3.0), SizeName::kMedium);
 }
 
 // The example: a red 8 cm (tall) cylinder is red, small, centroid within 1 cm.

@@ -13,7 +13,7 @@
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/color_regions.h"
 #include "percas/typesystem/color_segmentation.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {

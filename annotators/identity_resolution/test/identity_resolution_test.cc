@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <numbers>
 #include <set>
 
 #include "../assignment.h"
@@ -12,10 +13,10 @@
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/object_identity.h"
 #include "percas/typesystem/oriented_box.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 #include "support/test_support.h"
 
-namespace percas::identity {
+namespace percas::annotators::identity {
 namespace {
 
 TEST(SolveAssignment, FindsTheGlobalOptimumWhereGreedyFails) {
@@ -172,7 +173,7 @@ void GoneOnlyWhenVisibleAndContinuedAfterARestart(const std::string& uri) {
   const std::string& db = uri;
   const Eigen::Isometry3d looking = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d away = Eigen::Isometry3d::Identity();
-  away.rotate(Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitY()));  // the place is behind the camera
+  away.rotate(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitY()));  // the place is behind the camera
   std::string id;
   {
     testing::AnnotatorRunner runner("IdentityResolution", params);
@@ -218,6 +219,31 @@ TEST(IdentityResolution, TheBeliefStateLivesInAMongoDbToo) {
   const std::string uri = test::TestDatabaseUri("identity");
   if (uri.empty()) GTEST_SKIP() << "PERCAS_TEST_MONGODB_URI is not set (scripts/test.sh starts a server and sets it)";
   GoneOnlyWhenVisibleAndContinuedAfterARestart(uri);
+}
+
+// The run lends its memory and clock as services (percas run --memory):
+// no parameter names the memory, and the annotator opens nothing itself.
+TEST(IdentityResolution, KeepsTheBeliefStateInTheRunsMemoryAndTimesItByTheRunsClock) {
+  const std::string db = "sqlite:" + test::TempDir("identity_services") + "/mem.db";
+  auto memory = OpenMemory(db);
+  Services services;
+  services.memory = memory.get();
+  services.clock_ns = [] { return std::int64_t{1'700'000'000'000'000'000}; };
+  testing::AnnotatorRunner runner("IdentityResolution");
+  runner.set_services(services);
+  Cas cas = WallFrame(true, Eigen::Isometry3d::Identity(), 0);  // no stamp: the clock's time
+  ASSERT_TRUE(runner.Process(cas).ok());
+  const auto objects = memory->ListObjects();
+  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(objects[0].id, IdentityOf(cas));
+  EXPECT_EQ(objects[0].first_seen_ns, 1'700'000'000'000'000'000);
+  EXPECT_EQ(objects[0].id.substr(0, 13), "obj-6553f100-");  // 1.7e9 s, the clock's second
+
+  // Without the service the same step keeps beliefs for this run only.
+  testing::AnnotatorRunner alone("IdentityResolution");
+  Cas other = WallFrame(true, Eigen::Isometry3d::Identity(), 7);
+  ASSERT_TRUE(alone.Process(other).ok());
+  EXPECT_EQ(memory->ListObjects().size(), 1u);
 }
 
 TEST(IdentityResolution, ABadMemoryIsANamedError) {
@@ -291,4 +317,4 @@ TEST(IdentityResolution, PercasRunWritesIdentitiesAndTheMemoryListsTheObjects) {
 }
 
 }  // namespace
-}  // namespace percas::identity
+}  // namespace percas::annotators::identity

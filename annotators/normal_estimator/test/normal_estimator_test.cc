@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include "../normal_estimation.h"
 #include "percas/testing/annotator_runner.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {
@@ -31,7 +33,7 @@ double MeanAngleDeg(const PointCloud& cloud, const Eigen::Vector3f& expected) {
     sum += std::acos(std::clamp(static_cast<double>(normal.dot(expected)), -1.0, 1.0));
     ++n;
   }
-  return n ? sum / n * 180.0 / 3.14159265358979 : 180.0;
+  return n ? sum / n * 180.0 / std::numbers::pi : 180.0;
 }
 
 TEST(NormalEstimation, OrganizedPlaneNormalsPointToTheSensor) {

@@ -6,7 +6,7 @@
 #include "../plane_detection.h"
 #include "percas/io/pcd_io.h"
 #include "percas/testing/annotator_runner.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {

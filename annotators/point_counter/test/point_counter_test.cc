@@ -7,7 +7,7 @@
 #include "percas/error.h"
 #include "percas/testing/annotator_runner.h"
 
-namespace percas::point_counter {
+namespace percas::annotators {
 namespace {
 
 PointCloud DepthRamp() {
@@ -63,10 +63,13 @@ TEST(PointCounterAnnotator, FrameWithoutCloudIsAnErrorNotACrash) {
   EXPECT_EQ(status.message(), "exception in Process: frame 0 (image-only.png) has no point cloud");
 }
 
-TEST(PointCounterAnnotator, InconsistentParametersFailOpen) {
-  testing::AnnotatorRunner runner("PointCounter", "{min_depth: 5, max_depth: 1}");
-  Cas cas = CasWith(DepthRamp());
-  EXPECT_EQ(runner.Process(cas).message(), "min_depth (5.000000) is above max_depth (1.000000)");
+TEST(PointCounterAnnotator, InconsistentParametersAreRefusedBeforeTheFirstFrame) {
+  try {
+    testing::AnnotatorRunner runner("PointCounter", "{min_depth: 5, max_depth: 1}");
+    FAIL() << "contradicting parameters were accepted";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "PointCounter: invalid parameters: min_depth (5.000000) is above max_depth (1.000000)");
+  }
 }
 
 TEST(PointCounterAnnotator, HarnessChecksParametersLikeAPipeline) {
@@ -79,4 +82,4 @@ TEST(PointCounterAnnotator, HarnessChecksParametersLikeAPipeline) {
 }
 
 }  // namespace
-}  // namespace percas::point_counter
+}  // namespace percas::annotators

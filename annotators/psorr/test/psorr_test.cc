@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <limits>
+#include <numbers>
 #include <random>
 #include <sstream>
 
@@ -19,10 +20,10 @@
 #include "percas/pipeline/pipeline_loader.h"
 #include "percas/registry.h"
 #include "percas/typesystem/model_recognition.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 #include "support/test_support.h"
 
-namespace percas::psorr {
+namespace percas::annotators::psorr {
 namespace {
 
 struct OrientedPoints {
@@ -76,7 +77,7 @@ TEST(Decompose, ABoxGivesSixPlanesWithItsFaceNormals) {
   std::vector<Eigen::Vector3d> expected = {{-1, 0, 0}, {0, -1, 0}, {0, 0, -1}, {0, 0, 1}, {0, 1, 0}, {1, 0, 0}};
   const auto normals = SortedNormals(g);
   for (std::size_t k = 0; k < 6; ++k) {
-    EXPECT_GT(normals[k].dot(expected[k]), std::cos(2.0 * 3.14159265 / 180)) << k << ": " << normals[k].transpose();
+    EXPECT_GT(normals[k].dot(expected[k]), std::cos(2.0 * std::numbers::pi / 180)) << k << ": " << normals[k].transpose();
   }
   std::size_t explained = 0;
   for (const auto& p : g.primitives) {
@@ -113,7 +114,7 @@ TEST(Decompose, ACylindersAxisAndRadiusAreRecovered) {
   const Eigen::Vector3d u = axis.unitOrthogonal(), v = axis.cross(u), base(0.3, 0.1, 0.9);
   const double r = 0.04;
   for (double t = 0; t < 0.15; t += 0.004) {
-    for (double a = 0; a < 2 * 3.14159265358979; a += 0.1) {
+    for (double a = 0; a < 2 * std::numbers::pi; a += 0.1) {
       const Eigen::Vector3d radial = std::cos(a) * u + std::sin(a) * v;
       cylinder.Add(base + t * axis + r * radial, radial);
     }
@@ -122,7 +123,7 @@ TEST(Decompose, ACylindersAxisAndRadiusAreRecovered) {
   ASSERT_GE(g.primitives.size(), 1u);
   const Primitive& p = g.primitives.front();
   ASSERT_EQ(p.kind, PrimitiveKind::kCylinder);
-  EXPECT_GT(std::abs(p.axis.dot(axis)), std::cos(3.0 * 3.14159265 / 180));
+  EXPECT_GT(std::abs(p.axis.dot(axis)), std::cos(3.0 * std::numbers::pi / 180));
   EXPECT_NEAR(p.radius, r, 0.003);
   EXPECT_GE(p.inliers.size(), cylinder.points.size() * 9 / 10);
   EXPECT_NEAR(2 * p.box.half_extent.z(), 0.148, 0.006);
@@ -165,7 +166,7 @@ TEST(IntersectionVolume, KnownBoxesAreExact) {
   EXPECT_NEAR(IntersectionVolume(unit, AxisAligned({0.1, 0, 0}, {0.2, 0.3, 0.4})), 0.024, 1e-12);  // contained
   // Turned by 45° about z: a regular octagon of area 2(√2 − 1), 1 high.
   OrientedBox3 turned = unit;
-  turned.axes = Eigen::AngleAxisd(3.14159265358979323846 / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  turned.axes = Eigen::AngleAxisd(std::numbers::pi / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   EXPECT_NEAR(IntersectionVolume(unit, turned), 2 * (std::sqrt(2.0) - 1), 1e-12);
   EXPECT_NEAR(IntersectionVolume(turned, unit), 2 * (std::sqrt(2.0) - 1), 1e-12);
   EXPECT_NEAR(IntersectionVolume(turned, turned), 1.0, 1e-12);
@@ -255,9 +256,9 @@ TEST(Recognize, AKnownModelIsFoundAtItsPoseFromAPartialView) {
 // The side and caps of a cylinder along z, centred at `center`, radius r, height h.
 OrientedPoints CylinderSurface(double r, double h, const Eigen::Vector3d& center, double step, bool bottom = true) {
   OrientedPoints out;
-  const int around = static_cast<int>(2 * 3.14159265358979323846 * r / step);
+  const int around = static_cast<int>(2 * std::numbers::pi * r / step);
   for (int k = 0; k < around; ++k) {
-    const double a = 2 * 3.14159265358979323846 * k / around;
+    const double a = 2 * std::numbers::pi * k / around;
     const Eigen::Vector3d radial(std::cos(a), std::sin(a), 0);
     for (double z = -h / 2 + step / 2; z < h / 2; z += step) out.Add(center + r * radial + Eigen::Vector3d(0, 0, z), radial);
   }
@@ -288,7 +289,7 @@ TEST(Recognize, ACanIsFoundFromItsSideAndTopByItsCylinder) {
   library.Add("box", box.points, box.normals);
   // Standing upright 0.8 m in front of the sensor, seen from above at 40°.
   Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
-  truth.rotate(Eigen::AngleAxisd(-0.7 - 3.14159265358979323846 / 2, Eigen::Vector3d::UnitX()));
+  truth.rotate(Eigen::AngleAxisd(-0.7 - std::numbers::pi / 2, Eigen::Vector3d::UnitX()));
   truth.translation() = Eigen::Vector3d(0.05, 0.02, 0.8);
   const OrientedPoints seen = Facing(Moved(CylinderSurface(0.04, 0.14, Eigen::Vector3d::Zero(), 0.003), truth));
   const PrimitiveGraph scene = Decompose(seen.points, seen.normals);
@@ -302,7 +303,7 @@ TEST(Recognize, ACanIsFoundFromItsSideAndTopByItsCylinder) {
   EXPECT_GT(stats.cylinder_hypotheses, 0u);
   // The axis and the centre; the turn about the axis is free.
   const Eigen::Vector3d axis = found[0].pose.linear() * Eigen::Vector3d::UnitZ();
-  EXPECT_GT(std::abs(axis.dot(truth.linear() * Eigen::Vector3d::UnitZ())), std::cos(3 * 3.14159265358979323846 / 180));
+  EXPECT_GT(std::abs(axis.dot(truth.linear() * Eigen::Vector3d::UnitZ())), std::cos(3 * std::numbers::pi / 180));
   EXPECT_LT((found[0].pose.translation() - truth.translation()).norm(), 0.005);
 }
 
@@ -557,4 +558,4 @@ TEST(PsorrAnnotator, RecognisesRenderedBoxesAtTheirPoses) {
 }
 
 }  // namespace
-}  // namespace percas::psorr
+}  // namespace percas::annotators::psorr

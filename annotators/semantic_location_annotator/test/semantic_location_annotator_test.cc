@@ -6,7 +6,7 @@
 #include "percas/error.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/semantic_location.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {

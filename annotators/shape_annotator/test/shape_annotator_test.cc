@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "percas/testing/annotator_runner.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 #include "shape_decision.h"
 #include "support/test_support.h"
 

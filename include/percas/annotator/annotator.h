@@ -1,9 +1,17 @@
 #pragma once
 
+#include <cstdint>
+
+#include "percas/annotator/services.h"
 #include "percas/annotator/status.h"
 #include "percas/cas/cas.h"
 
 namespace percas {
+
+namespace detail {
+template <class A>
+class GuardedAnnotator;
+}  // namespace detail
 
 // Base class of every annotator. A subclass also provides
 //
@@ -12,7 +20,8 @@ namespace percas {
 // which documents it, states its contract and binds its parameters to
 // members (see annotator_spec.h). The framework then
 //   1. default-constructs it and assigns the validated parameters,
-//   2. calls Open() once before the first frame,
+//   2. lends it the services it declared and calls Open() once before the
+//      first frame,
 //   3. calls Process() once per frame,
 //   4. calls Close() once after the last frame.
 // Exceptions thrown from any of these are caught inside the plugin and
@@ -24,6 +33,19 @@ class Annotator {
   virtual Status Open() { return Status::Ok(); }
   virtual Status Process(Cas& cas) = 0;
   virtual void Close() {}
+
+ protected:
+  // The services the annotator declared (spec.Uses), from Open on. The run's
+  // memory is null when the run has none or the service was not declared.
+  PerceptualMemory* memory() const noexcept { return services_.memory; }
+  // Wall-clock ns since the epoch from the run's clock; the system clock
+  // unless the run gives another (a test, a replay at recorded times).
+  std::int64_t Now() const { return services_.clock_ns ? services_.clock_ns() : SystemClockNs(); }
+
+ private:
+  template <class A>
+  friend class detail::GuardedAnnotator;
+  Services services_;
 };
 
 }  // namespace percas

@@ -16,7 +16,8 @@ namespace percas {
 class AnnotatorInstance {
  public:
   virtual ~AnnotatorInstance() = default;
-  virtual Status Open() noexcept = 0;
+  // `services` holds only what the annotator's contract declares.
+  virtual Status Open(const Services& services) noexcept = 0;
   virtual Status Process(Cas& cas) noexcept = 0;
   virtual Status Close() noexcept = 0;
 };

@@ -9,48 +9,30 @@
 
 #include "percas/annotator/annotator.h"
 #include "percas/annotator/annotator_instance.h"
+#include "percas/annotator/options_visitor.h"
 
 namespace percas {
 
 // Collects what an annotator declares in its static Declare(spec): its
-// documentation, contract and parameters. Parameters are bound to members;
-// the member's initial value is the default, so each is declared once.
+// documentation, contract and parameters. Parameters are declared once: the
+// algorithm's Options struct lists them (see options_visitor.h) and the
+// adapter binds that struct; the field's initial value is the default.
 //
 //   static void Declare(AnnotatorSpec<PointCounter>& spec) {
 //     spec.Doc("Counts the valid points of the cloud.");
 //     spec.Reads(View::kCloud).Writes<PointCount>();
-//     spec.Param("min_depth", &PointCounter::min_depth_, "nearest counted depth, m")
-//         .Range(0.0, 100.0);
+//     spec.Options(&PointCounter::options_);
 //   }
+//
+// A parameter that only the adapter uses (a file to load in Open) can be
+// bound to a member with spec.Param.
 template <class A>
 class AnnotatorSpec {
  public:
-  using Setter = std::function<void(A&, const ParamValue&)>;
-
-  class ParamBuilder {
-   public:
-    explicit ParamBuilder(ParamDecl& decl) : decl_(decl) {}
-    ParamBuilder& Range(double min, double max) {
-      decl_.min = min;
-      decl_.max = max;
-      return *this;
-    }
-    ParamBuilder& Min(double min) {
-      decl_.min = min;
-      return *this;
-    }
-    ParamBuilder& Max(double max) {
-      decl_.max = max;
-      return *this;
-    }
-    ParamBuilder& OneOf(std::initializer_list<std::string> choices) {
-      decl_.choices.assign(choices.begin(), choices.end());
-      return *this;
-    }
-
-   private:
-    ParamDecl& decl_;
-  };
+  // Assigns a pipeline's values (already checked against the declarations)
+  // to a fresh annotator; throws std::invalid_argument when they are invalid
+  // together.
+  using Assigner = std::function<void(A&, const ParamValues&)>;
 
   AnnotatorSpec(std::string name, std::string origin) {
     description_.name = std::move(name);
@@ -74,6 +56,21 @@ class AnnotatorSpec {
     description_.contract.reads_types.emplace_back(T::kTypeName);
     return *this;
   }
+  // A service of the run the annotator uses (Annotator::memory(), Now()).
+  AnnotatorSpec& Uses(Service service) {
+    description_.contract.services.push_back(service);
+    return *this;
+  }
+  // Used when an earlier step provides it; the pipeline does not need it.
+  AnnotatorSpec& ReadsOptional(View view) {
+    description_.contract.optional_views.push_back(view);
+    return *this;
+  }
+  template <class T>
+  AnnotatorSpec& ReadsOptional() {
+    description_.contract.optional_types.emplace_back(T::kTypeName);
+    return *this;
+  }
   template <class T>
   AnnotatorSpec& Writes() {
     description_.contract.writes_types.emplace_back(T::kTypeName);
@@ -83,61 +80,44 @@ class AnnotatorSpec {
     description_.contract.domains.push_back({std::move(feature), std::move(values)});
     return *this;
   }
+  // The domain of a symbolic output is the names of its enum.
+  template <NamedEnum E>
+  AnnotatorSpec& Domain(std::string feature) {
+    std::vector<std::string> values;
+    for (const auto name : PercasEnumNames(E{})) values.emplace_back(name);
+    return Domain(std::move(feature), std::move(values));
+  }
 
+  // Declares every parameter an Options member lists in its Serialize.
+  template <class O>
+  AnnotatorSpec& Options(O A::*member) {
+    for (auto& decl : DeclareOptions<O>()) description_.params.push_back(std::move(decl));
+    assigners_.push_back([member](A& annotator, const ParamValues& values) {
+      AssignOptions(values, annotator.*member);
+    });
+    return *this;
+  }
+
+  // Binds one parameter to an adapter member.
   template <class M>
   ParamBuilder Param(std::string name, M A::*member, std::string doc) {
-    ParamDecl decl;
-    decl.name = name;
-    decl.doc = std::move(doc);
-    const A prototype{};
-    const M& initial = prototype.*member;
-    if constexpr (std::is_same_v<M, bool>) {
-      decl.type = ParamType::kBool;
-      decl.default_value = initial;
-    } else if constexpr (std::is_integral_v<M>) {
-      decl.type = ParamType::kInt;
-      decl.default_value = static_cast<std::int64_t>(initial);
-    } else if constexpr (std::is_floating_point_v<M>) {
-      decl.type = ParamType::kDouble;
-      decl.default_value = static_cast<double>(initial);
-    } else if constexpr (std::is_same_v<M, std::string>) {
-      decl.type = ParamType::kString;
-      decl.default_value = initial;
-    } else if constexpr (std::is_same_v<M, std::vector<double>> ||
-                         std::is_same_v<M, std::vector<float>>) {
-      decl.type = ParamType::kDoubleList;
-      decl.default_value = std::vector<double>(initial.begin(), initial.end());
-    } else if constexpr (std::is_same_v<M, std::vector<std::string>>) {
-      decl.type = ParamType::kStringList;
-      decl.default_value = initial;
-    } else {
-      static_assert(sizeof(M) == 0, "unsupported parameter member type");
-    }
-    setters_.emplace_back(name, [member](A& annotator, const ParamValue& value) {
-      if constexpr (std::is_same_v<M, bool>) {
-        annotator.*member = std::get<bool>(value);
-      } else if constexpr (std::is_integral_v<M>) {
-        annotator.*member = static_cast<M>(std::get<std::int64_t>(value));
-      } else if constexpr (std::is_floating_point_v<M>) {
-        annotator.*member = static_cast<M>(std::get<double>(value));
-      } else if constexpr (std::is_same_v<M, std::vector<float>>) {
-        const auto& v = std::get<std::vector<double>>(value);
-        annotator.*member = M(v.begin(), v.end());
-      } else {
-        annotator.*member = std::get<M>(value);
-      }
+    A prototype{};
+    detail::DeclaringVisitor declare(&description_.params);
+    auto builder = declare.Param(name, prototype.*member, std::move(doc));
+    assigners_.push_back([member, name](A& annotator, const ParamValues& values) {
+      detail::AssigningVisitor assign(values);
+      assign.Param(name, annotator.*member, {});
     });
-    description_.params.push_back(std::move(decl));
-    return ParamBuilder(description_.params.back());
+    return builder;
   }
 
   const AnnotatorDescription& description() const noexcept { return description_; }
   AnnotatorDescription TakeDescription() { return std::move(description_); }
-  const std::vector<std::pair<std::string, Setter>>& setters() const noexcept { return setters_; }
+  const std::vector<Assigner>& assigners() const noexcept { return assigners_; }
 
  private:
   AnnotatorDescription description_;
-  std::vector<std::pair<std::string, Setter>> setters_;
+  std::vector<Assigner> assigners_;
 };
 
 namespace detail {
@@ -158,8 +138,9 @@ template <class A>
 class GuardedAnnotator final : public AnnotatorInstance {
  public:
   explicit GuardedAnnotator(std::unique_ptr<A> annotator) : annotator_(std::move(annotator)) {}
-  Status Open() noexcept override {
+  Status Open(const Services& services) noexcept override {
     try {
+      annotator_->services_ = services;
       return annotator_->Open();
     } catch (...) {
       return Status::Error("exception in Open: " + CurrentExceptionMessage());
@@ -192,18 +173,24 @@ AnnotatorFactory MakeAnnotatorFactory(std::string name, std::string origin) {
   static_assert(std::is_base_of_v<Annotator, A>, "annotators derive from percas::Annotator");
   AnnotatorSpec<A> spec(std::move(name), std::move(origin));
   A::Declare(spec);
-  auto setters = spec.setters();
+  auto assigners = spec.assigners();
   AnnotatorFactory factory;
   factory.description = spec.TakeDescription();
-  factory.create = [setters](const ParamValues& params,
-                             std::string* error) -> std::unique_ptr<AnnotatorInstance> {
+  factory.create = [assigners](const ParamValues& params,
+                               std::string* error) -> std::unique_ptr<AnnotatorInstance> {
+    std::unique_ptr<A> annotator;
     try {
-      auto annotator = std::make_unique<A>();
-      for (const auto& [param, set] : setters) {
-        auto it = params.find(param);
-        if (it != params.end()) set(*annotator, it->second);
-      }
+      annotator = std::make_unique<A>();
+    } catch (...) {
+      if (error) *error = "constructing the annotator failed: " + detail::CurrentExceptionMessage();
+      return nullptr;
+    }
+    try {
+      for (const auto& assign : assigners) assign(*annotator, params);
       return std::make_unique<detail::GuardedAnnotator<A>>(std::move(annotator));
+    } catch (const std::invalid_argument& e) {
+      if (error) *error = std::string("invalid parameters: ") + e.what();
+      return nullptr;
     } catch (...) {
       if (error) *error = "constructing the annotator failed: " + detail::CurrentExceptionMessage();
       return nullptr;

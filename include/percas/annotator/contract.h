@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "percas/annotator/services.h"
 #include "percas/cas/view.h"
 
 namespace percas {
@@ -10,7 +11,8 @@ namespace percas {
 // What an annotator reads and writes: artifact views and annotation types
 // (by registered type name), plus the value domain of its symbolic outputs.
 // The pipeline validator checks every read against the source and the
-// earlier steps before the first frame is read.
+// earlier steps before the first frame is read. Optional reads are used when
+// present (a 3-D fit refines a shape decision) and are not required.
 struct Contract {
   struct Domain {
     std::string feature;  // "<TypeName>.<feature>", e.g. "percas.Shape.shape"
@@ -20,8 +22,15 @@ struct Contract {
   std::vector<View> reads_views;
   std::vector<View> writes_views;
   std::vector<std::string> reads_types;
+  std::vector<View> optional_views;
+  std::vector<std::string> optional_types;
   std::vector<std::string> writes_types;
   std::vector<Domain> domains;
+  std::vector<Service> services;  // what the engine lends it (Services)
 };
+
+// The part of `offered` a step with this contract may use: what it does not
+// declare stays null, so an undeclared use shows at once.
+Services GrantedServices(const Contract& contract, const Services& offered);
 
 }  // namespace percas

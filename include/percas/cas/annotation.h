@@ -18,6 +18,15 @@ struct Annotation {
   std::unique_ptr<FeatureStructure> value;
 };
 
+// One annotation read as a T (see Hypothesis::FindAnnotation).
+template <class T>
+struct TypedAnnotation {
+  const T* value = nullptr;
+  float confidence = 0.0f;
+  const Annotation* annotation = nullptr;
+  explicit operator bool() const noexcept { return value != nullptr; }
+};
+
 // All annotations of type T (name and version, see FeatureAs) in
 // `annotations`, in the order they were added.
 template <class T>

@@ -40,6 +40,15 @@ class Hypothesis {
     }
     return nullptr;
   }
+  // The last annotation of type T with its confidence and producer; `value`
+  // is null when there is none.
+  template <class T>
+  TypedAnnotation<T> FindAnnotation() const {
+    for (auto it = annotations_.rbegin(); it != annotations_.rend(); ++it) {
+      if (const T* value = FeatureAs<T>(*it->value)) return {value, it->confidence, &*it};
+    }
+    return {};
+  }
 
  private:
   friend class Cas;

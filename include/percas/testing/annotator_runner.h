@@ -26,6 +26,9 @@ class AnnotatorRunner {
                   const std::string& params_yaml = "{}");
   ~AnnotatorRunner();
 
+  // Services lent to the annotator (as far as its contract declares them);
+  // set before the first Process.
+  void set_services(const Services& services) { services_ = services; }
   // Opens the annotator on first use; sets the CAS's producer to its name.
   Status Process(Cas& cas);
   const Registry& registry() const noexcept { return *registry_; }
@@ -37,6 +40,7 @@ class AnnotatorRunner {
   std::string name_;
   std::unique_ptr<AnnotatorInstance> instance_;
   bool opened_ = false;
+  Services services_;
 };
 
 }  // namespace percas::testing

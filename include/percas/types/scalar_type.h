@@ -52,4 +52,24 @@ constexpr ScalarType ScalarTypeOf() {
   else return ScalarType::kFloat64;
 }
 
+// Calls f(std::type_identity<T>{}) with the C++ type of `type`: the one
+// place the eleven-way switch is written (JSON, BSON and array code use it).
+template <class F>
+decltype(auto) DispatchScalarType(ScalarType type, F&& f) {
+  switch (type) {
+    case ScalarType::kBool: return f(std::type_identity<bool>{});
+    case ScalarType::kInt8: return f(std::type_identity<std::int8_t>{});
+    case ScalarType::kUInt8: return f(std::type_identity<std::uint8_t>{});
+    case ScalarType::kInt16: return f(std::type_identity<std::int16_t>{});
+    case ScalarType::kUInt16: return f(std::type_identity<std::uint16_t>{});
+    case ScalarType::kInt32: return f(std::type_identity<std::int32_t>{});
+    case ScalarType::kUInt32: return f(std::type_identity<std::uint32_t>{});
+    case ScalarType::kInt64: return f(std::type_identity<std::int64_t>{});
+    case ScalarType::kUInt64: return f(std::type_identity<std::uint64_t>{});
+    case ScalarType::kFloat32: return f(std::type_identity<float>{});
+    case ScalarType::kFloat64: break;
+  }
+  return f(std::type_identity<double>{});
+}
+
 }  // namespace percas

@@ -22,4 +22,14 @@ struct SizeLabel : FeatureStructureOf<SizeLabel> {
   }
 };
 
+// The one definition of the size classes, by bounding-box volume (what
+// GeometryAnnotator writes and the scene generator's truth says).
+inline constexpr double kSmallBelowLitres = 0.5;
+inline constexpr double kBigAboveLitres = 3.0;
+constexpr SizeName SizeOfVolume(double litres) noexcept {
+  if (litres < kSmallBelowLitres) return SizeName::kSmall;
+  if (litres <= kBigAboveLitres) return SizeName::kMedium;
+  return SizeName::kBig;
+}
+
 }  // namespace percas

@@ -1,0 +1,31 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+
+#include "percas/types/enum_names.h"
+
+namespace percas {
+
+class PerceptualMemory;
+
+// What the engine lends a step that declares it in its contract
+// (spec.Uses(Service::kMemory)), in the spirit of MediaPipe's services: the
+// run's resources reach an annotator without a parameter injected by name
+// and without the annotator opening them a second time.
+enum class Service {
+  kMemory,  // the run's perceptual memory (percas run --memory), when it has one
+  kClock,   // wall-clock time, replaceable in tests and replays
+};
+PERCAS_ENUM_NAMES(Service, "memory", "clock")
+
+// The services of one run. Owned by the caller; valid from Open to Close.
+struct Services {
+  PerceptualMemory* memory = nullptr;
+  std::function<std::int64_t()> clock_ns;  // ns since the epoch; empty: the system clock
+};
+
+// The system clock in ns since the epoch (the one default clock).
+std::int64_t SystemClockNs() noexcept;
+
+}  // namespace percas

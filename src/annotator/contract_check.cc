@@ -1,0 +1,46 @@
+#include "annotator/contract_check.h"
+
+#include <algorithm>
+
+namespace percas::detail {
+namespace {
+
+template <class T>
+bool Contains(const std::vector<T>& list, const T& value) {
+  return std::find(list.begin(), list.end(), value) != list.end();
+}
+
+}  // namespace
+
+StepOutputs OutputsOf(const Cas& cas) {
+  StepOutputs f;
+  f.hypotheses = cas.hypotheses().size();
+  if (cas.cloud()) {
+    f.normals = cas.cloud()->has_normals();
+    f.color_labels = cas.cloud()->FindAttribute(kColorLabelAttribute) != nullptr;
+  }
+  return f;
+}
+
+std::string UndeclaredWrite(const Cas& cas, const std::string& step, const Contract& contract,
+                            const StepOutputs& before) {
+  const StepOutputs after = OutputsOf(cas);
+  const auto writes_view = [&](View v) { return Contains(contract.writes_views, v); };
+  if (after.hypotheses != before.hypotheses && !writes_view(View::kHypotheses)) return "hypotheses";
+  if (after.normals && !before.normals && !writes_view(View::kNormals)) return "the normals view";
+  if (after.color_labels && !before.color_labels && !writes_view(View::kColorLabels)) return "the color_labels view";
+  const auto undeclared = [&](const Annotation& a) {
+    return a.annotator == step && !Contains(contract.writes_types, std::string(a.value->type_name()));
+  };
+  for (const auto& a : cas.scene_annotations()) {
+    if (undeclared(a)) return std::string(a.value->type_name());
+  }
+  for (const auto& h : cas.hypotheses()) {
+    for (const auto& a : h.annotations()) {
+      if (undeclared(a)) return std::string(a.value->type_name());
+    }
+  }
+  return {};
+}
+
+}  // namespace percas::detail
