@@ -16,6 +16,8 @@ option(PERCAS_WERROR "Treat warnings in percas' own code as errors" OFF)
 option(PERCAS_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(PERCAS_BUILD_TESTS "Build the tests" ON)
 option(PERCAS_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# The embedded SQLite store needs only libbson; MongoDB (fleets) adds libmongoc.
+option(PERCAS_WITH_MONGODB "Build the MongoDB perceptual-memory store (needs libmongoc)" ON)
 
 include(GNUInstallDirs)
 find_program(CCACHE_PROGRAM ccache)
@@ -56,7 +58,9 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d)
 find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)
 find_package(bson-1.0 1.17 REQUIRED)
-find_package(mongoc-1.0 1.17 REQUIRED)
+if(PERCAS_WITH_MONGODB)
+  find_package(mongoc-1.0 1.17 REQUIRED)
+endif()
 find_package(SQLite3 REQUIRED)
 # PCL's own config drags VTK/Qt include paths into every compile line and
 # fails for some language setups, so only the libraries percas uses are found
@@ -72,6 +76,7 @@ endif()
 
 # --- the library, plugins, tools ----------------------------------------------
 add_subdirectory(src)
+add_subdirectory(synth)
 add_subdirectory(annotators)
 add_subdirectory(tools)
 if(PERCAS_BUILD_TESTS)

@@ -13,6 +13,8 @@ add_library(percas SHARED
   cas/triangle_mesh.cc
   cas/cas.cc
   annotator/parameter.cc
+  annotator/services.cc
+  annotator/contract_check.cc
   pipeline/pipeline_loader.cc
   io/pcd_io.cc
   io/pcd_direct_reader.cc
@@ -26,17 +28,21 @@ add_library(percas SHARED
   io/frame_json.cc
   io/obj_io.cc
   frame_memory.cc
+  memory/bson_helpers.cc
   memory/bson_features.cc
   memory/scene_codec.cc
   memory/sqlite_memory.cc
   memory/open_memory.cc
   memory/memory_source.cc
-  memory/mongo_memory.cc
   memory/async_scene_writer.cc
+  memory/memory_recorder.cc
   testing/annotator_runner.cc
   ${PROJECT_SOURCE_DIR}/typesystem/builtin_types.cc
 )
 add_library(percas::percas ALIAS percas)
+# A build tree finds the shipped descriptors in the sources (installed: share/percas/pipelines).
+set_source_files_properties(pipeline/pipeline_loader.cc PROPERTIES
+  COMPILE_DEFINITIONS PERCAS_SOURCE_PIPELINE_DIR="${PROJECT_SOURCE_DIR}/pipelines")
 set_target_properties(percas PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   EXPORT_NAME percas
@@ -52,7 +58,14 @@ target_compile_options(percas PRIVATE ${PERCAS_WARNINGS})
 target_link_libraries(percas
   PUBLIC Eigen3::Eigen
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs
-          percas_pcl Threads::Threads ${CMAKE_DL_LIBS} mongo::bson_shared mongo::mongoc_shared SQLite::SQLite3)
+          percas_pcl Threads::Threads ${CMAKE_DL_LIBS} mongo::bson_shared SQLite::SQLite3)
+if(PERCAS_WITH_MONGODB)
+  target_sources(percas PRIVATE memory/mongo_memory.cc)
+  target_link_libraries(percas PRIVATE mongo::mongoc_shared)
+  target_compile_definitions(percas PRIVATE PERCAS_WITH_MONGODB=1)
+else()
+  target_compile_definitions(percas PRIVATE PERCAS_WITH_MONGODB=0)
+endif()
 # PCL headers are the slowest in the build; only pcd_io.cc sees them.
 set_source_files_properties(io/pcd_io.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 

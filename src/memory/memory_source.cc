@@ -40,7 +40,7 @@ bool IsMemoryUri(const std::string& input) noexcept {
 
 std::unique_ptr<FrameSource> OpenMemorySource(const std::string& uri, const Registry& registry,
                                               const SceneQuery& query) {
-  auto memory = OpenMemory(uri);
+  auto memory = OpenMemory(uri, MemoryAccess::kReadOnly);
   auto scenes = memory->ListScenes(query);
   if (scenes.empty()) throw IoError(memory->uri() + ": no stored scenes in the requested range");
   return std::make_unique<MemorySource>(std::move(memory), registry, std::move(scenes));

@@ -78,7 +78,7 @@ std::vector<std::uint8_t> BytesOf(const bson_t* doc) {
 
 }  // namespace
 
-MongoMemory::MongoMemory(const std::string& uri_text) : uri_text_(uri_text) {
+MongoMemory::MongoMemory(const std::string& uri_text, bool read_only) : uri_text_(uri_text) {
   InitMongoc();
   bson_error_t error;
   mongoc_uri_t* uri = mongoc_uri_new_with_error(uri_text.c_str(), &error);
@@ -105,7 +105,11 @@ MongoMemory::MongoMemory(const std::string& uri_text) : uri_text_(uri_text) {
     if (!mongoc_client_command_simple(client.get(), "admin", ping.get(), nullptr, reply.get(), &error)) {
       throw IoError(uri_text + ": the MongoDB server does not answer: " + error.message);
     }
-    CreateIndexes();
+    if (read_only) {
+      RequireExistingMemory(client.get());
+    } else {
+      CreateIndexes();
+    }
   } catch (...) {
     mongoc_client_pool_destroy(pool_);
     pool_ = nullptr;
@@ -115,6 +119,22 @@ MongoMemory::MongoMemory(const std::string& uri_text) : uri_text_(uri_text) {
 
 MongoMemory::~MongoMemory() {
   if (pool_) mongoc_client_pool_destroy(pool_);
+}
+
+void MongoMemory::RequireExistingMemory(mongoc_client_t* client) const {
+  mongoc_database_t* db = mongoc_client_get_database(client, database_.c_str());
+  bson_error_t error{};
+  bool found = false;
+  for (const char* name : {"scenes", "objects"}) {
+    found = found || mongoc_database_has_collection(db, name, &error);
+    if (error.code != 0) break;
+  }
+  mongoc_database_destroy(db);
+  if (error.code != 0) throw IoError(uri_text_ + ": listing the collections failed: " + error.message);
+  if (!found) {
+    throw IoError(uri_text_ + ": database '" + database_ +
+                  "' holds no percas memory (no scenes or objects; reading a memory does not create one)");
+  }
 }
 
 void MongoMemory::CreateIndexes() {

@@ -19,7 +19,8 @@ class MongoMemory final : public PerceptualMemory {
   // Throws ConfigError for a malformed URI, IoError when the server does
   // not answer within the server selection timeout (3 s unless the URI
   // sets serverSelectionTimeoutMS).
-  explicit MongoMemory(const std::string& uri);
+  // Read-only: the database must hold a percas memory; no indexes are created.
+  explicit MongoMemory(const std::string& uri, bool read_only = false);
   ~MongoMemory() override;
 
   const std::string& uri() const noexcept override { return uri_text_; }
@@ -35,6 +36,7 @@ class MongoMemory final : public PerceptualMemory {
 
  private:
   void CreateIndexes();
+  void RequireExistingMemory(_mongoc_client_t* client) const;
   void Insert(const char* collection, const std::uint8_t* data, std::size_t size);
   void LoadSceneSummaryOrThrow(const std::string& id) const;
   void InsertThroughGridFs(_mongoc_client_t* client, const bson_t& doc);

@@ -1,7 +1,10 @@
 #include <map>
 
 #include "bson_features.h"
+#if PERCAS_WITH_MONGODB
 #include "mongo_memory.h"
+#endif
+#include "percas/annotator/services.h"
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/registry.h"
@@ -9,22 +12,30 @@
 
 namespace percas {
 
-std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri) {
+std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri, MemoryAccess access) {
+  const bool read_only = access == MemoryAccess::kReadOnly;
   if (uri.empty()) throw ConfigError("memory: empty URI (expected sqlite:PATH or a file path)");
   if (uri.rfind("sqlite:", 0) == 0) {
     const std::string path = uri.substr(7);
     if (path.empty()) throw ConfigError("memory '" + uri + "': no file after sqlite:");
-    return std::make_unique<SqliteMemory>(path);
+    return std::make_unique<SqliteMemory>(path, read_only);
   }
   if (uri.rfind("mongodb://", 0) == 0 || uri.rfind("mongodb+srv://", 0) == 0) {
-    return std::make_unique<MongoMemory>(uri);
+#if PERCAS_WITH_MONGODB
+    return std::make_unique<MongoMemory>(uri, read_only);
+#else
+    (void)read_only;
+    throw ConfigError("memory '" + uri +
+                      "': this percas was built without MongoDB (PERCAS_WITH_MONGODB=OFF); rebuild with "
+                      "-DPERCAS_WITH_MONGODB=ON or use sqlite:PATH");
+#endif
   }
   const auto colon = uri.find("://");
   if (colon != std::string::npos) {
     throw ConfigError("memory '" + uri + "': unknown scheme '" + uri.substr(0, colon) +
                       "' (expected sqlite:PATH or a file path)");
   }
-  return std::make_unique<SqliteMemory>(uri);
+  return std::make_unique<SqliteMemory>(uri, read_only);
 }
 
 namespace {
@@ -60,7 +71,7 @@ std::string ObjectIdField(const bson_iter_t& root, const char* key, const char* 
 
 EncodedDocument EncodeSceneDocument(const Cas& cas, SceneInfo info, const SceneCodecOptions& options) {
   if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
-  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
+  if (info.stored_at_ns == 0) info.stored_at_ns = SystemClockNs();
   EncodedDocument d = DescribeScene(cas, info);
   d.bson = EncodeScene(cas, info, options);
   return d;
@@ -69,7 +80,7 @@ EncodedDocument EncodeSceneDocument(const Cas& cas, SceneInfo info, const SceneC
 EncodedDocument EncodeLayerDocument(const Cas& cas, SceneInfo info) {
   if (!cas.origin()) throw Error("this CAS was not loaded from a memory: store it as a scene");
   if (info.id.empty()) info.id = bson_detail::NewObjectIdHex();
-  if (info.stored_at_ns == 0) info.stored_at_ns = bson_detail::NowNs();
+  if (info.stored_at_ns == 0) info.stored_at_ns = SystemClockNs();
   EncodedDocument d;
   d.kind = EncodedDocument::Kind::kLayer;
   d.bson = EncodeSceneLayer(cas, info);

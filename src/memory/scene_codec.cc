@@ -9,6 +9,7 @@
 
 #include "bson_features.h"
 #include "percas/cas/depth_cloud.h"
+#include "percas/annotator/services.h"
 #include "percas/error.h"
 #include "percas/memory/opaque_feature_structure.h"
 #include "percas/registry.h"
@@ -389,7 +390,7 @@ std::vector<std::uint8_t> EncodeSceneLayer(const Cas& cas, const SceneInfo& info
   bson_append_int32(d, "format_version", -1, kSceneFormatVersion);
   AppendObjectId(d, "scene_id", origin.scene_id, "scene id");
   AppendPipeline(d, info);
-  const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : bson_detail::NowNs();
+  const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : SystemClockNs();
   bson_append_date_time(d, "stored_at", -1, stored_at / 1000000);
   bson_append_int64(d, "stored_at_ns", -1, stored_at);
   const auto is_new = [&](const Annotation& a) { return a.id > origin.last_annotation_id; };
@@ -472,7 +473,7 @@ std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, con
   if (!info.id.empty()) AppendObjectId(d, "_id", info.id, "scene id");
   bson_append_utf8(d, "format", -1, kSceneFormat, -1);
   bson_append_int32(d, "format_version", -1, kSceneFormatVersion);
-  const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : bson_detail::NowNs();
+  const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : SystemClockNs();
 
   bson_t frame;
   bson_append_document_begin(d, "frame", -1, &frame);

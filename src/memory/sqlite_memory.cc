@@ -97,11 +97,13 @@ class Statement {
 
 }  // namespace
 
-SqliteMemory::SqliteMemory(const std::string& path)
+SqliteMemory::SqliteMemory(const std::string& path, bool read_only)
     : path_(path), uri_("sqlite:" + std::filesystem::weakly_canonical(path).string()) {
   const bool existed = std::filesystem::exists(path);
-  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                      nullptr) != SQLITE_OK) {
+  if (read_only && !existed) throw IoError(path + ": no such memory (reading a memory does not create one)");
+  const int flags = (read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) |
+                    SQLITE_OPEN_FULLMUTEX;
+  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
@@ -126,6 +128,7 @@ SqliteMemory::SqliteMemory(const std::string& path)
       throw IoError(path + ": a SQLite database, but not a percas memory (it has no percas_meta table); "
                            "refusing to change it");
     }
+    if (tables == 0 && read_only) throw IoError(path + ": an empty file, not a percas memory");
     if (tables == 0) {
       // Scenes are megabytes of blobs: 64 kB pages write them in a sixteenth
       // of the page operations (measured: 41 → 13 ms CPU for a 10 MB scene).
@@ -159,11 +162,13 @@ SqliteMemory::SqliteMemory(const std::string& path)
                       std::to_string(kSchemaVersion));
       }
     }
-    ExecWhileBusy("PRAGMA journal_mode = WAL");
-    // WAL with synchronous NORMAL: a committed frame survives a crash of
-    // the process (kill -9); only an OS crash or power loss can lose the
-    // last commits, and never corrupts earlier ones.
-    Exec("PRAGMA synchronous = NORMAL");
+    if (!read_only) {
+      ExecWhileBusy("PRAGMA journal_mode = WAL");
+      // WAL with synchronous NORMAL: a committed frame survives a crash of
+      // the process (kill -9); only an OS crash or power loss can lose the
+      // last commits, and never corrupts earlier ones.
+      Exec("PRAGMA synchronous = NORMAL");
+    }
   } catch (...) {
     sqlite3_close(db_);
     db_ = nullptr;

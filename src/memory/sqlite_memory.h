@@ -14,7 +14,8 @@ namespace percas {
 // object identity (docs/memory.md). One transaction per scene.
 class SqliteMemory final : public PerceptualMemory {
  public:
-  explicit SqliteMemory(const std::string& path);
+  // Read-only: the file must exist and be a percas memory; nothing is written.
+  explicit SqliteMemory(const std::string& path, bool read_only = false);
   ~SqliteMemory() override;
 
   const std::string& uri() const noexcept override { return uri_; }

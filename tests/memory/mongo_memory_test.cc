@@ -70,6 +70,19 @@ TEST(MongoMemory, FramesRoundTripThroughTheServer) {
 // A 1280×1024 frame with colours, normals, colour and depth images is a
 // 40 MB document, past MongoDB's 16 MB limit: it goes through GridFS and
 // comes back whole, and exports as one document.
+TEST(MongoMemory, ReadOnlyNeedsAnExistingMemoryAndReadsIt) {
+  PERCAS_REQUIRE_MONGODB(uri, "read_only");
+  try {
+    OpenMemory(uri, MemoryAccess::kReadOnly);
+    FAIL() << "an empty database opened read-only";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds no percas memory"), std::string::npos) << e.what();
+  }
+  OpenMemory(uri)->StoreScene(Frame(0, 1'000'000'000), {});
+  auto reader = OpenMemory(uri, MemoryAccess::kReadOnly);
+  EXPECT_EQ(reader->ListScenes().size(), 1u);
+}
+
 TEST(MongoMemory, ScenesOverSixteenMegabytesGoThroughGridFs) {
   PERCAS_REQUIRE_MONGODB(uri, "gridfs");
   Cas cas = Frame(0, 7'000'000'000LL);

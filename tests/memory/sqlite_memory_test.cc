@@ -10,7 +10,12 @@
 #include <thread>
 
 #include "percas/error.h"
+#include "percas/engine.h"
+#include "percas/io/pcd_io.h"
+#include "percas/io/pcd_source.h"
+#include "percas/memory/memory_recorder.h"
 #include "percas/memory/perceptual_memory.h"
+#include "percas/pipeline/pipeline_loader.h"
 #include "percas/registry.h"
 #include "percas/typesystem/global_descriptor.h"
 #include "percas/typesystem/plane.h"
@@ -139,6 +144,79 @@ TEST(SqliteMemory, ForeignTruncatedAndNonDatabaseFilesAreClearErrorsAndLeftUntou
   EXPECT_EQ(ErrorOpening("mongo://host/db"), "memory 'mongo://host/db': unknown scheme 'mongo' (expected sqlite:PATH or a file path)");
   EXPECT_FALSE(fs::exists(dir + "/absent/mem.db"));
   EXPECT_NE(ErrorOpening(dir + "/absent/mem.db").find("cannot open the memory"), std::string::npos);
+}
+
+// Recording is the library's: an executive running RunPipeline chains a
+// MemoryRecorder into its frame callback, as `percas run --memory` does.
+TEST(MemoryRecorder, RecordsEveryAnalysedFrameOfARun) {
+  const std::string dir = test::TempDir("memory_recorder");
+  for (int i = 0; i < 3; ++i) {
+    WritePcd(dir + "/f" + std::to_string(i) + ".pcd", test::MakePlaneCloud(8, 6, 1.f + 0.1f * static_cast<float>(i)),
+             PcdEncoding::kBinary);
+  }
+  auto registry = test::MinimalTestRegistry();
+  Engine engine(ParsePipeline("steps: [{annotator: PointCounter}]\n", "rec.yaml", *registry), *registry);
+  auto memory = OpenMemory(dir + "/mem.db");
+  MemoryRecorderOptions options;
+  options.pipeline = "rec";
+  options.writer = DefaultWriterOptions(*memory);
+  EXPECT_EQ(options.writer.capacity, 1u);  // the embedded store: one frame in flight
+  MemoryRecorder recorder(*memory, options);
+  PcdSource source({dir});
+  RunPipeline(engine, source, {}, [&](const Cas& cas, const FrameResult& r) { recorder.Record(cas, r); }, nullptr);
+  const AsyncWriterSummary written = recorder.Close();
+  EXPECT_EQ(written.stored, 3u);
+  EXPECT_EQ(written.failed, 0u);
+  EXPECT_TRUE(recorder.error().empty());
+  const auto scenes = memory->ListScenes();
+  ASSERT_EQ(scenes.size(), 3u);
+  EXPECT_EQ(scenes[2].frame_index, 2u);
+  EXPECT_EQ(scenes[0].source, dir + "/f0.pcd");
+}
+
+// Commands that only read a memory must not create one where the user
+// mistyped a path, nor change the file they read.
+TEST(SqliteMemory, ReadingAMissingMemoryFailsAndCreatesNothing) {
+  const std::string dir = test::TempDir("sqlite_read_only");
+  const std::string absent = dir + "/typo.db";
+  try {
+    OpenMemory(absent, MemoryAccess::kReadOnly);
+    FAIL() << "a missing memory opened read-only";
+  } catch (const IoError& e) {
+    EXPECT_STREQ(e.what(), (absent + ": no such memory (reading a memory does not create one)").c_str());
+  }
+  EXPECT_FALSE(fs::exists(absent));
+  for (const char* action : {"stats", "ls"}) {
+    const auto r = test::RunTool("percas", {"memory", action, absent});
+    EXPECT_NE(r.exit_code, 0) << action;
+    EXPECT_NE(r.err.find("no such memory"), std::string::npos) << action << ": " << r.err;
+  }
+  EXPECT_NE(test::RunTool("percas", {"memory", "show", absent, "000000000000000000000000"}).exit_code, 0);
+  EXPECT_NE(test::RunTool("percas", {"memory", "export", absent, dir + "/dump"}).exit_code, 0);
+  EXPECT_FALSE(fs::exists(absent));
+  const auto import = test::RunTool("percas", {"memory", "import", dir + "/new.db", dir + "/no-such-dump"});
+  EXPECT_NE(import.exit_code, 0);
+  EXPECT_NE(import.err.find("no-such-dump: no such directory to import"), std::string::npos) << import.err;
+  EXPECT_FALSE(fs::exists(dir + "/new.db"));
+
+  // An existing memory reads the same through a read-only handle, and its
+  // file is not touched.
+  const std::string path = dir + "/mem.db";
+  { OpenMemory(path)->StoreScene(Frame(1, 5), {}); }
+  const auto written = fs::last_write_time(path);
+  const auto size = fs::file_size(path);
+  auto reader = OpenMemory(path, MemoryAccess::kReadOnly);
+  EXPECT_EQ(reader->Stats().scenes, 1);
+  EXPECT_EQ(reader->ListScenes().size(), 1u);
+  StoredObject object;
+  object.id = "mug-1";
+  EXPECT_THROW(reader->PutObject(object), Error);
+  EXPECT_EQ(fs::file_size(path), size);
+  EXPECT_EQ(fs::last_write_time(path), written);
+  // An empty file is nobody's memory either.
+  const std::string empty = dir + "/empty.db";
+  test::WriteTextFile(empty, "");
+  EXPECT_THROW(OpenMemory(empty, MemoryAccess::kReadOnly), IoError);
 }
 
 // A run, its identity step and a reader may all open a new file at once:

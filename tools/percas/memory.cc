@@ -80,7 +80,14 @@ int Import(PerceptualMemory& memory, const std::string& directory) {
 }  // namespace
 
 int Memory(const Registry& registry, const MemoryArguments& args) {
-  auto memory = OpenMemory(args.uri);
+  if (args.action == "import") {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(args.directory, ec)) {
+      throw IoError(args.directory + ": no such directory to import (nothing was created)");
+    }
+  }
+  // Only import writes; the other actions must not create or change a memory.
+  auto memory = OpenMemory(args.uri, args.action == "import" ? MemoryAccess::kReadWrite : MemoryAccess::kReadOnly);
   if (args.action == "stats") {
     const MemoryStats s = memory->Stats();
     std::printf("memory   %s\nscenes   %lld (%.1f MB)\nobjects  %lld\nfrom     %s\nto       %s\n",

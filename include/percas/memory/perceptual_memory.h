@@ -128,13 +128,18 @@ class PerceptualMemory {
   void InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size);
 };
 
-// Opens (creating when absent) the store a URI names:
+// kReadOnly opens an existing memory without changing it (and fails when
+// there is none); kReadWrite creates it when absent.
+enum class MemoryAccess { kReadWrite, kReadOnly };
+
+// Opens (creating when absent, unless read-only) the store a URI names:
 //   sqlite:PATH, or a plain PATH   the embedded store, one SQLite file
 //   mongodb://host:port/db         a MongoDB database (default db: percas)
 // Throws ConfigError for an unknown scheme and IoError naming the file when
 // it is not a percas memory (another SQLite database, a truncated or
 // foreign file); a store never changes a file it did not create.
-std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri);
+std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri,
+                                             MemoryAccess access = MemoryAccess::kReadWrite);
 
 // A scene decoded into a CAS with its layers applied, oldest first, and its
 // origin set (so that a replay's additions become a new layer).

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "percas/cas/cas.h"
-#include "percas/engine.h"
+#include "percas/step_timing.h"
 
 namespace percas {
 

@@ -1,0 +1,48 @@
+#include "percas/memory/memory_recorder.h"
+
+#include "percas/error.h"
+
+namespace percas {
+
+AsyncWriterOptions DefaultWriterOptions(const PerceptualMemory& memory, const std::string& spill_uri) {
+  AsyncWriterOptions options;
+  const bool server = memory.uri().rfind("mongodb", 0) == 0;
+  options.capacity = server ? 64 : 1;
+  options.spill_uri = server ? spill_uri : "";
+  return options;
+}
+
+MemoryRecorder::MemoryRecorder(PerceptualMemory& memory, MemoryRecorderOptions options)
+    : memory_(memory), options_(std::move(options)) {
+  writer_ = std::make_unique<AsyncSceneWriter>(memory_, options_.writer);
+}
+
+MemoryRecorder::~MemoryRecorder() { Close(); }
+
+void MemoryRecorder::Record(const Cas& cas, const FrameResult& result) {
+  if (!error_.empty() || closed_) return;
+  try {
+    SceneInfo info;
+    info.pipeline = options_.pipeline;
+    info.pipeline_file = options_.pipeline_file;
+    info.timings = result.timings;
+    if (cas.origin() && cas.origin()->memory == memory_.uri()) {
+      writer_->Submit(EncodeLayerDocument(cas, std::move(info)));
+    } else {
+      writer_->Submit(EncodeSceneDocument(cas, std::move(info), options_.codec));
+    }
+  } catch (const Error& e) {
+    error_ = e.what();
+    if (options_.writer.report) options_.writer.report(error_ + " (no further frames are stored)");
+  }
+}
+
+AsyncWriterSummary MemoryRecorder::Close() {
+  if (!closed_) {
+    closed_ = true;
+    summary_ = writer_->Close();
+  }
+  return summary_;
+}
+
+}  // namespace percas
