@@ -20,7 +20,7 @@
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/color_segmentation.h"
 #include "percentile.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 
 namespace {
 

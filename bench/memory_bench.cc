@@ -11,7 +11,7 @@
 #include "percas/memory/perceptual_memory.h"
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/oriented_box.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 
 namespace {
 

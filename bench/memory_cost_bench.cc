@@ -19,7 +19,7 @@
 #include "percas/pipeline/pipeline_loader.h"
 #include "percas/registry.h"
 #include "percentile.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 
 using namespace percas;
 

@@ -25,7 +25,7 @@
 #include "percas/typesystem/shape_label.h"
 #include "percas/typesystem/size_label.h"
 #include "percentile.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 
 namespace {
 

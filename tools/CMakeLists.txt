@@ -1,9 +1,3 @@
-# The synthetic tabletop generator: used by `percas synth`, tests and benchmarks.
-add_library(percas_synth STATIC synth/scene_generator.cc synth/model_objects.cc)
-target_include_directories(percas_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/synth)
-target_link_libraries(percas_synth PUBLIC percas PRIVATE nlohmann_json::nlohmann_json)
-target_compile_options(percas_synth PRIVATE ${PERCAS_WARNINGS})
-
 add_executable(percas_cli percas/main.cc percas/describe.cc percas/run.cc percas/synth.cc percas/memory.cc
                           percas/model.cc percas/colormodel.cc)
 set_target_properties(percas_cli PROPERTIES OUTPUT_NAME percas)

@@ -1,11 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <numbers>
 #include <nlohmann/json.hpp>
 
 #include "percas/io/pcd_source.h"
 #include "percas/io/rgbd_source.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 #include "support/test_support.h"
 
 namespace percas::synth {
@@ -139,8 +140,8 @@ TEST(ModelObjects, MeshesAreClosedAndFaceOutwards) {
   EXPECT_NEAR(box.Area(), 2 * (0.2 * 0.1 + 0.2 * 0.05 + 0.1 * 0.05), 1e-12);
   const TriangleMesh cylinder = CylinderMesh(0.05, 0.1, 48);
   // 48 facets: the inscribed polygon's area and perimeter.
-  const double side = 2 * 0.05 * std::sin(3.14159265358979323846 / 48);
-  EXPECT_NEAR(cylinder.Area(), 48 * side * 0.1 + 2 * 48 * 0.5 * 0.05 * 0.05 * std::sin(2 * 3.14159265358979323846 / 48), 1e-9);
+  const double side = 2 * 0.05 * std::sin(std::numbers::pi / 48);
+  EXPECT_NEAR(cylinder.Area(), 48 * side * 0.1 + 2 * 48 * 0.5 * 0.05 * 0.05 * std::sin(2 * std::numbers::pi / 48), 1e-9);
   for (const TriangleMesh* m : {&box, &cylinder}) {
     // Outward: every face normal points away from the centre (signed volume > 0).
     double volume = 0;
@@ -218,7 +219,7 @@ TEST(ModelObjects, WorkpiecesAreCompoundsOfTheirParts) {
   // nor the boss's top: too small to stand on.
   const std::vector<double> shaft = RestingFaces(w[1]);  // x along the shaft: the flange at one end
   EXPECT_EQ(std::count_if(shaft.begin(), shaft.end(), [](double a) { return a > 0; }), 1);
-  EXPECT_NEAR(*std::max_element(shaft.begin(), shaft.end()), 48 * 0.5 * 0.06 * 0.06 * std::sin(2 * 3.14159265358979323846 / 48), 1e-9);
+  EXPECT_NEAR(*std::max_element(shaft.begin(), shaft.end()), 48 * 0.5 * 0.06 * 0.06 * std::sin(2 * std::numbers::pi / 48), 1e-9);
   const std::vector<double> block = RestingFaces(w[2]);
   EXPECT_EQ(std::count_if(block.begin(), block.end(), [](double a) { return a > 0; }), 5);
   const std::vector<double> box = RestingFaces(Canonical("box", BoxMesh({0.2, 0.1, 0.05})));

@@ -5,7 +5,7 @@
 #include "commands.h"
 #include "percas/error.h"
 #include "percas/io/obj_io.h"
-#include "scene_generator.h"
+#include "percas/synth/scene_generator.h"
 
 namespace percas::cli {
 

@@ -1,12 +1,12 @@
-#include "model_objects.h"
+#include "percas/synth/model_objects.h"
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace percas::synth {
 namespace {
 
-constexpr double kModelPi = 3.14159265358979323846;
 
 void AddQuad(TriangleMesh& m, int a, int b, int c, int d) {
   m.triangles.emplace_back(a, b, c);
@@ -35,7 +35,7 @@ TriangleMesh CylinderMesh(double radius, double height, int segments, const Eige
   TriangleMesh m;
   const double h = height / 2;
   for (int k = 0; k < segments; ++k) {
-    const double a = 2 * kModelPi * k / segments;
+    const double a = 2 * std::numbers::pi * k / segments;
     m.vertices.push_back(pose * Eigen::Vector3d(radius * std::cos(a), radius * std::sin(a), -h));
     m.vertices.push_back(pose * Eigen::Vector3d(radius * std::cos(a), radius * std::sin(a), h));
   }
@@ -58,7 +58,7 @@ namespace {
 // directions not within 15° of perpendicular to `across` are skipped.
 Eigen::Vector3d DominantNormal(const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& areas,
                                const std::vector<std::size_t>& candidates, const Eigen::Vector3d* across) {
-  const double cone = std::cos(15 * kModelPi / 180), perpendicular = std::sin(15 * kModelPi / 180);
+  const double cone = std::cos(15 * std::numbers::pi / 180), perpendicular = std::sin(15 * std::numbers::pi / 180);
   double best = -1;
   Eigen::Vector3d axis = Eigen::Vector3d::Zero();
   for (std::size_t c : candidates) {

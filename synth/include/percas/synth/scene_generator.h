@@ -9,7 +9,7 @@
 #include "percas/cas/camera_intrinsics.h"
 #include "percas/cas/image.h"
 #include "percas/cas/point_cloud.h"
-#include "model_objects.h"
+#include "percas/synth/model_objects.h"
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/shape_label.h"
 #include "percas/typesystem/size_label.h"
@@ -195,9 +195,6 @@ std::vector<double> BestHypothesisIou(const Cas& cas, const RenderedFrame& frame
 // How many hypotheses of at least min_points lie mostly (more than half of
 // their points) on the object with this label: 2 or more means it was split.
 int HypothesesMostlyOn(const Cas& cas, const RenderedFrame& frame, std::uint16_t label, std::size_t min_points = 0);
-
-// Bounding-box volume class, as the GeometryAnnotator assigns it.
-SizeName SizeClassOfVolume(double litres);
 
 // Writes `frame` under `dir` as stem: pcd/<stem>.pcd, rgbd/{rgb,depth}/<stem>.png,
 // rgbd/camera.yaml, labels/<stem>.png, truth/<stem>.json,

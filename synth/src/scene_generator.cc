@@ -1,10 +1,9 @@
-#include "scene_generator.h"
-
-#include "percas/cas/cas.h"
+#include "percas/synth/scene_generator.h"
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <limits>
 #include <map>
@@ -12,6 +11,7 @@
 #include <optional>
 
 #include "percas/cas/cas.h"
+#include "percas/cas/depth_cloud.h"
 #include "percas/error.h"
 #include "percas/io/image_io.h"
 #include "percas/io/pcd_io.h"
@@ -19,7 +19,6 @@
 namespace percas::synth {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // SplitMix64 with hand-rolled distributions: std:: distributions differ
 // between standard libraries, and scenes must be the same everywhere.
@@ -37,7 +36,7 @@ class Random {
   int Integer(int lo, int hi) { return lo + static_cast<int>(Next() % static_cast<std::uint64_t>(hi - lo + 1)); }
   double Normal() {
     const double u1 = std::max(Uniform(), 1e-300), u2 = Uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
   }
 
  private:
@@ -242,7 +241,7 @@ ObjectSpec RandomObject(Random& rng, bool include_flat) {
     o.dimensions = Eigen::Vector3d(d, d, d);
   }
   o.color = static_cast<ColorName>(rng.Integer(0, 10));
-  o.yaw = rng.Uniform(0, kPi);
+  o.yaw = rng.Uniform(0, std::numbers::pi);
   return o;
 }
 
@@ -273,7 +272,7 @@ struct TableView {
   Eigen::Vector3d eye;
 };
 TableView EyeBeyondTable(Random& rng, const TableSpec& table, double min_margin, double max_margin) {
-  const double yaw = rng.Uniform(0, 2 * kPi);
+  const double yaw = rng.Uniform(0, 2 * std::numbers::pi);
   const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
   const double to_edge = std::min(table.size.x() / 2 / std::max(std::abs(dir.x()), 1e-6),
                                   table.size.y() / 2 / std::max(std::abs(dir.y()), 1e-6));
@@ -294,53 +293,6 @@ CameraIntrinsics KinectIntrinsics(int width, int height) {
   k.cy = (height - 1) / 2.0;
   k.depth_scale = 0.001;
   return k;
-}
-
-MajorityLabel MajorityLabelOf(const Image& labels, const std::vector<int>& indices) {
-  const auto* values = reinterpret_cast<const std::uint16_t*>(labels.data());
-  std::map<std::uint16_t, std::int64_t> votes;
-  for (int i : indices) ++votes[values[i]];
-  MajorityLabel best;
-  for (const auto& [label, count] : votes) {
-    if (count > best.count) best = MajorityLabel{label, count};
-  }
-  return best;
-}
-
-std::vector<double> BestHypothesisIou(const Cas& cas, const RenderedFrame& frame) {
-  const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
-  std::map<std::uint16_t, std::int64_t> truth_points;
-  for (std::size_t i = 0; i < frame.cloud.size(); ++i) {
-    if (PointCloud::IsValid(frame.cloud.positions()[i])) ++truth_points[labels[i]];
-  }
-  std::vector<double> best(frame.objects.size(), 0.0);
-  for (std::size_t k = 0; k < frame.objects.size(); ++k) {
-    const auto label = frame.objects[k].label;
-    for (const auto& h : cas.hypotheses()) {
-      std::int64_t shared = 0;
-      for (int i : h.indices()) shared += labels[i] == label;
-      best[k] = std::max(best[k], static_cast<double>(shared) /
-                                      static_cast<double>(truth_points[label] + static_cast<std::int64_t>(h.indices().size()) - shared));
-    }
-  }
-  return best;
-}
-
-int HypothesesMostlyOn(const Cas& cas, const RenderedFrame& frame, std::uint16_t label, std::size_t min_points) {
-  const auto* labels = reinterpret_cast<const std::uint16_t*>(frame.labels.data());
-  int on_it = 0;
-  for (const auto& h : cas.hypotheses()) {
-    std::size_t shared = 0;
-    for (int i : h.indices()) shared += labels[i] == label;
-    on_it += h.indices().size() >= min_points && 2 * shared > h.indices().size();
-  }
-  return on_it;
-}
-
-SizeName SizeClassOfVolume(double litres) {
-  if (litres < 0.5) return SizeName::kSmall;
-  if (litres <= 3.0) return SizeName::kMedium;
-  return SizeName::kBig;
 }
 
 SceneSpec RandomScene(std::uint64_t seed, const GeneratorOptions& options) {
@@ -405,7 +357,7 @@ SceneSpec RandomClutterScene(std::uint64_t seed, const ClutterSceneOptions& opti
     }
     if (!free) break;
     centres.push_back(centre);
-    const double yaw = rng.Uniform(0, kPi);
+    const double yaw = rng.Uniform(0, std::numbers::pi);
     const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw));
     const int kind = rng.Integer(0, 4);  // 0-2 touching, 3-4 stacked
     ObjectSpec a, b;
@@ -464,7 +416,7 @@ SceneSpec RandomModelScene(std::uint64_t seed, const std::vector<CatalogueModel>
     double pick = rng.Uniform() * (faces[0] + faces[1] + faces[2] + faces[3] + faces[4] + faces[5]);
     int face = 0;
     while (face < 5 && pick > faces[static_cast<std::size_t>(face)]) pick -= faces[static_cast<std::size_t>(face++)];
-    const double yaw = rng.Uniform(0, 2 * kPi);
+    const double yaw = rng.Uniform(0, 2 * std::numbers::pi);
     // A stand-in object of the model's footprint keeps others off its place.
     const Eigen::Vector3d extent = m.model.mesh->Transformed(RestingPose(m.model, face, yaw, Eigen::Vector2d::Zero(), 0)).Bounds().sizes();
     ObjectSpec footprint;
@@ -486,7 +438,7 @@ SceneSpec RandomModelScene(std::uint64_t seed, const std::vector<CatalogueModel>
   spec.objects.erase(spec.objects.begin(), spec.objects.begin() + static_cast<std::ptrdiff_t>(spec.models.size()));
   for (std::size_t n = 0; n < spec.objects.size(); ++n) spec.objects[n].id = "o" + std::to_string(n);
 
-  const double yaw = rng.Uniform(0, 2 * kPi);
+  const double yaw = rng.Uniform(0, 2 * std::numbers::pi);
   const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
   const double distance = 0.75 + rng.Uniform(0.0, 0.35);
   const Eigen::Vector3d eye(spec.table.center.x() + distance * dir.x(), spec.table.center.y() + distance * dir.y(),
@@ -524,7 +476,7 @@ Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
   Sequence sequence;
   for (int i = 0; i < options.initial_objects; ++i) add();
 
-  const double yaw0 = rng.Uniform(0, 2 * kPi);
+  const double yaw0 = rng.Uniform(0, 2 * std::numbers::pi);
   const double distance = 0.5 * world.table.size.norm() + rng.Uniform(0.35, 0.5);
   const double eye_height = world.table.height + rng.Uniform(0.55, 0.7);
   static const char* kKinds[] = {"moved", "added", "removed"};
@@ -544,7 +496,7 @@ Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
         ObjectSpec moved = o;
         if (PlaceObject(rng, world, half, moved) && (moved.position - o.position).norm() > 0.15) {
           o.position = moved.position;
-          o.yaw = rng.Uniform(0, kPi);
+          o.yaw = rng.Uniform(0, std::numbers::pi);
           id = o.id;
         }
       }
@@ -673,7 +625,7 @@ RenderedFrame Render(const SceneSpec& spec) {
     truth.spec = spec.objects[n];
     truth.label = static_cast<std::uint16_t>(kFirstObjectLabel + n);
     truth.box_volume_litres = truth.spec.dimensions.prod() * 1000.0;
-    truth.size = SizeClassOfVolume(truth.box_volume_litres);
+    truth.size = SizeOfVolume(truth.box_volume_litres);  // the GeometryAnnotator's classes
     truth.center_world = ObjectCenter(truth.spec, table_top);
     truth.center_camera = spec.camera_to_world.inverse() * truth.center_world;
     frame.objects.push_back(truth);
@@ -686,16 +638,21 @@ RenderedFrame Render(const SceneSpec& spec) {
     truth.silhouette_pixels = silhouettes[m];
     frame.models.push_back(truth);
   }
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * k.width + u;
+      if (depth_m[i] > 0) frame.depth.row<std::uint16_t>(v)[u] = static_cast<std::uint16_t>(std::lround(depth_m[i] * 1000.0));
+    }
+  }
+  // The cloud is the depth image back-projected exactly as the RGB-D source
+  // and the memory codec do it, so the PCD and RGB-D views of a frame agree.
+  frame.cloud.positions() = std::move(CloudFromDepth(frame.depth, k).positions());
   std::vector<Eigen::Vector3d> sums(spec.objects.size(), Eigen::Vector3d::Zero());
   for (int v = 0; v < k.height; ++v) {
     for (int u = 0; u < k.width; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * k.width + u;
       if (depth_m[i] <= 0) continue;
-      const double z = depth_m[i];
-      const Eigen::Vector3f p(static_cast<float>((u - k.cx) * z / k.fx), static_cast<float>((v - k.cy) * z / k.fy),
-                              static_cast<float>(z));
-      frame.cloud.positions()[i] = p;
-      frame.depth.row<std::uint16_t>(v)[u] = static_cast<std::uint16_t>(std::lround(z * 1000.0));
+      const Eigen::Vector3f& p = frame.cloud.positions()[i];
       const auto label = frame.labels.row<std::uint16_t>(v)[u];
       if (label >= first_model_label) {
         ++frame.models[label - first_model_label].visible_points;
@@ -715,103 +672,6 @@ RenderedFrame Render(const SceneSpec& spec) {
     }
   }
   return frame;
-}
-
-std::string TruthJson(const RenderedFrame& frame) {
-  using json = nlohmann::ordered_json;
-  auto vec = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
-  const Eigen::Quaterniond q(frame.spec.camera_to_world.linear());
-  json out;
-  out["seed"] = frame.spec.seed;
-  out["camera_to_world"] = {{"position", vec(frame.spec.camera_to_world.translation())},
-                            {"orientation", json::array({q.x(), q.y(), q.z(), q.w()})}};
-  out["table"] = {{"center", json::array({frame.spec.table.center.x(), frame.spec.table.center.y()})},
-                  {"size", json::array({frame.spec.table.size.x(), frame.spec.table.size.y()})},
-                  {"height", frame.spec.table.height},
-                  {"label", kTableLabel}};
-  json objects = json::array();
-  for (const auto& o : frame.objects) {
-    const Eigen::Quaterniond oq(Eigen::AngleAxisd(o.spec.yaw, Eigen::Vector3d::UnitZ()));
-    objects.push_back({{"id", o.spec.id},
-                       {"label", o.label},
-                       {"shape", std::string(EnumName(o.spec.shape))},
-                       {"color", std::string(EnumName(o.spec.color))},
-                       {"size", std::string(EnumName(o.size))},
-                       {"box_volume_litres", o.box_volume_litres},
-                       {"dimensions", vec(o.spec.dimensions)},
-                       {"pose_world", {{"position", vec(o.center_world)},
-                                       {"orientation", json::array({oq.x(), oq.y(), oq.z(), oq.w()})}}},
-                       {"center_camera", vec(o.center_camera)},
-                       {"visible_centroid_camera", vec(o.visible_centroid_camera)},
-                       {"visible_points", o.visible_points}});
-    if (o.spec.band_color) objects.back()["band_color"] = std::string(EnumName(*o.spec.band_color));
-  }
-  out["objects"] = std::move(objects);
-  json models = json::array();
-  const auto pose = [&](const Eigen::Isometry3d& p) {
-    const Eigen::Quaterniond pq(p.linear());
-    return json{{"position", vec(p.translation())}, {"orientation", json::array({pq.x(), pq.y(), pq.z(), pq.w()})}};
-  };
-  for (const auto& m : frame.models) {
-    models.push_back({{"id", m.spec.id},
-                      {"model", m.spec.model.name},
-                      {"label", m.label},
-                      {"pose_world", pose(m.spec.model_to_world)},
-                      {"pose_camera", pose(m.model_to_camera)},
-                      {"visible_points", m.visible_points},
-                      {"silhouette_pixels", m.silhouette_pixels},
-                      {"visible_fraction", m.visible_fraction}});
-  }
-  out["models"] = std::move(models);
-  return out.dump(2);
-}
-
-std::string SemanticMapYaml(const RenderedFrame& frame) {
-  const TableSpec& table = frame.spec.table;
-  const double reach = 0.4;
-  std::ostringstream out;
-  out.precision(10);
-  out << "# Semantic map of synthetic scene " << frame.spec.seed << " (world frame, metres)\n"
-      << "regions:\n"
-      << "  - name: table\n"
-      << "    center: [" << table.center.x() << ", " << table.center.y() << ", "
-      << table.height + (reach - table.thickness) / 2 << "]\n"
-      << "    size: [" << table.size.x() << ", " << table.size.y() << ", " << reach + table.thickness << "]\n"
-      << "  - name: floor\n"
-      << "    center: [" << table.center.x() << ", " << table.center.y() << ", 0.15]\n"
-      << "    size: [20, 20, 0.4]\n";
-  return out.str();
-}
-
-void WriteFrame(const std::string& dir, const std::string& stem, const RenderedFrame& frame) {
-  namespace fs = std::filesystem;
-  const fs::path root(dir);
-  std::error_code ec;
-  for (const char* sub : {"pcd", "rgbd/rgb", "rgbd/depth", "labels", "truth", "semantic_maps"}) {
-    fs::create_directories(root / sub, ec);
-    if (ec) throw IoError((root / sub).string() + ": cannot create: " + ec.message());
-  }
-  WritePcd((root / "pcd" / (stem + ".pcd")).string(), frame.cloud, PcdEncoding::kBinaryCompressed);
-  WriteImage((root / "rgbd/rgb" / (stem + ".png")).string(), frame.color);
-  WriteImage((root / "rgbd/depth" / (stem + ".png")).string(), frame.depth);
-  WriteImage((root / "labels" / (stem + ".png")).string(), frame.labels);
-  std::ofstream((root / "truth" / (stem + ".json")).string()) << TruthJson(frame) << "\n";
-  std::ofstream((root / "semantic_maps" / (stem + ".yaml")).string()) << SemanticMapYaml(frame);
-
-  const auto& k = frame.spec.intrinsics;
-  std::ofstream camera((root / "rgbd/camera.yaml").string());
-  camera.precision(10);
-  camera << "width: " << k.width << "\nheight: " << k.height << "\nfx: " << k.fx << "\nfy: " << k.fy
-         << "\ncx: " << k.cx << "\ncy: " << k.cy << "\ndepth_scale: " << k.depth_scale << "\n";
-  const Eigen::Quaterniond q(frame.spec.camera_to_world.linear());
-  const Eigen::Vector3d t = frame.spec.camera_to_world.translation();
-  for (const char* sub : {"pcd", "rgbd"}) {
-    std::ofstream poses((root / sub / "poses.txt").string(), std::ios::app);
-    poses.precision(10);
-    poses << stem << " " << t.x() << " " << t.y() << " " << t.z() << " " << q.x() << " " << q.y() << " "
-          << q.z() << " " << q.w() << "\n";
-    if (!poses) throw IoError((root / sub / "poses.txt").string() + ": cannot write");
-  }
 }
 
 }  // namespace percas::synth
