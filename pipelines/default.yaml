@@ -1,6 +1,5 @@
-# The default example pipeline: checks that frames hold enough measurements.
-# Until the tabletop annotators land (pipelines/tabletop.yaml), this is what
-# the README's quick start runs.
+# The smallest pipeline: checks that frames hold enough measurements. The
+# perception loop itself is tabletop.yaml.
 name: default
 description: Count the valid points of each frame and drop nearly empty frames.
 source:

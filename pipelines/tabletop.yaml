@@ -1,10 +1,10 @@
 # The fast perception loop on a tabletop: supporting planes, object
 # hypotheses and their cheap symbolic facts (docs/annotators.md).
-# tabletop_semantic.yaml adds the semantic-map location.
+# No source type: the input decides (PCD files, or an rgb/ + depth/
+# directory). tabletop_semantic.yaml extends it with the semantic-map
+# location; `percas run tabletop ...` finds it by name.
 name: tabletop
 description: Supporting planes, object hypotheses on the table, their colours, boxes, sizes, shapes and features.
-source:
-  type: pcd
 steps:
   - annotator: NormalEstimator
     name: normals

@@ -1,43 +1,6 @@
-# The tabletop loop over rgb/ + depth/ PNG directories (see tabletop.yaml).
+# The tabletop loop pinned to rgb/ + depth/ PNG directories (tabletop.yaml
+# itself follows the input; this one refuses anything but an rgbd directory).
+extends: tabletop.yaml
 name: tabletop_rgbd
-description: Supporting planes, object hypotheses on the table, their colours, boxes, sizes, shapes and features.
 source:
   type: rgbd
-steps:
-  - annotator: NormalEstimator
-    name: normals
-  - annotator: PlaneAnnotator
-    name: planes
-    params:
-      min_inliers: 2000
-  - annotator: ClusterExtractor
-    name: clusters
-    params:
-      min_points: 100
-  # Colour regions of each hypothesis by graph cut; objects of different
-  # colours that touch or stand stacked are split where geometry shows a
-  # concave crease or a step between the colours (print is not split).
-  - annotator: GraphCutColorSegmentation
-    name: color_regions
-    params:
-      split: true
-  - annotator: FlatObjectAnnotator
-    name: flat_objects
-  - annotator: ColorAnnotator
-    name: color
-  - annotator: PrimitiveShapeAnnotator
-    name: footprint
-  - annotator: GeometryAnnotator
-    name: geometry
-  - annotator: SacModelAnnotator
-    name: primitives
-  - annotator: ShapeAnnotator
-    name: shape
-  - annotator: FeatureAnnotator
-    name: features
-  - annotator: GlobalFeatureAnnotator
-    name: global_features
-  # Which remembered object each hypothesis is; with `percas run --memory`
-  # the belief state is kept in (and continued from) that memory.
-  - annotator: IdentityResolution
-    name: identity

@@ -1,50 +1,12 @@
 # The tabletop loop plus each hypothesis' place in a semantic map. The map
 # is per site, so it is given on the command line:
-#   percas run pipelines/tabletop_semantic.yaml --input DIR --set location.map=MAP.yaml
+#   percas run tabletop_semantic --input DIR --set location.map=MAP.yaml
 # (`percas synth` writes one per scene under semantic_maps/).
+extends: tabletop.yaml
 name: tabletop_semantic
-description: Supporting planes, object hypotheses on the table, their colours, boxes, sizes, shapes and features.
-source:
-  type: pcd
 steps:
-  - annotator: NormalEstimator
-    name: normals
-  - annotator: PlaneAnnotator
-    name: planes
-    params:
-      min_inliers: 2000
-  - annotator: ClusterExtractor
-    name: clusters
-    params:
-      min_points: 100
-  # Colour regions of each hypothesis by graph cut; objects of different
-  # colours that touch or stand stacked are split where geometry shows a
-  # concave crease or a step between the colours (print is not split).
-  - annotator: GraphCutColorSegmentation
-    name: color_regions
-    params:
-      split: true
-  - annotator: FlatObjectAnnotator
-    name: flat_objects
-  - annotator: ColorAnnotator
-    name: color
-  - annotator: PrimitiveShapeAnnotator
-    name: footprint
-  - annotator: GeometryAnnotator
-    name: geometry
-  - annotator: SacModelAnnotator
-    name: primitives
-  - annotator: ShapeAnnotator
-    name: shape
-  - annotator: FeatureAnnotator
-    name: features
-  - annotator: GlobalFeatureAnnotator
-    name: global_features
   - annotator: SemanticLocationAnnotator
     name: location
+    after: identity
     params:
       map: ""
-  # Which remembered object each hypothesis is; with `percas run --memory`
-  # the belief state is kept in (and continued from) that memory.
-  - annotator: IdentityResolution
-    name: identity

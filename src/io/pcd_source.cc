@@ -5,6 +5,7 @@
 
 #include "io/frame_stamp.h"
 #include "percas/error.h"
+#include "percas/io/frame_source.h"
 #include "percas/io/natural_order.h"
 #include "percas/io/pcd_io.h"
 
@@ -22,7 +23,13 @@ PcdSource::PcdSource(const std::vector<std::string>& inputs) {
           found.push_back(entry.path().string());
         }
       }
-      if (found.empty()) throw IoError(input + ": the directory holds no .pcd files");
+      if (found.empty()) {
+        throw IoError(input + ": the directory holds no .pcd files" +
+                      (LooksLikeRgbdDirectory(input)
+                           ? std::string("; it is laid out as an rgbd directory (rgb/ and depth/): use an rgbd "
+                                         "pipeline, or leave source.type out so that the input decides")
+                           : std::string()));
+      }
       std::sort(found.begin(), found.end(), [](const std::string& a, const std::string& b) {
         return NaturalLess(fs::path(a).filename().string(), fs::path(b).filename().string());
       });

@@ -39,7 +39,9 @@ CameraIntrinsics ReadCameraYaml(const std::string& path) {
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
-    throw IoError(path + ": cannot open the camera file");
+    throw IoError(path + ": cannot open the camera file; an rgbd directory needs camera.yaml with width, height, "
+                         "fx, fy, cx, cy (pixels) and optionally depth_scale (metres per depth unit, default "
+                         "0.001)");
   } catch (const YAML::Exception& e) {
     throw IoError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
@@ -83,7 +85,15 @@ CameraIntrinsics ReadCameraYaml(const std::string& path) {
 RgbdSource::RgbdSource(const std::string& directory) : directory_(directory) {
   const fs::path dir(directory);
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw IoError(directory + ": no such directory");
+  if (!fs::is_directory(dir, ec)) {
+    if (fs::is_regular_file(dir, ec)) {
+      throw IoError(directory + ": a file, but an rgbd source reads a directory (rgb/, depth/, camera.yaml)" +
+                    std::string(dir.extension() == ".pcd" ? "; for .pcd files use a pcd pipeline, or leave "
+                                                            "source.type out so that the input decides"
+                                                          : ""));
+    }
+    throw IoError(directory + ": no such directory");
+  }
   intrinsics_ = ReadCameraYaml((dir / "camera.yaml").string());
   poses_ = ReadPosesBeside(directory);
 

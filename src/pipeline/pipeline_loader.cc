@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include <sstream>
 
 #include "percas/error.h"
+#include "percas/registry.h"
 
 namespace percas {
 namespace {
@@ -52,8 +54,11 @@ std::string Quote(const YAML::Node& node) {
 // Rejects keys outside `allowed` and returns nothing; names the first unknown.
 void CheckKeys(const YAML::Node& map, const Context& ctx, const std::set<std::string>& allowed) {
   if (!map.IsMap()) ctx.Fail(map, "expected a mapping, got " + Quote(map));
+  std::set<std::string> seen;
   for (const auto& kv : map) {
     const auto key = kv.first.as<std::string>();
+    // yaml-cpp keeps the first of two equal keys; the user meant one of them.
+    if (!seen.insert(key).second) ctx.Child(key).Fail(kv.first, "key '" + key + "' is given twice");
     if (!allowed.count(key)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -136,6 +141,7 @@ ParamValues ParseParamMap(const AnnotatorDescription& annotator, const YAML::Nod
     const auto name = kv.first.as<std::string>();
     const auto* decl = annotator.FindParam(name);
     const auto key_ctx = ctx.Child(name);
+    if (values.count(name)) key_ctx.Fail(kv.first, "parameter '" + name + "' is given twice");
     if (!decl) {
       std::string list;
       for (const auto& p : annotator.params) list += (list.empty() ? "" : ", ") + p.name;
@@ -201,6 +207,7 @@ void ApplyOverride(PipelineConfig& config, const Registry& registry, const std::
 void CheckContracts(const PipelineConfig& config, const Registry& registry) {
   std::set<View> views;
   for (auto v : SourceViews(config.source.type)) views.insert(v);
+  const std::string source_name = std::string(EnumName(config.source.type));
   std::set<std::string> types;
   for (std::size_t i = 0; i < config.steps.size(); ++i) {
     const auto& step = config.steps[i];
@@ -218,8 +225,11 @@ void CheckContracts(const PipelineConfig& config, const Registry& registry) {
     for (auto view : contract.reads_views) {
       if (!views.count(view)) {
         throw ConfigError(prefix + " reads the view '" + std::string(EnumName(view)) +
-                          "', which neither the " + config.source.type +
-                          " source nor an earlier step provides" + writers_of([&](const Contract& c) {
+                          "', which neither the " +
+                          (config.source.type == SourceKind::kAuto
+                               ? std::string("source (its type follows the input; pin source.type for rgbd views)")
+                               : source_name + " source") +
+                          " nor an earlier step provides" + writers_of([&](const Contract& c) {
                             return std::count(c.writes_views.begin(), c.writes_views.end(), view) > 0;
                           }));
       }
@@ -230,11 +240,17 @@ void CheckContracts(const PipelineConfig& config, const Registry& registry) {
                           description.origin + ")");
       }
       // A memory source replays stored annotations: any registered type may be there.
-      if (!types.count(type) && config.source.type != "memory") {
+      if (!types.count(type) && config.source.type != SourceKind::kMemory) {
         throw ConfigError(prefix + " reads '" + type + "', which no earlier step writes" +
                           writers_of([&](const Contract& c) {
                             return std::count(c.writes_types.begin(), c.writes_types.end(), type) > 0;
                           }));
+      }
+    }
+    for (const auto& type : contract.optional_types) {
+      if (!registry.FindType(type)) {
+        throw ConfigError(prefix + " reads type '" + type + "', which no loaded plugin registers (" +
+                          description.origin + ")");
       }
     }
     for (const auto& type : contract.writes_types) {
@@ -283,30 +299,28 @@ void ParseMemory(const YAML::Node& node, const Context& ctx, PipelineConfig& con
   if (config.memory.empty()) ctx.Fail(node, "empty (expected sqlite:PATH or mongodb://HOST:PORT/DB)");
 }
 
-PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const Registry& registry) {
-  const Context ctx{file, "", true};
-  if (!root.IsDefined() || root.IsNull()) throw ConfigError(file + ": the file is empty");
-  CheckKeys(root, ctx, {"name", "description", "source", "steps", "memory"});
-
-  PipelineConfig config;
-  config.file = file;
-  config.name = root["name"] ? ScalarString(root["name"], ctx.Child("name"))
-                             : std::filesystem::path(file).stem().string();
-  if (root["description"]) {
-    config.description = ScalarString(root["description"], ctx.Child("description"));
+const AnnotatorFactory& StepFactory(const YAML::Node& node, const Context& step_ctx, const Registry& registry,
+                                    const std::string& annotator) {
+  if (const AnnotatorFactory* factory = registry.FindAnnotator(annotator)) return *factory;
+  try {
+    return registry.GetAnnotator(annotator);
+  } catch (const Error& e) {
+    step_ctx.Child("annotator").Fail(node["annotator"], e.what());
   }
-  if (root["memory"]) ParseMemory(root["memory"], ctx.Child("memory"), config);
+}
 
-  const auto source = root["source"];
-  const auto source_ctx = ctx.Child("source");
-  if (!source) ctx.Fail(root, "missing key 'source' (a mapping with type: pcd or rgbd)");
+void ParseSource(const YAML::Node& source, const Context& source_ctx, PipelineConfig& config) {
   CheckKeys(source, source_ctx, {"type", "path", "on_error"});
+  config.source = SourceConfig{};
   config.source.location = source_ctx.Where(source);
-  if (!source["type"]) source_ctx.Fail(source, "missing key 'type' (pcd, rgbd or memory)");
-  config.source.type = ScalarString(source["type"], source_ctx.Child("type"));
-  if (config.source.type != "pcd" && config.source.type != "rgbd" && config.source.type != "memory") {
-    source_ctx.Child("type").Fail(source["type"],
-                                  "'" + config.source.type + "' is not a frame source (pcd, rgbd, memory)");
+  if (source["type"]) {
+    const std::string type = ScalarString(source["type"], source_ctx.Child("type"));
+    const auto& names = PercasEnumNames(SourceKind{});
+    const auto found = std::find(names.begin() + 1, names.end(), type);  // "auto" is leaving it out
+    if (found == names.end()) {
+      source_ctx.Child("type").Fail(source["type"], "'" + type + "' is not a frame source (pcd, rgbd, memory)");
+    }
+    config.source.type = static_cast<SourceKind>(found - names.begin());
   }
   if (source["path"]) config.source.path = ScalarString(source["path"], source_ctx.Child("path"));
   if (source["on_error"]) {
@@ -316,40 +330,168 @@ PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const 
     }
     config.source.stop_on_error = policy == "stop";
   }
+}
+
+// A step of a descriptor without `extends`: the whole step.
+StepConfig ParseStep(const YAML::Node& node, const Context& step_ctx, const Registry& registry) {
+  CheckKeys(node, step_ctx, {"annotator", "name", "params", "on_error"});
+  if (!node["annotator"]) step_ctx.Fail(node, "missing key 'annotator'");
+  StepConfig step;
+  step.location = step_ctx.Where(node);
+  step.annotator = ScalarString(node["annotator"], step_ctx.Child("annotator"));
+  const AnnotatorFactory& factory = StepFactory(node, step_ctx, registry, step.annotator);
+  step.name = node["name"] ? ScalarString(node["name"], step_ctx.Child("name")) : step.annotator;
+  if (node["on_error"]) step.on_error = ParseOnError(node["on_error"], step_ctx.Child("on_error"));
+  step.params = ParseParamMap(factory.description, node["params"], step_ctx.Child("params"));
+  return step;
+}
+
+std::vector<StepConfig>::iterator FindStep(std::vector<StepConfig>& steps, const std::string& name) {
+  return std::find_if(steps.begin(), steps.end(), [&](const StepConfig& s) { return s.name == name; });
+}
+
+std::string StepNames(const std::vector<StepConfig>& steps) {
+  std::vector<std::string> names;
+  for (const auto& s : steps) names.push_back(s.name);
+  return Joined(names);
+}
+
+// A step of a descriptor that extends another: it changes the step of the
+// same name (params merged key by key, on_error replaced, or `remove: true`),
+// or adds a new one at the end, `after:` or `before:` a named step.
+void ApplyStepEdit(const YAML::Node& node, const Context& step_ctx, const Registry& registry,
+                   std::vector<StepConfig>& steps) {
+  CheckKeys(node, step_ctx, {"annotator", "name", "params", "on_error", "remove", "after", "before"});
+  const std::string name = node["name"] ? ScalarString(node["name"], step_ctx.Child("name"))
+                           : node["annotator"] ? ScalarString(node["annotator"], step_ctx.Child("annotator"))
+                                               : std::string();
+  if (name.empty()) step_ctx.Fail(node, "missing key 'name' (the step to change) or 'annotator' (a step to add)");
+  auto existing = FindStep(steps, name);
+  if (existing != steps.end()) {
+    if (node["after"] || node["before"]) {
+      step_ctx.Fail(node, "step '" + name + "' is already in the base pipeline; 'after'/'before' place new steps");
+    }
+    if (node["annotator"]) {
+      const auto annotator = ScalarString(node["annotator"], step_ctx.Child("annotator"));
+      if (annotator != existing->annotator) {
+        step_ctx.Child("annotator").Fail(node["annotator"], "step '" + name + "' of the base pipeline runs " +
+                                                                existing->annotator + ", not " + annotator +
+                                                                " (give the new step another name)");
+      }
+    }
+    if (node["remove"]) {
+      if (!ParseBool(node["remove"], step_ctx.Child("remove"))) return;
+      if (node["params"] || node["on_error"]) {
+        step_ctx.Fail(node, "a removed step takes no params or on_error");
+      }
+      steps.erase(existing);
+      return;
+    }
+    const auto& factory = registry.GetAnnotator(existing->annotator);
+    for (auto& [key, value] : ParseParamMap(factory.description, node["params"], step_ctx.Child("params"))) {
+      existing->params[key] = std::move(value);
+    }
+    if (node["on_error"]) existing->on_error = ParseOnError(node["on_error"], step_ctx.Child("on_error"));
+    return;
+  }
+  if (node["remove"]) {
+    step_ctx.Child("remove").Fail(node["remove"], "the base pipeline has no step '" + name + "' (its steps: " +
+                                                      StepNames(steps) + ")");
+  }
+  if (!node["annotator"]) {
+    step_ctx.Fail(node, "the base pipeline has no step '" + name + "' (its steps: " + StepNames(steps) +
+                            "); a new step needs 'annotator'");
+  }
+  YAML::Node plain;
+  for (const char* key : {"annotator", "name", "params", "on_error"}) {
+    if (node[key]) plain[key] = node[key];
+  }
+  StepConfig step = ParseStep(plain, step_ctx, registry);
+  step.location = step_ctx.Where(node);
+  auto at = steps.end();
+  for (const char* where : {"after", "before"}) {
+    if (!node[where]) continue;
+    if (node["after"] && node["before"]) step_ctx.Fail(node, "give 'after' or 'before', not both");
+    const auto anchor = ScalarString(node[where], step_ctx.Child(where));
+    at = FindStep(steps, anchor);
+    if (at == steps.end()) {
+      step_ctx.Child(where).Fail(node[where], "the base pipeline has no step '" + anchor + "' (its steps: " +
+                                                  StepNames(steps) + ")");
+    }
+    if (std::string(where) == "after") ++at;
+  }
+  steps.insert(at, std::move(step));
+}
+
+YAML::Node LoadYaml(std::string_view text, const std::string& display_name);
+
+PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const Registry& registry,
+                         std::vector<std::string>& chain) {
+  const Context ctx{file, "", true};
+  if (!root.IsDefined() || root.IsNull()) throw ConfigError(file + ": the file is empty");
+  CheckKeys(root, ctx, {"name", "description", "source", "steps", "memory", "extends"});
+
+  PipelineConfig config;
+  const bool extends = static_cast<bool>(root["extends"]);
+  if (extends) {
+    const auto extends_ctx = ctx.Child("extends");
+    const auto base_name = ScalarString(root["extends"], extends_ctx);
+    const std::string base = ResolvePipeline(
+        base_name, std::filesystem::path(file).parent_path().string());
+    if (base.empty()) {
+      extends_ctx.Fail(root["extends"], "no pipeline '" + base_name + "' beside this file or among the shipped "
+                                        "pipelines (" + ShippedPipelineDir() + ")");
+    }
+    std::error_code ec;
+    const std::string canonical = std::filesystem::weakly_canonical(base, ec).string();
+    if (std::find(chain.begin(), chain.end(), canonical) != chain.end()) {
+      extends_ctx.Fail(root["extends"], "'" + base_name + "' extends this file again (a cycle)");
+    }
+    chain.push_back(canonical);
+    std::ifstream in(base);
+    if (!in) extends_ctx.Fail(root["extends"], base + ": cannot open the pipeline descriptor");
+    std::stringstream text;
+    text << in.rdbuf();
+    try {
+      config = ParseRoot(LoadYaml(text.str(), base), base, registry, chain);
+    } catch (const YAML::Exception& e) {
+      throw ConfigError(base + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                        ": " + e.msg);
+    }
+    chain.pop_back();
+  }
+  config.file = file;
+  config.name = root["name"] ? ScalarString(root["name"], ctx.Child("name"))
+                             : std::filesystem::path(file).stem().string();
+  if (root["description"]) {
+    config.description = ScalarString(root["description"], ctx.Child("description"));
+  }
+  if (root["memory"]) ParseMemory(root["memory"], ctx.Child("memory"), config);
+  // Without a source (or its type) the input decides: a directory of rgb/
+  // and depth/ is an rgbd source, PCD files a pcd source (DetectSourceKind).
+  if (root["source"]) ParseSource(root["source"], ctx.Child("source"), config);
 
   const auto steps = root["steps"];
   const auto steps_ctx = ctx.Child("steps");
-  if (!steps) ctx.Fail(root, "missing key 'steps' (a list of annotator steps)");
-  if (!steps.IsSequence() || steps.size() == 0) {
+  if (!steps && !extends) ctx.Fail(root, "missing key 'steps' (a list of annotator steps)");
+  if (steps && (!steps.IsSequence() || (steps.size() == 0 && !extends))) {
     steps_ctx.Fail(steps, "expected a non-empty list of steps, got " + Quote(steps));
   }
-  std::set<std::string> names;
-  for (std::size_t i = 0; i < steps.size(); ++i) {
-    const auto node = steps[i];
-    const auto step_ctx = steps_ctx.Index(i);
-    CheckKeys(node, step_ctx, {"annotator", "name", "params", "on_error"});
-    if (!node["annotator"]) step_ctx.Fail(node, "missing key 'annotator'");
-    StepConfig step;
-    step.location = step_ctx.Where(node);
-    step.annotator = ScalarString(node["annotator"], step_ctx.Child("annotator"));
-    const AnnotatorFactory* factory = registry.FindAnnotator(step.annotator);
-    if (!factory) {
-      try {
-        registry.GetAnnotator(step.annotator);
-      } catch (const Error& e) {
-        step_ctx.Child("annotator").Fail(node["annotator"], e.what());
-      }
+  for (std::size_t i = 0; steps && i < steps.size(); ++i) {
+    if (extends) {
+      ApplyStepEdit(steps[i], steps_ctx.Index(i), registry, config.steps);
+      continue;
     }
-    step.name = node["name"] ? ScalarString(node["name"], step_ctx.Child("name")) : step.annotator;
-    if (!names.insert(step.name).second) {
-      step_ctx.Child("name").Fail(node["name"] ? node["name"] : node,
-                                  "step name '" + step.name +
-                                      "' is used twice; give one step a distinct 'name'");
+    StepConfig step = ParseStep(steps[i], steps_ctx.Index(i), registry);
+    if (FindStep(config.steps, step.name) != config.steps.end()) {
+      const auto node = steps[i];
+      steps_ctx.Index(i).Child("name").Fail(node["name"] ? node["name"] : node,
+                                            "step name '" + step.name +
+                                                "' is used twice; give one step a distinct 'name'");
     }
-    if (node["on_error"]) step.on_error = ParseOnError(node["on_error"], step_ctx.Child("on_error"));
-    step.params = ParseParamMap(factory->description, node["params"], step_ctx.Child("params"));
     config.steps.push_back(std::move(step));
   }
+  if (config.steps.empty()) ctx.Fail(root, "the pipeline has no steps left");
   return config;
 }
 
@@ -361,14 +503,49 @@ std::string SourceLocation::ToString() const {
   return out;
 }
 
-std::vector<View> SourceViews(const std::string& source_type) {
-  if (source_type == "pcd") return {View::kCloud, View::kColor};
-  if (source_type == "rgbd") return {View::kColor, View::kDepth, View::kIntrinsics, View::kCloud};
+std::vector<View> SourceViews(SourceKind source_type) {
+  // A source that follows the input gives what every frame source gives.
+  if (source_type == SourceKind::kPcd || source_type == SourceKind::kAuto) return {View::kCloud, View::kColor};
+  if (source_type == SourceKind::kRgbd) return {View::kColor, View::kDepth, View::kIntrinsics, View::kCloud};
   // Stored scenes hold the sensor's views and the hypotheses; normals and
   // labels only when the storing run asked for them, so a replay that reads
   // them must rebuild them.
-  if (source_type == "memory") {
+  if (source_type == SourceKind::kMemory) {
     return {View::kColor, View::kDepth, View::kCloud, View::kIntrinsics, View::kHypotheses};
+  }
+  return {};
+}
+
+std::string ShippedPipelineDir() {
+  std::error_code ec;
+  if (const char* env = std::getenv("PERCAS_PIPELINE_DIR"); env && *env) return env;
+  const std::string lib = LibraryDirectory();
+  // <prefix>/lib or <prefix>/lib/<multiarch>: share/ is beside lib/.
+  for (auto dir = std::filesystem::path(lib); !lib.empty() && dir.has_relative_path(); dir = dir.parent_path()) {
+    const auto installed = dir.parent_path() / "share" / "percas" / "pipelines";
+    if (std::filesystem::is_directory(installed, ec)) return installed.string();
+    if (dir.filename() == "lib") break;
+  }
+#ifdef PERCAS_SOURCE_PIPELINE_DIR
+  if (std::filesystem::is_directory(PERCAS_SOURCE_PIPELINE_DIR, ec)) return PERCAS_SOURCE_PIPELINE_DIR;
+#endif
+  return {};
+}
+
+std::string ResolvePipeline(const std::string& name_or_path, const std::string& base_dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path given(name_or_path);
+  if (!base_dir.empty() && given.is_relative() && fs::is_regular_file(fs::path(base_dir) / given, ec)) {
+    return (fs::path(base_dir) / given).string();
+  }
+  if (fs::is_regular_file(given, ec)) return name_or_path;
+  // A shipped descriptor by name: a bare name, with or without .yaml.
+  if (given.has_parent_path()) return {};
+  const std::string dir = ShippedPipelineDir();
+  if (dir.empty()) return {};
+  for (const std::string& file : {name_or_path, name_or_path + ".yaml"}) {
+    if (fs::is_regular_file(fs::path(dir) / file, ec)) return (fs::path(dir) / file).string();
   }
   return {};
 }
@@ -378,7 +555,10 @@ PipelineConfig ParsePipeline(std::string_view yaml_text, const std::string& disp
   const YAML::Node root = LoadYaml(yaml_text, display_name);
   PipelineConfig config;
   try {
-    config = ParseRoot(root, display_name, registry);
+    std::vector<std::string> chain;
+    std::error_code ec;
+    chain.push_back(std::filesystem::weakly_canonical(display_name, ec).string());
+    config = ParseRoot(root, display_name, registry, chain);
   } catch (const YAML::Exception& e) {
     // yaml-cpp conversion failures (e.g. a non-scalar key) still name the place.
     throw ConfigError(display_name + ":" + std::to_string(e.mark.line + 1) + ":" +
@@ -389,10 +569,16 @@ PipelineConfig ParsePipeline(std::string_view yaml_text, const std::string& disp
   return config;
 }
 
-PipelineConfig LoadPipeline(const std::string& path, const Registry& registry,
+PipelineConfig LoadPipeline(const std::string& path_or_name, const Registry& registry,
                             const std::vector<std::string>& overrides) {
+  const std::string resolved = ResolvePipeline(path_or_name);
+  const std::string& path = resolved.empty() ? path_or_name : resolved;
   std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open the pipeline descriptor");
+  if (!in) {
+    const std::string dir = ShippedPipelineDir();
+    throw ConfigError(path + ": cannot open the pipeline descriptor" +
+                      (dir.empty() ? std::string() : " (nor is it a shipped pipeline in " + dir + ")"));
+  }
   std::stringstream text;
   text << in.rdbuf();
   return ParsePipeline(text.str(), path, registry, overrides);

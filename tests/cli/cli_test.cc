@@ -64,7 +64,7 @@ TEST_F(Cli, RunWritesOneJsonLinePerFrameWithTheContractFields) {
     EXPECT_EQ(frame["objects"], json::array());  // nothing segments yet: no invented objects
 
     // The count in the output is what the algorithm computes on the same file.
-    const auto expected = point_counter::CountPoints(ReadPcd(source), 0.2, 8.0);
+    const auto expected = annotators::CountPoints(ReadPcd(source), 0.2, 8.0);
     const json& count = frame["annotations"]["example.PointCount"][0];
     EXPECT_EQ(count["annotator"], "counter");
     EXPECT_EQ(count["features"]["total"], 160 * 120);
@@ -200,6 +200,65 @@ TEST_F(Cli, ValidateDescribeAndVersion) {
   r = test::RunTool("percas", {"run", "--help"});
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("--set"), std::string::npos);
+}
+
+// A shipped descriptor is found by its name; the tabletop pipeline takes its
+// source type from the input.
+TEST_F(Cli, ShippedPipelinesRunByName) {
+  auto r = test::RunTool("percas", {"validate", "tabletop"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("tabletop: ok ("), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("steps, auto source)"), std::string::npos) << r.out;
+  r = test::RunTool("percas", {"run", "tabletop", "-i", *scene_ + "/rgbd", "-q", "-n", "1"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(Lines(r.out).size(), 1u);
+  EXPECT_GT(Lines(r.out)[0]["objects"].size(), 0u);
+  r = test::RunTool("percas", {"run", "no_such_pipeline", "-i", *scene_ + "/pcd"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no_such_pipeline: cannot open the pipeline descriptor (nor is it a shipped pipeline in "),
+            std::string::npos)
+      << r.err;
+}
+
+// One broken file on the plugin path is a warning for every command, and an
+// error only where its annotators are needed.
+TEST_F(Cli, ABrokenPluginIsAWarningUnlessItIsNeeded) {
+  const std::string dir = test::TempDir("cli_broken_plugin");
+  test::WriteTextFile(dir + "/percas_broken.so", "not an ELF file");
+  auto r = test::RunTool("percas", {"--plugin-path", dir, "describe", "PointCounter"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("percas: warning: plugin " + dir + "/percas_broken.so cannot be loaded"), std::string::npos)
+      << r.err;
+  r = test::RunTool("percas", {"describe", "Zzzzzzzzzzzzzzzz", "--plugin-path", dir});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("plugins were searched in: " + dir + " "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(add a directory with PERCAS_PLUGIN_PATH or --plugin-path)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("; not loaded: plugin " + dir + "/percas_broken.so"), std::string::npos) << r.err;
+}
+
+// The source type follows the input: a PCD file given to a pipeline pinned
+// to rgbd, and an rgbd directory given to one pinned to pcd, say what to do.
+TEST_F(Cli, AMismatchedInputSaysWhichSourceFits) {
+  const std::string pcd = *scene_ + "/pcd/scene_00000.pcd";
+  auto r = test::RunTool("percas", {"run", Pipeline("tabletop_rgbd.yaml"), "-i", pcd, "-q"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find(pcd + ": a file, but an rgbd source reads a directory (rgb/, depth/, camera.yaml); for .pcd "
+                             "files use a pcd pipeline, or leave source.type out so that the input decides"),
+            std::string::npos)
+      << r.err;
+  r = test::RunTool("percas", {"run", Pipeline("default.yaml"), "-i", *scene_ + "/rgbd", "-q"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("holds no .pcd files; it is laid out as an rgbd directory (rgb/ and depth/)"), std::string::npos)
+      << r.err;
+  const std::string no_camera = test::TempDir("cli_no_camera");
+  std::filesystem::create_directories(no_camera + "/rgb");
+  std::filesystem::create_directories(no_camera + "/depth");
+  r = test::RunTool("percas", {"run", Pipeline("default_rgbd.yaml"), "-i", no_camera, "-q"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("camera.yaml: cannot open the camera file; an rgbd directory needs camera.yaml with width, "
+                       "height, fx, fy, cx, cy"),
+            std::string::npos)
+      << r.err;
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "percas/error.h"
+#include "percas/io/frame_source.h"
 #include "percas/pipeline/pipeline_loader.h"
 #include "support/test_support.h"
 
@@ -46,7 +47,7 @@ steps:
 TEST_F(PipelineLoader, ValidDescriptorIsLoadedWithTypedValues) {
   const auto config = ParsePipeline(kValid, "p.yaml", *registry_);
   EXPECT_EQ(config.name, "demo");
-  EXPECT_EQ(config.source.type, "pcd");
+  EXPECT_EQ(config.source.type, SourceKind::kPcd);
   EXPECT_EQ(config.source.path, "frames/");
   EXPECT_TRUE(config.source.stop_on_error);
   ASSERT_EQ(config.steps.size(), 2u);
@@ -67,7 +68,7 @@ TEST_F(PipelineLoader, ValidDescriptorIsLoadedWithTypedValues) {
 
 TEST_F(PipelineLoader, UnknownKeysAreErrorsWithLineAndKey) {
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps: [{annotator: Recorder}]\nstpes: []\n"),
-            "p.yaml:3:1: stpes: unknown key 'stpes' (allowed: description, memory, name, source, steps)");
+            "p.yaml:3:1: stpes: unknown key 'stpes' (allowed: description, extends, memory, name, source, steps)");
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps:\n  - annotator: Recorder\n    parms: {}\n"),
             "p.yaml:4:5: steps[0].parms: unknown key 'parms' (allowed: annotator, name, on_error, params)");
   EXPECT_EQ(ErrorOf("source: {type: pcd, pth: x}\nsteps: [{annotator: Recorder}]\n"),
@@ -124,8 +125,10 @@ TEST_F(PipelineLoader, ParametersAreCheckedAgainstTheirDeclaration) {
 
 TEST_F(PipelineLoader, StructureErrors) {
   EXPECT_EQ(ErrorOf(""), "p.yaml: the file is empty");
-  EXPECT_EQ(ErrorOf("steps: [{annotator: Recorder}]\n"),
-            "p.yaml:1:1: missing key 'source' (a mapping with type: pcd or rgbd)");
+  EXPECT_EQ(ErrorOf("source: {type: pcd}\nsource: {type: rgbd}\nsteps: [{annotator: Recorder}]\n"),
+            "p.yaml:2:1: source: key 'source' is given twice");
+  EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps:\n  - annotator: PointCounter\n    params: {min_depth: 1, min_depth: 2}\n"),
+            "p.yaml:4:28: steps[0].params.min_depth: parameter 'min_depth' is given twice");
   EXPECT_EQ(ErrorOf("source: {type: kinect}\nsteps: [{annotator: Recorder}]\n"),
             "p.yaml:1:16: source.type: 'kinect' is not a frame source (pcd, rgbd, memory)");
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps: []\n"),
@@ -146,7 +149,7 @@ TEST_F(PipelineLoader, InputsMustBeProducedBySourceOrAnEarlierStep) {
             "(valid)");
   EXPECT_EQ(ErrorOf("source: {type: rgbd}\nsteps:\n  - annotator: NeedsMarker\n  - annotator: Recorder\n"),
             "p.yaml:3:5: steps[0] ('NeedsMarker', NeedsMarker) reads 'test.Marker', which no earlier "
-            "step writes (written by: Recorder, Thrower)");
+            "step writes (written by: Recorder, ServiceProbe, Thrower)");
   EXPECT_EQ(ErrorOf("source: {type: rgbd}\nsteps:\n  - annotator: Recorder\n  - annotator: NeedsMarker\n"),
             "(valid)");
 }
@@ -171,8 +174,117 @@ TEST_F(PipelineLoader, MissingFileIsNamed) {
     LoadPipeline("/no/such/pipeline.yaml", *registry_);
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "/no/such/pipeline.yaml: cannot open the pipeline descriptor");
+    EXPECT_EQ(std::string(e.what()).rfind("/no/such/pipeline.yaml: cannot open the pipeline descriptor", 0), 0u)
+        << e.what();
   }
+}
+
+// Without a source type the input decides; the contract check then allows
+// only what every frame source gives.
+TEST_F(PipelineLoader, WithoutASourceTypeTheInputDecides) {
+  const auto config = ParsePipeline("steps: [{annotator: PointCounter}]\n", "p.yaml", *registry_);
+  EXPECT_EQ(config.source.type, SourceKind::kAuto);
+  EXPECT_EQ(ErrorOf("steps:\n  - annotator: NeedsNormals\n"),
+            "p.yaml:2:5: steps[0] ('NeedsNormals', NeedsNormals) reads the view 'normals', which neither the "
+            "source (its type follows the input; pin source.type for rgbd views) nor an earlier step provides "
+            "(written by: MakesNormals)");
+  const std::string dir = test::TempDir("source_detect");
+  std::filesystem::create_directories(dir + "/rgbd/rgb");
+  std::filesystem::create_directories(dir + "/rgbd/depth");
+  EXPECT_EQ(DetectSourceKind({dir + "/rgbd"}), SourceKind::kRgbd);
+  EXPECT_EQ(DetectSourceKind({dir}), SourceKind::kPcd);
+  EXPECT_EQ(DetectSourceKind({dir + "/rgbd", dir}), SourceKind::kPcd);
+}
+
+class ExtendedPipeline : public PipelineLoader {
+ protected:
+  void SetUp() override {
+    PipelineLoader::SetUp();
+    dir_ = test::TempDir("extends");
+    test::WriteTextFile(dir_ + "/base.yaml", kValid);
+  }
+  std::string Write(const std::string& name, const std::string& text) {
+    test::WriteTextFile(dir_ + "/" + name, text);
+    return dir_ + "/" + name;
+  }
+  std::string LoadError(const std::string& path) {
+    try {
+      LoadPipeline(path, *registry_);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "(valid)";
+  }
+  std::string dir_;
+};
+
+TEST_F(ExtendedPipeline, ChangesRemovesAndAddsStepsOfItsBase) {
+  const auto path = Write("child.yaml", R"(extends: base.yaml
+name: child
+steps:
+  - name: counter
+    params: {max_depth: 6}
+  - name: Recorder
+    remove: true
+  - annotator: MakesNormals
+    name: normals
+    before: counter
+  - annotator: NeedsNormals
+    after: counter
+)");
+  const auto config = LoadPipeline(path, *registry_);
+  EXPECT_EQ(config.name, "child");
+  EXPECT_EQ(config.description, "a test");  // inherited
+  EXPECT_EQ(config.source.type, SourceKind::kPcd);
+  EXPECT_EQ(config.source.path, "frames/");
+  ASSERT_EQ(config.steps.size(), 3u);
+  EXPECT_EQ(config.steps[0].name, "normals");
+  EXPECT_EQ(config.steps[1].name, "counter");
+  EXPECT_EQ(config.steps[2].name, "NeedsNormals");
+  // Parameters merge key by key: the base's min_depth stays, max_depth changes.
+  EXPECT_EQ(std::get<double>(config.steps[1].params.at("min_depth")), 0.5);
+  EXPECT_EQ(std::get<double>(config.steps[1].params.at("max_depth")), 6.0);
+  EXPECT_EQ(config.steps[1].on_error, OnError::kDropFrame);
+  // A source given by the child replaces the base's.
+  const auto pinned = Write("pinned.yaml", "extends: base.yaml\nsource: {type: rgbd}\n");
+  EXPECT_EQ(LoadPipeline(pinned, *registry_).source.type, SourceKind::kRgbd);
+  EXPECT_EQ(LoadPipeline(pinned, *registry_).steps.size(), 2u);
+}
+
+TEST_F(ExtendedPipeline, EditsAreCheckedAsStrictlyAsSteps) {
+  EXPECT_EQ(LoadError(Write("a.yaml", "extends: base.yaml\nsteps:\n  - name: countr\n    params: {max_depth: 6}\n")),
+            dir_ + "/a.yaml:3:5: steps[0]: the base pipeline has no step 'countr' (its steps: counter, Recorder); "
+                   "a new step needs 'annotator'");
+  EXPECT_EQ(LoadError(Write("b.yaml", "extends: base.yaml\nsteps:\n  - name: counter\n    params: {max_dept: 6}\n")),
+            dir_ + "/b.yaml:4:14: steps[0].params.max_dept: annotator PointCounter has no parameter 'max_dept' "
+                   "(it has: min_depth, max_depth, min_valid_fraction)");
+  EXPECT_EQ(LoadError(Write("c.yaml", "extends: base.yaml\nsteps:\n  - {annotator: Thrower, after: nowhere}\n")),
+            dir_ + "/c.yaml:3:33: steps[0].after: the base pipeline has no step 'nowhere' (its steps: counter, "
+                   "Recorder)");
+  EXPECT_EQ(LoadError(Write("d.yaml", "extends: base.yaml\nsteps:\n  - {name: counter, annotator: Recorder}\n")),
+            dir_ + "/d.yaml:3:32: steps[0].annotator: step 'counter' of the base pipeline runs PointCounter, not "
+                   "Recorder (give the new step another name)");
+  EXPECT_EQ(LoadError(Write("e.yaml", "extends: missing.yaml\n")).rfind(
+                dir_ + "/e.yaml:1:10: extends: no pipeline 'missing.yaml' beside this file", 0),
+            0u);
+  Write("loop_a.yaml", "extends: loop_b.yaml\n");
+  EXPECT_NE(LoadError(Write("loop_b.yaml", "extends: loop_a.yaml\n")).find("extends this file again (a cycle)"),
+            std::string::npos);
+  EXPECT_EQ(LoadError(Write("f.yaml", "extends: base.yaml\nsteps:\n  - {name: counter, remove: true}\n"
+                                       "  - {name: Recorder, remove: true}\n")),
+            dir_ + "/f.yaml:1:1: the pipeline has no steps left");
+  // An error inside the base names the base file.
+  Write("broken.yaml", "source: {type: pcd}\nsteps: [{annotator: Recordr}]\n");
+  EXPECT_EQ(LoadError(Write("g.yaml", "extends: broken.yaml\n")).rfind(dir_ + "/broken.yaml:2:21: ", 0), 0u);
+}
+
+TEST_F(PipelineLoader, ShippedPipelinesAreFoundByName) {
+  const std::string tabletop = ResolvePipeline("tabletop");
+  ASSERT_FALSE(tabletop.empty());
+  EXPECT_EQ(std::filesystem::path(tabletop).filename(), "tabletop.yaml");
+  EXPECT_EQ(ResolvePipeline("tabletop.yaml"), tabletop);
+  EXPECT_EQ(ResolvePipeline("no_such_pipeline"), "");
+  EXPECT_EQ(ResolvePipeline("sub/tabletop"), "");  // names, not paths, are looked up
 }
 
 TEST_F(PipelineLoader, EveryShippedPipelineValidates) {

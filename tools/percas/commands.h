@@ -79,6 +79,7 @@ int Synth(const SynthArguments& args);
 int Memory(const Registry& registry, const MemoryArguments& args);
 int Validate(const Registry& registry, const std::vector<std::string>& files);
 int DescribeAnnotators(const Registry& registry);
+int DescribeAnnotatorsMarkdown(const Registry& registry);
 int DescribeTypes(const Registry& registry);
 int DescribeAnnotator(const Registry& registry, const std::string& name);
 

@@ -22,6 +22,10 @@ int main(int argc, char** argv) {
   CLI::App app{"percas: robot perception pipelines over RGB-D frames"};
   AddVersion(app);
   app.require_subcommand(1);
+  std::vector<std::string> plugin_path;
+  app.add_option("--plugin-path", plugin_path,
+                 "also load plugins from this directory (searched before PERCAS_PLUGIN_PATH; repeatable)");
+  app.fallthrough();  // `percas run P --plugin-path DIR` as well as `percas --plugin-path DIR run P`
 
   RunArguments run;
   auto* run_cmd = app.add_subcommand("run", "Run a pipeline over frames, one JSON line per frame");
@@ -83,6 +87,10 @@ int main(int argc, char** argv) {
   AddVersion(*describe_cmd);
   auto* annotators_flag = describe_cmd->add_flag("--annotators", list_annotators, "list registered annotators");
   auto* types_flag = describe_cmd->add_flag("--types", list_types, "print the feature-structure type catalogue");
+  bool markdown = false;
+  auto* markdown_flag = describe_cmd->add_flag(
+      "--markdown", markdown, "every annotator's contract and parameters as Markdown (docs/annotator-reference.md)");
+  markdown_flag->excludes(types_flag)->excludes(annotators_flag);
   auto* name_option = describe_cmd->add_option("annotator", annotator, "one annotator to describe in full");
   annotators_flag->excludes(types_flag)->excludes(name_option);
   types_flag->excludes(name_option);
@@ -187,13 +195,13 @@ int main(int argc, char** argv) {
     }
   }
 
+  // A broken plugin file is a warning: it only fails a pipeline that needs
+  // what it would have registered (and the unknown-annotator error says why).
   percas::Registry registry;
-  try {
-    registry.LoadDefaultPlugins();
-  } catch (const percas::Error& e) {
-    std::cerr << "percas: " << e.what() << "\n";
-    return kExitInvalid;
-  }
+  auto dirs = percas::Registry::DefaultPluginDirs();
+  dirs.insert(dirs.begin(), plugin_path.begin(), plugin_path.end());
+  registry.LoadPlugins(dirs, percas::Registry::OnBrokenPlugin::kSkip);
+  for (const auto& failure : registry.plugin_failures()) std::cerr << "percas: warning: " << failure << "\n";
 
   try {
     if (*run_cmd) return Run(registry, run);
@@ -205,6 +213,7 @@ int main(int argc, char** argv) {
     }
     if (*validate_cmd) return Validate(registry, validate_files);
     if (list_types) return DescribeTypes(registry);
+    if (markdown) return DescribeAnnotatorsMarkdown(registry);
     if (!annotator.empty()) return DescribeAnnotator(registry, annotator);
     return DescribeAnnotators(registry);
   } catch (const percas::ConfigError& e) {

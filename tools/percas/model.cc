@@ -6,6 +6,7 @@
 #include "percas/error.h"
 
 namespace percas::cli {
+namespace psorr = annotators::psorr;
 
 namespace {
 

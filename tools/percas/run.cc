@@ -12,7 +12,7 @@
 #include "percas/error.h"
 #include "percas/io/frame_json.h"
 #include "percas/io/frame_source.h"
-#include "percas/memory/async_scene_writer.h"
+#include "percas/memory/memory_recorder.h"
 #include "percas/memory/memory_source.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/pipeline/pipeline_loader.h"
@@ -39,9 +39,10 @@ class Progress {
                    std::string(width - filled, ' ').c_str(), done, total_, fps, result.total_ms);
       std::fflush(stderr);
     } else {
-      std::fprintf(stderr, "frame %zu/%zu %s: %zu objects, %.1f ms%s\n", done, total_,
-                   cas.source().c_str(), cas.hypotheses().size(), result.total_ms,
-                   result.dropped ? " (dropped)" : "");
+      // Frames are numbered from 0 everywhere: here, in skip messages and in the JSON lines.
+      std::fprintf(stderr, "frame %llu (%zu of %zu) %s: %zu objects, %.1f ms%s\n",
+                   static_cast<unsigned long long>(cas.frame_index()), done, total_, cas.source().c_str(),
+                   cas.hypotheses().size(), result.total_ms, result.dropped ? " (dropped)" : "");
     }
   }
   void Message(const std::string& text) {
@@ -87,7 +88,7 @@ int Run(const Registry& registry, const RunArguments& args) {
   PipelineConfig config = LoadPipeline(args.pipeline, registry, args.overrides);
   std::unique_ptr<FrameSource> source;
   const bool replay = args.inputs.size() == 1 && IsMemoryUri(args.inputs.front());
-  if (replay || config.source.type == "memory") {
+  if (replay || config.source.type == SourceKind::kMemory) {
     const std::string uri = !args.inputs.empty() ? args.inputs.front() : config.source.path;
     if (args.inputs.size() > 1) throw ConfigError("--input: a replay reads exactly one memory");
     SceneQuery query;
@@ -111,41 +112,34 @@ int Run(const Registry& registry, const RunArguments& args) {
   std::ostream& out = args.output.empty() ? std::cout : file;
 
   const std::string memory_uri = args.memory.empty() ? config.memory : args.memory;
-  // Identity resolution keeps its belief state in the run's memory unless
-  // its step names another one.
-  if (!memory_uri.empty()) {
-    for (auto& step : config.steps) {
-      if (step.annotator == "IdentityResolution" && !step.params.count("memory")) step.params["memory"] = memory_uri;
-    }
-  }
   std::unique_ptr<PerceptualMemory> memory;
   if (!memory_uri.empty()) memory = OpenMemory(memory_uri);
-  std::string memory_error;
 
-  Engine engine(config, registry);
+  // Steps that declare the memory service (IdentityResolution's belief
+  // state) use the run's memory, opened once.
+  Services services;
+  services.memory = memory.get();
+  Engine engine(config, registry, services);
   RunOptions options;
   options.limit = args.limit;
   options.stop_on_read_error = config.source.stop_on_error;
   const std::size_t total = options.limit ? std::min(options.limit, source->size()) : source->size();
   Progress progress(total, args.quiet);
-  // Storing runs on a background thread. The embedded store keeps one frame
-  // in flight (a crash loses at most that one); a server store queues more
-  // and spills to an embedded file while the server is unreachable.
-  std::unique_ptr<AsyncSceneWriter> writer;
+  // Storing runs on a background thread (MemoryRecorder).
+  std::unique_ptr<MemoryRecorder> recorder;
   if (memory) {
-    AsyncWriterOptions writer_options;
-    const bool server = memory->uri().rfind("mongodb", 0) == 0;
-    writer_options.capacity = server ? 64 : 1;
-    writer_options.spill_uri = server ? (args.memory_spill.empty() ? "percas-spill.db" : args.memory_spill) : "";
-    writer_options.report = [&progress](const std::string& m) { progress.Message("memory: " + m); };
-    writer = std::make_unique<AsyncSceneWriter>(*memory, writer_options);
-  }
-  SceneCodecOptions codec_options;
-  codec_options.store_normals = config.memory_store_normals;
-  codec_options.store_labels = config.memory_store_labels;
-  for (const auto& view : args.memory_store) {
-    codec_options.store_normals |= view == "normals";
-    codec_options.store_labels |= view == "labels";
+    MemoryRecorderOptions recording;
+    recording.pipeline = config.name;
+    recording.pipeline_file = config.file;
+    recording.codec.store_normals = config.memory_store_normals;
+    recording.codec.store_labels = config.memory_store_labels;
+    for (const auto& view : args.memory_store) {
+      recording.codec.store_normals |= view == "normals";
+      recording.codec.store_labels |= view == "labels";
+    }
+    recording.writer = DefaultWriterOptions(*memory, args.memory_spill.empty() ? "percas-spill.db" : args.memory_spill);
+    recording.writer.report = [&progress](const std::string& m) { progress.Message("memory: " + m); };
+    recorder = std::make_unique<MemoryRecorder>(*memory, std::move(recording));
   }
   std::size_t done = 0;
   std::size_t mask_errors = 0;
@@ -153,25 +147,7 @@ int Run(const Registry& registry, const RunArguments& args) {
   const RunSummary summary = RunPipeline(
       engine, *source, options,
       [&](const Cas& cas, const FrameResult& result) {
-        if (memory && memory_error.empty()) {
-          // A frame that cannot be stored stops storing (and fails the run)
-          // rather than leaving silent gaps; what was stored stays stored.
-          try {
-            SceneInfo info;
-            info.pipeline = config.name;
-            info.pipeline_file = config.file;
-            info.timings = result.timings;
-            // A replayed scene of this same memory gets a layer; anything else a new scene.
-            if (cas.origin() && cas.origin()->memory == memory->uri()) {
-              writer->Submit(EncodeLayerDocument(cas, std::move(info)));
-            } else {
-              writer->Submit(EncodeSceneDocument(cas, std::move(info), codec_options));
-            }
-          } catch (const Error& e) {
-            memory_error = e.what();
-            progress.Message("memory: " + memory_error + " (no further frames are stored)");
-          }
-        }
+        if (recorder) recorder->Record(cas, result);
         out << FrameToJsonLine(cas, result) << "\n";
         out.flush();  // a crash later must not lose frames already analysed
         for (const auto& f : result.failures) progress.Message(f.message);
@@ -191,7 +167,7 @@ int Run(const Registry& registry, const RunArguments& args) {
       });
   for (const auto& f : engine.Close()) progress.Message(f.message);
   AsyncWriterSummary written;
-  if (writer) written = writer->Close();
+  if (recorder) written = recorder->Close();
   progress.Finish();
   if (!out) throw IoError((args.output.empty() ? "stdout" : args.output) + ": write failed");
 
@@ -201,12 +177,12 @@ int Run(const Registry& registry, const RunArguments& args) {
                  summary.step_failures);
     if (memory) {
       std::fprintf(stderr, "percas: %zu scenes stored in %s", written.stored, memory->uri().c_str());
-      if (written.spilled) std::fprintf(stderr, ", %zu spilled to %s", written.spilled, writer->spill_uri().c_str());
+      if (written.spilled) std::fprintf(stderr, ", %zu spilled to %s", written.spilled, recorder->spill_uri().c_str());
       if (written.failed) std::fprintf(stderr, ", %zu NOT stored", written.failed);
       std::fprintf(stderr, "\n");
     }
   }
-  if (!memory_error.empty() || written.failed > 0) return kExitFailure;
+  if ((recorder && !recorder->error().empty()) || written.failed > 0) return kExitFailure;
   if (summary.stopped) {
     std::fprintf(stderr, "percas: run stopped: %s\n", summary.stop_reason.c_str());
     return kExitFailure;

@@ -23,9 +23,17 @@ class FrameSource {
   virtual Cas Read(std::size_t index) const = 0;
 };
 
+// The source type an input implies when a descriptor does not pin one:
+// "rgbd" for one directory with depth/ (beside rgb/ or color/) or
+// depth_<stem> files, else "pcd".
+SourceKind DetectSourceKind(const std::vector<std::string>& inputs);
+// True for a directory laid out as an rgbd source reads it.
+bool LooksLikeRgbdDirectory(const std::string& path);
+
 // Opens the source a pipeline describes over `inputs` (files or
-// directories; the descriptor's path when empty). Throws IoError when an
-// input does not exist or holds no frames.
+// directories; the descriptor's path when empty); a source without a type
+// follows the input (DetectSourceKind). Throws IoError when an input does
+// not exist or holds no frames.
 std::unique_ptr<FrameSource> OpenFrameSource(const SourceConfig& config,
                                              const std::vector<std::string>& inputs);
 

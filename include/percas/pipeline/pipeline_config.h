@@ -24,8 +24,12 @@ enum class OnError {
 };
 PERCAS_ENUM_NAMES(OnError, "continue", "drop_frame", "stop")
 
+// Where frames come from. kAuto: the input decides (DetectSourceKind).
+enum class SourceKind { kAuto, kPcd, kRgbd, kMemory };
+PERCAS_ENUM_NAMES(SourceKind, "auto", "pcd", "rgbd", "memory")
+
 struct SourceConfig {
-  std::string type;          // "pcd" or "rgbd"
+  SourceKind type = SourceKind::kAuto;
   std::string path;          // default input; the CLI's --input replaces it
   bool stop_on_error = false;  // a frame that cannot be read stops the run
   SourceLocation location;
