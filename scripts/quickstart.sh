@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_UNITY_BUILD=ON
+scripts/configure.sh build
 cmake --build build -j "$(nproc)"
 build/bin/percas synth --out example-scene --frames 3 --seed 1
 build/bin/percas run pipelines/tabletop.yaml --input example-scene/pcd \

@@ -8,11 +8,7 @@ build_dir=${1:-build}
 sanitize=${PERCAS_SANITIZE:-0}
 jobs=${PERCAS_JOBS:-$(nproc)}
 
-cmake -S . -B "$build_dir" -G Ninja \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_UNITY_BUILD=ON \
-  -DPERCAS_WERROR=ON \
-  -DPERCAS_SANITIZE="$([[ $sanitize == 1 ]] && echo ON || echo OFF)"
+scripts/configure.sh "$build_dir"
 cmake --build "$build_dir" -j "$jobs"
 if [[ $sanitize == 1 ]]; then
   # PCL and OpenCV are not built with ASan; leaks inside them are not ours.

@@ -17,6 +17,18 @@ if(SANITIZE)
 endif()
 
 run(${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${prefix})
+# Installed plugins find the installed libpercas, not the build tree's.
+file(GLOB installed_plugins ${prefix}/lib*/percas/plugins/percas_*.so ${prefix}/lib/*/percas/plugins/percas_*.so)
+list(LENGTH installed_plugins plugin_count)
+if(plugin_count LESS 10)
+  message(FATAL_ERROR "only ${plugin_count} plugins were installed: ${installed_plugins}")
+endif()
+foreach(plugin ${installed_plugins})
+  execute_process(COMMAND readelf -d ${plugin} OUTPUT_VARIABLE dynamic)
+  if(dynamic MATCHES "${BINARY_DIR}")
+    message(FATAL_ERROR "${plugin} keeps a RUNPATH into the build tree:\n${dynamic}")
+  endif()
+endforeach()
 foreach(example plugin consumer)
   run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/docs/examples/${example} -B ${WORK_DIR}/${example}
       -G ${GENERATOR} -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_FLAGS=${flags}
@@ -24,14 +36,25 @@ foreach(example plugin consumer)
   run(${CMAKE_COMMAND} --build ${WORK_DIR}/${example})
 endforeach()
 
-# The example plugin's own tests use the installed testing harness.
-run(${CMAKE_COMMAND} -E env PERCAS_PLUGIN_PATH=${WORK_DIR}/plugin ${WORK_DIR}/plugin/depth_statistics_test)
+# The example plugin's own tests use the installed testing harness, and its
+# CMake registers them with the plugin path set: a bare ctest passes.
+get_filename_component(cmake_bin ${CMAKE_COMMAND} DIRECTORY)
+run(${CMAKE_COMMAND} -E env PERCAS_PLUGIN_PATH= ${cmake_bin}/ctest --test-dir ${WORK_DIR}/plugin --output-on-failure)
+if(NOT last_output MATCHES "100% tests passed")
+  message(FATAL_ERROR "the example plugin's tests did not all pass:\n${last_output}")
+endif()
 # The consumer finds the installed PointCounter beside the installed
 # libpercas and the example plugin on PERCAS_PLUGIN_PATH.
 run(${CMAKE_COMMAND} -E env PERCAS_PLUGIN_PATH=${WORK_DIR}/plugin ${WORK_DIR}/consumer/percas_consumer)
-if(NOT last_output MATCHES "in_range=1200 of 1200" OR NOT last_output MATCHES "median_depth=1.25")
+if(NOT last_output MATCHES "\"in_range\":1200" OR NOT last_output MATCHES "median_depth=1.25" OR
+   NOT last_output MATCHES "plane_distance=1.25 role=")
   message(FATAL_ERROR "unexpected consumer output:\n${last_output}")
 endif()
 # The installed CLI works from the prefix too.
 run(${prefix}/bin/percas validate ${prefix}/share/percas/pipelines/default.yaml)
+# ... and resolves a shipped descriptor by its name, from the installation.
+run(${CMAKE_COMMAND} -E env PERCAS_PLUGIN_PATH= ${prefix}/bin/percas validate tabletop)
+if(NOT last_output MATCHES "tabletop: ok")
+  message(FATAL_ERROR "percas validate tabletop did not find the shipped descriptor:\n${last_output}")
+endif()
 message(STATUS "consumer said: ${last_output}")

@@ -7,18 +7,24 @@
 #include <percas/pipeline/pipeline_loader.h>
 #include <percas/registry.h>
 #include <percas/types/feature_json.h>
+#include <percas/typesystem.h>
+
+#include "depth_stats.h"  // the example plugin's type (docs/examples/plugin)
 
 int main() {
   try {
     percas::Registry registry;
     registry.LoadDefaultPlugins();  // PERCAS_PLUGIN_PATH, then the installed plugins
 
+    // Frames built in memory need no source: section.
     const auto config = percas::ParsePipeline(R"(
-source: {type: pcd}
 steps:
   - annotator: PointCounter
     params: {min_depth: 0.5, max_depth: 2.0}
   - annotator: DepthStatistics
+  - annotator: NormalEstimator
+  - annotator: PlaneAnnotator
+    params: {min_inliers: 500}
 )", "<consumer>", registry);
     percas::Engine engine(config, registry);
 
@@ -26,27 +32,30 @@ steps:
     percas::Cas cas;
     percas::PointCloud cloud(40, 30);
     for (std::size_t i = 0; i < cloud.size(); ++i) {
-      cloud.positions()[i] = Eigen::Vector3f(0.01f * static_cast<float>(i % 40), 0.f, 1.25f);
+      cloud.positions()[i] = Eigen::Vector3f(0.01f * static_cast<float>(i % 40) - 0.2f,
+                                             0.01f * static_cast<float>(i / 40) - 0.15f, 1.25f);
     }
     cas.cloud() = std::move(cloud);
 
     const percas::FrameResult result = engine.Process(cas);
     for (const auto& failure : result.failures) std::cerr << failure.message << "\n";
     for (const auto& a : cas.scene_annotations()) {
-      std::cout << a.annotator << ": " << a.value->type_name() << " "
-                << percas::FeaturesToJson(*a.value) << "\n";
+      std::cout << a.annotator << ": " << a.value->type_name() << " " << percas::FeaturesToJson(*a.value) << "\n";
     }
-    // Typed access without the plugin's headers goes through the visitor;
-    // with them, cas.Select<T>() gives the structs.
+    // Typed access: the built-in types through the installed umbrella
+    // header, a plugin's type through the plugin's own header.
+    const auto stats = cas.Select<depth_statistics::DepthStats>();
+    const auto planes = cas.Select<percas::Plane>();
+    if (stats.size() != 1 || planes.empty()) {
+      std::cerr << "consumer: expected one DepthStats and a plane\n";
+      return 1;
+    }
+    std::cout << "median_depth=" << stats[0]->median_depth << "\n";
+    std::cout << "plane_distance=" << planes[0]->coefficients[3] << " role=" << percas::EnumName(planes[0]->role)
+              << " inliers=" << planes[0]->inlier_count << "\n";
+    // A type whose header this executive lacks is still readable by name.
     const auto* count = registry.FindType("example.PointCount");
     std::cout << (count ? "PointCount registered by " + count->origin : "no PointCount type") << "\n";
-    std::string json = percas::FeaturesToJson(*cas.scene_annotations().at(0).value);
-    const auto in_range = json.substr(json.find("\"in_range\":") + 11);
-    std::cout << "in_range=" << in_range.substr(0, in_range.find(',')) << " of "
-              << cas.cloud()->size() << "\n";
-    json = percas::FeaturesToJson(*cas.scene_annotations().at(1).value);
-    const auto median = json.substr(json.find("\"median_depth\":") + 15);
-    std::cout << "median_depth=" << median.substr(0, median.find_first_of(",}")) << "\n";
     return result.failures.empty() ? 0 : 1;
   } catch (const percas::Error& e) {
     std::cerr << "consumer: " << e.what() << "\n";

@@ -16,3 +16,8 @@ percas_add_plugin(depth_statistics SOURCES depth_statistics_annotator.cc
 find_package(GTest REQUIRED)
 add_executable(depth_statistics_test depth_statistics_test.cc)
 target_link_libraries(depth_statistics_test PRIVATE depth_statistics_algorithm GTest::gtest_main)
+# The tests find the plugin by its registered name: point them at its directory.
+enable_testing()
+include(GoogleTest)
+gtest_discover_tests(depth_statistics_test
+  PROPERTIES ENVIRONMENT "PERCAS_PLUGIN_PATH=$<TARGET_FILE_DIR:depth_statistics>")

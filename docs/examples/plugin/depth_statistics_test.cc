@@ -3,6 +3,7 @@
 #include <percas/testing/annotator_runner.h>
 #include <percas/types/feature_json.h>
 
+#include "depth_stats.h"
 #include "depth_statistics.h"
 
 // The pure algorithm, without the framework.
@@ -30,4 +31,17 @@ TEST(DepthStatisticsAnnotator, DropsEmptyFramesUnlessTold) {
   percas::testing::AnnotatorRunner keeping("DepthStatistics", "{drop_empty: false}");
   EXPECT_TRUE(keeping.Process(empty).ok());
   EXPECT_TRUE(empty.scene_annotations().empty());
+}
+
+// Read typed through the plugin's header.
+TEST(DepthStatisticsAnnotator, WritesTheDepthRangeTyped) {
+  percas::Cas cas;
+  cas.cloud() = percas::PointCloud(3, 1);
+  for (int i = 0; i < 3; ++i) cas.cloud()->positions()[i] = Eigen::Vector3f(0, 0, 1.0f + static_cast<float>(i));
+  percas::testing::AnnotatorRunner runner("DepthStatistics");
+  ASSERT_TRUE(runner.Process(cas).ok());
+  const auto stats = cas.Select<depth_statistics::DepthStats>();
+  ASSERT_EQ(stats.size(), 1u);
+  EXPECT_DOUBLE_EQ(stats[0]->median_depth, 2.0);
+  EXPECT_DOUBLE_EQ(stats[0]->max_depth, 3.0);
 }
