@@ -83,14 +83,22 @@ FrameResult Engine::Process(Cas& cas) {
   for (auto& step : steps_) {
     cas.set_producer(step.config.name);
     const detail::StepOutputs before = check_contracts_ ? detail::OutputsOf(cas) : detail::StepOutputs{};
+    detail::ReadRecorder reads(step.contract);
     const auto start = Clock::now();
-    const Status status = step.instance->Process(cas);
+    Status status = Status::Ok();
+    {
+      const detail::ScopedReadCheck watching(check_contracts_ ? &reads : nullptr);
+      status = step.instance->Process(cas);
+    }
     result.timings.push_back({step.config.name, MillisecondsSince(start)});
     if (check_contracts_) {
+      std::string broke;
       const std::string wrote = detail::UndeclaredWrite(cas, step.config.name, step.contract, before);
-      if (!wrote.empty()) {
+      if (!wrote.empty()) broke = "it wrote " + wrote;
+      if (broke.empty() && !reads.first_undeclared().empty()) broke = "it read " + reads.first_undeclared();
+      if (!broke.empty()) {
         result.failures.push_back({step.config.name, StepLabel(step.config) + " broke its contract on " +
-                                                         FrameLabel(cas) + ": it wrote " + wrote +
+                                                         FrameLabel(cas) + ": " + broke +
                                                          ", which its contract does not declare"});
       }
     }

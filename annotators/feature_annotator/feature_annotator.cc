@@ -14,7 +14,7 @@ class FeatureAnnotator final : public Annotator {
              "(percas.ImageFeatures). Reads the colour image when it has the cloud's size, else "
              "the organized cloud's colours; an unorganized cloud without an image has no pixels "
              "to describe and gets no features.");
-    spec.Reads(View::kCloud).Reads(View::kHypotheses).Writes<ImageFeatures>();
+    spec.Reads(View::kCloud).Reads(View::kHypotheses).ReadsOptional(View::kColor).Writes<ImageFeatures>();
     spec.Options(&FeatureAnnotator::options_);
     spec.Param("min_pixels", &FeatureAnnotator::min_pixels_,
                "hypotheses with fewer image pixels are not described").Range(1, 1000000);

@@ -46,8 +46,9 @@ class Engine {
   std::vector<StepFailure> Close();
   const PipelineConfig& config() const noexcept { return config_; }
   // After each step, checks that it wrote only what its contract declares
-  // (annotation types, hypotheses, normals, colour labels) and reports a
-  // failure naming the undeclared write. On by default in debug builds and
+  // (annotation types, hypotheses, normals, colour labels) and read only
+  // declared annotation types (FeatureAs on the step's thread), and reports
+  // a failure naming the undeclared write or read. On by default in debug builds and
   // when PERCAS_CHECK_CONTRACTS=1 (the tests set it).
   void set_check_contracts(bool on) noexcept { check_contracts_ = on; }
   bool check_contracts() const noexcept { return check_contracts_; }

@@ -43,4 +43,29 @@ std::string UndeclaredWrite(const Cas& cas, const std::string& step, const Contr
   return {};
 }
 
+TypedReadObserver*& CurrentTypedReadObserver() noexcept {
+  thread_local TypedReadObserver* observer = nullptr;
+  return observer;
+}
+
+void ReadRecorder::OnTypedRead(std::string_view type_name) noexcept {
+  if (!first_undeclared_.empty()) return;
+  const auto declared = [&](const std::vector<std::string>& list) {
+    return std::find(list.begin(), list.end(), type_name) != list.end();
+  };
+  // A step may read what it writes itself (an earlier annotation of its own type).
+  if (declared(contract_.reads_types) || declared(contract_.optional_types) || declared(contract_.writes_types)) return;
+  try {
+    first_undeclared_ = std::string(type_name);
+  } catch (...) {  // out of memory while noting it: the check is lost, not the frame
+  }
+}
+
+ScopedReadCheck::ScopedReadCheck(ReadRecorder* recorder) noexcept
+    : previous_(CurrentTypedReadObserver()) {
+  CurrentTypedReadObserver() = recorder;
+}
+
+ScopedReadCheck::~ScopedReadCheck() { CurrentTypedReadObserver() = previous_; }
+
 }  // namespace percas::detail

@@ -4,6 +4,7 @@
 
 #include "percas/annotator/contract.h"
 #include "percas/cas/cas.h"
+#include "percas/types/feature_structure.h"
 
 namespace percas::detail {
 
@@ -21,5 +22,30 @@ StepOutputs OutputsOf(const Cas& cas);
 // declare; empty when it kept to it. Reads are not checked.
 std::string UndeclaredWrite(const Cas& cas, const std::string& step, const Contract& contract,
                             const StepOutputs& before);
+
+// Notes the first annotation type a step reads (through FeatureAs) that its
+// contract declares neither as read, optional read nor write.
+class ReadRecorder final : public TypedReadObserver {
+ public:
+  explicit ReadRecorder(const Contract& contract) : contract_(contract) {}
+  void OnTypedRead(std::string_view type_name) noexcept override;
+  const std::string& first_undeclared() const noexcept { return first_undeclared_; }
+
+ private:
+  const Contract& contract_;
+  std::string first_undeclared_;
+};
+
+// Installs a recorder as this thread's observer for its scope (null: none).
+class ScopedReadCheck {
+ public:
+  explicit ScopedReadCheck(ReadRecorder* recorder) noexcept;
+  ~ScopedReadCheck();
+  ScopedReadCheck(const ScopedReadCheck&) = delete;
+  ScopedReadCheck& operator=(const ScopedReadCheck&) = delete;
+
+ private:
+  TypedReadObserver* previous_;
+};
 
 }  // namespace percas::detail

@@ -42,11 +42,17 @@ Status AnnotatorRunner::Process(Cas& cas) {
   // The harness holds every annotator to its contract, as the engine does in tests.
   const auto& contract = registry_->GetAnnotator(name_).description.contract;
   const detail::StepOutputs before = detail::OutputsOf(cas);
-  Status status = instance_->Process(cas);
-  const std::string wrote = detail::UndeclaredWrite(cas, name_, contract, before);
-  if (!wrote.empty()) {
-    return Status::Error(name_ + " broke its contract: it wrote " + wrote + ", which its contract does not declare");
+  detail::ReadRecorder reads(contract);
+  Status status = Status::Ok();
+  {
+    const detail::ScopedReadCheck watching(&reads);
+    status = instance_->Process(cas);
   }
+  const std::string wrote = detail::UndeclaredWrite(cas, name_, contract, before);
+  const std::string broke = !wrote.empty() ? "it wrote " + wrote
+                            : !reads.first_undeclared().empty() ? "it read " + reads.first_undeclared()
+                                                                 : std::string();
+  if (!broke.empty()) return Status::Error(name_ + " broke its contract: " + broke + ", which its contract does not declare");
   return status;
 }
 

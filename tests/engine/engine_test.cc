@@ -170,6 +170,16 @@ TEST_F(EngineTest, AnUndeclaredWriteIsAFailureNamingIt) {
   EXPECT_TRUE(engine.Process(again).failures.empty());
 }
 
+TEST_F(EngineTest, AnUndeclaredReadIsAFailureNamingIt) {
+  Engine engine(Pipeline("  - {annotator: Recorder}\n  - {annotator: UndeclaredReader, name: peeker}\n"), *registry_);
+  Cas cas = test::MakeCas(test::MakePlaneCloud(2, 2, 1.f), 2, "f.pcd");
+  const FrameResult result = engine.Process(cas);
+  ASSERT_EQ(result.failures.size(), 1u);
+  EXPECT_EQ(result.failures[0].message,
+            "step 'peeker' (UndeclaredReader) broke its contract on frame 2 (f.pcd): it read test.Marker, which its "
+            "contract does not declare");
+}
+
 // A step gets the services it declares and nothing else.
 TEST_F(EngineTest, StepsAreLentOnlyTheServicesTheyDeclare) {
   auto memory = OpenMemory(test::TempDir("engine_services") + "/mem.db");

@@ -119,6 +119,19 @@ class UndeclaredWriter final : public Annotator {
   }
 };
 
+// Reads test.Marker without declaring it (contract checks).
+class UndeclaredReader final : public Annotator {
+ public:
+  static void Declare(AnnotatorSpec<UndeclaredReader>& spec) {
+    spec.Doc("Reads test.Marker without declaring it.");
+    spec.Reads(View::kCloud);
+  }
+  Status Process(Cas& cas) override {
+    (void)cas.Select<Marker>();
+    return Status::Ok();
+  }
+};
+
 // Says which services it was lent: "clock=<ns> memory=<0|1>". It declares
 // the clock only.
 class ServiceProbe final : public Annotator {
@@ -142,6 +155,7 @@ PERCAS_REGISTER_ANNOTATOR(NeedsNormals, "NeedsNormals");
 PERCAS_REGISTER_ANNOTATOR(MakesNormals, "MakesNormals");
 PERCAS_REGISTER_ANNOTATOR(NeedsMarker, "NeedsMarker");
 PERCAS_REGISTER_ANNOTATOR(UndeclaredWriter, "UndeclaredWriter");
+PERCAS_REGISTER_ANNOTATOR(UndeclaredReader, "UndeclaredReader");
 PERCAS_REGISTER_ANNOTATOR(ServiceProbe, "ServiceProbe");
 
 }  // namespace percas::test

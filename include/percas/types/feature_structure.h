@@ -32,6 +32,23 @@ class FeatureStructureOf : public FeatureStructure {
   }
 };
 
+namespace detail {
+
+// Told of every typed read (FeatureAs, and so Select, Find and
+// FindAnnotation) on the thread that set it: the engine and the test harness
+// set one around a step while they check contracts (Engine::check_contracts).
+class TypedReadObserver {
+ public:
+  virtual void OnTypedRead(std::string_view type_name) noexcept = 0;
+
+ protected:
+  ~TypedReadObserver() = default;
+};
+// This thread's observer (null: none). Lives in libpercas, so plugins share it.
+TypedReadObserver*& CurrentTypedReadObserver() noexcept;
+
+}  // namespace detail
+
 // `value` as a T when it is one: same registered name *and* same type
 // version, else nullptr. typeid differs across plugin objects, so names
 // decide; the version keeps a structure of another layout (one a memory
@@ -39,6 +56,7 @@ class FeatureStructureOf : public FeatureStructure {
 // being read as T.
 template <class T>
 const T* FeatureAs(const FeatureStructure& value) noexcept {
+  if (auto* observer = detail::CurrentTypedReadObserver()) observer->OnTypedRead(T::kTypeName);
   if (value.type_name() != T::kTypeName || value.type_version() != T::kTypeVersion) return nullptr;
   return static_cast<const T*>(&value);
 }
