@@ -1,5 +1,6 @@
 #include "percas/io/camera_poses.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -40,6 +41,7 @@ CameraPoses CameraPoses::ReadIfPresent(const std::string& path) {
       if (end == tokens[first + k].c_str() || *end != '\0') {
         throw IoError(where + ": '" + tokens[first + k] + "' is not a number");
       }
+      if (!std::isfinite(v[k])) throw IoError(where + ": '" + tokens[first + k] + "' is not a finite number");
     }
     Eigen::Quaterniond rotation(v[6], v[3], v[4], v[5]);
     const double norm = rotation.norm();

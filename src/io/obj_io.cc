@@ -1,5 +1,6 @@
 #include "percas/io/obj_io.h"
 
+#include <charconv>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -29,12 +30,18 @@ TriangleMesh ReadObj(const std::string& path) {
       std::vector<int> face;
       std::string item;
       while (s >> item) {
-        const int index = std::atoi(item.c_str());  // "7", "7/2" and "7/2/5" all start with the vertex
-        const int resolved = index < 0 ? static_cast<int>(mesh.vertices.size()) + index : index - 1;
-        if (index == 0 || resolved < 0 || resolved >= static_cast<int>(mesh.vertices.size())) {
+        // "7", "7/2" and "7/2/5" all start with the vertex; the whole number
+        // is read, so 4294967297 is not vertex 1 (atoi wrapped it).
+        const std::string vertex = item.substr(0, item.find('/'));
+        long long index = 0;
+        const auto [end, ec] = std::from_chars(vertex.data(), vertex.data() + vertex.size(), index);
+        const bool whole = ec == std::errc() && end == vertex.data() + vertex.size();
+        const long long count = static_cast<long long>(mesh.vertices.size());
+        const long long resolved = index < 0 ? count + index : index - 1;
+        if (!whole || index == 0 || resolved < 0 || resolved >= count) {
           throw IoError(path + ":" + std::to_string(number) + ": face vertex '" + item + "' does not exist");
         }
-        face.push_back(resolved);
+        face.push_back(static_cast<int>(resolved));
       }
       if (face.size() < 3) throw IoError(path + ":" + std::to_string(number) + ": a face needs at least 3 vertices");
       for (std::size_t k = 1; k + 1 < face.size(); ++k) mesh.triangles.emplace_back(face[0], face[k], face[k + 1]);

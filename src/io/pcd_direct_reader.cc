@@ -61,6 +61,16 @@ std::optional<HeaderLines> ReadHeaderLines(std::istream& in) {
   return std::nullopt;
 }
 
+// A header number: digits only (no sign, no exponent), at most `max`.
+std::optional<std::uint64_t> HeaderNumber(const std::string& text, std::uint64_t max) {
+  if (text.empty() || text.size() > 19 || text.find_first_not_of("0123456789") != std::string::npos) {
+    return std::nullopt;
+  }
+  const std::uint64_t value = std::stoull(text);
+  if (value > max) return std::nullopt;
+  return value;
+}
+
 // The header, or nullopt when it is not one this reader takes.
 std::optional<Header> ParseHeader(std::istream& in) {
   const auto lines = ReadHeaderLines(in);
@@ -101,6 +111,107 @@ std::optional<Header> ParseHeader(std::istream& in) {
 }
 
 }  // namespace
+
+void CheckPcdHeader(const std::string& path, std::uintmax_t file_size) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path + ": cannot open the PCD file");
+  const auto lines = ReadHeaderLines(in);
+  const auto fail = [&](const std::string& why) { throw IoError(path + ": " + why); };
+  if (!lines) {
+    in.clear();
+    in.seekg(0);
+    std::string head(64 * 1024, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(in.gcount()));
+    if (head.find("FIELDS") == std::string::npos && head.find("COLUMNS") == std::string::npos) {
+      fail("not a PCD file (no FIELDS in the header)");
+    }
+    fail("not a PCD file (no DATA line within the first 64 kB)");
+  }
+  const auto get = [&](const char* key) {
+    const auto it = lines->values.find(key);
+    return it == lines->values.end() ? std::vector<std::string>{} : it->second;
+  };
+  std::vector<std::string> names = get("FIELDS");
+  if (names.empty()) names = get("COLUMNS");
+  if (names.empty()) fail("not a PCD file (no FIELDS in the header)");
+  const auto sizes = get("SIZE"), types = get("TYPE"), counts = get("COUNT");
+  const auto list_length = [&](const char* key, const std::vector<std::string>& values, bool optional) {
+    if (optional && values.empty()) return;
+    if (values.size() != names.size()) {
+      fail(std::string(key) + " lists " + std::to_string(values.size()) + " values for " +
+           std::to_string(names.size()) + " FIELDS");
+    }
+  };
+  list_length("SIZE", sizes, false);
+  list_length("TYPE", types, false);
+  list_length("COUNT", counts, true);
+  std::uint64_t point_step = 0, values_per_point = 0;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const std::string field = "field '" + names[k] + "'";
+    const auto size = HeaderNumber(sizes[k], 8);
+    if (!size || (*size != 1 && *size != 2 && *size != 4 && *size != 8)) {
+      fail("SIZE of " + field + " is '" + sizes[k] + "' (expected 1, 2, 4 or 8 bytes)");
+    }
+    if (types[k] != "F" && types[k] != "I" && types[k] != "U") {
+      fail("TYPE of " + field + " is '" + types[k] + "' (expected F, I or U)");
+    }
+    if (types[k] == "F" && *size != 4 && *size != 8) {
+      fail(field + " is TYPE F of SIZE " + sizes[k] + " (a float has 4 or 8 bytes)");
+    }
+    std::uint64_t count = 1;
+    if (!counts.empty()) {
+      const auto parsed = HeaderNumber(counts[k], kMaxPcdFieldCount);
+      if (!parsed || *parsed == 0) {
+        fail("COUNT of " + field + " is '" + counts[k] + "' (expected 1 to " + std::to_string(kMaxPcdFieldCount) + ")");
+      }
+      count = *parsed;
+    }
+    point_step += *size * count;
+    values_per_point += count;
+  }
+  const auto dimension = [&](const char* key, bool required) -> std::uint64_t {
+    const auto values = get(key);
+    if (values.empty() && !required) return 1;
+    const auto parsed = values.size() == 1 ? HeaderNumber(values[0], kMaxPcdPoints) : std::nullopt;
+    if (parsed && *parsed == 0) fail("the PCD header announces no points");
+    if (!parsed) {
+      fail(std::string(key) + " is '" + (values.empty() ? std::string() : values[0]) + "' (expected 1 to " +
+           std::to_string(kMaxPcdPoints) + ")");
+    }
+    return *parsed;
+  };
+  const std::uint64_t width = dimension("WIDTH", true), height = dimension("HEIGHT", false);
+  const std::uint64_t points = width * height;  // each at most kMaxPcdPoints: no overflow
+  if (points > kMaxPcdPoints) {
+    fail("WIDTH x HEIGHT = " + std::to_string(width) + " x " + std::to_string(height) + " = " +
+         std::to_string(points) + " points, above the limit of " + std::to_string(kMaxPcdPoints));
+  }
+  if (const auto announced = get("POINTS"); !announced.empty()) {
+    if (announced.size() != 1 || HeaderNumber(announced[0], kMaxPcdPoints) != points) {
+      fail("POINTS is '" + announced[0] + "' but WIDTH x HEIGHT is " + std::to_string(points));
+    }
+  }
+  const auto data = get("DATA");
+  const std::string encoding = data.size() == 1 ? data[0] : std::string();
+  const std::uintmax_t after_header = file_size > lines->data_offset ? file_size - lines->data_offset : 0;
+  if (encoding == "binary") {
+    const std::uint64_t bytes = points * point_step;
+    if (bytes > after_header) {
+      fail("truncated: the header announces " + std::to_string(points) + " points (" + std::to_string(bytes) +
+           " bytes of binary data) but only " + std::to_string(after_header) + " bytes follow it");
+    }
+  } else if (encoding == "ascii") {
+    // Every value takes at least one character and a separator.
+    if (2 * points * values_per_point - 1 > after_header) {
+      fail("truncated: the header announces " + std::to_string(points) + " points of " +
+           std::to_string(values_per_point) + " values but only " + std::to_string(after_header) +
+           " bytes of ascii data follow it");
+    }
+  } else if (encoding != "binary_compressed") {
+    fail("DATA is '" + encoding + "' (expected ascii, binary or binary_compressed)");
+  }
+}
 
 double DecodeField(const std::uint8_t* p, const FieldLayout& f) {
   auto as = [p](auto value) {

@@ -20,6 +20,20 @@ struct FieldLayout {
   std::size_t offset = 0;
 };
 
+// Resource policy: the most points a PCD file may announce (50 M points is
+// 0.9 GB as a cloud); a header above it is refused before any allocation.
+inline constexpr std::uint64_t kMaxPcdPoints = 50'000'000;
+// And the most values one field may hold per point (COUNT; VFH has 308).
+inline constexpr std::uint64_t kMaxPcdFieldCount = 100'000;
+
+// Checks everything a PCD header announces against itself and the file's
+// size before either reader allocates or decodes anything: FIELDS, SIZE,
+// TYPE and COUNT agree and hold sane values, WIDTH × HEIGHT (and POINTS)
+// are positive and within kMaxPcdPoints, DATA is a known encoding, and
+// binary data fits the file. Throws IoError naming the file, the key and
+// the value.
+void CheckPcdHeader(const std::string& path, std::uintmax_t file_size);
+
 // One field value of any PCD type, as double (NaN for an unknown type).
 double DecodeField(const std::uint8_t* p, const FieldLayout& field);
 

@@ -119,11 +119,16 @@ PointCloud ReadWithPcl(const std::string& path, std::uintmax_t file_size) {
 
 PointCloud ReadPcd(const std::string& path) {
   const auto file_size = SizeOfPcdFile(path);
+  pcd_detail::CheckPcdHeader(path, file_size);
   if (auto direct = pcd_detail::ReadPcdDirect(path, file_size)) return std::move(*direct);
   return ReadWithPcl(path, file_size);
 }
 
-PointCloud ReadPcdWithPcl(const std::string& path) { return ReadWithPcl(path, SizeOfPcdFile(path)); }
+PointCloud ReadPcdWithPcl(const std::string& path) {
+  const auto file_size = SizeOfPcdFile(path);
+  pcd_detail::CheckPcdHeader(path, file_size);
+  return ReadWithPcl(path, file_size);
+}
 
 void WritePcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding) {
   pcl::PCLPointCloud2 blob;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include "io/frame_stamp.h"
 #include "percas/cas/depth_cloud.h"
@@ -47,8 +48,12 @@ CameraIntrinsics ReadCameraYaml(const std::string& path) {
   }
   if (!root.IsMap()) throw IoError(path + ": expected a mapping with width height fx fy cx cy");
   static const char* kKeys[] = {"width", "height", "fx", "fy", "cx", "cy", "depth_scale"};
+  std::set<std::string> seen;
   for (const auto& kv : root) {
     const auto key = kv.first.as<std::string>();
+    if (!seen.insert(key).second) {
+      throw IoError(path + ":" + std::to_string(kv.first.Mark().line + 1) + ": key '" + key + "' is given twice");
+    }
     if (std::find_if(std::begin(kKeys), std::end(kKeys), [&](const char* k) { return key == k; }) ==
         std::end(kKeys)) {
       throw IoError(path + ":" + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" + key +
@@ -72,8 +77,17 @@ CameraIntrinsics ReadCameraYaml(const std::string& path) {
     }
   };
   CameraIntrinsics k;
-  k.width = static_cast<int>(number("width", true, 0));
-  k.height = static_cast<int>(number("height", true, 0));
+  // Image sizes are whole pixels: 640.7 is a typo, not 640; 1e10 is no camera.
+  auto pixels = [&](const char* key) {
+    const double v = number(key, true, 0);
+    if (v != std::floor(v) || v > 65535) {
+      throw IoError(path + ":" + std::to_string(root[key].Mark().line + 1) + ": '" + key +
+                    "' must be a whole number of pixels up to 65535, got '" + root[key].Scalar() + "'");
+    }
+    return static_cast<int>(v);
+  };
+  k.width = pixels("width");
+  k.height = pixels("height");
   k.fx = number("fx", true, 0);
   k.fy = number("fy", true, 0);
   k.cx = number("cx", true, 0);

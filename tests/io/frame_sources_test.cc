@@ -31,6 +31,26 @@ TEST(NaturalOrder, DigitRunsCompareByValue) {
   EXPECT_TRUE(NaturalLess("x1", "x1a"));
 }
 
+// A PNG header claiming 100000 x 100000 pixels is refused by size before
+// OpenCV allocates for it or fails with its own assertion text.
+TEST(ImageIo, AbsurdPngSizeIsANamedErrorBeforeDecoding) {
+  const std::string path = test::TempDir("png_absurd") + "/huge.png";
+  std::string bytes("\x89PNG\r\n\x1a\n", 8);
+  bytes += std::string("\0\0\0\x0dIHDR", 8);
+  bytes += std::string("\x00\x01\x86\xa0\x00\x01\x86\xa0", 8);  // 100000 x 100000
+  bytes += std::string("\x08\x02\0\0\0", 5) + std::string(4, '\0') + std::string(64, '\0');
+  test::WriteTextFile(path, bytes);
+  for (const auto read : {&ReadColorImage, &ReadDepthImage}) {
+    try {
+      read(path);
+      FAIL() << "an absurd PNG was decoded";
+    } catch (const IoError& e) {
+      EXPECT_STREQ(e.what(), (path + ": the PNG header announces 100000 x 100000 pixels (the limit is 67108864 "
+                                     "pixels)").c_str());
+    }
+  }
+}
+
 TEST(PcdSource, NaturalOrderPosesAndStamps) {
   const auto dir = test::TempDir("pcd_source");
   for (const char* name : {"f10", "f2", "f1"}) {
@@ -144,6 +164,14 @@ TEST(PcdSource, MalformedPoseFileNamesTheLine) {
   } catch (const IoError& e) {
     EXPECT_STREQ(e.what(), (dir + "/poses.txt:2: 'x' is not a number").c_str());
   }
+  // A NaN pose would put every object nowhere (0 objects, exit 0).
+  test::WriteTextFile(dir + "/poses.txt", "a 1 2 nan 0 0 0 1\n");
+  try {
+    PcdSource source({dir});
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_STREQ(e.what(), (dir + "/poses.txt:1: 'nan' is not a finite number").c_str());
+  }
 }
 
 class RgbdSourceTest : public ::testing::Test {
@@ -216,6 +244,21 @@ TEST_F(RgbdSourceTest, CameraYamlErrorsNameFileAndKey) {
   } catch (const IoError& e) {
     EXPECT_STREQ(e.what(), (dir_ + "/camera.yaml: missing key 'fx'").c_str());
   }
+  const auto error_of = [&](const std::string& yaml) {
+    test::WriteTextFile(dir_ + "/camera.yaml", yaml);
+    try {
+      RgbdSource source(dir_);
+    } catch (const IoError& e) {
+      return std::string(e.what()).substr(dir_.size() + 1);
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(error_of("width: 4\nheight: 3\nfx: 2\nfy: 2\ncx: 1.5\ncy: 1\nfx: 9\n"),
+            "camera.yaml:7: key 'fx' is given twice");
+  EXPECT_EQ(error_of("width: 640.7\nheight: 3\nfx: 2\nfy: 2\ncx: 1.5\ncy: 1\n"),
+            "camera.yaml:1: 'width' must be a whole number of pixels up to 65535, got '640.7'");
+  EXPECT_EQ(error_of("width: 4\nheight: 1e10\nfx: 2\nfy: 2\ncx: 1.5\ncy: 1\n"),
+            "camera.yaml:2: 'height' must be a whole number of pixels up to 65535, got '1e10'");
 }
 
 TEST(RgbdReal, SlambookSequenceWithOrderedPoses) {

@@ -63,6 +63,11 @@ TEST(ObjIo, BadFilesNameTheFileAndLine) {
   const std::string empty = Write(dir, "empty.obj", "v 0 0 0\n");
   EXPECT_EQ(message(empty), empty + ": no faces");
   EXPECT_EQ(message(dir + "/absent.obj"), dir + "/absent.obj: cannot open the mesh");
+  // 2^32 + 1 once wrapped to vertex 1 and silently indexed another vertex.
+  const std::string wrapped = Write(dir, "wrapped.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 4294967297 2 3\n");
+  EXPECT_EQ(message(wrapped), wrapped + ":4: face vertex '4294967297' does not exist");
+  const std::string text = Write(dir, "text.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1x 2 3\n");
+  EXPECT_EQ(message(text), text + ":4: face vertex '1x' does not exist");
 }
 
 }  // namespace

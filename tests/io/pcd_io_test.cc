@@ -133,6 +133,50 @@ TEST(PcdRead, MissingEmptyGarbageAndFieldlessFiles) {
   EXPECT_EQ(ErrorOf(dir + "/intensity.pcd"), dir + "/intensity.pcd: the cloud has no x, y, z fields");
 }
 
+// Headers that announce impossible or absurd layouts are refused with the
+// key and value before any reader allocates: no segfault, no endless loop,
+// no 160 GB request ending as a bare bad_alloc.
+TEST(PcdRead, AbsurdHeadersAreNamedErrorsBeforeAnyAllocation) {
+  const auto dir = test::TempDir("pcd_absurd");
+  const auto header = [](const std::string& fields, const std::string& size, const std::string& type,
+                         const std::string& count, const std::string& width, const std::string& height,
+                         const std::string& data) {
+    return "VERSION .7\nFIELDS " + fields + "\nSIZE " + size + "\nTYPE " + type + "\nCOUNT " + count +
+           "\nWIDTH " + width + "\nHEIGHT " + height + "\nVIEWPOINT 0 0 0 1 0 0 0\nDATA " + data + "\n";
+  };
+  const auto error_for = [&](const std::string& name, const std::string& text) {
+    const std::string path = dir + "/" + name + ".pcd";
+    test::WriteTextFile(path, text + std::string(4096, '\0'));
+    const std::string message = ErrorOf(path);
+    EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << message;
+    return message.substr(path.size() + 2);
+  };
+  EXPECT_EQ(error_for("count_negative", header("x y z", "4 4 4", "F F F", "-1 1 1", "2", "1", "binary")),
+            "COUNT of field 'x' is '-1' (expected 1 to 100000)");
+  EXPECT_EQ(error_for("count_huge", header("x y z", "4 4 4", "F F F", "1 1 4294967295", "2", "1", "ascii")),
+            "COUNT of field 'z' is '4294967295' (expected 1 to 100000)");
+  EXPECT_EQ(error_for("size_negative", header("x y z", "-4 4 4", "F F F", "1 1 1", "2", "1", "binary")),
+            "SIZE of field 'x' is '-4' (expected 1, 2, 4 or 8 bytes)");
+  EXPECT_EQ(error_for("size_one_float", header("x y z", "1 4 4", "F F F", "1 1 1", "2", "1", "binary")),
+            "field 'x' is TYPE F of SIZE 1 (a float has 4 or 8 bytes)");
+  EXPECT_EQ(error_for("type_unknown", header("x y z", "4 4 4", "F Q F", "1 1 1", "2", "1", "binary")),
+            "TYPE of field 'y' is 'Q' (expected F, I or U)");
+  EXPECT_EQ(error_for("sizes_short", header("x y z", "4 4", "F F F", "1 1 1", "2", "1", "binary")),
+            "SIZE lists 2 values for 3 FIELDS");
+  EXPECT_EQ(error_for("width_negative", header("x y z", "4 4 4", "F F F", "1 1 1", "-5", "1", "binary")),
+            "WIDTH is '-5' (expected 1 to 50000000)");
+  EXPECT_EQ(error_for("huge", header("x y z", "4 4 4", "F F F", "1 1 1", "100000", "100000", "binary")),
+            "WIDTH x HEIGHT = 100000 x 100000 = 10000000000 points, above the limit of 50000000");
+  // 10000 x 10000 is within the limit but not within the file.
+  EXPECT_EQ(error_for("big", header("x y z", "4 4 4", "F F F", "1 1 1", "10000", "1000", "binary")),
+            "truncated: the header announces 10000000 points (120000000 bytes of binary data) but only 4096 bytes "
+            "follow it");
+  EXPECT_EQ(error_for("big_ascii", header("x y z", "4 4 4", "F F F", "1 1 1", "10000", "1000", "ascii")),
+            "truncated: the header announces 10000000 points of 3 values but only 4096 bytes of ascii data follow it");
+  EXPECT_EQ(error_for("encoding", header("x y z", "4 4 4", "F F F", "1 1 1", "2", "1", "binary_lzma")),
+            "DATA is 'binary_lzma' (expected ascii, binary or binary_compressed)");
+}
+
 TEST(PcdRead, HandWrittenAsciiWithRgbFloatAndNan) {
   const auto dir = test::TempDir("pcd_ascii");
   // rgb packed in a float, as PCL writes it: 0x00ff8000 -> (255, 128, 0)
