@@ -13,9 +13,10 @@ function(percas_annotator plugin)
   target_compile_options(${algorithm} PRIVATE ${PERCAS_WARNINGS})
   percas_add_plugin(${plugin} SOURCES ${ARG_ADAPTER} LIBRARIES ${algorithm})
   target_compile_options(${plugin} PRIVATE ${PERCAS_WARNINGS})
-  # Installed as a target, so CMake replaces the build tree's RUNPATH with
-  # one that finds the installed libpercas (lib/percas/plugins -> lib).
-  set_target_properties(${plugin} PROPERTIES INSTALL_RPATH "$ORIGIN/../..")
+  # Installed as a target. Its RUNPATH is relative (lib/percas/plugins ->
+  # lib) and the same in the build tree, where CMake would otherwise pad the
+  # build RUNPATH with an empty entry, i.e. the working directory.
+  set_target_properties(${plugin} PROPERTIES INSTALL_RPATH "$ORIGIN/../.." BUILD_WITH_INSTALL_RPATH ON)
   install(TARGETS ${plugin} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR})
   if(PERCAS_BUILD_TESTS)
     percas_add_test(${plugin}_test test/${plugin}_test.cc LIBRARIES ${algorithm} ${ARG_TEST_LIBRARIES})

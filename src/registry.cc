@@ -1,10 +1,13 @@
 #include "percas/registry.h"
 
 #include <dlfcn.h>
+#include <elf.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "percas/error.h"
@@ -64,6 +67,37 @@ void CheckDescription(const AnnotatorDescription& d) {
   }
 }
 
+// dlopen maps a shared object's segments as its headers say; a file cut
+// short (a copy interrupted, a full disk) then faults with SIGBUS on first
+// touch instead of failing. So the ELF header, the program headers and every
+// loaded segment are checked against the file's size first.
+void CheckElfFile(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::error_code ec;
+  const auto size = fs::file_size(file, ec);
+  if (!in || ec) throw PluginError("plugin " + file + ": cannot be read");
+  Elf64_Ehdr header{};
+  if (!in.read(reinterpret_cast<char*>(&header), sizeof header) ||
+      std::memcmp(header.e_ident, ELFMAG, SELFMAG) != 0) {
+    throw PluginError("plugin " + file + " cannot be loaded: not an ELF shared object");
+  }
+  if (header.e_ident[EI_CLASS] != ELFCLASS64 || header.e_phentsize != sizeof(Elf64_Phdr)) {
+    throw PluginError("plugin " + file + " cannot be loaded: not a 64-bit ELF shared object");
+  }
+  const auto truncated = [&](const std::string& what) {
+    throw PluginError("plugin " + file + " is truncated (" + std::to_string(size) + " bytes, but its " + what +
+                      " reach beyond them); reinstall or rebuild it");
+  };
+  if (header.e_phoff + std::uint64_t{header.e_phnum} * sizeof(Elf64_Phdr) > size) truncated("program headers");
+  if (header.e_shoff + std::uint64_t{header.e_shnum} * header.e_shentsize > size) truncated("section headers");
+  in.seekg(static_cast<std::streamoff>(header.e_phoff));
+  for (int i = 0; i < header.e_phnum; ++i) {
+    Elf64_Phdr segment{};
+    if (!in.read(reinterpret_cast<char*>(&segment), sizeof segment)) truncated("program headers");
+    if (segment.p_type == PT_LOAD && segment.p_offset + segment.p_filesz > size) truncated("loaded segments");
+  }
+}
+
 }  // namespace
 
 std::string LibraryDirectory() {
@@ -102,6 +136,13 @@ void Registry::LoadPlugins(const std::vector<std::string>& dirs, OnBrokenPlugin 
     }
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;  // search path entries may be absent, like PATH
+    // Plugins run their code when loaded, before any validation: a directory
+    // anyone may write to lets anyone run code in percas.
+    const auto perms = fs::status(dir, ec).permissions();
+    if (!ec && (perms & fs::perms::others_write) != fs::perms::none) {
+      plugin_warnings_.push_back("plugin directory " + dir +
+                                 " is writable by every user: any of them can put code there that percas runs");
+    }
     std::vector<fs::path> files;
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
       const auto name = entry.path().filename().string();
@@ -134,6 +175,7 @@ void Registry::LoadPlugin(const std::string& path) {
     return;
   }
 
+  CheckElfFile(file);
   // Never dlclose'd: the registry's factories and every instance's vtable
   // live in the plugin's code.
   void* handle = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);

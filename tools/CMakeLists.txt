@@ -3,7 +3,10 @@ add_executable(percas_cli percas/main.cc percas/describe.cc percas/run.cc percas
 set_target_properties(percas_cli PROPERTIES OUTPUT_NAME percas)
 target_link_libraries(percas_cli PRIVATE percas percas_synth psorr_algorithm graph_cut_color yaml-cpp CLI11::CLI11)
 target_compile_options(percas_cli PRIVATE ${PERCAS_WARNINGS})
-# Installed beside libpercas' lib dir, found through the usual RPATH.
-set_target_properties(percas_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+# libpercas beside it, relative: bin/ -> lib (installed; the build tree has
+# the same layout). One RUNPATH for both, so CMake adds no padding entry
+# (an empty one means the working directory).
+set_target_properties(percas_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR};$ORIGIN/../lib"
+                                            BUILD_WITH_INSTALL_RPATH ON)
 
 install(TARGETS percas_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

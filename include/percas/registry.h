@@ -47,6 +47,8 @@ class Registry {
   const std::vector<std::string>& searched_dirs() const noexcept { return searched_dirs_; }
   // Plugins skipped under OnBrokenPlugin::kSkip: the error naming each file.
   const std::vector<std::string>& plugin_failures() const noexcept { return plugin_failures_; }
+  // Searched directories anyone may write to (their plugins still load).
+  const std::vector<std::string>& plugin_warnings() const noexcept { return plugin_warnings_; }
 
   // --- types ------------------------------------------------------------------
   void AddType(TypeInfo type);  // throws PluginError on a clash, TypeError on a bad declaration
@@ -70,6 +72,7 @@ class Registry {
   std::vector<std::string> loaded_plugins_;
   std::vector<std::string> searched_dirs_;
   std::vector<std::string> plugin_failures_;
+  std::vector<std::string> plugin_warnings_;
 };
 
 }  // namespace percas

@@ -29,6 +29,23 @@ foreach(plugin ${installed_plugins})
     message(FATAL_ERROR "${plugin} keeps a RUNPATH into the build tree:\n${dynamic}")
   endif()
 endforeach()
+# No RUNPATH, built or installed, has an empty entry: the loader would read
+# it as the working directory and load a library dropped there.
+file(GLOB built ${BINARY_DIR}/bin/* ${BINARY_DIR}/lib/*.so ${BINARY_DIR}/lib/percas/plugins/*.so)
+file(GLOB installed_bins ${prefix}/bin/*)
+foreach(binary ${built} ${installed_bins} ${installed_plugins})
+  if(IS_DIRECTORY ${binary})
+    continue()
+  endif()
+  execute_process(COMMAND readelf -d ${binary} OUTPUT_VARIABLE dynamic ERROR_QUIET)
+  string(REGEX MATCH "R(UN)?PATH\\)[^[]*\\[([^]]*)\\]" found "${dynamic}")
+  if(found)
+    set(path "${CMAKE_MATCH_2}")
+    if(path MATCHES "^:" OR path MATCHES ":$" OR path MATCHES "::")
+      message(FATAL_ERROR "${binary} has an empty RUNPATH entry (the working directory): ${path}")
+    endif()
+  endif()
+endforeach()
 foreach(example plugin consumer)
   run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/docs/examples/${example} -B ${WORK_DIR}/${example}
       -G ${GENERATOR} -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_FLAGS=${flags}

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 
 #include "percas/error.h"
 #include "percas/pipeline/pipeline_loader.h"
@@ -93,6 +94,42 @@ TEST(PluginLoading, ForeignSharedObjectIsNotAPlugin) {
   EXPECT_NE(message.find("is not a percas plugin"), std::string::npos) << message;
 }
 
+// A plugin cut short (an interrupted copy, a full disk) would crash dlopen
+// with SIGBUS: it is refused from its ELF headers first.
+TEST(PluginLoading, TruncatedOrNonElfFilesAreRefusedBeforeDlopen) {
+  const std::string dir = test::TempDir("plugin_truncated");
+  const std::string whole = test::ShippedPluginPath("point_counter");
+  const std::string cut = dir + "/percas_point_counter.so";
+  std::filesystem::copy_file(whole, cut);
+  std::filesystem::resize_file(cut, std::filesystem::file_size(whole) / 2);
+  Registry registry;
+  const std::string message = LoadError(registry, cut);
+  EXPECT_NE(message.find("plugin " + std::filesystem::canonical(cut).string() + " is truncated ("), std::string::npos)
+      << message;
+  test::WriteTextFile(dir + "/percas_text.so", "#!/bin/sh\necho not a library\n");
+  EXPECT_NE(LoadError(registry, dir + "/percas_text.so").find("cannot be loaded: not an ELF shared object"),
+            std::string::npos);
+  // In a directory scan they are skipped with the reason, and the rest loads.
+  Registry scanning;
+  scanning.LoadPlugins({dir}, Registry::OnBrokenPlugin::kSkip);
+  EXPECT_EQ(scanning.plugin_failures().size(), 2u);
+  EXPECT_TRUE(scanning.annotators().empty());
+}
+
+TEST(PluginLoading, AWorldWritablePluginDirectoryIsWarnedAbout) {
+  const std::string dir = test::TempDir("plugin_world_writable");
+  std::filesystem::permissions(dir, std::filesystem::perms::all);
+  Registry registry;
+  registry.LoadPlugins({dir});
+  ASSERT_EQ(registry.plugin_warnings().size(), 1u);
+  EXPECT_EQ(registry.plugin_warnings()[0],
+            "plugin directory " + dir + " is writable by every user: any of them can put code there that percas runs");
+  std::filesystem::permissions(dir, std::filesystem::perms::owner_all);
+  Registry private_dir;
+  private_dir.LoadPlugins({dir});
+  EXPECT_TRUE(private_dir.plugin_warnings().empty());
+}
+
 TEST(PluginLoading, MissingFileAndBadDefaultsAreClearErrors) {
   Registry registry;
   EXPECT_NE(LoadError(registry, "/no/such/percas_x.so").find("plugin /no/such/percas_x.so: "),
@@ -117,7 +154,7 @@ TEST(PluginLoading, UnknownAnnotatorSuggestsCloseNames) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("known annotators: MakesNormals NeedsMarker NeedsNormals "
-                                         "PointCounter Recorder ServiceProbe Thrower UndeclaredWriter"),
+                                         "PointCounter Recorder ServiceProbe Thrower UndeclaredReader UndeclaredWriter"),
               std::string::npos)
         << e.what();
   }

@@ -202,6 +202,7 @@ int main(int argc, char** argv) {
   dirs.insert(dirs.begin(), plugin_path.begin(), plugin_path.end());
   registry.LoadPlugins(dirs, percas::Registry::OnBrokenPlugin::kSkip);
   for (const auto& failure : registry.plugin_failures()) std::cerr << "percas: warning: " << failure << "\n";
+  for (const auto& warning : registry.plugin_warnings()) std::cerr << "percas: warning: " << warning << "\n";
 
   try {
     if (*run_cmd) return Run(registry, run);
