@@ -3,6 +3,7 @@
 #include <mongoc/mongoc.h>
 
 #include <chrono>
+#include <cstdio>
 #include <map>
 
 #include "bson_features.h"
@@ -18,9 +19,18 @@ constexpr std::size_t kMaxDocumentBytes = 16 * 1024 * 1024 - 16 * 1024;
 
 // libmongoc is initialised once per process, and never cleaned up: other
 // code in the process (a robot executive) may use it too.
+// The driver's own log: warnings and errors reach the user (prefixed, with
+// any credentials in them redacted); its info and debug chatter (a dead
+// server's monitor retries every half second) does not.
+void LogToUser(mongoc_log_level_t level, const char* domain, const char* message, void*) {
+  if (level > MONGOC_LOG_LEVEL_WARNING) return;
+  std::fprintf(stderr, "percas: mongodb %s: %s\n", domain ? domain : "driver", RedactUri(message ? message : "").c_str());
+}
+
 void InitMongoc() {
   static const bool done = [] {
     mongoc_init();
+    mongoc_log_set_handler(&LogToUser, nullptr);
     return true;
   }();
   (void)done;
@@ -78,11 +88,11 @@ std::vector<std::uint8_t> BytesOf(const bson_t* doc) {
 
 }  // namespace
 
-MongoMemory::MongoMemory(const std::string& uri_text, bool read_only) : uri_text_(uri_text) {
+MongoMemory::MongoMemory(const std::string& uri_text, bool read_only) : uri_text_(RedactUri(uri_text)) {
   InitMongoc();
   bson_error_t error;
   mongoc_uri_t* uri = mongoc_uri_new_with_error(uri_text.c_str(), &error);
-  if (!uri) throw ConfigError("memory '" + uri_text + "': " + error.message);
+  if (!uri) throw ConfigError("memory '" + uri_text_ + "': " + RedactUri(error.message));
   // Fail in seconds, not the driver's default 30 s, when the server is down.
   if (!mongoc_uri_has_option(uri, MONGOC_URI_SERVERSELECTIONTIMEOUTMS)) {
     mongoc_uri_set_option_as_int32(uri, MONGOC_URI_SERVERSELECTIONTIMEOUTMS, 3000);
@@ -95,7 +105,7 @@ MongoMemory::MongoMemory(const std::string& uri_text, bool read_only) : uri_text
   database_ = db && *db ? db : "percas";
   pool_ = mongoc_client_pool_new(uri);
   mongoc_uri_destroy(uri);
-  if (!pool_) throw ConfigError("memory '" + uri_text + "': the driver rejected the URI");
+  if (!pool_) throw ConfigError("memory '" + uri_text_ + "': the driver rejected the URI");
   mongoc_client_pool_set_error_api(pool_, MONGOC_ERROR_API_VERSION_2);
   mongoc_client_pool_set_appname(pool_, "percas");
   try {
@@ -103,7 +113,7 @@ MongoMemory::MongoMemory(const std::string& uri_text, bool read_only) : uri_text
     OwnedBson ping, reply;
     BSON_APPEND_INT32(ping.get(), "ping", 1);
     if (!mongoc_client_command_simple(client.get(), "admin", ping.get(), nullptr, reply.get(), &error)) {
-      throw IoError(uri_text + ": the MongoDB server does not answer: " + error.message);
+      throw IoError(uri_text_ + ": the MongoDB server does not answer: " + RedactUri(error.message));
     }
     if (read_only) {
       RequireExistingMemory(client.get());

@@ -43,7 +43,7 @@ class MongoMemory final : public PerceptualMemory {
   std::vector<std::uint8_t> DownloadFromGridFs(_mongoc_client_t* client, const bson_t& reference) const;
   static bool IsGridFsReference(const bson_t& doc);
 
-  std::string uri_text_;
+  std::string uri_text_;  // credentials redacted: what messages and uri() show
   std::string database_;
   _mongoc_client_pool_t* pool_ = nullptr;
 };

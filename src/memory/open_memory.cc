@@ -12,6 +12,22 @@
 
 namespace percas {
 
+std::string RedactUri(const std::string& text) {
+  // Every "scheme://user:password@" in the text (a URI, or a driver message
+  // quoting one) keeps its user and loses its password.
+  std::string out = text;
+  for (std::size_t scheme = out.find("://"); scheme != std::string::npos; scheme = out.find("://", scheme + 3)) {
+    const std::size_t start = scheme + 3;
+    const std::size_t end = out.find_first_of("/?# \t\n'\"", start);
+    const std::size_t at = out.rfind('@', end == std::string::npos ? out.size() : end);
+    if (at == std::string::npos || at < start) continue;
+    const std::size_t colon = out.find(':', start);
+    if (colon == std::string::npos || colon > at) continue;
+    out.replace(colon + 1, at - colon - 1, "***");
+  }
+  return out;
+}
+
 std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri, MemoryAccess access) {
   const bool read_only = access == MemoryAccess::kReadOnly;
   if (uri.empty()) throw ConfigError("memory: empty URI (expected sqlite:PATH or a file path)");
@@ -25,14 +41,14 @@ std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri, MemoryAcces
     return std::make_unique<MongoMemory>(uri, read_only);
 #else
     (void)read_only;
-    throw ConfigError("memory '" + uri +
+    throw ConfigError("memory '" + RedactUri(uri) +
                       "': this percas was built without MongoDB (PERCAS_WITH_MONGODB=OFF); rebuild with "
                       "-DPERCAS_WITH_MONGODB=ON or use sqlite:PATH");
 #endif
   }
   const auto colon = uri.find("://");
   if (colon != std::string::npos) {
-    throw ConfigError("memory '" + uri + "': unknown scheme '" + uri.substr(0, colon) +
+    throw ConfigError("memory '" + RedactUri(uri) + "': unknown scheme '" + uri.substr(0, colon) +
                       "' (expected sqlite:PATH or a file path)");
   }
   return std::make_unique<SqliteMemory>(uri, read_only);

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "percas/error.h"
+#include "percas/memory/perceptual_memory.h"
 #include "percas/registry.h"
 
 namespace percas {
@@ -266,7 +267,14 @@ void CheckContracts(const PipelineConfig& config, const Registry& registry) {
 
 YAML::Node LoadYaml(std::string_view text, const std::string& display_name) {
   try {
-    return YAML::Load(std::string(text));
+    // A second document ("---") would otherwise be ignored without a word.
+    const std::vector<YAML::Node> documents = YAML::LoadAll(std::string(text));
+    if (documents.size() > 1) {
+      const auto mark = documents[1].Mark();
+      throw ConfigError(display_name + ":" + std::to_string(mark.line + 1) +
+                        ": a second YAML document; a descriptor is one document (remove the '---')");
+    }
+    return documents.empty() ? YAML::Node() : documents.front();
   } catch (const YAML::ParserException& e) {
     throw ConfigError(display_name + ":" + std::to_string(e.mark.line + 1) + ":" +
                       std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
@@ -297,6 +305,14 @@ void ParseMemory(const YAML::Node& node, const Context& ctx, PipelineConfig& con
     config.memory = ScalarString(node, ctx);
   }
   if (config.memory.empty()) ctx.Fail(node, "empty (expected sqlite:PATH or mongodb://HOST:PORT/DB)");
+  // What `percas run` would refuse, `percas validate` refuses too.
+  const auto scheme = config.memory.find("://");
+  if (scheme != std::string::npos && config.memory.rfind("mongodb://", 0) != 0 &&
+      config.memory.rfind("mongodb+srv://", 0) != 0) {
+    ctx.Fail(node.IsMap() ? node["uri"] : node, "'" + RedactUri(config.memory) + "' has the unknown scheme '" +
+                                                    config.memory.substr(0, scheme) +
+                                                    "' (expected sqlite:PATH, a file path or mongodb://HOST:PORT/DB)");
+  }
 }
 
 const AnnotatorFactory& StepFactory(const YAML::Node& node, const Context& step_ctx, const Registry& registry,

@@ -70,6 +70,22 @@ TEST(MongoMemory, FramesRoundTripThroughTheServer) {
 // A 1280×1024 frame with colours, normals, colour and depth images is a
 // 40 MB document, past MongoDB's 16 MB limit: it goes through GridFS and
 // comes back whole, and exports as one document.
+// No password reaches a message: the URI is shown with *** in its place.
+TEST(MemoryUri, CredentialsAreRedactedWhereverAUriIsShown) {
+  EXPECT_EQ(RedactUri("mongodb://robot:s3cret@db.example:27017/percas"), "mongodb://robot:***@db.example:27017/percas");
+  EXPECT_EQ(RedactUri("mongodb://db.example/percas"), "mongodb://db.example/percas");
+  EXPECT_EQ(RedactUri("mongodb://user@host/db"), "mongodb://user@host/db");
+  EXPECT_EQ(RedactUri("failed: 'mongodb://a:b@h1,h2/db?authSource=admin' said no"),
+            "failed: 'mongodb://a:***@h1,h2/db?authSource=admin' said no");
+  EXPECT_EQ(RedactUri("sqlite:/tmp/mem.db"), "sqlite:/tmp/mem.db");
+  // A dead server with credentials in the URI: the error names it without them.
+  const auto r = test::RunTool("percas", {"memory", "stats", "mongodb://robot:s3cret@127.0.0.1:1/percas?serverSelectionTimeoutMS=300"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(r.err.find("s3cret"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("mongodb://robot:***@127.0.0.1:1/percas"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("DEBUG"), std::string::npos) << r.err;
+}
+
 TEST(MongoMemory, ReadOnlyNeedsAnExistingMemoryAndReadsIt) {
   PERCAS_REQUIRE_MONGODB(uri, "read_only");
   try {

@@ -125,6 +125,11 @@ TEST_F(PipelineLoader, ParametersAreCheckedAgainstTheirDeclaration) {
 
 TEST_F(PipelineLoader, StructureErrors) {
   EXPECT_EQ(ErrorOf(""), "p.yaml: the file is empty");
+  EXPECT_EQ(ErrorOf("steps: [{annotator: Recorder}]\n---\nsteps: [{annotator: Thrower}]\n"),
+            "p.yaml:3: a second YAML document; a descriptor is one document (remove the '---')");
+  EXPECT_EQ(ErrorOf("memory: ftp://robot:pw@host/mem\nsteps: [{annotator: Recorder}]\n"),
+            "p.yaml:1:9: memory: 'ftp://robot:***@host/mem' has the unknown scheme 'ftp' (expected sqlite:PATH, a "
+            "file path or mongodb://HOST:PORT/DB)");
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsource: {type: rgbd}\nsteps: [{annotator: Recorder}]\n"),
             "p.yaml:2:1: source: key 'source' is given twice");
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps:\n  - annotator: PointCounter\n    params: {min_depth: 1, min_depth: 2}\n"),

@@ -128,6 +128,10 @@ class PerceptualMemory {
   void InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size);
 };
 
+// `uri` with the password of any user:password@ part replaced by ***, for
+// everything that shows or logs a URI (messages, summaries, uri()).
+std::string RedactUri(const std::string& uri);
+
 // kReadOnly opens an existing memory without changing it (and fails when
 // there is none); kReadWrite creates it when absent.
 enum class MemoryAccess { kReadWrite, kReadOnly };
