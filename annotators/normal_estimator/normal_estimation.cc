@@ -165,9 +165,16 @@ void EstimateNormals(PointCloud& cloud, const NormalEstimationOptions& options) 
   } else {
     // k-NN on the finite points; one k-d tree, searched from both cores
     // (FLANN's searches on a built tree are read-only).
+    // FLANN asserts (aborts the process) on coordinates whose squared
+    // distances overflow; no sensor measures beyond 100 km, so such points
+    // (a corrupt or hostile file) get no normal instead.
+    constexpr float kMaxSearchableCoordinate = 1e5f;
     std::vector<int> finite;
     for (std::size_t i = 0; i < cloud.size(); ++i) {
-      if (PointCloud::IsValid(cloud.positions()[i])) finite.push_back(static_cast<int>(i));
+      const auto& p = cloud.positions()[i];
+      if (PointCloud::IsValid(p) && p.cwiseAbs().maxCoeff() <= kMaxSearchableCoordinate) {
+        finite.push_back(static_cast<int>(i));
+      }
     }
     pcl::Normal nan;
     nan.normal_x = nan.normal_y = nan.normal_z = nan.curvature = std::numeric_limits<float>::quiet_NaN();

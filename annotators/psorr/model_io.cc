@@ -3,12 +3,15 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <random>
+#include <set>
 #include <sstream>
 #include <tuple>
 
@@ -59,7 +62,12 @@ std::vector<Eigen::Vector3d> Unpack(const NumericArray& a, const std::string& wh
 }  // namespace
 
 OrientedPointSet SampleObjMesh(const std::string& path, double spacing, std::uint64_t seed) {
-  return SampleMesh(ReadObj(path), spacing, seed);
+  const TriangleMesh mesh = ReadObj(path);
+  try {
+    return SampleMesh(mesh, spacing, seed);
+  } catch (const Error& e) {
+    throw IoError(path + ": " + e.what());
+  }
 }
 
 OrientedPointSet SampleMesh(const TriangleMesh& mesh, double spacing, std::uint64_t seed) {
@@ -74,7 +82,33 @@ OrientedPointSet SampleMesh(const TriangleMesh& mesh, double spacing, std::uint6
                        .norm();
     cumulative.push_back(total);
   }
-  const std::size_t count = static_cast<std::size_t>(std::max(100.0, total / (spacing * spacing)));
+  // Models are objects in metres. A mesh in millimetres is 1000 times too
+  // large and its sampling a million times too dense (gigabytes): say so.
+  Eigen::Vector3d low = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), high = -low;
+  for (const auto& t : triangles) {
+    for (int k = 0; k < 3; ++k) {
+      low = low.cwiseMin(vertices[static_cast<std::size_t>(t[k])]);
+      high = high.cwiseMax(vertices[static_cast<std::size_t>(t[k])]);
+    }
+  }
+  const double across = (high - low).norm();
+  if (across > kMaxModelExtent) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "the mesh is %.4g m across; models are objects in metres (a mesh in millimetres needs scaling "
+                  "by 0.001)",
+                  across);
+    throw Error(text);
+  }
+  const double wanted = total / (spacing * spacing);
+  if (wanted > static_cast<double>(kMaxModelSamples)) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "sampling its %.4g m² every %.4g m needs %.3g points (the limit is %zu): use a coarser spacing",
+                  total, spacing, wanted, kMaxModelSamples);
+    throw Error(text);
+  }
+  const std::size_t count = static_cast<std::size_t>(std::max(100.0, wanted));
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uni(0, 1);
   OrientedPointSet out;
@@ -167,7 +201,39 @@ OrientedPointSet LoadModelFile(const std::string& path, double spacing) {
   throw IoError(path + ": '" + ext + "' is not a model format (.obj mesh or .pcd cloud)");
 }
 
+std::string ModelNameProblem(const std::string& name) {
+  if (name.empty()) return "the model name is empty";
+  if (name.size() > 200) return "the model name is longer than 200 characters";
+  for (const unsigned char c : name) {
+    if (c < 0x20 || c == 0x7f || c == ' ') {
+      return "the model name '" + name + "' holds a space or control character (a recognition reports it as a word)";
+    }
+  }
+  return {};
+}
+
+namespace {
+
+// What a library may hold: named models, each name once, finite oriented points.
+void CheckModels(const std::vector<std::pair<std::string, OrientedPointSet>>& models, const std::string& path) {
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    const auto& [name, set] = models[i];
+    const std::string where = path + ": model " + std::to_string(i) + (name.empty() ? "" : " ('" + name + "')");
+    if (const auto problem = ModelNameProblem(name); !problem.empty()) throw IoError(where + ": " + problem);
+    if (!names.insert(name).second) throw IoError(where + ": the name is used by an earlier model too");
+    for (std::size_t k = 0; k < set.points.size(); ++k) {
+      if (!set.points[k].allFinite() || !set.normals[k].allFinite()) {
+        throw IoError(where + ": point " + std::to_string(k) + " or its normal is not finite");
+      }
+    }
+  }
+}
+
+}  // namespace
+
 void SaveLibrary(const std::string& path, const std::vector<std::pair<std::string, OrientedPointSet>>& models) {
+  CheckModels(models, path);
   const std::string temporary = path + ".tmp";
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
@@ -212,6 +278,7 @@ std::vector<std::pair<std::string, OrientedPointSet>> LoadLibraryModels(const st
     }
     at += length;
   }
+  CheckModels(out, path);
   return out;
 }
 

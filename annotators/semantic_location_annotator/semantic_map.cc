@@ -20,8 +20,12 @@ std::string Where(const std::string& origin, const YAML::Node& node) {
 
 void CheckKeys(const std::string& origin, const YAML::Node& map, const std::set<std::string>& allowed,
                const std::string& context) {
+  std::set<std::string> seen;
   for (const auto& entry : map) {
     const std::string key = entry.first.as<std::string>();
+    if (!seen.insert(key).second) {
+      throw ConfigError(Where(origin, entry.first) + ": " + context + key + ": given twice");
+    }
     if (!allowed.count(key)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -90,8 +94,11 @@ SemanticMap ParseSemanticMap(const std::string& yaml_text, const std::string& or
       if (!r[required]) throw ConfigError(Where(origin, r) + ": " + context + required + ": missing");
     }
     SemanticRegion region;
-    region.name = r["name"].as<std::string>();
-    if (region.name.empty()) throw ConfigError(Where(origin, r["name"]) + ": " + context + "name: empty");
+    // `name:` with no value reads as the string "null" through as<std::string>.
+    if (!r["name"].IsScalar() || r["name"].Scalar().empty()) {
+      throw ConfigError(Where(origin, r["name"].IsNull() ? r : r["name"]) + ": " + context + "name: empty");
+    }
+    region.name = r["name"].Scalar();
     if (!names.insert(region.name).second) {
       throw ConfigError(Where(origin, r["name"]) + ": " + context + "name: '" + region.name + "' is used twice");
     }
@@ -105,6 +112,9 @@ SemanticMap ParseSemanticMap(const std::string& yaml_text, const std::string& or
         region.yaw = r["yaw"].as<double>();
       } catch (const YAML::Exception&) {
         throw ConfigError(Where(origin, r["yaw"]) + ": " + context + "yaw: '" + r["yaw"].Scalar() + "' is not a number");
+      }
+      if (!std::isfinite(region.yaw)) {
+        throw ConfigError(Where(origin, r["yaw"]) + ": " + context + "yaw: '" + r["yaw"].Scalar() + "' is not finite");
       }
     }
     map.regions.push_back(std::move(region));

@@ -27,6 +27,7 @@ int Model(const ModelArguments& args) {
   std::vector<std::pair<std::string, psorr::OrientedPointSet>> models;
   if (fs::exists(args.library)) models = psorr::LoadLibraryModels(args.library);
   if (args.action == "add") {
+    if (const auto problem = psorr::ModelNameProblem(args.name); !problem.empty()) throw ConfigError("model add: " + problem);
     psorr::OrientedPointSet set = psorr::LoadModelFile(args.file, args.spacing);
     // Checked before storing: a model that decomposes into nothing cannot be recognised.
     psorr::ModelLibrary probe;

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <numbers>
 
 #include "../normal_estimation.h"
@@ -118,6 +119,22 @@ TEST(NormalEstimation, UnorganizedUsesNeighbours) {
   EXPECT_FALSE(cloud.normals()[7].allFinite());
   ASSERT_NE(cloud.FindAttribute("curvature"), nullptr);
   EXPECT_LT((*cloud.FindAttribute("curvature"))[100], 1e-4f);  // a plane is flat
+}
+
+// Valid floats near FLT_MAX made FLANN abort the process; they get no
+// normal, and the rest of the cloud its normals.
+TEST(NormalEstimation, CoordinatesNearFloatMaxGetNoNormalAndDoNotAbort) {
+  const PointCloud organized = TiltedPlane(40, 30);
+  PointCloud cloud(static_cast<int>(organized.size()), 1);
+  cloud.positions() = organized.positions();
+  const float huge = std::numeric_limits<float>::max();
+  cloud.positions()[3] = Eigen::Vector3f(huge, -huge, huge);
+  cloud.positions()[9] = Eigen::Vector3f(0.1f, 0.2f, 0.9f * huge);
+  EstimateNormals(cloud, {});
+  EXPECT_FALSE(cloud.normals()[3].allFinite());
+  EXPECT_FALSE(cloud.normals()[9].allFinite());
+  const float angle = 0.5235988f;
+  EXPECT_LT(MeanAngleDeg(cloud, Eigen::Vector3f(0.f, std::sin(angle), -std::cos(angle))), 1.0);
 }
 
 TEST(NormalEstimatorAnnotator, WritesNormalsThroughTheHarness) {

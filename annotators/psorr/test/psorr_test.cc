@@ -428,6 +428,58 @@ TEST(ModelFiles, BadFilesAreNamed) {
   }
 }
 
+// A mesh in millimetres grew the sampling to gigabytes and a bare bad_alloc.
+TEST(ModelFiles, AMeshInMillimetresIsRefusedWithTheUnits) {
+  const std::string dir = test::TempDir("psorr_units");
+  test::WriteTextFile(dir + "/mm.obj", BoxObj({100, 100, 100}));
+  try {
+    LoadModelFile(dir + "/mm.obj");
+    FAIL() << "a 173 m mesh was sampled";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()), dir + "/mm.obj: the mesh is 173.2 m across; models are objects in metres (a "
+                                           "mesh in millimetres needs scaling by 0.001)");
+  }
+  test::WriteTextFile(dir + "/big.obj", BoxObj({4, 2, 2}));
+  try {
+    LoadModelFile(dir + "/big.obj", 0.0005);
+    FAIL() << "8 million points were sampled";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs 1.6e+08 points (the limit is 2000000): use a coarser spacing"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// A library whose models share a name would label every recognition with
+// it; a name with a newline breaks every listing; NaN points poison the
+// hash table. None is written or loaded.
+TEST(ModelFiles, DuplicateOrMalformedNamesAndNonFinitePointsAreRefused) {
+  const std::string dir = test::TempDir("psorr_names");
+  test::WriteTextFile(dir + "/box.obj", BoxObj({0.1, 0.1, 0.1}));
+  const OrientedPointSet box = LoadModelFile(dir + "/box.obj");
+  const auto save_error = [&](const std::vector<std::pair<std::string, OrientedPointSet>>& models) {
+    try {
+      SaveLibrary(dir + "/lib.psorr", models);
+    } catch (const IoError& e) {
+      return std::string(e.what()).substr(dir.size() + 1);
+    }
+    return std::string("(saved)");
+  };
+  EXPECT_EQ(save_error({{"box", box}, {"box", box}}),
+            "lib.psorr: model 1 ('box'): the name is used by an earlier model too");
+  EXPECT_EQ(save_error({{"", box}}), "lib.psorr: model 0: the model name is empty");
+  EXPECT_EQ(save_error({{"two\nlines", box}}),
+            "lib.psorr: model 0 ('two\nlines'): the model name 'two\nlines' holds a space or control character (a "
+            "recognition reports it as a word)");
+  OrientedPointSet poisoned = box;
+  poisoned.points[5].x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(save_error({{"box", poisoned}}), "lib.psorr: model 0 ('box'): point 5 or its normal is not finite");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/lib.psorr"));
+  const auto r = test::RunTool("percas", {"model", "add", dir + "/cli.psorr", "", dir + "/box.obj"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("model add: the model name is empty"), std::string::npos) << r.err;
+}
+
 TEST(ModelFiles, PercasModelAddBuildsALibraryAndRefusesUnrecognisableModels) {
   const std::string dir = test::TempDir("psorr_cli");
   test::WriteTextFile(dir + "/box.obj", BoxObj({0.2, 0.12, 0.3}));

@@ -55,6 +55,12 @@ TEST(SemanticMap, ErrorsNameTheFileLineAndKey) {
   EXPECT_EQ(ErrorOf("regions:\n  - name: table\n    size: [1, 1, 1]\n"), "map.yaml:2:5: regions[0].center: missing");
   EXPECT_EQ(ErrorOf("rooms: []\n"), "map.yaml:1:1: rooms: unknown key (expected one of: regions)");
   EXPECT_THROW(LoadSemanticMap("/nonexistent/map.yaml"), IoError);
+  EXPECT_EQ(ErrorOf("regions:\n  - name: table\n    center: [0, 0, 0]\n    size: [1, 1, 1]\n    yaw: .nan\n"),
+            "map.yaml:5:10: regions[0].yaw: '.nan' is not finite");
+  EXPECT_EQ(ErrorOf("regions:\n  - name:\n    center: [0, 0, 0]\n    size: [1, 1, 1]\n"),
+            "map.yaml:2:5: regions[0].name: empty");
+  EXPECT_EQ(ErrorOf("regions:\n  - name: a\n    name: b\n    center: [0, 0, 0]\n    size: [1, 1, 1]\n"),
+            "map.yaml:3:5: regions[0].name: given twice");
 }
 
 TEST(SemanticLocationAnnotator, ObjectsOfAGeneratedSceneAreOnTheTable) {
