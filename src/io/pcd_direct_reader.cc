@@ -201,12 +201,52 @@ void CheckPcdHeader(const std::string& path, std::uintmax_t file_size) {
       fail("truncated: the header announces " + std::to_string(points) + " points (" + std::to_string(bytes) +
            " bytes of binary data) but only " + std::to_string(after_header) + " bytes follow it");
     }
+    // Bytes beyond the data are not an error: PCL's own writer leaves some
+    // (real files carry thousands), so only a shortfall is.
+    // Text where binary floats should be: an ascii body under DATA binary.
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(lines->data_offset));
+    char sample[64];
+    in.read(sample, static_cast<std::streamsize>(std::min<std::uintmax_t>(sizeof sample, after_header)));
+    const auto got = static_cast<std::size_t>(in.gcount());
+    const bool text = got >= 16 && std::all_of(sample, sample + got, [](char c) {
+                        return (c >= '0' && c <= '9') || c == ' ' || c == '.' || c == '-' || c == '+' || c == 'e' ||
+                               c == 'E' || c == '\n' || c == '\r' || c == '\t' || c == 'n' || c == 'a';
+                      }) && std::memchr(sample, '\n', got) != nullptr;
+    if (text) fail("DATA is binary, but the data is text (an ascii body? then the header says DATA ascii)");
   } else if (encoding == "ascii") {
     // Every value takes at least one character and a separator.
     if (2 * points * values_per_point - 1 > after_header) {
       fail("truncated: the header announces " + std::to_string(points) + " points of " +
            std::to_string(values_per_point) + " values but only " + std::to_string(after_header) +
            " bytes of ascii data follow it");
+    }
+    // One point per line, each with every value the fields announce: PCL
+    // only warns about short or long lines and reads on.
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(lines->data_offset));
+    std::uint64_t read_points = 0, line_number = 0;
+    for (std::string line; std::getline(in, line);) {
+      ++line_number;
+      std::uint64_t values = 0;
+      bool in_value = false;
+      for (const char c : line) {
+        const bool space = c == ' ' || c == '\t' || c == '\r';
+        if (!space && !in_value) ++values;
+        in_value = !space;
+      }
+      if (values == 0) continue;
+      if (values != values_per_point) {
+        fail("data line " + std::to_string(line_number) + " holds " + std::to_string(values) +
+             " values, but the fields announce " + std::to_string(values_per_point) + " per point");
+      }
+      if (++read_points > points) {
+        fail("the ascii data holds more than the " + std::to_string(points) + " points the header announces");
+      }
+    }
+    if (read_points < points) {
+      fail("truncated: the ascii data holds " + std::to_string(read_points) + " of the " + std::to_string(points) +
+           " points the header announces");
     }
   } else if (encoding != "binary_compressed") {
     fail("DATA is '" + encoding + "' (expected ascii, binary or binary_compressed)");

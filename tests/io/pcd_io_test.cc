@@ -112,8 +112,11 @@ TEST(PcdRead, TruncatedCompressedAndAsciiAreErrorsNotCrashes) {
   const auto ascii = dir + "/cut_ascii.pcd";
   WritePcd(ascii, test::MakePlaneCloud(30, 20, 1.f), PcdEncoding::kAscii);
   Truncate(ascii, fs::file_size(ascii) / 2);
-  EXPECT_EQ(ErrorOf(ascii), ascii + ": the ascii point data cannot be read (truncated or corrupt; PCL's "
-                                    "reader gave up)");
+  const std::string message = ErrorOf(ascii);
+  EXPECT_EQ(message.rfind(ascii + ": ", 0), 0u) << message;
+  EXPECT_TRUE(message.find("data line ") != std::string::npos ||
+              message.find("truncated: the ascii data holds ") != std::string::npos)
+      << message;
 }
 
 TEST(PcdRead, MissingEmptyGarbageAndFieldlessFiles) {
@@ -175,6 +178,33 @@ TEST(PcdRead, AbsurdHeadersAreNamedErrorsBeforeAnyAllocation) {
             "truncated: the header announces 10000000 points of 3 values but only 4096 bytes of ascii data follow it");
   EXPECT_EQ(error_for("encoding", header("x y z", "4 4 4", "F F F", "1 1 1", "2", "1", "binary_lzma")),
             "DATA is 'binary_lzma' (expected ascii, binary or binary_compressed)");
+}
+
+// Data that does not match its header was read anyway: short or long ascii
+// lines with PCL's warnings, an ascii body under DATA binary as garbage
+// floats.
+TEST(PcdRead, DataThatDoesNotMatchItsHeaderIsRefused) {
+  const auto dir = test::TempDir("pcd_mismatch");
+  const std::string head = "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+                           "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\n";
+  const auto error_for = [&](const std::string& name, const std::string& text) {
+    const std::string path = dir + "/" + name + ".pcd";
+    test::WriteTextFile(path, text);
+    const std::string message = ErrorOf(path);
+    EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << message;
+    return message.substr(path.size() + 2);
+  };
+  EXPECT_EQ(error_for("short_line", head + "DATA ascii\n1.0 2.0 3.0\n4.0 5.0\n7.0 8.0 9.0\n"),
+            "data line 2 holds 2 values, but the fields announce 3 per point");
+  EXPECT_EQ(error_for("long_line", head + "DATA ascii\n1 2 3\n4 5 6 7\n7 8 9\n"),
+            "data line 2 holds 4 values, but the fields announce 3 per point");
+  EXPECT_EQ(error_for("extra_line", head + "DATA ascii\n1 2 3\n4 5 6\n7 8 9\n1 1 1\n"),
+            "the ascii data holds more than the 3 points the header announces");
+  EXPECT_EQ(error_for("text_as_binary", head + "DATA binary\n0.25 1.5 2.125\n3.5 4.75 5.25\n6 7.75 8.5\n"),
+            "DATA is binary, but the data is text (an ascii body? then the header says DATA ascii)");
+  // The same ascii data, well formed, reads.
+  test::WriteTextFile(dir + "/good.pcd", head + "DATA ascii\n1 2 3\n4 5 6\n\n7 8 9\n");
+  EXPECT_EQ(ReadPcd(dir + "/good.pcd").size(), 3u);
 }
 
 TEST(PcdRead, HandWrittenAsciiWithRgbFloatAndNan) {
