@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "bson_features.h"
@@ -8,6 +10,7 @@
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/registry.h"
+#include "percas/typesystem/object_belief.h"
 #include "sqlite_memory.h"
 
 namespace percas {
@@ -132,6 +135,10 @@ StoredObject DecodeObjectDocument(const std::uint8_t* data, std::size_t size) {
   StoredObject o;
   o.id = ReadString(RequireField(root, "identity", ""), "identity");
   o.state = ReadString(RequireField(root, "state", ""), "state");
+  const auto& states = PercasEnumNames(ObjectState{});
+  if (std::find(states.begin(), states.end(), o.state) == states.end()) {
+    throw TypeError("state: '" + o.state + "' is not an object state (present, occluded, gone)");
+  }
   o.first_seen_ns = ReadInteger(RequireField(root, "first_seen_ns", ""), "first_seen_ns");
   o.last_seen_ns = ReadInteger(RequireField(root, "last_seen_ns", ""), "last_seen_ns");
   if (FindField(root, "belief", &it)) {
@@ -151,6 +158,16 @@ void PerceptualMemory::InsertDocument(const std::string& collection, const std::
     const Registry registry;
     const DecodedScene scene = DecodeScene(data, size, registry);
     if (scene.info.id.empty()) throw TypeError("scene document without _id");
+    // What the codec takes as values, a robot cannot use: refused on import.
+    if (const auto& k = scene.cas.intrinsics()) {
+      const bool usable = k->width > 0 && k->height > 0 && std::isfinite(k->fx) && k->fx > 0 && std::isfinite(k->fy) &&
+                          k->fy > 0 && std::isfinite(k->cx) && std::isfinite(k->cy) && std::isfinite(k->depth_scale) &&
+                          k->depth_scale > 0;
+      if (!usable) throw TypeError("intrinsics: need positive sizes, positive finite fx, fy and depth_scale, finite cx, cy");
+    }
+    if (const auto& pose = scene.cas.camera_to_world(); pose && !pose->matrix().allFinite()) {
+      throw TypeError("camera pose: not finite");
+    }
     EncodedDocument d = DescribeScene(scene.cas, scene.info);
     d.bson.assign(data, data + size);
     StoreEncoded(d);

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <thread>
 
 #include "percas/error.h"
@@ -15,6 +16,7 @@
 #include "percas/io/pcd_source.h"
 #include "percas/memory/memory_recorder.h"
 #include "percas/memory/perceptual_memory.h"
+#include "percas/memory/scene_codec.h"
 #include "percas/pipeline/pipeline_loader.h"
 #include "percas/registry.h"
 #include "percas/typesystem/global_descriptor.h"
@@ -172,6 +174,48 @@ TEST(MemoryRecorder, RecordsEveryAnalysedFrameOfARun) {
   ASSERT_EQ(scenes.size(), 3u);
   EXPECT_EQ(scenes[2].frame_index, 2u);
   EXPECT_EQ(scenes[0].source, dir + "/f0.pcd");
+}
+
+// An import takes only documents a robot can use: intrinsics and poses that
+// are numbers, object states that exist.
+TEST(SqliteMemory, ImportRefusesNonFiniteIntrinsicsPosesAndUnknownStates) {
+  const std::string dir = test::TempDir("memory_import_values");
+  auto target = OpenMemory(dir + "/target.db");
+  Cas scene = Frame(1, 5);
+  CameraIntrinsics k;
+  k.width = 32;
+  k.height = 24;
+  k.fx = std::numeric_limits<double>::quiet_NaN();
+  k.fy = 500;
+  scene.intrinsics() = k;
+  const EncodedDocument bad_intrinsics = EncodeSceneDocument(scene, {});
+  try {
+    target->InsertDocument("scenes", bad_intrinsics.bson.data(), bad_intrinsics.bson.size());
+    FAIL() << "NaN intrinsics were imported";
+  } catch (const TypeError& e) {
+    EXPECT_NE(std::string(e.what()).find("intrinsics: need positive sizes"), std::string::npos) << e.what();
+  }
+  Cas posed = Frame(2, 6);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  posed.camera_to_world() = pose;
+  const EncodedDocument bad_pose = EncodeSceneDocument(posed, {});
+  EXPECT_THROW(target->InsertDocument("scenes", bad_pose.bson.data(), bad_pose.bson.size()), TypeError);
+  auto source = OpenMemory(dir + "/source.db");
+  StoredObject lost;
+  lost.id = "mug-1";
+  lost.state = "lost";
+  source->PutObject(lost);
+  source->ForEachDocument("objects", [&](const std::uint8_t* data, std::size_t size) {
+    try {
+      target->InsertDocument("objects", data, size);
+      ADD_FAILURE() << "an unknown object state was imported";
+    } catch (const TypeError& e) {
+      EXPECT_STREQ(e.what(), "state: 'lost' is not an object state (present, occluded, gone)");
+    }
+  });
+  EXPECT_EQ(target->Stats().scenes, 0);
+  EXPECT_EQ(target->Stats().objects, 0);
 }
 
 // Commands that only read a memory must not create one where the user
