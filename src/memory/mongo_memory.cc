@@ -467,8 +467,15 @@ std::vector<StoredObject> MongoMemory::ListObjects() const {
   std::vector<StoredObject> out;
   const bson_t* doc = nullptr;
   while (cursor.Next(&doc, uri_text_ + ": listing objects")) {
-    StoredObject o = DecodeObjectDocument(bson_get_data(doc), doc->len);
-    out.push_back(std::move(o));
+    try {
+      out.push_back(DecodeObjectDocument(bson_get_data(doc), doc->len));
+    } catch (const TypeError& e) {
+      bson_iter_t id;
+      const std::string name = bson_iter_init_find(&id, doc, "identity") && BSON_ITER_HOLDS_UTF8(&id)
+                                   ? bson_iter_utf8(&id, nullptr)
+                                   : "(without identity)";
+      throw IoError(uri_text_ + ": stored object '" + name + "': " + e.what());
+    }
   }
   return out;
 }

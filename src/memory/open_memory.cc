@@ -135,10 +135,6 @@ StoredObject DecodeObjectDocument(const std::uint8_t* data, std::size_t size) {
   StoredObject o;
   o.id = ReadString(RequireField(root, "identity", ""), "identity");
   o.state = ReadString(RequireField(root, "state", ""), "state");
-  const auto& states = PercasEnumNames(ObjectState{});
-  if (std::find(states.begin(), states.end(), o.state) == states.end()) {
-    throw TypeError("state: '" + o.state + "' is not an object state (present, occluded, gone)");
-  }
   o.first_seen_ns = ReadInteger(RequireField(root, "first_seen_ns", ""), "first_seen_ns");
   o.last_seen_ns = ReadInteger(RequireField(root, "last_seen_ns", ""), "last_seen_ns");
   if (FindField(root, "belief", &it)) {
@@ -188,7 +184,12 @@ void PerceptualMemory::InsertDocument(const std::string& collection, const std::
     return;
   }
   if (collection == "objects") {
-    PutObject(DecodeObjectDocument(data, size));
+    StoredObject object = DecodeObjectDocument(data, size);
+    const auto& states = PercasEnumNames(ObjectState{});
+    if (std::find(states.begin(), states.end(), object.state) == states.end()) {
+      throw TypeError("state: '" + object.state + "' is not an object state (present, occluded, gone)");
+    }
+    PutObject(object);
     return;
   }
   throw ConfigError("collection '" + collection + "': expected scenes, scene_layers or objects");

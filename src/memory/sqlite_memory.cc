@@ -307,7 +307,12 @@ std::vector<StoredObject> SqliteMemory::ListObjects() const {
   std::vector<StoredObject> out;
   while (select.Step()) {
     const auto doc = select.Blob(4);
-    out.push_back(DecodeObjectDocument(doc.data(), doc.size()));
+    // One damaged document must say which it is, not fail every command anonymously.
+    try {
+      out.push_back(DecodeObjectDocument(doc.data(), doc.size()));
+    } catch (const TypeError& e) {
+      throw IoError(path_ + ": stored object '" + select.Text(0) + "': " + e.what());
+    }
   }
   return out;
 }

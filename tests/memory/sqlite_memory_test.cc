@@ -218,6 +218,30 @@ TEST(SqliteMemory, ImportRefusesNonFiniteIntrinsicsPosesAndUnknownStates) {
   EXPECT_EQ(target->Stats().objects, 0);
 }
 
+// A damaged object document (a disk error, another program's write) names
+// itself and its memory instead of failing every command anonymously.
+TEST(SqliteMemory, ADamagedObjectDocumentIsNamed) {
+  const std::string path = test::TempDir("memory_damaged_object") + "/mem.db";
+  {
+    auto memory = OpenMemory(path);
+    StoredObject cup;
+    cup.id = "cup-7";
+    cup.state = "present";
+    memory->PutObject(cup);
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE objects SET doc = x'0500000001' WHERE id = 'cup-7'", nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  try {
+    OpenMemory(path)->ListObjects();
+    FAIL() << "a damaged object document was listed";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ": stored object 'cup-7': ", 0), 0u) << e.what();
+  }
+}
+
 // Commands that only read a memory must not create one where the user
 // mistyped a path, nor change the file they read.
 TEST(SqliteMemory, ReadingAMissingMemoryFailsAndCreatesNothing) {
