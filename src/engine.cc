@@ -92,10 +92,7 @@ FrameResult Engine::Process(Cas& cas) {
     }
     result.timings.push_back({step.config.name, MillisecondsSince(start)});
     if (check_contracts_) {
-      std::string broke;
-      const std::string wrote = detail::UndeclaredWrite(cas, step.config.name, step.contract, before);
-      if (!wrote.empty()) broke = "it wrote " + wrote;
-      if (broke.empty() && !reads.first_undeclared().empty()) broke = "it read " + reads.first_undeclared();
+      const std::string broke = detail::ContractBreach(cas, step.config.name, step.contract, before, reads);
       if (!broke.empty()) {
         result.failures.push_back({step.config.name, StepLabel(step.config) + " broke its contract on " +
                                                          FrameLabel(cas) + ": " + broke +

@@ -61,6 +61,14 @@ void ReadRecorder::OnTypedRead(std::string_view type_name) noexcept {
   }
 }
 
+std::string ContractBreach(const Cas& cas, const std::string& step, const Contract& contract,
+                           const StepOutputs& before, const ReadRecorder& reads) {
+  const std::string wrote = UndeclaredWrite(cas, step, contract, before);
+  if (!wrote.empty()) return "it wrote " + wrote;
+  if (!reads.first_undeclared().empty()) return "it read " + reads.first_undeclared();
+  return {};
+}
+
 ScopedReadCheck::ScopedReadCheck(ReadRecorder* recorder) noexcept
     : previous_(CurrentTypedReadObserver()) {
   CurrentTypedReadObserver() = recorder;

@@ -36,6 +36,12 @@ class ReadRecorder final : public TypedReadObserver {
   std::string first_undeclared_;
 };
 
+// How the step named `step` broke `contract`, for the engine's and the test
+// harness's messages: "it wrote X" (checked first) or "it read Y"; empty
+// when it kept to it.
+std::string ContractBreach(const Cas& cas, const std::string& step, const Contract& contract,
+                           const StepOutputs& before, const ReadRecorder& reads);
+
 // Installs a recorder as this thread's observer for its scope (null: none).
 class ScopedReadCheck {
  public:

@@ -48,10 +48,7 @@ Status AnnotatorRunner::Process(Cas& cas) {
     const detail::ScopedReadCheck watching(&reads);
     status = instance_->Process(cas);
   }
-  const std::string wrote = detail::UndeclaredWrite(cas, name_, contract, before);
-  const std::string broke = !wrote.empty() ? "it wrote " + wrote
-                            : !reads.first_undeclared().empty() ? "it read " + reads.first_undeclared()
-                                                                 : std::string();
+  const std::string broke = detail::ContractBreach(cas, name_, contract, before, reads);
   if (!broke.empty()) return Status::Error(name_ + " broke its contract: " + broke + ", which its contract does not declare");
   return status;
 }
