@@ -1,12 +1,13 @@
 #include "percas/memory/memory_recorder.h"
 
+#include "memory_uri.h"
 #include "percas/error.h"
 
 namespace percas {
 
 AsyncWriterOptions DefaultWriterOptions(const PerceptualMemory& memory, const std::string& spill_uri) {
   AsyncWriterOptions options;
-  const bool server = memory.uri().rfind("mongodb", 0) == 0;
+  const bool server = IsMongoUri(memory.uri());
   options.capacity = server ? 64 : 1;
   options.spill_uri = server ? spill_uri : "";
   return options;

@@ -1,5 +1,7 @@
 #include "percas/memory/memory_source.h"
 
+#include "memory_uri.h"
+
 #include "percas/error.h"
 
 namespace percas {
@@ -34,8 +36,7 @@ class MemorySource final : public FrameSource {
 }  // namespace
 
 bool IsMemoryUri(const std::string& input) noexcept {
-  return input.rfind("sqlite:", 0) == 0 || input.rfind("mongodb://", 0) == 0 ||
-         input.rfind("mongodb+srv://", 0) == 0;
+  return input.rfind("sqlite:", 0) == 0 || IsMongoUri(input);
 }
 
 std::unique_ptr<FrameSource> OpenMemorySource(const std::string& uri, const Registry& registry,

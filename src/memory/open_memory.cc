@@ -3,6 +3,7 @@
 #include <map>
 
 #include "bson_features.h"
+#include "memory_uri.h"
 #if PERCAS_WITH_MONGODB
 #include "mongo_memory.h"
 #endif
@@ -39,7 +40,7 @@ std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri, MemoryAcces
     if (path.empty()) throw ConfigError("memory '" + uri + "': no file after sqlite:");
     return std::make_unique<SqliteMemory>(path, read_only);
   }
-  if (uri.rfind("mongodb://", 0) == 0 || uri.rfind("mongodb+srv://", 0) == 0) {
+  if (IsMongoUri(uri)) {
 #if PERCAS_WITH_MONGODB
     return std::make_unique<MongoMemory>(uri, read_only);
 #else
@@ -49,9 +50,8 @@ std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri, MemoryAcces
                       "-DPERCAS_WITH_MONGODB=ON or use sqlite:PATH");
 #endif
   }
-  const auto colon = uri.find("://");
-  if (colon != std::string::npos) {
-    throw ConfigError("memory '" + RedactUri(uri) + "': unknown scheme '" + uri.substr(0, colon) +
+  if (const std::string scheme = UnknownMemoryScheme(uri); !scheme.empty()) {
+    throw ConfigError("memory '" + RedactUri(uri) + "': unknown scheme '" + scheme +
                       "' (expected sqlite:PATH or a file path)");
   }
   return std::make_unique<SqliteMemory>(uri, read_only);

@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "memory/memory_uri.h"
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/registry.h"
@@ -306,11 +307,9 @@ void ParseMemory(const YAML::Node& node, const Context& ctx, PipelineConfig& con
   }
   if (config.memory.empty()) ctx.Fail(node, "empty (expected sqlite:PATH or mongodb://HOST:PORT/DB)");
   // What `percas run` would refuse, `percas validate` refuses too.
-  const auto scheme = config.memory.find("://");
-  if (scheme != std::string::npos && config.memory.rfind("mongodb://", 0) != 0 &&
-      config.memory.rfind("mongodb+srv://", 0) != 0) {
+  if (const std::string scheme = UnknownMemoryScheme(config.memory); !scheme.empty()) {
     ctx.Fail(node.IsMap() ? node["uri"] : node, "'" + RedactUri(config.memory) + "' has the unknown scheme '" +
-                                                    config.memory.substr(0, scheme) +
+                                                    scheme +
                                                     "' (expected sqlite:PATH, a file path or mongodb://HOST:PORT/DB)");
   }
 }
@@ -440,6 +439,8 @@ void ApplyStepEdit(const YAML::Node& node, const Context& step_ctx, const Regist
 }
 
 YAML::Node LoadYaml(std::string_view text, const std::string& display_name);
+PipelineConfig ParseDescriptorText(std::string_view text, const std::string& display_name, const Registry& registry,
+                                   std::vector<std::string>& chain);
 
 PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const Registry& registry,
                          std::vector<std::string>& chain) {
@@ -468,12 +469,7 @@ PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const 
     if (!in) extends_ctx.Fail(root["extends"], base + ": cannot open the pipeline descriptor");
     std::stringstream text;
     text << in.rdbuf();
-    try {
-      config = ParseRoot(LoadYaml(text.str(), base), base, registry, chain);
-    } catch (const YAML::Exception& e) {
-      throw ConfigError(base + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                        ": " + e.msg);
-    }
+    config = ParseDescriptorText(text.str(), base, registry, chain);
     chain.pop_back();
   }
   config.file = file;
@@ -509,6 +505,20 @@ PipelineConfig ParseRoot(const YAML::Node& root, const std::string& file, const 
   }
   if (config.steps.empty()) ctx.Fail(root, "the pipeline has no steps left");
   return config;
+}
+
+// One descriptor's text, its extends resolved, with every error naming
+// `display_name` (yaml-cpp's conversion failures, e.g. a non-scalar key,
+// included). `chain` holds the files being parsed, against cycles.
+PipelineConfig ParseDescriptorText(std::string_view text, const std::string& display_name, const Registry& registry,
+                                   std::vector<std::string>& chain) {
+  const YAML::Node root = LoadYaml(text, display_name);
+  try {
+    return ParseRoot(root, display_name, registry, chain);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(display_name + ":" + std::to_string(e.mark.line + 1) + ":" +
+                      std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
 }
 
 }  // namespace
@@ -568,18 +578,10 @@ std::string ResolvePipeline(const std::string& name_or_path, const std::string& 
 
 PipelineConfig ParsePipeline(std::string_view yaml_text, const std::string& display_name,
                              const Registry& registry, const std::vector<std::string>& overrides) {
-  const YAML::Node root = LoadYaml(yaml_text, display_name);
-  PipelineConfig config;
-  try {
-    std::vector<std::string> chain;
-    std::error_code ec;
-    chain.push_back(std::filesystem::weakly_canonical(display_name, ec).string());
-    config = ParseRoot(root, display_name, registry, chain);
-  } catch (const YAML::Exception& e) {
-    // yaml-cpp conversion failures (e.g. a non-scalar key) still name the place.
-    throw ConfigError(display_name + ":" + std::to_string(e.mark.line + 1) + ":" +
-                      std::to_string(e.mark.column + 1) + ": " + e.msg);
-  }
+  std::vector<std::string> chain;
+  std::error_code ec;
+  chain.push_back(std::filesystem::weakly_canonical(display_name, ec).string());
+  PipelineConfig config = ParseDescriptorText(yaml_text, display_name, registry, chain);
   for (const auto& o : overrides) ApplyOverride(config, registry, o);
   CheckContracts(config, registry);
   return config;
