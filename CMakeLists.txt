@@ -17,6 +17,10 @@ option(PERCAS_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(PERCAS_BUILD_TESTS "Build the tests" ON)
 option(PERCAS_BUILD_BENCHMARKS "Build the benchmarks" ON)
 # The embedded SQLite store needs only libbson; MongoDB (fleets) adds libmongoc.
+# libFuzzer targets (Clang only; scripts/fuzz.sh): instruments everything
+# with coverage, ASan and UBSan. Without it the targets still build, with a
+# mutation driver the tests run.
+option(PERCAS_FUZZ "Build the fuzz targets with libFuzzer (Clang)" OFF)
 option(PERCAS_WITH_MONGODB "Build the MongoDB perceptual-memory store (needs libmongoc)" ON)
 
 include(GNUInstallDirs)
@@ -46,6 +50,15 @@ if(PERCAS_SANITIZE)
   # matrices it hands back with plain malloc. Keep both sides on one scheme.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(PERCAS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "PERCAS_FUZZ needs Clang (CXX=clang++ CC=clang), found ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -84,6 +97,9 @@ if(PERCAS_BUILD_TESTS)
 endif()
 if(PERCAS_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(PERCAS_BUILD_TESTS OR PERCAS_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # --- install: headers, library, plugins, pipelines, CMake package ------------

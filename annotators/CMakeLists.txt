@@ -18,6 +18,7 @@ function(percas_annotator plugin)
   # build RUNPATH with an empty entry, i.e. the working directory.
   set_target_properties(${plugin} PROPERTIES INSTALL_RPATH "$ORIGIN/../.." BUILD_WITH_INSTALL_RPATH ON)
   install(TARGETS ${plugin} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/${PERCAS_PLUGIN_SUBDIR})
+  set_property(GLOBAL APPEND PROPERTY PERCAS_SHIPPED_PLUGINS ${plugin})
   if(PERCAS_BUILD_TESTS)
     percas_add_test(${plugin}_test test/${plugin}_test.cc LIBRARIES ${algorithm} ${ARG_TEST_LIBRARIES})
     add_dependencies(${plugin}_test ${plugin} ${ARG_TEST_PLUGINS})

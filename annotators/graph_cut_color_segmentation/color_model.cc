@@ -63,6 +63,7 @@ struct Context {
 void CheckKeys(const YAML::Node& map, const Context& ctx, const std::set<std::string>& allowed) {
   if (!map.IsMap()) ctx.Fail(map, "expected a mapping");
   for (const auto& kv : map) {
+    if (!kv.first.IsScalar()) ctx.Fail(kv.first, "a key must be a name");
     const auto key = kv.first.as<std::string>();
     if (allowed.count(key)) continue;
     std::string list;

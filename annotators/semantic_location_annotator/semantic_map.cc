@@ -22,6 +22,7 @@ void CheckKeys(const std::string& origin, const YAML::Node& map, const std::set<
                const std::string& context) {
   std::set<std::string> seen;
   for (const auto& entry : map) {
+    if (!entry.first.IsScalar()) throw ConfigError(Where(origin, entry.first) + ": " + context + "a key must be a name");
     const std::string key = entry.first.as<std::string>();
     if (!seen.insert(key).second) {
       throw ConfigError(Where(origin, entry.first) + ": " + context + key + ": given twice");

@@ -50,6 +50,9 @@ CameraIntrinsics ReadCameraYaml(const std::string& path) {
   static const char* kKeys[] = {"width", "height", "fx", "fy", "cx", "cy", "depth_scale"};
   std::set<std::string> seen;
   for (const auto& kv : root) {
+    if (!kv.first.IsScalar()) {
+      throw IoError(path + ":" + std::to_string(kv.first.Mark().line + 1) + ": a key must be a name");
+    }
     const auto key = kv.first.as<std::string>();
     if (!seen.insert(key).second) {
       throw IoError(path + ":" + std::to_string(kv.first.Mark().line + 1) + ": key '" + key + "' is given twice");

@@ -111,6 +111,9 @@ Blob ReadBlob(const bson_iter_t& iter, const std::string& path) {
     elements *= static_cast<std::uint64_t>(d);
     if (elements > (std::uint64_t{1} << 40)) throw TypeError(path + ".shape: too many elements");
   }
+  // An array without dimensions holds nothing (NumericArray's convention):
+  // what an annotator left unset must read back as it was stored.
+  if (blob.shape.empty()) elements = 0;
   const bson_iter_t data = RequireField(doc, "data", path);
   if (!BSON_ITER_HOLDS_BINARY(&data)) WrongType(data, path + ".data", "binary");
   bson_subtype_t subtype;

@@ -1,5 +1,6 @@
 #include "percas/pipeline/pipeline_loader.h"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -58,6 +59,7 @@ void CheckKeys(const YAML::Node& map, const Context& ctx, const std::set<std::st
   if (!map.IsMap()) ctx.Fail(map, "expected a mapping, got " + Quote(map));
   std::set<std::string> seen;
   for (const auto& kv : map) {
+    if (!kv.first.IsScalar()) ctx.Fail(kv.first, "a key must be a name, got " + Quote(kv.first));
     const auto key = kv.first.as<std::string>();
     // yaml-cpp keeps the first of two equal keys; the user meant one of them.
     if (!seen.insert(key).second) ctx.Child(key).Fail(kv.first, "key '" + key + "' is given twice");
@@ -140,6 +142,7 @@ ParamValues ParseParamMap(const AnnotatorDescription& annotator, const YAML::Nod
   if (!params.IsDefined() || params.IsNull()) return values;
   if (!params.IsMap()) ctx.Fail(params, "expected a mapping of parameters, got " + Quote(params));
   for (const auto& kv : params) {
+    if (!kv.first.IsScalar()) ctx.Fail(kv.first, "a parameter name must be a name, got " + Quote(kv.first));
     const auto name = kv.first.as<std::string>();
     const auto* decl = annotator.FindParam(name);
     const auto key_ctx = ctx.Child(name);
@@ -266,16 +269,66 @@ void CheckContracts(const PipelineConfig& config, const Registry& registry) {
   }
 }
 
+// Counts a text's documents by yaml-cpp's parser events, without building
+// nodes. Every event but a collection's or document's end consumes input,
+// so more events than a small multiple of the text's length means the
+// parser is going round in circles: yaml-cpp 0.7's LoadAll does so on some
+// malformed texts (found by fuzz/pipeline_fuzz.cc), building nodes until
+// memory runs out.
+class DocumentCounter final : public YAML::EventHandler {
+ public:
+  DocumentCounter(std::size_t max_events, std::string display_name)
+      : max_events_(max_events), display_name_(std::move(display_name)) {}
+  std::size_t documents() const noexcept { return documents_; }
+
+  // Thrown at once: the parser's trouble may lie in what follows.
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents_ == 2) {
+      throw ConfigError(display_name_ + ":" + std::to_string(mark.line + 1) +
+                        ": a second YAML document starts here; a descriptor is one document (remove the '---', or "
+                        "check the indentation of the lines before)");
+    }
+    Count(mark);
+  }
+  void OnDocumentEnd() override { Count(YAML::Mark::null_mark()); }
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { Count(mark); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { Count(mark); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string&) override {
+    Count(mark);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    Count(mark);
+  }
+  void OnSequenceEnd() override { Count(YAML::Mark::null_mark()); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    Count(mark);
+  }
+  void OnMapEnd() override { Count(YAML::Mark::null_mark()); }
+
+ private:
+  void Count(const YAML::Mark& mark) {
+    if (!mark.is_null()) last_ = mark;
+    if (++events_ > max_events_) {
+      throw ConfigError(display_name_ + ":" + std::to_string(last_.line + 1) +
+                        ": the YAML parser cannot make sense of the text after this line (check its indentation)");
+    }
+  }
+  std::size_t max_events_;
+  std::string display_name_;
+  std::size_t events_ = 0, documents_ = 0;
+  YAML::Mark last_ = YAML::Mark::null_mark();
+};
+
 YAML::Node LoadYaml(std::string_view text, const std::string& display_name) {
+  const std::string copy(text);
   try {
     // A second document ("---") would otherwise be ignored without a word.
-    const std::vector<YAML::Node> documents = YAML::LoadAll(std::string(text));
-    if (documents.size() > 1) {
-      const auto mark = documents[1].Mark();
-      throw ConfigError(display_name + ":" + std::to_string(mark.line + 1) +
-                        ": a second YAML document; a descriptor is one document (remove the '---')");
+    std::istringstream in(copy);
+    YAML::Parser parser(in);
+    DocumentCounter counter(4 * copy.size() + 64, display_name);
+    while (parser.HandleNextDocument(counter)) {
     }
-    return documents.empty() ? YAML::Node() : documents.front();
+    return counter.documents() == 0 ? YAML::Node() : YAML::Load(copy);
   } catch (const YAML::ParserException& e) {
     throw ConfigError(display_name + ":" + std::to_string(e.mark.line + 1) + ":" +
                       std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);

@@ -237,6 +237,13 @@ TEST_F(RgbdSourceTest, CameraYamlErrorsNameFileAndKey) {
   }
   test::WriteTextFile(dir_ + "/camera.yaml", "width: 4\nheight: 3\nfx: -2\nfy: 2\ncx: 1.5\ncy: 1\n");
   EXPECT_THROW(RgbdSource source(dir_), IoError);
+  test::WriteTextFile(dir_ + "/camera.yaml", "width: 4\n[height]: 3\n");
+  try {
+    RgbdSource source(dir_);
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_STREQ(e.what(), (dir_ + "/camera.yaml:2: a key must be a name").c_str());
+  }
   test::WriteTextFile(dir_ + "/camera.yaml", "width: 4\nheight: 3\nfy: 2\ncx: 1.5\ncy: 1\n");
   try {
     RgbdSource source(dir_);

@@ -10,6 +10,7 @@
 #include "percas/memory/opaque_feature_structure.h"
 #include "percas/registry.h"
 #include "percas/types/feature_json.h"
+#include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/plane.h"
 #include "support/test_support.h"
 
@@ -290,6 +291,23 @@ TEST(SceneCodec, LargeArraysAreBinaryWithDtypeShapeAndByteOrder) {
                       "\"little\", \"encoding\" : \"raw\", \"data\" : { \"$binary\""),
             std::string::npos)
       << json.substr(0, 2000);
+}
+
+// An annotation whose array was left empty (a ColorLabels without its
+// histogram) used to be stored and then refused on every read: "0 bytes,
+// but float32 with this shape needs 4".
+TEST(SceneCodec, EmptyArraysReadBackEmpty) {
+  ColorLabels labels;
+  labels.colors = {ColorName::kRed};
+  labels.ratios = {1.0f};
+  ASSERT_EQ(labels.hsv_histogram.element_count(), 0u);
+  const auto bson = EncodeFeatures(labels);
+  ColorLabels back;
+  back.hsv_histogram = NumericArray::FromVector(std::vector<float>{1, 2}, {2});
+  DecodeFeatures(bson.data(), bson.size(), back);
+  EXPECT_EQ(back.hsv_histogram.element_count(), 0u);
+  EXPECT_TRUE(back.hsv_histogram.shape().empty());
+  EXPECT_EQ(back.colors, labels.colors);
 }
 
 TEST(SceneCodec, MalformedFeaturesAreNamed) {

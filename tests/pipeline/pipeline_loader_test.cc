@@ -126,7 +126,14 @@ TEST_F(PipelineLoader, ParametersAreCheckedAgainstTheirDeclaration) {
 TEST_F(PipelineLoader, StructureErrors) {
   EXPECT_EQ(ErrorOf(""), "p.yaml: the file is empty");
   EXPECT_EQ(ErrorOf("steps: [{annotator: Recorder}]\n---\nsteps: [{annotator: Thrower}]\n"),
-            "p.yaml:3: a second YAML document; a descriptor is one document (remove the '---')");
+            "p.yaml:2: a second YAML document starts here; a descriptor is one document (remove the '---', or "
+            "check the indentation of the lines before)");
+  // yaml-cpp's LoadAll never returns on this text (it builds nodes until
+  // memory runs out; found by fuzz/pipeline_fuzz.cc): the descriptor is
+  // refused after a bounded number of parser events.
+  EXPECT_EQ(ErrorOf("- a\n, b\nc: d\n"),
+            "p.yaml:2: a second YAML document starts here; a descriptor is one document (remove the '---', or "
+            "check the indentation of the lines before)");
   EXPECT_EQ(ErrorOf("memory: ftp://robot:pw@host/mem\nsteps: [{annotator: Recorder}]\n"),
             "p.yaml:1:9: memory: 'ftp://robot:***@host/mem' has the unknown scheme 'ftp' (expected sqlite:PATH, a "
             "file path or mongodb://HOST:PORT/DB)");
@@ -134,6 +141,12 @@ TEST_F(PipelineLoader, StructureErrors) {
             "p.yaml:2:1: source: key 'source' is given twice");
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps:\n  - annotator: PointCounter\n    params: {min_depth: 1, min_depth: 2}\n"),
             "p.yaml:4:28: steps[0].params.min_depth: parameter 'min_depth' is given twice");
+  // Keys that are lists or mappings (found by fuzz/pipeline_fuzz.cc) were
+  // yaml-cpp's bare "bad conversion".
+  EXPECT_EQ(ErrorOf("[source]: {type: pcd}\nsteps: [{annotator: Recorder}]\n"),
+            "p.yaml:1:1: a key must be a name, got a list");
+  EXPECT_EQ(ErrorOf("steps:\n  - annotator: PointCounter\n    params: {{min_depth: 1}: 2}\n"),
+            "p.yaml:3:14: steps[0].params: a parameter name must be a name, got a mapping");
   EXPECT_EQ(ErrorOf("source: {type: kinect}\nsteps: [{annotator: Recorder}]\n"),
             "p.yaml:1:16: source.type: 'kinect' is not a frame source (pcd, rgbd, memory)");
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps: []\n"),

@@ -285,6 +285,7 @@ TEST(ColorModel, BadFilesNameFileLineAndProblem) {
                    "bad.yaml:5:3: swap_matrix", "square matrix of 1 rows");
   ExpectModelError("labels:\n  - name: a\n    mean: [10, 0.5, 0.5]\n    sd: [1, 1, 1]\n", "bad.yaml:4:5: labels[0].sd",
                    "unknown key 'sd'");
+  ExpectModelError("labels:\n  - {name: a, [mean]: [1, 1, 1]}\n", "bad.yaml:2:15", "a key must be a name");
   ExpectModelError("labels:\n  - name: a\n    mean: [400, 0.5, 0.5]\n    stddev: [1, 1, 1]\n", "bad.yaml:3:11",
                    "hue in [0, 360)");
 }

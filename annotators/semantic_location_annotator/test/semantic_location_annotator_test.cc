@@ -53,6 +53,9 @@ TEST(SemanticMap, ErrorsNameTheFileLineAndKey) {
                     "  - name: t\n    center: [1, 0, 0]\n    size: [1, 1, 1]\n"),
             "map.yaml:5:11: regions[1].name: 't' is used twice");
   EXPECT_EQ(ErrorOf("regions:\n  - name: table\n    size: [1, 1, 1]\n"), "map.yaml:2:5: regions[0].center: missing");
+  // Found by fuzz/semantic_map_fuzz.cc: a list as a key was yaml-cpp's bare "bad conversion".
+  EXPECT_EQ(ErrorOf("regions:\n  - {name: t, center: [0, 0, 0], [1, 1, 1]}\n"),
+            "map.yaml:2:34: regions[0].a key must be a name");
   EXPECT_EQ(ErrorOf("rooms: []\n"), "map.yaml:1:1: rooms: unknown key (expected one of: regions)");
   EXPECT_THROW(LoadSemanticMap("/nonexistent/map.yaml"), IoError);
   EXPECT_EQ(ErrorOf("regions:\n  - name: table\n    center: [0, 0, 0]\n    size: [1, 1, 1]\n    yaw: .nan\n"),

@@ -1,0 +1,23 @@
+// PSORR's model inputs on hostile files: a model library (concatenated BSON
+// models) and a mesh given to `percas model add` (sampled into points, with
+// the work bounded by the mesh's size).
+#include "fuzz_support.h"
+#include "model_io.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace percas;
+  using namespace percas::annotators::psorr;
+  const auto parts = fuzz::SplitParts(data, size, 2);
+  const std::string library = fuzz::WriteScratch("library.psorr", reinterpret_cast<const std::uint8_t*>(parts[0].data()),
+                                                 parts[0].size());
+  fuzz::RefusedCleanly(library, [&] { (void)LoadLibrary(library); });
+  if (!parts[1].empty()) {
+    const std::string mesh = fuzz::WriteScratch("model.obj", reinterpret_cast<const std::uint8_t*>(parts[1].data()),
+                                                parts[1].size());
+    fuzz::RefusedCleanly(mesh, [&] {
+      const OrientedPointSet set = LoadModelFile(mesh);
+      if (set.points.size() != set.normals.size()) std::abort();
+    });
+  }
+  return 0;
+}
