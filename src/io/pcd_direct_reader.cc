@@ -201,8 +201,17 @@ void CheckPcdHeader(const std::string& path, std::uintmax_t file_size) {
       fail("truncated: the header announces " + std::to_string(points) + " points (" + std::to_string(bytes) +
            " bytes of binary data) but only " + std::to_string(after_header) + " bytes follow it");
     }
-    // Bytes beyond the data are not an error: PCL's own writer leaves some
-    // (real files carry thousands), so only a shortfall is.
+    // PCL's writer pads the file to a whole page after the data (real files
+    // carry 4096 - header bytes); any other excess means the header does not
+    // describe the data (a wrong WIDTH reads as sheared rows), unless it is
+    // less than a point (a final newline).
+    const std::uint64_t excess = after_header - bytes;
+    const bool page_padding = excess < 65536 && (lines->data_offset + excess) % 4096 == 0;
+    if (excess >= point_step && !page_padding) {
+      fail("the data is " + std::to_string(excess) + " bytes longer than " + std::to_string(points) +
+           " points of " + std::to_string(point_step) +
+           " bytes need: WIDTH, HEIGHT or a field's SIZE or COUNT does not match it");
+    }
     // Text where binary floats should be: an ascii body under DATA binary.
     in.clear();
     in.seekg(static_cast<std::streamoff>(lines->data_offset));

@@ -205,6 +205,21 @@ TEST(PcdRead, DataThatDoesNotMatchItsHeaderIsRefused) {
   // The same ascii data, well formed, reads.
   test::WriteTextFile(dir + "/good.pcd", head + "DATA ascii\n1 2 3\n4 5 6\n\n7 8 9\n");
   EXPECT_EQ(ReadPcd(dir + "/good.pcd").size(), 3u);
+
+  // Binary data longer than the header needs: 4 points under a header of 3
+  // (a WIDTH one short reads every row sheared).
+  const std::string binary_head = head + "DATA binary\n";
+  const std::string four_points(48, '\x01');
+  EXPECT_EQ(error_for("binary_long", binary_head + four_points),
+            "the data is 12 bytes longer than 3 points of 12 bytes need: WIDTH, HEIGHT or a field's SIZE or COUNT "
+            "does not match it");
+  // What PCL's writer leaves after the data (4096 - header bytes, as real
+  // files carry) and a final newline are not data; both read.
+  const std::string three_points = four_points.substr(0, 36);
+  test::WriteTextFile(dir + "/padded.pcd", binary_head + three_points + std::string(4096 - binary_head.size(), '\0'));
+  EXPECT_EQ(ReadPcd(dir + "/padded.pcd").size(), 3u);
+  test::WriteTextFile(dir + "/newline.pcd", binary_head + three_points + "\n");
+  EXPECT_EQ(ReadPcd(dir + "/newline.pcd").size(), 3u);
 }
 
 TEST(PcdRead, HandWrittenAsciiWithRgbFloatAndNan) {
