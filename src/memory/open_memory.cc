@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include "bson_features.h"
 #include "memory_uri.h"
@@ -147,7 +148,16 @@ StoredObject DecodeObjectDocument(const std::uint8_t* data, std::size_t size) {
   return o;
 }
 
-void PerceptualMemory::InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) {
+namespace {
+
+// A document of a collection, checked and described for its store.
+struct PreparedDocument {
+  std::optional<EncodedDocument> encoded;  // a scene or layer
+  std::optional<StoredObject> object;
+};
+
+PreparedDocument PrepareDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) {
+  PreparedDocument out;
   if (collection == "scenes") {
     // Decoding checks the document and gives what stores index it by; the
     // document itself is stored as it came. Unknown types need no plugin.
@@ -164,10 +174,9 @@ void PerceptualMemory::InsertDocument(const std::string& collection, const std::
     if (const auto& pose = scene.cas.camera_to_world(); pose && !pose->matrix().allFinite()) {
       throw TypeError("camera pose: not finite");
     }
-    EncodedDocument d = DescribeScene(scene.cas, scene.info);
-    d.bson.assign(data, data + size);
-    StoreEncoded(d);
-    return;
+    out.encoded = DescribeScene(scene.cas, scene.info);
+    out.encoded->bson.assign(data, data + size);
+    return out;
   }
   if (collection == "scene_layers") {
     bson_t doc;
@@ -180,8 +189,8 @@ void PerceptualMemory::InsertDocument(const std::string& collection, const std::
     d.scene_id = ObjectIdField(root, "scene_id", "a scene id");
     d.stored_at_ns = bson_detail::ReadInteger(bson_detail::RequireField(root, "stored_at_ns", ""), "stored_at_ns");
     d.bson.assign(data, data + size);
-    StoreEncoded(d);
-    return;
+    out.encoded = std::move(d);
+    return out;
   }
   if (collection == "objects") {
     StoredObject object = DecodeObjectDocument(data, size);
@@ -189,10 +198,22 @@ void PerceptualMemory::InsertDocument(const std::string& collection, const std::
     if (std::find(states.begin(), states.end(), object.state) == states.end()) {
       throw TypeError("state: '" + object.state + "' is not an object state (present, occluded, gone)");
     }
-    PutObject(object);
-    return;
+    out.object = std::move(object);
+    return out;
   }
   throw ConfigError("collection '" + collection + "': expected scenes, scene_layers or objects");
+}
+
+}  // namespace
+
+void PerceptualMemory::InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) {
+  const PreparedDocument prepared = PrepareDocument(collection, data, size);
+  if (prepared.encoded) StoreEncoded(*prepared.encoded);
+  if (prepared.object) PutObject(*prepared.object);
+}
+
+void PerceptualMemory::CheckDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) {
+  (void)PrepareDocument(collection, data, size);
 }
 
 DecodedScene LoadScene(const PerceptualMemory& memory, const std::string& id, const Registry& registry) {

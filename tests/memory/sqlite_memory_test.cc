@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <signal.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
@@ -240,6 +242,41 @@ TEST(SqliteMemory, ADamagedObjectDocumentIsNamed) {
   } catch (const IoError& e) {
     EXPECT_EQ(std::string(e.what()).rfind(path + ": stored object 'cup-7': ", 0), 0u) << e.what();
   }
+}
+
+// Export wrote a damaged document into the dump and exited 0; import then
+// refused the dump. Now the damaged one is named and left out, the others
+// are written, and the command fails.
+TEST(MemoryCli, ExportLeavesOutAndNamesDocumentsItCannotRead) {
+  const std::string dir = test::TempDir("memory_export_damaged");
+  const std::string path = dir + "/mem.db";
+  {
+    auto memory = OpenMemory(path);
+    for (const char* id : {"cup-1", "cup-2", "cup-3"}) {
+      StoredObject cup;
+      cup.id = id;
+      cup.state = "present";
+      memory->PutObject(cup);
+    }
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "UPDATE objects SET doc = x'0500000001' WHERE id = 'cup-2'", nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  const auto exported = test::RunTool("percas", {"memory", "export", path, dir + "/dump"});
+  EXPECT_EQ(exported.exit_code, 1) << exported.out << exported.err;
+  EXPECT_NE(exported.err.find("objects document 1 (5 bytes) cannot be read and is not exported: "), std::string::npos)
+      << exported.err;
+  EXPECT_NE(exported.err.find("1 unreadable documents were left out of the export"), std::string::npos) << exported.err;
+  EXPECT_NE(exported.out.find("objects.bson: 2 documents"), std::string::npos) << exported.out;
+  // What was written imports whole.
+  const auto imported = test::RunTool("percas", {"memory", "import", dir + "/copy.db", dir + "/dump"});
+  ASSERT_EQ(imported.exit_code, 0) << imported.err;
+  std::vector<std::string> ids;
+  for (const auto& o : OpenMemory(dir + "/copy.db")->ListObjects()) ids.push_back(o.id);
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(ids, (std::vector<std::string>{"cup-1", "cup-3"}));
 }
 
 // Commands that only read a memory must not create one where the user

@@ -27,22 +27,40 @@ std::string Time(std::int64_t ns) {
 
 const char* const kCollections[] = {"scenes", "scene_layers", "objects"};
 
+// Writes every document import would take back; one that cannot be read
+// (damaged on disk, written by hand) is named, left out, and fails the
+// command after the rest are written, so that nothing readable is lost.
 int Export(const PerceptualMemory& memory, const std::string& directory) {
   std::error_code ec;
   std::filesystem::create_directories(directory, ec);
   if (ec) throw IoError(directory + ": cannot create: " + ec.message());
+  std::size_t unreadable = 0;
   for (const char* collection : kCollections) {
     const std::string path = (std::filesystem::path(directory) / (std::string(collection) + ".bson")).string();
     std::ofstream out(path, std::ios::binary);
     if (!out) throw IoError(path + ": cannot open for writing");
-    std::size_t count = 0;
+    std::size_t count = 0, index = 0;
     memory.ForEachDocument(collection, [&](const std::uint8_t* data, std::size_t size) {
+      const std::size_t this_index = index++;
+      try {
+        PerceptualMemory::CheckDocument(collection, data, size);
+      } catch (const Error& e) {
+        std::fprintf(stderr, "percas: %s: %s document %zu (%zu bytes) cannot be read and is not exported: %s\n",
+                     memory.uri().c_str(), collection, this_index, size, e.what());
+        ++unreadable;
+        return;
+      }
       out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
       ++count;
     });
     out.close();
     if (!out) throw IoError(path + ": write failed");
     std::printf("%s: %zu documents\n", path.c_str(), count);
+  }
+  if (unreadable > 0) {
+    std::fprintf(stderr, "percas: %zu unreadable documents were left out of the export; the others are written\n",
+                 unreadable);
+    return kExitFailure;
   }
   return kExitOk;
 }

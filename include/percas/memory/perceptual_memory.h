@@ -126,6 +126,9 @@ class PerceptualMemory {
   virtual void ForEachDocument(const std::string& collection,
                                const std::function<void(const std::uint8_t*, std::size_t)>& visit) const = 0;
   void InsertDocument(const std::string& collection, const std::uint8_t* data, std::size_t size);
+  // The checks of InsertDocument without storing (export uses them so that
+  // it never writes what import would refuse). Throws Error naming the problem.
+  static void CheckDocument(const std::string& collection, const std::uint8_t* data, std::size_t size);
 };
 
 // `uri` with the password of any user:password@ part replaced by ***, for
