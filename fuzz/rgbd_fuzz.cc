@@ -9,13 +9,20 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace percas;
   const auto parts = fuzz::SplitParts(data, size, 4);
-  const std::string dir = fuzz::FreshScratchSubdir("rgbd");
+  // The directory is reused (made once); each input overwrites its files.
+  static const std::string dir = [] {
+    const std::string d = fuzz::FreshScratchSubdir("rgbd");
+    std::filesystem::create_directories(d + "/rgb");
+    std::filesystem::create_directories(d + "/depth");
+    return d;
+  }();
   const char* names[] = {"rgb/0.png", "depth/0.png", "camera.yaml", "poses.txt"};
-  std::filesystem::create_directories(dir + "/rgb");
-  std::filesystem::create_directories(dir + "/depth");
   for (std::size_t i = 0; i < 4; ++i) {
     // An empty poses part stands for "no poses file", as most recordings have.
-    if (i == 3 && parts[i].empty()) continue;
+    if (i == 3 && parts[i].empty()) {
+      std::filesystem::remove(dir + "/poses.txt");
+      continue;
+    }
     fuzz::WriteScratch(std::string("rgbd/") + names[i], parts[i]);
   }
   // The error names the directory or a file in it.

@@ -19,9 +19,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // The scene codec alone, as replay meets a stored document.
   fuzz::RefusedCleanly("", [&] { (void)DecodeScene(data, size, registry); });
   // Through a memory, as import stores it and the CLI reads it back.
+  // Only what import accepts reaches a store: checked first, so that most
+  // inputs (refused) cost no database.
+  try {
+    PerceptualMemory::CheckDocument(collection, data, size);
+  } catch (const Error&) {
+    return 0;
+  }
   // SQLite's in-memory database: the same store code without a file's
   // fsyncs, and a fresh memory for every input.
   std::unique_ptr<PerceptualMemory> memory = OpenMemory("sqlite::memory:");
+  // A layer of a scene not stored is refused here, as import refuses it.
   fuzz::RefusedCleanly("", [&] { memory->InsertDocument(collection, data, size); });
   fuzz::RefusedCleanly("", [&] {
     for (const auto& scene : memory->ListScenes()) (void)LoadScene(*memory, scene.id, registry);

@@ -2,7 +2,7 @@ percas_annotator(identity_resolution
   ALGORITHM identity_resolution_algorithm assignment.cc identity_resolver.cc
   ADAPTER identity_resolution_annotator.cc
   LINKS percas
-  TEST_LIBRARIES percas_synth percas_test_support
+  TEST_LIBRARIES percas_synth percas_test_support SQLite::SQLite3
   TEST_PLUGINS normal_estimator plane_annotator cluster_extractor color_annotator geometry_annotator
                primitive_shape_annotator sac_model_annotator shape_annotator flat_object_annotator
                feature_annotator global_feature_annotator)

@@ -186,7 +186,13 @@ class IdentityResolution final : public Annotator {
     stored.first_seen_ns = belief.first_seen_ns;
     stored.last_seen_ns = belief.last_seen_ns;
     stored.document = EncodeFeatures(belief);
-    store_->PutObject(stored);
+    // The run's memory takes it on its writer thread; a memory of our own
+    // (the memory parameter) is written here.
+    if (own_memory_) {
+      own_memory_->PutObject(stored);
+    } else {
+      PutObject(stored);
+    }
   }
 
   std::string memory_uri_;

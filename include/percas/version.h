@@ -7,9 +7,10 @@
 // against another value, because such a plugin would crash rather than fail.
 // A plugin reports the value its own sources saw (plugin.h), not the one the
 // prebuilt entry library was compiled with. 2: contracts gained optional
-// reads, parameters are assigned through Options visitors.
+// reads, parameters are assigned through Options visitors. 3: Services
+// gained put_object (asynchronous belief writes).
 #ifndef PERCAS_ABI_VERSION
-#define PERCAS_ABI_VERSION 2
+#define PERCAS_ABI_VERSION 3
 #endif
 
 namespace percas {

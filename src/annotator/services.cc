@@ -1,7 +1,10 @@
 #include <algorithm>
 #include <chrono>
 
+#include "percas/annotator/annotator.h"
 #include "percas/annotator/contract.h"
+#include "percas/error.h"
+#include "percas/memory/perceptual_memory.h"
 
 namespace percas {
 
@@ -15,9 +18,21 @@ Services GrantedServices(const Contract& contract, const Services& offered) {
     return std::find(contract.services.begin(), contract.services.end(), s) != contract.services.end();
   };
   Services granted;
-  if (uses(Service::kMemory)) granted.memory = offered.memory;
+  if (uses(Service::kMemory)) {
+    granted.memory = offered.memory;
+    granted.put_object = offered.put_object;
+  }
   if (uses(Service::kClock)) granted.clock_ns = offered.clock_ns;
   return granted;
+}
+
+void Annotator::PutObject(const StoredObject& object) const {
+  if (services_.put_object) {
+    services_.put_object(object);
+    return;
+  }
+  if (!services_.memory) throw Error("object " + object.id + ": the run has no perceptual memory to store it in");
+  services_.memory->PutObject(object);
 }
 
 }  // namespace percas

@@ -20,33 +20,42 @@ void AsyncSceneWriter::Report(const std::string& message) {
   if (options_.report) options_.report(message);
 }
 
-void AsyncSceneWriter::Submit(EncodedDocument document) {
+void AsyncSceneWriter::Submit(EncodedDocument document) { Enqueue(Pending{std::move(document), std::nullopt}); }
+
+void AsyncSceneWriter::SubmitObject(StoredObject object) { Enqueue(Pending{{}, std::move(object)}); }
+
+void AsyncSceneWriter::Enqueue(Pending pending) {
   std::unique_lock lock(mutex_);
   while (queue_.size() >= options_.capacity) {
     // Full while the target is down: make room in the spill store.
     if (failing_ && SpillFront(lock)) continue;
     changed_.wait(lock);
   }
-  queue_.push_back(std::move(document));
+  queue_.push_back(std::move(pending));
   changed_.notify_all();
 }
 
-// Moves the oldest queued scene to the spill store (with the lock released
-// while writing). False when there is nothing it may spill.
+void AsyncSceneWriter::Count(const Pending& pending, std::size_t AsyncWriterSummary::*scenes,
+                             std::size_t AsyncWriterSummary::*objects, std::size_t n) {
+  summary_.*(pending.object ? objects : scenes) += n;
+}
+
+// Moves the oldest queued scene or object to the spill store (with the
+// lock released while writing). False when there is nothing it may spill
+// (a layer belongs beside its scene in the target).
 bool AsyncSceneWriter::SpillFront(std::unique_lock<std::mutex>& lock) {
   if (options_.spill_uri.empty()) return false;
-  auto it = std::find_if(queue_.begin(), queue_.end(),
-                         [](const EncodedDocument& d) { return d.kind == EncodedDocument::Kind::kScene; });
+  auto it = std::find_if(queue_.begin(), queue_.end(), [](const Pending& p) { return p.spillable(); });
   if (it == queue_.end()) return false;
-  EncodedDocument document = std::move(*it);
+  Pending pending = std::move(*it);
   queue_.erase(it);
   lock.unlock();
-  const bool spilled = Spill(document);
+  const bool spilled = Spill(pending);
   lock.lock();
   if (spilled) {
-    ++summary_.spilled;
+    Count(pending, &AsyncWriterSummary::spilled, &AsyncWriterSummary::objects_spilled);
   } else {
-    queue_.push_front(std::move(document));  // keep it: nothing is dropped
+    queue_.push_front(std::move(pending));  // keep it: nothing is dropped
   }
   changed_.notify_all();
   return spilled;
@@ -54,14 +63,18 @@ bool AsyncSceneWriter::SpillFront(std::unique_lock<std::mutex>& lock) {
 
 // Called without the lock; only the writer thread or a blocked Submit spill,
 // one at a time (spill_mutex_).
-bool AsyncSceneWriter::Spill(const EncodedDocument& document) {
+bool AsyncSceneWriter::Spill(const Pending& pending) {
   std::lock_guard guard(spill_mutex_);
   try {
     if (!spill_) {
       spill_ = OpenMemory(options_.spill_uri);
       Report(target_.uri() + " is unreachable: spilling waiting scenes to " + spill_->uri());
     }
-    spill_->StoreEncoded(document);
+    if (pending.object) {
+      spill_->PutObject(*pending.object);
+    } else {
+      spill_->StoreEncoded(pending.document);
+    }
     return true;
   } catch (const Error& e) {
     Report("spilling to " + options_.spill_uri + " failed: " + e.what());
@@ -71,7 +84,7 @@ bool AsyncSceneWriter::Spill(const EncodedDocument& document) {
 
 void AsyncSceneWriter::Run() {
   auto pause = std::chrono::milliseconds(100);
-  std::optional<EncodedDocument> current;  // taken from the queue, not yet stored
+  std::optional<Pending> current;  // taken from the queue, not yet stored
   std::chrono::steady_clock::time_point failing_since;
   std::unique_lock lock(mutex_);
   for (;;) {
@@ -86,7 +99,11 @@ void AsyncSceneWriter::Run() {
     bool stored = false, permanent = false;
     std::string error;
     try {
-      target_.StoreEncoded(*current);
+      if (current->object) {
+        target_.PutObject(*current->object);
+      } else {
+        target_.StoreEncoded(current->document);
+      }
       stored = true;
     } catch (const IoError& e) {
       error = e.what();
@@ -97,13 +114,13 @@ void AsyncSceneWriter::Run() {
     lock.lock();
     if (stored || permanent) {
       if (stored) {
-        ++summary_.stored;
+        Count(*current, &AsyncWriterSummary::stored, &AsyncWriterSummary::objects_stored);
         if (failing_) Report(target_.uri() + " is reachable again");
         failing_ = false;
         pause = std::chrono::milliseconds(100);
       } else {
-        ++summary_.failed;
-        Report("scene " + current->id + " cannot be stored: " + error);
+        Count(*current, &AsyncWriterSummary::failed, &AsyncWriterSummary::objects_failed);
+        Report(current->name() + " cannot be stored: " + error);
       }
       current.reset();
       changed_.notify_all();
@@ -122,21 +139,25 @@ void AsyncSceneWriter::Run() {
       while (SpillFront(lock)) {
       }
       if (std::chrono::steady_clock::now() - failing_since > options_.close_timeout) {
-        if (current->kind == EncodedDocument::Kind::kScene && !options_.spill_uri.empty()) {
+        if (current->spillable() && !options_.spill_uri.empty()) {
           lock.unlock();
           const bool spilled = Spill(*current);
           lock.lock();
           if (spilled) {
-            ++summary_.spilled;
-            Report("scene " + current->id + " was spilled after its write to " + target_.uri() +
+            Count(*current, &AsyncWriterSummary::spilled, &AsyncWriterSummary::objects_spilled);
+            Report(current->name() + " was spilled after its write to " + target_.uri() +
                    " timed out; it may be in both stores (same id)");
             current.reset();
             continue;
           }
         }
-        const std::size_t lost = 1 + queue_.size();
+        std::size_t lost_objects = current->object ? 1 : 0;
+        for (const Pending& p : queue_) lost_objects += p.object ? 1 : 0;
+        const std::size_t lost = 1 + queue_.size() - lost_objects;
         summary_.failed += lost;
-        Report(std::to_string(lost) + " scenes were not stored: " + target_.uri() + " stayed unreachable");
+        summary_.objects_failed += lost_objects;
+        Report(std::to_string(lost) + " scenes and " + std::to_string(lost_objects) +
+               " object beliefs were not stored: " + target_.uri() + " stayed unreachable");
         queue_.clear();
         return;
       }

@@ -38,6 +38,11 @@ void MemoryRecorder::Record(const Cas& cas, const FrameResult& result) {
   }
 }
 
+void MemoryRecorder::RecordObject(const StoredObject& object) {
+  if (closed_) throw Error("object " + object.id + ": the memory recorder is closed");
+  writer_->SubmitObject(object);
+}
+
 AsyncWriterSummary MemoryRecorder::Close() {
   if (!closed_) {
     closed_ = true;

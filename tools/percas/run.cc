@@ -115,11 +115,6 @@ int Run(const Registry& registry, const RunArguments& args) {
   std::unique_ptr<PerceptualMemory> memory;
   if (!memory_uri.empty()) memory = OpenMemory(memory_uri);
 
-  // Steps that declare the memory service (IdentityResolution's belief
-  // state) use the run's memory, opened once.
-  Services services;
-  services.memory = memory.get();
-  Engine engine(config, registry, services);
   RunOptions options;
   options.limit = args.limit;
   options.stop_on_read_error = config.source.stop_on_error;
@@ -141,6 +136,13 @@ int Run(const Registry& registry, const RunArguments& args) {
     recording.writer.report = [&progress](const std::string& m) { progress.Message("memory: " + m); };
     recorder = std::make_unique<MemoryRecorder>(*memory, std::move(recording));
   }
+  // Steps that declare the memory service (IdentityResolution's belief
+  // state) use the run's memory, opened once; their belief writes queue on
+  // the recorder's writer thread behind the frames.
+  Services services;
+  services.memory = memory.get();
+  if (recorder) services.put_object = [&recorder](const StoredObject& o) { recorder->RecordObject(o); };
+  Engine engine(config, registry, services);
   std::size_t done = 0;
   std::size_t mask_errors = 0;
 
@@ -179,10 +181,17 @@ int Run(const Registry& registry, const RunArguments& args) {
       std::fprintf(stderr, "percas: %zu scenes stored in %s", written.stored, memory->uri().c_str());
       if (written.spilled) std::fprintf(stderr, ", %zu spilled to %s", written.spilled, recorder->spill_uri().c_str());
       if (written.failed) std::fprintf(stderr, ", %zu NOT stored", written.failed);
+      if (written.objects_stored + written.objects_spilled + written.objects_failed > 0) {
+        std::fprintf(stderr, "; %zu object beliefs stored", written.objects_stored);
+        if (written.objects_spilled) std::fprintf(stderr, ", %zu spilled", written.objects_spilled);
+        if (written.objects_failed) std::fprintf(stderr, ", %zu NOT stored", written.objects_failed);
+      }
       std::fprintf(stderr, "\n");
     }
   }
-  if ((recorder && !recorder->error().empty()) || written.failed > 0) return kExitFailure;
+  if ((recorder && !recorder->error().empty()) || written.failed > 0 || written.objects_failed > 0) {
+    return kExitFailure;
+  }
   if (summary.stopped) {
     std::fprintf(stderr, "percas: run stopped: %s\n", summary.stop_reason.c_str());
     return kExitFailure;

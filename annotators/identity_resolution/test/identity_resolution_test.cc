@@ -8,7 +8,10 @@
 #include "../identity_resolver.h"
 #include "percas/cas/depth_cloud.h"
 #include "percas/engine.h"
+#include "percas/memory/memory_recorder.h"
 #include "percas/memory/perceptual_memory.h"
+
+#include <sqlite3.h>
 #include "percas/pipeline/pipeline_loader.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/object_identity.h"
@@ -244,6 +247,54 @@ TEST(IdentityResolution, KeepsTheBeliefStateInTheRunsMemoryAndTimesItByTheRunsCl
   Cas other = WallFrame(true, Eigen::Isometry3d::Identity(), 7);
   ASSERT_TRUE(alone.Process(other).ok());
   EXPECT_EQ(memory->ListObjects().size(), 1u);
+}
+
+// A database that stalls (here: another connection holding SQLite's write
+// lock, as a frozen MongoDB server does for a network store) used to stall
+// the frame: the belief write ran in Process. Through the run's writer it
+// waits on the writer thread, and is stored once the database is back.
+TEST(IdentityResolution, BeliefWritesWaitOnTheRunsWriterNotOnTheFrame) {
+  const std::string path = test::TempDir("identity_async") + "/mem.db";
+  auto memory = OpenMemory("sqlite:" + path);
+  MemoryRecorderOptions recording;
+  recording.writer.capacity = 16;
+  MemoryRecorder recorder(*memory, recording);
+  Services services;
+  services.memory = memory.get();
+  services.put_object = [&recorder](const StoredObject& o) { recorder.RecordObject(o); };
+  testing::AnnotatorRunner runner("IdentityResolution");
+  runner.set_services(services);
+  Cas first = WallFrame(true, Eigen::Isometry3d::Identity(), 1'000'000'000);
+  ASSERT_TRUE(runner.Process(first).ok());
+
+  sqlite3* lock = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &lock), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(lock, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  Cas second = WallFrame(true, Eigen::Isometry3d::Identity(), 2'000'000'000);
+  const Status status = runner.Process(second);  // synchronous, it failed: "database is locked"
+  EXPECT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(IdentityOf(second), IdentityOf(first));
+  // While the lock is held the second sighting is not stored (the lock's
+  // holder reads what is committed).
+  std::int64_t last_seen_while_locked = -1;
+  sqlite3_exec(
+      lock, "SELECT coalesce(max(last_seen_ns), 0) FROM objects",
+      [](void* out, int, char** values, char**) {
+        *static_cast<std::int64_t*>(out) = std::atoll(values[0]);
+        return 0;
+      },
+      &last_seen_while_locked, nullptr);
+  EXPECT_LT(last_seen_while_locked, 2'000'000'000);
+  ASSERT_EQ(sqlite3_exec(lock, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(lock);
+
+  const AsyncWriterSummary written = recorder.Close();
+  EXPECT_EQ(written.objects_failed, 0u);
+  EXPECT_EQ(written.objects_stored, 2u);  // one write per sighting
+  const auto objects = memory->ListObjects();
+  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(objects[0].id, IdentityOf(second));
+  EXPECT_EQ(objects[0].last_seen_ns, 2'000'000'000);
 }
 
 TEST(IdentityResolution, ABadMemoryIsANamedError) {

@@ -38,6 +38,10 @@ class Annotator {
   // The services the annotator declared (spec.Uses), from Open on. The run's
   // memory is null when the run has none or the service was not declared.
   PerceptualMemory* memory() const noexcept { return services_.memory; }
+  // Stores an object belief in the run's memory the way the run stores
+  // (asynchronously when it has a writer). Needs Service::kMemory; throws
+  // Error when the run has no memory, or what a synchronous store throws.
+  void PutObject(const StoredObject& object) const;
   // Wall-clock ns since the epoch from the run's clock; the system clock
   // unless the run gives another (a test, a replay at recorded times).
   std::int64_t Now() const { return services_.clock_ns ? services_.clock_ns() : SystemClockNs(); }

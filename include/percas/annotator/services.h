@@ -8,6 +8,7 @@
 namespace percas {
 
 class PerceptualMemory;
+struct StoredObject;
 
 // What the engine lends a step that declares it in its contract
 // (spec.Uses(Service::kMemory)), in the spirit of MediaPipe's services: the
@@ -22,6 +23,11 @@ PERCAS_ENUM_NAMES(Service, "memory", "clock")
 // The services of one run. Owned by the caller; valid from Open to Close.
 struct Services {
   PerceptualMemory* memory = nullptr;
+  // Where object beliefs written through the memory service go: the run's
+  // background writer (percas run --memory), queued behind the scenes, so
+  // that a stalling database does not stall the frame. Empty: memory's
+  // PutObject, in the calling thread.
+  std::function<void(const StoredObject&)> put_object;
   std::function<std::int64_t()> clock_ns;  // ns since the epoch; empty: the system clock
 };
 

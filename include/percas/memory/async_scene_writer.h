@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -29,9 +30,12 @@ struct AsyncWriterOptions {
 };
 
 struct AsyncWriterSummary {
-  std::size_t stored = 0;   // in the target store
-  std::size_t spilled = 0;  // in the spill store
-  std::size_t failed = 0;   // could never be stored (reported one by one)
+  std::size_t stored = 0;   // scenes and layers in the target store
+  std::size_t spilled = 0;  // scenes in the spill store
+  std::size_t failed = 0;   // scenes and layers that could never be stored (reported one by one)
+  std::size_t objects_stored = 0;   // object beliefs (SubmitObject) in the target store
+  std::size_t objects_spilled = 0;  // ... in the spill store
+  std::size_t objects_failed = 0;   // ... never stored
 };
 
 // Stores documents on a background thread so that the pipeline does not
@@ -39,7 +43,9 @@ struct AsyncWriterSummary {
 // growing pause (0.1 s up to 2 s); documents stay queued meanwhile and,
 // when the queue is full, are spilled to the embedded store. A document
 // counts as stored only once a store has acknowledged it; Close waits for
-// every submitted document.
+// every submitted document. Object beliefs (identity resolution's writes)
+// take the same queue, in order behind the scenes they refer to, so that a
+// stalling database stalls neither.
 class AsyncSceneWriter {
  public:
   AsyncSceneWriter(PerceptualMemory& target, AsyncWriterOptions options);
@@ -48,14 +54,25 @@ class AsyncSceneWriter {
   AsyncSceneWriter& operator=(const AsyncSceneWriter&) = delete;
 
   void Submit(EncodedDocument document);
+  void SubmitObject(StoredObject object);  // PutObject on the writer thread
   AsyncWriterSummary Close();
   const std::string& spill_uri() const noexcept { return options_.spill_uri; }
 
  private:
   void Run();
   void Report(const std::string& message);
+  // A scene, layer or object waiting for the store.
+  struct Pending {
+    EncodedDocument document;           // scenes and layers
+    std::optional<StoredObject> object;  // objects
+    bool spillable() const noexcept { return object || document.kind == EncodedDocument::Kind::kScene; }
+    std::string name() const { return object ? "object " + object->id : "scene " + document.id; }
+  };
+  void Enqueue(Pending pending);
   bool SpillFront(std::unique_lock<std::mutex>& lock);
-  bool Spill(const EncodedDocument& document);
+  bool Spill(const Pending& pending);
+  void Count(const Pending& pending, std::size_t AsyncWriterSummary::*scenes,
+             std::size_t AsyncWriterSummary::*objects, std::size_t n = 1);
 
   PerceptualMemory& target_;
   AsyncWriterOptions options_;
@@ -63,7 +80,7 @@ class AsyncSceneWriter {
   std::mutex spill_mutex_;
   std::mutex mutex_;
   std::condition_variable changed_;
-  std::deque<EncodedDocument> queue_;
+  std::deque<Pending> queue_;
   bool closing_ = false;
   bool failing_ = false;  // the target is currently unreachable
   AsyncWriterSummary summary_;

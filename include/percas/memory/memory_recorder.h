@@ -37,6 +37,9 @@ class MemoryRecorder {
 
   // Encodes the frame in the calling (pipeline) thread and queues it.
   void Record(const Cas& cas, const FrameResult& result);
+  // Queues an object belief behind the frames recorded so far (the run's
+  // Services::put_object).
+  void RecordObject(const StoredObject& object);
   // Waits for every queued frame; the counts of stored, spilled and failed.
   AsyncWriterSummary Close();
 
