@@ -8,7 +8,9 @@ function(percas_annotator plugin)
   cmake_parse_arguments(ARG "" "" "ALGORITHM;ADAPTER;LINKS;TEST_LIBRARIES;TEST_PLUGINS" ${ARGN})
   list(POP_FRONT ARG_ALGORITHM algorithm)
   add_library(${algorithm} STATIC ${ARG_ALGORITHM})
-  target_include_directories(${algorithm} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  # Headers of another folder are included by their path ("common/union_find.h");
+  # a folder's own by name.
+  target_include_directories(${algorithm} PUBLIC ${PROJECT_SOURCE_DIR}/annotators)
   target_link_libraries(${algorithm} PUBLIC ${ARG_LINKS})
   target_compile_options(${algorithm} PRIVATE ${PERCAS_WARNINGS})
   percas_add_plugin(${plugin} SOURCES ${ARG_ADAPTER} LIBRARIES ${algorithm})

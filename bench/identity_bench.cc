@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "identity_resolver.h"
+#include "identity_resolution/identity_resolver.h"
 #include "percas/engine.h"
 #include "percas/frame_memory.h"
 #include "percas/pipeline/pipeline_loader.h"

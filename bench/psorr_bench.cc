@@ -21,17 +21,17 @@
 #include <string>
 #include <vector>
 
-#include "model_io.h"
-#include "normal_estimation.h"
+#include "psorr/model_io.h"
+#include "normal_estimator/normal_estimation.h"
 #include "orr_baseline.h"
 #include "percas/error.h"
 #include "percas/io/obj_io.h"
 #include "percas/io/pcd_io.h"
 #include "percentile.h"
-#include "point_grid.h"
-#include "primitive_decomposition.h"
-#include "recognition.h"
-#include "segment_recognition.h"
+#include "psorr/point_grid.h"
+#include "psorr/primitive_decomposition.h"
+#include "psorr/recognition.h"
+#include "psorr/segment_recognition.h"
 #include "percas/synth/scene_generator.h"
 
 using namespace percas;

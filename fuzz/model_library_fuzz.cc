@@ -2,7 +2,7 @@
 // models) and a mesh given to `percas model add` (sampled into points, with
 // the work bounded by the mesh's size).
 #include "fuzz_support.h"
-#include "model_io.h"
+#include "psorr/model_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace percas;

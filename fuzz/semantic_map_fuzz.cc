@@ -1,7 +1,7 @@
 // Semantic maps (named regions a location annotator places objects in) on
 // hostile YAML.
 #include "fuzz_support.h"
-#include "semantic_map.h"
+#include "semantic_location_annotator/semantic_map.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace percas;

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "fuzz_support.h"
-#include "model_io.h"
+#include "psorr/model_io.h"
 #include "percas/cas/cas.h"
 #include "percas/cas/depth_cloud.h"
 #include "percas/io/image_io.h"

@@ -19,6 +19,8 @@ percas_add_test(plugin_loading_test registry/plugin_loading_test.cc)
 percas_add_test(pipeline_loader_test pipeline/pipeline_loader_test.cc)
 percas_add_test(engine_test engine/engine_test.cc)
 percas_add_test(pcd_io_test io/pcd_io_test.cc)
+# The PCD header checks are internal (src/io/pcd_direct_reader.h) and tested directly.
+target_include_directories(pcd_io_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 percas_add_test(frame_sources_test io/frame_sources_test.cc)
 percas_add_test(obj_io_test io/obj_io_test.cc)
 percas_add_test(frame_json_test io/frame_json_test.cc LIBRARIES nlohmann_json::nlohmann_json opencv_imgcodecs)

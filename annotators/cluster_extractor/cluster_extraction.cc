@@ -10,9 +10,9 @@
 #include <limits>
 #include <stdexcept>
 
-#include "organized_components.h"
-#include "pcl_bridge.h"
-#include "plane_geometry.h"
+#include "common/organized_components.h"
+#include "common/pcl_bridge.h"
+#include "common/plane_geometry.h"
 
 namespace percas::annotators {
 namespace {

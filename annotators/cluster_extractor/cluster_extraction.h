@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "percas/cas/point_cloud.h"
-#include "cluster_roi.h"
+#include "common/cluster_roi.h"
 #include "convex_segmentation.h"
 
 namespace percas::annotators {

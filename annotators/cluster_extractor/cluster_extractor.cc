@@ -2,7 +2,7 @@
 #include "percas/annotator/annotator_spec.h"
 #include "percas/plugin.h"
 #include "percas/typesystem/plane.h"
-#include "support_plane.h"
+#include "common/support_plane.h"
 
 namespace percas::annotators {
 

@@ -6,7 +6,7 @@
 #include <numbers>
 #include <unordered_map>
 
-#include "union_find.h"
+#include "common/union_find.h"
 
 namespace percas::annotators {
 namespace {

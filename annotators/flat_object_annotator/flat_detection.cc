@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <array>
 
-#include "organized_components.h"
-#include "plane_geometry.h"
+#include "common/organized_components.h"
+#include "common/plane_geometry.h"
 
 namespace percas::annotators {
 

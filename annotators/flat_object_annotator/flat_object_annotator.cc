@@ -1,9 +1,9 @@
-#include "cluster_roi.h"
+#include "common/cluster_roi.h"
 #include "flat_detection.h"
 #include "percas/annotator/annotator_spec.h"
 #include "percas/plugin.h"
 #include "percas/typesystem/plane.h"
-#include "support_plane.h"
+#include "common/support_plane.h"
 
 namespace percas::annotators {
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "plane_geometry.h"
+#include "common/plane_geometry.h"
 
 namespace percas::annotators {
 

@@ -4,7 +4,7 @@
 #include "percas/typesystem/footprint.h"
 #include "percas/typesystem/oriented_box.h"
 #include "percas/typesystem/plane.h"
-#include "support_plane.h"
+#include "common/support_plane.h"
 
 namespace percas::annotators {
 

@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "color_naming.h"
+#include "color_annotator/color_naming.h"
 
 namespace percas::annotators {
 

@@ -8,7 +8,7 @@
 #include <numbers>
 #include <numeric>
 
-#include "union_find.h"
+#include "common/union_find.h"
 
 namespace percas::annotators {
 namespace {

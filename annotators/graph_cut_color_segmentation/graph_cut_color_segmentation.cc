@@ -4,10 +4,10 @@
 #include <limits>
 #include <numbers>
 
-#include "cluster_roi.h"
+#include "common/cluster_roi.h"
 #include "color_graph.h"
 #include "color_model.h"
-#include "color_naming.h"
+#include "color_annotator/color_naming.h"
 #include "color_split.h"
 #include "multi_label_graph_cut.h"
 #include "percas/annotator/annotator_spec.h"

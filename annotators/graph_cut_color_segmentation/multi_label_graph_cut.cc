@@ -11,7 +11,7 @@
 #include <limits>
 #include <numeric>
 
-#include "union_find.h"
+#include "common/union_find.h"
 
 namespace percas::annotators {
 namespace {

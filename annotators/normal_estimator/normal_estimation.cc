@@ -11,7 +11,7 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
-#include "pcl_bridge.h"
+#include "common/pcl_bridge.h"
 
 namespace percas::annotators {
 

@@ -14,10 +14,10 @@
 #include <random>
 #include <stdexcept>
 
-#include "pcl_bridge.h"
+#include "common/pcl_bridge.h"
 #include "percas/error.h"
-#include "plane_geometry.h"
-#include "union_find.h"
+#include "common/plane_geometry.h"
+#include "common/union_find.h"
 
 namespace percas::annotators {
 namespace {

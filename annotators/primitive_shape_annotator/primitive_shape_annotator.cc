@@ -1,9 +1,9 @@
 #include "footprint_fitting.h"
-#include "plane_geometry.h"
+#include "common/plane_geometry.h"
 #include "percas/annotator/annotator_spec.h"
 #include "percas/plugin.h"
 #include "percas/typesystem/plane.h"
-#include "support_plane.h"
+#include "common/support_plane.h"
 
 namespace percas::annotators {
 

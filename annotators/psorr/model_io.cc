@@ -61,6 +61,34 @@ std::vector<Eigen::Vector3d> Unpack(const NumericArray& a, const std::string& wh
 
 }  // namespace
 
+namespace {
+
+// Models are objects in metres. A model in millimetres is 1000 times too
+// large: its sampling a million times too dense (gigabytes), its grid cells
+// beyond what an int indexes. Say so.
+void CheckExtent(const char* what, double across) {
+  if (across > kMaxModelExtent) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "the %s is %.4g m across; models are objects in metres, at most %.3g m (one in millimetres needs "
+                  "scaling by 0.001)",
+                  what, across, kMaxModelExtent);
+    throw Error(text);
+  }
+}
+
+double AcrossOf(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d low = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), high = -low;
+  for (const auto& p : points) {
+    if (!p.allFinite()) continue;
+    low = low.cwiseMin(p);
+    high = high.cwiseMax(p);
+  }
+  return points.empty() || !(high.array() >= low.array()).all() ? 0.0 : (high - low).norm();
+}
+
+}  // namespace
+
 OrientedPointSet SampleObjMesh(const std::string& path, double spacing, std::uint64_t seed) {
   const TriangleMesh mesh = ReadObj(path);
   try {
@@ -91,15 +119,7 @@ OrientedPointSet SampleMesh(const TriangleMesh& mesh, double spacing, std::uint6
       high = high.cwiseMax(vertices[static_cast<std::size_t>(t[k])]);
     }
   }
-  const double across = (high - low).norm();
-  if (across > kMaxModelExtent) {
-    char text[200];
-    std::snprintf(text, sizeof text,
-                  "the mesh is %.4g m across; models are objects in metres (a mesh in millimetres needs scaling "
-                  "by 0.001)",
-                  across);
-    throw Error(text);
-  }
+  CheckExtent("mesh", (high - low).norm());
   const double wanted = total / (spacing * spacing);
   if (wanted > static_cast<double>(kMaxModelSamples)) {
     char text[200];
@@ -154,6 +174,7 @@ OrientedPointSet ThinToCells(const std::vector<Eigen::Vector3d>& points, const s
 }
 
 OrientedPointSet FromModelCloud(const std::vector<Eigen::Vector3d>& points, double spacing) {
+  CheckExtent("model cloud", AcrossOf(points));
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   int valid = 0;
   for (const auto& p : points) {
@@ -194,7 +215,12 @@ OrientedPointSet LoadModelFile(const std::string& path, double spacing) {
     const PointCloud cloud = ReadPcd(path);
     std::vector<Eigen::Vector3d> points;
     for (const auto& p : cloud.positions()) points.push_back(p.cast<double>());
-    OrientedPointSet set = FromModelCloud(points, spacing);
+    OrientedPointSet set;
+    try {
+      set = FromModelCloud(points, spacing);
+    } catch (const Error& e) {
+      throw IoError(path + ": " + e.what());
+    }
     if (set.points.size() < 50) throw IoError(path + ": too few points for a model (" + std::to_string(set.points.size()) + ")");
     return set;
   }
@@ -226,6 +252,18 @@ void CheckModels(const std::vector<std::pair<std::string, OrientedPointSet>>& mo
       if (!set.points[k].allFinite() || !set.normals[k].allFinite()) {
         throw IoError(where + ": point " + std::to_string(k) + " or its normal is not finite");
       }
+      if (std::abs(set.normals[k].norm() - 1.0) > 0.01) {
+        throw IoError(where + ": the normal of point " + std::to_string(k) + " is not a unit vector");
+      }
+    }
+    if (set.points.size() > kMaxModelSamples) {
+      throw IoError(where + ": " + std::to_string(set.points.size()) + " points, above the limit of " +
+                    std::to_string(kMaxModelSamples));
+    }
+    try {
+      CheckExtent("model", AcrossOf(set.points));
+    } catch (const Error& e) {
+      throw IoError(where + ": " + e.what());
     }
   }
 }

@@ -2,7 +2,7 @@
 #include "percas/plugin.h"
 #include "percas/typesystem/footprint.h"
 #include "percas/typesystem/plane.h"
-#include "support_plane.h"
+#include "common/support_plane.h"
 #include "primitive_fitting.h"
 
 namespace percas::annotators {

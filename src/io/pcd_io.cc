@@ -4,6 +4,7 @@
 #include "percas/io/pcd_io.h"
 
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 
 #include <cstring>
@@ -58,7 +59,20 @@ std::uintmax_t ExpectedBinaryBytes(const pcl::PCLPointCloud2& header) {
   return static_cast<std::uintmax_t>(header.point_step) * header.width * header.height;
 }
 
+// PCL's reader prints its doubts ("no HEIGHT given, setting to 1") to
+// stderr between a run's progress lines; percas has checked the header
+// already and reports what matters in its own errors. The annotators'
+// PCL bridge does the same for PCL's algorithms.
+void QuietPclConsole() {
+  static const bool quiet = [] {
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    return true;
+  }();
+  static_cast<void>(quiet);
+}
+
 PointCloud ReadWithPcl(const std::string& path, std::uintmax_t file_size) {
+  QuietPclConsole();
   pcl::PCDReader reader;
   pcl::PCLPointCloud2 header;
   Eigen::Vector4f origin;

@@ -636,7 +636,15 @@ PipelineConfig ParsePipeline(std::string_view yaml_text, const std::string& disp
   chain.push_back(std::filesystem::weakly_canonical(display_name, ec).string());
   PipelineConfig config = ParseDescriptorText(yaml_text, display_name, registry, chain);
   for (const auto& o : overrides) ApplyOverride(config, registry, o);
-  CheckContracts(config, registry);
+  try {
+    CheckContracts(config, registry);
+  } catch (const ConfigError& e) {
+    // A step of the base that this file's edits broke (a removed producer):
+    // the base's line is where, this file is why.
+    const std::string message = e.what();
+    if (message.rfind(display_name + ":", 0) == 0 || message.rfind("--set", 0) == 0) throw;
+    throw ConfigError(display_name + ": with its changes to the pipeline it extends: " + message);
+  }
   return config;
 }
 

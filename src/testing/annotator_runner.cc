@@ -20,10 +20,10 @@ AnnotatorRunner::AnnotatorRunner(const Registry& registry, const std::string& an
 }
 
 void AnnotatorRunner::Init(const std::string& annotator, const std::string& params_yaml) {
-  const auto& factory = registry_->GetAnnotator(annotator);
-  const auto params = ParseParams(factory.description, params_yaml, "params of " + annotator);
+  factory_ = &registry_->GetAnnotator(annotator);
+  const auto params = ParseParams(factory_->description, params_yaml, "params of " + annotator);
   std::string error;
-  instance_ = factory.create(params, &error);
+  instance_ = factory_->create(params, &error);
   if (!instance_) throw Error(annotator + ": " + error);
   name_ = annotator;
 }
@@ -34,13 +34,13 @@ AnnotatorRunner::~AnnotatorRunner() {
 
 Status AnnotatorRunner::Process(Cas& cas) {
   if (!opened_) {
-    const Status opened = instance_->Open(GrantedServices(registry_->GetAnnotator(name_).description.contract, services_));
+    const Status opened = instance_->Open(GrantedServices(factory_->description.contract, services_));
     if (!opened.ok()) return opened;
     opened_ = true;
   }
   cas.set_producer(name_);
   // The harness holds every annotator to its contract, as the engine does in tests.
-  const auto& contract = registry_->GetAnnotator(name_).description.contract;
+  const auto& contract = factory_->description.contract;
   const detail::StepOutputs before = detail::OutputsOf(cas);
   detail::ReadRecorder reads(contract);
   Status status = Status::Ok();

@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "../../annotators/point_counter/point_counter.h"
+#include "point_counter/point_counter.h"
 #include "percas/io/pcd_io.h"
 #include "percas/version.h"
 #include "support/test_support.h"

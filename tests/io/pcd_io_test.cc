@@ -7,7 +7,7 @@
 #include <random>
 
 #include "percas/error.h"
-#include "../../src/io/pcd_direct_reader.h"
+#include "io/pcd_direct_reader.h"  // internal: the header checks it exports for tests
 #include "percas/io/pcd_io.h"
 #include "support/test_support.h"
 
@@ -22,6 +22,16 @@ std::string ErrorOf(const std::string& path) {
     return e.what();
   }
   return "(no error)";
+}
+
+// Writes `text` as dir/name.pcd and returns the reader's error without the
+// path it must start with.
+std::string ErrorOfText(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string path = dir + "/" + name + ".pcd";
+  test::WriteTextFile(path, text);
+  const std::string message = ErrorOf(path);
+  EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << message;
+  return message.rfind(path + ": ", 0) == 0 ? message.substr(path.size() + 2) : message;
 }
 
 void Truncate(const std::string& path, std::uintmax_t keep) { fs::resize_file(path, keep); }
@@ -147,12 +157,9 @@ TEST(PcdRead, AbsurdHeadersAreNamedErrorsBeforeAnyAllocation) {
     return "VERSION .7\nFIELDS " + fields + "\nSIZE " + size + "\nTYPE " + type + "\nCOUNT " + count +
            "\nWIDTH " + width + "\nHEIGHT " + height + "\nVIEWPOINT 0 0 0 1 0 0 0\nDATA " + data + "\n";
   };
+  // Headers followed by a page of zeros: enough data for the small ones.
   const auto error_for = [&](const std::string& name, const std::string& text) {
-    const std::string path = dir + "/" + name + ".pcd";
-    test::WriteTextFile(path, text + std::string(4096, '\0'));
-    const std::string message = ErrorOf(path);
-    EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << message;
-    return message.substr(path.size() + 2);
+    return ErrorOfText(dir, name, text + std::string(4096, '\0'));
   };
   EXPECT_EQ(error_for("count_negative", header("x y z", "4 4 4", "F F F", "-1 1 1", "2", "1", "binary")),
             "COUNT of field 'x' is '-1' (expected 1 to 100000)");
@@ -187,13 +194,7 @@ TEST(PcdRead, DataThatDoesNotMatchItsHeaderIsRefused) {
   const auto dir = test::TempDir("pcd_mismatch");
   const std::string head = "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
                            "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\n";
-  const auto error_for = [&](const std::string& name, const std::string& text) {
-    const std::string path = dir + "/" + name + ".pcd";
-    test::WriteTextFile(path, text);
-    const std::string message = ErrorOf(path);
-    EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << message;
-    return message.substr(path.size() + 2);
-  };
+  const auto error_for = [&](const std::string& name, const std::string& text) { return ErrorOfText(dir, name, text); };
   EXPECT_EQ(error_for("short_line", head + "DATA ascii\n1.0 2.0 3.0\n4.0 5.0\n7.0 8.0 9.0\n"),
             "data line 2 holds 2 values, but the fields announce 3 per point");
   EXPECT_EQ(error_for("long_line", head + "DATA ascii\n1 2 3\n4 5 6 7\n7 8 9\n"),

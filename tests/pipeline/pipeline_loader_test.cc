@@ -294,6 +294,17 @@ TEST_F(ExtendedPipeline, EditsAreCheckedAsStrictlyAsSteps) {
   // An error inside the base names the base file.
   Write("broken.yaml", "source: {type: pcd}\nsteps: [{annotator: Recordr}]\n");
   EXPECT_EQ(LoadError(Write("g.yaml", "extends: broken.yaml\n")).rfind(dir_ + "/broken.yaml:2:21: ", 0), 0u);
+  // A base step that the child's edits leave without its input: the error
+  // is at the base's step, but the child caused it, and is named first
+  // (found by fuzz/pipeline_fuzz.cc, which removed tabletop's clusters).
+  Write("chain.yaml", "source: {type: pcd}\nsteps:\n  - {annotator: MakesNormals, name: normals}\n"
+                      "  - {annotator: NeedsNormals}\n");
+  const std::string error = LoadError(Write("h.yaml", "extends: chain.yaml\nsteps:\n  - {name: normals, remove: true}\n"));
+  EXPECT_EQ(error.rfind(dir_ + "/h.yaml: with its changes to the pipeline it extends: " + dir_ + "/chain.yaml:4:5: "
+                                   "steps[0] ('NeedsNormals', NeedsNormals) reads",
+                        0),
+            0u)
+      << error;
 }
 
 TEST_F(PipelineLoader, ShippedPipelinesAreFoundByName) {

@@ -5,8 +5,8 @@
 #include <iostream>
 #include <map>
 
-#include "color_model.h"
-#include "color_naming.h"
+#include "graph_cut_color_segmentation/color_model.h"
+#include "color_annotator/color_naming.h"
 #include "commands.h"
 #include "percas/error.h"
 #include "percas/io/image_io.h"

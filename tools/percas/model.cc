@@ -2,7 +2,7 @@
 #include <filesystem>
 
 #include "commands.h"
-#include "model_io.h"
+#include "psorr/model_io.h"
 #include "percas/error.h"
 
 namespace percas::cli {

@@ -4,9 +4,9 @@
 
 #include <map>
 
-#include "../../normal_estimator/normal_estimation.h"
-#include "../../plane_annotator/plane_detection.h"
-#include "../cluster_extraction.h"
+#include "normal_estimator/normal_estimation.h"
+#include "plane_annotator/plane_detection.h"
+#include "cluster_extractor/cluster_extraction.h"
 #include "percas/error.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/plane.h"

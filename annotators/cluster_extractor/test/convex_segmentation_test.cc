@@ -4,10 +4,10 @@
 #include <numbers>
 #include <set>
 
-#include "../../normal_estimator/normal_estimation.h"
-#include "../../plane_annotator/plane_detection.h"
-#include "../cluster_extraction.h"
-#include "../convex_segmentation.h"
+#include "normal_estimator/normal_estimation.h"
+#include "plane_annotator/plane_detection.h"
+#include "cluster_extractor/cluster_extraction.h"
+#include "cluster_extractor/convex_segmentation.h"
 #include "percas/io/pcd_io.h"
 #include "percas/synth/scene_generator.h"
 #include "support/test_support.h"

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "../color_naming.h"
+#include "color_annotator/color_naming.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/synth/scene_generator.h"
 #include "support/test_support.h"

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "plane_geometry.h"
+#include "common/plane_geometry.h"
 
 namespace percas::annotators {
 namespace {

@@ -3,9 +3,9 @@
 #include <opencv2/features2d.hpp>
 #include <random>
 
-#include "../keypoint_extraction.h"
+#include "feature_annotator/keypoint_extraction.h"
 #include "percas/testing/annotator_runner.h"
-#include "single_object_scene.h"
+#include "common/test/single_object_scene.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {

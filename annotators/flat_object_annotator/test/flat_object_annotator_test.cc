@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "../flat_detection.h"
+#include "flat_object_annotator/flat_detection.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/synth/scene_generator.h"
 #include "support/test_support.h"

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "../box_fitting.h"
+#include "geometry_annotator/box_fitting.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/footprint.h"

@@ -2,9 +2,9 @@
 
 #include <numeric>
 
-#include "../global_descriptors.h"
+#include "global_feature_annotator/global_descriptors.h"
 #include "percas/testing/annotator_runner.h"
-#include "single_object_scene.h"
+#include "common/test/single_object_scene.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {

@@ -5,10 +5,10 @@
 #include <numeric>
 #include <random>
 
-#include "../color_graph.h"
-#include "../color_model.h"
-#include "../color_split.h"
-#include "../multi_label_graph_cut.h"
+#include "graph_cut_color_segmentation/color_graph.h"
+#include "graph_cut_color_segmentation/color_model.h"
+#include "graph_cut_color_segmentation/color_split.h"
+#include "graph_cut_color_segmentation/multi_label_graph_cut.h"
 #include "percas/error.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/color_regions.h"

@@ -4,8 +4,8 @@
 #include <numbers>
 #include <set>
 
-#include "../assignment.h"
-#include "../identity_resolver.h"
+#include "identity_resolution/assignment.h"
+#include "identity_resolution/identity_resolver.h"
 #include "percas/cas/depth_cloud.h"
 #include "percas/engine.h"
 #include "percas/memory/memory_recorder.h"

@@ -3,7 +3,7 @@
 #include <limits>
 #include <numbers>
 
-#include "../normal_estimation.h"
+#include "normal_estimator/normal_estimation.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/synth/scene_generator.h"
 #include "support/test_support.h"

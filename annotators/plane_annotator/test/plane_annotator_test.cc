@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "../../normal_estimator/normal_estimation.h"
-#include "../plane_detection.h"
+#include "normal_estimator/normal_estimation.h"
+#include "plane_annotator/plane_detection.h"
 #include "percas/io/pcd_io.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/synth/scene_generator.h"

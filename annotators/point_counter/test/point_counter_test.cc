@@ -2,8 +2,8 @@
 
 #include <limits>
 
-#include "../point_count.h"
-#include "../point_counter.h"
+#include "point_counter/point_count.h"
+#include "point_counter/point_counter.h"
 #include "percas/error.h"
 #include "percas/testing/annotator_runner.h"
 

@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
 
-#include "footprint_fitting.h"
+#include "primitive_shape_annotator/footprint_fitting.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/plane.h"
-#include "single_object_scene.h"
+#include "common/test/single_object_scene.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {

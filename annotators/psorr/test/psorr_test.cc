@@ -11,11 +11,12 @@
 #include <random>
 #include <sstream>
 
-#include "../oriented_box.h"
-#include "../primitive_decomposition.h"
-#include "../model_io.h"
-#include "../recognition.h"
+#include "psorr/oriented_box.h"
+#include "psorr/primitive_decomposition.h"
+#include "psorr/model_io.h"
+#include "psorr/recognition.h"
 #include "percas/error.h"
+#include "percas/io/pcd_io.h"
 #include "percas/engine.h"
 #include "percas/pipeline/pipeline_loader.h"
 #include "percas/registry.h"
@@ -436,8 +437,8 @@ TEST(ModelFiles, AMeshInMillimetresIsRefusedWithTheUnits) {
     LoadModelFile(dir + "/mm.obj");
     FAIL() << "a 173 m mesh was sampled";
   } catch (const IoError& e) {
-    EXPECT_EQ(std::string(e.what()), dir + "/mm.obj: the mesh is 173.2 m across; models are objects in metres (a "
-                                           "mesh in millimetres needs scaling by 0.001)");
+    EXPECT_EQ(std::string(e.what()), dir + "/mm.obj: the mesh is 173.2 m across; models are objects in metres, at "
+                                           "most 5 m (one in millimetres needs scaling by 0.001)");
   }
   test::WriteTextFile(dir + "/big.obj", BoxObj({4, 2, 2}));
   try {
@@ -474,6 +475,26 @@ TEST(ModelFiles, DuplicateOrMalformedNamesAndNonFinitePointsAreRefused) {
   OrientedPointSet poisoned = box;
   poisoned.points[5].x() = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(save_error({{"box", poisoned}}), "lib.psorr: model 0 ('box'): point 5 or its normal is not finite");
+  // Found by fuzz/model_library_fuzz.cc: finite but absurd coordinates
+  // (-5e34) overflowed the recognition grid's int cells when the library
+  // was loaded; normals that are not unit vectors skew every hash.
+  OrientedPointSet far = box;
+  far.points[3].x() = -5.2e34;
+  EXPECT_EQ(save_error({{"box", far}}), "lib.psorr: model 0 ('box'): the model is 5.2e+34 m across; models are "
+                                        "objects in metres, at most 5 m (one in millimetres needs scaling by 0.001)");
+  OrientedPointSet skewed = box;
+  skewed.normals[2] *= 3.0;
+  EXPECT_EQ(save_error({{"box", skewed}}), "lib.psorr: model 0 ('box'): the normal of point 2 is not a unit vector");
+  // A model cloud in millimetres (percas model add NAME cloud.pcd).
+  PointCloud mm(64, 1);
+  for (int i = 0; i < 64; ++i) mm.positions()[static_cast<std::size_t>(i)] = Eigen::Vector3f(i * 10.f, (i % 8) * 10.f, 500.f);
+  WritePcd(dir + "/mm.pcd", mm, PcdEncoding::kBinary);
+  try {
+    LoadModelFile(dir + "/mm.pcd");
+    FAIL() << "a 630 m model cloud was accepted";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(dir + "/mm.pcd: the model cloud is ", 0), 0u) << e.what();
+  }
   EXPECT_FALSE(std::filesystem::exists(dir + "/lib.psorr"));
   const auto r = test::RunTool("percas", {"model", "add", dir + "/cli.psorr", "", dir + "/box.obj"});
   EXPECT_NE(r.exit_code, 0);

@@ -2,8 +2,8 @@
 
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/plane.h"
-#include "primitive_fitting.h"
-#include "single_object_scene.h"
+#include "sac_model_annotator/primitive_fitting.h"
+#include "common/test/single_object_scene.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {

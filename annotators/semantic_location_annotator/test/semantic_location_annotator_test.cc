@@ -2,7 +2,7 @@
 
 #include <fstream>
 
-#include "../semantic_map.h"
+#include "semantic_location_annotator/semantic_map.h"
 #include "percas/error.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/semantic_location.h"

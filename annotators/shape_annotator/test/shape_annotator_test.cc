@@ -2,7 +2,7 @@
 
 #include "percas/testing/annotator_runner.h"
 #include "percas/synth/scene_generator.h"
-#include "shape_decision.h"
+#include "shape_annotator/shape_decision.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {

@@ -38,6 +38,7 @@ class AnnotatorRunner {
   std::unique_ptr<Registry> owned_registry_;
   const Registry* registry_ = nullptr;
   std::string name_;
+  const AnnotatorFactory* factory_ = nullptr;  // looked up once
   std::unique_ptr<AnnotatorInstance> instance_;
   bool opened_ = false;
   Services services_;
