@@ -10,7 +10,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto parts = fuzz::SplitParts(data, size, 2);
   const std::string library = fuzz::WriteScratch("library.psorr", reinterpret_cast<const std::uint8_t*>(parts[0].data()),
                                                  parts[0].size());
-  fuzz::RefusedCleanly(library, [&] { (void)LoadLibrary(library); });
+  fuzz::RefusedCleanly(library, [&] {
+    const auto models = LoadLibraryModels(library);
+    // Indexing a library for recognition is seconds of work on a big one:
+    // done on small ones, where what it computes from the points (grid
+    // cells, primitives) is fuzzed as well.
+    std::size_t points = 0;
+    for (const auto& [name, set] : models) points += set.points.size();
+    if (points <= 4000) (void)LoadLibrary(library);
+  });
   if (!parts[1].empty()) {
     const std::string mesh = fuzz::WriteScratch("model.obj", reinterpret_cast<const std::uint8_t*>(parts[1].data()),
                                                 parts[1].size());

@@ -25,6 +25,11 @@ runs=${PERCAS_FUZZ_RUNS:-}
 limit=(-max_total_time="$seconds")
 [[ -n $runs ]] && limit=(-runs="$runs")
 
+if ! command -v clang++ >/dev/null || ! clang++ -fsanitize=fuzzer -x c++ - -o /dev/null >/dev/null 2>&1 \
+    <<<'extern "C" int LLVMFuzzerTestOneInput(const char*, unsigned long) { return 0; }'; then
+  echo "fuzz: needs Clang with libFuzzer: apt-get install clang libclang-rt-14-dev" >&2
+  exit 2
+fi
 if [[ -z ${PERCAS_FUZZ_NO_BUILD:-} ]]; then
   CC=clang CXX=clang++ scripts/configure.sh "$build_dir" -DPERCAS_FUZZ=ON \
     -DPERCAS_BUILD_TESTS=OFF -DPERCAS_BUILD_BENCHMARKS=OFF >/dev/null

@@ -14,15 +14,27 @@ namespace {
 // Resource policy: the largest image read (64 Mpixel, 8192 x 8192).
 constexpr std::uint64_t kMaxImagePixels = 64ull << 20;
 
-// A PNG's IHDR announces its size; one claiming 100000 x 100000 pixels is
-// refused before OpenCV allocates for it (or fails with its own assertion
-// text). Other formats go to OpenCV, whose errors are wrapped.
+// Frames are PNG, JPEG or PGM/PPM. OpenCV chooses its decoder by content,
+// not by name, so a file named .png that holds a TIFF, EXR or JPEG 2000
+// stream would reach decoders no recording uses (found by
+// fuzz/rgbd_fuzz.cc): those are refused by their first bytes. A PNG's IHDR
+// announces its size; one claiming 100000 x 100000 pixels is refused before
+// OpenCV allocates for it (or fails with its own assertion text).
 void CheckImageHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
+  if (!in) return;  // OpenCV's empty result says it cannot be read
   unsigned char head[24] = {};
-  if (!in.read(reinterpret_cast<char*>(head), sizeof head)) return;  // too short for a PNG: OpenCV says why
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  const auto got = static_cast<std::size_t>(in.gcount());
   static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (std::memcmp(head, kPng, 8) != 0) return;
+  const bool png = got >= 8 && std::memcmp(head, kPng, 8) == 0;
+  const bool jpeg = got >= 3 && head[0] == 0xff && head[1] == 0xd8 && head[2] == 0xff;
+  const bool pnm = got >= 2 && head[0] == 'P' && (head[1] == '2' || head[1] == '3' || head[1] == '5' || head[1] == '6');
+  if (!png && !jpeg && !pnm) {
+    throw IoError(path + ": not a PNG, JPEG or PGM/PPM image (frames are read in those formats only)");
+  }
+  if (!png) return;
+  if (got < sizeof head) throw IoError(path + ": truncated PNG (no complete IHDR chunk)");
   const auto be32 = [&](int at) {
     return (std::uint32_t{head[at]} << 24) | (std::uint32_t{head[at + 1]} << 16) | (std::uint32_t{head[at + 2]} << 8) |
            std::uint32_t{head[at + 3]};

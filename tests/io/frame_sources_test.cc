@@ -51,6 +51,36 @@ TEST(ImageIo, AbsurdPngSizeIsANamedErrorBeforeDecoding) {
   }
 }
 
+// OpenCV decodes by content: a "PNG" holding a TIFF or JPEG 2000 stream
+// reached decoders no recording uses (fuzz/rgbd_fuzz.cc).
+TEST(ImageIo, OnlyPngJpegAndPnmAreDecoded) {
+  const std::string dir = test::TempDir("image_formats");
+  test::WriteTextFile(dir + "/tiff.png", std::string("II*\0\x08\0\0\0", 8) + std::string(64, '\0'));
+  test::WriteTextFile(dir + "/j2k.png", std::string("\0\0\0\x0cjP  \r\n\x87\n", 12) + std::string(64, '\0'));
+  test::WriteTextFile(dir + "/short.png", std::string("\x89PNG\r\n\x1a\n\0\0", 10));
+  for (const char* name : {"tiff.png", "j2k.png"}) {
+    try {
+      ReadColorImage(dir + "/" + name);
+      FAIL() << name << " was decoded";
+    } catch (const IoError& e) {
+      EXPECT_EQ(std::string(e.what()),
+                dir + "/" + name + ": not a PNG, JPEG or PGM/PPM image (frames are read in those formats only)");
+    }
+  }
+  try {
+    ReadDepthImage(dir + "/short.png");
+    FAIL() << "a truncated PNG was decoded";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()), dir + "/short.png: truncated PNG (no complete IHDR chunk)");
+  }
+  // The formats recordings use still read.
+  Image gray(4, 3, PixelFormat::kRgb8);
+  for (const char* name : {"ok.png", "ok.jpg", "ok.ppm"}) {
+    WriteImage(dir + "/" + name, gray);
+    EXPECT_EQ(ReadColorImage(dir + "/" + name).width(), 4) << name;
+  }
+}
+
 TEST(PcdSource, NaturalOrderPosesAndStamps) {
   const auto dir = test::TempDir("pcd_source");
   for (const char* name : {"f10", "f2", "f1"}) {
