@@ -269,6 +269,7 @@ TEST(IdentityResolution, BeliefWritesWaitOnTheRunsWriterNotOnTheFrame) {
 
   sqlite3* lock = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &lock), SQLITE_OK);
+  sqlite3_busy_timeout(lock, 10000);  // the first sighting may be being written
   ASSERT_EQ(sqlite3_exec(lock, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
   Cas second = WallFrame(true, Eigen::Isometry3d::Identity(), 2'000'000'000);
   const Status status = runner.Process(second);  // synchronous, it failed: "database is locked"
