@@ -15,6 +15,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -36,6 +37,7 @@ struct Header {
 // DATA line within the first 64 kB.
 struct HeaderLines {
   std::map<std::string, std::vector<std::string>> values;
+  std::vector<std::string> keys;  // in file order, repeats included
   std::size_t data_offset = 0;  // first byte after the DATA line
 };
 
@@ -53,6 +55,7 @@ std::optional<HeaderLines> ReadHeaderLines(std::istream& in) {
     std::vector<std::string> values;
     for (std::string w; words >> w;) values.push_back(w);
     h.values[key] = std::move(values);
+    h.keys.push_back(key);
     if (key == "DATA") {
       h.data_offset = consumed;
       return h;
@@ -132,6 +135,20 @@ void CheckPcdHeader(const std::string& path, std::uintmax_t file_size) {
     const auto it = lines->values.find(key);
     return it == lines->values.end() ? std::vector<std::string>{} : it->second;
   };
+  // PCL matches keywords by prefix ("DATAFIELDS" is a DATA line) and reads
+  // their values unchecked (std::out_of_range from PCL, found by
+  // fuzz/pcd_fuzz.cc); percas takes the last of a repeated one. Only the
+  // format's keywords, each once, leave no room for the two to disagree.
+  static const std::set<std::string> kKeywords = {"VERSION", "FIELDS", "COLUMNS", "SIZE",   "TYPE", "COUNT",
+                                                  "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+  std::set<std::string> seen;
+  for (const auto& key : lines->keys) {
+    if (!kKeywords.count(key)) {
+      fail("header line '" + key.substr(0, 40) +
+           "' is not a PCD keyword (VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, VIEWPOINT, POINTS, DATA)");
+    }
+    if (!seen.insert(key).second) fail("the header gives " + key + " twice");
+  }
   std::vector<std::string> names = get("FIELDS");
   if (names.empty()) names = get("COLUMNS");
   if (names.empty()) fail("not a PCD file (no FIELDS in the header)");

@@ -80,7 +80,16 @@ PointCloud ReadWithPcl(const std::string& path, std::uintmax_t file_size) {
   int version = 0;
   int data_type = 0;
   unsigned int data_idx = 0;
-  if (reader.readHeader(path, header, origin, orientation, version, data_type, data_idx) < 0) {
+  // PCL's reader throws what its parsing meets (std::out_of_range on a
+  // line it misreads); the header checks should leave none, and any that is
+  // left is still this file's error.
+  int header_status = -1;
+  try {
+    header_status = reader.readHeader(path, header, origin, orientation, version, data_type, data_idx);
+  } catch (const std::exception& e) {
+    throw IoError(path + ": not a valid PCD header (PCL's reader: " + e.what() + ")");
+  }
+  if (header_status < 0) {
     throw IoError(path + ": not a valid PCD header (PCL's reader rejected it)");
   }
   // PCL's read() crashes or reads past the end on such files instead of
@@ -114,7 +123,13 @@ PointCloud ReadWithPcl(const std::string& path, std::uintmax_t file_size) {
   }
 
   pcl::PCLPointCloud2 blob;
-  if (reader.read(path, blob, origin, orientation, version) < 0) {
+  int read_status = -1;
+  try {
+    read_status = reader.read(path, blob, origin, orientation, version);
+  } catch (const std::exception& e) {
+    throw IoError(path + ": the point data cannot be read (PCL's reader: " + e.what() + ")");
+  }
+  if (read_status < 0) {
     static const char* kEncodings[] = {"ascii", "binary", "binary_compressed"};
     throw IoError(path + ": the " + std::string(kEncodings[data_type % 3]) +
                   " point data cannot be read (truncated or corrupt; PCL's reader gave up)");

@@ -183,6 +183,14 @@ TEST(PcdRead, AbsurdHeadersAreNamedErrorsBeforeAnyAllocation) {
             "follow it");
   EXPECT_EQ(error_for("big_ascii", header("x y z", "4 4 4", "F F F", "1 1 1", "10000", "1000", "ascii")),
             "truncated: the header announces 10000000 points of 3 values but only 4096 bytes of ascii data follow it");
+  // PCL reads "DATAFIELDS" as a DATA line and threw std::out_of_range out
+  // of its reader (found by fuzz/pcd_fuzz.cc); a repeated keyword meant
+  // different things to percas's reader and PCL's.
+  EXPECT_EQ(error_for("unknown_keyword", "DATAFIELDSfit\n" + header("x y z", "4 4 4", "F F F", "1 1 1", "2", "1", "binary")),
+            "header line 'DATAFIELDSfit' is not a PCD keyword (VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, "
+            "VIEWPOINT, POINTS, DATA)");
+  EXPECT_EQ(error_for("repeated", "WIDTH 5\n" + header("x y z", "4 4 4", "F F F", "1 1 1", "2", "1", "binary")),
+            "the header gives WIDTH twice");
   EXPECT_EQ(error_for("encoding", header("x y z", "4 4 4", "F F F", "1 1 1", "2", "1", "binary_lzma")),
             "DATA is 'binary_lzma' (expected ascii, binary or binary_compressed)");
 }
