@@ -23,7 +23,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string mesh = fuzz::WriteScratch("model.obj", reinterpret_cast<const std::uint8_t*>(parts[1].data()),
                                                 parts[1].size());
     fuzz::RefusedCleanly(mesh, [&] {
-      const OrientedPointSet set = LoadModelFile(mesh);
+      // A 2 cm spacing (not the default 4 mm): the same reading and limits
+      // at a twenty-fifth of the sampling work per input.
+      const OrientedPointSet set = LoadModelFile(mesh, 0.02);
       if (set.points.size() != set.normals.size()) std::abort();
     });
   }
