@@ -217,8 +217,24 @@ Image ReadImage(const bson_iter_t& it, const std::string& path) {
   if (blob.encoding == "raw") {
     std::copy_n(blob.data, blob.size, image.data());  // size checked above
   } else if (blob.encoding == "png") {
+    // OpenCV decodes whatever format the bytes are in, at the size they
+    // announce: an imported document must hold a PNG of the declared size.
+    static const std::uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    const auto be32 = [&](std::size_t at) {
+      return (std::uint32_t{blob.data[at]} << 24) | (std::uint32_t{blob.data[at + 1]} << 16) |
+             (std::uint32_t{blob.data[at + 2]} << 8) | std::uint32_t{blob.data[at + 3]};
+    };
+    if (blob.size < 24 || std::memcmp(blob.data, kPng, 8) != 0 || std::int64_t{be32(16)} != width || std::int64_t{be32(20)} != height) {
+      throw TypeError(path + ".pixels: not a PNG of " + std::to_string(width) + "×" + std::to_string(height) +
+                      " pixels");
+    }
     const cv::Mat encoded(1, static_cast<int>(blob.size), CV_8U, const_cast<std::uint8_t*>(blob.data));
-    cv::Mat decoded = cv::imdecode(encoded, cv::IMREAD_UNCHANGED);
+    cv::Mat decoded;
+    try {
+      decoded = cv::imdecode(encoded, cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception& e) {
+      throw TypeError(path + ".pixels: the PNG cannot be decoded: " + e.err);
+    }
     const int type = pf == PixelFormat::kRgb8 ? CV_8UC3 : CV_16UC1;
     if (decoded.empty() || decoded.cols != width || decoded.rows != height || decoded.type() != type) {
       throw TypeError(path + ".pixels: the PNG does not decode to a " + std::to_string(width) + "×" +

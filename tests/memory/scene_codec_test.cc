@@ -263,6 +263,32 @@ TEST(SceneCodec, PngImagesAreLossless) {
   EXPECT_NE(BsonToJson(bson.data(), bson.size()).find("\"encoding\" : \"png\""), std::string::npos);
 }
 
+// OpenCV decodes any format at the size it announces: a stored "png"
+// image must be a PNG of the document's size (an imported dump is input).
+TEST(SceneCodec, AStoredPngMustBeAPngOfTheDeclaredSize) {
+  Cas cas = FullFrame();
+  SceneCodecOptions options;
+  options.png_images = true;
+  const auto bson = EncodeScene(cas, {}, options);
+  const std::string bytes(bson.begin(), bson.end());
+  const std::size_t png = bytes.find("\x89PNG\r\n\x1a\n");
+  ASSERT_NE(png, std::string::npos);
+  const auto error_of = [&](std::vector<std::uint8_t> doc) {
+    try {
+      DecodeScene(doc, Registry());
+    } catch (const TypeError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(decoded)");
+  };
+  auto other_format = bson;
+  std::memcpy(other_format.data() + png, "\0\0\0\x0cjP  ", 8);  // a JPEG 2000 signature
+  EXPECT_NE(error_of(other_format).find(".pixels: not a PNG of "), std::string::npos) << error_of(other_format);
+  auto other_size = bson;
+  other_size[png + 16] = 0x7f;  // IHDR width: 2 Gpixel wide
+  EXPECT_NE(error_of(other_size).find(".pixels: not a PNG of "), std::string::npos) << error_of(other_size);
+}
+
 TEST(SceneCodec, UnknownTypesAreKeptAndWrittenBackUnchanged) {
   const auto with_plugins = test::RegistryWithTestPlugins();
   Cas cas = FullFrame();
