@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "io/png_header.h"
 #include "percas/error.h"
 
 namespace percas {
@@ -26,20 +27,16 @@ void CheckImageHeader(const std::string& path) {
   unsigned char head[24] = {};
   in.read(reinterpret_cast<char*>(head), sizeof head);
   const auto got = static_cast<std::size_t>(in.gcount());
-  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  const bool png = got >= 8 && std::memcmp(head, kPng, 8) == 0;
+  const bool png = io_detail::HasPngSignature(head, got);
   const bool jpeg = got >= 3 && head[0] == 0xff && head[1] == 0xd8 && head[2] == 0xff;
   const bool pnm = got >= 2 && head[0] == 'P' && (head[1] == '2' || head[1] == '3' || head[1] == '5' || head[1] == '6');
   if (!png && !jpeg && !pnm) {
     throw IoError(path + ": not a PNG, JPEG or PGM/PPM image (frames are read in those formats only)");
   }
   if (!png) return;
-  if (got < sizeof head) throw IoError(path + ": truncated PNG (no complete IHDR chunk)");
-  const auto be32 = [&](int at) {
-    return (std::uint32_t{head[at]} << 24) | (std::uint32_t{head[at + 1]} << 16) | (std::uint32_t{head[at + 2]} << 8) |
-           std::uint32_t{head[at + 3]};
-  };
-  const std::uint64_t width = be32(16), height = be32(20);
+  const auto size = io_detail::PngSize(head, got);
+  if (!size) throw IoError(path + ": truncated PNG (no complete IHDR chunk)");
+  const std::uint64_t width = size->first, height = size->second;
   if (width == 0 || height == 0 || width * height > kMaxImagePixels) {
     throw IoError(path + ": the PNG header announces " + std::to_string(width) + " x " + std::to_string(height) +
                   " pixels (the limit is " + std::to_string(kMaxImagePixels) + " pixels)");

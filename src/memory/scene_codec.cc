@@ -10,6 +10,7 @@
 #include "bson_features.h"
 #include "percas/cas/depth_cloud.h"
 #include "percas/annotator/services.h"
+#include "io/png_header.h"
 #include "percas/error.h"
 #include "percas/memory/opaque_feature_structure.h"
 #include "percas/registry.h"
@@ -219,12 +220,8 @@ Image ReadImage(const bson_iter_t& it, const std::string& path) {
   } else if (blob.encoding == "png") {
     // OpenCV decodes whatever format the bytes are in, at the size they
     // announce: an imported document must hold a PNG of the declared size.
-    static const std::uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    const auto be32 = [&](std::size_t at) {
-      return (std::uint32_t{blob.data[at]} << 24) | (std::uint32_t{blob.data[at + 1]} << 16) |
-             (std::uint32_t{blob.data[at + 2]} << 8) | std::uint32_t{blob.data[at + 3]};
-    };
-    if (blob.size < 24 || std::memcmp(blob.data, kPng, 8) != 0 || std::int64_t{be32(16)} != width || std::int64_t{be32(20)} != height) {
+    const auto png_size = io_detail::PngSize(blob.data, blob.size);
+    if (!png_size || std::int64_t{png_size->first} != width || std::int64_t{png_size->second} != height) {
       throw TypeError(path + ".pixels: not a PNG of " + std::to_string(width) + "×" + std::to_string(height) +
                       " pixels");
     }

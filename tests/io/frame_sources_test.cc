@@ -267,13 +267,6 @@ TEST_F(RgbdSourceTest, CameraYamlErrorsNameFileAndKey) {
   }
   test::WriteTextFile(dir_ + "/camera.yaml", "width: 4\nheight: 3\nfx: -2\nfy: 2\ncx: 1.5\ncy: 1\n");
   EXPECT_THROW(RgbdSource source(dir_), IoError);
-  test::WriteTextFile(dir_ + "/camera.yaml", "width: 4\n[height]: 3\n");
-  try {
-    RgbdSource source(dir_);
-    FAIL();
-  } catch (const IoError& e) {
-    EXPECT_STREQ(e.what(), (dir_ + "/camera.yaml:2: a key must be a name").c_str());
-  }
   test::WriteTextFile(dir_ + "/camera.yaml", "width: 4\nheight: 3\nfy: 2\ncx: 1.5\ncy: 1\n");
   try {
     RgbdSource source(dir_);
@@ -296,6 +289,7 @@ TEST_F(RgbdSourceTest, CameraYamlErrorsNameFileAndKey) {
             "camera.yaml:1: 'width' must be a whole number of pixels up to 65535, got '640.7'");
   EXPECT_EQ(error_of("width: 4\nheight: 1e10\nfx: 2\nfy: 2\ncx: 1.5\ncy: 1\n"),
             "camera.yaml:2: 'height' must be a whole number of pixels up to 65535, got '1e10'");
+  EXPECT_EQ(error_of("width: 4\n[height]: 3\n"), "camera.yaml:2: a key must be a name");
 }
 
 TEST(RgbdReal, SlambookSequenceWithOrderedPoses) {

@@ -220,22 +220,32 @@ TEST(SqliteMemory, ImportRefusesNonFiniteIntrinsicsPosesAndUnknownStates) {
   EXPECT_EQ(target->Stats().objects, 0);
 }
 
+// A memory at `path` holding the objects `ids`, each present, with the
+// document of `damaged` overwritten by 5 bytes that are not BSON (as a disk
+// error or another program's write leaves it).
+void WriteMemoryWithDamagedObject(const std::string& path, const std::vector<std::string>& ids,
+                                  const std::string& damaged) {
+  {
+    auto memory = OpenMemory(path);
+    for (const auto& id : ids) {
+      StoredObject object;
+      object.id = id;
+      object.state = "present";
+      memory->PutObject(object);
+    }
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  const std::string sql = "UPDATE objects SET doc = x'0500000001' WHERE id = '" + damaged + "'";
+  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+}
+
 // A damaged object document (a disk error, another program's write) names
 // itself and its memory instead of failing every command anonymously.
 TEST(SqliteMemory, ADamagedObjectDocumentIsNamed) {
   const std::string path = test::TempDir("memory_damaged_object") + "/mem.db";
-  {
-    auto memory = OpenMemory(path);
-    StoredObject cup;
-    cup.id = "cup-7";
-    cup.state = "present";
-    memory->PutObject(cup);
-  }
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "UPDATE objects SET doc = x'0500000001' WHERE id = 'cup-7'", nullptr, nullptr, nullptr),
-            SQLITE_OK);
-  sqlite3_close(db);
+  WriteMemoryWithDamagedObject(path, {"cup-7"}, "cup-7");
   try {
     OpenMemory(path)->ListObjects();
     FAIL() << "a damaged object document was listed";
@@ -250,20 +260,7 @@ TEST(SqliteMemory, ADamagedObjectDocumentIsNamed) {
 TEST(MemoryCli, ExportLeavesOutAndNamesDocumentsItCannotRead) {
   const std::string dir = test::TempDir("memory_export_damaged");
   const std::string path = dir + "/mem.db";
-  {
-    auto memory = OpenMemory(path);
-    for (const char* id : {"cup-1", "cup-2", "cup-3"}) {
-      StoredObject cup;
-      cup.id = id;
-      cup.state = "present";
-      memory->PutObject(cup);
-    }
-  }
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "UPDATE objects SET doc = x'0500000001' WHERE id = 'cup-2'", nullptr, nullptr, nullptr),
-            SQLITE_OK);
-  sqlite3_close(db);
+  WriteMemoryWithDamagedObject(path, {"cup-1", "cup-2", "cup-3"}, "cup-2");
   const auto exported = test::RunTool("percas", {"memory", "export", path, dir + "/dump"});
   EXPECT_EQ(exported.exit_code, 1) << exported.out << exported.err;
   EXPECT_NE(exported.err.find("objects document 1 (5 bytes) cannot be read and is not exported: "), std::string::npos)
