@@ -1,5 +1,5 @@
 percas_annotator(identity_resolution
-  ALGORITHM identity_resolution_algorithm assignment.cc identity_resolver.cc
+  ALGORITHM identity_resolution_algorithm assignment.cc camera_motion.cc identity_resolver.cc identity_tracker.cc
   ADAPTER identity_resolution_annotator.cc
   LINKS percas
   TEST_LIBRARIES percas_synth percas_test_support SQLite::SQLite3

@@ -1,15 +1,15 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
-#include <random>
 
-#include "identity_resolver.h"
+#include "identity_resolution/identity_tracker.h"
 #include "percas/annotator/annotator_spec.h"
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/memory/scene_codec.h"
 #include "percas/plugin.h"
 #include "percas/typesystem/color_labels.h"
+#include "percas/typesystem/identity_candidates.h"
 #include "percas/typesystem/object_identity.h"
 #include "percas/typesystem/oriented_box.h"
 #include "percas/typesystem/shape_label.h"
@@ -24,10 +24,15 @@ class IdentityResolution final : public Annotator {
     spec.Doc("Resolves each hypothesis to a long-lived object (percas.ObjectIdentity; the annotation's "
              "confidence is the match probability) by one global assignment per frame over weighted "
              "position, colour, size and shape distances, and keeps the belief state: present, occluded "
-             "or gone, by looking at each unseen object's place in the depth data. With `memory`, the "
-             "beliefs are loaded at start and every change is stored in the memory's objects, so a new "
-             "run continues the same identities (`percas run --memory` fills it in).");
+             "or gone, by looking at each unseen object's place in the depth data. An object without a "
+             "look-alike keeps its identity wherever it reappears; look-alikes away from their places are "
+             "new objects with percas.IdentityCandidates naming what they may be. Place gates grow with the "
+             "declared pose noise; without camera poses the camera's motion is estimated from the objects "
+             "(a warning says when it cannot be). With `memory`, the beliefs are loaded at start and every "
+             "change is stored in the memory's objects, so a new run continues the same identities "
+             "(`percas run --memory` fills it in).");
     spec.Reads(View::kCloud).Reads(View::kHypotheses).Reads<OrientedBox>().Writes<ObjectIdentity>();
+    spec.Writes<IdentityCandidates>();
     spec.ReadsOptional<ColorLabels>().ReadsOptional<ShapeLabel>().ReadsOptional(View::kIntrinsics);
     spec.Uses(Service::kMemory).Uses(Service::kClock);
     spec.Param("memory", &IdentityResolution::memory_uri_,
@@ -37,7 +42,7 @@ class IdentityResolution final : public Annotator {
   }
 
   Status Open() override {
-    beliefs_.clear();
+    tracker_ = std::make_unique<identity::IdentityTracker>(params_);
     store_ = memory();
     try {
       if (!memory_uri_.empty()) {
@@ -53,7 +58,7 @@ class IdentityResolution final : public Annotator {
         } catch (const TypeError& e) {
           return Status::Error(store_->uri() + ": object " + stored.id + ": " + e.what());
         }
-        beliefs_.push_back(std::move(belief));
+        tracker_->Remember(std::move(belief));
       }
     } catch (const Error& e) {
       return Status::Error(std::string("parameter memory: ") + e.what());
@@ -63,71 +68,43 @@ class IdentityResolution final : public Annotator {
 
   Status Process(Cas& cas) override {
     const PointCloud& cloud = cas.RequireCloud();
-    const bool world = cas.camera_to_world().has_value();
-    const Eigen::Isometry3d to_beliefs = world ? *cas.camera_to_world() : Eigen::Isometry3d::Identity();
-    const PositionFrame frame = world ? PositionFrame::kWorld : PositionFrame::kSensor;
-
+    identity::TrackerFrame frame;
     std::vector<Hypothesis*> observed;
-    std::vector<Observation> observations;
     for (auto& h : cas.hypotheses()) {
-      if (auto o = ObservationOf(h, to_beliefs, frame)) {
+      if (auto o = ObservationOf(h, cloud)) {
         observed.push_back(&h);
-        observations.push_back(std::move(*o));
+        frame.observations.push_back(std::move(*o));
       }
     }
-    const std::optional<CameraIntrinsics> camera =
-        cas.intrinsics() ? cas.intrinsics() : identity::EstimateIntrinsics(cloud);
-    const Eigen::Isometry3d to_camera = to_beliefs.inverse();
-    // Beliefs in another frame (an earlier run without poses) are neither
-    // matched (MatchCost) nor looked for here.
-    const std::size_t remembered = beliefs_.size();
-    std::vector<identity::PlaceView> views(remembered, identity::PlaceView::kUnknown);
-    std::vector<bool> empty(remembered, false);
-    for (std::size_t j = 0; j < remembered; ++j) {
-      const ObjectBelief& b = beliefs_[j];
-      if (!camera || b.frame != frame || b.state == ObjectState::kGone) continue;
-      views[j] = identity::CheckPlace(cloud, *camera, to_camera, b.position, b.extent);
-      empty[j] = views[j] == identity::PlaceView::kEmpty;
-    }
-    const identity::Resolution resolution = identity::Resolve(observations, beliefs_, empty, params_);
+    frame.camera_to_world = cas.camera_to_world();
+    frame.cloud = &cloud;
+    frame.camera = cas.intrinsics() ? cas.intrinsics() : identity::EstimateIntrinsics(cloud);
+    frame.stamp_ns = cas.stamp_ns() ? cas.stamp_ns() : Now();
+    frame.frame_index = static_cast<std::int64_t>(cas.frame_index());
+    frame.frame_id = cas.frame_id();
+    const identity::TrackResult result = tracker_->Track(frame);
 
-    const std::int64_t stamp = cas.stamp_ns() ? cas.stamp_ns() : Now();
-    std::vector<bool> seen(remembered, false);
-    std::vector<std::size_t> touched;
-    for (std::size_t i = 0; i < observations.size(); ++i) {
-      const int match = resolution.belief_of[i];
-      std::size_t index;
-      if (match >= 0) {
-        index = static_cast<std::size_t>(match);
-        seen[index] = true;
-      } else {
-        ObjectBelief fresh;
-        fresh.identity = NewIdentity();
-        fresh.frame = frame;
-        beliefs_.push_back(std::move(fresh));
-        index = beliefs_.size() - 1;
-      }
-      identity::Observe(beliefs_[index], observations[i], stamp, static_cast<std::int64_t>(cas.frame_index()),
-                        cas.frame_id());
-      touched.push_back(index);
+    for (const std::string& warning : result.warnings) cas.AddWarning(warning);
+    for (std::size_t i = 0; i < observed.size(); ++i) {
+      const identity::TrackedObservation& t = result.observations[i];
       ObjectIdentity id;
-      id.object_id = beliefs_[index].identity;
-      cas.Annotate(*observed[i], std::move(id), static_cast<float>(resolution.probability[i]));
-    }
-    for (std::size_t k = 0; k < remembered; ++k) {
-      ObjectBelief& b = beliefs_[k];
-      if (seen[k] || b.frame != frame) continue;
-      const ObjectState before = b.state;
-      if (views[k] == identity::PlaceView::kEmpty) {
-        b.state = ObjectState::kGone;
-      } else if (b.state == ObjectState::kPresent) {
-        b.state = ObjectState::kOccluded;
+      id.object_id = t.identity;
+      cas.Annotate(*observed[i], std::move(id), static_cast<float>(t.probability));
+      if (!t.candidates.empty()) {
+        IdentityCandidates candidates;
+        double others = 0;
+        for (const auto& [object, p] : t.candidates) {
+          candidates.object_ids.push_back(object);
+          candidates.probabilities.push_back(static_cast<float>(p));
+          others += p;
+        }
+        candidates.new_probability = static_cast<float>(std::max(0.0, 1 - others));
+        cas.Annotate(*observed[i], std::move(candidates));
       }
-      if (b.state != before) touched.push_back(k);
     }
     if (store_) {
       try {
-        for (std::size_t index : touched) Store(beliefs_[index]);
+        for (std::size_t index : result.changed) Store(tracker_->beliefs()[index]);
       } catch (const Error& e) {
         return Status::Error(store_->uri() + ": storing the belief state failed: " + e.what());
       }
@@ -136,28 +113,27 @@ class IdentityResolution final : public Annotator {
   }
 
  private:
-  // Identities unique across runs and robots: creation second + 32 random bits.
-  std::string NewIdentity() {
-    if (!rng_) rng_ = std::make_unique<std::mt19937_64>(std::random_device{}());
-    char text[32];
-    std::snprintf(text, sizeof text, "obj-%08llx-%08llx",
-                  static_cast<unsigned long long>(Now() / 1000000000) & 0xffffffffULL,
-                  static_cast<unsigned long long>((*rng_)()) & 0xffffffffULL);
-    return text;
-  }
-
-  static std::optional<Observation> ObservationOf(const Hypothesis& h, const Eigen::Isometry3d& to_beliefs,
-                                                 PositionFrame frame) {
+  // The sensor-frame view of a hypothesis; the tracker moves it into the
+  // beliefs' frame.
+  static std::optional<Observation> ObservationOf(const Hypothesis& h, const PointCloud& cloud) {
     const auto* box = h.Find<OrientedBox>();
     if (!box || !box->position.allFinite() || box->extent.minCoeff() <= 0) return std::nullopt;
     Observation o;
-    o.frame = frame;
-    o.position = to_beliefs * box->position.cast<double>();
+    o.position = box->position.cast<double>();
+    if (cloud.organized()) {
+      // Points on the image's outer two pixels: the view is cut there.
+      const int w = cloud.width(), hgt = cloud.height();
+      for (int index : h.indices()) {
+        const int u = index % w, v = index / w;
+        if (u <= 1 || v <= 1 || u >= w - 2 || v >= hgt - 2) {
+          o.truncated = true;
+          break;
+        }
+      }
+    }
     const float side_x = box->extent.x(), side_y = box->extent.y();
     o.extent = Eigen::Vector3d(std::max(side_x, side_y), std::min(side_x, side_y), box->extent.z());
-    const Eigen::Quaterniond q(box->orientation.w(), box->orientation.x(), box->orientation.y(), box->orientation.z());
-    const Eigen::Quaterniond qw(to_beliefs.rotation() * q.normalized().toRotationMatrix());
-    o.orientation = Eigen::Vector4d(qw.x(), qw.y(), qw.z(), qw.w());
+    o.orientation = box->orientation.cast<double>();
     if (const auto* colors = h.Find<ColorLabels>()) {
       o.colors = colors->colors;
       // Hue × saturation only: brightness changes with the viewpoint's shading.
@@ -179,7 +155,7 @@ class IdentityResolution final : public Annotator {
     return o;
   }
 
-  void Store(ObjectBelief& belief) {
+  void Store(ObjectBelief belief) {  // a copy: EncodeFeatures visits it mutably
     StoredObject stored;
     stored.id = belief.identity;
     stored.state = std::string(EnumName(belief.state));
@@ -197,10 +173,9 @@ class IdentityResolution final : public Annotator {
 
   std::string memory_uri_;
   identity::ResolverParams params_;
-  std::vector<ObjectBelief> beliefs_;
+  std::unique_ptr<identity::IdentityTracker> tracker_;
   std::unique_ptr<PerceptualMemory> own_memory_;  // opened for the memory parameter
   PerceptualMemory* store_ = nullptr;             // the beliefs' memory: own_memory_ or the run's
-  std::unique_ptr<std::mt19937_64> rng_;
 };
 
 PERCAS_REGISTER_ANNOTATOR(IdentityResolution, "IdentityResolution");

@@ -30,7 +30,10 @@ double AppearanceDistance(const Observation& o, const ObjectBelief& b, const Res
   }
   if (o.extent.minCoeff() > 0 && b.extent.minCoeff() > 0) {
     double relative = 0;
-    for (int k = 0; k < 3; ++k) relative += std::abs(o.extent[k] - b.extent[k]) / std::max(o.extent[k], b.extent[k]);
+    for (int k = 0; k < 3; ++k) {
+      if (o.truncated && o.extent[k] < b.extent[k]) continue;  // the rest is beyond the border
+      relative += std::abs(o.extent[k] - b.extent[k]) / std::max(o.extent[k], b.extent[k]);
+    }
     sum += params.size_weight * std::min(1.0, relative / 3 / params.size_scale);
     weights += params.size_weight;
   }
@@ -48,27 +51,37 @@ double AppearanceDistance(const Observation& o, const ObjectBelief& b, const Res
   return weights > 0 ? sum / weights : 1.0;
 }
 
-double MatchCost(const Observation& o, const ObjectBelief& b, bool place_empty, const ResolverParams& params) {
+double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContext& context, const ResolverParams& params) {
+  return MatchCost(o, b, context, params, AppearanceDistance(o, b, params));
+}
+
+double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContext& context, const ResolverParams& params,
+                 double appearance) {
   if (o.frame != b.frame) return kForbidden;
-  const double appearance = AppearanceDistance(o, b, params);
   if (appearance > params.appearance_gate) return kForbidden;
   const double distance = (o.position - b.position).norm();
+  const double gate = params.position_gate + o.position_uncertainty;
   const double appearance_share = 1 - params.position_weight;
-  if (distance <= params.position_gate) {
+  if (distance <= gate) {
     // A gone object showing up in its old place again is less likely than
     // a look-alike moved there while its own place was seen empty.
-    return appearance_share * appearance + params.position_weight * distance / params.position_gate +
+    return appearance_share * appearance + params.position_weight * distance / gate +
            (b.state == ObjectState::kGone ? params.return_penalty : 0.0);
   }
-  // Away from its place: the same object only if that place was seen empty
-  // this very frame, and it looks the same; a short move beats a long one
-  // among look-alikes. An object gone earlier that shows up elsewhere is
-  // not assumed to be the same one (a look-alike may have been added).
-  if (place_empty && appearance <= params.moved_appearance_gate) {
-    return appearance_share * appearance + params.position_weight +
-           params.move_weight * std::min(1.0, distance / params.move_scale);
-  }
-  return kForbidden;
+  // Away from its place: the same object if it looks the same and either
+  // its place was seen empty this very frame, or nothing else looks like it
+  // and its place is not seen taken (out of view, hidden, or the object
+  // gone earlier). Look-alikes away from their places are told apart by
+  // nothing, so they are not merged. A short move beats a long one.
+  if (appearance > params.moved_appearance_gate) return kForbidden;
+  const bool seen_empty = context.place == PlaceView::kEmpty;
+  // Nobody saw it leave (its place out of view or hidden): a new object
+  // that merely resembles it is as likely, so only a closer look will do.
+  const bool left = seen_empty || b.state == ObjectState::kGone;
+  if (!left && appearance > params.unseen_move_appearance_gate) return kForbidden;
+  if (!seen_empty && !(context.distinctive && context.place != PlaceView::kOccupied)) return kForbidden;
+  return appearance_share * appearance + params.position_weight +
+         params.move_weight * std::min(1.0, distance / params.move_scale);
 }
 
 double MatchProbability(double cost, const ResolverParams& params) {
@@ -76,22 +89,129 @@ double MatchProbability(double cost, const ResolverParams& params) {
   return 1 / (1 + std::exp((cost - boundary) / (0.1 * boundary)));
 }
 
+bool IsFragmentOf(const Observation& piece, const Observation& whole, const ObjectBelief& b) {
+  if (piece.frame != b.frame || b.extent.minCoeff() <= 0) return false;
+  const double reach = 0.5 * b.extent.norm() + 0.02;
+  if ((piece.position - whole.position).norm() > reach && (piece.position - b.position).norm() > reach) return false;
+  if (piece.extent.maxCoeff() > b.extent.maxCoeff() + 0.02) return false;
+  if (!piece.color_histogram.empty() && piece.color_histogram.size() == b.color_histogram.size() &&
+      HistogramDistance(piece.color_histogram, b.color_histogram) > 0.35) {
+    return false;
+  }
+  return true;
+}
+
+Observation AsObservation(const ObjectBelief& b) {
+  Observation o;
+  o.frame = b.frame;
+  o.position = b.position;
+  o.extent = b.extent;
+  o.orientation = b.orientation;
+  o.color_histogram = b.color_histogram;
+  o.colors = b.colors;
+  float best = 0;
+  for (std::size_t i = 0; i < b.shape_names.size() && i < b.shape_votes.size(); ++i) {
+    if (b.shape_votes[i] > best) best = b.shape_votes[i], o.shape = b.shape_names[i];
+  }
+  o.shape_confidence = 1;
+  return o;
+}
+
+Eigen::MatrixXd AppearanceMatrix(const std::vector<Observation>& observations, const std::vector<ObjectBelief>& beliefs,
+                                 const ResolverParams& params) {
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(observations.size()), static_cast<Eigen::Index>(beliefs.size()));
+  for (std::size_t i = 0; i < observations.size(); ++i) {
+    for (std::size_t j = 0; j < beliefs.size(); ++j) {
+      out(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = AppearanceDistance(observations[i], beliefs[j], params);
+    }
+  }
+  return out;
+}
+
+std::vector<std::vector<bool>> Distinctive(const std::vector<Observation>& observations,
+                                           const std::vector<ObjectBelief>& beliefs, const std::vector<PlaceView>& places,
+                                           const ResolverParams& params, const Eigen::MatrixXd& appearance_matrix) {
+  const std::size_t h = observations.size(), t = beliefs.size();
+  std::vector<std::vector<double>> appearance(h, std::vector<double>(t, 1.0));
+  // in_place[j]: the observations seen at belief j's place looking like it.
+  // (Only where the observation is in the place of that one belief alone:
+  // one between two look-alikes' places shows neither.)
+  std::vector<std::vector<std::size_t>> in_place(t);
+  std::vector<bool> observation_in_place(h, false);
+  for (std::size_t i = 0; i < h; ++i) {
+    std::vector<std::size_t> places_of_i;
+    for (std::size_t j = 0; j < t; ++j) {
+      if (observations[i].frame != beliefs[j].frame) continue;
+      appearance[i][j] = appearance_matrix(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+      const double gate = params.position_gate + observations[i].position_uncertainty;
+      if (appearance[i][j] <= params.moved_appearance_gate && (observations[i].position - beliefs[j].position).norm() <= gate) {
+        places_of_i.push_back(j);
+      }
+    }
+    observation_in_place[i] = !places_of_i.empty();
+    if (places_of_i.size() == 1) in_place[places_of_i[0]].push_back(i);
+  }
+  // A belief left its place when it is gone or its place is seen empty now.
+  const auto left = [&](std::size_t j) {
+    return beliefs[j].state == ObjectState::kGone || (j < places.size() && places[j] == PlaceView::kEmpty);
+  };
+  const auto seen_in_place_by_other = [&](std::size_t j, std::size_t i) {
+    return std::any_of(in_place[j].begin(), in_place[j].end(), [&](std::size_t k) { return k != i; });
+  };
+  std::vector<std::vector<bool>> out(h, std::vector<bool>(t, false));
+  for (std::size_t i = 0; i < h; ++i) {
+    for (std::size_t j = 0; j < t; ++j) {
+      if (appearance[i][j] > params.moved_appearance_gate) continue;
+      // The remembered objects it may be instead, leaving out those another
+      // observation shows in their places.
+      bool competitor = false, competitor_left = false;
+      for (std::size_t k = 0; k < t; ++k) {
+        if (k == j || appearance[i][k] > params.look_alike_gate || seen_in_place_by_other(k, i)) continue;
+        competitor = true;
+        competitor_left = competitor_left || left(k);
+      }
+      // Another observation, not in a place of its own, that looks like it.
+      bool rival = false;
+      for (std::size_t k = 0; k < h && !rival; ++k) {
+        rival = k != i && !observation_in_place[k] && appearance[k][j] <= params.moved_appearance_gate;
+      }
+      // Without competitors it is the one; among look-alikes, the only one
+      // seen to leave its place is the one that moved.
+      out[i][j] = !rival && (!competitor || (left(j) && !competitor_left));
+    }
+  }
+  return out;
+}
+
 Resolution Resolve(const std::vector<Observation>& observations, const std::vector<ObjectBelief>& beliefs,
-                   const std::vector<bool>& place_empty, const ResolverParams& params) {
+                   const std::vector<PlaceView>& places, const ResolverParams& params,
+                   const Eigen::MatrixXd* appearance_matrix) {
   const int h = static_cast<int>(observations.size());
   const int t = static_cast<int>(beliefs.size());
   Resolution out;
   out.belief_of.assign(static_cast<std::size_t>(h), -1);
   out.probability.assign(static_cast<std::size_t>(h), 1.0);
+  out.candidates.assign(static_cast<std::size_t>(h), {});
   if (h == 0) return out;
+  const Eigen::MatrixXd own_appearance =
+      appearance_matrix ? Eigen::MatrixXd() : AppearanceMatrix(observations, beliefs, params);
+  const Eigen::MatrixXd& appearance = appearance_matrix ? *appearance_matrix : own_appearance;
+  const std::vector<std::vector<bool>> distinctive = Distinctive(observations, beliefs, places, params, appearance);
+  std::vector<BeliefContext> contexts(static_cast<std::size_t>(t));
+  for (int j = 0; j < t; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    if (uj < places.size()) contexts[uj].place = places[uj];
+  }
   // Rows: observations, then one per belief (its "not seen" slot).
   // Columns: beliefs, then one per observation (its "new object" slot).
   Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(h + t, t + h, kForbidden);
   Eigen::MatrixXd match(h, t);
   for (int i = 0; i < h; ++i) {
     for (int j = 0; j < t; ++j) {
-      const bool empty = j < static_cast<int>(place_empty.size()) && place_empty[static_cast<std::size_t>(j)];
-      match(i, j) = MatchCost(observations[static_cast<std::size_t>(i)], beliefs[static_cast<std::size_t>(j)], empty, params);
+      BeliefContext context = contexts[static_cast<std::size_t>(j)];
+      context.distinctive = distinctive[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+      match(i, j) = MatchCost(observations[static_cast<std::size_t>(i)], beliefs[static_cast<std::size_t>(j)], context, params,
+                              appearance(i, j));
       cost(i, j) = match(i, j);
     }
     cost(i, t + i) = params.new_object_cost;
@@ -101,16 +221,48 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
     for (int k = 0; k < h; ++k) cost(h + j, t + k) = 0;
   }
   const std::vector<int> column = SolveAssignment(cost);
+  std::vector<bool> taken(static_cast<std::size_t>(t), false);
   for (int i = 0; i < h; ++i) {
-    const int j = column[static_cast<std::size_t>(i)];
+    if (column[static_cast<std::size_t>(i)] < t) taken[static_cast<std::size_t>(column[static_cast<std::size_t>(i)])] = true;
+  }
+  const double boundary = params.new_object_cost + params.not_seen_cost;
+  for (int i = 0; i < h; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const int j = column[ui];
     if (j < t) {
-      out.belief_of[static_cast<std::size_t>(i)] = j;
-      out.probability[static_cast<std::size_t>(i)] = MatchProbability(match(i, j), params);
+      out.belief_of[ui] = j;
+      out.probability[ui] = MatchProbability(match(i, j), params);
     } else {
       double best = kForbidden;
       for (int k = 0; k < t; ++k) best = std::min(best, match(i, k));
-      out.probability[static_cast<std::size_t>(i)] = std::isfinite(best) ? 1 - MatchProbability(best, params) : 1.0;
+      out.probability[ui] = std::isfinite(best) ? 1 - MatchProbability(best, params) : 1.0;
     }
+    // The alternatives a reader of the result should know of: every belief
+    // not taken by another observation that looks the same, as a moved
+    // look-alike would pay, weighed against "new" by the same logistic.
+    const Observation& o = observations[ui];
+    std::vector<std::pair<int, double>> alternatives;  // belief, cost
+    for (int k = 0; k < t; ++k) {
+      if (taken[static_cast<std::size_t>(k)] && k != j) continue;
+      double c = match(i, k);
+      if (!std::isfinite(c)) {
+        const ObjectBelief& b = beliefs[static_cast<std::size_t>(k)];
+        if (o.frame != b.frame || contexts[static_cast<std::size_t>(k)].place == PlaceView::kEmpty) continue;
+        const double a = appearance(i, k);
+        if (a > params.moved_appearance_gate) continue;
+        c = (1 - params.position_weight) * a + params.position_weight +
+            params.move_weight * std::min(1.0, (o.position - b.position).norm() / params.move_scale);
+      }
+      alternatives.emplace_back(k, c);
+    }
+    if (alternatives.empty() || (alternatives.size() == 1 && alternatives[0].first == j)) continue;
+    // Relative weights exp(-cost / temperature), "new" at the boundary cost.
+    const double temperature = 0.1 * boundary;
+    double total = std::exp(-boundary / temperature);
+    for (const auto& [k, c] : alternatives) total += std::exp(-c / temperature);
+    for (const auto& [k, c] : alternatives) out.candidates[ui].push_back({k, std::exp(-c / temperature) / total});
+    std::sort(out.candidates[ui].begin(), out.candidates[ui].end(),
+              [](const Candidate& a, const Candidate& b) { return a.probability > b.probability; });
   }
   return out;
 }
@@ -122,6 +274,8 @@ void Observe(ObjectBelief& belief, const Observation& o, std::int64_t stamp_ns, 
   const double keep = std::min(n, 9.0) / (std::min(n, 9.0) + 1);
   if (belief.sightings == 0 || belief.extent.minCoeff() <= 0) {
     belief.extent = o.extent;
+  } else if (o.truncated) {
+    belief.extent = belief.extent.cwiseMax(o.extent);  // a cut view only tells the object is at least this big
   } else {
     belief.extent = keep * belief.extent + (1 - keep) * o.extent;
   }
@@ -157,7 +311,7 @@ void Observe(ObjectBelief& belief, const Observation& o, std::int64_t stamp_ns, 
 }
 
 PlaceView CheckPlace(const PointCloud& cloud, const CameraIntrinsics& camera, const Eigen::Isometry3d& beliefs_to_camera,
-                     const Eigen::Vector3d& position, const Eigen::Vector3d& extent) {
+                     const Eigen::Vector3d& position, const Eigen::Vector3d& extent, double slack) {
   if (!cloud.organized() || camera.fx <= 0 || camera.fy <= 0) return PlaceView::kUnknown;
   // Samples well inside the box: its centre and points a quarter of the
   // way to its sides. Only the sensor's frame matters for the rays, so the
@@ -168,7 +322,7 @@ PlaceView CheckPlace(const PointCloud& cloud, const CameraIntrinsics& camera, co
   // the table just behind it, too close to tell.
   const Eigen::Vector3d offsets[] = {{0, 0, 0}, {r, 0, 0}, {-r, 0, 0}, {0, r, 0}, {0, -r, 0}, {0, 0, hz}};
   int empty = 0, occupied = 0;
-  const double tolerance = std::max(0.02, 0.25 * std::min(extent.x(), extent.y()));
+  const double tolerance = std::max(0.02, 0.25 * std::min(extent.x(), extent.y())) + slack;
   for (const auto& offset : offsets) {
     const Eigen::Vector3d p = beliefs_to_camera * (position + offset);
     if (p.z() <= 0.05) continue;

@@ -22,6 +22,12 @@ struct Observation {
   std::vector<ColorName> colors;
   std::optional<ShapeName> shape;
   float shape_confidence = 0;
+  // Metres of doubt about the position from the camera pose (its declared
+  // noise, or the scene registration's residual): widens the place gate.
+  double position_uncertainty = 0;
+  // The view is cut by the image border: its box is only a lower bound of
+  // the object's, so a smaller box does not count against a match.
+  bool truncated = false;
 };
 
 struct ResolverParams {
@@ -52,6 +58,23 @@ struct ResolverParams {
   // more than their sum is never taken.
   double new_object_cost = 0.5;
   double not_seen_cost = 0.1;
+  // Two remembered objects closer than this in appearance are look-alikes:
+  // only their places tell them apart. An object without a look-alike keeps
+  // its identity wherever it reappears.
+  double look_alike_gate = 0.3;
+  // The appearance distance within which a distinctive object nobody saw
+  // leave its place (out of view or hidden, not gone) keeps its identity
+  // elsewhere: stricter, as a new object resembling it is as likely.
+  double unseen_move_appearance_gate = 0.1;
+  // The camera poses' uncertainty (one standard deviation per axis); the
+  // place gate grows by three of them, the rotation's at the object's range.
+  double pose_noise_mm = 5;
+  double pose_noise_deg = 0.3;
+  // Frames without a camera pose: estimate the camera's motion from the
+  // objects against the remembered ones, and how far an agreeing object may
+  // be from its remembered place.
+  bool estimate_motion = true;
+  double motion_inlier_distance = 0.05;
 
   template <class V>
   void Serialize(V& v) {
@@ -88,6 +111,26 @@ struct ResolverParams {
     v.Param("not_seen_cost", not_seen_cost,
             "cost of a remembered object not being seen this frame")
         .Range(0, 10);
+    v.Param("look_alike_gate", look_alike_gate,
+            "appearance distance under which two remembered objects are look-alikes that only position tells apart; "
+            "an object without one keeps its identity wherever it reappears")
+        .Range(0, 1);
+    v.Param("unseen_move_appearance_gate", unseen_move_appearance_gate,
+            "appearance distance within which a distinctive object nobody saw leave its place keeps its identity "
+            "elsewhere (an object seen to leave, or gone, uses moved_appearance_gate)")
+        .Range(0, 1);
+    v.Param("pose_noise_mm", pose_noise_mm,
+            "standard deviation of the camera position given with each frame, per axis, millimetres")
+        .Range(0, 1000);
+    v.Param("pose_noise_deg", pose_noise_deg,
+            "standard deviation of the camera orientation given with each frame, per axis, degrees")
+        .Range(0, 45);
+    v.Param("estimate_motion", estimate_motion,
+            "without camera poses, estimate the camera's motion from the objects against the remembered ones "
+            "(else every frame is matched in the sensor frame)");
+    v.Param("motion_inlier_distance", motion_inlier_distance,
+            "metres within which a seen object agrees with its remembered place in the motion estimate")
+        .Range(0.005, 1);
   }
 };
 
@@ -101,8 +144,10 @@ enum class PlaceView {
 // Looks at the remembered box through the camera: samples points inside
 // it, projects them into the organized cloud (the pinhole of `camera`) and
 // compares the measured depth along each ray with the sample's depth.
+// `slack`: metres of doubt about where the box projects (pose noise),
+// added to the depth tolerance.
 PlaceView CheckPlace(const PointCloud& cloud, const CameraIntrinsics& camera, const Eigen::Isometry3d& beliefs_to_camera,
-                     const Eigen::Vector3d& position, const Eigen::Vector3d& extent);
+                     const Eigen::Vector3d& position, const Eigen::Vector3d& extent, double slack = 0);
 
 // The pinhole of an organized cloud from its own points (least squares of
 // pixel coordinates on x/z and y/z), for sources without intrinsics.
@@ -112,24 +157,77 @@ std::optional<CameraIntrinsics> EstimateIntrinsics(const PointCloud& cloud);
 // either side are left out of the weighted mean.
 double AppearanceDistance(const Observation& o, const ObjectBelief& b, const ResolverParams& params);
 
+// What this frame tells about one remembered object besides the
+// observation: whether its place was seen, and whether it is the only
+// remembered object the observation may be by appearance, the observation
+// the only one looking like it (Resolve fills that in per pair).
+struct BeliefContext {
+  PlaceView place = PlaceView::kUnknown;
+  bool distinctive = false;
+};
+
 // The cost of explaining observation `o` by belief `b` (kForbidden when
-// gated out); `place_empty`: b's place was seen empty this frame.
-double MatchCost(const Observation& o, const ObjectBelief& b, bool place_empty, const ResolverParams& params);
+// gated out). In its place (within the gate, widened by the observation's
+// position uncertainty) any belief may match; away from it only one that
+// looks the same and whose place was seen empty, or one without a
+// look-alike whose place was not seen occupied.
+double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContext& context, const ResolverParams& params);
+// The same with their appearance distance already known.
+double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContext& context, const ResolverParams& params,
+                 double appearance);
+
+// AppearanceDistance of every observation (rows) to every belief (columns):
+// the frame's costliest part, computed once and shared.
+Eigen::MatrixXd AppearanceMatrix(const std::vector<Observation>& observations, const std::vector<ObjectBelief>& beliefs,
+                                 const ResolverParams& params);
 
 // Match probability of a cost: 0.5 at the cost where matching and "new +
 // not seen" are equal, towards 1 for a perfect match.
 double MatchProbability(double cost, const ResolverParams& params);
 
+struct Candidate {
+  int belief = -1;
+  double probability = 0;
+};
+
 struct Resolution {
   std::vector<int> belief_of;        // per observation: index into beliefs, or -1 for a new object
   std::vector<double> probability;   // per observation: match probability (new: 1 - the best rejected one's)
+  // Per observation: the remembered objects it may be, most probable first,
+  // when that is ambiguous (look-alikes away from their places, or a close
+  // second match); empty otherwise.
+  std::vector<std::vector<Candidate>> candidates;
 };
+
+// Per observation and belief: whether appearance alone may tell that the
+// observation, away from the belief's place, is that object. It is when
+// the belief is the only remembered object it may be (no other within
+// look_alike_gate, leaving out those another observation shows in their
+// places), or the only one of its look-alikes seen to leave its place
+// (gone, or its place seen empty now); and no other observation away from
+// every place looks like the belief.
+std::vector<std::vector<bool>> Distinctive(const std::vector<Observation>& observations,
+                                           const std::vector<ObjectBelief>& beliefs, const std::vector<PlaceView>& places,
+                                           const ResolverParams& params, const Eigen::MatrixXd& appearance);
 
 // One global assignment for the frame (Hungarian method over the match
 // costs, with a "new object" alternative per observation and a "not seen"
-// alternative per belief); never greedy, never two observations to one object.
+// alternative per belief); never greedy, never two observations to one
+// object. `places`: per belief, what the depth data showed of its place;
+// `appearance`: their AppearanceMatrix when the caller has it.
 Resolution Resolve(const std::vector<Observation>& observations, const std::vector<ObjectBelief>& beliefs,
-                   const std::vector<bool>& place_empty, const ResolverParams& params);
+                   const std::vector<PlaceView>& places, const ResolverParams& params,
+                   const Eigen::MatrixXd* appearance = nullptr);
+
+// Whether `piece`, left over by the assignment, is a part of the object
+// `whole` (matched to belief `b` in the same frame) shows: its box lies
+// within b's footprint beside `whole`, no side longer than b's, and its
+// colours are b's.
+bool IsFragmentOf(const Observation& piece, const Observation& whole, const ObjectBelief& b);
+
+// The appearance of a belief as an observation (its most voted shape),
+// for comparing remembered objects with each other.
+Observation AsObservation(const ObjectBelief& b);
 
 // Folds a sighting into a belief: position and pose replaced, size and
 // colour histogram averaged, shape voted, times and frames recorded.

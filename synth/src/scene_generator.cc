@@ -449,6 +449,36 @@ SceneSpec RandomModelScene(std::uint64_t seed, const std::vector<CatalogueModel>
   return spec;
 }
 
+bool InView(const SceneSpec& frame, const Eigen::Vector3d& world_point) {
+  const Eigen::Vector3d p = frame.camera_to_world.inverse() * world_point;
+  if (p.z() <= 0.1) return false;
+  const auto& k = frame.intrinsics;
+  const double u = k.fx * p.x() / p.z() + k.cx, v = k.fy * p.y() / p.z() + k.cy;
+  return u >= 0 && v >= 0 && u < k.width && v < k.height;
+}
+
+namespace {
+
+// In view and not hidden behind another object: no other object's
+// bounding cylinder crosses the line of sight to its centre.
+bool Unhidden(const SceneSpec& frame, const ObjectSpec& o) {
+  const Eigen::Vector3d centre = ObjectCenter(o, frame.table.height);
+  if (!InView(frame, centre)) return false;
+  const Eigen::Vector3d eye = frame.camera_to_world.translation();
+  for (const auto& other : frame.objects) {
+    if (other.id == o.id) continue;
+    const double radius = FootprintRadius(other);
+    const double bottom = frame.table.height + other.base_height, top = bottom + other.dimensions.z();
+    for (int k = 1; k < 40; ++k) {
+      const Eigen::Vector3d p = eye + (centre - eye) * (k / 40.0);
+      if (p.z() >= bottom && p.z() <= top && (p.head<2>() - other.position).norm() < radius) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
   Random rng(seed * 104729 + 3);
   SceneSpec world;
@@ -457,15 +487,42 @@ Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
   world.table.height = rng.Uniform(0.70, 0.80);
   const Eigen::Vector2d half = world.table.size / 2 - Eigen::Vector2d::Constant(0.08);
   int next_id = 0;
-  // New objects are often look-alikes of one already there: the same shape,
-  // colour and size, which only position (and history) tells apart.
-  const auto add = [&]() {
+  std::vector<ObjectSpec> taken_away;  // removed objects that may come back
+  const double yaw0 = rng.Uniform(0, 2 * std::numbers::pi);
+  const double distance = 0.5 * world.table.size.norm() + rng.Uniform(0.15, 0.35);
+  const double eye_height = world.table.height + rng.Uniform(0.55, 0.7);
+  const double wander_phase = rng.Uniform(0, 2 * std::numbers::pi);
+  const auto camera_at = [&](int f) {
+    const double yaw = yaw0 + options.orbit * f / std::max(1, options.frames - 1);
+    const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
+    const Eigen::Vector3d eye(world.table.center.x() + distance * dir.x(), world.table.center.y() + distance * dir.y(),
+                              eye_height);
+    // The look point swings across the table (two swings per sequence)
+    // and towards and away from the camera.
+    const double s = 2 * std::numbers::pi * f / std::max(1, options.frames - 1);
+    const Eigen::Vector2d across(-dir.y(), dir.x());
+    const Eigen::Vector2d look = world.table.center + 0.1 * dir +
+                                 options.look_around * (std::sin(2 * s + wander_phase) * across +
+                                                        0.5 * std::cos(s + wander_phase) * dir);
+    return LookAt(eye, Eigen::Vector3d(look.x(), look.y(), world.table.height));
+  };
+  // New objects are often look-alikes of one in plain view: the same
+  // shape, colour and size, which only position (and history) tells apart.
+  // A look-alike of an object out of view or hidden is not staged: whether
+  // it was added or the other one moved is then unknowable from the frames.
+  const auto add = [&](const SceneSpec* view) {
     ObjectSpec o = RandomObject(rng, options.include_flat);
     if (!world.objects.empty() && rng.Uniform() < options.look_alike_share) {
-      const ObjectSpec& model = world.objects[static_cast<std::size_t>(rng.Integer(0, static_cast<int>(world.objects.size()) - 1))];
-      o.shape = model.shape;
-      o.color = model.color;
-      o.dimensions = model.dimensions;
+      std::vector<const ObjectSpec*> visible;
+      for (const auto& other : world.objects) {
+        if (!view || Unhidden(*view, other)) visible.push_back(&other);
+      }
+      if (!visible.empty()) {
+        const ObjectSpec& model = *visible[static_cast<std::size_t>(rng.Integer(0, static_cast<int>(visible.size()) - 1))];
+        o.shape = model.shape;
+        o.color = model.color;
+        o.dimensions = model.dimensions;
+      }
     }
     o.id = "o" + std::to_string(next_id);
     if (!PlaceObject(rng, world, half, o)) return std::string();
@@ -474,43 +531,74 @@ Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
     return o.id;
   };
   Sequence sequence;
-  for (int i = 0; i < options.initial_objects; ++i) add();
+  for (int i = 0; i < options.initial_objects; ++i) add(nullptr);
 
-  const double yaw0 = rng.Uniform(0, 2 * std::numbers::pi);
-  const double distance = 0.5 * world.table.size.norm() + rng.Uniform(0.35, 0.5);
-  const double eye_height = world.table.height + rng.Uniform(0.55, 0.7);
-  static const char* kKinds[] = {"moved", "added", "removed"};
+  // Pose noise has its own stream: the same seed gives the same scenes
+  // with exact, noisy or no poses.
+  Random pose_rng(seed * 15485863 + 7);
+  static const char* kKinds[] = {"moved", "added", "removed", "returned"};
+  const int kinds = options.returns ? 4 : 3;
   int event = 0;
   for (int f = 0; f < options.frames; ++f) {
+    SceneSpec frame = world;
+    frame.camera_to_world = camera_at(f);
     if (options.event_every > 0 && f > 0 && f % options.event_every == 0) {
-      const std::string kind = kKinds[event++ % 3];
+      std::string kind = kKinds[event++ % kinds];
+      if (kind == "returned" && taken_away.empty()) kind = "added";
       std::string id;
+      bool place_in_view = true;
       if (kind == "added" && next_id < options.max_objects) {
-        id = add();
+        id = add(&frame);
       } else if (kind == "removed" && world.objects.size() > 2) {
         const auto at = rng.Integer(0, static_cast<int>(world.objects.size()) - 1);
         id = world.objects[static_cast<std::size_t>(at)].id;
+        taken_away.push_back(world.objects[static_cast<std::size_t>(at)]);
         world.objects.erase(world.objects.begin() + at);
+      } else if (kind == "returned") {
+        ObjectSpec back = taken_away.front();
+        if (PlaceObject(rng, world, half, back)) {
+          back.yaw = rng.Uniform(0, std::numbers::pi);
+          taken_away.erase(taken_away.begin());
+          world.objects.push_back(back);
+          id = back.id;
+        }
       } else if (kind == "moved" && !world.objects.empty()) {
-        ObjectSpec& o = world.objects[static_cast<std::size_t>(rng.Integer(0, static_cast<int>(world.objects.size()) - 1))];
+        std::vector<std::size_t> candidates;
+        if (rng.Uniform() < options.hidden_move_share) {
+          for (std::size_t n = 0; n < world.objects.size(); ++n) {
+            if (!InView(frame, ObjectCenter(world.objects[n], world.table.height))) candidates.push_back(n);
+          }
+        }
+        if (candidates.empty()) {
+          for (std::size_t n = 0; n < world.objects.size(); ++n) candidates.push_back(n);
+        }
+        ObjectSpec& o = world.objects[candidates[static_cast<std::size_t>(rng.Integer(0, static_cast<int>(candidates.size()) - 1))]];
         ObjectSpec moved = o;
         if (PlaceObject(rng, world, half, moved) && (moved.position - o.position).norm() > 0.15) {
+          place_in_view = InView(frame, ObjectCenter(o, world.table.height));
           o.position = moved.position;
           o.yaw = rng.Uniform(0, std::numbers::pi);
           id = o.id;
         }
       }
-      if (!id.empty()) sequence.events.push_back({f, kind, id});
+      if (!id.empty()) sequence.events.push_back({f, kind, id, place_in_view});
     }
-    SceneSpec frame = world;
+    frame.objects = world.objects;
     frame.seed = seed * 1000 + static_cast<std::uint64_t>(f);
-    const double yaw = yaw0 + options.orbit * f / std::max(1, options.frames - 1);
-    const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
-    const Eigen::Vector3d eye(world.table.center.x() + distance * dir.x(), world.table.center.y() + distance * dir.y(),
-                              eye_height);
-    const Eigen::Vector3d target(world.table.center.x() + 0.1 * dir.x(), world.table.center.y() + 0.1 * dir.y(),
-                                 world.table.height);
-    frame.camera_to_world = LookAt(eye, target);
+    std::optional<Eigen::Isometry3d> reported;
+    if (options.poses) {
+      reported = frame.camera_to_world;
+      if (options.pose_noise_mm > 0 || options.pose_noise_deg > 0) {
+        const double sigma_t = options.pose_noise_mm / 1000, sigma_r = options.pose_noise_deg * std::numbers::pi / 180;
+        const Eigen::Vector3d dt(sigma_t * pose_rng.Normal(), sigma_t * pose_rng.Normal(), sigma_t * pose_rng.Normal());
+        const Eigen::Vector3d dr(sigma_r * pose_rng.Normal(), sigma_r * pose_rng.Normal(), sigma_r * pose_rng.Normal());
+        Eigen::Isometry3d noise = Eigen::Isometry3d::Identity();
+        if (dr.norm() > 0) noise.linear() = Eigen::AngleAxisd(dr.norm(), dr.normalized()).toRotationMatrix();
+        noise.translation() = dt;
+        reported = *reported * noise;  // about the camera's own centre, in its own axes
+      }
+    }
+    sequence.reported_poses.push_back(reported);
     sequence.frames.push_back(std::move(frame));
   }
   return sequence;
@@ -518,7 +606,11 @@ Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
 
 std::string SequenceJson(const Sequence& sequence) {
   nlohmann::json events = nlohmann::json::array();
-  for (const auto& e : sequence.events) events.push_back({{"frame", e.frame}, {"kind", e.kind}, {"object", e.object}});
+  for (const auto& e : sequence.events) {
+    nlohmann::json event = {{"frame", e.frame}, {"kind", e.kind}, {"object", e.object}};
+    if (e.kind == "moved") event["place_in_view"] = e.place_in_view;
+    events.push_back(std::move(event));
+  }
   return nlohmann::json{{"frames", sequence.frames.size()}, {"events", events}}.dump(2) + "\n";
 }
 

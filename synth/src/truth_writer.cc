@@ -79,6 +79,11 @@ std::string SemanticMapYaml(const RenderedFrame& frame) {
 }
 
 void WriteFrame(const std::string& dir, const std::string& stem, const RenderedFrame& frame) {
+  WriteFrame(dir, stem, frame, frame.spec.camera_to_world);
+}
+
+void WriteFrame(const std::string& dir, const std::string& stem, const RenderedFrame& frame,
+                const std::optional<Eigen::Isometry3d>& reported_pose) {
   namespace fs = std::filesystem;
   const fs::path root(dir);
   std::error_code ec;
@@ -98,8 +103,9 @@ void WriteFrame(const std::string& dir, const std::string& stem, const RenderedF
   camera.precision(10);
   camera << "width: " << k.width << "\nheight: " << k.height << "\nfx: " << k.fx << "\nfy: " << k.fy
          << "\ncx: " << k.cx << "\ncy: " << k.cy << "\ndepth_scale: " << k.depth_scale << "\n";
-  const Eigen::Quaterniond q(frame.spec.camera_to_world.linear());
-  const Eigen::Vector3d t = frame.spec.camera_to_world.translation();
+  if (!reported_pose) return;
+  const Eigen::Quaterniond q(reported_pose->linear());
+  const Eigen::Vector3d t = reported_pose->translation();
   for (const char* sub : {"pcd", "rgbd"}) {
     std::ofstream poses((root / sub / "poses.txt").string(), std::ios::app);
     poses.precision(10);

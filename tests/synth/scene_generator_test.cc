@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
+#include <numeric>
 #include <numbers>
 #include <nlohmann/json.hpp>
 
@@ -133,6 +135,64 @@ double BoxSurfaceDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
   const Eigen::Vector3d q = p.cwiseAbs() - h;
   if ((q.array() <= 0).all()) return -q.maxCoeff();             // inside: to the nearest face
   return q.cwiseMax(0.0).norm();                                  // outside
+}
+
+// What identity must survive: moves while the old place is out of view,
+// objects put back, look-alike pairs, and the poses a robot reports.
+TEST(SceneGenerator, SequencesMoveObjectsOutOfSightPutThemBackAndReportNoisyPoses) {
+  SequenceOptions options;
+  options.frames = 60;
+  options.event_every = 4;
+  options.max_objects = 14;
+  options.pose_noise_mm = 5;
+  options.pose_noise_deg = 0.3;
+  int hidden_moves = 0, returns = 0, look_alikes = 0, sequences = 0;
+  std::vector<double> shift_mm, turn_deg;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed, ++sequences) {
+    const Sequence sequence = RandomSequence(seed, options);
+    ASSERT_EQ(sequence.frames.size(), 60u);
+    ASSERT_EQ(sequence.reported_poses.size(), 60u);
+    for (const auto& e : sequence.events) {
+      hidden_moves += e.kind == "moved" && !e.place_in_view;
+      if (e.kind == "returned") {
+        ++returns;
+        // The same object is back on the table from that frame on.
+        const auto& objects = sequence.frames[static_cast<std::size_t>(e.frame)].objects;
+        EXPECT_TRUE(std::any_of(objects.begin(), objects.end(), [&](const ObjectSpec& o) { return o.id == e.object; }));
+      }
+    }
+    const auto& last = sequence.frames.back().objects;
+    for (std::size_t i = 0; i < last.size(); ++i) {
+      for (std::size_t j = i + 1; j < last.size(); ++j) {
+        look_alikes += last[i].shape == last[j].shape && last[i].color == last[j].color &&
+                       (last[i].dimensions - last[j].dimensions).norm() < 1e-9;
+      }
+    }
+    for (std::size_t f = 0; f < sequence.frames.size(); ++f) {
+      const Eigen::Isometry3d error = sequence.frames[f].camera_to_world.inverse() * *sequence.reported_poses[f];
+      shift_mm.push_back(1000 * error.translation().norm());
+      turn_deg.push_back(Eigen::AngleAxisd(error.linear()).angle() * 180 / std::numbers::pi);
+    }
+  }
+  EXPECT_GE(hidden_moves, 4);
+  EXPECT_GE(returns, 4);
+  EXPECT_GE(look_alikes, 2);
+  // Three axes of sigma 5 mm and 0.3 degrees: norms about 1.6 sigma on average.
+  const auto mean = [](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / v.size(); };
+  EXPECT_NEAR(mean(shift_mm), 8.0, 2.0);
+  EXPECT_NEAR(mean(turn_deg), 0.48, 0.12);
+  // Without poses none are reported, and the scenes are the noisy run's.
+  const Sequence noisy = RandomSequence(1, options);
+  options.poses = false;
+  const Sequence unposed = RandomSequence(1, options);
+  for (const auto& pose : unposed.reported_poses) EXPECT_FALSE(pose.has_value());
+  for (std::size_t f = 0; f < unposed.frames.size(); ++f) {
+    ASSERT_EQ(unposed.frames[f].objects.size(), noisy.frames[f].objects.size()) << f;
+    EXPECT_TRUE(unposed.frames[f].camera_to_world.isApprox(noisy.frames[f].camera_to_world)) << f;
+    for (std::size_t k = 0; k < unposed.frames[f].objects.size(); ++k) {
+      EXPECT_EQ(unposed.frames[f].objects[k].position, noisy.frames[f].objects[k].position);
+    }
+  }
 }
 
 TEST(ModelObjects, MeshesAreClosedAndFaceOutwards) {

@@ -48,6 +48,9 @@ struct SynthArguments {
   bool no_flat = false;
   bool sequence = false;  // one table over time instead of independent scenes
   int event_every = 8;
+  double pose_noise_mm = 0;   // with sequence: noise on the poses written to poses.txt
+  double pose_noise_deg = 0;
+  bool no_poses = false;      // with sequence: no poses.txt
   bool clutter = false;             // touching and stacked pairs (RandomClutterScene)
   double printed = 0;               // with clutter: share of pairs with a printed band on one object
   bool workpieces = false;          // place the built-in compound workpieces

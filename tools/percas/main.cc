@@ -112,11 +112,23 @@ void AddSynth(CLI::App& app, CommandLine& c) {
   c.synth_cmd->add_option("--max-objects", c.synth.max_objects, "objects per scene, at most")->check(CLI::Range(0, 30))->capture_default_str();
   c.synth_cmd->add_flag("--no-flat", c.synth.no_flat, "no flat objects (cutlery, paper)");
   c.synth_cmd->add_flag("--sequence", c.synth.sequence,
-                      "one table seen by an orbiting camera while objects are added, moved and taken away; "
+                      "one table seen by an orbiting camera while objects are added, moved (also while their place is out of "
+                      "view), taken away and put back, with look-alike pairs; "
                       "--min-objects at the start, --max-objects distinct ones in all; truth ids are identities");
   c.synth_cmd->add_option("--event-every", c.synth.event_every, "with --sequence: frames between changes (0: none)")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
+
+  c.synth_cmd->add_option("--pose-noise-mm", c.synth.pose_noise_mm,
+                          "with --sequence: Gaussian noise (per axis, mm) on the camera poses written to poses.txt, "
+                          "as a robot's localisation gives; the frames are rendered from the true poses")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  c.synth_cmd->add_option("--pose-noise-deg", c.synth.pose_noise_deg,
+                          "with --sequence: Gaussian noise (per axis, degrees) on the camera orientations written to poses.txt")
+      ->check(CLI::Range(0.0, 90.0))
+      ->capture_default_str();
+  c.synth_cmd->add_flag("--no-poses", c.synth.no_poses, "with --sequence: write no poses.txt (percas must do without camera poses)");
 
   c.synth_cmd->add_flag("--clutter", c.synth.clutter,
                       "touching (0-2 mm apart) and stacked pairs of objects of different colours, 1-3 pairs per scene");

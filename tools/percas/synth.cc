@@ -24,6 +24,9 @@ int Synth(const SynthArguments& args) {
   options.max_objects = args.max_objects;
   options.include_flat = !args.no_flat;
   std::size_t objects = 0;
+  if (!args.sequence && (args.pose_noise_mm > 0 || args.pose_noise_deg > 0 || args.no_poses)) {
+    throw ConfigError("--pose-noise-mm, --pose-noise-deg and --no-poses need --sequence");
+  }
   if (args.clutter && (args.sequence || args.workpieces || !args.models.empty())) {
     throw ConfigError("--clutter does not combine with --sequence, --workpieces or --model");
   }
@@ -36,13 +39,16 @@ int Synth(const SynthArguments& args) {
     sequence_options.max_objects = args.max_objects;
     sequence_options.event_every = args.event_every;
     sequence_options.include_flat = !args.no_flat;
+    sequence_options.pose_noise_mm = args.pose_noise_mm;
+    sequence_options.pose_noise_deg = args.pose_noise_deg;
+    sequence_options.poses = !args.no_poses;
     const synth::Sequence sequence = synth::RandomSequence(args.seed, sequence_options);
     for (std::size_t i = 0; i < sequence.frames.size(); ++i) {
       const auto frame = synth::Render(sequence.frames[i]);
       // Stamped stems, 100 ms apart: the frames are a timed sequence.
       char stem[48];
       std::snprintf(stem, sizeof stem, "frame_%019lld", 1765700000000000000LL + static_cast<long long>(i) * 100000000LL);
-      synth::WriteFrame(args.out, stem, frame);
+      synth::WriteFrame(args.out, stem, frame, sequence.reported_poses[i]);
       objects += frame.objects.size();
     }
     std::ofstream(fs::path(args.out) / "sequence.json") << synth::SequenceJson(sequence);

@@ -5,7 +5,9 @@
 #include <set>
 
 #include "identity_resolution/assignment.h"
+#include "identity_resolution/camera_motion.h"
 #include "identity_resolution/identity_resolver.h"
+#include "identity_resolution/identity_tracker.h"
 #include "percas/cas/depth_cloud.h"
 #include "percas/engine.h"
 #include "percas/memory/memory_recorder.h"
@@ -62,44 +64,195 @@ TEST(Resolve, AnObjectInPlaceKeepsItsIdentityAndAStrangerIsNew) {
   box.shape = ShapeName::kBox;
   box.color_histogram.assign(12, 0.0f);
   box.color_histogram[9] = 1.0f;
-  const Resolution r = Resolve({Mug({0.01, 0.01, 0.8}), box}, beliefs, {false}, ResolverParams{});
+  const Resolution r = Resolve({Mug({0.01, 0.01, 0.8}), box}, beliefs, {PlaceView::kUnknown}, ResolverParams{});
   EXPECT_EQ(r.belief_of, (std::vector<int>{0, -1}));
   EXPECT_GT(r.probability[0], 0.9);
   EXPECT_EQ(r.probability[1], 1.0);  // nothing it could have been
 }
 
-TEST(Resolve, AMovedObjectKeepsItsIdentityOnlyWhenItsPlaceWasSeenEmpty) {
+TEST(Resolve, AMovedObjectWithoutALookAlikeKeepsItsIdentityUnlessItsPlaceIsSeenTaken) {
   const std::vector<ObjectBelief> beliefs = {Remembered("a", Mug({0, 0, 0.8}))};
   const Observation moved = Mug({0.6, 0.1, 0.8});
-  EXPECT_EQ(Resolve({moved}, beliefs, {true}, ResolverParams{}).belief_of, (std::vector<int>{0}));
-  // Its place unseen (or still occupied): a look-alike elsewhere is another object.
-  EXPECT_EQ(Resolve({moved}, beliefs, {false}, ResolverParams{}).belief_of, (std::vector<int>{-1}));
+  EXPECT_EQ(Resolve({moved}, beliefs, {PlaceView::kEmpty}, ResolverParams{}).belief_of, (std::vector<int>{0}));
+  // Its place out of view: nothing else looks like it, so it is the same object.
+  EXPECT_EQ(Resolve({moved}, beliefs, {PlaceView::kUnknown}, ResolverParams{}).belief_of, (std::vector<int>{0}));
+  // Its place seen taken: it may still stand there, hidden; this is another one.
+  EXPECT_EQ(Resolve({moved}, beliefs, {PlaceView::kOccupied}, ResolverParams{}).belief_of, (std::vector<int>{-1}));
+  // Gone earlier and back somewhere else: the same object.
+  std::vector<ObjectBelief> gone = beliefs;
+  gone[0].state = ObjectState::kGone;
+  EXPECT_EQ(Resolve({moved}, gone, {PlaceView::kUnknown}, ResolverParams{}).belief_of, (std::vector<int>{0}));
+  // Two look-alikes of it seen at once, both away: neither is assumed to be it.
+  EXPECT_EQ(Resolve({moved, Mug({-0.6, 0.1, 0.8})}, beliefs, {PlaceView::kUnknown}, ResolverParams{}).belief_of,
+            (std::vector<int>{-1, -1}));
   // A sensor-frame view (no camera pose) is never one of the world-frame beliefs.
   Observation unposed = Mug({0, 0, 0.8});
   unposed.frame = PositionFrame::kSensor;
-  EXPECT_EQ(Resolve({unposed}, beliefs, {true}, ResolverParams{}).belief_of, (std::vector<int>{-1}));
+  EXPECT_EQ(Resolve({unposed}, beliefs, {PlaceView::kEmpty}, ResolverParams{}).belief_of, (std::vector<int>{-1}));
 }
 
-TEST(Resolve, IdenticalLookingObjectsFarApartAreNotMerged) {
+TEST(Resolve, LookAlikesAwayFromTheirPlacesAreNotMergedButNamedAsCandidates) {
   const std::vector<ObjectBelief> beliefs = {Remembered("a", Mug({0, 0, 0.8})), Remembered("b", Mug({1.2, 0, 0.8}))};
+  const std::vector<PlaceView> unseen = {PlaceView::kUnknown, PlaceView::kUnknown};
   // Both seen: each keeps its own identity, never both the same one.
-  EXPECT_EQ(Resolve({Mug({1.19, 0.01, 0.8}), Mug({0.01, 0, 0.8})}, beliefs, {false, false}, ResolverParams{}).belief_of,
+  EXPECT_EQ(Resolve({Mug({1.19, 0.01, 0.8}), Mug({0.01, 0, 0.8})}, beliefs, unseen, ResolverParams{}).belief_of,
             (std::vector<int>{1, 0}));
-  // Only b's look-alike seen far from a, with a's place not seen: not a.
-  const std::vector<ObjectBelief> only_a = {beliefs[0]};
-  EXPECT_EQ(Resolve({Mug({1.2, 0, 0.8})}, only_a, {false}, ResolverParams{}).belief_of, (std::vector<int>{-1}));
+  // One of the pair seen away from both places: a new object, and the
+  // result says which two it may be instead, a nearly even split.
+  const Resolution r = Resolve({Mug({0.6, 0.5, 0.8})}, beliefs, unseen, ResolverParams{});
+  EXPECT_EQ(r.belief_of, (std::vector<int>{-1}));
+  ASSERT_EQ(r.candidates[0].size(), 2u);
+  std::set<int> named = {r.candidates[0][0].belief, r.candidates[0][1].belief};
+  EXPECT_EQ(named, (std::set<int>{0, 1}));
+  EXPECT_NEAR(r.candidates[0][0].probability, r.candidates[0][1].probability, 0.1);
+  EXPECT_LT(r.candidates[0][0].probability + r.candidates[0][1].probability, 1.0);
+  // a's place seen empty: it is a, moved.
+  EXPECT_EQ(Resolve({Mug({0.6, 0.5, 0.8})}, beliefs, {PlaceView::kEmpty, PlaceView::kUnknown}, ResolverParams{}).belief_of,
+            (std::vector<int>{0}));
 }
 
 TEST(Resolve, TheAssignmentIsGlobal) {
   // o0 is nearest a, but o1 can only be a: the frame's best is o0 → b, o1 → a.
   ObjectBelief a = Remembered("a", Mug({0, 0, 0.8}));
   ObjectBelief b = Remembered("b", Mug({0.15, 0, 0.8}));
-  const Resolution r = Resolve({Mug({0.06, 0, 0.8}), Mug({-0.12, 0, 0.8})}, {a, b}, {false, false}, ResolverParams{});
+  const Resolution r = Resolve({Mug({0.06, 0, 0.8}), Mug({-0.12, 0, 0.8})}, {a, b},
+                               {PlaceView::kUnknown, PlaceView::kUnknown}, ResolverParams{});
   EXPECT_EQ(r.belief_of, (std::vector<int>{1, 0}));
 }
 
 // A camera looking along +z at a wall 2 m away; `object_mm` puts a box's
 // front at that depth in the pixels of [u0, u1) × [v0, v1).
+// Six objects on a table, seen by a camera that turns and moves between
+// frames; one object was moved. The registration puts the camera back.
+TEST(EstimateSensorPose, RecoversTheCameraMotionFromStaticObjectsDespiteAMovedOne) {
+  // Beliefs' frame: the first camera's optical frame, y down.
+  const Eigen::Vector3d up(0, -1, 0);
+  const std::vector<Eigen::Vector3d> table = {{-0.4, 0.3, 1.2}, {0.1, 0.32, 1.0}, {0.35, 0.28, 1.4},
+                                              {-0.1, 0.3, 1.6}, {0.5, 0.31, 1.1}, {-0.3, 0.29, 0.9}};
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.linear() = Eigen::AngleAxisd(8 * std::numbers::pi / 180, up).toRotationMatrix();
+  truth.translation() = Eigen::Vector3d(0.12, 0.01, -0.05);
+  std::vector<MotionLandmark> landmarks;
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    MotionLandmark l;
+    l.seen = truth.inverse() * table[i];
+    if (i == 2) l.seen += Eigen::Vector3d(0.3, 0, 0.2);  // moved since
+    l.remembered = table;  // all look alike: only the layout tells
+    landmarks.push_back(l);
+  }
+  const Eigen::Vector3d up_sensor = truth.linear().inverse() * up;
+  const MotionEstimate e = EstimateSensorPose(landmarks, up_sensor, up, Eigen::Isometry3d::Identity());
+  ASSERT_TRUE(e.ok);
+  EXPECT_EQ(e.inliers, 5);
+  EXPECT_LT((e.sensor_to_beliefs.translation() - truth.translation()).norm(), 0.005);
+  EXPECT_LT(Eigen::AngleAxisd(e.sensor_to_beliefs.linear().transpose() * truth.linear()).angle(), 0.2 * std::numbers::pi / 180);
+  // One object cannot fix a turn: no estimate.
+  EXPECT_FALSE(EstimateSensorPose({landmarks[0]}, up_sensor, up, Eigen::Isometry3d::Identity()).ok);
+}
+
+// Observations of a few look-alike mugs as a camera at `camera_to_world`
+// sees them (sensor frame, boxes' z axis along the table's normal).
+std::vector<Observation> SeenFrom(const Eigen::Isometry3d& camera_to_world, const std::vector<Eigen::Vector3d>& world) {
+  std::vector<Observation> out;
+  const Eigen::Isometry3d to_camera = camera_to_world.inverse();
+  const Eigen::Quaterniond up_in_camera(to_camera.linear());
+  for (const auto& p : world) {
+    Observation o = Mug(to_camera * p);
+    o.orientation = Eigen::Vector4d(up_in_camera.x(), up_in_camera.y(), up_in_camera.z(), up_in_camera.w());
+    out.push_back(o);
+  }
+  return out;
+}
+
+Eigen::Isometry3d Orbit(double yaw, double look_aside = 0) {
+  // 1.3 m from the table's centre, 0.6 m above it, looking at it or
+  // `look_aside` metres beside it; z up.
+  const Eigen::Vector3d eye(1.3 * std::cos(yaw), 1.3 * std::sin(yaw), 1.35);
+  const Eigen::Vector3d aside(-std::sin(yaw), std::cos(yaw), 0);
+  const Eigen::Vector3d forward = (Eigen::Vector3d(0, 0, 0.75) + look_aside * aside - eye).normalized();
+  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() << right, forward.cross(right), forward;
+  pose.translation() = eye;
+  return pose;
+}
+
+const std::vector<Eigen::Vector3d> kMugs = {{0, 0, 0.8}, {0.3, 0.1, 0.8}, {-0.25, 0.2, 0.8}, {0.1, -0.3, 0.8}};
+
+TEST(IdentityTracker, WithoutCameraPosesTheMotionIsEstimatedAndLookAlikesKeepTheirIdentities) {
+  for (const bool estimate : {true, false}) {
+    ResolverParams params;
+    params.estimate_motion = estimate;
+    IdentityTracker tracker(params);
+    std::vector<std::string> first;
+    int kept = 0, estimated = 0, warnings = 0;
+    for (int f = 0; f < 10; ++f) {
+      TrackerFrame frame;
+      // 8 degrees round the table a frame, looking 8 cm to either side in
+      // turn: a turn of up to 15 degrees a frame.
+      frame.observations = SeenFrom(Orbit(0.14 * f, f % 2 ? 0.08 : -0.08), kMugs);
+      const TrackResult r = tracker.Track(frame);
+      estimated += r.motion_estimated;
+      warnings += static_cast<int>(r.warnings.size());
+      for (std::size_t i = 0; i < kMugs.size(); ++i) {
+        if (f == 0) first.push_back(r.observations[i].identity);
+        kept += r.observations[i].identity == first[i];
+      }
+    }
+    if (estimate) {
+      EXPECT_EQ(kept, 40);
+      EXPECT_EQ(estimated, 9);
+      EXPECT_EQ(warnings, 0);
+      EXPECT_EQ(tracker.beliefs().size(), 4u);
+    } else {
+      // In the sensor frame every turn looks like the mugs moving, and
+      // warned of once.
+      EXPECT_LT(kept, 20);
+      EXPECT_EQ(warnings, 1);
+    }
+  }
+}
+
+TEST(IdentityTracker, WhenTheMotionCannotBeEstimatedItSaysSoAndMergesNothing) {
+  IdentityTracker tracker(ResolverParams{});
+  TrackerFrame frame;
+  frame.observations = SeenFrom(Orbit(0), kMugs);
+  tracker.Track(frame);
+  // The camera jumped half way round, and shows a single mug: nothing
+  // agrees on a motion, and a look-alike is not taken for any of the four.
+  frame.observations = SeenFrom(Orbit(2.5), {kMugs[1]});
+  const TrackResult r = tracker.Track(frame);
+  EXPECT_FALSE(r.motion_estimated);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("could not be estimated"), std::string::npos) << r.warnings[0];
+  EXPECT_TRUE(r.observations[0].is_new);
+}
+
+TEST(IdentityTracker, PlaceGatesGrowWithTheDeclaredPoseNoise) {
+  // Look-alikes only position tells apart, seen through a pose 8 degrees
+  // off (14-22 cm at their ranges): the declared noise decides.
+  for (const double noise_deg : {0.0, 2.0}) {
+    ResolverParams params;
+    params.pose_noise_mm = 0;
+    params.pose_noise_deg = noise_deg;
+    IdentityTracker tracker(params);
+    TrackerFrame frame;
+    frame.camera_to_world = Orbit(0);
+    frame.observations = SeenFrom(Orbit(0), kMugs);
+    const TrackResult first = tracker.Track(frame);
+    Eigen::Isometry3d reported = Orbit(0);
+    reported.linear() = reported.linear() * Eigen::AngleAxisd(8 * std::numbers::pi / 180, Eigen::Vector3d::UnitY());
+    frame.camera_to_world = reported;
+    const TrackResult second = tracker.Track(frame);
+    int kept = 0;
+    for (std::size_t i = 0; i < kMugs.size(); ++i) kept += second.observations[i].identity == first.observations[i].identity;
+    EXPECT_EQ(kept, noise_deg > 0 ? 4 : 0) << noise_deg;
+    if (noise_deg == 0) {
+      EXPECT_FALSE(second.observations[0].candidates.empty());
+    }
+  }
+}
+
 PointCloud WallScene(std::uint16_t object_mm, int u0, int u1, int v0, int v1, CameraIntrinsics* k_out) {
   const CameraIntrinsics k = synth::KinectIntrinsics(320, 240);
   Image depth(320, 240, PixelFormat::kMono16);

@@ -155,22 +155,45 @@ struct SequenceOptions {
   int max_objects = 11;         // distinct objects over the whole sequence
   int event_every = 8;          // frames between changes (0: a static scene)
   double orbit = 2.0;           // camera yaw travelled over the sequence, radians
-  double look_alike_share = 0.4;  // added objects copying an existing one's shape, colour and size
+  // Added objects copying the shape, colour and size of one in view (a
+  // look-alike pair that only position and history tell apart).
+  double look_alike_share = 0.4;
   bool include_flat = false;
+  // The camera looks at a point wandering this far (metres) around the
+  // table's centre, so parts of the table, and the places of objects on
+  // them, leave the view for a while.
+  double look_around = 0.45;
+  // Share of moves that take an object whose place is out of view at that
+  // frame (when there is one): nobody sees its old place empty.
+  double hidden_move_share = 0.5;
+  // Events cycle moved, added, removed, returned: a returned object is one
+  // taken away earlier, put back anywhere on the table.
+  bool returns = true;
+  // The camera poses given to percas (Sequence::reported_poses): the true
+  // ones with independent Gaussian noise per frame (per axis, translation
+  // in millimetres and rotation in degrees), or none.
+  double pose_noise_mm = 0;
+  double pose_noise_deg = 0;
+  bool poses = true;
 };
 
-// What happened to an object at a frame: "added", "removed" or "moved".
+// What happened to an object at a frame: "added", "removed", "moved" or
+// "returned".
 struct SequenceEvent {
   int frame = 0;
   std::string kind;
   std::string object;
+  bool place_in_view = true;  // moved: the object's old place was in view at that frame
 };
 
-// A camera orbiting one table while objects are added, taken away and
-// moved; object ids ("o0", "o1", ...) are the ground-truth identities,
-// the same in every frame an object is on the table.
+// A camera orbiting one table while objects are added, taken away, moved
+// and put back; object ids ("o0", "o1", ...) are the ground-truth
+// identities, the same in every frame an object is on the table.
 struct Sequence {
-  std::vector<SceneSpec> frames;
+  std::vector<SceneSpec> frames;  // rendered with the true camera poses
+  // Per frame, the camera pose a robot's localisation reports (noisy), or
+  // none when SequenceOptions::poses is false.
+  std::vector<std::optional<Eigen::Isometry3d>> reported_poses;
   std::vector<SequenceEvent> events;
 };
 Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options = {});
@@ -196,11 +219,18 @@ std::vector<double> BestHypothesisIou(const Cas& cas, const RenderedFrame& frame
 // their points) on the object with this label: 2 or more means it was split.
 int HypothesesMostlyOn(const Cas& cas, const RenderedFrame& frame, std::uint16_t label, std::size_t min_points = 0);
 
+// Whether a world point is in front of the frame's camera and inside its image.
+bool InView(const SceneSpec& frame, const Eigen::Vector3d& world_point);
+
 // Writes `frame` under `dir` as stem: pcd/<stem>.pcd, rgbd/{rgb,depth}/<stem>.png,
 // rgbd/camera.yaml, labels/<stem>.png, truth/<stem>.json,
 // semantic_maps/<stem>.yaml, and appends the
 // camera pose to pcd/poses.txt and rgbd/poses.txt. Throws IoError.
 void WriteFrame(const std::string& dir, const std::string& stem, const RenderedFrame& frame);
+// The same, appending `reported_pose` (a noisy one, say) to the poses
+// files instead of the true pose, or nothing when it is empty.
+void WriteFrame(const std::string& dir, const std::string& stem, const RenderedFrame& frame,
+                const std::optional<Eigen::Isometry3d>& reported_pose);
 
 // A semantic map of the frame's world (semantic_maps/<stem>.yaml): the
 // table as a region reaching 0.4 m above its top, and the floor.

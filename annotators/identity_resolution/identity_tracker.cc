@@ -1,0 +1,252 @@
+#include "identity_resolution/identity_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "identity_resolution/camera_motion.h"
+
+namespace percas::annotators::identity {
+
+namespace {
+
+Eigen::Vector3d ZAxis(const Eigen::Vector4d& q) {
+  return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix().col(2);
+}
+
+Eigen::Vector4d Rotated(const Eigen::Matrix3d& r, const Eigen::Vector4d& q) {
+  const Eigen::Quaterniond out(r * Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix());
+  return Eigen::Vector4d(out.x(), out.y(), out.z(), out.w());
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector3d> UpOf(const std::vector<Eigen::Vector4d>& orientations) {
+  if (orientations.empty()) return std::nullopt;
+  std::vector<Eigen::Vector3d> axes;
+  for (const auto& q : orientations) {
+    if (q.allFinite() && q.norm() > 0.5) axes.push_back(ZAxis(q));
+  }
+  if (axes.empty()) return std::nullopt;
+  // The axis most others agree with (within 20 degrees), then their mean.
+  const double agree = std::cos(20.0 * std::numbers::pi / 180);
+  std::size_t best = 0, best_count = 0;
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    std::size_t count = 0;
+    for (const auto& a : axes) count += a.dot(axes[i]) >= agree;
+    if (count > best_count) best = i, best_count = count;
+  }
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const auto& a : axes) {
+    if (a.dot(axes[best]) >= agree) sum += a;
+  }
+  return sum.normalized();
+}
+
+IdentityTracker::IdentityTracker(ResolverParams params, std::function<std::string(std::int64_t)> mint)
+    : params_(params), mint_(std::move(mint)) {}
+
+void IdentityTracker::Remember(ObjectBelief belief) { beliefs_.push_back(std::move(belief)); }
+
+std::string IdentityTracker::Mint(std::int64_t stamp_ns) {
+  if (mint_) return mint_(stamp_ns);
+  if (!rng_seeded_) {
+    rng_.seed(std::random_device{}());
+    rng_seeded_ = true;
+  }
+  char text[32];
+  std::snprintf(text, sizeof text, "obj-%08llx-%08llx",
+                static_cast<unsigned long long>(stamp_ns / 1000000000) & 0xffffffffULL,
+                static_cast<unsigned long long>(rng_()) & 0xffffffffULL);
+  return text;
+}
+
+IdentityTracker::Placement IdentityTracker::Place(const TrackerFrame& frame, const Eigen::MatrixXd& appearance,
+                                                  TrackResult& result) {
+  Placement p;
+  if (frame.camera_to_world) {
+    p.frame = PositionFrame::kWorld;
+    p.sensor_to_beliefs = *frame.camera_to_world;
+    p.translation_sigma = params_.pose_noise_mm / 1000;
+    p.rotation_sigma = params_.pose_noise_deg * std::numbers::pi / 180;
+    return p;
+  }
+  p.frame = PositionFrame::kSensor;
+  if (!params_.estimate_motion) {
+    if (!warned_no_motion_) {
+      result.warnings.push_back(
+          "identity without camera poses and with estimate_motion off: objects are matched in the sensor frame, so "
+          "every camera motion looks like the objects moving; give camera poses (poses.txt, a PCD VIEWPOINT)");
+      warned_no_motion_ = true;
+    }
+    return p;
+  }
+  std::vector<Eigen::Vector4d> orientations;
+  for (const auto& o : frame.observations) orientations.push_back(o.orientation);
+  const std::optional<Eigen::Vector3d> up_sensor = UpOf(orientations);
+
+  // The remembered objects the motion is measured against, and for each
+  // seen object the places of those it may be.
+  std::vector<std::size_t> landmarks;  // indices into beliefs_
+  for (std::size_t j = 0; j < beliefs_.size(); ++j) {
+    if (beliefs_[j].frame == PositionFrame::kSensor && beliefs_[j].state != ObjectState::kGone) landmarks.push_back(j);
+  }
+  if (!up_beliefs_) {
+    std::vector<Eigen::Vector4d> remembered;
+    for (std::size_t j : landmarks) remembered.push_back(beliefs_[j].orientation);
+    up_beliefs_ = UpOf(remembered);
+  }
+  const Eigen::Isometry3d prior = odometry_.value_or(Eigen::Isometry3d::Identity());
+  if (landmarks.empty()) {
+    // Nothing to measure against: the first frame defines the frame, and
+    // after that the camera is where it last was.
+    p.sensor_to_beliefs = prior;
+    p.known = !odometry_ || frame.observations.empty();
+    odometry_ = prior;
+    if (!up_beliefs_ && up_sensor) up_beliefs_ = prior.linear() * *up_sensor;
+    if (!p.known) result.warnings.push_back("no camera pose, and no remembered object to estimate the camera's motion from");
+    return p;
+  }
+  // Per seen object the few remembered places nearest to where the last
+  // pose puts it: the camera moves little between frames, and a table of
+  // look-alikes would otherwise give the registration n^2 pairs to try.
+  constexpr std::size_t kNearest = 4;
+  std::vector<MotionLandmark> motion;
+  std::vector<std::pair<double, const ObjectBelief*>> near;
+  for (std::size_t i = 0; i < frame.observations.size(); ++i) {
+    const Observation& o = frame.observations[i];
+    MotionLandmark l;
+    l.seen = o.position;
+    const Eigen::Vector3d predicted = prior * o.position;
+    near.clear();
+    for (std::size_t j : landmarks) {
+      if (appearance(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) <= params_.appearance_gate) {
+        near.emplace_back((beliefs_[j].position - predicted).squaredNorm(), &beliefs_[j]);
+      }
+    }
+    const std::size_t keep = std::min(kNearest, near.size());
+    std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(keep), near.end(),
+                      [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t k = 0; k < keep; ++k) l.remembered.push_back(near[k].second->position);
+    if (!l.remembered.empty()) motion.push_back(std::move(l));
+  }
+  MotionEstimate estimate;
+  if (up_sensor && up_beliefs_) {
+    MotionOptions options;
+    options.inlier_distance = params_.motion_inlier_distance;
+    estimate = EstimateSensorPose(motion, *up_sensor, *up_beliefs_, prior, options);
+  }
+  result.motion_inliers = estimate.inliers;
+  if (estimate.ok) {
+    p.sensor_to_beliefs = estimate.sensor_to_beliefs;
+    p.translation_sigma = estimate.rms + params_.motion_inlier_distance / 3;
+    odometry_ = estimate.sensor_to_beliefs;
+    result.motion_estimated = true;
+    return p;
+  }
+  p.sensor_to_beliefs = prior;
+  p.known = frame.observations.empty();
+  if (!p.known) {
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "no camera pose, and the camera's motion could not be estimated from the scene (%d of %zu objects "
+                  "agree with remembered ones, 2 needed): this frame's identities rest on appearance alone; give "
+                  "camera poses (poses.txt, a PCD VIEWPOINT) for reliable identity",
+                  estimate.inliers, frame.observations.size());
+    result.warnings.emplace_back(text);
+  }
+  return p;
+}
+
+TrackResult IdentityTracker::Track(const TrackerFrame& frame) {
+  TrackResult result;
+  // Appearance does not depend on the frame the positions are in.
+  const Eigen::MatrixXd appearance = AppearanceMatrix(frame.observations, beliefs_, params_);
+  const Placement placement = Place(frame, appearance, result);
+  const Eigen::Isometry3d& to_beliefs = placement.sensor_to_beliefs;
+  const auto uncertainty = [&](double range) {
+    return 3 * (placement.translation_sigma + placement.rotation_sigma * range);
+  };
+
+  std::vector<Observation> observations = frame.observations;
+  for (auto& o : observations) {
+    const double range = o.position.norm();
+    o.frame = placement.frame;
+    o.position = to_beliefs * o.position;
+    o.orientation = Rotated(to_beliefs.linear(), o.orientation);
+    o.position_uncertainty = uncertainty(range);
+  }
+  // Without a pose the positions mean nothing: only appearance matches,
+  // and only for objects without a look-alike.
+  ResolverParams params = params_;
+  if (!placement.known) params.position_gate = 1e-6;
+
+  const std::size_t remembered = beliefs_.size();
+  std::vector<PlaceView> places(remembered, PlaceView::kUnknown);
+  const Eigen::Isometry3d to_camera = to_beliefs.inverse();
+  for (std::size_t j = 0; j < remembered && placement.known && frame.cloud && frame.camera; ++j) {
+    const ObjectBelief& b = beliefs_[j];
+    if (b.frame != placement.frame || b.state == ObjectState::kGone) continue;
+    const double range = (to_camera * b.position).norm();
+    places[j] = CheckPlace(*frame.cloud, *frame.camera, to_camera, b.position, b.extent, uncertainty(range));
+  }
+  const Resolution resolution = Resolve(observations, beliefs_, places, params, &appearance);
+
+  std::vector<bool> seen(remembered, false);
+  result.observations.resize(observations.size());
+  for (std::size_t i = 0; i < observations.size(); ++i) {
+    const int match = resolution.belief_of[i];
+    std::size_t index;
+    TrackedObservation& out = result.observations[i];
+    // A piece of an object another hypothesis of this frame was matched to
+    // (an over-segmented view) is that object, not a new one.
+    if (match < 0) {
+      for (std::size_t k = 0; k < observations.size(); ++k) {
+        const int other = resolution.belief_of[k];
+        if (k == i || other < 0) continue;
+        const ObjectBelief& b = beliefs_[static_cast<std::size_t>(other)];
+        if (!IsFragmentOf(observations[i], observations[k], b)) continue;
+        out.identity = b.identity;
+        out.probability = 0.5;
+        out.fragment = true;
+        break;
+      }
+      if (out.fragment) continue;
+    }
+    if (match >= 0) {
+      index = static_cast<std::size_t>(match);
+      seen[index] = true;
+    } else {
+      ObjectBelief fresh;
+      fresh.identity = Mint(frame.stamp_ns);
+      fresh.frame = placement.frame;
+      beliefs_.push_back(std::move(fresh));
+      index = beliefs_.size() - 1;
+      out.is_new = true;
+    }
+    Observe(beliefs_[index], observations[i], frame.stamp_ns, frame.frame_index, frame.frame_id);
+    result.changed.push_back(index);
+    out.identity = beliefs_[index].identity;
+    out.probability = resolution.probability[i];
+    for (const Candidate& c : resolution.candidates[i]) {
+      if (c.probability < 0.05) continue;
+      out.candidates.emplace_back(beliefs_[static_cast<std::size_t>(c.belief)].identity, c.probability);
+    }
+    if (out.candidates.size() == 1 && out.candidates[0].first == out.identity) out.candidates.clear();
+  }
+  for (std::size_t k = 0; k < remembered; ++k) {
+    ObjectBelief& b = beliefs_[k];
+    if (seen[k] || b.frame != placement.frame) continue;
+    const ObjectState before = b.state;
+    if (places[k] == PlaceView::kEmpty) {
+      b.state = ObjectState::kGone;
+    } else if (b.state == ObjectState::kPresent) {
+      b.state = ObjectState::kOccluded;
+    }
+    if (b.state != before) result.changed.push_back(k);
+  }
+  return result;
+}
+
+}  // namespace percas::annotators::identity
