@@ -78,7 +78,9 @@ double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContex
   // Nobody saw it leave (its place out of view or hidden): a new object
   // that merely resembles it is as likely, so only a closer look will do.
   const bool left = seen_empty || b.state == ObjectState::kGone;
-  if (!left && appearance > params.unseen_move_appearance_gate) return kForbidden;
+  if (!left && (params.unseen_move_appearance_gate <= 0 || appearance > params.unseen_move_appearance_gate)) {
+    return kForbidden;
+  }
   if (!seen_empty && !(context.distinctive && context.place != PlaceView::kOccupied)) return kForbidden;
   return appearance_share * appearance + params.position_weight +
          params.move_weight * std::min(1.0, distance / params.move_scale);

@@ -64,8 +64,10 @@ struct ResolverParams {
   double look_alike_gate = 0.3;
   // The appearance distance within which a distinctive object nobody saw
   // leave its place (out of view or hidden, not gone) keeps its identity
-  // elsewhere: stricter, as a new object resembling it is as likely.
-  double unseen_move_appearance_gate = 0.1;
+  // elsewhere. Off (0) by default: colour, box and shape cannot tell such
+  // an object from a new one resembling it, which the benchmark showed as
+  // wrong merges; the hypothesis names it as a candidate instead.
+  double unseen_move_appearance_gate = 0;
   // The camera poses' uncertainty (one standard deviation per axis); the
   // place gate grows by three of them, the rotation's at the object's range.
   double pose_noise_mm = 5;
@@ -75,6 +77,7 @@ struct ResolverParams {
   // be from its remembered place.
   bool estimate_motion = true;
   double motion_inlier_distance = 0.05;
+  int motion_min_objects = 2;
 
   template <class V>
   void Serialize(V& v) {
@@ -117,7 +120,8 @@ struct ResolverParams {
         .Range(0, 1);
     v.Param("unseen_move_appearance_gate", unseen_move_appearance_gate,
             "appearance distance within which a distinctive object nobody saw leave its place keeps its identity "
-            "elsewhere (an object seen to leave, or gone, uses moved_appearance_gate)")
+            "elsewhere; 0: never, it is a new object naming the old one as a candidate (an object seen to leave, "
+            "or gone, uses moved_appearance_gate)")
         .Range(0, 1);
     v.Param("pose_noise_mm", pose_noise_mm,
             "standard deviation of the camera position given with each frame, per axis, millimetres")
@@ -131,6 +135,9 @@ struct ResolverParams {
     v.Param("motion_inlier_distance", motion_inlier_distance,
             "metres within which a seen object agrees with its remembered place in the motion estimate")
         .Range(0.005, 1);
+    v.Param("motion_min_objects", motion_min_objects,
+            "seen objects that must agree with remembered places for a motion estimate")
+        .Range(2, 100);
   }
 };
 

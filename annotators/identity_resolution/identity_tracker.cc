@@ -135,6 +135,7 @@ IdentityTracker::Placement IdentityTracker::Place(const TrackerFrame& frame, con
   if (up_sensor && up_beliefs_) {
     MotionOptions options;
     options.inlier_distance = params_.motion_inlier_distance;
+    options.min_inliers = params_.motion_min_objects;
     estimate = EstimateSensorPose(motion, *up_sensor, *up_beliefs_, prior, options);
   }
   result.motion_inliers = estimate.inliers;
@@ -151,9 +152,9 @@ IdentityTracker::Placement IdentityTracker::Place(const TrackerFrame& frame, con
     char text[320];
     std::snprintf(text, sizeof text,
                   "no camera pose, and the camera's motion could not be estimated from the scene (%d of %zu objects "
-                  "agree with remembered ones, 2 needed): this frame's identities rest on appearance alone; give "
+                  "agree with remembered ones, %d needed): this frame's identities rest on appearance alone; give "
                   "camera poses (poses.txt, a PCD VIEWPOINT) for reliable identity",
-                  estimate.inliers, frame.observations.size());
+                  estimate.inliers, frame.observations.size(), params_.motion_min_objects);
     result.warnings.emplace_back(text);
   }
   return p;

@@ -70,20 +70,28 @@ TEST(Resolve, AnObjectInPlaceKeepsItsIdentityAndAStrangerIsNew) {
   EXPECT_EQ(r.probability[1], 1.0);  // nothing it could have been
 }
 
-TEST(Resolve, AMovedObjectWithoutALookAlikeKeepsItsIdentityUnlessItsPlaceIsSeenTaken) {
+TEST(Resolve, AMovedObjectWithoutALookAlikeKeepsItsIdentityOnceItWasSeenToLeave) {
   const std::vector<ObjectBelief> beliefs = {Remembered("a", Mug({0, 0, 0.8}))};
   const Observation moved = Mug({0.6, 0.1, 0.8});
   EXPECT_EQ(Resolve({moved}, beliefs, {PlaceView::kEmpty}, ResolverParams{}).belief_of, (std::vector<int>{0}));
-  // Its place out of view: nothing else looks like it, so it is the same object.
-  EXPECT_EQ(Resolve({moved}, beliefs, {PlaceView::kUnknown}, ResolverParams{}).belief_of, (std::vector<int>{0}));
+  // Its place out of view: by default a resembling new object is as likely,
+  // so it is new, and says it may be a.
+  const Resolution unseen = Resolve({moved}, beliefs, {PlaceView::kUnknown}, ResolverParams{});
+  EXPECT_EQ(unseen.belief_of, (std::vector<int>{-1}));
+  ASSERT_EQ(unseen.candidates[0].size(), 1u);
+  EXPECT_EQ(unseen.candidates[0][0].belief, 0);
+  // Trusting a close look (unseen_move_appearance_gate), it is a.
+  ResolverParams trusting;
+  trusting.unseen_move_appearance_gate = 0.1;
+  EXPECT_EQ(Resolve({moved}, beliefs, {PlaceView::kUnknown}, trusting).belief_of, (std::vector<int>{0}));
   // Its place seen taken: it may still stand there, hidden; this is another one.
-  EXPECT_EQ(Resolve({moved}, beliefs, {PlaceView::kOccupied}, ResolverParams{}).belief_of, (std::vector<int>{-1}));
+  EXPECT_EQ(Resolve({moved}, beliefs, {PlaceView::kOccupied}, trusting).belief_of, (std::vector<int>{-1}));
   // Gone earlier and back somewhere else: the same object.
   std::vector<ObjectBelief> gone = beliefs;
   gone[0].state = ObjectState::kGone;
   EXPECT_EQ(Resolve({moved}, gone, {PlaceView::kUnknown}, ResolverParams{}).belief_of, (std::vector<int>{0}));
   // Two look-alikes of it seen at once, both away: neither is assumed to be it.
-  EXPECT_EQ(Resolve({moved, Mug({-0.6, 0.1, 0.8})}, beliefs, {PlaceView::kUnknown}, ResolverParams{}).belief_of,
+  EXPECT_EQ(Resolve({moved, Mug({-0.6, 0.1, 0.8})}, gone, {PlaceView::kUnknown}, ResolverParams{}).belief_of,
             (std::vector<int>{-1, -1}));
   // A sensor-frame view (no camera pose) is never one of the world-frame beliefs.
   Observation unposed = Mug({0, 0, 0.8});
