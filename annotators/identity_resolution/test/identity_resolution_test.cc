@@ -16,6 +16,7 @@
 #include <sqlite3.h>
 #include "percas/pipeline/pipeline_loader.h"
 #include "percas/testing/annotator_runner.h"
+#include "percas/typesystem/identity_candidates.h"
 #include "percas/typesystem/object_identity.h"
 #include "percas/typesystem/oriented_box.h"
 #include "percas/synth/scene_generator.h"
@@ -318,6 +319,54 @@ Cas WallFrame(bool with_box, const Eigen::Isometry3d& camera_to_world, std::int6
     cas.Annotate(h, box);
   }
   return cas;
+}
+
+// A frame without a camera pose holding one box hypothesis per position
+// (sensor frame), all alike.
+Cas BoxesFrame(const std::vector<Eigen::Vector3f>& positions, std::int64_t stamp) {
+  CameraIntrinsics k;
+  Cas cas;
+  cas.cloud() = WallScene(2000, 0, 0, 0, 0, &k);
+  cas.intrinsics() = k;
+  cas.set_stamp_ns(stamp);
+  for (std::size_t n = 0; n < positions.size(); ++n) {
+    std::vector<int> indices;
+    for (int u = 0; u < 10; ++u) indices.push_back(static_cast<int>(100 * 320 + 40 * n + u + 20));
+    Hypothesis& h = cas.AddHypothesis(std::move(indices), Roi{static_cast<int>(40 * n + 20), 100, 10, 1});
+    OrientedBox box;
+    box.position = positions[n];
+    box.centroid = box.position;
+    box.extent = Eigen::Vector3f(0.1, 0.1, 0.1);
+    cas.Annotate(h, box);
+  }
+  return cas;
+}
+
+// What a user sees of the tracker's doubts: a warning in the frame when
+// the camera's motion cannot be estimated, and the remembered objects a
+// new one may be.
+TEST(IdentityResolution, WithoutPosesAndAgreeingObjectsTheFrameWarnsAndNamesTheCandidates) {
+  testing::AnnotatorRunner runner("IdentityResolution");
+  Cas first = BoxesFrame({{-0.3f, 0.1f, 1.5f}, {0.3f, 0.1f, 1.5f}}, 1);
+  ASSERT_TRUE(runner.Process(first).ok());
+  EXPECT_TRUE(first.warnings().empty());
+  const std::set<std::string> remembered = {first.hypotheses()[0].Find<ObjectIdentity>()->object_id,
+                                            first.hypotheses()[1].Find<ObjectIdentity>()->object_id};
+  ASSERT_EQ(remembered.size(), 2u);
+  // One look-alike, elsewhere: nothing to estimate the motion from.
+  Cas second = BoxesFrame({{0.0f, 0.1f, 2.2f}}, 2);
+  ASSERT_TRUE(runner.Process(second).ok());
+  ASSERT_EQ(second.warnings().size(), 1u);
+  EXPECT_EQ(second.warnings()[0].step, "IdentityResolution");
+  EXPECT_NE(second.warnings()[0].message.find("could not be estimated from the scene"), std::string::npos)
+      << second.warnings()[0].message;
+  const Hypothesis& h = second.hypotheses()[0];
+  EXPECT_EQ(remembered.count(h.Find<ObjectIdentity>()->object_id), 0u);  // a new object, not a guess
+  const auto* candidates = h.Find<IdentityCandidates>();
+  ASSERT_NE(candidates, nullptr);
+  EXPECT_EQ(std::set<std::string>(candidates->object_ids.begin(), candidates->object_ids.end()), remembered);
+  ASSERT_EQ(candidates->probabilities.size(), 2u);
+  EXPECT_NEAR(candidates->probabilities[0] + candidates->probabilities[1] + candidates->new_probability, 1.0f, 1e-4f);
 }
 
 std::string IdentityOf(const Cas& cas) {
