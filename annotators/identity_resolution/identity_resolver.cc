@@ -20,6 +20,18 @@ double HistogramDistance(const std::vector<float>& a, const std::vector<float>& 
   return std::min(1.0, d / 2);
 }
 
+// An object left its place when it is gone or its place is seen empty now.
+bool LeftItsPlace(const ObjectBelief& b, PlaceView place) {
+  return b.state == ObjectState::kGone || place == PlaceView::kEmpty;
+}
+
+// What explaining `o` by `b` away from b's place costs: appearance, the
+// full position share, and a little more for a longer move.
+double MovedCost(const Observation& o, const ObjectBelief& b, double appearance, const ResolverParams& params) {
+  return (1 - params.position_weight) * appearance + params.position_weight +
+         params.move_weight * std::min(1.0, (o.position - b.position).norm() / params.move_scale);
+}
+
 }  // namespace
 
 double AppearanceDistance(const Observation& o, const ObjectBelief& b, const ResolverParams& params) {
@@ -69,21 +81,19 @@ double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContex
            (b.state == ObjectState::kGone ? params.return_penalty : 0.0);
   }
   // Away from its place: the same object if it looks the same and either
-  // its place was seen empty this very frame, or nothing else looks like it
-  // and its place is not seen taken (out of view, hidden, or the object
-  // gone earlier). Look-alikes away from their places are told apart by
+  // its place was seen empty this very frame, or it left earlier (gone) and
+  // is distinctive. Look-alikes away from their places are told apart by
   // nothing, so they are not merged. A short move beats a long one.
   if (appearance > params.moved_appearance_gate) return kForbidden;
   const bool seen_empty = context.place == PlaceView::kEmpty;
   // Nobody saw it leave (its place out of view or hidden): a new object
   // that merely resembles it is as likely, so only a closer look will do.
-  const bool left = seen_empty || b.state == ObjectState::kGone;
-  if (!left && (params.unseen_move_appearance_gate <= 0 || appearance > params.unseen_move_appearance_gate)) {
+  if (!LeftItsPlace(b, context.place) &&
+      (params.unseen_move_appearance_gate <= 0 || appearance > params.unseen_move_appearance_gate)) {
     return kForbidden;
   }
   if (!seen_empty && !(context.distinctive && context.place != PlaceView::kOccupied)) return kForbidden;
-  return appearance_share * appearance + params.position_weight +
-         params.move_weight * std::min(1.0, distance / params.move_scale);
+  return MovedCost(o, b, appearance, params);
 }
 
 double MatchProbability(double cost, const ResolverParams& params) {
@@ -101,22 +111,6 @@ bool IsFragmentOf(const Observation& piece, const Observation& whole, const Obje
     return false;
   }
   return true;
-}
-
-Observation AsObservation(const ObjectBelief& b) {
-  Observation o;
-  o.frame = b.frame;
-  o.position = b.position;
-  o.extent = b.extent;
-  o.orientation = b.orientation;
-  o.color_histogram = b.color_histogram;
-  o.colors = b.colors;
-  float best = 0;
-  for (std::size_t i = 0; i < b.shape_names.size() && i < b.shape_votes.size(); ++i) {
-    if (b.shape_votes[i] > best) best = b.shape_votes[i], o.shape = b.shape_names[i];
-  }
-  o.shape_confidence = 1;
-  return o;
 }
 
 Eigen::MatrixXd AppearanceMatrix(const std::vector<Observation>& observations, const std::vector<ObjectBelief>& beliefs,
@@ -153,9 +147,8 @@ std::vector<std::vector<bool>> Distinctive(const std::vector<Observation>& obser
     observation_in_place[i] = !places_of_i.empty();
     if (places_of_i.size() == 1) in_place[places_of_i[0]].push_back(i);
   }
-  // A belief left its place when it is gone or its place is seen empty now.
   const auto left = [&](std::size_t j) {
-    return beliefs[j].state == ObjectState::kGone || (j < places.size() && places[j] == PlaceView::kEmpty);
+    return LeftItsPlace(beliefs[j], j < places.size() ? places[j] : PlaceView::kUnknown);
   };
   const auto seen_in_place_by_other = [&](std::size_t j, std::size_t i) {
     return std::any_of(in_place[j].begin(), in_place[j].end(), [&](std::size_t k) { return k != i; });
@@ -252,8 +245,7 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
         if (o.frame != b.frame || contexts[static_cast<std::size_t>(k)].place == PlaceView::kEmpty) continue;
         const double a = appearance(i, k);
         if (a > params.moved_appearance_gate) continue;
-        c = (1 - params.position_weight) * a + params.position_weight +
-            params.move_weight * std::min(1.0, (o.position - b.position).norm() / params.move_scale);
+        c = MovedCost(o, b, a, params);
       }
       alternatives.emplace_back(k, c);
     }

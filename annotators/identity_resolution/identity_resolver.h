@@ -59,8 +59,8 @@ struct ResolverParams {
   double new_object_cost = 0.5;
   double not_seen_cost = 0.1;
   // Two remembered objects closer than this in appearance are look-alikes:
-  // only their places tell them apart. An object without a look-alike keeps
-  // its identity wherever it reappears.
+  // only their places tell them apart. An object without a look-alike that
+  // was seen to leave keeps its identity wherever it reappears.
   double look_alike_gate = 0.3;
   // The appearance distance within which a distinctive object nobody saw
   // leave its place (out of view or hidden, not gone) keeps its identity
@@ -116,7 +116,7 @@ struct ResolverParams {
         .Range(0, 10);
     v.Param("look_alike_gate", look_alike_gate,
             "appearance distance under which two remembered objects are look-alikes that only position tells apart; "
-            "an object without one keeps its identity wherever it reappears")
+            "an object without one that was seen to leave (gone) keeps its identity wherever it reappears")
         .Range(0, 1);
     v.Param("unseen_move_appearance_gate", unseen_move_appearance_gate,
             "appearance distance within which a distinctive object nobody saw leave its place keeps its identity "
@@ -176,8 +176,9 @@ struct BeliefContext {
 // The cost of explaining observation `o` by belief `b` (kForbidden when
 // gated out). In its place (within the gate, widened by the observation's
 // position uncertainty) any belief may match; away from it only one that
-// looks the same and whose place was seen empty, or one without a
-// look-alike whose place was not seen occupied.
+// looks the same and whose place was seen empty, or one that left earlier
+// (gone; or, with unseen_move_appearance_gate, one nobody saw leave) and
+// is distinctive, its place not seen occupied.
 double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContext& context, const ResolverParams& params);
 // The same with their appearance distance already known.
 double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContext& context, const ResolverParams& params,
@@ -231,10 +232,6 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
 // within b's footprint beside `whole`, no side longer than b's, and its
 // colours are b's.
 bool IsFragmentOf(const Observation& piece, const Observation& whole, const ObjectBelief& b);
-
-// The appearance of a belief as an observation (its most voted shape),
-// for comparing remembered objects with each other.
-Observation AsObservation(const ObjectBelief& b);
 
 // Folds a sighting into a belief: position and pose replaced, size and
 // colour histogram averaged, shape voted, times and frames recorded.
