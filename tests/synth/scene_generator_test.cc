@@ -146,9 +146,9 @@ TEST(SceneGenerator, SequencesMoveObjectsOutOfSightPutThemBackAndReportNoisyPose
   options.max_objects = 14;
   options.pose_noise_mm = 5;
   options.pose_noise_deg = 0.3;
-  int hidden_moves = 0, returns = 0, look_alikes = 0, sequences = 0;
+  int hidden_moves = 0, returns = 0, look_alikes = 0;
   std::vector<double> shift_mm, turn_deg;
-  for (std::uint64_t seed = 1; seed <= 4; ++seed, ++sequences) {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     const Sequence sequence = RandomSequence(seed, options);
     ASSERT_EQ(sequence.frames.size(), 60u);
     ASSERT_EQ(sequence.reported_poses.size(), 60u);
