@@ -15,7 +15,7 @@ class PlaneAnnotator final : public Annotator {
              "percas.Plane scene annotations. One of "
              "them has role 'support': the surface objects stand on (see docs/annotators.md for how "
              "it is chosen, with and without a camera pose).");
-    spec.Reads(View::kCloud).Reads(View::kNormals).Writes<Plane>();
+    spec.Reads(View::kCloud).Reads(View::kNormals).ReadsOptional(View::kCameraPose).Writes<Plane>();
     spec.Domain<PlaneRole>("percas.Plane.role");
     spec.Options(&PlaneAnnotator::options_);
   }

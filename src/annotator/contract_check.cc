@@ -69,6 +69,18 @@ std::string ContractBreach(const Cas& cas, const std::string& step, const Contra
   return {};
 }
 
+void ReadRecorder::OnViewRead(View view) noexcept {
+  if (!first_undeclared_.empty()) return;
+  if (Contains(contract_.reads_views, view) || Contains(contract_.optional_views, view) ||
+      Contains(contract_.writes_views, view)) {
+    return;
+  }
+  try {
+    first_undeclared_ = "the " + std::string(EnumName(view)) + " view";
+  } catch (...) {  // out of memory while noting it: the check is lost, not the frame
+  }
+}
+
 ScopedReadCheck::ScopedReadCheck(ReadRecorder* recorder) noexcept
     : previous_(CurrentTypedReadObserver()) {
   CurrentTypedReadObserver() = recorder;

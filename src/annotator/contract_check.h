@@ -19,16 +19,19 @@ StepOutputs OutputsOf(const Cas& cas);
 
 // The first thing the step named `step` wrote (annotations it produced,
 // hypotheses, the normals or colour-label views) that `contract` does not
-// declare; empty when it kept to it. Reads are not checked.
+// declare; empty when it kept to it. Reads are ReadRecorder's.
 std::string UndeclaredWrite(const Cas& cas, const std::string& step, const Contract& contract,
                             const StepOutputs& before);
 
-// Notes the first annotation type a step reads (through FeatureAs) that its
-// contract declares neither as read, optional read nor write.
+// Notes the first annotation type a step reads (through FeatureAs), and the
+// first view it touches through the Cas, that its contract declares neither
+// as read, optional read nor write.
 class ReadRecorder final : public TypedReadObserver {
  public:
   explicit ReadRecorder(const Contract& contract) : contract_(contract) {}
   void OnTypedRead(std::string_view type_name) noexcept override;
+  void OnViewRead(View view) noexcept override;
+  // "percas.Plane" or "the color view"; empty while every read was declared.
   const std::string& first_undeclared() const noexcept { return first_undeclared_; }
 
  private:

@@ -7,6 +7,7 @@
 namespace percas {
 
 bool Cas::HasView(View view) const noexcept {
+  Accessed(view);
   switch (view) {
     case View::kColor: return color_.has_value();
     case View::kDepth: return depth_.has_value();
@@ -22,6 +23,7 @@ bool Cas::HasView(View view) const noexcept {
 }
 
 const PointCloud& Cas::RequireCloud() const {
+  Accessed(View::kCloud);
   if (!cloud_) {
     throw Error("frame " + std::to_string(frame_index_) + " (" + source_ + ") has no point cloud");
   }

@@ -50,16 +50,44 @@ class Cas {
   void set_origin(StoredOrigin origin) { origin_ = std::move(origin); }
 
   // --- artifact views -------------------------------------------------------
-  std::optional<Image>& color() noexcept { return color_; }
-  const std::optional<Image>& color() const noexcept { return color_; }
-  std::optional<Image>& depth() noexcept { return depth_; }
-  const std::optional<Image>& depth() const noexcept { return depth_; }
-  std::optional<PointCloud>& cloud() noexcept { return cloud_; }
-  const std::optional<PointCloud>& cloud() const noexcept { return cloud_; }
-  std::optional<CameraIntrinsics>& intrinsics() noexcept { return intrinsics_; }
-  const std::optional<CameraIntrinsics>& intrinsics() const noexcept { return intrinsics_; }
-  std::optional<Eigen::Isometry3d>& camera_to_world() noexcept { return camera_to_world_; }
+  std::optional<Image>& color() noexcept {
+    Accessed(View::kColor);
+    return color_;
+  }
+  const std::optional<Image>& color() const noexcept {
+    Accessed(View::kColor);
+    return color_;
+  }
+  std::optional<Image>& depth() noexcept {
+    Accessed(View::kDepth);
+    return depth_;
+  }
+  const std::optional<Image>& depth() const noexcept {
+    Accessed(View::kDepth);
+    return depth_;
+  }
+  std::optional<PointCloud>& cloud() noexcept {
+    Accessed(View::kCloud);
+    return cloud_;
+  }
+  const std::optional<PointCloud>& cloud() const noexcept {
+    Accessed(View::kCloud);
+    return cloud_;
+  }
+  std::optional<CameraIntrinsics>& intrinsics() noexcept {
+    Accessed(View::kIntrinsics);
+    return intrinsics_;
+  }
+  const std::optional<CameraIntrinsics>& intrinsics() const noexcept {
+    Accessed(View::kIntrinsics);
+    return intrinsics_;
+  }
+  std::optional<Eigen::Isometry3d>& camera_to_world() noexcept {
+    Accessed(View::kCameraPose);
+    return camera_to_world_;
+  }
   const std::optional<Eigen::Isometry3d>& camera_to_world() const noexcept {
+    Accessed(View::kCameraPose);
     return camera_to_world_;
   }
 
@@ -122,10 +150,21 @@ class Cas {
   // For deserializers: a hypothesis with its stored id ("h<number>" ids
   // keep later AddHypothesis ids unique).
   Hypothesis& RestoreHypothesis(std::string id, std::vector<int> indices, Roi roi);
-  std::deque<Hypothesis>& hypotheses() noexcept { return hypotheses_; }
-  const std::deque<Hypothesis>& hypotheses() const noexcept { return hypotheses_; }
+  std::deque<Hypothesis>& hypotheses() noexcept {
+    Accessed(View::kHypotheses);
+    return hypotheses_;
+  }
+  const std::deque<Hypothesis>& hypotheses() const noexcept {
+    Accessed(View::kHypotheses);
+    return hypotheses_;
+  }
 
  private:
+  // Tells the contract check (when one watches this thread) which view a
+  // step touched; see detail::TypedReadObserver.
+  static void Accessed(View view) noexcept {
+    if (auto* observer = detail::CurrentTypedReadObserver()) observer->OnViewRead(view);
+  }
   FeatureStructure& AddAnnotation(std::vector<Annotation>& list,
                                   std::unique_ptr<FeatureStructure> value, float confidence);
 

@@ -3,6 +3,7 @@
 #include <memory>
 #include <string_view>
 
+#include "percas/cas/view.h"
 #include "percas/types/feature_visitor.h"
 
 namespace percas {
@@ -35,11 +36,14 @@ class FeatureStructureOf : public FeatureStructure {
 namespace detail {
 
 // Told of every typed read (FeatureAs, and so Select, Find and
-// FindAnnotation) on the thread that set it: the engine and the test harness
-// set one around a step while they check contracts (Engine::check_contracts).
+// FindAnnotation) and every view access through the Cas (color(), cloud(),
+// hypotheses(), HasView, ...) on the thread that set it: the engine and the
+// test harness set one around a step while they check contracts
+// (Engine::check_contracts).
 class TypedReadObserver {
  public:
   virtual void OnTypedRead(std::string_view type_name) noexcept = 0;
+  virtual void OnViewRead(View view) noexcept = 0;
 
  protected:
   ~TypedReadObserver() = default;
