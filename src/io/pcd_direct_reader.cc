@@ -24,14 +24,6 @@
 namespace percas::pcd_detail {
 namespace {
 
-struct Header {
-  std::vector<FieldLayout> fields;
-  std::uint64_t width = 0, height = 0;
-  std::string data;
-  std::size_t data_offset = 0;  // first byte after the DATA line
-  std::size_t point_step = 0;
-};
-
 // The header's lines up to DATA, by keyword (the last of a repeated
 // keyword counts), and where the data starts; nullopt when there is no
 // DATA line within the first 64 kB.
@@ -74,48 +66,9 @@ std::optional<std::uint64_t> HeaderNumber(const std::string& text, std::uint64_t
   return value;
 }
 
-// The header, or nullopt when it is not one this reader takes.
-std::optional<Header> ParseHeader(std::istream& in) {
-  const auto lines = ReadHeaderLines(in);
-  if (!lines) return std::nullopt;
-  auto get = [&](const char* key) {
-    const auto it = lines->values.find(key);
-    return it == lines->values.end() ? std::vector<std::string>{} : it->second;
-  };
-  Header h;
-  std::vector<std::string> names = get("FIELDS");
-  if (names.empty()) names = get("COLUMNS");
-  const auto sizes = get("SIZE"), types = get("TYPE"), counts = get("COUNT"), data = get("DATA");
-  const auto width = get("WIDTH"), height = get("HEIGHT");
-  try {
-    if (width.size() == 1) h.width = std::stoull(width[0]);
-    if (height.size() == 1) h.height = std::stoull(height[0]);
-  } catch (const std::exception&) {
-    return std::nullopt;  // PCL's reader names what is wrong
-  }
-  if (data.size() != 1) return std::nullopt;
-  h.data = data[0];
-  h.data_offset = lines->data_offset;
-  if (names.empty() || sizes.size() != names.size() || types.size() != names.size()) return std::nullopt;
-  if (!counts.empty() && counts.size() != names.size()) return std::nullopt;
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    FieldLayout f;
-    f.name = names[k];
-    if (sizes[k].size() != 1 || types[k].size() != 1) return std::nullopt;
-    f.size = sizes[k][0] - '0';
-    f.type = types[k][0];
-    f.count = counts.empty() ? 1 : (counts[k] == "1" ? 1 : 0);
-    const bool known = (f.type == 'F' && (f.size == 4 || f.size == 8)) ||
-                       ((f.type == 'U' || f.type == 'I') && (f.size == 1 || f.size == 2 || f.size == 4));
-    if (!known || f.count != 1) return std::nullopt;
-    h.fields.push_back(f);
-  }
-  return h;
-}
-
 }  // namespace
 
-void CheckPcdHeader(const std::string& path, std::uintmax_t file_size) {
+PcdHeader CheckPcdHeader(const std::string& path, std::uintmax_t file_size) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open the PCD file");
   const auto lines = ReadHeaderLines(in);
@@ -163,6 +116,7 @@ void CheckPcdHeader(const std::string& path, std::uintmax_t file_size) {
   list_length("SIZE", sizes, false);
   list_length("TYPE", types, false);
   list_length("COUNT", counts, true);
+  PcdHeader header;
   std::uint64_t point_step = 0, values_per_point = 0;
   for (std::size_t k = 0; k < names.size(); ++k) {
     const std::string field = "field '" + names[k] + "'";
@@ -184,6 +138,13 @@ void CheckPcdHeader(const std::string& path, std::uintmax_t file_size) {
       }
       count = *parsed;
     }
+    FieldLayout layout;
+    layout.name = names[k];
+    layout.size = static_cast<int>(*size);
+    layout.type = types[k][0];
+    layout.count = static_cast<int>(count);
+    layout.offset = static_cast<std::size_t>(point_step);
+    header.fields.push_back(std::move(layout));
     point_step += *size * count;
     values_per_point += count;
   }
@@ -274,9 +235,32 @@ void CheckPcdHeader(const std::string& path, std::uintmax_t file_size) {
       fail("truncated: the ascii data holds " + std::to_string(read_points) + " of the " + std::to_string(points) +
            " points the header announces");
     }
-  } else if (encoding != "binary_compressed") {
+  } else if (encoding == "binary_compressed") {
+    // uint32 compressed size, uint32 uncompressed size, then the LZF data.
+    std::uint32_t block[2] = {0, 0};
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(lines->data_offset));
+    if (after_header < sizeof block || !in.read(reinterpret_cast<char*>(block), sizeof block)) {
+      fail("truncated: the compressed data block is missing");
+    }
+    if (std::uintmax_t{block[0]} > after_header - sizeof block) {
+      fail("truncated: the compressed block announces " + std::to_string(block[0]) + " bytes but only " +
+           std::to_string(after_header - sizeof block) + " follow it");
+    }
+    if (block[1] != points * point_step) {
+      fail("corrupt: the compressed block unpacks to " + std::to_string(block[1]) +
+           " bytes but the header's fields need " + std::to_string(points * point_step));
+    }
+  } else {
     fail("DATA is '" + encoding + "' (expected ascii, binary or binary_compressed)");
   }
+  header.width = width;
+  header.height = height;
+  header.encoding = encoding;
+  header.data_offset = lines->data_offset;
+  header.point_step = static_cast<std::size_t>(point_step);
+  header.viewpoint = get("VIEWPOINT");
+  return header;
 }
 
 double DecodeField(const std::uint8_t* p, const FieldLayout& f) {
@@ -409,30 +393,24 @@ bool LzfDecompress(const std::uint8_t* in, std::size_t in_size, std::uint8_t* ou
   return op == out_end;
 }
 
-std::optional<PointCloud> ReadPcdDirect(const std::string& path, std::uintmax_t file_size) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path + ": cannot open the PCD file");
-  auto header = ParseHeader(in);
-  if (!header || (header->data != "binary" && header->data != "binary_compressed")) return std::nullopt;
-  Header& h = *header;
-  for (auto& f : h.fields) {
-    f.offset = h.point_step;
-    h.point_step += static_cast<std::size_t>(f.size);
+std::optional<PointCloud> ReadPcdDirect(const std::string& path, const PcdHeader& h) {
+  if (h.encoding != "binary" && h.encoding != "binary_compressed") return std::nullopt;
+  for (const auto& f : h.fields) {
+    const bool known = (f.type == 'F' && (f.size == 4 || f.size == 8)) ||
+                       ((f.type == 'U' || f.type == 'I') && (f.size == 1 || f.size == 2 || f.size == 4));
+    if (!known || f.count != 1) return std::nullopt;
   }
   auto has = [&](const char* name) {
     return std::any_of(h.fields.begin(), h.fields.end(), [&](const FieldLayout& f) { return f.name == name; });
   };
   if (!has("x") || !has("y") || !has("z")) return std::nullopt;  // PCL's path names the missing fields
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path + ": cannot open the PCD file");
   const std::uint64_t points = h.width * h.height;
-  // The largest cloud a frame can be: keeps a hostile header from asking
-  // for terabytes before the size check below could see it.
-  if (h.width == 0 || h.height == 0 || h.width > (1u << 24) || h.height > (1u << 24) || points > (1ull << 28)) {
-    return std::nullopt;
-  }
   const std::uint64_t raw_bytes = points * h.point_step;
   std::vector<std::uint8_t> raw;
-  if (h.data == "binary") {
-    if (h.data_offset + raw_bytes > file_size) return std::nullopt;  // PCL's path reports the truncation
+  // CheckPcdHeader has matched the sizes below against the file.
+  if (h.encoding == "binary") {
     raw.resize(raw_bytes);
     in.seekg(static_cast<std::streamoff>(h.data_offset));
     if (!in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw_bytes))) return std::nullopt;
@@ -440,7 +418,7 @@ std::optional<PointCloud> ReadPcdDirect(const std::string& path, std::uintmax_t 
     std::uint32_t sizes[2] = {0, 0};
     in.seekg(static_cast<std::streamoff>(h.data_offset));
     if (!in.read(reinterpret_cast<char*>(sizes), sizeof sizes)) return std::nullopt;
-    if (h.data_offset + 8 + std::uint64_t{sizes[0]} > file_size || sizes[1] != raw_bytes) return std::nullopt;
+    if (sizes[1] != raw_bytes) return std::nullopt;
     std::vector<std::uint8_t> packed(sizes[0]);
     if (!in.read(reinterpret_cast<char*>(packed.data()), static_cast<std::streamsize>(packed.size()))) {
       return std::nullopt;
@@ -476,10 +454,19 @@ std::optional<Eigen::Isometry3d> ReadPcdViewpoint(const std::string& path) {
   const auto lines = pcd_detail::ReadHeaderLines(in);
   if (!lines) return std::nullopt;
   const auto it = lines->values.find("VIEWPOINT");
-  if (it == lines->values.end() || it->second.size() != 7) return std::nullopt;
+  if (it == lines->values.end()) return std::nullopt;
+  return pcd_detail::ViewpointPose(it->second);
+}
+
+}  // namespace percas
+
+namespace percas::pcd_detail {
+
+std::optional<Eigen::Isometry3d> ViewpointPose(const std::vector<std::string>& values) {
+  if (values.size() != 7) return std::nullopt;
   double v[7];
   try {
-    for (std::size_t k = 0; k < 7; ++k) v[k] = std::stod(it->second[k]);
+    for (std::size_t k = 0; k < 7; ++k) v[k] = std::stod(values[k]);
   } catch (const std::exception&) {
     return std::nullopt;
   }
@@ -494,4 +481,4 @@ std::optional<Eigen::Isometry3d> ReadPcdViewpoint(const std::string& path) {
   return pose;
 }
 
-}  // namespace percas
+}  // namespace percas::pcd_detail

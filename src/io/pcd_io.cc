@@ -55,10 +55,6 @@ std::uintmax_t SizeOfPcdFile(const std::string& path) {
   return file_size;
 }
 
-std::uintmax_t ExpectedBinaryBytes(const pcl::PCLPointCloud2& header) {
-  return static_cast<std::uintmax_t>(header.point_step) * header.width * header.height;
-}
-
 // PCL's reader prints its doubts ("no HEIGHT given, setting to 1") to
 // stderr between a run's progress lines; percas has checked the header
 // already and reports what matters in its own errors. The annotators'
@@ -71,57 +67,14 @@ void QuietPclConsole() {
   static_cast<void>(quiet);
 }
 
-PointCloud ReadWithPcl(const std::string& path, std::uintmax_t file_size) {
+// The header has passed CheckPcdHeader: PCL's read() crashes or reads past
+// the end on the files that check refuses, instead of failing.
+PointCloud ReadWithPcl(const std::string& path, const pcd_detail::PcdHeader& header) {
   QuietPclConsole();
   pcl::PCDReader reader;
-  pcl::PCLPointCloud2 header;
   Eigen::Vector4f origin;
   Eigen::Quaternionf orientation;
   int version = 0;
-  int data_type = 0;
-  unsigned int data_idx = 0;
-  // PCL's reader throws what its parsing meets (std::out_of_range on a
-  // line it misreads); the header checks should leave none, and any that is
-  // left is still this file's error.
-  int header_status = -1;
-  try {
-    header_status = reader.readHeader(path, header, origin, orientation, version, data_type, data_idx);
-  } catch (const std::exception& e) {
-    throw IoError(path + ": not a valid PCD header (PCL's reader: " + e.what() + ")");
-  }
-  if (header_status < 0) {
-    throw IoError(path + ": not a valid PCD header (PCL's reader rejected it)");
-  }
-  // PCL's read() crashes or reads past the end on such files instead of
-  // failing, so they are caught here with a reason.
-  if (header.fields.empty()) throw IoError(path + ": not a PCD file (no FIELDS in the header)");
-  if (static_cast<std::uint64_t>(header.width) * header.height == 0) {
-    throw IoError(path + ": the PCD header announces no points");
-  }
-  if (data_type == 1 && data_idx + ExpectedBinaryBytes(header) > file_size) {
-    throw IoError(path + ": truncated: the header announces " +
-                  std::to_string(header.width * header.height) + " points (" +
-                  std::to_string(ExpectedBinaryBytes(header)) + " bytes of binary data) but only " +
-                  std::to_string(file_size > data_idx ? file_size - data_idx : 0) + " bytes follow it");
-  }
-  if (data_type == 2) {
-    // binary_compressed: uint32 compressed size, uint32 uncompressed size, LZF data.
-    std::uint32_t sizes[2] = {0, 0};
-    std::ifstream in(path, std::ios::binary);
-    in.seekg(data_idx);
-    if (!in.read(reinterpret_cast<char*>(sizes), sizeof sizes)) {
-      throw IoError(path + ": truncated: the compressed data block is missing");
-    }
-    if (data_idx + 8 + std::uintmax_t{sizes[0]} > file_size) {
-      throw IoError(path + ": truncated: the compressed block announces " + std::to_string(sizes[0]) +
-                    " bytes but only " + std::to_string(file_size - data_idx - 8) + " follow it");
-    }
-    if (sizes[1] != ExpectedBinaryBytes(header)) {
-      throw IoError(path + ": corrupt: the compressed block unpacks to " + std::to_string(sizes[1]) +
-                    " bytes but the header's fields need " + std::to_string(ExpectedBinaryBytes(header)));
-    }
-  }
-
   pcl::PCLPointCloud2 blob;
   int read_status = -1;
   try {
@@ -130,8 +83,7 @@ PointCloud ReadWithPcl(const std::string& path, std::uintmax_t file_size) {
     throw IoError(path + ": the point data cannot be read (PCL's reader: " + e.what() + ")");
   }
   if (read_status < 0) {
-    static const char* kEncodings[] = {"ascii", "binary", "binary_compressed"};
-    throw IoError(path + ": the " + std::string(kEncodings[data_type % 3]) +
+    throw IoError(path + ": the " + header.encoding +
                   " point data cannot be read (truncated or corrupt; PCL's reader gave up)");
   }
 
@@ -146,17 +98,15 @@ PointCloud ReadWithPcl(const std::string& path, std::uintmax_t file_size) {
 
 }  // namespace
 
-PointCloud ReadPcd(const std::string& path) {
-  const auto file_size = SizeOfPcdFile(path);
-  pcd_detail::CheckPcdHeader(path, file_size);
-  if (auto direct = pcd_detail::ReadPcdDirect(path, file_size)) return std::move(*direct);
-  return ReadWithPcl(path, file_size);
+PointCloud ReadPcd(const std::string& path, std::optional<Eigen::Isometry3d>* viewpoint) {
+  const pcd_detail::PcdHeader header = pcd_detail::CheckPcdHeader(path, SizeOfPcdFile(path));
+  if (viewpoint) *viewpoint = pcd_detail::ViewpointPose(header.viewpoint);
+  if (auto direct = pcd_detail::ReadPcdDirect(path, header)) return std::move(*direct);
+  return ReadWithPcl(path, header);
 }
 
 PointCloud ReadPcdWithPcl(const std::string& path) {
-  const auto file_size = SizeOfPcdFile(path);
-  pcd_detail::CheckPcdHeader(path, file_size);
-  return ReadWithPcl(path, file_size);
+  return ReadWithPcl(path, pcd_detail::CheckPcdHeader(path, SizeOfPcdFile(path)));
 }
 
 void WritePcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding) {

@@ -62,7 +62,8 @@ Cas PcdSource::Read(std::size_t index) const {
   const std::string stem = fs::path(path).stem().string();
   cas.set_frame_id(stem);
   cas.set_stamp_ns(detail::StampFromStem(stem));
-  cas.cloud() = ReadPcd(path);
+  std::optional<Eigen::Isometry3d> viewpoint;
+  cas.cloud() = ReadPcd(path, &viewpoint);
   const PointCloud& cloud = *cas.cloud();
   if (cloud.organized() && cloud.has_colors()) {
     Image color(cloud.width(), cloud.height(), PixelFormat::kRgb8);
@@ -74,7 +75,7 @@ Cas PcdSource::Read(std::size_t index) const {
   if (!cas.camera_to_world()) {
     // PCL's VIEWPOINT: the sensor's pose in the frame the points are given
     // in. The CAS keeps points in the sensor's frame and the pose beside.
-    if (const auto viewpoint = ReadPcdViewpoint(path)) {
+    if (viewpoint) {
       PointCloud& points = *cas.cloud();
       const Eigen::Isometry3f to_sensor = viewpoint->inverse().cast<float>();
       for (auto& p : points.positions()) {

@@ -16,8 +16,10 @@ enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
 // and the reason (missing xyz, truncated data, unreadable header).
 // Binary and binary_compressed files whose fields all have count 1 are
 // decoded by percas's own reader (a VGA frame in a few milliseconds instead
-// of PCL's ~50); every other layout goes through PCL's reader.
-PointCloud ReadPcd(const std::string& path);
+// of PCL's ~50); every other layout goes through PCL's reader. When
+// `viewpoint` is given it receives the header's VIEWPOINT as
+// ReadPcdViewpoint gives it, from the same single parse of the header.
+PointCloud ReadPcd(const std::string& path, std::optional<Eigen::Isometry3d>* viewpoint = nullptr);
 
 // The same through PCL's reader alone, for any layout: the reference the
 // direct reader is tested against byte for byte.
