@@ -340,166 +340,160 @@ void PrintDetections(const char* method, const std::vector<Detection>& found, co
   if (found.empty()) std::printf("  %s: nothing\n", method);
 }
 
-}  // namespace
 
-int main(int argc, char** argv) {
-  CLI::App app("PSORR and PCL's ObjRecRANSAC on the same generated scenes");
+// What the command line sets.
+struct Settings {
   int scenes = 50, width = 640, height = 480, min_points = 150, min_segment = 40;
   std::uint64_t seed = 1000;
   double spacing = 0.005, model_spacing = 0.004;
   std::string data = std::string(PERCAS_SOURCE_DIR) + "/../shared/data";
   std::string real_scene, real_model;
+  std::vector<double> real_truth;
   bool no_ycb = false, skip_orr = false, orr_per_segment = false;
   bench::OrrOptions orr;
   synth::ModelSceneOptions options;
   psorr::RecognitionOptions recognition;
   std::string only;
-  app.add_option("--scenes", scenes, "generated scenes")->check(CLI::Range(1, 100000))->capture_default_str();
-  app.add_option("--seed", seed, "first scene's seed")->capture_default_str();
-  app.add_option("--width", width, "image width")->capture_default_str();
-  app.add_option("--height", height, "image height")->capture_default_str();
-  app.add_option("--min-points", min_points, "model instances with fewer visible points are not counted")->capture_default_str();
-  app.add_option("--min-segment", min_segment, "PSORR: segments with fewer thinned points are skipped")->capture_default_str();
-  app.add_option("--spacing", spacing, "PSORR: scene points thinned to one per cell of this size, metres")->capture_default_str();
-  app.add_option("--model-spacing", model_spacing, "model meshes sampled at this spacing, metres")->capture_default_str();
-  app.add_option("--data", data, "shared data folder (YCB meshes under models/ycb)")->capture_default_str();
-  app.add_flag("--no-ycb", no_ycb, "only the built-in workpieces");
-  app.add_option("--only", only, "only this model in the catalogue");
-  app.add_option("--max-models", options.max_models, "model objects per scene, at most")->capture_default_str();
-  app.add_option("--min-distractors", options.min_distractors, "distractors per scene, at least")->capture_default_str();
-  app.add_option("--max-distractors", options.max_distractors, "distractors per scene, at most")->capture_default_str();
-  app.add_option("--min-score", recognition.min_score, "PSORR: model share a recognition needs")->capture_default_str();
-  app.add_option("--min-scene-share", recognition.min_scene_share, "PSORR: scene share a recognition needs")->capture_default_str();
-  app.add_option("--min-point-share", recognition.min_point_share, "PSORR: share of segment points on the model")->capture_default_str();
-  app.add_flag("--skip-orr", skip_orr, "PSORR only");
-  app.add_flag("--orr-per-segment", orr_per_segment,
+};
+
+void AddOptions(CLI::App& app, Settings& s) {
+  app.add_option("--scenes", s.scenes, "generated scenes")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--seed", s.seed, "first scene's seed")->capture_default_str();
+  app.add_option("--width", s.width, "image width")->capture_default_str();
+  app.add_option("--height", s.height, "image height")->capture_default_str();
+  app.add_option("--min-points", s.min_points, "model instances with fewer visible points are not counted")->capture_default_str();
+  app.add_option("--min-segment", s.min_segment, "PSORR: segments with fewer thinned points are skipped")->capture_default_str();
+  app.add_option("--spacing", s.spacing, "PSORR: scene points thinned to one per cell of this size, metres")->capture_default_str();
+  app.add_option("--model-spacing", s.model_spacing, "model meshes sampled at this spacing, metres")->capture_default_str();
+  app.add_option("--data", s.data, "shared data folder (YCB meshes under models/ycb)")->capture_default_str();
+  app.add_flag("--no-ycb", s.no_ycb, "only the built-in workpieces");
+  app.add_option("--only", s.only, "only this model in the catalogue");
+  app.add_option("--max-models", s.options.max_models, "model objects per scene, at most")->capture_default_str();
+  app.add_option("--min-distractors", s.options.min_distractors, "distractors per scene, at least")->capture_default_str();
+  app.add_option("--max-distractors", s.options.max_distractors, "distractors per scene, at most")->capture_default_str();
+  app.add_option("--min-score", s.recognition.min_score, "PSORR: model share a recognition needs")->capture_default_str();
+  app.add_option("--min-scene-share", s.recognition.min_scene_share, "PSORR: scene share a recognition needs")->capture_default_str();
+  app.add_option("--min-point-share", s.recognition.min_point_share, "PSORR: share of segment points on the model")->capture_default_str();
+  app.add_flag("--skip-orr", s.skip_orr, "PSORR only");
+  app.add_flag("--orr-per-segment", s.orr_per_segment,
                "ObjRecRANSAC on each segment PSORR gets (the best detection of each) instead of the whole scene; "
                "set --orr-object-size to about 0.5 then");
-  app.add_option("--orr-pair-width", orr.pair_width, "ObjRecRANSAC pair width, metres")->capture_default_str();
-  app.add_option("--orr-voxel", orr.voxel_size, "ObjRecRANSAC voxel size, metres")->capture_default_str();
-  app.add_option("--orr-visibility", orr.visibility, "ObjRecRANSAC visibility")->capture_default_str();
-  app.add_option("--orr-object-size", orr.relative_object_size, "ObjRecRANSAC relative object size")->capture_default_str();
-  app.add_option("--orr-unit-scale", orr.unit_scale, "ObjRecRANSAC gets coordinates times this (1000: millimetres)")->capture_default_str();
-  app.add_option("--orr-success", orr.success_probability, "ObjRecRANSAC success probability")->capture_default_str();
-  std::vector<double> real_truth;
-  app.add_option("--real-scene", real_scene, "run both on this PCD scene instead (its large planes removed)");
-  app.add_option("--real-model", real_model, "with --real-scene: the model (.pcd cloud or .obj mesh)");
-  app.add_option("--real-truth", real_truth, "with --real-scene: the model's pose in it, x y z qx qy qz qw, to score against")
+  app.add_option("--orr-pair-width", s.orr.pair_width, "ObjRecRANSAC pair width, metres")->capture_default_str();
+  app.add_option("--orr-voxel", s.orr.voxel_size, "ObjRecRANSAC voxel size, metres")->capture_default_str();
+  app.add_option("--orr-visibility", s.orr.visibility, "ObjRecRANSAC visibility")->capture_default_str();
+  app.add_option("--orr-object-size", s.orr.relative_object_size, "ObjRecRANSAC relative object size")->capture_default_str();
+  app.add_option("--orr-unit-scale", s.orr.unit_scale, "ObjRecRANSAC gets coordinates times this (1000: millimetres)")->capture_default_str();
+  app.add_option("--orr-success", s.orr.success_probability, "ObjRecRANSAC success probability")->capture_default_str();
+  app.add_option("--real-scene", s.real_scene, "run both on this PCD scene instead (its large planes removed)");
+  app.add_option("--real-model", s.real_model, "with --real-scene: the model (.pcd cloud or .obj mesh)");
+  app.add_option("--real-truth", s.real_truth, "with --real-scene: the model's pose in it, x y z qx qy qz qw, to score against")
       ->expected(7);
-  CLI11_PARSE(app, argc, argv);
+}
 
-  if (!real_scene.empty()) {
-    // One real scene and one model, through both methods.
-    if (real_model.empty()) {
-      std::fprintf(stderr, "--real-scene needs --real-model\n");
-      return 2;
-    }
-    try {
-      BenchModel model;
-      model.name = std::filesystem::path(real_model).stem().string();
-      model.points = psorr::LoadModelFile(real_model, model_spacing);
-      // A mesh's symmetries are found as for the generated scenes; a cloud's are not known.
-      const std::string ext = std::filesystem::path(real_model).extension().string();
-      model.symmetries = ext == ".obj" ? Symmetries(ReadObj(real_model)) : std::vector<Eigen::Matrix3d>{Eigen::Matrix3d::Identity()};
-      psorr::ModelLibrary library(recognition);
-      library.Add(model.name, model.points.points, model.points.normals);
-      bench::OrrBaseline baseline(orr);
-      if (!skip_orr && !baseline.AddModel(model.name, model.points.points, model.points.normals)) {
-        std::fprintf(stderr, "ObjRecRANSAC refused model %s\n", real_model.c_str());
-        return 1;
-      }
-      PointCloud cloud = ReadPcd(real_scene);
-      const ScenePoints scene = OffLargePlanes(cloud);
-      Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
-      if (real_truth.size() == 7) {
-        truth.linear() = Eigen::Quaterniond(real_truth[6], real_truth[3], real_truth[4], real_truth[5]).normalized().toRotationMatrix();
-        truth.translation() = Eigen::Vector3d(real_truth[0], real_truth[1], real_truth[2]);
-      }
-      std::printf("%s: %zu points off the large planes; model %s: %zu points\n", real_scene.c_str(), scene.points.size(),
-                  real_model.c_str(), model.points.points.size());
-      for (int round = 0; round < 2; ++round) {  // the first warms up
-        const PsorrRun p = RunPsorr(scene, library, spacing, min_segment);
-        bench::OrrResult o;
-        if (!skip_orr) o = baseline.Recognize(scene.points, scene.normals);
-        if (round == 0) continue;
-        std::printf("PSORR: %.1f ms, %zu hypotheses\n", p.seconds * 1000, p.stats.hypotheses);
-        PrintDetections("PSORR", p.found, real_truth.size() == 7 ? &truth : nullptr, model);
-        if (!skip_orr) {
-          std::vector<Detection> found;
-          for (const auto& d : o.found) found.push_back({d.model, d.pose});
-          std::printf("ObjRecRANSAC: %.1f ms, %zu hypotheses\n", o.total_seconds * 1000, o.hypotheses);
-          PrintDetections("ObjRecRANSAC", found, real_truth.size() == 7 ? &truth : nullptr, model);
-        }
-      }
-    } catch (const Error& e) {
-      std::fprintf(stderr, "%s\n", e.what());
+// One real scene and one model, through both methods.
+int RunRealScene(const Settings& s) {
+  if (s.real_model.empty()) {
+    std::fprintf(stderr, "--real-scene needs --real-model\n");
+    return 2;
+  }
+  try {
+    BenchModel model;
+    model.name = std::filesystem::path(s.real_model).stem().string();
+    model.points = psorr::LoadModelFile(s.real_model, s.model_spacing);
+    // A mesh's symmetries are found as for the generated scenes; a cloud's are not known.
+    const std::string ext = std::filesystem::path(s.real_model).extension().string();
+    model.symmetries = ext == ".obj" ? Symmetries(ReadObj(s.real_model)) : std::vector<Eigen::Matrix3d>{Eigen::Matrix3d::Identity()};
+    psorr::ModelLibrary library(s.recognition);
+    library.Add(model.name, model.points.points, model.points.normals);
+    bench::OrrBaseline baseline(s.orr);
+    if (!s.skip_orr && !baseline.AddModel(model.name, model.points.points, model.points.normals)) {
+      std::fprintf(stderr, "ObjRecRANSAC refused model %s\n", s.real_model.c_str());
       return 1;
     }
-    return 0;
+    PointCloud cloud = ReadPcd(s.real_scene);
+    const ScenePoints scene = OffLargePlanes(cloud);
+    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+    if (s.real_truth.size() == 7) {
+      truth.linear() = Eigen::Quaterniond(s.real_truth[6], s.real_truth[3], s.real_truth[4], s.real_truth[5]).normalized().toRotationMatrix();
+      truth.translation() = Eigen::Vector3d(s.real_truth[0], s.real_truth[1], s.real_truth[2]);
+    }
+    std::printf("%s: %zu points off the large planes; model %s: %zu points\n", s.real_scene.c_str(), scene.points.size(),
+                s.real_model.c_str(), model.points.points.size());
+    for (int round = 0; round < 2; ++round) {  // the first warms up
+      const PsorrRun p = RunPsorr(scene, library, s.spacing, s.min_segment);
+      bench::OrrResult o;
+      if (!s.skip_orr) o = baseline.Recognize(scene.points, scene.normals);
+      if (round == 0) continue;
+      std::printf("PSORR: %.1f ms, %zu hypotheses\n", p.seconds * 1000, p.stats.hypotheses);
+      PrintDetections("PSORR", p.found, s.real_truth.size() == 7 ? &truth : nullptr, model);
+      if (!s.skip_orr) {
+        std::vector<Detection> found;
+        for (const auto& d : o.found) found.push_back({d.model, d.pose});
+        std::printf("ObjRecRANSAC: %.1f ms, %zu hypotheses\n", o.total_seconds * 1000, o.hypotheses);
+        PrintDetections("ObjRecRANSAC", found, s.real_truth.size() == 7 ? &truth : nullptr, model);
+      }
+    }
+  } catch (const Error& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
   }
+  return 0;
+}
 
-  // The catalogue: workpieces, and the YCB meshes when the data is there.
+// The catalogue: workpieces, and the YCB meshes when the data is there;
+// empty after a message when --only names no model.
+std::vector<synth::CatalogueModel> Catalogue(const Settings& s) {
   std::vector<synth::CatalogueModel> catalogue = synth::Workpieces();
   const std::pair<const char*, const char*> ycb[] = {{"cracker_box", "YcbCrackerBox"}, {"gelatin_box", "YcbGelatinBox"},
                                                      {"master_chef_can", "YcbMasterChefCan"}, {"potted_meat_can", "YcbPottedMeatCan"},
                                                      {"mustard_bottle", "YcbMustardBottle"}};
-  if (!no_ycb) {
+  if (!s.no_ycb) {
     for (const auto& [name, folder] : ycb) {
-      const std::string path = data + "/models/ycb/" + folder + "/textured_simple_reoriented.obj";
+      const std::string path = s.data + "/models/ycb/" + folder + "/textured_simple_reoriented.obj";
       if (std::filesystem::exists(path)) catalogue.push_back(synth::Canonical(name, ReadObj(path)));
       else std::printf("note: %s absent, %s left out\n", path.c_str(), name);
     }
   }
 
-  if (!only.empty()) {
-    std::erase_if(catalogue, [&](const synth::CatalogueModel& c) { return c.name != only; });
+  if (!s.only.empty()) {
+    std::erase_if(catalogue, [&](const synth::CatalogueModel& c) { return c.name != s.only; });
     if (catalogue.empty()) {
-      std::fprintf(stderr, "--only %s: no such model\n", only.c_str());
-      return 2;
+      std::fprintf(stderr, "--only %s: no such model\n", s.only.c_str());
+      return {};
     }
   }
-  psorr::ModelLibrary library(recognition);
-  bench::OrrBaseline baseline(orr);
-  std::map<std::string, BenchModel> models;
-  for (const auto& c : catalogue) {
-    BenchModel m;
-    m.name = c.name;
-    m.points = psorr::SampleMesh(*c.mesh, model_spacing);
-    m.symmetries = Symmetries(*c.mesh);
-    library.Add(c.name, m.points.points, m.points.normals);
-    if (!skip_orr && !baseline.AddModel(c.name, m.points.points, m.points.normals)) {
-      std::fprintf(stderr, "ObjRecRANSAC refused model %s\n", c.name.c_str());
-      return 1;
-    }
-    const auto& g = library.models().back().graph;
-    int planes = 0;
-    for (const auto& p : g.primitives) planes += p.kind == psorr::PrimitiveKind::kPlane;
-    std::printf("model %-16s %5zu points, %2zu primitives (%d planes), %3zu symmetries\n", c.name.c_str(), m.points.points.size(),
-                g.primitives.size(), planes, m.symmetries.size());
-    models[c.name] = std::move(m);
-  }
-  std::printf("PSORR library: %zu pairs; ObjRecRANSAC: pair width %.0f mm, voxel %.1f mm, visibility %.2f, object size %.2f\n",
-              library.pair_count(), orr.pair_width * 1000, orr.voxel_size * 1000, orr.visibility, orr.relative_object_size);
+  return catalogue;
+}
 
-  options.width = width;
-  options.height = height;
+struct Report {
   MethodTally psorr_tally, orr_tally;
   std::vector<double> decompose_ms, cylinder_share;
+};
+
+// Every generated scene through both methods, scored.
+Report RunGeneratedScenes(const Settings& s, const std::vector<synth::CatalogueModel>& catalogue,
+                          const psorr::ModelLibrary& library, bench::OrrBaseline& baseline,
+                          const std::map<std::string, BenchModel>& models) {
+  Report r;
+  auto& [psorr_tally, orr_tally, decompose_ms, cylinder_share] = r;
+  synth::ModelSceneOptions options = s.options;
+  options.width = s.width;
+  options.height = s.height;
   psorr_tally.name = "PSORR";
   orr_tally.name = "ObjRecRANSAC";
-  for (int s = -1; s < scenes; ++s) {
+  for (int k = -1; k < s.scenes; ++k) {
     // Scene −1 warms both up (page faults, caches) and is not counted.
-    synth::RenderedFrame frame = synth::Render(synth::RandomModelScene(seed + static_cast<std::uint64_t>(std::max(s, 0)), catalogue, options));
+    synth::RenderedFrame frame = synth::Render(synth::RandomModelScene(s.seed + static_cast<std::uint64_t>(std::max(k, 0)), catalogue, options));
     const ScenePoints scene = ObjectPoints(frame);
-    const PsorrRun p = RunPsorr(scene, library, spacing, min_segment);
+    const PsorrRun p = RunPsorr(scene, library, s.spacing, s.min_segment);
     bench::OrrResult o;
-    if (!skip_orr && !orr_per_segment) o = baseline.Recognize(scene.points, scene.normals);
-    if (!skip_orr && orr_per_segment) {
+    if (!s.skip_orr && !s.orr_per_segment) o = baseline.Recognize(scene.points, scene.normals);
+    if (!s.skip_orr && s.orr_per_segment) {
       const auto start = Clock::now();
       std::vector<int> all(scene.points.size());
       for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
       for (const std::vector<int>& segment : psorr::ConnectedComponents(all, scene.points, 0.015)) {
-        if (static_cast<int>(segment.size()) < 4 * min_segment) continue;  // raw points: ~4 per thinned cell
+        if (static_cast<int>(segment.size()) < 4 * s.min_segment) continue;  // raw points: ~4 per thinned cell
         std::vector<Eigen::Vector3d> points, normals;
         for (int i : segment) {
           points.push_back(scene.points[static_cast<std::size_t>(i)]);
@@ -515,8 +509,8 @@ int main(int argc, char** argv) {
       }
       o.total_seconds = Seconds(start, Clock::now());
     }
-    if (s < 0) continue;
-    Score(p.found, frame.models, models, min_points, psorr_tally);
+    if (k < 0) continue;
+    Score(p.found, frame.models, models, s.min_points, psorr_tally);
     psorr_tally.ms.push_back(p.seconds * 1000);
     decompose_ms.push_back(p.decompose_seconds * 1000);
     cylinder_share.push_back(p.stats.hypotheses ? static_cast<double>(p.stats.cylinder_hypotheses) / static_cast<double>(p.stats.hypotheses) : 0);
@@ -524,10 +518,10 @@ int main(int argc, char** argv) {
     psorr_tally.verified.push_back(static_cast<double>(p.stats.hypotheses));
     psorr_tally.verify_seconds += p.stats.verify_seconds;
     psorr_tally.verified_total += static_cast<double>(p.stats.hypotheses);
-    if (!skip_orr) {
+    if (!s.skip_orr) {
       std::vector<Detection> found;
       for (const auto& d : o.found) found.push_back({d.model, d.pose});
-      Score(found, frame.models, models, min_points, orr_tally);
+      Score(found, frame.models, models, s.min_points, orr_tally);
       orr_tally.ms.push_back(o.total_seconds * 1000);
       orr_tally.hypotheses.push_back(static_cast<double>(o.hypotheses));
       orr_tally.verified.push_back(static_cast<double>(o.verified));
@@ -535,13 +529,18 @@ int main(int argc, char** argv) {
       orr_tally.verified_total += static_cast<double>(o.verified);
     }
   }
+  return r;
+}
+
+void PrintReport(const Settings& s, Report& r) {
+  auto& [psorr_tally, orr_tally, decompose_ms, cylinder_share] = r;
   std::printf("\n%d scenes %dx%d, seeds %llu-%llu; instances with >= %d visible points count; occluded: < 90 %% of the silhouette visible\n\n",
-              scenes, width, height, static_cast<unsigned long long>(seed), static_cast<unsigned long long>(seed) + scenes - 1, min_points);
+              s.scenes, s.width, s.height, static_cast<unsigned long long>(s.seed), static_cast<unsigned long long>(s.seed) + s.scenes - 1, s.min_points);
   std::printf("| method        | recognised (1 cm, 10°) | within 2 cm, 15° | occluded ones | false/scene | hypotheses p50 | verified p50 | µs/verified | ms p50 | ms p90 | err mm / ° p50 |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
-  std::printf("%s\n", Row(psorr_tally, scenes).c_str());
-  if (!skip_orr) {
-    std::printf("%s\n", Row(orr_tally, scenes).c_str());
+  std::printf("%s\n", Row(psorr_tally, s.scenes).c_str());
+  if (!s.skip_orr) {
+    std::printf("%s\n", Row(orr_tally, s.scenes).c_str());
     const double hyp_ratio = Percentile(orr_tally.hypotheses, 0.5) / std::max(1.0, Percentile(psorr_tally.hypotheses, 0.5));
     const double speed_ratio = Percentile(orr_tally.ms, 0.5) / std::max(1e-9, Percentile(psorr_tally.ms, 0.5));
     const double verify_ratio = (orr_tally.verify_seconds / std::max(1.0, orr_tally.verified_total)) /
@@ -552,11 +551,49 @@ int main(int argc, char** argv) {
   std::printf("\nper model (recognised / instances):");
   for (const auto& [name, counts] : psorr_tally.per_model) {
     std::printf(" %s PSORR %d/%d", name.c_str(), counts.first, counts.second);
-    if (!skip_orr) std::printf(" ORR %d/%d", orr_tally.per_model[name].first, orr_tally.per_model[name].second);
+    if (!s.skip_orr) std::printf(" ORR %d/%d", orr_tally.per_model[name].first, orr_tally.per_model[name].second);
     std::printf(";");
   }
   std::printf("\n");
   std::printf("\nPSORR: decomposition %.1f ms p50 of its %.1f ms per scene; %.0f %% of its hypotheses from cylinders (p50)\n",
               Percentile(decompose_ms, 0.5), Percentile(psorr_tally.ms, 0.5), 100 * Percentile(cylinder_share, 0.5));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app("PSORR and PCL's ObjRecRANSAC on the same generated scenes");
+  Settings s;
+  AddOptions(app, s);
+  CLI11_PARSE(app, argc, argv);
+  if (!s.real_scene.empty()) return RunRealScene(s);
+
+  const std::vector<synth::CatalogueModel> catalogue = Catalogue(s);
+  if (catalogue.empty()) return 2;
+  psorr::ModelLibrary library(s.recognition);
+  bench::OrrBaseline baseline(s.orr);
+  std::map<std::string, BenchModel> models;
+  for (const auto& c : catalogue) {
+    BenchModel m;
+    m.name = c.name;
+    m.points = psorr::SampleMesh(*c.mesh, s.model_spacing);
+    m.symmetries = Symmetries(*c.mesh);
+    library.Add(c.name, m.points.points, m.points.normals);
+    if (!s.skip_orr && !baseline.AddModel(c.name, m.points.points, m.points.normals)) {
+      std::fprintf(stderr, "ObjRecRANSAC refused model %s\n", c.name.c_str());
+      return 1;
+    }
+    const auto& g = library.models().back().graph;
+    int planes = 0;
+    for (const auto& p : g.primitives) planes += p.kind == psorr::PrimitiveKind::kPlane;
+    std::printf("model %-16s %5zu points, %2zu primitives (%d planes), %3zu symmetries\n", c.name.c_str(), m.points.points.size(),
+                g.primitives.size(), planes, m.symmetries.size());
+    models[c.name] = std::move(m);
+  }
+  std::printf("PSORR library: %zu pairs; ObjRecRANSAC: pair width %.0f mm, voxel %.1f mm, visibility %.2f, object size %.2f\n",
+              library.pair_count(), s.orr.pair_width * 1000, s.orr.voxel_size * 1000, s.orr.visibility, s.orr.relative_object_size);
+
+  Report report = RunGeneratedScenes(s, catalogue, library, baseline, models);
+  PrintReport(s, report);
   return 0;
 }

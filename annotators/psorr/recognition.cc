@@ -11,17 +11,6 @@ namespace percas::annotators::psorr {
 
 namespace {
 
-
-double Angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
-}
-
-// Planes' boxes get a minimum thickness: a face sampled without noise has none.
-OrientedBox3 Thick(OrientedBox3 box, const Primitive& p, double thickness) {
-  if (p.kind == PrimitiveKind::kPlane) box.half_extent.z() = std::max(box.half_extent.z(), thickness / 2);
-  return box;
-}
-
 OrientedBox3 Moved(const OrientedBox3& box, const Eigen::Isometry3d& pose) {
   OrientedBox3 out = box;
   out.center = pose * box.center;
@@ -54,7 +43,7 @@ void Verify(const ModelEntry& model, const Eigen::Isometry3d& pose, const SceneB
   double overlap = 0;
   std::vector<double> covered(scene.boxes.size(), 0.0);
   for (const Primitive& p : model.graph.primitives) {
-    const OrientedBox3 moved = Moved(Thick(p.box, p, thickness), pose);
+    const OrientedBox3 moved = Moved(VerificationBox(p, thickness), pose);
     // A cheap reject: boxes whose bounding spheres do not meet.
     const double r = moved.half_extent.norm();
     for (std::size_t k = 0; k < scene.boxes.size(); ++k) {
@@ -135,12 +124,12 @@ Eigen::Isometry3d Refine(const ModelEntry& model, const PrimitiveGraph& scene, c
   std::vector<PlaneMatch> matches;
   for (const Primitive& s : scene.primitives) {
     if (s.kind != PrimitiveKind::kPlane) continue;
-    const OrientedBox3 sb = Thick(s.box, s, thickness);
+    const OrientedBox3 sb = VerificationBox(s, thickness);
     const Primitive* best = nullptr;
     double best_volume = 0;
     for (const Primitive& m : model.graph.primitives) {
       if (m.kind != PrimitiveKind::kPlane || (pose.linear() * m.normal).dot(s.normal) < std::cos(20 * std::numbers::pi / 180)) continue;
-      const double v = IntersectionVolume(Moved(Thick(m.box, m, thickness), pose), sb);
+      const double v = IntersectionVolume(Moved(VerificationBox(m, thickness), pose), sb);
       if (v > best_volume) best_volume = v, best = &m;
     }
     if (best) matches.emplace_back(best, &s);
@@ -268,133 +257,23 @@ bool CylindersFit(const Primitive& c, const Primitive& k, const RecognitionOptio
          2 * c.box.half_extent.z() <= 2 * k.box.half_extent.z() * (1 + o.extent_tolerance) + o.extent_margin;
 }
 
-}  // namespace
-
-std::uint64_t PairKey(const Eigen::Vector3d& pu, const Eigen::Vector3d& nu, const Eigen::Vector3d& pv,
-                      const Eigen::Vector3d& nv, const PairFeatureOptions& o) {
-  const Eigen::Vector3d d = pv - pu;
-  const double distance = d.norm();
-  if (distance < 1e-6) return 0;
-  const Eigen::Vector3d dir = d / distance;
-  const double step = o.angle_step_deg * std::numbers::pi / 180;
-  const auto bin = [](double x, double s) { return static_cast<std::uint64_t>(std::floor(x / s)) & 0xff; };
-  const std::uint64_t dist_bin = static_cast<std::uint64_t>(std::floor(distance / o.distance_step)) & 0xffff;
-  return ((dist_bin << 24) | (bin(Angle(nu, nv), step) << 16) | (bin(Angle(nu, dir), step) << 8) | bin(Angle(nv, -dir), step)) + 1;
-}
-
-Eigen::Isometry3d PairFrame(const Eigen::Vector3d& pu, const Eigen::Vector3d& nu, const Eigen::Vector3d& pv) {
-  const Eigen::Vector3d x = nu.normalized();
-  Eigen::Vector3d y = (pv - pu) - (pv - pu).dot(x) * x;
-  if (y.norm() < 1e-9) y = x.unitOrthogonal();
-  y.normalize();
-  Eigen::Isometry3d f = Eigen::Isometry3d::Identity();
-  f.linear().col(0) = x;
-  f.linear().col(1) = y;
-  f.linear().col(2) = x.cross(y);
-  f.translation() = pu;
-  return f;
-}
-
-int ModelLibrary::Add(const std::string& name, const std::vector<Eigen::Vector3d>& points,
-                      const std::vector<Eigen::Vector3d>& normals) {
-  ModelEntry entry;
-  entry.name = name;
-  entry.graph = Decompose(points, normals, options_.decompose);
-  for (const Primitive& p : entry.graph.primitives) entry.primitives_volume += Thick(p.box, p, options_.box_thickness).Volume();
-  entry.points = points;
-  entry.normals = normals;
-  std::vector<int> all(points.size());
-  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-  entry.surface = std::make_shared<const PointGrid>(entry.points, all, options_.point_distance);
-  const int index = static_cast<int>(models_.size());
-  std::mt19937_64 rng(options_.seed + static_cast<std::uint64_t>(index));
-  const auto& prims = entry.graph.primitives;
-  for (std::size_t ia = 0; ia < prims.size(); ++ia) {
-    for (std::size_t ib = 0; ib < prims.size(); ++ib) {
-      const Primitive& a = prims[ia];
-      const Primitive& b = prims[ib];
-      if (ia == ib || a.kind != PrimitiveKind::kPlane || b.kind != PrimitiveKind::kPlane) continue;
-      std::uniform_int_distribution<std::size_t> ua(0, a.inliers.size() - 1), ub(0, b.inliers.size() - 1);
-      for (int k = 0; k < options_.pairs_per_primitive_pair; ++k) {
-        const Eigen::Vector3d& pu = points[static_cast<std::size_t>(a.inliers[ua(rng)])];
-        const Eigen::Vector3d& pv = points[static_cast<std::size_t>(b.inliers[ub(rng)])];
-        const std::uint64_t key = PairKey(pu, a.normal, pv, b.normal, options_.feature);
-        if (key == 0) continue;
-        table_[key].push_back({index, static_cast<int>(ia), static_cast<int>(ib), PairFrame(pu, a.normal, pv)});
-        ++pairs_;
-      }
-    }
-  }
-  models_.push_back(std::move(entry));
-  return index;
-}
-
-const std::vector<ModelPair>* ModelLibrary::Find(std::uint64_t key) const {
-  const auto it = table_.find(key);
-  return it == table_.end() ? nullptr : &it->second;
-}
-
-template <class Points>
-void SensorView::Build(const Points& points) {
-  const auto usable = [](const auto& p) { return p.z() > 0 && p.allFinite(); };
-  double lo_u = 1e9, hi_u = -1e9, lo_v = 1e9, hi_v = -1e9;
-  for (const auto& p : points) {
-    if (!usable(p)) continue;
-    const double u = static_cast<double>(p.x()) / p.z(), v = static_cast<double>(p.y()) / p.z();
-    lo_u = std::min(lo_u, u), hi_u = std::max(hi_u, u);
-    lo_v = std::min(lo_v, v), hi_v = std::max(hi_v, v);
-  }
-  if (lo_u > hi_u) return;
-  u0_ = lo_u, v0_ = lo_v;
-  width_ = static_cast<int>((hi_u - lo_u) / step_) + 1;
-  height_ = static_cast<int>((hi_v - lo_v) / step_) + 1;
-  nearest_.assign(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_), 0.0f);
-  for (const auto& p : points) {
-    if (!usable(p)) continue;
-    float& d = nearest_[Index(p.template cast<double>())];
-    if (d == 0 || p.z() < d) d = static_cast<float>(p.z());
-  }
-}
-
-SensorView::SensorView(const std::vector<Eigen::Vector3d>& points, double step) : step_(step) { Build(points); }
-SensorView::SensorView(const std::vector<Eigen::Vector3f>& points, double step) : step_(step) { Build(points); }
-
-std::size_t SensorView::Index(const Eigen::Vector3d& p) const {
-  const int u = static_cast<int>((p.x() / p.z() - u0_) / step_), v = static_cast<int>((p.y() / p.z() - v0_) / step_);
-  return static_cast<std::size_t>(v) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(u);
-}
-
-double SensorView::Nearest(const Eigen::Vector3d& p) const {
-  if (!(p.z() > 0) || nearest_.empty()) return 0;
-  const int u = static_cast<int>(std::floor((p.x() / p.z() - u0_) / step_));
-  const int v = static_cast<int>(std::floor((p.y() / p.z() - v0_) / step_));
-  // The nearest of the 3 × 3 bins around: a pose a few millimetres off at
-  // an object's outline does not see through it.
-  float best = 0;
-  for (int dv = -1; dv <= 1; ++dv) {
-    for (int du = -1; du <= 1; ++du) {
-      const int x = u + du, y = v + dv;
-      if (x < 0 || y < 0 || x >= width_ || y >= height_) continue;
-      const float d = nearest_[static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x)];
-      if (d > 0 && (best == 0 || d < best)) best = d;
-    }
-  }
-  return best;
-}
-
-std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibrary& library, RecognitionStats* stats,
-                                   const std::vector<Eigen::Vector3d>* scene_points, const SensorView* view) {
-  const auto& o = library.options();
-  SceneBoxes scene_boxes;
+// The scene's primitives as verification sees them.
+SceneBoxes BoxesOf(const PrimitiveGraph& scene, double thickness) {
+  SceneBoxes boxes;
   double inliers = 0;
   for (const Primitive& p : scene.primitives) inliers += static_cast<double>(p.inliers.size());
   for (const Primitive& p : scene.primitives) {
-    scene_boxes.boxes.push_back(Thick(p.box, p, o.box_thickness));
-    scene_boxes.weights.push_back(inliers > 0 ? static_cast<double>(p.inliers.size()) / inliers : 0);
+    boxes.boxes.push_back(VerificationBox(p, thickness));
+    boxes.weights.push_back(inliers > 0 ? static_cast<double>(p.inliers.size()) / inliers : 0);
   }
-  std::vector<Hypothesis> hypotheses;
-  RecognitionStats counted;
-  const auto start = std::chrono::steady_clock::now();
+  return boxes;
+}
+
+// One hypothesis per scene plane pair and model plane pair that the hash
+// table matches, verified; those that explain something are kept.
+void PlanePairHypotheses(const PrimitiveGraph& scene, const ModelLibrary& library, const SceneBoxes& scene_boxes,
+                         RecognitionStats& counted, std::vector<Hypothesis>& hypotheses) {
+  const auto& o = library.options();
   std::unordered_set<std::uint64_t> seen;  // (model, first, second) per scene pair
   // Unordered scene pairs: (v, u) would find the same model pairs the other
   // way round (the table holds both orders) and so the same poses.
@@ -434,8 +313,13 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
       }
     }
   }
-  // Cylinders: each scene cylinder on each model cylinder of its radius,
-  // with a scene plane on a model plane where there is one.
+}
+
+// Cylinders: each scene cylinder on each model cylinder of its radius,
+// with a scene plane on a model plane where there is one.
+void CylinderHypotheses(const PrimitiveGraph& scene, const ModelLibrary& library, const SceneBoxes& scene_boxes,
+                        RecognitionStats& counted, std::vector<Hypothesis>& hypotheses) {
+  const auto& o = library.options();
   std::vector<Eigen::Isometry3d> poses;
   for (const Primitive& c : scene.primitives) {
     if (c.kind != PrimitiveKind::kCylinder) continue;
@@ -467,8 +351,13 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
       }
     }
   }
-  counted.verify_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (stats) *stats = counted;
+}
+
+// The best refined_hypotheses, each refined on all the planes it matches
+// where that ranks it higher.
+void RefineBest(const PrimitiveGraph& scene, const ModelLibrary& library, const SceneBoxes& scene_boxes,
+                std::vector<Hypothesis>& hypotheses) {
+  const auto& o = library.options();
   const auto by_rank = [](const Hypothesis& x, const Hypothesis& y) { return x.Rank() > y.Rank(); };
   std::sort(hypotheses.begin(), hypotheses.end(), by_rank);
   if (hypotheses.size() > static_cast<std::size_t>(o.refined_hypotheses)) hypotheses.resize(static_cast<std::size_t>(o.refined_hypotheses));
@@ -479,20 +368,26 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
     Verify(model, refined.pose, scene_boxes, o.box_thickness, refined);
     if (refined.Rank() > h.Rank()) h = refined;
   }
-  // Hypotheses from different plane pairs often refine to one pose: each
-  // pose is checked once.
-  {
-    std::vector<Hypothesis> distinct;
-    for (const Hypothesis& h : hypotheses) {
-      bool known = false;
-      for (const Hypothesis& d : distinct) {
-        known = known || (d.model == h.model && (d.pose.translation() - h.pose.translation()).norm() < 0.003 &&
-                          Eigen::AngleAxisd(d.pose.linear().transpose() * h.pose.linear()).angle() < 2 * std::numbers::pi / 180);
-      }
-      if (!known) distinct.push_back(h);
+}
+
+// Hypotheses from different plane pairs often refine to one pose: each
+// pose is checked once.
+std::vector<Hypothesis> DistinctPoses(const std::vector<Hypothesis>& hypotheses) {
+  std::vector<Hypothesis> distinct;
+  for (const Hypothesis& h : hypotheses) {
+    bool known = false;
+    for (const Hypothesis& d : distinct) {
+      known = known || (d.model == h.model && (d.pose.translation() - h.pose.translation()).norm() < 0.003 &&
+                        Eigen::AngleAxisd(d.pose.linear().transpose() * h.pose.linear()).angle() < 2 * std::numbers::pi / 180);
     }
-    hypotheses.swap(distinct);
+    if (!known) distinct.push_back(h);
   }
+  return distinct;
+}
+
+std::vector<Recognition> Winners(const std::vector<Hypothesis>& hypotheses, const ModelLibrary& library,
+                                 const std::vector<Eigen::Vector3d>* scene_points, const SensorView* view) {
+  const auto& o = library.options();
   // With the scene's points, a winner must lie on the model's surface, and
   // the share that does weighs in: of two poses that put the same faces on
   // the same planes (a block upside down), the one that also explains its
@@ -531,6 +426,22 @@ std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibra
     out.push_back(r);
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<Recognition> Recognize(const PrimitiveGraph& scene, const ModelLibrary& library, RecognitionStats* stats,
+                                   const std::vector<Eigen::Vector3d>* scene_points, const SensorView* view) {
+  const SceneBoxes scene_boxes = BoxesOf(scene, library.options().box_thickness);
+  std::vector<Hypothesis> hypotheses;
+  RecognitionStats counted;
+  const auto start = std::chrono::steady_clock::now();
+  PlanePairHypotheses(scene, library, scene_boxes, counted, hypotheses);
+  CylinderHypotheses(scene, library, scene_boxes, counted, hypotheses);
+  counted.verify_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (stats) *stats = counted;
+  RefineBest(scene, library, scene_boxes, hypotheses);
+  return Winners(DistinctPoses(hypotheses), library, scene_points, view);
 }
 
 }  // namespace percas::annotators::psorr
