@@ -25,7 +25,6 @@ add_library(percas SHARED
   io/pcd_source.cc
   io/rgbd_source.cc
   io/frame_source.cc
-  io/frame_json.cc
   io/obj_io.cc
   frame_memory.cc
   memory/bson_helpers.cc

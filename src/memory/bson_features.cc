@@ -302,15 +302,15 @@ class BsonReader final : public FeatureVisitor {
 
 }  // namespace
 
-void WriteFeatures(bson_t* doc, FeatureStructure& value) {
+void WriteFeatures(bson_t* doc, StructAccess& value) {
   BsonWriter writer(doc);
   value.Accept(writer);
 }
 
-void ReadFeatures(const bson_iter_t& doc, FeatureStructure& value, const std::string& path) {
+void ReadFeatures(const bson_iter_t& doc, StructAccess& value, const std::string& path, OtherFields others) {
   BsonReader reader(doc, path);
   value.Accept(reader);
-  reader.CheckNoExtraFields();
+  if (others == OtherFields::kRefused) reader.CheckNoExtraFields();
 }
 
 }  // namespace percas::bson_detail

@@ -28,6 +28,50 @@ constexpr const char* kSceneFormat = "percas.scene";
 constexpr int kSceneFormatVersion = 2;
 constexpr int kOldestSceneFormatVersion = 1;
 
+// The scene's "frame" document (its datetime "stamp" is derived, beside it).
+struct FrameRecord {
+  std::int64_t index = 0;
+  std::string id;
+  std::string source;
+  std::int64_t stamp_ns = 0;
+
+  static FrameRecord Of(const Cas& cas) {
+    return {static_cast<std::int64_t>(cas.frame_index()), cas.frame_id(), cas.source(), cas.stamp_ns()};
+  }
+  void ApplyTo(Cas& cas) const {
+    if (index < 0) throw TypeError("frame.index: negative");
+    cas.set_frame_index(static_cast<std::uint64_t>(index));
+    cas.set_frame_id(id);
+    cas.set_source(source);
+    cas.set_stamp_ns(stamp_ns);
+  }
+  void Serialize(FeatureVisitor& v) {
+    v("index", index, "frame number in its run, from 0");
+    v("id", id, "the frame's name (file stem)");
+    v("source", source, "file path or URI it was read from");
+    v("stamp_ns", stamp_ns, "capture time, ns since the epoch (0: unknown)");
+  }
+};
+
+// views.camera_to_world: the 3×4 [R | t], row by row (exact, unlike a
+// quaternion). Stored as the 4×3 transpose so that its column-major
+// elements are the rows.
+struct PoseRecord {
+  Eigen::Matrix<double, 4, 3> transposed = Eigen::Matrix<double, 4, 3>::Zero();
+
+  static PoseRecord Of(const Eigen::Isometry3d& pose) {
+    PoseRecord r;
+    r.transposed = pose.matrix().topRows<3>().transpose();
+    return r;
+  }
+  Eigen::Isometry3d Pose() const {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.matrix().topRows<3>() = transposed.transpose();
+    return pose;
+  }
+  void Serialize(FeatureVisitor& v) { v("camera_to_world", transposed, "[R | t], 12 numbers row by row"); }
+};
+
 std::string Key(std::size_t i) { return std::to_string(i); }
 
 // ------------------------------------------------------------ encoding
@@ -488,12 +532,10 @@ std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, con
   bson_append_int32(d, "format_version", -1, kSceneFormatVersion);
   const std::int64_t stored_at = info.stored_at_ns ? info.stored_at_ns : SystemClockNs();
 
+  FrameRecord record = FrameRecord::Of(cas);
   bson_t frame;
   bson_append_document_begin(d, "frame", -1, &frame);
-  bson_append_int64(&frame, "index", -1, static_cast<std::int64_t>(cas.frame_index()));
-  bson_append_utf8(&frame, "id", -1, cas.frame_id().data(), static_cast<int>(cas.frame_id().size()));
-  bson_append_utf8(&frame, "source", -1, cas.source().data(), static_cast<int>(cas.source().size()));
-  bson_append_int64(&frame, "stamp_ns", -1, cas.stamp_ns());
+  WriteStruct(&frame, record);
   // A datetime beside the exact nanoseconds: what MongoDB range queries and TTL indexes use.
   bson_append_date_time(&frame, "stamp", -1, (cas.stamp_ns() ? cas.stamp_ns() : stored_at) / 1000000);
   bson_append_document_end(d, &frame);
@@ -508,27 +550,15 @@ std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, con
   if (cas.depth()) AppendImage(&views, "depth", *cas.depth(), options.png_images);
   if (cas.cloud()) AppendCloud(&views, *cas.cloud(), references, options);
   if (cas.intrinsics()) {
-    const auto& k = *cas.intrinsics();
+    CameraIntrinsics k = *cas.intrinsics();
     bson_t intrinsics;
     bson_append_document_begin(&views, "intrinsics", -1, &intrinsics);
-    bson_append_int32(&intrinsics, "width", -1, k.width);
-    bson_append_int32(&intrinsics, "height", -1, k.height);
-    bson_append_double(&intrinsics, "fx", -1, k.fx);
-    bson_append_double(&intrinsics, "fy", -1, k.fy);
-    bson_append_double(&intrinsics, "cx", -1, k.cx);
-    bson_append_double(&intrinsics, "cy", -1, k.cy);
-    bson_append_double(&intrinsics, "depth_scale", -1, k.depth_scale);
+    WriteStruct(&intrinsics, k);
     bson_append_document_end(&views, &intrinsics);
   }
   if (cas.camera_to_world()) {
-    // The 3×4 [R | t], row by row: exact, unlike a quaternion.
-    const Eigen::Matrix<double, 3, 4> m = cas.camera_to_world()->matrix().topRows<3>();
-    bson_t pose;
-    bson_append_array_begin(&views, "camera_to_world", -1, &pose);
-    for (int r = 0, i = 0; r < 3; ++r) {
-      for (int c = 0; c < 4; ++c, ++i) bson_append_double(&pose, Key(static_cast<std::size_t>(i)).c_str(), -1, m(r, c));
-    }
-    bson_append_array_end(&views, &pose);
+    PoseRecord pose = PoseRecord::Of(*cas.camera_to_world());
+    WriteStruct(&views, pose);
   }
   bson_append_document_end(d, &views);
 
@@ -560,13 +590,9 @@ DecodedScene DecodeScene(const std::uint8_t* data, std::size_t size, const Regis
     if (!BSON_ITER_HOLDS_OID(&id_field)) throw TypeError("_id: a scene id is an ObjectId");
     out.info.id = ObjectIdHex(*bson_iter_oid(&id_field));
   }
-  const bson_iter_t frame = Recurse(RequireField(root, "frame", ""), false, "frame");
-  const auto index = ReadInteger(RequireField(frame, "index", "frame"), "frame.index");
-  if (index < 0) throw TypeError("frame.index: negative");
-  cas.set_frame_index(static_cast<std::uint64_t>(index));
-  cas.set_frame_id(ReadString(RequireField(frame, "id", "frame"), "frame.id"));
-  cas.set_source(ReadString(RequireField(frame, "source", "frame"), "frame.source"));
-  cas.set_stamp_ns(ReadInteger(RequireField(frame, "stamp_ns", "frame"), "frame.stamp_ns"));
+  FrameRecord record;
+  ReadStruct(Recurse(RequireField(root, "frame", ""), false, "frame"), record, "frame", OtherFields::kAllowed);
+  record.ApplyTo(cas);
 
   const bson_iter_t pipeline = Recurse(RequireField(root, "pipeline", ""), false, "pipeline");
   out.info.pipeline = ReadString(RequireField(pipeline, "name", "pipeline"), "pipeline.name");
@@ -584,30 +610,16 @@ DecodedScene DecodeScene(const std::uint8_t* data, std::size_t size, const Regis
   if (FindField(views, "color", &field)) cas.color() = ReadImage(field, "views.color");
   if (FindField(views, "depth", &field)) cas.depth() = ReadImage(field, "views.depth");
   if (FindField(views, "intrinsics", &field)) {
-    const bson_iter_t k = Recurse(field, false, "views.intrinsics");
     CameraIntrinsics intrinsics;
-    intrinsics.width = static_cast<int>(ReadInteger(RequireField(k, "width", "views.intrinsics"), "views.intrinsics.width"));
-    intrinsics.height = static_cast<int>(ReadInteger(RequireField(k, "height", "views.intrinsics"), "views.intrinsics.height"));
-    intrinsics.fx = ReadNumber(RequireField(k, "fx", "views.intrinsics"), "views.intrinsics.fx");
-    intrinsics.fy = ReadNumber(RequireField(k, "fy", "views.intrinsics"), "views.intrinsics.fy");
-    intrinsics.cx = ReadNumber(RequireField(k, "cx", "views.intrinsics"), "views.intrinsics.cx");
-    intrinsics.cy = ReadNumber(RequireField(k, "cy", "views.intrinsics"), "views.intrinsics.cy");
-    intrinsics.depth_scale = ReadNumber(RequireField(k, "depth_scale", "views.intrinsics"), "views.intrinsics.depth_scale");
+    ReadStruct(Recurse(field, false, "views.intrinsics"), intrinsics, "views.intrinsics");
     cas.intrinsics() = intrinsics;
   }
   // After the images and intrinsics: a cloud may be stored as a reference to them.
   if (FindField(views, "cloud", &field)) cas.cloud() = ReadCloud(field, "views.cloud", cas);
   if (FindField(views, "camera_to_world", &field)) {
-    bson_iter_t values = Recurse(field, true, "views.camera_to_world");
-    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-    int i = 0;
-    while (bson_iter_next(&values)) {
-      if (i >= 12) throw TypeError("views.camera_to_world: more than 12 numbers");
-      pose.matrix()(i / 4, i % 4) = ReadNumber(values, "views.camera_to_world[" + std::to_string(i) + "]");
-      ++i;
-    }
-    if (i != 12) throw TypeError("views.camera_to_world: expected 12 numbers (3×4, row by row), found " + std::to_string(i));
-    cas.camera_to_world() = pose;
+    PoseRecord pose;
+    ReadStruct(views, pose, "views", OtherFields::kAllowed);
+    cas.camera_to_world() = pose.Pose();
   }
 
   ReadAnnotations(root, "", registry, cas, nullptr);

@@ -5,7 +5,7 @@
 
 #include "percas/engine.h"
 #include "percas/error.h"
-#include "percas/io/frame_json.h"
+#include "percas/frame_json.h"
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/object_identity.h"
 #include "percas/typesystem/oriented_box.h"

@@ -1,4 +1,4 @@
-#include "percas/io/frame_json.h"
+#include "frame_json.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -12,7 +12,7 @@
 #include "percas/typesystem/semantic_location.h"
 #include "percas/typesystem/shape_label.h"
 #include "percas/typesystem/size_label.h"
-#include "types/json_visitors.h"
+#include "percas/types/feature_json.h"
 
 namespace percas {
 namespace {
@@ -21,7 +21,7 @@ using json = nlohmann::ordered_json;
 
 json AnnotationJson(const Annotation& a) {
   json out{{"id", a.id}, {"annotator", a.annotator}, {"confidence", a.confidence}};
-  out["features"] = detail::ToJsonValue(*a.value);
+  out["features"] = json::parse(FeaturesToJson(*a.value));
   return out;
 }
 

@@ -5,6 +5,8 @@
 #include "percas/cas/cas.h"
 #include "percas/engine.h"
 
+// The CLI's output (docs/output.md): what `percas run` prints and writes;
+// the library itself hands results over as a Cas and a FrameResult.
 namespace percas {
 
 // One line of the documented output contract (docs/output.md).

@@ -10,7 +10,7 @@
 #include "commands.h"
 #include "percas/engine.h"
 #include "percas/error.h"
-#include "percas/io/frame_json.h"
+#include "frame_json.h"
 #include "percas/io/frame_source.h"
 #include "percas/memory/memory_recorder.h"
 #include "percas/memory/memory_source.h"
