@@ -32,6 +32,10 @@ add_library(percas SHARED
   memory/scene_codec.cc
   memory/sqlite_memory.cc
   memory/open_memory.cc
+  memory/object_attribute.cc
+  memory/object_query.cc
+  query/attribute_catalogue.cc
+  query/query.cc
   memory/memory_source.cc
   memory/async_scene_writer.cc
   memory/memory_recorder.cc

@@ -40,6 +40,13 @@ bool CheckContractsByDefault() {
 
 Engine::Engine(PipelineConfig config, const Registry& registry, const Services& services)
     : config_(std::move(config)), check_contracts_(CheckContractsByDefault()) {
+  Services offered = services;
+  offered.attributes.clear();
+  for (const auto& step_config : config_.steps) {
+    for (const auto& a : registry.GetAnnotator(step_config.annotator).description.contract.attributes) {
+      offered.attributes.push_back(ParseAttributeSource(a.key, a.feature, a.numeric));
+    }
+  }
   for (const auto& step_config : config_.steps) {
     const auto& factory = registry.GetAnnotator(step_config.annotator);
     std::string error;
@@ -49,7 +56,7 @@ Engine::Engine(PipelineConfig config, const Registry& registry, const Services& 
       throw Error(config_.file + ": " + StepLabel(step_config) + ": " + error);
     }
     steps_.push_back(Step{step_config, std::move(instance), factory.description.contract});
-    const Status opened = steps_.back().instance->Open(GrantedServices(factory.description.contract, services));
+    const Status opened = steps_.back().instance->Open(GrantedServices(factory.description.contract, offered));
     if (!opened.ok()) {
       Close();
       throw Error(config_.file + ": " + StepLabel(step_config) + " failed to open: " +

@@ -44,6 +44,8 @@ set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600 ENVIRONMENT "PER
 percas_add_test(scene_codec_test memory/scene_codec_test.cc)
 add_dependencies(scene_codec_test ${_needs_plugins})
 percas_add_test(sqlite_memory_test memory/sqlite_memory_test.cc LIBRARIES SQLite::SQLite3)
+percas_add_test(query_test query/query_test.cc LIBRARIES SQLite::SQLite3 nlohmann_json::nlohmann_json)
+add_dependencies(query_test ${_needs_plugins} percas_cli)
 add_dependencies(sqlite_memory_test ${_needs_plugins} percas_cli)
 if(PERCAS_WITH_MONGODB)
   percas_add_test(mongo_memory_test memory/mongo_memory_test.cc)

@@ -10,7 +10,7 @@ class ColorAnnotator final : public Annotator {
     spec.Doc("Symbolic colours of each hypothesis with the share of its points, and its "
              "12 × 4 × 4 HSV histogram (percas.ColorLabels).");
     spec.Reads(View::kCloud).Reads(View::kHypotheses).Writes<ColorLabels>();
-    spec.Domain<ColorName>("percas.ColorLabels.colors");
+    spec.Attribute<ColorName>("color", "percas.ColorLabels.colors", "colours covering a significant share of the object");
     spec.Param("min_ratio", &ColorAnnotator::min_ratio_,
                "a second or further colour is named when it covers at least this share of the points")
         .Range(0.0, 1.0);

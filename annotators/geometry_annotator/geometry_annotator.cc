@@ -19,7 +19,8 @@ class GeometryAnnotator final : public Annotator {
     spec.Writes<OrientedBox>().Writes<SizeLabel>();
     spec.Param("complete_round", &GeometryAnnotator::complete_round_,
                "complete the boxes of round footprints to the circle's diameter");
-    spec.Domain<SizeName>("percas.SizeLabel.size");
+    spec.Attribute<SizeName>("size", "percas.SizeLabel.size", "size class of the bounding box");
+    spec.NumericAttribute("volume_l", "percas.SizeLabel.volume_litres", "bounding-box volume, litres");
   }
 
   Status Process(Cas& cas) override {

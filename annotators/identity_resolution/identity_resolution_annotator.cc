@@ -1,5 +1,6 @@
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <memory>
 
 #include "identity_resolution/identity_tracker.h"
@@ -35,6 +36,7 @@ class IdentityResolution final : public Annotator {
     spec.Reads(View::kCloud).Reads(View::kHypotheses).Reads<OrientedBox>().Writes<ObjectIdentity>();
     spec.Writes<IdentityCandidates>();
     spec.ReadsOptional<ColorLabels>().ReadsOptional<ShapeLabel>().ReadsOptional(View::kIntrinsics);
+    spec.ReadsOptional(View::kCameraPose);
     spec.Uses(Service::kMemory).Uses(Service::kClock);
     spec.Param("memory", &IdentityResolution::memory_uri_,
                "perceptual memory holding the beliefs (sqlite:PATH or mongodb://...); empty: the run's memory "
@@ -59,6 +61,7 @@ class IdentityResolution final : public Annotator {
         } catch (const TypeError& e) {
           return Status::Error(store_->uri() + ": object " + stored.id + ": " + e.what());
         }
+        attributes_[stored.id] = stored.attributes;
         tracker_->Remember(std::move(belief));
       }
     } catch (const Error& e) {
@@ -88,6 +91,10 @@ class IdentityResolution final : public Annotator {
     for (const std::string& warning : result.warnings) cas.AddWarning(warning);
     for (std::size_t i = 0; i < observed.size(); ++i) {
       const identity::TrackedObservation& t = result.observations[i];
+      if (store_ && !t.fragment) {
+        auto& remembered = attributes_[t.identity];
+        remembered = MergeAttributes(remembered, AttributesOf(cas, *observed[i], attribute_sources()));
+      }
       ObjectIdentity id;
       id.object_id = t.identity;
       cas.Annotate(*observed[i], std::move(id), static_cast<float>(t.probability));
@@ -162,6 +169,10 @@ class IdentityResolution final : public Annotator {
     stored.state = std::string(EnumName(belief.state));
     stored.first_seen_ns = belief.first_seen_ns;
     stored.last_seen_ns = belief.last_seen_ns;
+    stored.pose.frame = std::string(EnumName(belief.frame));
+    stored.pose.position = belief.position;
+    stored.pose.orientation = belief.orientation;
+    if (const auto it = attributes_.find(belief.identity); it != attributes_.end()) stored.attributes = it->second;
     stored.document = EncodeFeatures(belief);
     // The run's memory takes it on its writer thread; a memory of our own
     // (the memory parameter) is written here.
@@ -177,6 +188,8 @@ class IdentityResolution final : public Annotator {
   std::unique_ptr<identity::IdentityTracker> tracker_;
   std::unique_ptr<PerceptualMemory> own_memory_;  // opened for the memory parameter
   PerceptualMemory* store_ = nullptr;             // the beliefs' memory: own_memory_ or the run's
+  // Each identity's queryable attributes, as last seen (with provenance).
+  std::map<std::string, std::vector<ObjectAttribute>> attributes_;
 };
 
 PERCAS_REGISTER_ANNOTATOR(IdentityResolution, "IdentityResolution");

@@ -19,6 +19,7 @@ class PsorrAnnotator final : public Annotator {
              "table, verifies each pose by bounding-box intersection and writes the best as "
              "percas.ModelRecognition (model, score, pose from model to sensor coordinates).");
     spec.Reads(View::kCloud).Reads(View::kNormals).Reads(View::kHypotheses).Writes<ModelRecognition>();
+    spec.Attribute("model", "percas.ModelRecognition.model", "the library model it was recognised as");
     spec.Param("library", &PsorrAnnotator::library_path_, "model library file written by `percas model add`");
     spec.Param("spacing", &PsorrAnnotator::spacing_, "hypothesis points are thinned to one per cell of this size, metres")
         .Range(0.001, 0.05);

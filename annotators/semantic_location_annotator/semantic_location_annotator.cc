@@ -13,6 +13,7 @@ class SemanticLocationAnnotator final : public Annotator {
              "hypothesis' centroid in the world frame (percas.SemanticLocation). Needs the camera "
              "pose: frames without one get no locations.");
     spec.Reads(View::kCloud).Reads(View::kHypotheses).ReadsOptional(View::kCameraPose).Writes<SemanticLocation>();
+    spec.Attribute("location", "percas.SemanticLocation.location", "the semantic-map region holding the object");
     spec.Param("map", &SemanticLocationAnnotator::map_path_,
                "semantic map YAML file (relative paths are taken from the working directory)");
     spec.Param("margin", &SemanticLocationAnnotator::margin_,

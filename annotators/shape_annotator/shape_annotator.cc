@@ -10,7 +10,7 @@ class ShapeAnnotator final : public Annotator {
     spec.Doc("One final shape per hypothesis (box, cylinder, sphere, flat or other) from its "
              "footprint and 3-D primitive fits, with a confidence (percas.ShapeLabel).");
     spec.Reads(View::kHypotheses).Reads<Footprint>().ReadsOptional<PrimitiveFit>().Writes<ShapeLabel>();
-    spec.Domain<ShapeName>("percas.ShapeLabel.shape");
+    spec.Attribute<ShapeName>("shape", "percas.ShapeLabel.shape", "primitive shape class");
     spec.Param("min_ratio", &ShapeAnnotator::min_ratio_,
                "a 3-D fit names the shape when at least this share of the points are its inliers "
                "(the RoboSherlock paper used 0.6)")

@@ -21,6 +21,7 @@ Services GrantedServices(const Contract& contract, const Services& offered) {
   if (uses(Service::kMemory)) {
     granted.memory = offered.memory;
     granted.put_object = offered.put_object;
+    granted.attributes = offered.attributes;
   }
   if (uses(Service::kClock)) granted.clock_ns = offered.clock_ns;
   return granted;

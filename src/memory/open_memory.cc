@@ -111,6 +111,16 @@ EncodedDocument EncodeLayerDocument(const Cas& cas, SceneInfo info) {
   return d;
 }
 
+namespace {
+
+// An object's attributes as the "attributes" array of its document.
+struct AttributeList {
+  std::vector<ObjectAttribute> attributes;
+  void Serialize(FeatureVisitor& v) { v("attributes", attributes, "what queries match, with provenance"); }
+};
+
+}  // namespace
+
 std::vector<std::uint8_t> EncodeObjectDocument(const StoredObject& object) {
   bson_detail::OwnedBson doc;
   bson_append_utf8(doc.get(), "identity", -1, object.id.data(), static_cast<int>(object.id.size()));
@@ -119,6 +129,17 @@ std::vector<std::uint8_t> EncodeObjectDocument(const StoredObject& object) {
   bson_append_date_time(doc.get(), "last_seen", -1, object.last_seen_ns / 1000000);
   bson_append_int64(doc.get(), "first_seen_ns", -1, object.first_seen_ns);
   bson_append_int64(doc.get(), "last_seen_ns", -1, object.last_seen_ns);
+  if (!object.pose.frame.empty()) {
+    ObjectPose pose = object.pose;
+    bson_t child;
+    bson_append_document_begin(doc.get(), "pose", -1, &child);
+    bson_detail::WriteStruct(&child, pose);
+    bson_append_document_end(doc.get(), &child);
+  }
+  if (!object.attributes.empty()) {
+    AttributeList list{object.attributes};
+    bson_detail::WriteStruct(doc.get(), list);
+  }
   if (!object.document.empty()) {
     bson_t belief;
     bson_detail::InitStaticChecked(&belief, object.document.data(), object.document.size(), "object " + object.id);
@@ -144,6 +165,12 @@ StoredObject DecodeObjectDocument(const std::uint8_t* data, std::size_t size) {
     const std::uint8_t* body = nullptr;
     bson_iter_document(&it, &length, &body);
     o.document.assign(body, body + length);
+  }
+  if (FindField(root, "pose", &it)) ReadStruct(Recurse(it, false, "pose"), o.pose, "pose");
+  if (FindField(root, "attributes", &it)) {
+    AttributeList list;
+    ReadStruct(root, list, "", OtherFields::kAllowed);
+    o.attributes = std::move(list.attributes);
   }
   return o;
 }

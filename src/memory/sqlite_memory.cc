@@ -4,6 +4,7 @@
 #include <sqlite3.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <thread>
@@ -15,7 +16,9 @@ namespace percas {
 namespace {
 
 constexpr const char* kFormat = "percas.memory.sqlite";
-constexpr int kSchemaVersion = 1;
+// Version 2 added object_attributes (queries); version 1 files are
+// upgraded when opened for writing and read as they are otherwise.
+constexpr int kSchemaVersion = 2;
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE percas_meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -49,6 +52,20 @@ CREATE INDEX objects_by_last_seen ON objects(last_seen_ns);
 CREATE INDEX objects_by_state ON objects(state);
 )sql";
 
+// The index queries use: one row per attribute value of each object (the
+// object's document holds them too, and stays what export copies).
+constexpr const char* kAttributeSchema = R"sql(
+CREATE TABLE object_attributes(
+  object_id TEXT NOT NULL,
+  key TEXT NOT NULL,
+  value TEXT,
+  number REAL,
+  confidence REAL NOT NULL);
+CREATE INDEX object_attributes_by_value ON object_attributes(key, value, object_id);
+CREATE INDEX object_attributes_by_number ON object_attributes(key, number, object_id);
+CREATE INDEX object_attributes_by_object ON object_attributes(object_id, key, value, number);
+)sql";
+
 class Statement {
  public:
   Statement(sqlite3* db, const char* sql, const std::string& file) : file_(file) {
@@ -67,6 +84,19 @@ class Statement {
   Statement& Bind(int i, const std::string& v) {
     sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
     return *this;
+  }
+  Statement& Bind(int i, double v) {
+    sqlite3_bind_double(stmt_, i, v);
+    return *this;
+  }
+  Statement& BindNull(int i) {
+    sqlite3_bind_null(stmt_, i);
+    return *this;
+  }
+  // Ready to run again with new bindings.
+  void Reset() {
+    sqlite3_reset(stmt_);
+    sqlite3_clear_bindings(stmt_);
   }
   Statement& BindBlob(int i, const std::uint8_t* data, std::size_t size) {
     sqlite3_bind_blob64(stmt_, i, data, size, SQLITE_STATIC);
@@ -140,7 +170,7 @@ SqliteMemory::SqliteMemory(const std::string& path, bool read_only)
       try {
         tables = list_tables(has_meta);
         if (tables == 0) {
-          Exec(std::string(kSchema) + "INSERT INTO percas_meta VALUES ('format', '" + kFormat +
+          Exec(std::string(kSchema) + kAttributeSchema + "INSERT INTO percas_meta VALUES ('format', '" + kFormat +
                "'), ('schema_version', '" + std::to_string(kSchemaVersion) + "');");
           has_meta = true;
         }
@@ -157,7 +187,11 @@ SqliteMemory::SqliteMemory(const std::string& path, bool read_only)
       if (values["format"] != kFormat) {
         throw IoError(path + ": percas_meta.format is '" + values["format"] + "', not a percas memory");
       }
-      if (values["schema_version"] != std::to_string(kSchemaVersion)) {
+      if (values["schema_version"] == "1" && !read_only) {
+        Upgrade1To2();
+      } else if (values["schema_version"] == "1") {
+        has_attribute_index_ = false;  // queries scan the objects instead
+      } else if (values["schema_version"] != std::to_string(kSchemaVersion)) {
         throw IoError(path + ": schema version " + values["schema_version"] + "; this percas reads version " +
                       std::to_string(kSchemaVersion));
       }
@@ -287,17 +321,69 @@ std::vector<std::vector<std::uint8_t>> SqliteMemory::LoadSceneLayers(const std::
 void SqliteMemory::PutObject(const StoredObject& object) {
   const std::vector<std::uint8_t> stored = EncodeObjectDocument(object);
   std::lock_guard lock(mutex_);
-  Statement upsert(db_,
-                   "INSERT INTO objects(id, state, first_seen_ns, last_seen_ns, doc) VALUES (?, ?, ?, ?, ?) "
-                   "ON CONFLICT(id) DO UPDATE SET state = excluded.state, first_seen_ns = excluded.first_seen_ns, "
-                   "last_seen_ns = excluded.last_seen_ns, doc = excluded.doc",
+  ExecWhileBusy("BEGIN IMMEDIATE");
+  try {
+    Statement upsert(db_,
+                     "INSERT INTO objects(id, state, first_seen_ns, last_seen_ns, doc) VALUES (?, ?, ?, ?, ?) "
+                     "ON CONFLICT(id) DO UPDATE SET state = excluded.state, first_seen_ns = excluded.first_seen_ns, "
+                     "last_seen_ns = excluded.last_seen_ns, doc = excluded.doc",
+                     path_);
+    upsert.Bind(1, object.id)
+        .Bind(2, object.state)
+        .Bind(3, object.first_seen_ns)
+        .Bind(4, object.last_seen_ns)
+        .BindBlob(5, stored.data(), stored.size());
+    upsert.Step();
+    IndexAttributes(object);
+    Exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+void SqliteMemory::IndexAttributes(const StoredObject& object) {
+  Statement clear(db_, "DELETE FROM object_attributes WHERE object_id = ?", path_);
+  clear.Bind(1, object.id);
+  clear.Step();
+  Statement insert(db_, "INSERT INTO object_attributes(object_id, key, value, number, confidence) VALUES (?, ?, ?, ?, ?)",
                    path_);
-  upsert.Bind(1, object.id)
-      .Bind(2, object.state)
-      .Bind(3, object.first_seen_ns)
-      .Bind(4, object.last_seen_ns)
-      .BindBlob(5, stored.data(), stored.size());
-  upsert.Step();
+  for (const ObjectAttribute& a : object.attributes) {
+    insert.Reset();
+    insert.Bind(1, object.id).Bind(2, a.key).Bind(5, static_cast<double>(a.confidence));
+    if (a.numeric()) {
+      insert.BindNull(3);
+      if (std::isnan(a.number)) {
+        insert.BindNull(4);
+      } else {
+        insert.Bind(4, a.number);
+      }
+    } else {
+      insert.Bind(3, a.value).BindNull(4);
+    }
+    insert.Step();
+  }
+}
+
+void SqliteMemory::Upgrade1To2() {
+  ExecWhileBusy("BEGIN IMMEDIATE");
+  try {
+    // Another process may have upgraded it meanwhile.
+    Statement version(db_, "SELECT value FROM percas_meta WHERE key = 'schema_version'", path_);
+    if (version.Step() && version.Text(0) == "1") {
+      Exec(kAttributeSchema);
+      Statement select(db_, "SELECT doc FROM objects", path_);
+      while (select.Step()) {
+        const auto doc = select.Blob(0);
+        IndexAttributes(DecodeObjectDocument(doc.data(), doc.size()));
+      }
+      Exec("UPDATE percas_meta SET value = '2' WHERE key = 'schema_version'");
+    }
+    Exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
 }
 
 std::vector<StoredObject> SqliteMemory::ListObjects() const {
@@ -315,6 +401,91 @@ std::vector<StoredObject> SqliteMemory::ListObjects() const {
     }
   }
   return out;
+}
+
+ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
+  if (!has_attribute_index_) return PerceptualMemory::FindObjects(query);
+  std::lock_guard lock(mutex_);
+  // Which evidences the index answers: equality of a symbol, comparisons of
+  // a number. "Not red" needs every value of the object and is checked on
+  // the candidates.
+  std::vector<const AttributeConstraint*> indexed;
+  for (const auto& c : query.where) {
+    if (c.numeric() || c.op == AttributeConstraint::Op::kEq) indexed.push_back(&c);
+  }
+  const auto condition = [](const AttributeConstraint& c, const char* table) {
+    const std::string t(table);
+    if (!c.numeric()) return t + ".key = ? AND " + t + ".value = ?";
+    static const char* kOps[] = {"=", "<>", "<", "<=", ">", ">="};
+    return t + ".key = ? AND " + t + ".number " + kOps[static_cast<int>(c.op)] + " ?";
+  };
+  const auto bind = [](Statement& st, int& i, const AttributeConstraint& c) {
+    st.Bind(i++, c.key);
+    if (c.numeric()) {
+      st.Bind(i++, c.number);
+    } else {
+      st.Bind(i++, c.value);
+    }
+  };
+  std::string states;
+  for (std::size_t k = 0; k < query.states.size(); ++k) states += k ? ", ?" : "?";
+  const std::string object_filter = std::string("o.last_seen_ns >= ? AND o.last_seen_ns <= ?") +
+                                    (query.states.empty() ? "" : " AND o.state IN (" + states + ")");
+  const auto bind_filter = [&](Statement& st, int& i) {
+    st.Bind(i++, query.seen_after_ns);
+    st.Bind(i++, query.seen_before_ns);
+    for (const auto& state : query.states) st.Bind(i++, state);
+  };
+
+  std::string sql;
+  std::vector<const AttributeConstraint*> order = indexed;
+  if (indexed.empty() || (query.partial && query.where.size() > 1 && indexed.size() < query.where.size())) {
+    // Nothing the index narrows (or a partial query with an unindexed
+    // evidence): every object in the states and time asked.
+    sql = "SELECT o.id, o.doc FROM objects o WHERE " + object_filter;
+    order.clear();
+  } else if (query.partial) {
+    std::string any;
+    for (std::size_t k = 0; k < indexed.size(); ++k) any += (k ? " OR (" : "(") + condition(*indexed[k], "a") + ")";
+    sql = "SELECT o.id, o.doc FROM objects o WHERE " + object_filter +
+          " AND o.id IN (SELECT a.object_id FROM object_attributes a WHERE " + any + ")";
+  } else {
+    // The rarest evidence drives; the others are index probes per candidate.
+    std::vector<std::pair<std::int64_t, const AttributeConstraint*>> counted;
+    for (const auto* c : indexed) {
+      Statement count(db_, ("SELECT count(*) FROM object_attributes a WHERE " + condition(*c, "a")).c_str(), path_);
+      int i = 1;
+      bind(count, i, *c);
+      counted.push_back({count.Step() ? count.Int(0) : 0, c});
+    }
+    std::stable_sort(counted.begin(), counted.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    order.clear();
+    for (const auto& [n, c] : counted) order.push_back(c);
+    sql = "SELECT o.id, o.doc FROM objects o WHERE " + object_filter +
+          " AND o.id IN (SELECT DISTINCT a0.object_id FROM object_attributes a0 WHERE " + condition(*order[0], "a0");
+    for (std::size_t k = 1; k < order.size(); ++k) {
+      const std::string t = "a" + std::to_string(k);
+      sql += " AND EXISTS (SELECT 1 FROM object_attributes " + t + " WHERE " + t + ".object_id = a0.object_id AND " +
+             condition(*order[k], t.c_str()) + ")";
+    }
+    sql += ")";
+  }
+  Statement select(db_, sql.c_str(), path_);
+  int i = 1;
+  bind_filter(select, i);
+  for (const auto* c : order) bind(select, i, *c);
+  std::vector<StoredObject> candidates;
+  while (select.Step()) {
+    const auto doc = select.Blob(1);
+    try {
+      candidates.push_back(DecodeObjectDocument(doc.data(), doc.size()));
+    } catch (const TypeError& e) {
+      throw IoError(path_ + ": stored object '" + select.Text(0) + "': " + e.what());
+    }
+  }
+  // The candidates through the reference matcher: the same answer and rank
+  // as a scan, from only the objects the index found.
+  return MatchObjects(candidates, query);
 }
 
 MemoryStats SqliteMemory::Stats() const {

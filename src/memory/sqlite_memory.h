@@ -25,6 +25,7 @@ class SqliteMemory final : public PerceptualMemory {
   std::vector<std::vector<std::uint8_t>> LoadSceneLayers(const std::string& scene_id) const override;
   void PutObject(const StoredObject& object) override;
   std::vector<StoredObject> ListObjects() const override;
+  ObjectQueryResult FindObjects(const ObjectQuery& query) const override;
   MemoryStats Stats() const override;
   void ForEachDocument(const std::string& collection,
                        const std::function<void(const std::uint8_t*, std::size_t)>& visit) const override;
@@ -32,11 +33,14 @@ class SqliteMemory final : public PerceptualMemory {
  private:
   void Exec(const std::string& sql);
   void ExecWhileBusy(const std::string& sql);
+  void IndexAttributes(const StoredObject& object);  // inside the caller's transaction
+  void Upgrade1To2();
 
   std::string path_;
   std::string uri_;
   sqlite3* db_ = nullptr;
   mutable std::mutex mutex_;
+  bool has_attribute_index_ = true;  // false: a version 1 file opened read-only
 };
 
 }  // namespace percas

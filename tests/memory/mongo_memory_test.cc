@@ -58,8 +58,8 @@ TEST(MongoMemory, FramesRoundTripThroughTheServer) {
   EXPECT_THROW(memory->LoadSceneDocument("000000000000000000000000"), Error);
 
   // Objects are replaced by identity, and come back without binary fields.
-  memory->PutObject({"mug-1", "present", 5'000'000, 7'000'000, {}});
-  memory->PutObject({"mug-1", "gone", 5'000'000, 9'000'000, {}});
+  memory->PutObject({"mug-1", "present", 5'000'000, 7'000'000, {}, {}, {}});
+  memory->PutObject({"mug-1", "gone", 5'000'000, 9'000'000, {}, {}, {}});
   const auto objects = memory->ListObjects();
   ASSERT_EQ(objects.size(), 1u);
   EXPECT_EQ(objects[0].state, "gone");

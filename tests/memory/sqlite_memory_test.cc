@@ -103,9 +103,9 @@ TEST(SqliteMemory, StoresListsAndLoadsFramesAndSurvivesReopening) {
 TEST(SqliteMemory, ObjectsAreUpsertedByIdentity) {
   const std::string path = test::TempDir("sqlite_objects") + "/mem.db";
   auto memory = OpenMemory(path);
-  memory->PutObject({"mug-1", "present", 5, 7, {5, 0, 0, 0, 0}});
-  memory->PutObject({"mug-1", "gone", 5, 9, {5, 0, 0, 0, 0}});
-  memory->PutObject({"box-2", "occluded", 6, 6, {5, 0, 0, 0, 0}});
+  memory->PutObject({"mug-1", "present", 5, 7, {5, 0, 0, 0, 0}, {}, {}});
+  memory->PutObject({"mug-1", "gone", 5, 9, {5, 0, 0, 0, 0}, {}, {}});
+  memory->PutObject({"box-2", "occluded", 6, 6, {5, 0, 0, 0, 0}, {}, {}});
   const auto objects = memory->ListObjects();
   ASSERT_EQ(objects.size(), 2u);
   EXPECT_EQ(objects[0].id, "mug-1");

@@ -75,7 +75,13 @@ struct ColorModelArguments {
   int min_samples = 50;
 };
 
+struct QueryArguments {
+  std::string memory;  // memory URI
+  std::string query;   // JSON text, or @FILE
+};
+
 int Run(const Registry& registry, const RunArguments& args);
+int QueryMemory(const Registry& registry, const QueryArguments& args);
 int ColorModelLearn(const ColorModelArguments& args);
 int Model(const ModelArguments& args);
 int Synth(const SynthArguments& args);

@@ -77,7 +77,11 @@ int DescribeAnnotatorsMarkdown(const Registry& registry) {
       std::cout << "- " << Code(domain.feature) << " is one of "
                 << JoinMapped(domain.values, [](const std::string& v) { return "`" + v + "`"; }) << "\n";
     }
-    if (!d->contract.domains.empty()) std::cout << "\n";
+    for (const auto& a : d->contract.attributes) {
+      std::cout << "- queryable: " << Code(a.key) << " from " << Code(a.feature) << (a.numeric ? " (a number)" : "")
+                << ": " << a.doc << "\n";
+    }
+    if (!d->contract.domains.empty() || !d->contract.attributes.empty()) std::cout << "\n";
     if (d->params.empty()) {
       std::cout << "No parameters.\n";
       continue;
@@ -127,6 +131,10 @@ int DescribeAnnotator(const Registry& registry, const std::string& name) {
   }
   for (const auto& domain : d.contract.domains) {
     std::cout << "domain: " << domain.feature << " in {" << JoinMapped(domain.values, same) << "}\n";
+  }
+  for (const auto& a : d.contract.attributes) {
+    std::cout << "queryable: " << a.key << " from " << a.feature << (a.numeric ? " (number)" : "") << ": " << a.doc
+              << "\n";
   }
   std::cout << "parameters:" << (d.params.empty() ? " none" : "") << "\n";
   for (const auto& p : d.params) {

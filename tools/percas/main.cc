@@ -27,6 +27,8 @@ struct CommandLine {
   SynthArguments synth;
   ModelArguments model;
   ColorModelArguments colormodel;
+  QueryArguments query;
+  CLI::App* query_cmd = nullptr;
   CLI::App *run_cmd = nullptr, *memory_cmd = nullptr, *stats_cmd = nullptr, *ls_cmd = nullptr, *show_cmd = nullptr,
            *export_cmd = nullptr, *import_cmd = nullptr, *validate_cmd = nullptr, *describe_cmd = nullptr,
            *synth_cmd = nullptr, *model_cmd = nullptr, *model_add = nullptr, *model_ls = nullptr,
@@ -81,6 +83,14 @@ void AddMemory(CLI::App& app, CommandLine& c) {
   c.import_cmd = c.memory_cmd->add_subcommand("import", "Read <collection>.bson files into a memory");
   c.import_cmd->add_option("memory", c.memory.uri, "sqlite:PATH or a file path")->required();
   c.import_cmd->add_option("directory", c.memory.directory, "directory with scenes.bson / objects.bson")->required();
+}
+
+void AddQuery(CLI::App& app, CommandLine& c) {
+  c.query_cmd = app.add_subcommand("query", "Answer a query from a perceptual memory, one JSON document: MEMORY QUERY");
+  c.query_cmd->add_option("memory", c.query.memory, "memory URI (sqlite:PATH, a PATH, or mongodb://...)")->required();
+  c.query_cmd->add_option("query", c.query.query,
+                          "JSON, e.g. '{\"detect\": {\"color\": \"red\", \"shape\": \"cylinder\"}}', or @FILE")
+      ->required();
 }
 
 void AddValidateAndDescribe(CLI::App& app, CommandLine& c) {
@@ -208,6 +218,7 @@ int RunWithPlugins(CommandLine& c) {
   for (const auto& warning : registry.plugin_warnings()) std::cerr << "percas: warning: " << warning << "\n";
   try {
     if (*c.run_cmd) return Run(registry, c.run);
+    if (*c.query_cmd) return QueryMemory(registry, c.query);
     for (auto* sub : {c.stats_cmd, c.ls_cmd, c.show_cmd, c.export_cmd, c.import_cmd}) {
       if (*sub) {
         c.memory.action = sub->get_name();
@@ -241,6 +252,7 @@ int main(int argc, char** argv) {
   app.fallthrough();  // `percas run P --plugin-path DIR` as well as `percas --plugin-path DIR run P`
   AddRun(app, c);
   AddMemory(app, c);
+  AddQuery(app, c);
   AddValidateAndDescribe(app, c);
   AddSynth(app, c);
   AddModels(app, c);

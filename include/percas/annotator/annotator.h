@@ -45,6 +45,8 @@ class Annotator {
   // Wall-clock ns since the epoch from the run's clock; the system clock
   // unless the run gives another (a test, a replay at recorded times).
   std::int64_t Now() const { return services_.clock_ns ? services_.clock_ns() : SystemClockNs(); }
+  // With Service::kMemory: the queryable attributes the run's steps declare.
+  const std::vector<AttributeSource>& attribute_sources() const noexcept { return services_.attributes; }
 
  private:
   template <class A>

@@ -88,6 +88,22 @@ class AnnotatorSpec {
     return Domain(std::move(feature), std::move(values));
   }
 
+  // A queryable attribute (Contract::Attribute): symbolic, with its
+  // domain from the enum E when given, or numeric.
+  AnnotatorSpec& Attribute(std::string key, std::string feature, std::string doc) {
+    description_.contract.attributes.push_back({std::move(key), std::move(feature), false, std::move(doc)});
+    return *this;
+  }
+  template <NamedEnum E>
+  AnnotatorSpec& Attribute(std::string key, std::string feature, std::string doc) {
+    Domain<E>(feature);
+    return Attribute(std::move(key), std::move(feature), std::move(doc));
+  }
+  AnnotatorSpec& NumericAttribute(std::string key, std::string feature, std::string doc) {
+    description_.contract.attributes.push_back({std::move(key), std::move(feature), true, std::move(doc)});
+    return *this;
+  }
+
   // Declares every parameter an Options member lists in its Serialize.
   template <class O>
   AnnotatorSpec& Options(O A::*member) {

@@ -18,6 +18,16 @@ struct Contract {
     std::string feature;  // "<TypeName>.<feature>", e.g. "percas.Shape.shape"
     std::vector<std::string> values;
   };
+  // A queryable attribute of the objects it annotates: `key` as queries
+  // name it ("color"), the feature holding its values. A symbolic
+  // attribute's values are its feature's Domain (when declared, else open,
+  // as a semantic map's region names); a numeric one's are numbers.
+  struct Attribute {
+    std::string key;
+    std::string feature;  // "<TypeName>.<feature>", e.g. "percas.ColorLabels.colors"
+    bool numeric = false;
+    std::string doc;
+  };
 
   std::vector<View> reads_views;
   std::vector<View> writes_views;
@@ -26,6 +36,7 @@ struct Contract {
   std::vector<std::string> optional_types;
   std::vector<std::string> writes_types;
   std::vector<Domain> domains;
+  std::vector<Attribute> attributes;
   std::vector<Service> services;  // what the engine lends it (Services)
 };
 

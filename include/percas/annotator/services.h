@@ -2,6 +2,9 @@
 
 #include <cstdint>
 #include <functional>
+#include <vector>
+
+#include "percas/memory/object_attribute.h"
 
 #include "percas/types/enum_names.h"
 
@@ -29,6 +32,11 @@ struct Services {
   // PutObject, in the calling thread.
   std::function<void(const StoredObject&)> put_object;
   std::function<std::int64_t()> clock_ns;  // ns since the epoch; empty: the system clock
+  // With the memory: the queryable attributes the run's steps declare
+  // (Contract::attributes), so that what a step remembers of an object is
+  // what queries can ask, whichever plugins the pipeline holds. The engine
+  // fills it.
+  std::vector<AttributeSource> attributes;
 };
 
 // The system clock in ns since the epoch (the one default clock).

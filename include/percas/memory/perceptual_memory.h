@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "percas/memory/object_attribute.h"
+#include "percas/memory/object_query.h"
 #include "percas/memory/scene_codec.h"
 
 namespace percas {
@@ -36,11 +38,15 @@ struct StoredObject {
   std::int64_t first_seen_ns = 0;
   std::int64_t last_seen_ns = 0;
   std::vector<std::uint8_t> document;  // BSON: accumulated annotations, last pose, scenes
+  ObjectPose pose;                      // the last sighting's box pose
+  std::vector<ObjectAttribute> attributes;  // what queries match, with provenance
 };
 
 // The stored form of an object, the same in every store and in exports:
 // {identity, state, first_seen, last_seen (datetimes), first_seen_ns,
-// last_seen_ns, belief: document}. Throws TypeError naming the field.
+// last_seen_ns, pose, attributes, belief: document}; objects stored before
+// queries existed have no pose or attributes and read as none. Throws
+// TypeError naming the field.
 std::vector<std::uint8_t> EncodeObjectDocument(const StoredObject& object);
 StoredObject DecodeObjectDocument(const std::uint8_t* data, std::size_t size);
 
@@ -116,6 +122,10 @@ class PerceptualMemory {
 
   virtual void PutObject(const StoredObject& object) = 0;  // inserts or replaces by id
   virtual std::vector<StoredObject> ListObjects() const = 0;
+  // The remembered objects a query matches, ranked (docs/queries.md). Stores
+  // push the constraints down to their indexes; this default scans
+  // ListObjects and is the reference they are tested against.
+  virtual ObjectQueryResult FindObjects(const ObjectQuery& query) const;
 
   virtual MemoryStats Stats() const = 0;
 

@@ -1,0 +1,131 @@
+// detect latency on memories of 10³ … 10⁵ (10⁶ with --sizes) remembered
+// objects with a realistic attribute mix, on the embedded store: p50 and
+// p95 per number of evidences, objects examined, and whether the answer is
+// the reference scan's. Prints a markdown table.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "percas/memory/perceptual_memory.h"
+#include "percas/query/query.h"
+
+namespace {
+
+using namespace percas;
+using Clock = std::chrono::steady_clock;
+
+const std::vector<std::string> kColors = {"red", "yellow", "green", "cyan", "blue", "magenta", "white", "black", "grey"};
+const std::vector<std::string> kShapes = {"box", "cylinder", "sphere", "flat", "other"};
+const std::vector<std::string> kSizes = {"small", "medium", "large"};
+
+// Mostly gone (a long-lived robot has seen many objects leave), some
+// occluded, a tenth present; 1-2 colours, a shape for most, a size and a
+// volume, a region of 20 for most, a model for a few.
+StoredObject MakeObject(int i, std::mt19937_64& rng) {
+  StoredObject o;
+  char id[32];
+  std::snprintf(id, sizeof id, "obj-%08d", i);
+  o.id = id;
+  const int s = static_cast<int>(rng() % 10);
+  o.state = s == 0 ? "present" : s < 3 ? "occluded" : "gone";
+  o.first_seen_ns = 1'700'000'000'000'000'000 + static_cast<std::int64_t>(i) * 1'000'000'000;
+  o.last_seen_ns = o.first_seen_ns + static_cast<std::int64_t>(rng() % 3600) * 1'000'000'000;
+  o.pose.frame = "world";
+  o.pose.position = Eigen::Vector3d(static_cast<double>(rng() % 1000) / 100, static_cast<double>(rng() % 1000) / 100, 0.8);
+  const auto add = [&](const std::string& key, const std::string& value, double number) {
+    ObjectAttribute a;
+    a.key = key;
+    a.value = value;
+    a.number = number;
+    a.confidence = static_cast<float>(0.5 + static_cast<double>(rng() % 50) / 100);
+    a.annotator = key;
+    a.stamp_ns = o.last_seen_ns;
+    o.attributes.push_back(std::move(a));
+  };
+  add("color", kColors[rng() % kColors.size()], NAN);
+  if (rng() % 3 == 0) add("color", kColors[rng() % kColors.size()], NAN);
+  if (rng() % 10) add("shape", kShapes[rng() % kShapes.size()], NAN);
+  add("size", kSizes[rng() % kSizes.size()], NAN);
+  add("volume_l", "", static_cast<double>(rng() % 3000) / 1000);
+  if (rng() % 5) add("location", "region_" + std::to_string(rng() % 20), NAN);
+  if (rng() % 20 == 0) add("model", "model_" + std::to_string(rng() % 50), NAN);
+  return o;
+}
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
+}
+
+Query RandomQuery(int evidences, std::mt19937_64& rng) {
+  Query q = Query::Detect();
+  q.Where("color", kColors[rng() % kColors.size()]);
+  if (evidences >= 2) q.Where("shape", kShapes[rng() % kShapes.size()]);
+  if (evidences >= 3) q.Where("location", "region_" + std::to_string(rng() % 20));
+  return q;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app("detect latency on the embedded store by memory size");
+  std::vector<int> sizes = {1000, 10000, 100000};
+  int repeats = 200;
+  std::string dir = (std::filesystem::temp_directory_path() / "percas_bench_query").string();
+  app.add_option("--sizes", sizes, "remembered objects per memory")->capture_default_str();
+  app.add_option("--repeats", repeats, "queries per evidence count")->capture_default_str();
+  app.add_option("--dir", dir, "scratch directory for the memories")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  std::filesystem::create_directories(dir);
+
+  std::printf("| objects | evidences | p50 ms | p95 ms | answers p50 | examined p50 | scan p50 ms | same as scan |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (int n : sizes) {
+    const std::string path = dir + "/memory_" + std::to_string(n) + ".db";
+    std::filesystem::remove(path);
+    std::filesystem::remove(path + "-wal");
+    std::filesystem::remove(path + "-shm");
+    std::mt19937_64 rng(42);
+    std::vector<StoredObject> objects;
+    objects.reserve(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) objects.push_back(MakeObject(i, rng));
+    {
+      auto writer = OpenMemory(path);
+      for (const auto& o : objects) writer->PutObject(o);
+    }
+    const auto memory = OpenMemory(path, MemoryAccess::kReadOnly);
+    for (int evidences = 1; evidences <= 3; ++evidences) {
+      std::vector<double> ms, scan_ms, answers, examined;
+      bool same = true;
+      std::mt19937_64 qrng(7 + static_cast<std::uint64_t>(evidences));
+      for (int r = -10; r < repeats; ++r) {  // the first ten warm the caches up
+        const Query q = RandomQuery(evidences, qrng);
+        const auto start = Clock::now();
+        const ObjectQueryResult result = memory->FindObjects(q.detect());
+        const double elapsed = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+        if (r < 0) continue;
+        ms.push_back(elapsed);
+        answers.push_back(static_cast<double>(result.objects.size()));
+        examined.push_back(static_cast<double>(result.examined));
+        if (r < 20) {  // the reference scan, over objects already in memory
+          const auto scan_start = Clock::now();
+          const ObjectQueryResult reference = MatchObjects(objects, q.detect());
+          scan_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - scan_start).count());
+          same = same && reference.objects.size() == result.objects.size();
+          for (std::size_t k = 0; same && k < result.objects.size(); ++k) {
+            same = reference.objects[k].id == result.objects[k].id;
+          }
+        }
+      }
+      std::printf("| %d | %d | %.2f | %.2f | %.0f | %.0f | %.2f | %s |\n", n, evidences, Percentile(ms, 0.5),
+                  Percentile(ms, 0.95), Percentile(answers, 0.5), Percentile(examined, 0.5), Percentile(scan_ms, 0.5),
+                  same ? "yes" : "NO");
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,103 @@
+#include "percas/memory/object_query.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "percas/memory/perceptual_memory.h"
+
+namespace percas {
+
+bool AttributeConstraint::Holds(const std::string& symbol, double x) const noexcept {
+  if (!numeric()) {
+    if (symbol.empty()) return false;
+    return op == Op::kNe ? symbol != value : symbol == value;
+  }
+  if (!symbol.empty() || std::isnan(x)) return false;
+  switch (op) {
+    case Op::kEq: return x == number;
+    case Op::kNe: return x != number;
+    case Op::kLt: return x < number;
+    case Op::kLe: return x <= number;
+    case Op::kGt: return x > number;
+    case Op::kGe: return x >= number;
+  }
+  return false;
+}
+
+namespace {
+
+// The best confidence among the object's values of the key that satisfy
+// `c`; negative when none does.
+double Satisfied(const AttributeConstraint& c, const std::vector<ObjectAttribute>& attributes) {
+  double best = -1;
+  bool any_of_key = false;
+  for (const auto& a : attributes) {
+    if (a.key != c.key) continue;
+    any_of_key = true;
+    if (c.op == AttributeConstraint::Op::kNe && !c.numeric()) continue;  // "not red": no value may be red
+    if (c.Holds(a.value, a.number)) best = std::max(best, static_cast<double>(a.confidence));
+  }
+  if (c.op == AttributeConstraint::Op::kNe && !c.numeric()) {
+    if (!any_of_key) return -1;  // unknown is not "not red"
+    for (const auto& a : attributes) {
+      if (a.key == c.key && a.value == c.value) return -1;
+    }
+    for (const auto& a : attributes) {
+      if (a.key == c.key) best = std::max(best, static_cast<double>(a.confidence));
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+ObjectQueryResult MatchObjects(const std::vector<StoredObject>& objects, const ObjectQuery& query) {
+  ObjectQueryResult result;
+  for (const StoredObject& o : objects) {
+    if (!query.states.empty() && std::find(query.states.begin(), query.states.end(), o.state) == query.states.end()) {
+      continue;
+    }
+    if (o.last_seen_ns < query.seen_after_ns || o.last_seen_ns > query.seen_before_ns) continue;
+    ++result.examined;
+    int matched = 0;
+    double score = 0;
+    for (const auto& c : query.where) {
+      const double confidence = Satisfied(c, o.attributes);
+      if (confidence >= 0) {
+        ++matched;
+        score += confidence;
+      }
+    }
+    const int needed = query.partial ? std::min<int>(1, static_cast<int>(query.where.size()))
+                                     : static_cast<int>(query.where.size());
+    if (matched < needed) continue;
+    ObjectMatch m;
+    m.id = o.id;
+    m.state = o.state;
+    m.first_seen_ns = o.first_seen_ns;
+    m.last_seen_ns = o.last_seen_ns;
+    m.pose = o.pose;
+    m.attributes = o.attributes;
+    m.matched = matched;
+    m.score = score;
+    result.objects.push_back(std::move(m));
+  }
+  RankMatches(result.objects);
+  if (query.limit && result.objects.size() > query.limit) result.objects.resize(query.limit);
+  return result;
+}
+
+void RankMatches(std::vector<ObjectMatch>& matches) {
+  std::sort(matches.begin(), matches.end(), [](const ObjectMatch& a, const ObjectMatch& b) {
+    if (a.matched != b.matched) return a.matched > b.matched;
+    if (a.score != b.score) return a.score > b.score;
+    if (a.last_seen_ns != b.last_seen_ns) return a.last_seen_ns > b.last_seen_ns;
+    return a.id < b.id;
+  });
+}
+
+ObjectQueryResult PerceptualMemory::FindObjects(const ObjectQuery& query) const {
+  return MatchObjects(ListObjects(), query);
+}
+
+}  // namespace percas

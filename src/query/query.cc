@@ -1,0 +1,216 @@
+#include "percas/query/query.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "percas/error.h"
+
+namespace percas {
+namespace {
+
+using json = nlohmann::ordered_json;
+using Op = AttributeConstraint::Op;
+
+const std::vector<std::string> kStates = {"present", "occluded", "gone"};
+
+Op ParseOp(const std::string& op, const std::string& where) {
+  static const std::map<std::string, Op> kOps = {{"=", Op::kEq}, {"==", Op::kEq}, {"!=", Op::kNe},
+                                                 {"<", Op::kLt}, {"<=", Op::kLe}, {">", Op::kGt},
+                                                 {">=", Op::kGe}};
+  const auto it = kOps.find(op);
+  if (it == kOps.end()) throw ConfigError(where + ": operator '" + op + "' (expected =, !=, <, <=, > or >=)");
+  return it->second;
+}
+
+std::string Join(const std::vector<std::string>& values) {
+  std::string out;
+  for (const auto& v : values) out += (out.empty() ? "" : ", ") + v;
+  return out;
+}
+
+std::int64_t ReadNs(const json& value, const std::string& where) {
+  if (!value.is_number_integer()) throw ConfigError(where + ": expected ns since the epoch (an integer)");
+  return value.get<std::int64_t>();
+}
+
+}  // namespace
+
+Query Query::Detect() { return Query(); }
+
+Query& Query::Where(std::string key, std::string value) {
+  AttributeConstraint c;
+  c.key = std::move(key);
+  c.value = std::move(value);
+  detect_.where.push_back(std::move(c));
+  return *this;
+}
+
+Query& Query::WhereNot(std::string key, std::string value) {
+  Where(std::move(key), std::move(value));
+  detect_.where.back().op = Op::kNe;
+  return *this;
+}
+
+Query& Query::Where(std::string key, std::string op, double number) {
+  AttributeConstraint c;
+  c.key = std::move(key);
+  c.op = ParseOp(op, c.key);
+  c.number = number;
+  detect_.where.push_back(std::move(c));
+  return *this;
+}
+
+Query& Query::InState(std::string state) {
+  if (!states_set_) detect_.states.clear();
+  states_set_ = true;
+  if (state == "any") {
+    detect_.states.clear();
+    return *this;
+  }
+  if (std::find(kStates.begin(), kStates.end(), state) == kStates.end()) {
+    throw ConfigError("state: '" + state + "' (expected present, occluded, gone or any)");
+  }
+  detect_.states.push_back(std::move(state));
+  return *this;
+}
+
+Query& Query::SeenAfter(std::int64_t ns) {
+  detect_.seen_after_ns = ns;
+  return *this;
+}
+Query& Query::SeenBefore(std::int64_t ns) {
+  detect_.seen_before_ns = ns;
+  return *this;
+}
+Query& Query::Partial(bool partial) {
+  detect_.partial = partial;
+  return *this;
+}
+Query& Query::Limit(std::size_t limit) {
+  detect_.limit = limit;
+  return *this;
+}
+
+const Query& Query::Validated(const AttributeCatalogue& catalogue) const {
+  for (const auto& c : detect_.where) {
+    const auto* entry = catalogue.Find(c.key);
+    if (!entry) throw ConfigError("unknown attribute '" + c.key + "' (known: " + catalogue.KeyList() + ")");
+    if (entry->numeric && !c.numeric()) {
+      throw ConfigError(c.key + ": a number attribute; compare it with a number (e.g. {\"<\": 0.5})");
+    }
+    if (!entry->numeric && c.numeric()) {
+      throw ConfigError(c.key + ": a symbolic attribute; give a value" +
+                        (entry->values.empty() ? std::string() : " (one of " + Join(entry->values) + ")"));
+    }
+    if (!entry->numeric && !entry->values.empty() &&
+        std::find(entry->values.begin(), entry->values.end(), c.value) == entry->values.end()) {
+      throw ConfigError(c.key + ": unknown value '" + c.value + "' (one of " + Join(entry->values) + ")");
+    }
+  }
+  return *this;
+}
+
+Query ParseJsonQuery(const std::string& text) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw ConfigError(std::string("query: not JSON: ") + e.what());
+  }
+  if (!doc.is_object() || doc.size() != 1) {
+    throw ConfigError("query: expected one of {\"detect\": {...}} (examine is not built yet)");
+  }
+  const auto& [kind, body] = *doc.items().begin();
+  if (kind != "detect") throw ConfigError("query: '" + kind + "' (expected detect)");
+  if (!body.is_object()) throw ConfigError("query: detect: expected an object of evidences");
+  Query q = Query::Detect();
+  for (const auto& [key, value] : body.items()) {
+    const std::string where = "query: detect." + key;
+    if (key == "state") {
+      if (!value.is_string()) throw ConfigError(where + ": expected present, occluded, gone or any");
+      q.InState(value.get<std::string>());
+    } else if (key == "seen_after") {
+      q.SeenAfter(ReadNs(value, where));
+    } else if (key == "seen_before") {
+      q.SeenBefore(ReadNs(value, where));
+    } else if (key == "match") {
+      if (value != "partial" && value != "all") throw ConfigError(where + ": expected \"all\" or \"partial\"");
+      q.Partial(value == "partial");
+    } else if (key == "limit") {
+      if (!value.is_number_unsigned()) throw ConfigError(where + ": expected a count");
+      q.Limit(value.get<std::size_t>());
+    } else if (value.is_string()) {
+      q.Where(key, value.get<std::string>());
+    } else if (value.is_number()) {
+      q.Where(key, "=", value.get<double>());
+    } else if (value.is_object() && !value.empty()) {
+      for (const auto& [op, operand] : value.items()) {
+        if (operand.is_number()) {
+          q.Where(key, op, operand.get<double>());
+        } else if (operand.is_string() && op == "!=") {
+          q.WhereNot(key, operand.get<std::string>());
+        } else if (operand.is_string() && (op == "=" || op == "==")) {
+          q.Where(key, operand.get<std::string>());
+        } else {
+          throw ConfigError(where + "." + op + ": expected a number (or a value with = and !=)");
+        }
+      }
+    } else {
+      throw ConfigError(where + ": expected a value, a number or {\"<\": number}");
+    }
+  }
+  return q;
+}
+
+std::string AnswerJson(const ObjectQueryResult& result, const AttributeCatalogue& catalogue, std::int64_t now_ns) {
+  json objects = json::array();
+  for (const ObjectMatch& m : result.objects) {
+    json o;
+    o["identity"] = m.id;
+    o["state"] = m.state;
+    o["pose"] = {{"frame", m.pose.frame},
+                 {"position", {m.pose.position.x(), m.pose.position.y(), m.pose.position.z()}},
+                 {"orientation",
+                  {m.pose.orientation[0], m.pose.orientation[1], m.pose.orientation[2], m.pose.orientation[3]}}};
+    o["first_seen_ns"] = m.first_seen_ns;
+    o["last_seen_ns"] = m.last_seen_ns;
+    o["matched"] = m.matched;
+    // Values by key, as `percas run` writes them: a list feature (color) as
+    // an array, others as the value (several only if the object has them).
+    std::map<std::string, std::vector<const ObjectAttribute*>> by_key;
+    for (const auto& a : m.attributes) by_key[a.key].push_back(&a);
+    json provenance = json::object();
+    for (const auto& [key, values] : by_key) {
+      const auto* entry = catalogue.Find(key);
+      const auto value_of = [](const ObjectAttribute& a) { return a.numeric() ? json(a.number) : json(a.value); };
+      if ((entry && entry->list) || values.size() > 1) {
+        json list = json::array();
+        for (const auto* a : values) list.push_back(value_of(*a));
+        o[key] = std::move(list);
+      } else {
+        o[key] = value_of(*values.front());
+      }
+      json sources = json::array();
+      for (const auto* a : values) {
+        sources.push_back({{"value", value_of(*a)},
+                           {"annotator", a->annotator},
+                           {"confidence", a->confidence},
+                           {"frame_index", a->frame_index},
+                           {"frame_id", a->frame_id},
+                           {"stamp_ns", a->stamp_ns},
+                           {"age_s", a->stamp_ns ? json(static_cast<double>(now_ns - a->stamp_ns) * 1e-9) : json(nullptr)}});
+      }
+      provenance[key] = std::move(sources);
+    }
+    o["provenance"] = std::move(provenance);
+    objects.push_back(std::move(o));
+  }
+  json out;
+  out["objects"] = std::move(objects);
+  out["examined"] = result.examined;
+  return out.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+}  // namespace percas

@@ -1,0 +1,353 @@
+// Queries answered from memory: the JSON front end, the attribute
+// catalogue, attributes read from annotations, and the SQLite store's
+// pushed-down answers against the reference scan.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "percas/cas/cas.h"
+#include "percas/error.h"
+#include "percas/memory/perceptual_memory.h"
+#include "percas/query/query.h"
+#include "percas/registry.h"
+#include "percas/typesystem/builtin_types.h"
+#include "percas/typesystem/color_labels.h"
+#include "percas/typesystem/size_label.h"
+#include "support/test_support.h"
+
+namespace percas {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+AttributeCatalogue SmallCatalogue() {
+  AttributeCatalogue c;
+  c.Add({"color", "percas.ColorLabels.colors", "ColorAnnotator", "", false, true, {"red", "green", "blue", "white"}});
+  c.Add({"shape", "percas.ShapeLabel.shape", "ShapeAnnotator", "", false, false, {"box", "cylinder", "sphere"}});
+  c.Add({"location", "percas.SemanticLocation.location", "SemanticLocation", "", false, false, {}});
+  c.Add({"volume_l", "percas.SizeLabel.volume_litres", "GeometryAnnotator", "", true, false, {}});
+  return c;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(JsonQuery, EvidencesStatesTimesAndNumbersBecomeConstraints) {
+  const Query q = ParseJsonQuery(
+      R"({"detect": {"color": "red", "shape": "cylinder", "volume_l": {"<": 0.5, ">=": 0.1},
+          "state": "any", "seen_after": 1000, "match": "partial", "limit": 3}})");
+  const ObjectQuery& d = q.detect();
+  ASSERT_EQ(d.where.size(), 4u);
+  EXPECT_EQ(d.where[0].key, "color");
+  EXPECT_EQ(d.where[0].value, "red");
+  EXPECT_EQ(d.where[2].key, "volume_l");
+  EXPECT_EQ(d.where[2].op, AttributeConstraint::Op::kLt);
+  EXPECT_DOUBLE_EQ(d.where[2].number, 0.5);
+  EXPECT_EQ(d.where[3].op, AttributeConstraint::Op::kGe);
+  EXPECT_TRUE(d.states.empty());
+  EXPECT_EQ(d.seen_after_ns, 1000);
+  EXPECT_TRUE(d.partial);
+  EXPECT_EQ(d.limit, 3u);
+  EXPECT_NO_THROW(q.Validated(SmallCatalogue()));
+  // The default state is present.
+  EXPECT_EQ(ParseJsonQuery(R"({"detect": {"color": "red"}})").detect().states, std::vector<std::string>{"present"});
+}
+
+TEST(JsonQuery, UnknownKeysValuesAndMalformedQueriesAreOneLineErrorsNamingThem) {
+  const auto catalogue = SmallCatalogue();
+  const auto validate = [&](const std::string& text) { return ErrorOf([&] { ParseJsonQuery(text).Validated(catalogue); }); };
+  EXPECT_EQ(validate(R"({"detect": {"logo": "x"}})"),
+            "unknown attribute 'logo' (known: color, location, shape, volume_l)");
+  EXPECT_EQ(validate(R"({"detect": {"color": "purple"}})"), "color: unknown value 'purple' (one of red, green, blue, white)");
+  EXPECT_EQ(validate(R"({"detect": {"volume_l": "big"}})"),
+            "volume_l: a number attribute; compare it with a number (e.g. {\"<\": 0.5})");
+  EXPECT_NE(validate(R"({"detect": {"color": "red")").find("query: not JSON"), std::string::npos);
+  EXPECT_EQ(validate(R"({"examine": {"object": "x"}})"), "query: 'examine' (expected detect)");
+  EXPECT_EQ(validate(R"({"detect": {"state": "lost"}})"), "state: 'lost' (expected present, occluded, gone or any)");
+  EXPECT_EQ(validate(R"({"detect": {"volume_l": {"~": 1}}})"),
+            "volume_l: operator '~' (expected =, !=, <, <=, > or >=)");
+  // An open domain (region names) takes any value.
+  EXPECT_EQ(validate(R"({"detect": {"location": "kitchen_counter"}})"), "");
+}
+
+TEST(AttributeCatalogue, ComesFromTheAnnotatorsDeclarationsWithTheirDomains) {
+  const auto registry = test::RegistryWithTestPlugins();
+  const auto catalogue = AttributeCatalogue::FromRegistry(*registry);
+  const auto* color = catalogue.Find("color");
+  ASSERT_NE(color, nullptr) << catalogue.KeyList();
+  EXPECT_EQ(color->annotator, "ColorAnnotator");
+  EXPECT_TRUE(color->list);
+  EXPECT_NE(std::find(color->values.begin(), color->values.end(), "red"), color->values.end());
+  const auto* volume = catalogue.Find("volume_l");
+  ASSERT_NE(volume, nullptr);
+  EXPECT_TRUE(volume->numeric);
+  const auto* shape = catalogue.Find("shape");
+  ASSERT_NE(shape, nullptr);
+  EXPECT_FALSE(shape->list);
+  EXPECT_NE(std::find(shape->values.begin(), shape->values.end(), "cylinder"), shape->values.end());
+  EXPECT_NE(catalogue.Find("location"), nullptr);
+  EXPECT_NE(catalogue.Find("model"), nullptr);
+}
+
+TEST(ObjectAttributes, AreReadFromTheLastAnnotationOfEachDeclaredTypeWithProvenance) {
+  Cas cas;
+  cas.set_frame_index(7);
+  cas.set_frame_id("frame_0007");
+  cas.set_stamp_ns(123);
+  Hypothesis& h = cas.AddHypothesis({0, 1, 2}, Roi{});
+  cas.set_producer("colors");
+  ColorLabels old_colors;
+  old_colors.colors = {ColorName::kGreen};
+  cas.Annotate(h, std::move(old_colors), 0.4f);
+  ColorLabels colors;
+  colors.colors = {ColorName::kRed, ColorName::kWhite};
+  cas.Annotate(h, std::move(colors), 0.9f);
+  cas.set_producer("geometry");
+  SizeLabel size;
+  size.size = SizeName::kSmall;
+  size.volume_litres = 0.25f;
+  cas.Annotate(h, std::move(size), 1.0f);
+  const std::vector<AttributeSource> sources = {ParseAttributeSource("color", "percas.ColorLabels.colors", false),
+                                                ParseAttributeSource("volume_l", "percas.SizeLabel.volume_litres", true),
+                                                ParseAttributeSource("shape", "percas.ShapeLabel.shape", false)};
+  const auto attributes = AttributesOf(cas, h, sources);
+  ASSERT_EQ(attributes.size(), 3u);
+  EXPECT_EQ(attributes[0].value, "red");
+  EXPECT_EQ(attributes[1].value, "white");
+  EXPECT_FLOAT_EQ(attributes[0].confidence, 0.9f);
+  EXPECT_EQ(attributes[0].annotator, "colors");
+  EXPECT_EQ(attributes[0].frame_id, "frame_0007");
+  EXPECT_EQ(attributes[0].stamp_ns, 123);
+  EXPECT_EQ(attributes[2].key, "volume_l");
+  EXPECT_NEAR(attributes[2].number, 0.25, 1e-6);
+  EXPECT_TRUE(attributes[2].numeric());
+
+  // A later sighting without a shape keeps the old shape, replaces colours.
+  ObjectAttribute shape;
+  shape.key = "shape";
+  shape.value = "cylinder";
+  ObjectAttribute blue;
+  blue.key = "color";
+  blue.value = "blue";
+  const auto merged = MergeAttributes({shape, attributes[0], attributes[1]}, {blue});
+  ASSERT_EQ(merged.size(), 2u);
+  EXPECT_EQ(merged[0].value, "cylinder");
+  EXPECT_EQ(merged[1].value, "blue");
+  EXPECT_THROW(ParseAttributeSource("x", "nodot", false), ConfigError);
+}
+
+// A memory of `n` objects with random attributes, states and times.
+std::vector<StoredObject> RandomObjects(int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const std::vector<std::string> colors = {"red", "green", "blue", "white"}, shapes = {"box", "cylinder", "sphere"},
+                                 states = {"present", "occluded", "gone"}, places = {"table", "shelf"};
+  std::vector<StoredObject> out;
+  for (int i = 0; i < n; ++i) {
+    StoredObject o;
+    char id[32];
+    std::snprintf(id, sizeof id, "obj-%05d", i);
+    o.id = id;
+    o.state = states[rng() % 3];
+    o.first_seen_ns = static_cast<std::int64_t>(rng() % 1000);
+    o.last_seen_ns = o.first_seen_ns + static_cast<std::int64_t>(rng() % 1000);
+    o.pose.frame = "world";
+    o.pose.position = Eigen::Vector3d(0.1 * i, 0, 0.8);
+    const auto attribute = [&](std::string key, std::string value, double number) {
+      ObjectAttribute a;
+      a.key = std::move(key);
+      a.value = std::move(value);
+      a.number = number;
+      a.confidence = static_cast<float>(0.5 + 0.5 * static_cast<double>(rng() % 100) / 100);
+      a.stamp_ns = o.last_seen_ns;
+      o.attributes.push_back(a);
+    };
+    attribute("color", colors[rng() % 4], NAN);
+    if (rng() % 3 == 0) attribute("color", colors[rng() % 4], NAN);
+    if (rng() % 5) attribute("shape", shapes[rng() % 3], NAN);
+    attribute("location", places[rng() % 2], NAN);
+    attribute("volume_l", "", static_cast<double>(rng() % 200) / 100);
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+std::vector<std::string> Ids(const ObjectQueryResult& r) {
+  std::vector<std::string> ids;
+  for (const auto& m : r.objects) ids.push_back(m.id);
+  return ids;
+}
+
+TEST(SqliteQueries, GiveTheReferenceScansAnswerFromTheIndexAlone) {
+  const std::string dir = test::TempDir("query_sqlite");
+  const auto objects = RandomObjects(800, 5);
+  auto memory = OpenMemory(dir + "/memory.db");
+  for (const auto& o : objects) memory->PutObject(o);
+  const std::vector<std::string> queries = {
+      R"({"detect": {"color": "red"}})",
+      R"({"detect": {"color": "red", "shape": "cylinder"}})",
+      R"({"detect": {"color": "red", "shape": "cylinder", "location": "table"}})",
+      R"({"detect": {"color": "blue", "volume_l": {"<": 0.5}, "state": "any"}})",
+      R"({"detect": {"shape": "sphere", "volume_l": {">=": 1.5, "<": 1.8}, "state": "gone"}})",
+      R"({"detect": {"color": {"!=": "red"}, "shape": "box"}})",
+      R"({"detect": {"color": "green", "shape": "box", "match": "partial", "limit": 20}})",
+      R"({"detect": {"color": "white", "seen_after": 800, "seen_before": 1500}})",
+      R"({"detect": {"state": "occluded"}})",
+      R"({"detect": {"color": "red", "shape": "cylinder", "volume_l": 0.5}})",
+  };
+  for (const auto& text : queries) {
+    const ObjectQuery q = ParseJsonQuery(text).detect();
+    const ObjectQueryResult reference = MatchObjects(objects, q);
+    const ObjectQueryResult stored = memory->FindObjects(q);
+    EXPECT_EQ(Ids(stored), Ids(reference)) << text;
+    // The index narrows what is loaded; the scan looks at every object in the states asked.
+    if (!q.where.empty() && !q.partial && q.where[0].op == AttributeConstraint::Op::kEq) {
+      EXPECT_EQ(stored.examined, static_cast<std::int64_t>(stored.objects.size())) << text;
+      EXPECT_LT(stored.examined, reference.examined) << text;
+    }
+  }
+  // Two evidences on 800 objects: a few dozen answers, each with its values and provenance.
+  const auto answer = memory->FindObjects(ParseJsonQuery(queries[1]).detect());
+  ASSERT_FALSE(answer.objects.empty());
+  ASSERT_LT(answer.objects.size(), 80u);
+  for (const auto& m : answer.objects) {
+    EXPECT_EQ(m.state, "present");
+    EXPECT_EQ(m.matched, 2);
+  }
+  const json j = json::parse(AnswerJson(answer, SmallCatalogue(), 2000));
+  EXPECT_EQ(j["examined"], answer.examined);
+  const auto& first = j["objects"][0];
+  EXPECT_EQ(first["identity"], answer.objects[0].id);
+  EXPECT_TRUE(first["color"].is_array());
+  EXPECT_EQ(first["shape"], "cylinder");
+  EXPECT_EQ(first["pose"]["frame"], "world");
+  EXPECT_NEAR(first["provenance"]["shape"][0]["age_s"].get<double>(),
+              (2000 - answer.objects[0].last_seen_ns) * 1e-9, 1e-12);
+}
+
+TEST(SqliteQueries, AVersion1MemoryIsUpgradedAndItsObjectsIndexed) {
+  const std::string dir = test::TempDir("query_upgrade");
+  const std::string path = dir + "/old.db";
+  const auto objects = RandomObjects(50, 9);
+  {
+    auto memory = OpenMemory(path);
+    for (const auto& o : objects) memory->PutObject(o);
+  }
+  // What percas before queries left: no attribute index, schema version 1.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "DROP TABLE object_attributes; UPDATE percas_meta SET value = '1' WHERE key = 'schema_version';",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  const ObjectQuery q = ParseJsonQuery(R"({"detect": {"color": "red", "state": "any"}})").detect();
+  const auto expected = Ids(MatchObjects(objects, q));
+  ASSERT_FALSE(expected.empty());
+  // Read-only, it is read as it is (by scanning); opened to write, upgraded.
+  EXPECT_EQ(Ids(OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q)), expected);
+  EXPECT_EQ(Ids(OpenMemory(path)->FindObjects(q)), expected);
+  const auto upgraded = OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
+  EXPECT_EQ(Ids(upgraded), expected);
+  EXPECT_EQ(upgraded.examined, static_cast<std::int64_t>(expected.size()));
+}
+
+TEST(ObjectDocuments, KeepPoseAndAttributesAndReadOldDocumentsWithout) {
+  const auto objects = RandomObjects(3, 2);
+  for (const auto& o : objects) {
+    const auto bytes = EncodeObjectDocument(o);
+    const StoredObject back = DecodeObjectDocument(bytes.data(), bytes.size());
+    EXPECT_EQ(back.pose.frame, "world");
+    EXPECT_EQ(back.pose.position, o.pose.position);
+    ASSERT_EQ(back.attributes.size(), o.attributes.size());
+    for (std::size_t i = 0; i < o.attributes.size(); ++i) {
+      EXPECT_EQ(back.attributes[i].key, o.attributes[i].key);
+      EXPECT_EQ(back.attributes[i].value, o.attributes[i].value);
+      EXPECT_FLOAT_EQ(back.attributes[i].confidence, o.attributes[i].confidence);
+    }
+  }
+  StoredObject bare;
+  bare.id = "old";
+  bare.state = "gone";
+  const auto bytes = EncodeObjectDocument(bare);
+  const StoredObject back = DecodeObjectDocument(bytes.data(), bytes.size());
+  EXPECT_TRUE(back.attributes.empty());
+  EXPECT_TRUE(back.pose.frame.empty());
+}
+
+// The whole chain as a user runs it: a generated sequence through the
+// tabletop pipeline into a memory, then `percas query` for each visible
+// object's true colour and shape.
+TEST(QueryCli, DetectFindsTheGeneratedObjectsByTheirTrueColourAndShape) {
+  const std::string dir = test::TempDir("query_cli");
+  int asked = 0, found = 0, answers = 0, right = 0;
+  std::string memory;
+  for (const char* seed : {"11", "13"}) {
+    const std::string seq = dir + "/seq" + seed;
+    auto r = test::RunTool("percas", {"synth", "--sequence", "--out", seq, "--frames", "12", "--event-every", "2",
+                                      "--width", "320", "--height", "240", "--seed", seed});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    memory = "sqlite:" + seq + "/memory.db";
+    r = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/tabletop.yaml", "--input", seq + "/pcd",
+                                 "--memory", memory, "-q", "-o", seq + "/out.jsonl"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::vector<std::string> truths;
+    for (const auto& e : fs::directory_iterator(seq + "/truth")) truths.push_back(e.path().string());
+    std::sort(truths.begin(), truths.end());
+    const json truth = json::parse(test::ReadTextFile(truths.back()));
+    for (const auto& object : truth["objects"]) {
+      if (object["visible_points"].get<int>() < 300) continue;
+      ++asked;
+      const std::string query = json{{"detect", {{"color", object["color"]}, {"shape", object["shape"]}}}}.dump();
+      r = test::RunTool("percas", {"query", memory, query});
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      const json answer = json::parse(r.out);
+      const auto& p = object["pose_world"]["position"];
+      const Eigen::Vector3d where(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+      bool hit = false;
+      for (const auto& o : answer["objects"]) {
+        ++answers;
+        const auto& q = o["pose"]["position"];
+        const Eigen::Vector3d at(q[0].get<double>(), q[1].get<double>(), q[2].get<double>());
+        // Right when some object of that colour and shape stands there.
+        bool explained = false;
+        for (const auto& t : truth["objects"]) {
+          const auto& tp = t["pose_world"]["position"];
+          explained |= t["color"] == object["color"] && t["shape"] == object["shape"] &&
+                       (at - Eigen::Vector3d(tp[0].get<double>(), tp[1].get<double>(), tp[2].get<double>())).norm() < 0.05;
+        }
+        right += explained;
+        hit |= (at - where).norm() < 0.05;
+        EXPECT_EQ(o["state"], "present");
+        EXPECT_EQ(o["shape"], object["shape"]);
+      }
+      found += hit;
+    }
+  }
+  ASSERT_GE(asked, 4);
+  const double recall = static_cast<double>(found) / asked;
+  const double precision = answers ? static_cast<double>(right) / answers : 0;
+  std::printf("detect by true colour and shape: recall %.2f (%d/%d), precision %.2f (%d/%d)\n", recall, found, asked,
+              precision, right, answers);
+  EXPECT_GE(recall, 0.6);
+  EXPECT_GE(precision, 0.8);
+
+  auto r = test::RunTool("percas", {"query", memory, R"({"detect": {"logo": "x"}})"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("unknown attribute 'logo' (known: color,"), std::string::npos) << r.err;
+  r = test::RunTool("percas", {"query", dir + "/none.db", R"({"detect": {"color": "red"}})"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("no such memory"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/none.db"));
+}
+
+}  // namespace
+}  // namespace percas
