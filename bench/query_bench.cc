@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   std::vector<int> sizes = {1000, 10000, 100000};
   int repeats = 200;
   std::string dir = (std::filesystem::temp_directory_path() / "percas_bench_query").string();
-  app.add_option("--sizes", sizes, "remembered objects per memory")->capture_default_str();
+  app.add_option("--sizes", sizes, "remembered objects per memory")->delimiter(',')->capture_default_str();
   app.add_option("--repeats", repeats, "queries per evidence count")->capture_default_str();
   app.add_option("--dir", dir, "scratch directory for the memories")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -96,7 +96,10 @@ int main(int argc, char** argv) {
     for (int i = 0; i < n; ++i) objects.push_back(MakeObject(i, rng));
     {
       auto writer = OpenMemory(path);
-      for (const auto& o : objects) writer->PutObject(o);
+      for (std::size_t k = 0; k < objects.size(); k += 5000) {
+        writer->PutObjects({objects.begin() + static_cast<std::ptrdiff_t>(k),
+                            objects.begin() + static_cast<std::ptrdiff_t>(std::min(objects.size(), k + 5000))});
+      }
     }
     const auto memory = OpenMemory(path, MemoryAccess::kReadOnly);
     for (int evidences = 1; evidences <= 3; ++evidences) {

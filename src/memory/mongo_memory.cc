@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <limits>
 #include <map>
 
 #include "bson_features.h"
@@ -163,6 +164,9 @@ void MongoMemory::CreateIndexes() {
       {"objects", "by_identity", {{"identity", 1}}},
       {"objects", "by_last_seen", {{"last_seen", 1}}},
       {"objects", "by_state", {{"state", 1}}},
+      // detect (FindObjects): an evidence's key and value (or number), then the state.
+      {"objects", "by_attribute", {{"attributes.key", 1}, {"attributes.value", 1}, {"state", 1}}},
+      {"objects", "by_attribute_number", {{"attributes.key", 1}, {"attributes.number", 1}}},
   };
   PooledClient client(pool_);
   for (const auto& index : indexes) {
@@ -455,15 +459,20 @@ void MongoMemory::PutObject(const StoredObject& object) {
 }
 
 std::vector<StoredObject> MongoMemory::ListObjects() const {
+  OwnedBson filter;
+  return FindDecoded(filter.get());
+}
+
+std::vector<StoredObject> MongoMemory::FindDecoded(const bson_t* filter) const {
   PooledClient client(pool_);
   Collection objects(client.get(), database_, "objects");
-  OwnedBson filter, opts;
+  OwnedBson opts;
   bson_t sort;
   bson_append_document_begin(opts.get(), "sort", -1, &sort);
   BSON_APPEND_INT32(&sort, "first_seen", 1);
   BSON_APPEND_INT32(&sort, "identity", 1);
   bson_append_document_end(opts.get(), &sort);
-  Cursor cursor(mongoc_collection_find_with_opts(objects.get(), filter.get(), opts.get(), nullptr));
+  Cursor cursor(mongoc_collection_find_with_opts(objects.get(), filter, opts.get(), nullptr));
   std::vector<StoredObject> out;
   const bson_t* doc = nullptr;
   while (cursor.Next(&doc, uri_text_ + ": listing objects")) {
@@ -478,6 +487,63 @@ std::vector<StoredObject> MongoMemory::ListObjects() const {
     }
   }
   return out;
+}
+
+ObjectQueryResult MongoMemory::FindObjects(const ObjectQuery& query) const {
+  // The evidences the indexes answer go into the filter ($elemMatch on the
+  // attributes array); "not red" and the ranking are the reference
+  // matcher's, on what the server returns.
+  std::vector<const AttributeConstraint*> indexed;
+  for (const auto& c : query.where) {
+    if (c.numeric() || c.op == AttributeConstraint::Op::kEq) indexed.push_back(&c);
+  }
+  const bool narrow = !indexed.empty() && (!query.partial || indexed.size() == query.where.size());
+  OwnedBson filter;
+  bson_t child, list, element;
+  if (!query.states.empty()) {
+    bson_append_document_begin(filter.get(), "state", -1, &child);
+    bson_append_array_begin(&child, "$in", -1, &list);
+    for (std::size_t k = 0; k < query.states.size(); ++k) {
+      BSON_APPEND_UTF8(&list, std::to_string(k).c_str(), query.states[k].c_str());
+    }
+    bson_append_array_end(&child, &list);
+    bson_append_document_end(filter.get(), &child);
+  }
+  // Only bounds that were asked: an open one would be a comparison with
+  // INT64_MIN, which not every MongoDB-compatible server takes.
+  const bool after = query.seen_after_ns != std::numeric_limits<std::int64_t>::min();
+  const bool before = query.seen_before_ns != std::numeric_limits<std::int64_t>::max();
+  if (after || before) {
+    bson_append_document_begin(filter.get(), "last_seen_ns", -1, &child);
+    if (after) BSON_APPEND_INT64(&child, "$gte", query.seen_after_ns);
+    if (before) BSON_APPEND_INT64(&child, "$lte", query.seen_before_ns);
+    bson_append_document_end(filter.get(), &child);
+  }
+  if (narrow) {
+    static const char* kOps[] = {"$eq", "$ne", "$lt", "$lte", "$gt", "$gte"};
+    bson_append_array_begin(filter.get(), query.partial ? "$or" : "$and", -1, &list);
+    for (std::size_t k = 0; k < indexed.size(); ++k) {
+      const AttributeConstraint& c = *indexed[k];
+      bson_t attributes, match, number;
+      bson_append_document_begin(&list, std::to_string(k).c_str(), -1, &element);
+      bson_append_document_begin(&element, "attributes", -1, &attributes);
+      bson_append_document_begin(&attributes, "$elemMatch", -1, &match);
+      BSON_APPEND_UTF8(&match, "key", c.key.c_str());
+      if (c.numeric()) {
+        bson_append_document_begin(&match, "number", -1, &number);
+        BSON_APPEND_DOUBLE(&number, kOps[static_cast<int>(c.op)], c.number);
+        bson_append_document_end(&match, &number);
+        BSON_APPEND_UTF8(&match, "value", "");  // a number, not a symbol
+      } else {
+        BSON_APPEND_UTF8(&match, "value", c.value.c_str());
+      }
+      bson_append_document_end(&attributes, &match);
+      bson_append_document_end(&element, &attributes);
+      bson_append_document_end(&list, &element);
+    }
+    bson_append_array_end(filter.get(), &list);
+  }
+  return MatchObjects(FindDecoded(filter.get()), query);
 }
 
 MemoryStats MongoMemory::Stats() const {

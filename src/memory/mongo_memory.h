@@ -30,11 +30,13 @@ class MongoMemory final : public PerceptualMemory {
   std::vector<std::vector<std::uint8_t>> LoadSceneLayers(const std::string& scene_id) const override;
   void PutObject(const StoredObject& object) override;
   std::vector<StoredObject> ListObjects() const override;
+  ObjectQueryResult FindObjects(const ObjectQuery& query) const override;
   MemoryStats Stats() const override;
   void ForEachDocument(const std::string& collection,
                        const std::function<void(const std::uint8_t*, std::size_t)>& visit) const override;
 
  private:
+  std::vector<StoredObject> FindDecoded(const bson_t* filter) const;  // decoded, in first-seen order
   void CreateIndexes();
   void RequireExistingMemory(_mongoc_client_t* client) const;
   void Insert(const char* collection, const std::uint8_t* data, std::size_t size);

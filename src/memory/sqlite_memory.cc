@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
+#include <set>
 #include <thread>
 
 #include "bson_features.h"
@@ -52,17 +54,35 @@ CREATE INDEX objects_by_last_seen ON objects(last_seen_ns);
 CREATE INDEX objects_by_state ON objects(state);
 )sql";
 
-// The index queries use: one row per attribute value of each object (the
-// object's document holds them too, and stays what export copies).
+// The index queries use, and answer from without reading documents: one
+// row per attribute value of each object with its provenance, and the
+// object's last pose in its row (the document holds them too, and stays
+// what export copies). The
+// object's state is repeated in its rows so that a query's rarest evidence
+// is read only for the states asked (a tenth of a long-lived memory is
+// present), with its other evidences probed per candidate.
 constexpr const char* kAttributeSchema = R"sql(
+ALTER TABLE objects ADD COLUMN pose_frame TEXT NOT NULL DEFAULT '';
+ALTER TABLE objects ADD COLUMN px REAL NOT NULL DEFAULT 0;
+ALTER TABLE objects ADD COLUMN py REAL NOT NULL DEFAULT 0;
+ALTER TABLE objects ADD COLUMN pz REAL NOT NULL DEFAULT 0;
+ALTER TABLE objects ADD COLUMN qx REAL NOT NULL DEFAULT 0;
+ALTER TABLE objects ADD COLUMN qy REAL NOT NULL DEFAULT 0;
+ALTER TABLE objects ADD COLUMN qz REAL NOT NULL DEFAULT 0;
+ALTER TABLE objects ADD COLUMN qw REAL NOT NULL DEFAULT 1;
 CREATE TABLE object_attributes(
   object_id TEXT NOT NULL,
+  state TEXT NOT NULL,
   key TEXT NOT NULL,
   value TEXT,
   number REAL,
-  confidence REAL NOT NULL);
-CREATE INDEX object_attributes_by_value ON object_attributes(key, value, object_id);
-CREATE INDEX object_attributes_by_number ON object_attributes(key, number, object_id);
+  confidence REAL NOT NULL,
+  annotator TEXT NOT NULL,
+  frame_index INTEGER NOT NULL,
+  frame_id TEXT NOT NULL,
+  stamp_ns INTEGER NOT NULL);
+CREATE INDEX object_attributes_by_value ON object_attributes(key, value, state, object_id);
+CREATE INDEX object_attributes_by_number ON object_attributes(key, state, number, object_id);
 CREATE INDEX object_attributes_by_object ON object_attributes(object_id, key, value, number);
 )sql";
 
@@ -110,6 +130,8 @@ class Statement {
     throw IoError(file_ + ": " + sqlite3_errmsg(sqlite3_db_handle(stmt_)));
   }
   std::int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
+  double Real(int col) const { return sqlite3_column_double(stmt_, col); }
+  bool IsNull(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
   std::string Text(int col) const {
     const auto* t = sqlite3_column_text(stmt_, col);
     return t ? std::string(reinterpret_cast<const char*>(t), static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col)))
@@ -140,6 +162,11 @@ SqliteMemory::SqliteMemory(const std::string& path, bool read_only)
     throw IoError(path + ": cannot open the memory: " + message);
   }
   sqlite3_busy_timeout(db_, 5000);
+  // With 64 kB pages SQLite's default cache is 31 pages: every query would
+  // reread the index pages it just read. A 64 MB cache and reads mapped
+  // from the file (no copy per page) keep a 10⁵-object memory's indexes in
+  // memory for queries.
+  sqlite3_exec(db_, "PRAGMA cache_size = -65536; PRAGMA mmap_size = 268435456", nullptr, nullptr, nullptr);
   try {
     // The first read tells a foreign or damaged file from ours.
     const auto list_tables = [&](bool& has_meta) {
@@ -318,8 +345,11 @@ std::vector<std::vector<std::uint8_t>> SqliteMemory::LoadSceneLayers(const std::
   return out;
 }
 
-void SqliteMemory::PutObject(const StoredObject& object) {
-  const std::vector<std::uint8_t> stored = EncodeObjectDocument(object);
+void SqliteMemory::PutObject(const StoredObject& object) { PutObjects({object}); }
+
+void SqliteMemory::PutObjects(const std::vector<StoredObject>& objects) {
+  std::vector<std::vector<std::uint8_t>> stored;
+  for (const auto& object : objects) stored.push_back(EncodeObjectDocument(object));
   std::lock_guard lock(mutex_);
   ExecWhileBusy("BEGIN IMMEDIATE");
   try {
@@ -328,13 +358,17 @@ void SqliteMemory::PutObject(const StoredObject& object) {
                      "ON CONFLICT(id) DO UPDATE SET state = excluded.state, first_seen_ns = excluded.first_seen_ns, "
                      "last_seen_ns = excluded.last_seen_ns, doc = excluded.doc",
                      path_);
-    upsert.Bind(1, object.id)
-        .Bind(2, object.state)
-        .Bind(3, object.first_seen_ns)
-        .Bind(4, object.last_seen_ns)
-        .BindBlob(5, stored.data(), stored.size());
-    upsert.Step();
-    IndexAttributes(object);
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      const StoredObject& object = objects[k];
+      upsert.Reset();
+      upsert.Bind(1, object.id)
+          .Bind(2, object.state)
+          .Bind(3, object.first_seen_ns)
+          .Bind(4, object.last_seen_ns)
+          .BindBlob(5, stored[k].data(), stored[k].size());
+      upsert.Step();
+      IndexAttributes(object);
+    }
     Exec("COMMIT");
   } catch (...) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -343,23 +377,33 @@ void SqliteMemory::PutObject(const StoredObject& object) {
 }
 
 void SqliteMemory::IndexAttributes(const StoredObject& object) {
+  Statement pose(db_, "UPDATE objects SET pose_frame = ?, px = ?, py = ?, pz = ?, qx = ?, qy = ?, qz = ?, qw = ? WHERE id = ?",
+                 path_);
+  const auto& p = object.pose;
+  pose.Bind(1, p.frame).Bind(2, p.position.x()).Bind(3, p.position.y()).Bind(4, p.position.z());
+  pose.Bind(5, p.orientation[0]).Bind(6, p.orientation[1]).Bind(7, p.orientation[2]).Bind(8, p.orientation[3]);
+  pose.Bind(9, object.id);
+  pose.Step();
   Statement clear(db_, "DELETE FROM object_attributes WHERE object_id = ?", path_);
   clear.Bind(1, object.id);
   clear.Step();
-  Statement insert(db_, "INSERT INTO object_attributes(object_id, key, value, number, confidence) VALUES (?, ?, ?, ?, ?)",
+  Statement insert(db_,
+                   "INSERT INTO object_attributes(object_id, state, key, value, number, confidence, annotator, "
+                   "frame_index, frame_id, stamp_ns) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                    path_);
   for (const ObjectAttribute& a : object.attributes) {
     insert.Reset();
-    insert.Bind(1, object.id).Bind(2, a.key).Bind(5, static_cast<double>(a.confidence));
+    insert.Bind(1, object.id).Bind(2, object.state).Bind(3, a.key).Bind(6, static_cast<double>(a.confidence));
+    insert.Bind(7, a.annotator).Bind(8, a.frame_index).Bind(9, a.frame_id).Bind(10, a.stamp_ns);
     if (a.numeric()) {
-      insert.BindNull(3);
+      insert.BindNull(4);
       if (std::isnan(a.number)) {
-        insert.BindNull(4);
+        insert.BindNull(5);
       } else {
-        insert.Bind(4, a.number);
+        insert.Bind(5, a.number);
       }
     } else {
-      insert.Bind(3, a.value).BindNull(4);
+      insert.Bind(4, a.value).BindNull(5);
     }
     insert.Step();
   }
@@ -369,14 +413,19 @@ void SqliteMemory::Upgrade1To2() {
   ExecWhileBusy("BEGIN IMMEDIATE");
   try {
     // Another process may have upgraded it meanwhile.
-    Statement version(db_, "SELECT value FROM percas_meta WHERE key = 'schema_version'", path_);
-    if (version.Step() && version.Text(0) == "1") {
+    std::string version;
+    {
+      Statement select(db_, "SELECT value FROM percas_meta WHERE key = 'schema_version'", path_);
+      if (select.Step()) version = select.Text(0);
+    }
+    if (version == "1") {
       Exec(kAttributeSchema);
-      Statement select(db_, "SELECT doc FROM objects", path_);
-      while (select.Step()) {
-        const auto doc = select.Blob(0);
-        IndexAttributes(DecodeObjectDocument(doc.data(), doc.size()));
+      std::vector<std::vector<std::uint8_t>> docs;
+      {
+        Statement select(db_, "SELECT doc FROM objects", path_);
+        while (select.Step()) docs.push_back(select.Blob(0));
       }
+      for (const auto& doc : docs) IndexAttributes(DecodeObjectDocument(doc.data(), doc.size()));
       Exec("UPDATE percas_meta SET value = '2' WHERE key = 'schema_version'");
     }
     Exec("COMMIT");
@@ -413,75 +462,103 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
   for (const auto& c : query.where) {
     if (c.numeric() || c.op == AttributeConstraint::Op::kEq) indexed.push_back(&c);
   }
-  const auto condition = [](const AttributeConstraint& c, const char* table) {
-    const std::string t(table);
-    if (!c.numeric()) return t + ".key = ? AND " + t + ".value = ?";
+  // Every state spelled out when any is asked: the indexes lead with it.
+  static const std::vector<std::string> kAllStates = {"present", "occluded", "gone"};
+  const std::vector<std::string>& states = query.states.empty() ? kAllStates : query.states;
+  std::string state_list;
+  for (std::size_t k = 0; k < states.size(); ++k) state_list += k ? ", ?" : "?";
+  const auto condition = [&](const AttributeConstraint& c, const std::string& t, bool with_state) {
+    const std::string state = with_state ? " AND " + t + ".state IN (" + state_list + ")" : "";
+    if (!c.numeric()) return t + ".key = ? AND " + t + ".value = ?" + state;
     static const char* kOps[] = {"=", "<>", "<", "<=", ">", ">="};
-    return t + ".key = ? AND " + t + ".number " + kOps[static_cast<int>(c.op)] + " ?";
+    return t + ".key = ?" + state + " AND " + t + ".number " + kOps[static_cast<int>(c.op)] + " ?";
   };
-  const auto bind = [](Statement& st, int& i, const AttributeConstraint& c) {
+  const auto bind = [&](Statement& st, int& i, const AttributeConstraint& c, bool with_state) {
     st.Bind(i++, c.key);
-    if (c.numeric()) {
-      st.Bind(i++, c.number);
-    } else {
-      st.Bind(i++, c.value);
+    if (!c.numeric()) st.Bind(i++, c.value);
+    if (with_state) {
+      for (const auto& state : states) st.Bind(i++, state);
     }
+    if (c.numeric()) st.Bind(i++, c.number);
   };
-  std::string states;
-  for (std::size_t k = 0; k < query.states.size(); ++k) states += k ? ", ?" : "?";
-  const std::string object_filter = std::string("o.last_seen_ns >= ? AND o.last_seen_ns <= ?") +
-                                    (query.states.empty() ? "" : " AND o.state IN (" + states + ")");
-  const auto bind_filter = [&](Statement& st, int& i) {
-    st.Bind(i++, query.seen_after_ns);
-    st.Bind(i++, query.seen_before_ns);
-    for (const auto& state : query.states) st.Bind(i++, state);
-  };
+  const std::string time_filter = "o.last_seen_ns >= ? AND o.last_seen_ns <= ?";
+  const std::string kColumns = "o.id, o.state, o.first_seen_ns, o.last_seen_ns, o.pose_frame, o.px, o.py, o.pz, "
+                               "o.qx, o.qy, o.qz, o.qw";
 
   std::string sql;
-  std::vector<const AttributeConstraint*> order = indexed;
-  if (indexed.empty() || (query.partial && query.where.size() > 1 && indexed.size() < query.where.size())) {
+  std::vector<const AttributeConstraint*> order;
+  const bool scan = indexed.empty() || (query.partial && indexed.size() < query.where.size());
+  if (scan) {
     // Nothing the index narrows (or a partial query with an unindexed
     // evidence): every object in the states and time asked.
-    sql = "SELECT o.id, o.doc FROM objects o WHERE " + object_filter;
-    order.clear();
+    sql = "SELECT " + kColumns + " FROM objects o WHERE o.state IN (" + state_list + ") AND " + time_filter;
   } else if (query.partial) {
     std::string any;
-    for (std::size_t k = 0; k < indexed.size(); ++k) any += (k ? " OR (" : "(") + condition(*indexed[k], "a") + ")";
-    sql = "SELECT o.id, o.doc FROM objects o WHERE " + object_filter +
-          " AND o.id IN (SELECT a.object_id FROM object_attributes a WHERE " + any + ")";
+    for (std::size_t k = 0; k < indexed.size(); ++k) any += (k ? " OR (" : "(") + condition(*indexed[k], "a", true) + ")";
+    sql = "SELECT " + kColumns + " FROM objects o WHERE o.id IN (SELECT a.object_id FROM object_attributes a WHERE " + any +
+          ") AND " + time_filter;
+    order = indexed;
   } else {
-    // The rarest evidence drives; the others are index probes per candidate.
+    // The rarest evidence (in the states asked) drives; the others are
+    // index probes per candidate; only the answers' documents are read.
     std::vector<std::pair<std::int64_t, const AttributeConstraint*>> counted;
     for (const auto* c : indexed) {
-      Statement count(db_, ("SELECT count(*) FROM object_attributes a WHERE " + condition(*c, "a")).c_str(), path_);
+      Statement count(db_, ("SELECT count(*) FROM object_attributes a WHERE " + condition(*c, "a", true)).c_str(), path_);
       int i = 1;
-      bind(count, i, *c);
+      bind(count, i, *c, true);
       counted.push_back({count.Step() ? count.Int(0) : 0, c});
     }
     std::stable_sort(counted.begin(), counted.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-    order.clear();
     for (const auto& [n, c] : counted) order.push_back(c);
-    sql = "SELECT o.id, o.doc FROM objects o WHERE " + object_filter +
-          " AND o.id IN (SELECT DISTINCT a0.object_id FROM object_attributes a0 WHERE " + condition(*order[0], "a0");
+    sql = "SELECT " + kColumns + " FROM object_attributes a0 CROSS JOIN objects o WHERE " +
+          condition(*order[0], "a0", true);
     for (std::size_t k = 1; k < order.size(); ++k) {
       const std::string t = "a" + std::to_string(k);
       sql += " AND EXISTS (SELECT 1 FROM object_attributes " + t + " WHERE " + t + ".object_id = a0.object_id AND " +
-             condition(*order[k], t.c_str()) + ")";
+             condition(*order[k], t, false) + ")";
     }
-    sql += ")";
+    sql += " AND o.id = a0.object_id AND " + time_filter;
   }
   Statement select(db_, sql.c_str(), path_);
   int i = 1;
-  bind_filter(select, i);
-  for (const auto* c : order) bind(select, i, *c);
+  if (scan) {
+    for (const auto& state : states) select.Bind(i++, state);
+  } else {
+    for (std::size_t k = 0; k < order.size(); ++k) bind(select, i, *order[k], query.partial || k == 0);
+  }
+  select.Bind(i++, query.seen_after_ns);
+  select.Bind(i++, query.seen_before_ns);
   std::vector<StoredObject> candidates;
+  std::set<std::string> seen;  // the driver may hold two values of one object (a range, a repeated colour)
+  Statement values(db_,
+                   "SELECT key, value, number, confidence, annotator, frame_index, frame_id, stamp_ns "
+                   "FROM object_attributes WHERE object_id = ? ORDER BY rowid",
+                   path_);
   while (select.Step()) {
-    const auto doc = select.Blob(1);
-    try {
-      candidates.push_back(DecodeObjectDocument(doc.data(), doc.size()));
-    } catch (const TypeError& e) {
-      throw IoError(path_ + ": stored object '" + select.Text(0) + "': " + e.what());
+    StoredObject o;
+    o.id = select.Text(0);
+    if (!seen.insert(o.id).second) continue;
+    o.state = select.Text(1);
+    o.first_seen_ns = select.Int(2);
+    o.last_seen_ns = select.Int(3);
+    o.pose.frame = select.Text(4);
+    o.pose.position = Eigen::Vector3d(select.Real(5), select.Real(6), select.Real(7));
+    o.pose.orientation = Eigen::Vector4d(select.Real(8), select.Real(9), select.Real(10), select.Real(11));
+    values.Reset();
+    values.Bind(1, o.id);
+    while (values.Step()) {
+      ObjectAttribute a;
+      a.key = values.Text(0);
+      a.value = values.Text(1);
+      a.number = values.IsNull(2) ? std::numeric_limits<double>::quiet_NaN() : values.Real(2);
+      a.confidence = static_cast<float>(values.Real(3));
+      a.annotator = values.Text(4);
+      a.frame_index = values.Int(5);
+      a.frame_id = values.Text(6);
+      a.stamp_ns = values.Int(7);
+      o.attributes.push_back(std::move(a));
     }
+    candidates.push_back(std::move(o));
   }
   // The candidates through the reference matcher: the same answer and rank
   // as a scan, from only the objects the index found.

@@ -24,6 +24,7 @@ class SqliteMemory final : public PerceptualMemory {
   std::vector<std::uint8_t> LoadSceneDocument(const std::string& id) const override;
   std::vector<std::vector<std::uint8_t>> LoadSceneLayers(const std::string& scene_id) const override;
   void PutObject(const StoredObject& object) override;
+  void PutObjects(const std::vector<StoredObject>& objects) override;  // one transaction
   std::vector<StoredObject> ListObjects() const override;
   ObjectQueryResult FindObjects(const ObjectQuery& query) const override;
   MemoryStats Stats() const override;

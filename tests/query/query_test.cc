@@ -191,7 +191,9 @@ TEST(SqliteQueries, GiveTheReferenceScansAnswerFromTheIndexAlone) {
   const std::string dir = test::TempDir("query_sqlite");
   const auto objects = RandomObjects(800, 5);
   auto memory = OpenMemory(dir + "/memory.db");
-  for (const auto& o : objects) memory->PutObject(o);
+  memory->PutObjects(objects);
+  // Replacing an object replaces its index rows: the last state and values count.
+  memory->PutObject(objects[3]);
   const std::vector<std::string> queries = {
       R"({"detect": {"color": "red"}})",
       R"({"detect": {"color": "red", "shape": "cylinder"}})",
@@ -234,6 +236,25 @@ TEST(SqliteQueries, GiveTheReferenceScansAnswerFromTheIndexAlone) {
               (2000 - answer.objects[0].last_seen_ns) * 1e-9, 1e-12);
 }
 
+TEST(MongoQueries, GiveTheReferenceScansAnswerThroughTheServersIndexes) {
+  const std::string uri = test::TestDatabaseUri("query_mongo");
+  if (uri.empty()) GTEST_SKIP() << "no MongoDB server for this test run (scripts/test-mongodb.sh)";
+  const auto objects = RandomObjects(300, 8);
+  auto memory = OpenMemory(uri);
+  memory->PutObjects(objects);
+  for (const char* text : {R"({"detect": {"color": "red", "shape": "cylinder"}})",
+                           R"({"detect": {"color": "blue", "volume_l": {"<": 0.5}, "state": "any"}})",
+                           R"({"detect": {"color": {"!=": "red"}, "shape": "box"}})",
+                           R"({"detect": {"color": "green", "shape": "box", "match": "partial"}})"}) {
+    const ObjectQuery q = ParseJsonQuery(text).detect();
+    const ObjectQueryResult stored = memory->FindObjects(q);
+    EXPECT_EQ(Ids(stored), Ids(MatchObjects(objects, q))) << text;
+  }
+  const ObjectQuery two = ParseJsonQuery(R"({"detect": {"color": "red", "shape": "cylinder"}})").detect();
+  const auto answer = memory->FindObjects(two);
+  EXPECT_EQ(answer.examined, static_cast<std::int64_t>(answer.objects.size()));
+}
+
 TEST(SqliteQueries, AVersion1MemoryIsUpgradedAndItsObjectsIndexed) {
   const std::string dir = test::TempDir("query_upgrade");
   const std::string path = dir + "/old.db";
@@ -245,9 +266,11 @@ TEST(SqliteQueries, AVersion1MemoryIsUpgradedAndItsObjectsIndexed) {
   // What percas before queries left: no attribute index, schema version 1.
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "DROP TABLE object_attributes; UPDATE percas_meta SET value = '1' WHERE key = 'schema_version';",
-                         nullptr, nullptr, nullptr),
-            SQLITE_OK);
+  std::string downgrade = "DROP TABLE object_attributes; UPDATE percas_meta SET value = '1' WHERE key = 'schema_version';";
+  for (const char* column : {"pose_frame", "px", "py", "pz", "qx", "qy", "qz", "qw"}) {
+    downgrade += std::string("ALTER TABLE objects DROP COLUMN ") + column + ";";
+  }
+  ASSERT_EQ(sqlite3_exec(db, downgrade.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
   sqlite3_close(db);
   const ObjectQuery q = ParseJsonQuery(R"({"detect": {"color": "red", "state": "any"}})").detect();
   const auto expected = Ids(MatchObjects(objects, q));
@@ -258,6 +281,9 @@ TEST(SqliteQueries, AVersion1MemoryIsUpgradedAndItsObjectsIndexed) {
   const auto upgraded = OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
   EXPECT_EQ(Ids(upgraded), expected);
   EXPECT_EQ(upgraded.examined, static_cast<std::int64_t>(expected.size()));
+  // The poses came over from the documents.
+  ASSERT_FALSE(upgraded.objects.empty());
+  for (const auto& m : upgraded.objects) EXPECT_EQ(m.pose.frame, "world") << m.id;
 }
 
 TEST(ObjectDocuments, KeepPoseAndAttributesAndReadOldDocumentsWithout) {

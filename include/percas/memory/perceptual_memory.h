@@ -121,6 +121,10 @@ class PerceptualMemory {
   virtual std::vector<std::vector<std::uint8_t>> LoadSceneLayers(const std::string& scene_id) const = 0;
 
   virtual void PutObject(const StoredObject& object) = 0;  // inserts or replaces by id
+  // Several at once (one transaction where the store has them).
+  virtual void PutObjects(const std::vector<StoredObject>& objects) {
+    for (const auto& o : objects) PutObject(o);
+  }
   virtual std::vector<StoredObject> ListObjects() const = 0;
   // The remembered objects a query matches, ranked (docs/queries.md). Stores
   // push the constraints down to their indexes; this default scans
