@@ -170,14 +170,20 @@ TEST_F(EngineTest, AnUndeclaredWriteIsAFailureNamingIt) {
   EXPECT_TRUE(engine.Process(again).failures.empty());
 }
 
+// Typed reads and view accesses alike.
 TEST_F(EngineTest, AnUndeclaredReadIsAFailureNamingIt) {
-  Engine engine(Pipeline("  - {annotator: Recorder}\n  - {annotator: UndeclaredReader, name: peeker}\n"), *registry_);
-  Cas cas = test::MakeCas(test::MakePlaneCloud(2, 2, 1.f), 2, "f.pcd");
-  const FrameResult result = engine.Process(cas);
-  ASSERT_EQ(result.failures.size(), 1u);
-  EXPECT_EQ(result.failures[0].message,
-            "step 'peeker' (UndeclaredReader) broke its contract on frame 2 (f.pcd): it read test.Marker, which its "
-            "contract does not declare");
+  const std::pair<const char*, const char*> cases[] = {
+      {"  - {annotator: Recorder}\n  - {annotator: UndeclaredReader, name: peeker}\n", "test.Marker"},
+      {"  - {annotator: UndeclaredReader, name: peeker, params: {view: true}}\n", "the camera_pose view"}};
+  for (const auto& [steps, what] : cases) {
+    Engine engine(Pipeline(steps), *registry_);
+    Cas cas = test::MakeCas(test::MakePlaneCloud(2, 2, 1.f), 2, "f.pcd");
+    const FrameResult result = engine.Process(cas);
+    ASSERT_EQ(result.failures.size(), 1u) << what;
+    EXPECT_EQ(result.failures[0].message, std::string("step 'peeker' (UndeclaredReader) broke its contract on frame 2 "
+                                                      "(f.pcd): it read ") +
+                                              what + ", which its contract does not declare");
+  }
 }
 
 // A step gets the services it declares and nothing else.

@@ -119,17 +119,26 @@ class UndeclaredWriter final : public Annotator {
   }
 };
 
-// Reads test.Marker without declaring it (contract checks).
+// Reads test.Marker (or, with view: true, the camera pose) without
+// declaring it (contract checks).
 class UndeclaredReader final : public Annotator {
  public:
   static void Declare(AnnotatorSpec<UndeclaredReader>& spec) {
-    spec.Doc("Reads test.Marker without declaring it.");
+    spec.Doc("Reads test.Marker, or the camera pose, without declaring it.");
     spec.Reads(View::kCloud);
+    spec.Param("view", &UndeclaredReader::view_, "read the camera pose view instead of test.Marker");
   }
   Status Process(Cas& cas) override {
-    (void)cas.Select<Marker>();
+    if (view_) {
+      (void)cas.camera_to_world();
+    } else {
+      (void)cas.Select<Marker>();
+    }
     return Status::Ok();
   }
+
+ private:
+  bool view_ = false;
 };
 
 // Says which services it was lent: "clock=<ns> memory=<0|1>". It declares
