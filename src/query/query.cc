@@ -122,7 +122,8 @@ Query ParseJsonQuery(const std::string& text) {
   if (!doc.is_object() || doc.size() != 1) {
     throw ConfigError("query: expected one of {\"detect\": {...}} (examine is not built yet)");
   }
-  const auto& [kind, body] = *doc.items().begin();
+  const std::string kind = doc.begin().key();
+  const json& body = doc.begin().value();
   if (kind != "detect") throw ConfigError("query: '" + kind + "' (expected detect)");
   if (!body.is_object()) throw ConfigError("query: detect: expected an object of evidences");
   Query q = Query::Detect();
