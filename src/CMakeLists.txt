@@ -36,6 +36,7 @@ add_library(percas SHARED
   memory/object_query.cc
   query/attribute_catalogue.cc
   query/query.cc
+  query/query_plan.cc
   memory/memory_source.cc
   memory/async_scene_writer.cc
   memory/memory_recorder.cc

@@ -7,11 +7,14 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 
 #include "percas/cas/cas.h"
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
+#include "percas/pipeline/pipeline_loader.h"
 #include "percas/query/query.h"
+#include "percas/query/query_plan.h"
 #include "percas/registry.h"
 #include "percas/typesystem/builtin_types.h"
 #include "percas/typesystem/color_labels.h"
@@ -97,6 +100,39 @@ TEST(AttributeCatalogue, ComesFromTheAnnotatorsDeclarationsWithTheirDomains) {
   EXPECT_NE(std::find(shape->values.begin(), shape->values.end(), "cylinder"), shape->values.end());
   EXPECT_NE(catalogue.Find("location"), nullptr);
   EXPECT_NE(catalogue.Find("model"), nullptr);
+}
+
+TEST(QueryPlan, ClosesOverTheContractsAndIsADescriptorThatValidates) {
+  // The shipped plugins only: the framework's test plugins write normals too.
+  auto registry = std::make_unique<Registry>();
+  registry->LoadPlugins({test::BinaryDir() + "/lib/percas/plugins"});
+  const auto catalogue = AttributeCatalogue::FromRegistry(*registry);
+  const std::string text = R"({"detect": {"color": "red", "shape": "cylinder"}})";
+  const QueryPlan plan = PlanQuery(ParseJsonQuery(text), catalogue, *registry);
+  std::vector<std::string> names;
+  for (const auto& s : plan.steps) names.push_back(s.annotator);
+  const auto at = [&](const std::string& n) {
+    return std::find(names.begin(), names.end(), n) - names.begin();
+  };
+  for (const char* needed : {"ColorAnnotator", "ShapeAnnotator", "IdentityResolution", "ClusterExtractor", "PlaneAnnotator",
+                             "NormalEstimator"}) {
+    EXPECT_LT(at(needed), static_cast<long>(names.size())) << needed << " missing from the plan";
+  }
+  EXPECT_EQ(names.back(), "IdentityResolution");
+  EXPECT_LT(at("NormalEstimator"), at("PlaneAnnotator"));
+  EXPECT_LT(at("PlaneAnnotator"), at("ClusterExtractor"));
+  EXPECT_LT(at("ClusterExtractor"), at("ColorAnnotator"));
+  // Nothing twice, nothing the query does not need (no recognition, no descriptors).
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), names.size());
+  EXPECT_EQ(at("PsorrAnnotator"), static_cast<long>(names.size()));
+  EXPECT_EQ(at("GlobalFeatureAnnotator"), static_cast<long>(names.size()));
+  // The printed plan is a descriptor the loader accepts: every read is produced before it.
+  EXPECT_NO_THROW(ParsePipeline(PlanDescriptor(plan, text, SourceKind::kPcd), "plan.yaml", *registry));
+  // Deterministic.
+  const QueryPlan again = PlanQuery(ParseJsonQuery(text), catalogue, *registry);
+  ASSERT_EQ(again.steps.size(), plan.steps.size());
+  for (std::size_t k = 0; k < plan.steps.size(); ++k) EXPECT_EQ(again.steps[k].annotator, plan.steps[k].annotator);
+  EXPECT_THROW(PlanQuery(ParseJsonQuery(R"({"detect": {"logo": "x"}})"), catalogue, *registry), ConfigError);
 }
 
 TEST(ObjectAttributes, AreReadFromTheLastAnnotationOfEachDeclaredTypeWithProvenance) {

@@ -78,10 +78,12 @@ struct ColorModelArguments {
 struct QueryArguments {
   std::string memory;  // memory URI
   std::string query;   // JSON text, or @FILE
+  std::string source = "pcd";  // plan: what the frames come as
 };
 
 int Run(const Registry& registry, const RunArguments& args);
 int QueryMemory(const Registry& registry, const QueryArguments& args);
+int PlanForQuery(const Registry& registry, const QueryArguments& args);
 int ColorModelLearn(const ColorModelArguments& args);
 int Model(const ModelArguments& args);
 int Synth(const SynthArguments& args);

@@ -29,6 +29,7 @@ struct CommandLine {
   ColorModelArguments colormodel;
   QueryArguments query;
   CLI::App* query_cmd = nullptr;
+  CLI::App* plan_cmd = nullptr;
   CLI::App *run_cmd = nullptr, *memory_cmd = nullptr, *stats_cmd = nullptr, *ls_cmd = nullptr, *show_cmd = nullptr,
            *export_cmd = nullptr, *import_cmd = nullptr, *validate_cmd = nullptr, *describe_cmd = nullptr,
            *synth_cmd = nullptr, *model_cmd = nullptr, *model_add = nullptr, *model_ls = nullptr,
@@ -91,6 +92,11 @@ void AddQuery(CLI::App& app, CommandLine& c) {
   c.query_cmd->add_option("query", c.query.query,
                           "JSON, e.g. '{\"detect\": {\"color\": \"red\", \"shape\": \"cylinder\"}}', or @FILE")
       ->required();
+  c.plan_cmd = app.add_subcommand("plan", "Print the pipeline a query needs on live frames, as a descriptor: QUERY");
+  c.plan_cmd->add_option("query", c.query.query, "JSON query, or @FILE")->required();
+  c.plan_cmd->add_option("--source", c.query.source, "what the frames come as")
+      ->check(CLI::IsMember({"pcd", "rgbd"}))
+      ->capture_default_str();
 }
 
 void AddValidateAndDescribe(CLI::App& app, CommandLine& c) {
@@ -219,6 +225,7 @@ int RunWithPlugins(CommandLine& c) {
   try {
     if (*c.run_cmd) return Run(registry, c.run);
     if (*c.query_cmd) return QueryMemory(registry, c.query);
+    if (*c.plan_cmd) return PlanForQuery(registry, c.query);
     for (auto* sub : {c.stats_cmd, c.ls_cmd, c.show_cmd, c.export_cmd, c.import_cmd}) {
       if (*sub) {
         c.memory.action = sub->get_name();

@@ -7,18 +7,38 @@
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/query/query.h"
+#include "percas/query/query_plan.h"
 
 namespace percas::cli {
 
-int QueryMemory(const Registry& registry, const QueryArguments& args) {
-  std::string text = args.query;
-  if (!text.empty() && text[0] == '@') {
-    std::ifstream in(text.substr(1));
-    if (!in) throw ConfigError(text.substr(1) + ": cannot read the query file");
-    std::stringstream buffer;
-    buffer << in.rdbuf();
-    text = buffer.str();
+namespace {
+
+// The query's text: the argument, or the file an @FILE argument names.
+std::string QueryText(const std::string& argument) {
+  if (argument.empty() || argument[0] != '@') return argument;
+  std::ifstream in(argument.substr(1));
+  if (!in) throw ConfigError(argument.substr(1) + ": cannot read the query file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+}  // namespace
+
+int PlanForQuery(const Registry& registry, const QueryArguments& args) {
+  const std::string text = QueryText(args.query);
+  SourceKind source = SourceKind::kPcd;
+  const auto& names = PercasEnumNames(SourceKind{});
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (names[k] == args.source) source = static_cast<SourceKind>(k);
   }
+  const QueryPlan plan = PlanQuery(ParseJsonQuery(text), AttributeCatalogue::FromRegistry(registry), registry, source);
+  std::cout << PlanDescriptor(plan, text, source);
+  return kExitOk;
+}
+
+int QueryMemory(const Registry& registry, const QueryArguments& args) {
+  const std::string text = QueryText(args.query);
   const AttributeCatalogue catalogue = AttributeCatalogue::FromRegistry(registry);
   const Query query = ParseJsonQuery(text);
   query.Validated(catalogue);

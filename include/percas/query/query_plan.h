@@ -1,0 +1,37 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "percas/pipeline/pipeline_config.h"
+#include "percas/query/query.h"
+
+namespace percas {
+
+class Registry;
+
+// The annotators a query needs on live frames, in the order they run.
+struct QueryPlan {
+  struct Step {
+    std::string annotator;
+    std::string reason;  // "color (asked)", "percas.Plane for ClusterExtractor", ...
+  };
+  std::vector<Step> steps;
+};
+
+// The smallest ordered set of annotators whose outputs cover the query's
+// attributes, closed over their declared required reads (contracts), with
+// the identity step last so that what they annotate reaches the memory.
+// Where several annotators write a needed output, the one whose own needs
+// add the fewest steps is chosen, then the first by name: deterministic.
+// Views `source` provides need no step. Throws ConfigError naming the
+// output no annotator writes ("no annotator outputs percas.X, which Y
+// reads") or the cycle ("A needs B needs A").
+QueryPlan PlanQuery(const Query& query, const AttributeCatalogue& catalogue, const Registry& registry,
+                    SourceKind source = SourceKind::kPcd);
+
+// The plan as a pipeline descriptor `percas run` takes (every parameter at
+// its default), with the query and each step's reason as comments.
+std::string PlanDescriptor(const QueryPlan& plan, const std::string& query_text, SourceKind source);
+
+}  // namespace percas

@@ -1,0 +1,141 @@
+#include "percas/query/query_plan.h"
+
+#include <algorithm>
+#include <optional>
+#include <set>
+
+#include "percas/error.h"
+#include "percas/pipeline/pipeline_loader.h"
+#include "percas/registry.h"
+#include "percas/typesystem/object_identity.h"
+
+namespace percas {
+namespace {
+
+// What a step may need: an annotation type or a view.
+struct Output {
+  std::string type;            // empty for a view
+  View view = View::kCloud;
+  std::string Name() const { return type.empty() ? "the " + std::string(EnumName(view)) + " view" : type; }
+};
+
+class Planner {
+ public:
+  Planner(const Registry& registry, SourceKind source) : registry_(registry) {
+    for (View v : SourceViews(source)) provided_.insert(v);
+  }
+
+  // Adds `annotator` and what it needs to `chosen`, producers first.
+  void Add(const std::string& annotator, const std::string& reason, std::vector<QueryPlan::Step>& chosen) const {
+    std::vector<std::string> stack;
+    Resolve(annotator, reason, chosen, stack);
+  }
+
+ private:
+  static bool Has(const std::vector<QueryPlan::Step>& chosen, const std::string& name) {
+    return std::any_of(chosen.begin(), chosen.end(), [&](const auto& s) { return s.annotator == name; });
+  }
+
+  void Resolve(const std::string& annotator, const std::string& reason, std::vector<QueryPlan::Step>& chosen,
+               std::vector<std::string>& stack) const {
+    if (Has(chosen, annotator)) return;
+    if (std::find(stack.begin(), stack.end(), annotator) != stack.end()) {
+      std::string cycle;
+      for (const auto& s : stack) cycle += s + " needs ";
+      throw ConfigError("the annotators' contracts form a cycle: " + cycle + annotator);
+    }
+    stack.push_back(annotator);
+    const Contract& contract = registry_.GetAnnotator(annotator).description.contract;
+    std::vector<Output> needs;
+    for (View v : contract.reads_views) {
+      if (!provided_.count(v)) needs.push_back({"", v});
+    }
+    for (const auto& t : contract.reads_types) needs.push_back({t, View::kCloud});
+    for (const Output& need : needs) {
+      if (Satisfied(need, chosen)) continue;
+      const std::string producer = ChooseProducer(need, annotator, chosen, stack);
+      Resolve(producer, need.Name() + " for " + annotator, chosen, stack);
+    }
+    stack.pop_back();
+    chosen.push_back({annotator, reason});
+  }
+
+  bool Writes(const std::string& annotator, const Output& o) const {
+    const Contract& c = registry_.GetAnnotator(annotator).description.contract;
+    return o.type.empty() ? std::find(c.writes_views.begin(), c.writes_views.end(), o.view) != c.writes_views.end()
+                          : std::find(c.writes_types.begin(), c.writes_types.end(), o.type) != c.writes_types.end();
+  }
+
+  bool Satisfied(const Output& o, const std::vector<QueryPlan::Step>& chosen) const {
+    return std::any_of(chosen.begin(), chosen.end(), [&](const auto& s) { return Writes(s.annotator, o); });
+  }
+
+  // The writer of `need` whose own needs add the fewest steps (then the
+  // first by name); a writer that itself reads `need` does not count.
+  std::string ChooseProducer(const Output& need, const std::string& reader, const std::vector<QueryPlan::Step>& chosen,
+                             const std::vector<std::string>& stack) const {
+    std::optional<std::pair<std::size_t, std::string>> best;
+    std::string last_error;
+    for (const AnnotatorDescription* d : registry_.annotators()) {
+      if (d->name == reader || !Writes(d->name, need)) continue;
+      const Contract& c = d->contract;
+      const bool reads_it = need.type.empty()
+                                ? std::find(c.reads_views.begin(), c.reads_views.end(), need.view) != c.reads_views.end()
+                                : std::find(c.reads_types.begin(), c.reads_types.end(), need.type) != c.reads_types.end();
+      if (reads_it) continue;
+      std::vector<QueryPlan::Step> trial = chosen;
+      std::vector<std::string> trial_stack = stack;
+      try {
+        Resolve(d->name, "", trial, trial_stack);
+      } catch (const ConfigError& e) {
+        last_error = e.what();
+        continue;
+      }
+      const std::size_t added = trial.size() - chosen.size();
+      if (!best || added < best->first) best = std::make_pair(added, d->name);  // annotators() is sorted by name
+    }
+    if (!best) {
+      throw ConfigError(last_error.empty() ? "no annotator outputs " + need.Name() + ", which " + reader + " reads"
+                                           : last_error);
+    }
+    return best->second;
+  }
+
+  const Registry& registry_;
+  std::set<View> provided_;
+};
+
+}  // namespace
+
+QueryPlan PlanQuery(const Query& query, const AttributeCatalogue& catalogue, const Registry& registry,
+                    SourceKind source) {
+  query.Validated(catalogue);
+  const Planner planner(registry, source);
+  QueryPlan plan;
+  for (const auto& c : query.detect().where) {
+    const auto* entry = catalogue.Find(c.key);
+    planner.Add(entry->annotator, c.key + " (asked)", plan.steps);
+  }
+  // The memory's objects come from the step that resolves identities: last,
+  // after every annotation it records.
+  const AnnotatorDescription* identity = nullptr;
+  for (const AnnotatorDescription* d : registry.annotators()) {
+    const auto& w = d->contract.writes_types;
+    if (!identity && std::find(w.begin(), w.end(), ObjectIdentity::kTypeName) != w.end()) identity = d;
+  }
+  if (!identity) throw ConfigError("no annotator outputs percas.ObjectIdentity, which remembering objects needs");
+  planner.Add(identity->name, "remembered objects (percas.ObjectIdentity)", plan.steps);
+  return plan;
+}
+
+std::string PlanDescriptor(const QueryPlan& plan, const std::string& query_text, SourceKind source) {
+  std::string one_line = query_text;
+  std::replace(one_line.begin(), one_line.end(), '\n', ' ');
+  std::string out = "# Planned by `percas plan` for " + one_line + "\n";
+  out += "# Every parameter at its default; `percas describe ANNOTATOR` lists them.\n";
+  out += "name: planned\nsource:\n  type: " + std::string(EnumName(source)) + "\nsteps:\n";
+  for (const auto& s : plan.steps) out += "  - annotator: " + s.annotator + "  # " + s.reason + "\n";
+  return out;
+}
+
+}  // namespace percas
