@@ -133,7 +133,10 @@ std::string PlanDescriptor(const QueryPlan& plan, const std::string& query_text,
   std::replace(one_line.begin(), one_line.end(), '\n', ' ');
   std::string out = "# Planned by `percas plan` for " + one_line + "\n";
   out += "# Every parameter at its default; `percas describe ANNOTATOR` lists them.\n";
-  out += "name: planned\nsource:\n  type: " + std::string(EnumName(source)) + "\nsteps:\n";
+  out += "name: planned\n";
+  // Auto: the input decides (pcd files or an rgbd directory).
+  if (source != SourceKind::kAuto) out += "source:\n  type: " + std::string(EnumName(source)) + "\n";
+  out += "steps:\n";
   for (const auto& s : plan.steps) out += "  - annotator: " + s.annotator + "  # " + s.reason + "\n";
   return out;
 }

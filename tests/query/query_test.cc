@@ -411,5 +411,42 @@ TEST(QueryCli, DetectFindsTheGeneratedObjectsByTheirTrueColourAndShape) {
   EXPECT_FALSE(fs::exists(dir + "/none.db"));
 }
 
+// Plan, run and answer in one command: the planned pipeline finds the
+// objects the shipped tabletop pipeline finds, and leaves nothing behind.
+TEST(QueryCli, RunWithAQueryPlansRunsAndAnswers) {
+  const std::string dir = test::TempDir("query_run");
+  auto r = test::RunTool("percas", {"synth", "--out", dir + "/scenes", "--frames", "2", "--width", "320", "--height",
+                                    "240", "--seed", "4"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string query = R"({"detect": {"state": "any"}})";
+  r = test::RunTool("percas", {"run", "--query", query, "--input", dir + "/scenes/pcd"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json planned = json::parse(r.out);
+  r = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/tabletop.yaml", "--query", query, "--input",
+                               dir + "/scenes/pcd", "--memory", "sqlite:" + dir + "/kept.db"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json shipped = json::parse(r.out);
+  ASSERT_GE(planned["objects"].size(), 2u);
+  // Every object the planned pipeline remembers, the shipped one does too
+  // (which also finds flat objects the query did not need). Within 5 cm:
+  // the plan follows required reads only, so a round object's box is not
+  // completed from a 3-D fit (GeometryAnnotator's optional PrimitiveFit).
+  for (const auto& p : planned["objects"]) {
+    const auto& a = p["pose"]["position"];
+    bool seen = false;
+    for (const auto& o : shipped["objects"]) {
+      const auto& b = o["pose"]["position"];
+      seen |= std::hypot(a[0].get<double>() - b[0].get<double>(), a[1].get<double>() - b[1].get<double>(),
+                         a[2].get<double>() - b[2].get<double>()) < 0.05;
+    }
+    EXPECT_TRUE(seen) << p.dump();
+  }
+  EXPECT_TRUE(fs::exists(dir + "/kept.db"));  // a memory of the user's stays
+  for (const auto& o : shipped["objects"]) EXPECT_TRUE(o.contains("color")) << o.dump();
+  r = test::RunTool("percas", {"run", "--input", dir + "/scenes/pcd"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("a pipeline descriptor is needed (or --query to plan one)"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace percas

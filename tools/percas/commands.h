@@ -23,6 +23,7 @@ struct RunArguments {
   std::string memory;  // overrides the descriptor's memory:
   std::string memory_spill;  // server stores: embedded store for scenes the server cannot take
   std::vector<std::string> memory_store;  // derived views stored too (normals, labels)
+  std::string query;   // --query: plan the pipeline for it (when none is given), run, answer
   std::string from;    // replay: time range of the stored scenes (ISO 8601 UTC or ns since the epoch)
   std::string to;
   bool quiet = false;
@@ -82,6 +83,7 @@ struct QueryArguments {
 };
 
 int Run(const Registry& registry, const RunArguments& args);
+int RunForQuery(const Registry& registry, RunArguments args);
 int QueryMemory(const Registry& registry, const QueryArguments& args);
 int PlanForQuery(const Registry& registry, const QueryArguments& args);
 int ColorModelLearn(const ColorModelArguments& args);

@@ -39,7 +39,12 @@ struct CommandLine {
 void AddRun(CLI::App& app, CommandLine& c) {
   c.run_cmd = app.add_subcommand("run", "Run a pipeline over frames, one JSON line per frame");
   AddVersion(*c.run_cmd);
-  c.run_cmd->add_option("pipeline", c.run.pipeline, "pipeline descriptor (YAML file), or the name of a shipped one (tabletop)")->required();
+  c.run_cmd->add_option("pipeline", c.run.pipeline,
+                        "pipeline descriptor (YAML file), or the name of a shipped one (tabletop); "
+                        "with --query, default: the planned one");
+  c.run_cmd->add_option("--query", c.run.query,
+                        "answer this query (JSON or @FILE) from what the run perceives: one JSON document on "
+                        "stdout; the frames' JSON lines go to --output only");
   c.run_cmd->add_option("-i,--input", c.run.inputs,
                       "PCD files or directories (pcd source), or one rgbd directory; "
                       "default: the descriptor's source.path");
@@ -223,6 +228,11 @@ int RunWithPlugins(CommandLine& c) {
   for (const auto& failure : registry.plugin_failures()) std::cerr << "percas: warning: " << failure << "\n";
   for (const auto& warning : registry.plugin_warnings()) std::cerr << "percas: warning: " << warning << "\n";
   try {
+    if (*c.run_cmd && !c.run.query.empty()) return RunForQuery(registry, c.run);
+    if (*c.run_cmd && c.run.pipeline.empty()) {
+      std::cerr << "percas: run: a pipeline descriptor is needed (or --query to plan one)\n";
+      return kExitInvalid;
+    }
     if (*c.run_cmd) return Run(registry, c.run);
     if (*c.query_cmd) return QueryMemory(registry, c.query);
     if (*c.plan_cmd) return PlanForQuery(registry, c.query);

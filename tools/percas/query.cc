@@ -1,3 +1,4 @@
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -34,6 +35,37 @@ int PlanForQuery(const Registry& registry, const QueryArguments& args) {
   }
   const QueryPlan plan = PlanQuery(ParseJsonQuery(text), AttributeCatalogue::FromRegistry(registry), registry, source);
   std::cout << PlanDescriptor(plan, text, source);
+  return kExitOk;
+}
+
+int RunForQuery(const Registry& registry, RunArguments args) {
+  const std::string text = QueryText(args.query);
+  const AttributeCatalogue catalogue = AttributeCatalogue::FromRegistry(registry);
+  const Query query = ParseJsonQuery(text);
+  query.Validated(catalogue);
+  const std::filesystem::path scratch =
+      std::filesystem::temp_directory_path() / ("percas-query-" + std::to_string(SystemClockNs()));
+  std::filesystem::create_directories(scratch);
+  struct Cleanup {
+    std::filesystem::path dir;
+    ~Cleanup() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  } cleanup{scratch};
+  if (args.pipeline.empty()) {
+    args.pipeline = (scratch / "planned.yaml").string();
+    std::ofstream(args.pipeline) << PlanDescriptor(PlanQuery(query, catalogue, registry, SourceKind::kAuto), text,
+                                                   SourceKind::kAuto);
+  }
+  // Without a memory of the user's, the run's perception lives only as long
+  // as the answer needs it.
+  if (args.memory.empty()) args.memory = "sqlite:" + (scratch / "memory.db").string();
+  if (args.output.empty()) args.output = (scratch / "frames.jsonl").string();
+  args.quiet = true;
+  if (const int rc = Run(registry, args); rc != kExitOk) return rc;
+  const auto memory = OpenMemory(args.memory, MemoryAccess::kReadOnly);
+  std::cout << AnswerJson(memory->FindObjects(query.detect()), catalogue, SystemClockNs()) << "\n";
   return kExitOk;
 }
 
