@@ -64,7 +64,8 @@ endif()
 # libpercas and the example plugin on PERCAS_PLUGIN_PATH.
 run(${CMAKE_COMMAND} -E env PERCAS_PLUGIN_PATH=${WORK_DIR}/plugin ${WORK_DIR}/consumer/percas_consumer)
 if(NOT last_output MATCHES "\"in_range\":1200" OR NOT last_output MATCHES "median_depth=1.25" OR
-   NOT last_output MATCHES "plane_distance=1.25 role=")
+   NOT last_output MATCHES "plane_distance=1.25 role=" OR
+   NOT last_output MATCHES "detect red cylinder: 1 object\\(s\\), first mug-1")
   message(FATAL_ERROR "unexpected consumer output:\n${last_output}")
 endif()
 # The installed CLI works from the prefix too.

@@ -1,10 +1,13 @@
 // Builds a frame in memory, runs a pipeline on it and reads the results:
 // what an executive does when frames come from its own driver, not files.
+#include <filesystem>
 #include <iostream>
 
 #include <percas/engine.h>
 #include <percas/error.h>
+#include <percas/memory/perceptual_memory.h>
 #include <percas/pipeline/pipeline_loader.h>
+#include <percas/query/query.h>
 #include <percas/registry.h>
 #include <percas/types/feature_json.h>
 #include <percas/typesystem.h>
@@ -56,6 +59,32 @@ steps:
     // A type whose header this executive lacks is still readable by name.
     const auto* count = registry.FindType("example.PointCount");
     std::cout << (count ? "PointCount registered by " + count->origin : "no PointCount type") << "\n";
+
+    // Asking a perceptual memory for what it remembers (docs/queries.md):
+    // one remembered red cylinder, then a detect query built in C++ and
+    // checked against what the loaded annotators declare.
+    const std::string path = (std::filesystem::temp_directory_path() / "percas_consumer_memory.db").string();
+    std::filesystem::remove(path);
+    auto memory = percas::OpenMemory("sqlite:" + path);
+    percas::StoredObject mug;
+    mug.id = "mug-1";
+    mug.state = "present";
+    mug.pose.frame = "world";
+    mug.pose.position = Eigen::Vector3d(0.4, 0.1, 0.8);
+    for (const auto& [key, value] : {std::pair{"color", "red"}, std::pair{"shape", "cylinder"}}) {
+      percas::ObjectAttribute a;
+      a.key = key;
+      a.value = value;
+      mug.attributes.push_back(a);
+    }
+    memory->PutObject(mug);
+    const auto catalogue = percas::AttributeCatalogue::FromRegistry(registry);
+    const auto query = percas::Query::Detect().Where("color", "red").Where("shape", "cylinder");
+    const percas::ObjectQueryResult found = memory->FindObjects(query.Validated(catalogue).detect());
+    std::cout << "detect red cylinder: " << found.objects.size() << " object(s)"
+              << (found.objects.empty() ? "" : ", first " + found.objects[0].id) << "\n";
+    std::filesystem::remove(path);
+    if (found.objects.size() != 1) return 1;
     return result.failures.empty() ? 0 : 1;
   } catch (const percas::Error& e) {
     std::cerr << "consumer: " << e.what() << "\n";
