@@ -60,7 +60,8 @@ CREATE INDEX objects_by_state ON objects(state);
 // what export copies). The
 // object's state is repeated in its rows so that a query's rarest evidence
 // is read only for the states asked (a tenth of a long-lived memory is
-// present), with its other evidences probed per candidate.
+// present), with its other evidences probed per candidate. Clustered by
+// object (WITHOUT ROWID): an answer's values are one range of the table.
 constexpr const char* kAttributeSchema = R"sql(
 ALTER TABLE objects ADD COLUMN pose_frame TEXT NOT NULL DEFAULT '';
 ALTER TABLE objects ADD COLUMN px REAL NOT NULL DEFAULT 0;
@@ -72,6 +73,7 @@ ALTER TABLE objects ADD COLUMN qz REAL NOT NULL DEFAULT 0;
 ALTER TABLE objects ADD COLUMN qw REAL NOT NULL DEFAULT 1;
 CREATE TABLE object_attributes(
   object_id TEXT NOT NULL,
+  seq INTEGER NOT NULL,
   state TEXT NOT NULL,
   key TEXT NOT NULL,
   value TEXT,
@@ -80,10 +82,10 @@ CREATE TABLE object_attributes(
   annotator TEXT NOT NULL,
   frame_index INTEGER NOT NULL,
   frame_id TEXT NOT NULL,
-  stamp_ns INTEGER NOT NULL);
-CREATE INDEX object_attributes_by_value ON object_attributes(key, value, state, object_id);
-CREATE INDEX object_attributes_by_number ON object_attributes(key, state, number, object_id);
-CREATE INDEX object_attributes_by_object ON object_attributes(object_id, key, value, number);
+  stamp_ns INTEGER NOT NULL,
+  PRIMARY KEY(object_id, seq)) WITHOUT ROWID;
+CREATE INDEX object_attributes_by_value ON object_attributes(key, value, state);
+CREATE INDEX object_attributes_by_number ON object_attributes(key, state, number);
 )sql";
 
 class Statement {
@@ -388,22 +390,24 @@ void SqliteMemory::IndexAttributes(const StoredObject& object) {
   clear.Bind(1, object.id);
   clear.Step();
   Statement insert(db_,
-                   "INSERT INTO object_attributes(object_id, state, key, value, number, confidence, annotator, "
-                   "frame_index, frame_id, stamp_ns) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                   "INSERT INTO object_attributes(object_id, seq, state, key, value, number, confidence, annotator, "
+                   "frame_index, frame_id, stamp_ns) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                    path_);
+  std::int64_t seq = 0;
   for (const ObjectAttribute& a : object.attributes) {
     insert.Reset();
-    insert.Bind(1, object.id).Bind(2, object.state).Bind(3, a.key).Bind(6, static_cast<double>(a.confidence));
-    insert.Bind(7, a.annotator).Bind(8, a.frame_index).Bind(9, a.frame_id).Bind(10, a.stamp_ns);
+    insert.Bind(1, object.id).Bind(2, seq++).Bind(3, object.state).Bind(4, a.key);
+    insert.Bind(7, static_cast<double>(a.confidence));
+    insert.Bind(8, a.annotator).Bind(9, a.frame_index).Bind(10, a.frame_id).Bind(11, a.stamp_ns);
     if (a.numeric()) {
-      insert.BindNull(4);
+      insert.BindNull(5);
       if (std::isnan(a.number)) {
-        insert.BindNull(5);
+        insert.BindNull(6);
       } else {
-        insert.Bind(5, a.number);
+        insert.Bind(6, a.number);
       }
     } else {
-      insert.Bind(4, a.value).BindNull(5);
+      insert.Bind(5, a.value).BindNull(6);
     }
     insert.Step();
   }
@@ -467,11 +471,15 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
   const std::vector<std::string>& states = query.states.empty() ? kAllStates : query.states;
   std::string state_list;
   for (std::size_t k = 0; k < states.size(); ++k) state_list += k ? ", ?" : "?";
+  // A driver's terms use the value indexes; a probe's (with_state false)
+  // are marked with unary + so that SQLite looks the candidate's few rows
+  // up by its object id instead of scanning the value index per candidate.
   const auto condition = [&](const AttributeConstraint& c, const std::string& t, bool with_state) {
     const std::string state = with_state ? " AND " + t + ".state IN (" + state_list + ")" : "";
-    if (!c.numeric()) return t + ".key = ? AND " + t + ".value = ?" + state;
+    const std::string p = with_state ? "" : "+";
+    if (!c.numeric()) return p + t + ".key = ? AND " + p + t + ".value = ?" + state;
     static const char* kOps[] = {"=", "<>", "<", "<=", ">", ">="};
-    return t + ".key = ?" + state + " AND " + t + ".number " + kOps[static_cast<int>(c.op)] + " ?";
+    return p + t + ".key = ?" + state + " AND " + p + t + ".number " + kOps[static_cast<int>(c.op)] + " ?";
   };
   const auto bind = [&](Statement& st, int& i, const AttributeConstraint& c, bool with_state) {
     st.Bind(i++, c.key);
@@ -532,7 +540,7 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
   std::set<std::string> seen;  // the driver may hold two values of one object (a range, a repeated colour)
   Statement values(db_,
                    "SELECT key, value, number, confidence, annotator, frame_index, frame_id, stamp_ns "
-                   "FROM object_attributes WHERE object_id = ? ORDER BY rowid",
+                   "FROM object_attributes WHERE object_id = ? ORDER BY seq",
                    path_);
   while (select.Step()) {
     StoredObject o;
