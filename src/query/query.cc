@@ -35,6 +35,33 @@ std::int64_t ReadNs(const json& value, const std::string& where) {
   return value.get<std::int64_t>();
 }
 
+// Queries nest two or three levels; nlohmann's parser recurses per level,
+// so a hostile query of a million '[' would exhaust the stack first.
+constexpr int kMaxQueryDepth = 32;
+
+void CheckDepth(const std::string& text) {
+  int depth = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (c == '\\') {
+        escaped = true;
+      } else if (c == '"') {
+        in_string = false;
+      }
+      continue;
+    }
+    if (c == '"') in_string = true;
+    if (c == '{' || c == '[') ++depth;
+    if (c == '}' || c == ']') --depth;
+    if (depth > kMaxQueryDepth) {
+      throw ConfigError("query: nested deeper than " + std::to_string(kMaxQueryDepth) + " levels");
+    }
+  }
+}
+
 }  // namespace
 
 Query Query::Detect() { return Query(); }
@@ -113,6 +140,7 @@ const Query& Query::Validated(const AttributeCatalogue& catalogue) const {
 }
 
 Query ParseJsonQuery(const std::string& text) {
+  CheckDepth(text);
   json doc;
   try {
     doc = json::parse(text);

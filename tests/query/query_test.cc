@@ -79,6 +79,8 @@ TEST(JsonQuery, UnknownKeysValuesAndMalformedQueriesAreOneLineErrorsNamingThem) 
   EXPECT_EQ(validate(R"({"detect": {"state": "lost"}})"), "state: 'lost' (expected present, occluded, gone or any)");
   EXPECT_EQ(validate(R"({"detect": {"volume_l": {"~": 1}}})"),
             "volume_l: operator '~' (expected =, !=, <, <=, > or >=)");
+  EXPECT_EQ(validate(std::string(1000000, '[')), "query: nested deeper than 32 levels");
+  EXPECT_EQ(validate(R"({"detect": {"location": "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[["}})"), "");
   // An open domain (region names) takes any value.
   EXPECT_EQ(validate(R"({"detect": {"location": "kitchen_counter"}})"), "");
 }
