@@ -5,8 +5,8 @@
 namespace percas::detail {
 namespace {
 
-template <class T>
-bool Contains(const std::vector<T>& list, const T& value) {
+template <class T, class V>
+bool Contains(const std::vector<T>& list, const V& value) {
   return std::find(list.begin(), list.end(), value) != list.end();
 }
 
@@ -48,25 +48,22 @@ TypedReadObserver*& CurrentTypedReadObserver() noexcept {
   return observer;
 }
 
-void ReadRecorder::OnTypedRead(std::string_view type_name) noexcept {
-  if (!first_undeclared_.empty()) return;
-  const auto declared = [&](const std::vector<std::string>& list) {
-    return std::find(list.begin(), list.end(), type_name) != list.end();
-  };
-  // A step may read what it writes itself (an earlier annotation of its own type).
-  if (declared(contract_.reads_types) || declared(contract_.optional_types) || declared(contract_.writes_types)) return;
+template <class Describe>
+void ReadRecorder::Note(const Describe& what) noexcept {
   try {
-    first_undeclared_ = std::string(type_name);
+    first_undeclared_ = what();
   } catch (...) {  // out of memory while noting it: the check is lost, not the frame
   }
 }
 
-std::string ContractBreach(const Cas& cas, const std::string& step, const Contract& contract,
-                           const StepOutputs& before, const ReadRecorder& reads) {
-  const std::string wrote = UndeclaredWrite(cas, step, contract, before);
-  if (!wrote.empty()) return "it wrote " + wrote;
-  if (!reads.first_undeclared().empty()) return "it read " + reads.first_undeclared();
-  return {};
+void ReadRecorder::OnTypedRead(std::string_view type_name) noexcept {
+  if (!first_undeclared_.empty()) return;
+  // A step may read what it writes itself (an earlier annotation of its own type).
+  if (Contains(contract_.reads_types, type_name) || Contains(contract_.optional_types, type_name) ||
+      Contains(contract_.writes_types, type_name)) {
+    return;
+  }
+  Note([&] { return std::string(type_name); });
 }
 
 void ReadRecorder::OnViewRead(View view) noexcept {
@@ -75,10 +72,15 @@ void ReadRecorder::OnViewRead(View view) noexcept {
       Contains(contract_.writes_views, view)) {
     return;
   }
-  try {
-    first_undeclared_ = "the " + std::string(EnumName(view)) + " view";
-  } catch (...) {  // out of memory while noting it: the check is lost, not the frame
-  }
+  Note([&] { return "the " + std::string(EnumName(view)) + " view"; });
+}
+
+std::string ContractBreach(const Cas& cas, const std::string& step, const Contract& contract,
+                           const StepOutputs& before, const ReadRecorder& reads) {
+  const std::string wrote = UndeclaredWrite(cas, step, contract, before);
+  if (!wrote.empty()) return "it wrote " + wrote;
+  if (!reads.first_undeclared().empty()) return "it read " + reads.first_undeclared();
+  return {};
 }
 
 ScopedReadCheck::ScopedReadCheck(ReadRecorder* recorder) noexcept

@@ -35,6 +35,8 @@ class ReadRecorder final : public TypedReadObserver {
   const std::string& first_undeclared() const noexcept { return first_undeclared_; }
 
  private:
+  template <class Describe>
+  void Note(const Describe& what) noexcept;  // first_undeclared_ = what(), unless that throws
   const Contract& contract_;
   std::string first_undeclared_;
 };
