@@ -60,10 +60,15 @@ class Planner {
     chosen.push_back({annotator, reason});
   }
 
+  // Whether `views` or `types` (a contract's reads or writes) name `o`.
+  static bool Names(const std::vector<View>& views, const std::vector<std::string>& types, const Output& o) {
+    return o.type.empty() ? std::find(views.begin(), views.end(), o.view) != views.end()
+                          : std::find(types.begin(), types.end(), o.type) != types.end();
+  }
+
   bool Writes(const std::string& annotator, const Output& o) const {
     const Contract& c = registry_.GetAnnotator(annotator).description.contract;
-    return o.type.empty() ? std::find(c.writes_views.begin(), c.writes_views.end(), o.view) != c.writes_views.end()
-                          : std::find(c.writes_types.begin(), c.writes_types.end(), o.type) != c.writes_types.end();
+    return Names(c.writes_views, c.writes_types, o);
   }
 
   bool Satisfied(const Output& o, const std::vector<QueryPlan::Step>& chosen) const {
@@ -78,11 +83,7 @@ class Planner {
     std::string last_error;
     for (const AnnotatorDescription* d : registry_.annotators()) {
       if (d->name == reader || !Writes(d->name, need)) continue;
-      const Contract& c = d->contract;
-      const bool reads_it = need.type.empty()
-                                ? std::find(c.reads_views.begin(), c.reads_views.end(), need.view) != c.reads_views.end()
-                                : std::find(c.reads_types.begin(), c.reads_types.end(), need.type) != c.reads_types.end();
-      if (reads_it) continue;
+      if (Names(d->contract.reads_views, d->contract.reads_types, need)) continue;
       std::vector<QueryPlan::Step> trial = chosen;
       std::vector<std::string> trial_stack = stack;
       try {
