@@ -491,13 +491,9 @@ std::vector<StoredObject> MongoMemory::FindDecoded(const bson_t* filter) const {
 
 ObjectQueryResult MongoMemory::FindObjects(const ObjectQuery& query) const {
   // The evidences the indexes answer go into the filter ($elemMatch on the
-  // attributes array); "not red" and the ranking are the reference
+  // attributes array); the rest and the ranking are the reference
   // matcher's, on what the server returns.
-  std::vector<const AttributeConstraint*> indexed;
-  for (const auto& c : query.where) {
-    if (c.numeric() || c.op == AttributeConstraint::Op::kEq) indexed.push_back(&c);
-  }
-  const bool narrow = !indexed.empty() && (!query.partial || indexed.size() == query.where.size());
+  const std::vector<const AttributeConstraint*> indexed = IndexedEvidences(query);
   OwnedBson filter;
   bson_t child, list, element;
   if (!query.states.empty()) {
@@ -519,7 +515,7 @@ ObjectQueryResult MongoMemory::FindObjects(const ObjectQuery& query) const {
     if (before) BSON_APPEND_INT64(&child, "$lte", query.seen_before_ns);
     bson_append_document_end(filter.get(), &child);
   }
-  if (narrow) {
+  if (!indexed.empty()) {
     static const char* kOps[] = {"$eq", "$ne", "$lt", "$lte", "$gt", "$gte"};
     bson_append_array_begin(filter.get(), query.partial ? "$or" : "$and", -1, &list);
     for (std::size_t k = 0; k < indexed.size(); ++k) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "percas/memory/perceptual_memory.h"
+#include "percas/typesystem/object_belief.h"
 
 namespace percas {
 
@@ -27,24 +28,15 @@ bool AttributeConstraint::Holds(const std::string& symbol, double x) const noexc
 namespace {
 
 // The best confidence among the object's values of the key that satisfy
-// `c`; negative when none does.
+// `c`; negative when none does. "Not red" holds when the object has values
+// of the key and none is red (unknown is not "not red").
 double Satisfied(const AttributeConstraint& c, const std::vector<ObjectAttribute>& attributes) {
+  const bool not_symbol = c.op == AttributeConstraint::Op::kNe && !c.numeric();
   double best = -1;
-  bool any_of_key = false;
   for (const auto& a : attributes) {
     if (a.key != c.key) continue;
-    any_of_key = true;
-    if (c.op == AttributeConstraint::Op::kNe && !c.numeric()) continue;  // "not red": no value may be red
-    if (c.Holds(a.value, a.number)) best = std::max(best, static_cast<double>(a.confidence));
-  }
-  if (c.op == AttributeConstraint::Op::kNe && !c.numeric()) {
-    if (!any_of_key) return -1;  // unknown is not "not red"
-    for (const auto& a : attributes) {
-      if (a.key == c.key && a.value == c.value) return -1;
-    }
-    for (const auto& a : attributes) {
-      if (a.key == c.key) best = std::max(best, static_cast<double>(a.confidence));
-    }
+    if (not_symbol && a.value == c.value) return -1;
+    if (not_symbol || c.Holds(a.value, a.number)) best = std::max(best, static_cast<double>(a.confidence));
   }
   return best;
 }
@@ -94,6 +86,24 @@ void RankMatches(std::vector<ObjectMatch>& matches) {
     if (a.last_seen_ns != b.last_seen_ns) return a.last_seen_ns > b.last_seen_ns;
     return a.id < b.id;
   });
+}
+
+std::vector<const AttributeConstraint*> IndexedEvidences(const ObjectQuery& query) {
+  std::vector<const AttributeConstraint*> indexed;
+  for (const auto& c : query.where) {
+    if (c.numeric() || c.op == AttributeConstraint::Op::kEq) indexed.push_back(&c);
+  }
+  if (query.partial && indexed.size() < query.where.size()) indexed.clear();
+  return indexed;
+}
+
+const std::vector<std::string>& ObjectStateNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const auto name : PercasEnumNames(ObjectState{})) out.emplace_back(name);
+    return out;
+  }();
+  return names;
 }
 
 ObjectQueryResult PerceptualMemory::FindObjects(const ObjectQuery& query) const {

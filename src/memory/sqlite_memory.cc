@@ -57,11 +57,11 @@ CREATE INDEX objects_by_state ON objects(state);
 // The index queries use, and answer from without reading documents: one
 // row per attribute value of each object with its provenance, and the
 // object's last pose in its row (the document holds them too, and stays
-// what export copies). The
-// object's state is repeated in its rows so that a query's rarest evidence
-// is read only for the states asked (a tenth of a long-lived memory is
-// present), with its other evidences probed per candidate. Clustered by
-// object (WITHOUT ROWID): an answer's values are one range of the table.
+// what export copies). The object's state is repeated in its rows so that
+// a query's rarest evidence is read only for the states asked (a tenth of
+// a long-lived memory is present), with its other evidences probed per
+// candidate. Clustered by object (WITHOUT ROWID): an answer's values are
+// one range of the table.
 constexpr const char* kAttributeSchema = R"sql(
 ALTER TABLE objects ADD COLUMN pose_frame TEXT NOT NULL DEFAULT '';
 ALTER TABLE objects ADD COLUMN px REAL NOT NULL DEFAULT 0;
@@ -349,67 +349,81 @@ std::vector<std::vector<std::uint8_t>> SqliteMemory::LoadSceneLayers(const std::
 
 void SqliteMemory::PutObject(const StoredObject& object) { PutObjects({object}); }
 
+namespace {
+
+// Stores objects inside the caller's transaction: the document row with
+// its pose columns, and the object's attribute rows in place of its old
+// ones. The statements are prepared once for all the objects it writes.
+class ObjectWriter {
+ public:
+  ObjectWriter(sqlite3* db, const std::string& file)
+      : upsert_(db,
+                "INSERT INTO objects(id, state, first_seen_ns, last_seen_ns, doc, pose_frame, px, py, pz, qx, qy, qz, "
+                "qw) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT(id) DO UPDATE SET "
+                "state = excluded.state, first_seen_ns = excluded.first_seen_ns, last_seen_ns = excluded.last_seen_ns, "
+                "doc = excluded.doc, pose_frame = excluded.pose_frame, px = excluded.px, py = excluded.py, "
+                "pz = excluded.pz, qx = excluded.qx, qy = excluded.qy, qz = excluded.qz, qw = excluded.qw",
+                file),
+        clear_(db, "DELETE FROM object_attributes WHERE object_id = ?", file),
+        insert_(db,
+                "INSERT INTO object_attributes(object_id, seq, state, key, value, number, confidence, annotator, "
+                "frame_index, frame_id, stamp_ns) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                file) {}
+
+  // `document` is the object's encoded document (EncodeObjectDocument).
+  void Write(const StoredObject& object, const std::vector<std::uint8_t>& document) {
+    const auto& p = object.pose;
+    upsert_.Reset();
+    upsert_.Bind(1, object.id)
+        .Bind(2, object.state)
+        .Bind(3, object.first_seen_ns)
+        .Bind(4, object.last_seen_ns)
+        .BindBlob(5, document.data(), document.size())
+        .Bind(6, p.frame);
+    for (int k = 0; k < 3; ++k) upsert_.Bind(7 + k, p.position[k]);
+    for (int k = 0; k < 4; ++k) upsert_.Bind(10 + k, p.orientation[k]);
+    upsert_.Step();
+    clear_.Reset();
+    clear_.Bind(1, object.id);
+    clear_.Step();
+    std::int64_t seq = 0;
+    for (const ObjectAttribute& a : object.attributes) {
+      insert_.Reset();
+      insert_.Bind(1, object.id).Bind(2, seq++).Bind(3, object.state).Bind(4, a.key);
+      insert_.Bind(7, static_cast<double>(a.confidence));
+      insert_.Bind(8, a.annotator).Bind(9, a.frame_index).Bind(10, a.frame_id).Bind(11, a.stamp_ns);
+      if (a.numeric()) {
+        insert_.BindNull(5);
+        if (std::isnan(a.number)) {
+          insert_.BindNull(6);
+        } else {
+          insert_.Bind(6, a.number);
+        }
+      } else {
+        insert_.Bind(5, a.value).BindNull(6);
+      }
+      insert_.Step();
+    }
+  }
+
+ private:
+  Statement upsert_, clear_, insert_;
+};
+
+}  // namespace
+
 void SqliteMemory::PutObjects(const std::vector<StoredObject>& objects) {
   std::vector<std::vector<std::uint8_t>> stored;
   for (const auto& object : objects) stored.push_back(EncodeObjectDocument(object));
   std::lock_guard lock(mutex_);
   ExecWhileBusy("BEGIN IMMEDIATE");
   try {
-    Statement upsert(db_,
-                     "INSERT INTO objects(id, state, first_seen_ns, last_seen_ns, doc) VALUES (?, ?, ?, ?, ?) "
-                     "ON CONFLICT(id) DO UPDATE SET state = excluded.state, first_seen_ns = excluded.first_seen_ns, "
-                     "last_seen_ns = excluded.last_seen_ns, doc = excluded.doc",
-                     path_);
-    for (std::size_t k = 0; k < objects.size(); ++k) {
-      const StoredObject& object = objects[k];
-      upsert.Reset();
-      upsert.Bind(1, object.id)
-          .Bind(2, object.state)
-          .Bind(3, object.first_seen_ns)
-          .Bind(4, object.last_seen_ns)
-          .BindBlob(5, stored[k].data(), stored[k].size());
-      upsert.Step();
-      IndexAttributes(object);
-    }
+    ObjectWriter writer(db_, path_);
+    for (std::size_t k = 0; k < objects.size(); ++k) writer.Write(objects[k], stored[k]);
     Exec("COMMIT");
   } catch (...) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
-  }
-}
-
-void SqliteMemory::IndexAttributes(const StoredObject& object) {
-  Statement pose(db_, "UPDATE objects SET pose_frame = ?, px = ?, py = ?, pz = ?, qx = ?, qy = ?, qz = ?, qw = ? WHERE id = ?",
-                 path_);
-  const auto& p = object.pose;
-  pose.Bind(1, p.frame).Bind(2, p.position.x()).Bind(3, p.position.y()).Bind(4, p.position.z());
-  pose.Bind(5, p.orientation[0]).Bind(6, p.orientation[1]).Bind(7, p.orientation[2]).Bind(8, p.orientation[3]);
-  pose.Bind(9, object.id);
-  pose.Step();
-  Statement clear(db_, "DELETE FROM object_attributes WHERE object_id = ?", path_);
-  clear.Bind(1, object.id);
-  clear.Step();
-  Statement insert(db_,
-                   "INSERT INTO object_attributes(object_id, seq, state, key, value, number, confidence, annotator, "
-                   "frame_index, frame_id, stamp_ns) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                   path_);
-  std::int64_t seq = 0;
-  for (const ObjectAttribute& a : object.attributes) {
-    insert.Reset();
-    insert.Bind(1, object.id).Bind(2, seq++).Bind(3, object.state).Bind(4, a.key);
-    insert.Bind(7, static_cast<double>(a.confidence));
-    insert.Bind(8, a.annotator).Bind(9, a.frame_index).Bind(10, a.frame_id).Bind(11, a.stamp_ns);
-    if (a.numeric()) {
-      insert.BindNull(5);
-      if (std::isnan(a.number)) {
-        insert.BindNull(6);
-      } else {
-        insert.Bind(6, a.number);
-      }
-    } else {
-      insert.Bind(5, a.value).BindNull(6);
-    }
-    insert.Step();
   }
 }
 
@@ -429,7 +443,9 @@ void SqliteMemory::Upgrade1To2() {
         Statement select(db_, "SELECT doc FROM objects", path_);
         while (select.Step()) docs.push_back(select.Blob(0));
       }
-      for (const auto& doc : docs) IndexAttributes(DecodeObjectDocument(doc.data(), doc.size()));
+      // Each object stored again as it is, now with its pose and attribute rows.
+      ObjectWriter writer(db_, path_);
+      for (const auto& doc : docs) writer.Write(DecodeObjectDocument(doc.data(), doc.size()), doc);
       Exec("UPDATE percas_meta SET value = '2' WHERE key = 'schema_version'");
     }
     Exec("COMMIT");
@@ -459,16 +475,10 @@ std::vector<StoredObject> SqliteMemory::ListObjects() const {
 ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
   if (!has_attribute_index_) return PerceptualMemory::FindObjects(query);
   std::lock_guard lock(mutex_);
-  // Which evidences the index answers: equality of a symbol, comparisons of
-  // a number. "Not red" needs every value of the object and is checked on
-  // the candidates.
-  std::vector<const AttributeConstraint*> indexed;
-  for (const auto& c : query.where) {
-    if (c.numeric() || c.op == AttributeConstraint::Op::kEq) indexed.push_back(&c);
-  }
+  // The evidences the index answers; the rest are checked on the candidates.
+  const std::vector<const AttributeConstraint*> indexed = IndexedEvidences(query);
   // Every state spelled out when any is asked: the indexes lead with it.
-  static const std::vector<std::string> kAllStates = {"present", "occluded", "gone"};
-  const std::vector<std::string>& states = query.states.empty() ? kAllStates : query.states;
+  const std::vector<std::string>& states = query.states.empty() ? ObjectStateNames() : query.states;
   std::string state_list;
   for (std::size_t k = 0; k < states.size(); ++k) state_list += k ? ", ?" : "?";
   // A driver's terms use the value indexes; a probe's (with_state false)
@@ -495,10 +505,9 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
 
   std::string sql;
   std::vector<const AttributeConstraint*> order;
-  const bool scan = indexed.empty() || (query.partial && indexed.size() < query.where.size());
+  const bool scan = indexed.empty();
   if (scan) {
-    // Nothing the index narrows (or a partial query with an unindexed
-    // evidence): every object in the states and time asked.
+    // Nothing the index narrows: every object in the states and time asked.
     sql = "SELECT " + kColumns + " FROM objects o WHERE o.state IN (" + state_list + ") AND " + time_filter;
   } else if (query.partial) {
     std::string any;
@@ -508,7 +517,7 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
     order = indexed;
   } else {
     // The rarest evidence (in the states asked) drives; the others are
-    // index probes per candidate; only the answers' documents are read.
+    // index probes per candidate.
     std::vector<std::pair<std::int64_t, const AttributeConstraint*>> counted;
     for (const auto* c : indexed) {
       Statement count(db_, ("SELECT count(*) FROM object_attributes a WHERE " + condition(*c, "a", true)).c_str(), path_);

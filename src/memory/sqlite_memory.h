@@ -34,7 +34,6 @@ class SqliteMemory final : public PerceptualMemory {
  private:
   void Exec(const std::string& sql);
   void ExecWhileBusy(const std::string& sql);
-  void IndexAttributes(const StoredObject& object);  // inside the caller's transaction
   void Upgrade1To2();
 
   std::string path_;

@@ -13,8 +13,6 @@ namespace {
 using json = nlohmann::ordered_json;
 using Op = AttributeConstraint::Op;
 
-const std::vector<std::string> kStates = {"present", "occluded", "gone"};
-
 Op ParseOp(const std::string& op, const std::string& where) {
   static const std::map<std::string, Op> kOps = {{"=", Op::kEq}, {"==", Op::kEq}, {"!=", Op::kNe},
                                                  {"<", Op::kLt}, {"<=", Op::kLe}, {">", Op::kGt},
@@ -96,7 +94,8 @@ Query& Query::InState(std::string state) {
     detect_.states.clear();
     return *this;
   }
-  if (std::find(kStates.begin(), kStates.end(), state) == kStates.end()) {
+  const auto& states = ObjectStateNames();
+  if (std::find(states.begin(), states.end(), state) == states.end()) {
     throw ConfigError("state: '" + state + "' (expected present, occluded, gone or any)");
   }
   detect_.states.push_back(std::move(state));

@@ -78,4 +78,14 @@ ObjectQueryResult MatchObjects(const std::vector<StoredObject>& objects, const O
 // That order, for stores that collect matches themselves.
 void RankMatches(std::vector<ObjectMatch>& matches);
 
+// What a store's indexes can narrow a query by: its evidences that an
+// index answers (a symbol's equality, a number's comparison; "not red"
+// needs every value of an object), or none when an index cannot bound
+// the answer (no such evidence, or a partial query with an evidence the
+// index does not answer). The reference matcher checks the rest.
+std::vector<const AttributeConstraint*> IndexedEvidences(const ObjectQuery& query);
+
+// The names of the states an object can be in (percas.ObjectBelief.state).
+const std::vector<std::string>& ObjectStateNames();
+
 }  // namespace percas
