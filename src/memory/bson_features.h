@@ -28,6 +28,14 @@ void WriteStruct(bson_t* doc, T& value) {
   detail::StructRef<T> ref(value);
   WriteFeatures(doc, ref);
 }
+// `value` as the sub-document `key` of `parent`.
+template <class T>
+void AppendStruct(bson_t* parent, const char* key, T& value) {
+  bson_t child;
+  bson_append_document_begin(parent, key, -1, &child);
+  WriteStruct(&child, value);
+  bson_append_document_end(parent, &child);
+}
 template <class T>
 void ReadStruct(const bson_iter_t& doc, T& value, const std::string& path, OtherFields others = OtherFields::kRefused) {
   detail::StructRef<T> ref(value);

@@ -130,11 +130,8 @@ std::vector<std::uint8_t> EncodeObjectDocument(const StoredObject& object) {
   bson_append_int64(doc.get(), "first_seen_ns", -1, object.first_seen_ns);
   bson_append_int64(doc.get(), "last_seen_ns", -1, object.last_seen_ns);
   if (!object.pose.frame.empty()) {
-    ObjectPose pose = object.pose;
-    bson_t child;
-    bson_append_document_begin(doc.get(), "pose", -1, &child);
-    bson_detail::WriteStruct(&child, pose);
-    bson_append_document_end(doc.get(), &child);
+    ObjectPose pose = object.pose;  // a copy: the visitor takes it mutably
+    bson_detail::AppendStruct(doc.get(), "pose", pose);
   }
   if (!object.attributes.empty()) {
     AttributeList list{object.attributes};

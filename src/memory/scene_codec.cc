@@ -550,11 +550,8 @@ std::vector<std::uint8_t> EncodeScene(const Cas& cas, const SceneInfo& info, con
   if (cas.depth()) AppendImage(&views, "depth", *cas.depth(), options.png_images);
   if (cas.cloud()) AppendCloud(&views, *cas.cloud(), references, options);
   if (cas.intrinsics()) {
-    CameraIntrinsics k = *cas.intrinsics();
-    bson_t intrinsics;
-    bson_append_document_begin(&views, "intrinsics", -1, &intrinsics);
-    WriteStruct(&intrinsics, k);
-    bson_append_document_end(&views, &intrinsics);
+    CameraIntrinsics k = *cas.intrinsics();  // a copy: the visitor takes it mutably
+    AppendStruct(&views, "intrinsics", k);
   }
   if (cas.camera_to_world()) {
     PoseRecord pose = PoseRecord::Of(*cas.camera_to_world());
