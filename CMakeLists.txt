@@ -22,6 +22,8 @@ option(PERCAS_BUILD_BENCHMARKS "Build the benchmarks" ON)
 # mutation driver the tests run.
 option(PERCAS_FUZZ "Build the fuzz targets with libFuzzer (Clang)" OFF)
 option(PERCAS_WITH_MONGODB "Build the MongoDB perceptual-memory store (needs libmongoc)" ON)
+# Prolog queries and rule files (percas::prolog); JSON and C++ queries need only core.
+option(PERCAS_WITH_PROLOG "Build the Prolog knowledge base (needs SWI-Prolog, swi-prolog-core)" ON)
 
 include(GNUInstallDirs)
 find_program(CCACHE_PROGRAM ccache)
@@ -75,6 +77,10 @@ if(PERCAS_WITH_MONGODB)
   find_package(mongoc-1.0 1.17 REQUIRED)
 endif()
 find_package(SQLite3 REQUIRED)
+if(PERCAS_WITH_PROLOG)
+  # Debian's swipl.pc names a wrong directory; its CMake package is right.
+  find_package(SWIPL 9 REQUIRED CONFIG)
+endif()
 # PCL's own config drags VTK/Qt include paths into every compile line and
 # fails for some language setups, so only the libraries percas uses are found
 # by hand and wrapped in an imported target.

@@ -15,6 +15,8 @@ PACKAGES=(
   libpcl-dev libopencv-dev
   # perceptual memory: BSON documents, the embedded SQLite store
   libbson-dev libmongoc-dev libsqlite3-dev
+  # the Prolog knowledge base (PERCAS_WITH_PROLOG): libswipl, SWI-Prolog.h
+  swi-prolog-core
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # an independent BSON decoder (PyMongo's) that checks `percas memory export`

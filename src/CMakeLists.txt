@@ -83,3 +83,21 @@ target_compile_options(percas_plugin_entry PRIVATE ${PERCAS_WARNINGS})
 install(TARGETS percas percas_plugin_entry EXPORT percasTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# The Prolog front end (KnowledgeBase) in its own library, so that programs
+# not asking Prolog queries do not load SWI-Prolog.
+if(PERCAS_WITH_PROLOG)
+  add_library(percas_prolog SHARED query/knowledge_base.cc)
+  target_link_libraries(percas_prolog PUBLIC percas PRIVATE swipl::libswipl)
+else()
+  add_library(percas_prolog SHARED query/knowledge_base_unavailable.cc)
+  target_link_libraries(percas_prolog PUBLIC percas)
+endif()
+add_library(percas::prolog ALIAS percas_prolog)
+target_include_directories(percas_prolog PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(percas_prolog PRIVATE ${PERCAS_WARNINGS})
+set_target_properties(percas_prolog PROPERTIES
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  EXPORT_NAME prolog CXX_VISIBILITY_PRESET default VISIBILITY_INLINES_HIDDEN OFF)
+install(TARGETS percas_prolog EXPORT percasTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

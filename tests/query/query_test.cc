@@ -19,6 +19,7 @@
 #include "percas/typesystem/builtin_types.h"
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/size_label.h"
+#include "query/random_objects.h"
 #include "support/test_support.h"
 
 namespace percas {
@@ -26,6 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
+using test::RandomObjects;
 
 AttributeCatalogue SmallCatalogue() {
   AttributeCatalogue c;
@@ -182,41 +184,6 @@ TEST(ObjectAttributes, AreReadFromTheLastAnnotationOfEachDeclaredTypeWithProvena
   EXPECT_EQ(merged[0].value, "cylinder");
   EXPECT_EQ(merged[1].value, "blue");
   EXPECT_THROW(ParseAttributeSource("x", "nodot", false), ConfigError);
-}
-
-// A memory of `n` objects with random attributes, states and times.
-std::vector<StoredObject> RandomObjects(int n, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  const std::vector<std::string> colors = {"red", "green", "blue", "white"}, shapes = {"box", "cylinder", "sphere"},
-                                 states = {"present", "occluded", "gone"}, places = {"table", "shelf"};
-  std::vector<StoredObject> out;
-  for (int i = 0; i < n; ++i) {
-    StoredObject o;
-    char id[32];
-    std::snprintf(id, sizeof id, "obj-%05d", i);
-    o.id = id;
-    o.state = states[rng() % 3];
-    o.first_seen_ns = static_cast<std::int64_t>(rng() % 1000);
-    o.last_seen_ns = o.first_seen_ns + static_cast<std::int64_t>(rng() % 1000);
-    o.pose.frame = "world";
-    o.pose.position = Eigen::Vector3d(0.1 * i, 0, 0.8);
-    const auto attribute = [&](std::string key, std::string value, double number) {
-      ObjectAttribute a;
-      a.key = std::move(key);
-      a.value = std::move(value);
-      a.number = number;
-      a.confidence = static_cast<float>(0.5 + 0.5 * static_cast<double>(rng() % 100) / 100);
-      a.stamp_ns = o.last_seen_ns;
-      o.attributes.push_back(a);
-    };
-    attribute("color", colors[rng() % 4], NAN);
-    if (rng() % 3 == 0) attribute("color", colors[rng() % 4], NAN);
-    if (rng() % 5) attribute("shape", shapes[rng() % 3], NAN);
-    attribute("location", places[rng() % 2], NAN);
-    attribute("volume_l", "", static_cast<double>(rng() % 200) / 100);
-    out.push_back(std::move(o));
-  }
-  return out;
 }
 
 std::vector<std::string> Ids(const ObjectQueryResult& r) {

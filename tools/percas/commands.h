@@ -80,6 +80,7 @@ struct QueryArguments {
   std::string memory;  // memory URI
   std::string query;   // JSON text, or @FILE
   std::string source = "pcd";  // plan: what the frames come as
+  std::vector<std::string> rules;  // Prolog rule files
 };
 
 int Run(const Registry& registry, const RunArguments& args);

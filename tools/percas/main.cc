@@ -95,8 +95,10 @@ void AddQuery(CLI::App& app, CommandLine& c) {
   c.query_cmd = app.add_subcommand("query", "Answer a query from a perceptual memory, one JSON document: MEMORY QUERY");
   c.query_cmd->add_option("memory", c.query.memory, "memory URI (sqlite:PATH, a PATH, or mongodb://...)")->required();
   c.query_cmd->add_option("query", c.query.query,
-                          "JSON, e.g. '{\"detect\": {\"color\": \"red\", \"shape\": \"cylinder\"}}', or @FILE")
+                          "JSON, e.g. '{\"detect\": {\"color\": \"red\", \"shape\": \"cylinder\"}}', a Prolog "
+                          "goal, e.g. 'detect([color:red, shape:cylinder], Objects)', or @FILE")
       ->required();
+  c.query_cmd->add_option("--rules", c.query.rules, "Prolog rule file(s) a Prolog goal may use");
   c.plan_cmd = app.add_subcommand("plan", "Print the pipeline a query needs on live frames, as a descriptor: QUERY");
   c.plan_cmd->add_option("query", c.query.query, "JSON query, or @FILE")->required();
   c.plan_cmd->add_option("--source", c.query.source, "what the frames come as")

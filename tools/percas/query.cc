@@ -1,4 +1,7 @@
+#include <algorithm>
 #include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -8,6 +11,7 @@
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/query/query.h"
+#include "percas/query/knowledge_base.h"
 #include "percas/query/query_plan.h"
 
 namespace percas::cli {
@@ -22,6 +26,47 @@ std::string QueryText(const std::string& argument) {
   std::stringstream buffer;
   buffer << in.rdbuf();
   return buffer.str();
+}
+
+
+// A Prolog goal over the memory's facts and the user's rules: the objects
+// its bindings name, answered as detect answers them, plus the bindings.
+int AskProlog(const AttributeCatalogue& catalogue, const PerceptualMemory& memory, const QueryArguments& args,
+              const std::string& goal) {
+  KnowledgeBase kb(catalogue);
+  for (const auto& rules : args.rules) kb.LoadRules(rules);
+  std::map<std::string, StoredObject> objects;
+  for (StoredObject& o : memory.ListObjects()) {
+    kb.Assert(o);
+    objects.emplace(o.id, std::move(o));
+  }
+  const KnowledgeBaseAnswer answer = kb.Ask(goal);
+  std::vector<StoredObject> named;
+  for (const auto& id : answer.objects) named.push_back(objects.at(id));
+  ObjectQuery every;
+  every.states.clear();
+  ObjectQueryResult result = MatchObjects(named, every);
+  // In the order the goal named them, not by recency.
+  std::map<std::string, std::size_t> order;
+  for (std::size_t k = 0; k < answer.objects.size(); ++k) order[answer.objects[k]] = k;
+  std::sort(result.objects.begin(), result.objects.end(),
+            [&](const ObjectMatch& a, const ObjectMatch& b) { return order.at(a.id) < order.at(b.id); });
+  result.examined = answer.examined;
+  nlohmann::json out = nlohmann::json::parse(AnswerJson(result, catalogue, SystemClockNs()));
+  nlohmann::json bindings = nlohmann::json::array();
+  for (const auto& solution : answer.solutions) {
+    nlohmann::json b = nlohmann::json::object();
+    for (std::size_t k = 0; k < solution.size() && k < answer.variables.size(); ++k) b[answer.variables[k]] = solution[k];
+    bindings.push_back(std::move(b));
+  }
+  out["bindings"] = std::move(bindings);
+  std::cout << out.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+  return kExitOk;
+}
+
+bool IsJson(const std::string& text) {
+  const auto first = text.find_first_not_of(" \t\r\n");
+  return first != std::string::npos && text[first] == '{';
 }
 
 }  // namespace
@@ -72,6 +117,11 @@ int RunForQuery(const Registry& registry, RunArguments args) {
 int QueryMemory(const Registry& registry, const QueryArguments& args) {
   const std::string text = QueryText(args.query);
   const AttributeCatalogue catalogue = AttributeCatalogue::FromRegistry(registry);
+  if (!IsJson(text)) {
+    const auto memory = OpenMemory(args.memory, MemoryAccess::kReadOnly);
+    return AskProlog(catalogue, *memory, args, text);
+  }
+  if (!args.rules.empty()) throw ConfigError("query: --rules applies to Prolog goals, not to a JSON query");
   const Query query = ParseJsonQuery(text);
   query.Validated(catalogue);
   // Read-only: a query never creates or changes a memory.

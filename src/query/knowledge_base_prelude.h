@@ -1,0 +1,211 @@
+#pragma once
+
+// The Prolog side of KnowledgeBase: module percas_kb, loaded once per
+// process. Its predicates take the knowledge base's module M as their first
+// argument; percas_kb_init/3 gives M its fact predicates and the library
+// rules (detect/2, on/2, next_to/2, distance/3, confidence/4) as thin
+// clauses calling in here, so that user rules in M may extend them.
+// Entry points never throw: an error comes back as a message string.
+namespace percas::prolog {
+
+inline constexpr const char* kPrelude = R"prolog(
+:- module(percas_kb, [percas_kb_init/3, percas_kb_ask/7, percas_kb_load/4,
+                      percas_kb_forget/2, percas_kb_examined/1]).
+
+% Next to: box centres in one frame at most this far apart (metres).
+next_to_distance(0.3).
+
+percas_kb_init(M, Keys, Domains) :-
+    forall(member(P, [object/1, state/2, seen/2, first_seen/2, pose/4, attribute/6,
+                      percas_key/1, percas_value/2, location/2]),
+           dynamic(M:P)),
+    forall(member(K, Keys), (dynamic(M:K/2), assertz(M:percas_key(K)))),
+    forall(member(K-Vs, Domains), forall(member(V, Vs), assertz(M:percas_value(K, V)))),
+    forall(library_rule(M, Head, Body), assertz(M:(Head :- Body))).
+
+library_rule(M, detect(E, Os), percas_kb:detect(M, E, Os)).
+library_rule(M, on(O, S), percas_kb:on(M, O, S)).
+library_rule(M, next_to(A, B), percas_kb:next_to(M, A, B)).
+library_rule(M, distance(A, B, D), percas_kb:distance(M, A, B, D)).
+library_rule(M, confidence(O, K, V, C), M:attribute(O, K, V, C, _, _)).
+
+% --- detect(+Evidence, -Objects) --------------------------------------------
+% Evidence: a list of Key:Value, not(Key:Value), Key < N (=<, >, >=, =:=,
+% =\=) and state:S (present by default; any). The same semantics as the
+% JSON front end: every evidence holds for some value the object has, "not"
+% for none of them.
+detect(M, Evidence, Objects) :-
+    must_be(list, Evidence),
+    split_states(Evidence, States0, Goals0),
+    states_of(States0, States),
+    maplist(check_evidence(M), Goals0),
+    generator_first(Goals0, Goals),
+    findall(O, match(M, Goals, States, O), L),
+    list_to_set(L, Objects).
+
+split_states([], [], []).
+split_states([E|T], Ss, Gs) :-
+    (   nonvar(E), E = state:S
+    ->  Ss = [S|Ss1], split_states(T, Ss1, Gs)
+    ;   Gs = [E|Gs1], split_states(T, Ss, Gs1)
+    ).
+
+states_of([], [present]) :- !.
+states_of(Ss, any) :- memberchk(any, Ss), !.
+states_of(Ss, Ss) :-
+    forall(member(S, Ss),
+           (   memberchk(S, [present, occluded, gone])
+           ->  true
+           ;   percas_throw('detect/2: state ~q (expected present, occluded, gone or any)', [S])
+           )).
+
+check_evidence(M, E) :-
+    (   evidence_key(E, K)
+    ->  true
+    ;   percas_throw('detect/2: ~q is not an evidence (expected Key:Value, not(Key:Value) or Key < Number)', [E])
+    ),
+    (   M:percas_key(K)
+    ->  true
+    ;   findall(X, M:percas_key(X), Xs), atomic_list_concat(Xs, ', ', Known),
+        percas_throw('detect/2: unknown attribute \'~w\' (known: ~w)', [K, Known])
+    ),
+    check_value(M, E).
+
+evidence_key(E, _) :- var(E), !, fail.
+evidence_key(not(E), K) :- !, evidence_key(E, K), E = _:_.
+evidence_key(K:_, K) :- !, atom(K).
+evidence_key(E, K) :- compound(E), E =.. [Op, K, N], comparison(Op), atom(K), number(N).
+
+comparison(<). comparison(=<). comparison(>). comparison(>=). comparison(=:=). comparison(=\=).
+
+check_value(M, not(E)) :- !, check_value(M, E).
+check_value(M, K:V) :- !,
+    (   \+ M:percas_value(K, _) -> true          % an open domain (region names)
+    ;   M:percas_value(K, V) -> true
+    ;   findall(X, M:percas_value(K, X), Xs), atomic_list_concat(Xs, ', ', Known),
+        percas_throw('detect/2: ~w: unknown value \'~w\' (one of ~w)', [K, V, Known])
+    ).
+check_value(_, _).
+
+% An equality evidence, if there is one, drives: its facts are indexed on
+% the value, so only the objects having it are examined.
+generator_first(Gs, [K:V|Rest]) :- select(K:V, Gs, Rest), !.
+generator_first(Gs, Gs).
+
+match(M, [K:V|Rest], States, O) :- !,
+    G =.. [K, O, V], M:G,
+    in_state(M, O, States), examined, holds_all(M, O, Rest).
+match(M, Goals, States, O) :-
+    M:object(O), in_state(M, O, States), examined, holds_all(M, O, Goals).
+
+examined :- flag(percas_examined, N, N + 1).
+percas_kb_examined(N) :- flag(percas_examined, N, N).
+
+in_state(_, _, any) :- !.
+in_state(M, O, States) :- M:state(O, S), memberchk(S, States), !.
+
+holds_all(M, O, Gs) :- forall(member(G, Gs), holds(M, O, G)).
+
+holds(M, O, not(K:V)) :- !, G =.. [K, O, V], \+ M:G.
+holds(M, O, K:V) :- !, G =.. [K, O, V], \+ \+ M:G.
+holds(M, O, E) :-
+    E =.. [Op, K, N], G =.. [K, O, X],
+    M:G, number(X), C =.. [Op, X, N], call(C), !.
+
+% --- spatial relations ------------------------------------------------------
+distance(M, A, B, D) :-
+    M:pose(A, F, [XA, YA, ZA], _), F \== '',
+    M:pose(B, F, [XB, YB, ZB], _), A \== B,
+    D is sqrt((XA - XB) * (XA - XB) + (YA - YB) * (YA - YB) + (ZA - ZB) * (ZA - ZB)).
+
+next_to(M, A, B) :- next_to_distance(Max), distance(M, A, B, D), D =< Max.
+
+% On a support: the semantic location the object was seen at.
+on(M, O, S) :- M:location(O, S).
+
+% --- entry points: errors come back as a message, never as an exception ----
+percas_kb_ask(M, Text, Max, Limit, Names, Rows, Error) :-
+    flag(percas_examined, _, 0),
+    catch(ask(M, Text, Max, Limit, Names, Rows), E, (message(E, Error), Names = [], Rows = [])),
+    ( var(Error) -> Error = '' ; true ).
+
+ask(M, Text, Max, Limit, Names, Rows) :-
+    catch(term_string(Goal, Text, [variable_names(Bindings)]), error(syntax_error(W), Where),
+          throw(error(syntax_error(W), at(goal, Where)))),
+    (   var(Goal) -> percas_throw('the goal is a variable', []) ; true ),
+    names_values(Bindings, Names, Values),
+    findall(Values, limit(Max, bounded(M:Goal, Limit)), Rows).
+
+names_values([], [], []).
+names_values([N = V|T], [N|Ns], [V|Vs]) :- names_values(T, Ns, Vs).
+
+bounded(G, Limit) :-
+    call_with_inference_limit(G, Limit, R),
+    (   R == inference_limit_exceeded
+    ->  percas_throw('the goal did not finish within ~D inferences (a recursive rule without a base case?)', [Limit])
+    ;   true
+    ).
+
+% Source: file(Path) or text(String). Every term is read before any is
+% added, so a file with a syntax error adds nothing.
+percas_kb_load(M, Source, Origin, Error) :-
+    catch(load(M, Source, Origin), E, message(E, Error)),
+    ( var(Error) -> Error = '' ; true ).
+
+load(M, Source, Origin) :-
+    setup_call_cleanup(open_source(Source, S), read_terms(S, Origin, Terms), close(S)),
+    maplist(add(M), Terms).
+
+open_source(file(Path), S) :- open(Path, read, S).
+open_source(text(Text), S) :- open_string(Text, S).
+
+read_terms(S, Origin, Terms) :-
+    catch(read_term(S, T, []), error(syntax_error(W), Where),
+          throw(error(syntax_error(W), at(Origin, Where)))),
+    (   T == end_of_file -> Terms = []
+    ;   Terms = [T|Rest], read_terms(S, Origin, Rest)
+    ).
+
+add(M, (:- G)) :- !, M:G.
+add(M, T) :-
+    expand_term(T, X),
+    (   is_list(X) -> forall(member(C, X), assertz(M:C)) ; assertz(M:X) ).
+
+percas_kb_forget(M, O) :-
+    retractall(M:object(O)), retractall(M:state(O, _)), retractall(M:seen(O, _)),
+    retractall(M:first_seen(O, _)), retractall(M:pose(O, _, _, _)),
+    retractall(M:attribute(O, _, _, _, _, _)),
+    forall(M:percas_key(K), (G =.. [K, O, _], retractall(M:G))).
+
+percas_throw(Format, Args) :-
+    format(string(S), Format, Args),
+    throw(percas_error(S)).
+
+message(percas_error(S), S) :- !.
+message(error(existence_error(procedure, PI0), _), S) :- !,
+    ( PI0 = _:PI -> true ; PI = PI0 ),
+    format(string(S), 'unknown predicate ~w (no fact or rule defines it)', [PI]).
+message(error(syntax_error(W), at(Origin, Where)), S) :- !,
+    position(Where, L, C),
+    '$messages':translate_message(error(syntax_error(W), _), Lines, []),
+    lines_text(Lines, Text0),
+    % translate_message leads with the context it was given; ours is the origin
+    split_string(Text0, "\n", " ", [First|_]),
+    format(string(S), '~w:~w:~w: ~w', [Origin, L, C, First]).
+message(E, S) :-
+    catch(( '$messages':translate_message(E, Lines, []), lines_text(Lines, S) ),
+          _, format(string(S), '~q', [E])).
+
+position(stream(_, L, C, _), L, C) :- !.
+position(file(_, L, C, _), L, C) :- !.
+position(string(_, Char), 1, Char) :- !.
+position(_, '?', '?').
+
+lines_text(Lines, S) :-
+    with_output_to(string(S0), print_message_lines(current_output, '', Lines)),
+    split_string(S0, "", " \n", [S1]),
+    atomic_list_concat(Parts, '\n', S1), atomic_list_concat(Parts, ' ', A),
+    atom_string(A, S).
+)prolog";
+
+}  // namespace percas::prolog
