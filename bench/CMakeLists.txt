@@ -45,5 +45,5 @@ add_dependencies(percas_bench_real percas_cli)
 
 # detect on the embedded store, by memory size (docs/queries.md).
 add_executable(percas_bench_query query_bench.cc)
-target_link_libraries(percas_bench_query PRIVATE percas CLI11::CLI11)
+target_link_libraries(percas_bench_query PRIVATE percas percas_prolog CLI11::CLI11)
 target_compile_options(percas_bench_query PRIVATE ${PERCAS_WARNINGS})

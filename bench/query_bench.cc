@@ -8,9 +8,11 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <random>
 
 #include "percas/memory/perceptual_memory.h"
+#include "percas/query/knowledge_base.h"
 #include "percas/query/query.h"
 
 namespace {
@@ -62,12 +64,40 @@ double Percentile(std::vector<double> v, double p) {
   return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
 }
 
-Query RandomQuery(int evidences, std::mt19937_64& rng) {
-  Query q = Query::Detect();
-  q.Where("color", kColors[rng() % kColors.size()]);
-  if (evidences >= 2) q.Where("shape", kShapes[rng() % kShapes.size()]);
-  if (evidences >= 3) q.Where("location", "region_" + std::to_string(rng() % 20));
+// The same query in both front ends: the C++ builder's and a detect/2 goal.
+struct BenchQuery {
+  Query query = Query::Detect();
+  std::string goal;
+};
+
+BenchQuery RandomQuery(int evidences, std::mt19937_64& rng) {
+  BenchQuery q;
+  const std::string color = kColors[rng() % kColors.size()];
+  q.query.Where("color", color);
+  q.goal = "detect([color:" + color;
+  if (evidences >= 2) {
+    const std::string shape = kShapes[rng() % kShapes.size()];
+    q.query.Where("shape", shape);
+    q.goal += ", shape:" + shape;
+  }
+  if (evidences >= 3) {
+    const std::string region = "region_" + std::to_string(rng() % 20);
+    q.query.Where("location", region);
+    q.goal += ", location:" + region;
+  }
+  q.goal += "], Objects)";
   return q;
+}
+
+AttributeCatalogue BenchCatalogue() {
+  AttributeCatalogue c;
+  c.Add({"color", "percas.ColorLabels.colors", "ColorAnnotator", "", false, true, kColors});
+  c.Add({"shape", "percas.ShapeLabel.shape", "ShapeAnnotator", "", false, false, kShapes});
+  c.Add({"size", "percas.SizeLabel.size", "GeometryAnnotator", "", false, false, kSizes});
+  c.Add({"volume_l", "percas.SizeLabel.volume_litres", "GeometryAnnotator", "", true, false, {}});
+  c.Add({"location", "percas.SemanticLocation.location", "SemanticLocation", "", false, false, {}});
+  c.Add({"model", "percas.ModelRecognition.model", "PsorrAnnotator", "", false, false, {}});
+  return c;
 }
 
 }  // namespace
@@ -80,11 +110,16 @@ int main(int argc, char** argv) {
   app.add_option("--sizes", sizes, "remembered objects per memory")->delimiter(',')->capture_default_str();
   app.add_option("--repeats", repeats, "queries per evidence count")->capture_default_str();
   app.add_option("--dir", dir, "scratch directory for the memories")->capture_default_str();
+  int prolog_max = 100000;
+  app.add_option("--prolog-up-to", prolog_max, "also time detect/2 on memories up to this size (0: never)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   std::filesystem::create_directories(dir);
 
-  std::printf("| objects | evidences | p50 ms | p95 ms | answers p50 | examined p50 | scan p50 ms | same as scan |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+  const bool prolog = KnowledgeBase::Available() && prolog_max > 0;
+  std::printf("| objects | evidences | p50 ms | p95 ms | answers p50 | examined p50 | scan p50 ms | same as scan |"
+              " Prolog p50 ms | Prolog p95 ms | Prolog same |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (int n : sizes) {
     const std::string path = dir + "/memory_" + std::to_string(n) + ".db";
     std::filesystem::remove(path);
@@ -102,15 +137,36 @@ int main(int argc, char** argv) {
       }
     }
     const auto memory = OpenMemory(path, MemoryAccess::kReadOnly);
+    std::unique_ptr<KnowledgeBase> kb;
+    if (prolog && n <= prolog_max) {
+      const auto start = Clock::now();
+      kb = std::make_unique<KnowledgeBase>(BenchCatalogue());
+      for (const auto& o : objects) kb->Assert(o);
+      std::fprintf(stderr, "asserted %d objects' facts in %.0f ms\n", n,
+                   std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    }
     for (int evidences = 1; evidences <= 3; ++evidences) {
-      std::vector<double> ms, scan_ms, answers, examined;
+      std::vector<double> ms, scan_ms, answers, examined, prolog_ms;
+      bool prolog_same = true;
       bool same = true;
       std::mt19937_64 qrng(7 + static_cast<std::uint64_t>(evidences));
       for (int r = -10; r < repeats; ++r) {  // the first ten warm the caches up
-        const Query q = RandomQuery(evidences, qrng);
+        const BenchQuery bq = RandomQuery(evidences, qrng);
+        const Query& q = bq.query;
         const auto start = Clock::now();
         const ObjectQueryResult result = memory->FindObjects(q.detect());
         const double elapsed = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+        if (kb) {
+          const auto prolog_start = Clock::now();
+          const KnowledgeBaseAnswer answer = kb->Ask(bq.goal);
+          const double prolog_elapsed = std::chrono::duration<double, std::milli>(Clock::now() - prolog_start).count();
+          if (r >= 0) prolog_ms.push_back(prolog_elapsed);
+          std::vector<std::string> a = answer.objects, b;
+          for (const auto& m : result.objects) b.push_back(m.id);
+          std::sort(a.begin(), a.end());
+          std::sort(b.begin(), b.end());
+          prolog_same = prolog_same && a == b;
+        }
         if (r < 0) continue;
         ms.push_back(elapsed);
         answers.push_back(static_cast<double>(result.objects.size()));
@@ -125,9 +181,15 @@ int main(int argc, char** argv) {
           }
         }
       }
-      std::printf("| %d | %d | %.2f | %.2f | %.0f | %.0f | %.2f | %s |\n", n, evidences, Percentile(ms, 0.5),
+      std::printf("| %d | %d | %.2f | %.2f | %.0f | %.0f | %.2f | %s |", n, evidences, Percentile(ms, 0.5),
                   Percentile(ms, 0.95), Percentile(answers, 0.5), Percentile(examined, 0.5), Percentile(scan_ms, 0.5),
                   same ? "yes" : "NO");
+      if (kb) {
+        std::printf(" %.2f | %.2f | %s |\n", Percentile(prolog_ms, 0.5), Percentile(prolog_ms, 0.95),
+                    prolog_same ? "yes" : "NO");
+      } else {
+        std::printf(" – | – | – |\n");
+      }
     }
   }
   return 0;

@@ -37,6 +37,7 @@ add_library(percas SHARED
   query/attribute_catalogue.cc
   query/query.cc
   query/query_plan.cc
+  query/examine.cc
   memory/memory_source.cc
   memory/async_scene_writer.cc
   memory/memory_recorder.cc

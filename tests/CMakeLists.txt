@@ -48,6 +48,8 @@ percas_add_test(query_test query/query_test.cc LIBRARIES SQLite::SQLite3 nlohman
 add_dependencies(query_test ${_needs_plugins} percas_cli)
 percas_add_test(knowledge_base_test query/knowledge_base_test.cc LIBRARIES percas_prolog nlohmann_json::nlohmann_json)
 add_dependencies(knowledge_base_test percas_cli)
+percas_add_test(examine_test query/examine_test.cc LIBRARIES nlohmann_json::nlohmann_json)
+add_dependencies(examine_test ${_needs_plugins} percas_cli)
 add_dependencies(sqlite_memory_test ${_needs_plugins} percas_cli)
 if(PERCAS_WITH_MONGODB)
   percas_add_test(mongo_memory_test memory/mongo_memory_test.cc)

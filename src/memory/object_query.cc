@@ -41,11 +41,18 @@ double Satisfied(const AttributeConstraint& c, const std::vector<ObjectAttribute
   return best;
 }
 
-}  // namespace
+// A copy of a const value, the value itself (moved) of a mutable one.
+template <typename T>
+T Take(const T& x) { return x; }
+template <typename T>
+T Take(T& x) { return std::move(x); }
 
-ObjectQueryResult MatchObjects(const std::vector<StoredObject>& objects, const ObjectQuery& query) {
+// Objects is a const or a movable vector: the latter's values move into
+// the answer instead of being copied.
+template <typename Objects>
+ObjectQueryResult Match(Objects&& objects, const ObjectQuery& query) {
   ObjectQueryResult result;
-  for (const StoredObject& o : objects) {
+  for (auto& o : objects) {
     if (!query.states.empty() && std::find(query.states.begin(), query.states.end(), o.state) == query.states.end()) {
       continue;
     }
@@ -64,12 +71,12 @@ ObjectQueryResult MatchObjects(const std::vector<StoredObject>& objects, const O
                                      : static_cast<int>(query.where.size());
     if (matched < needed) continue;
     ObjectMatch m;
-    m.id = o.id;
-    m.state = o.state;
+    m.id = Take(o.id);
+    m.state = Take(o.state);
     m.first_seen_ns = o.first_seen_ns;
     m.last_seen_ns = o.last_seen_ns;
     m.pose = o.pose;
-    m.attributes = o.attributes;
+    m.attributes = Take(o.attributes);
     m.matched = matched;
     m.score = score;
     result.objects.push_back(std::move(m));
@@ -77,6 +84,16 @@ ObjectQueryResult MatchObjects(const std::vector<StoredObject>& objects, const O
   RankMatches(result.objects);
   if (query.limit && result.objects.size() > query.limit) result.objects.resize(query.limit);
   return result;
+}
+
+}  // namespace
+
+ObjectQueryResult MatchObjects(const std::vector<StoredObject>& objects, const ObjectQuery& query) {
+  return Match(objects, query);
+}
+
+ObjectQueryResult MatchObjects(std::vector<StoredObject>&& objects, const ObjectQuery& query) {
+  return Match(objects, query);
 }
 
 void RankMatches(std::vector<ObjectMatch>& matches) {
@@ -104,6 +121,13 @@ const std::vector<std::string>& ObjectStateNames() {
     return out;
   }();
   return names;
+}
+
+std::optional<StoredObject> PerceptualMemory::FindObject(const std::string& id) const {
+  for (StoredObject& o : ListObjects()) {
+    if (o.id == id) return std::move(o);
+  }
+  return std::nullopt;
 }
 
 ObjectQueryResult PerceptualMemory::FindObjects(const ObjectQuery& query) const {

@@ -472,6 +472,19 @@ std::vector<StoredObject> SqliteMemory::ListObjects() const {
   return out;
 }
 
+std::optional<StoredObject> SqliteMemory::FindObject(const std::string& id) const {
+  std::lock_guard lock(mutex_);
+  Statement select(db_, "SELECT doc FROM objects WHERE id = ?", path_);
+  select.Bind(1, id);
+  if (!select.Step()) return std::nullopt;
+  const auto doc = select.Blob(0);
+  try {
+    return DecodeObjectDocument(doc.data(), doc.size());
+  } catch (const TypeError& e) {
+    throw IoError(path_ + ": stored object '" + id + "': " + e.what());
+  }
+}
+
 ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
   if (!has_attribute_index_) return PerceptualMemory::FindObjects(query);
   std::lock_guard lock(mutex_);
@@ -500,20 +513,29 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
     if (c.numeric()) st.Bind(i++, c.number);
   };
   const std::string time_filter = "o.last_seen_ns >= ? AND o.last_seen_ns <= ?";
+  // Each candidate's row comes once per value it has, joined in: one
+  // statement, instead of one per answer loading its values.
   const std::string kColumns = "o.id, o.state, o.first_seen_ns, o.last_seen_ns, o.pose_frame, o.px, o.py, o.pz, "
-                               "o.qx, o.qy, o.qz, o.qw";
+                               "o.qx, o.qy, o.qz, o.qw, v.key, v.value, v.number, v.confidence, v.annotator, "
+                               "v.frame_index, v.frame_id, v.stamp_ns";
+  // An object without values stays (the outer join) unless an evidence's
+  // driver found it, which means it has one.
+  const std::string kValues = " CROSS JOIN object_attributes v";
+  const std::string kValuesOfO = " AND v.object_id = o.id";
+  const std::string kAllValues = " LEFT JOIN object_attributes v ON v.object_id = o.id";
 
   std::string sql;
   std::vector<const AttributeConstraint*> order;
   const bool scan = indexed.empty();
   if (scan) {
     // Nothing the index narrows: every object in the states and time asked.
-    sql = "SELECT " + kColumns + " FROM objects o WHERE o.state IN (" + state_list + ") AND " + time_filter;
+    sql = "SELECT " + kColumns + " FROM objects o" + kAllValues + " WHERE o.state IN (" + state_list + ") AND " +
+          time_filter;
   } else if (query.partial) {
     std::string any;
     for (std::size_t k = 0; k < indexed.size(); ++k) any += (k ? " OR (" : "(") + condition(*indexed[k], "a", true) + ")";
-    sql = "SELECT " + kColumns + " FROM objects o WHERE o.id IN (SELECT a.object_id FROM object_attributes a WHERE " + any +
-          ") AND " + time_filter;
+    sql = "SELECT " + kColumns + " FROM objects o" + kAllValues +
+          " WHERE o.id IN (SELECT a.object_id FROM object_attributes a WHERE " + any + ") AND " + time_filter;
     order = indexed;
   } else {
     // The rarest evidence (in the states asked) drives; the others are
@@ -527,14 +549,14 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
     }
     std::stable_sort(counted.begin(), counted.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
     for (const auto& [n, c] : counted) order.push_back(c);
-    sql = "SELECT " + kColumns + " FROM object_attributes a0 CROSS JOIN objects o WHERE " +
+    sql = "SELECT " + kColumns + " FROM object_attributes a0 CROSS JOIN objects o" + kValues + " WHERE " +
           condition(*order[0], "a0", true);
     for (std::size_t k = 1; k < order.size(); ++k) {
       const std::string t = "a" + std::to_string(k);
       sql += " AND EXISTS (SELECT 1 FROM object_attributes " + t + " WHERE " + t + ".object_id = a0.object_id AND " +
              condition(*order[k], t, false) + ")";
     }
-    sql += " AND o.id = a0.object_id AND " + time_filter;
+    sql += " AND o.id = a0.object_id AND " + time_filter + kValuesOfO;
   }
   Statement select(db_, sql.c_str(), path_);
   int i = 1;
@@ -546,40 +568,43 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
   select.Bind(i++, query.seen_after_ns);
   select.Bind(i++, query.seen_before_ns);
   std::vector<StoredObject> candidates;
-  std::set<std::string> seen;  // the driver may hold two values of one object (a range, a repeated colour)
-  Statement values(db_,
-                   "SELECT key, value, number, confidence, annotator, frame_index, frame_id, stamp_ns "
-                   "FROM object_attributes WHERE object_id = ? ORDER BY seq",
-                   path_);
+  // The driver may hold two values of one object (a range, a repeated
+  // colour): its rows come again, and are skipped.
+  std::set<std::string> seen;
+  bool skipping = false;
+  std::string current;
   while (select.Step()) {
-    StoredObject o;
-    o.id = select.Text(0);
-    if (!seen.insert(o.id).second) continue;
-    o.state = select.Text(1);
-    o.first_seen_ns = select.Int(2);
-    o.last_seen_ns = select.Int(3);
-    o.pose.frame = select.Text(4);
-    o.pose.position = Eigen::Vector3d(select.Real(5), select.Real(6), select.Real(7));
-    o.pose.orientation = Eigen::Vector4d(select.Real(8), select.Real(9), select.Real(10), select.Real(11));
-    values.Reset();
-    values.Bind(1, o.id);
-    while (values.Step()) {
-      ObjectAttribute a;
-      a.key = values.Text(0);
-      a.value = values.Text(1);
-      a.number = values.IsNull(2) ? std::numeric_limits<double>::quiet_NaN() : values.Real(2);
-      a.confidence = static_cast<float>(values.Real(3));
-      a.annotator = values.Text(4);
-      a.frame_index = values.Int(5);
-      a.frame_id = values.Text(6);
-      a.stamp_ns = values.Int(7);
-      o.attributes.push_back(std::move(a));
+    const std::string id = select.Text(0);
+    if (id != current) {
+      current = id;
+      skipping = !seen.insert(id).second;
+      if (!skipping) {
+        StoredObject o;
+        o.id = id;
+        o.state = select.Text(1);
+        o.first_seen_ns = select.Int(2);
+        o.last_seen_ns = select.Int(3);
+        o.pose.frame = select.Text(4);
+        o.pose.position = Eigen::Vector3d(select.Real(5), select.Real(6), select.Real(7));
+        o.pose.orientation = Eigen::Vector4d(select.Real(8), select.Real(9), select.Real(10), select.Real(11));
+        candidates.push_back(std::move(o));
+      }
     }
-    candidates.push_back(std::move(o));
+    if (skipping || select.IsNull(12)) continue;
+    ObjectAttribute a;
+    a.key = select.Text(12);
+    a.value = select.Text(13);
+    a.number = select.IsNull(14) ? std::numeric_limits<double>::quiet_NaN() : select.Real(14);
+    a.confidence = static_cast<float>(select.Real(15));
+    a.annotator = select.Text(16);
+    a.frame_index = select.Int(17);
+    a.frame_id = select.Text(18);
+    a.stamp_ns = select.Int(19);
+    candidates.back().attributes.push_back(std::move(a));
   }
   // The candidates through the reference matcher: the same answer and rank
   // as a scan, from only the objects the index found.
-  return MatchObjects(candidates, query);
+  return MatchObjects(std::move(candidates), query);
 }
 
 MemoryStats SqliteMemory::Stats() const {

@@ -26,6 +26,7 @@ class SqliteMemory final : public PerceptualMemory {
   void PutObject(const StoredObject& object) override;
   void PutObjects(const std::vector<StoredObject>& objects) override;  // one transaction
   std::vector<StoredObject> ListObjects() const override;
+  std::optional<StoredObject> FindObject(const std::string& id) const override;
   ObjectQueryResult FindObjects(const ObjectQuery& query) const override;
   MemoryStats Stats() const override;
   void ForEachDocument(const std::string& collection,

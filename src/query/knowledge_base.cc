@@ -189,7 +189,9 @@ void KnowledgeBase::Assert(const StoredObject& object) {
     // A key the catalogue does not know (a plugin not loaded now) still
     // shows in attribute/6, but gets no predicate of its own.
     for (const auto& k : state_->keys) {
-      if (k == a.key) add(Compound(a.key.c_str(), {o, value}));
+      if (k != a.key) continue;
+      add(Compound(a.key.c_str(), {o, value}));
+      if (!a.numeric()) add(Compound("by_state", {Atom(a.key), value, Atom(object.state), o}));
     }
     add(Compound("attribute", {o, Atom(a.key), value, Float(a.confidence), Atom(a.annotator), Int(a.stamp_ns)}));
   }

@@ -17,7 +17,7 @@ next_to_distance(0.3).
 
 percas_kb_init(M, Keys, Domains) :-
     forall(member(P, [object/1, state/2, seen/2, first_seen/2, pose/4, attribute/6,
-                      percas_key/1, percas_value/2, location/2]),
+                      by_state/4, percas_key/1, percas_value/2, location/2]),
            dynamic(M:P)),
     forall(member(K, Keys), (dynamic(M:K/2), assertz(M:percas_key(K)))),
     forall(member(K-Vs, Domains), forall(member(V, Vs), assertz(M:percas_value(K, V)))),
@@ -92,9 +92,13 @@ check_value(_, _).
 generator_first(Gs, [K:V|Rest]) :- select(K:V, Gs, Rest), !.
 generator_first(Gs, Gs).
 
+match(M, [K:V|Rest], any, O) :- !,
+    G =.. [K, O, V], M:G, examined, holds_all(M, O, Rest).
 match(M, [K:V|Rest], States, O) :- !,
-    G =.. [K, O, V], M:G,
-    in_state(M, O, States), examined, holds_all(M, O, Rest).
+    % by_state/4 is indexed on key, value and state together: only the
+    % objects in a state asked are examined, not every one with the value
+    member(S, States), M:by_state(K, V, S, O),
+    examined, holds_all(M, O, Rest).
 match(M, Goals, States, O) :-
     M:object(O), in_state(M, O, States), examined, holds_all(M, O, Goals).
 
@@ -174,7 +178,7 @@ add(M, T) :-
 percas_kb_forget(M, O) :-
     retractall(M:object(O)), retractall(M:state(O, _)), retractall(M:seen(O, _)),
     retractall(M:first_seen(O, _)), retractall(M:pose(O, _, _, _)),
-    retractall(M:attribute(O, _, _, _, _, _)),
+    retractall(M:attribute(O, _, _, _, _, _)), retractall(M:by_state(_, _, _, O)),
     forall(M:percas_key(K), (G =.. [K, O, _], retractall(M:G))).
 
 percas_throw(Format, Args) :-

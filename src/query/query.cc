@@ -147,7 +147,7 @@ Query ParseJsonQuery(const std::string& text) {
     throw ConfigError(std::string("query: not JSON: ") + e.what());
   }
   if (!doc.is_object() || doc.size() != 1) {
-    throw ConfigError("query: expected one of {\"detect\": {...}} (examine is not built yet)");
+    throw ConfigError("query: expected {\"detect\": {...}} or {\"examine\": {...}}");
   }
   const std::string kind = doc.begin().key();
   const json& body = doc.begin().value();

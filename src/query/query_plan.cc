@@ -21,8 +21,9 @@ struct Output {
 
 class Planner {
  public:
-  Planner(const Registry& registry, SourceKind source) : registry_(registry) {
-    for (View v : SourceViews(source)) provided_.insert(v);
+  Planner(const Registry& registry, const PlanInputs& provided) : registry_(registry) {
+    provided_.insert(provided.views.begin(), provided.views.end());
+    provided_types_.insert(provided.types.begin(), provided.types.end());
   }
 
   // Adds `annotator` and what it needs to `chosen`, producers first.
@@ -50,7 +51,9 @@ class Planner {
     for (View v : contract.reads_views) {
       if (!provided_.count(v)) needs.push_back({"", v});
     }
-    for (const auto& t : contract.reads_types) needs.push_back({t, View::kCloud});
+    for (const auto& t : contract.reads_types) {
+      if (!provided_types_.count(t)) needs.push_back({t, View::kCloud});
+    }
     for (const Output& need : needs) {
       if (Satisfied(need, chosen)) continue;
       const std::string producer = ChooseProducer(need, annotator, chosen, stack);
@@ -104,6 +107,7 @@ class Planner {
 
   const Registry& registry_;
   std::set<View> provided_;
+  std::set<std::string> provided_types_;
 };
 
 }  // namespace
@@ -111,7 +115,7 @@ class Planner {
 QueryPlan PlanQuery(const Query& query, const AttributeCatalogue& catalogue, const Registry& registry,
                     SourceKind source) {
   query.Validated(catalogue);
-  const Planner planner(registry, source);
+  const Planner planner(registry, PlanInputs{SourceViews(source), {}});
   QueryPlan plan;
   for (const auto& c : query.detect().where) {
     const auto* entry = catalogue.Find(c.key);
@@ -126,6 +130,18 @@ QueryPlan PlanQuery(const Query& query, const AttributeCatalogue& catalogue, con
   }
   if (!identity) throw ConfigError("no annotator outputs percas.ObjectIdentity, which remembering objects needs");
   planner.Add(identity->name, "remembered objects (percas.ObjectIdentity)", plan.steps);
+  return plan;
+}
+
+QueryPlan PlanAttributes(const std::vector<std::string>& keys, const AttributeCatalogue& catalogue,
+                         const Registry& registry, const PlanInputs& provided) {
+  const Planner planner(registry, provided);
+  QueryPlan plan;
+  for (const auto& key : keys) {
+    const auto* entry = catalogue.Find(key);
+    if (!entry) throw ConfigError("unknown attribute '" + key + "' (known: " + catalogue.KeyList() + ")");
+    planner.Add(entry->annotator, key + " (asked)", plan.steps);
+  }
   return plan;
 }
 

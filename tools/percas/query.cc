@@ -11,6 +11,7 @@
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/query/query.h"
+#include "percas/query/examine.h"
 #include "percas/query/knowledge_base.h"
 #include "percas/query/query_plan.h"
 
@@ -69,6 +70,11 @@ bool IsJson(const std::string& text) {
   return first != std::string::npos && text[first] == '{';
 }
 
+bool IsExamine(const std::string& text) {
+  const auto doc = nlohmann::json::parse(text, nullptr, false);
+  return doc.is_object() && doc.contains("examine");
+}
+
 }  // namespace
 
 int PlanForQuery(const Registry& registry, const QueryArguments& args) {
@@ -122,6 +128,14 @@ int QueryMemory(const Registry& registry, const QueryArguments& args) {
     return AskProlog(catalogue, *memory, args, text);
   }
   if (!args.rules.empty()) throw ConfigError("query: --rules applies to Prolog goals, not to a JSON query");
+  if (IsExamine(text)) {
+    const ExamineRequest request = ParseJsonExamine(text);
+    // Examining writes what it finds back, to a memory that must exist.
+    OpenMemory(args.memory, MemoryAccess::kReadOnly);
+    const auto memory = OpenMemory(args.memory);
+    std::cout << ExamineJson(Examine(*memory, registry, catalogue, request), catalogue, SystemClockNs()) << "\n";
+    return kExitOk;
+  }
   const Query query = ParseJsonQuery(text);
   query.Validated(catalogue);
   // Read-only: a query never creates or changes a memory.

@@ -75,6 +75,8 @@ struct ObjectQueryResult {
 // matched, then score, then most recently seen, then id. Stores that push
 // queries down give the same answer.
 ObjectQueryResult MatchObjects(const std::vector<StoredObject>& objects, const ObjectQuery& query);
+// The same, moving the matches' values out of `objects`.
+ObjectQueryResult MatchObjects(std::vector<StoredObject>&& objects, const ObjectQuery& query);
 // That order, for stores that collect matches themselves.
 void RankMatches(std::vector<ObjectMatch>& matches);
 

@@ -4,6 +4,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -126,6 +127,9 @@ class PerceptualMemory {
     for (const auto& o : objects) PutObject(o);
   }
   virtual std::vector<StoredObject> ListObjects() const = 0;
+  // One remembered object by identity, or nullopt. This default scans
+  // ListObjects; stores look it up by key.
+  virtual std::optional<StoredObject> FindObject(const std::string& id) const;
   // The remembered objects a query matches, ranked (docs/queries.md). Stores
   // push the constraints down to their indexes; this default scans
   // ListObjects and is the reference they are tested against.

@@ -30,6 +30,20 @@ struct QueryPlan {
 QueryPlan PlanQuery(const Query& query, const AttributeCatalogue& catalogue, const Registry& registry,
                     SourceKind source = SourceKind::kPcd);
 
+// What is there before the first step: views, and annotation types (the
+// stored object's hypothesis' and the scene's, when examining).
+struct PlanInputs {
+  std::vector<View> views;
+  std::vector<std::string> types;
+};
+
+// The steps that (re)compute the attributes `keys` from `provided`: each
+// key's annotator always, and what it needs that is not provided, closed
+// over the contracts as PlanQuery does; no identity step. Throws
+// ConfigError naming an unknown key or the need nothing provides.
+QueryPlan PlanAttributes(const std::vector<std::string>& keys, const AttributeCatalogue& catalogue,
+                         const Registry& registry, const PlanInputs& provided);
+
 // The plan as a pipeline descriptor `percas run` takes (every parameter at
 // its default), with the query and each step's reason as comments.
 std::string PlanDescriptor(const QueryPlan& plan, const std::string& query_text, SourceKind source);

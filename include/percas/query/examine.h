@@ -1,0 +1,52 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "percas/memory/object_query.h"
+#include "percas/query/query_plan.h"
+
+namespace percas {
+
+class PerceptualMemory;
+class Registry;
+
+// `examine`: more about one remembered object, from what memory stored of
+// its last sighting instead of a new frame (docs/queries.md#examine).
+struct ExamineRequest {
+  std::string object;                   // its identity
+  std::vector<std::string> attributes;  // attribute keys to (re)compute
+};
+
+struct ExamineResult {
+  ObjectMatch object;   // the object after the examination, every attribute with provenance
+  QueryPlan plan;       // the steps run on the stored scene, or those a live frame needs
+  bool from_memory = false;  // the plan ran on a stored scene (else: `reason`)
+  std::string reason;        // why stored data could not serve
+  std::string scene;         // the stored scene examined
+  std::string hypothesis;    // the object's hypothesis in it
+  std::vector<ObjectAttribute> found;  // what the examination annotated
+  std::vector<std::string> failures;   // steps that failed, with their messages
+};
+
+// {"examine": {"object": "obj-…", "attributes": ["model", "color"]}}.
+// Throws ConfigError naming what is malformed.
+ExamineRequest ParseJsonExamine(const std::string& text);
+
+// Finds the stored scene of the object's last sighting and its hypothesis
+// there, plans the annotators the attributes need given what that scene
+// already holds (PlanAttributes), runs them on that hypothesis alone, and
+// stores what they annotate as the object's attributes, so that the next
+// detect sees them. When no stored scene holds the object, or the plan
+// needs something stored data lacks, nothing runs: the result says why
+// and carries the plan a live frame would need. Throws ConfigError for an
+// unknown object or attribute.
+ExamineResult Examine(PerceptualMemory& memory, const Registry& registry, const AttributeCatalogue& catalogue,
+                      const ExamineRequest& request);
+
+// The result as one JSON document: {"objects": [the object], "examined": 1,
+// "from_memory": true, "scene": …, "found": {...}, "plan": [...]} (the
+// object as AnswerJson writes it; "reason" when a live frame is needed).
+std::string ExamineJson(const ExamineResult& result, const AttributeCatalogue& catalogue, std::int64_t now_ns);
+
+}  // namespace percas
