@@ -99,6 +99,9 @@ target_include_directories(percas_prolog PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(percas_prolog PRIVATE ${PERCAS_WARNINGS})
 set_target_properties(percas_prolog PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
-  EXPORT_NAME prolog CXX_VISIBILITY_PRESET default VISIBILITY_INLINES_HIDDEN OFF)
+  EXPORT_NAME prolog CXX_VISIBILITY_PRESET default VISIBILITY_INLINES_HIDDEN OFF
+  # libpercas beside it, built and installed; one explicit entry, since
+  # CMake's build RUNPATH for it would end in an empty (working-directory) one.
+  INSTALL_RPATH "$ORIGIN" BUILD_WITH_INSTALL_RPATH ON)
 install(TARGETS percas_prolog EXPORT percasTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "percas/cas/view.h"
 #include "percas/pipeline/pipeline_config.h"
 #include "percas/query/query.h"
 
