@@ -463,6 +463,14 @@ std::vector<StoredObject> MongoMemory::ListObjects() const {
   return FindDecoded(filter.get());
 }
 
+std::optional<StoredObject> MongoMemory::FindObject(const std::string& id) const {
+  OwnedBson filter;
+  BSON_APPEND_UTF8(filter.get(), "identity", id.c_str());  // the by_identity index
+  std::vector<StoredObject> found = FindDecoded(filter.get());
+  if (found.empty()) return std::nullopt;
+  return std::move(found.front());
+}
+
 std::vector<StoredObject> MongoMemory::FindDecoded(const bson_t* filter) const {
   PooledClient client(pool_);
   Collection objects(client.get(), database_, "objects");

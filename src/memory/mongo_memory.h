@@ -30,6 +30,7 @@ class MongoMemory final : public PerceptualMemory {
   std::vector<std::vector<std::uint8_t>> LoadSceneLayers(const std::string& scene_id) const override;
   void PutObject(const StoredObject& object) override;
   std::vector<StoredObject> ListObjects() const override;
+  std::optional<StoredObject> FindObject(const std::string& id) const override;
   ObjectQueryResult FindObjects(const ObjectQuery& query) const override;
   MemoryStats Stats() const override;
   void ForEachDocument(const std::string& collection,

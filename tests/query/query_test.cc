@@ -222,6 +222,12 @@ TEST(SqliteQueries, GiveTheReferenceScansAnswerFromTheIndexAlone) {
       EXPECT_LT(stored.examined, reference.examined) << text;
     }
   }
+  // One object by identity (examine's lookup), and none for an unknown one.
+  const auto found = memory->FindObject(objects[7].id);
+  ASSERT_TRUE(found.has_value());
+  EXPECT_EQ(found->last_seen_ns, objects[7].last_seen_ns);
+  EXPECT_EQ(found->attributes.size(), objects[7].attributes.size());
+  EXPECT_FALSE(memory->FindObject("obj-none").has_value());
   // Two evidences on 800 objects: a few dozen answers, each with its values and provenance.
   const auto answer = memory->FindObjects(ParseJsonQuery(queries[1]).detect());
   ASSERT_FALSE(answer.objects.empty());
@@ -258,6 +264,12 @@ TEST(MongoQueries, GiveTheReferenceScansAnswerThroughTheServersIndexes) {
   const ObjectQuery two = ParseJsonQuery(R"({"detect": {"color": "red", "shape": "cylinder"}})").detect();
   const auto answer = memory->FindObjects(two);
   EXPECT_EQ(answer.examined, static_cast<std::int64_t>(answer.objects.size()));
+  // One object by identity (examine's lookup), and none for an unknown one.
+  const auto found = memory->FindObject(objects[7].id);
+  ASSERT_TRUE(found.has_value());
+  EXPECT_EQ(found->state, objects[7].state);
+  EXPECT_EQ(found->attributes.size(), objects[7].attributes.size());
+  EXPECT_FALSE(memory->FindObject("obj-none").has_value());
 }
 
 TEST(SqliteQueries, AVersion1MemoryIsUpgradedAndItsObjectsIndexed) {
