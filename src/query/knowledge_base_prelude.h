@@ -150,18 +150,16 @@ bounded(G, Limit) :-
     ;   true
     ).
 
-% Source: file(Path) or text(String). Every term is read before any is
-% added, so a file with a syntax error adds nothing.
-percas_kb_load(M, Source, Origin, Error) :-
-    catch(load(M, Source, Origin), E, message(E, Error)),
+% Text: the rules (a file's, read by the caller); Origin names them in
+% messages. Every term is read before any is added, so rules with a syntax
+% error add nothing.
+percas_kb_load(M, Text, Origin, Error) :-
+    catch(load(M, Text, Origin), E, message(E, Error)),
     ( var(Error) -> Error = '' ; true ).
 
-load(M, Source, Origin) :-
-    setup_call_cleanup(open_source(Source, S), read_terms(S, Origin, Terms), close(S)),
+load(M, Text, Origin) :-
+    setup_call_cleanup(open_string(Text, S), read_terms(S, Origin, Terms), close(S)),
     maplist(add(M), Terms).
-
-open_source(file(Path), S) :- open(Path, read, S).
-open_source(text(Text), S) :- open_string(Text, S).
 
 read_terms(S, Origin, Terms) :-
     catch(read_term(S, T, []), error(syntax_error(W), Where),

@@ -1,18 +1,18 @@
 #include <algorithm>
 #include <filesystem>
-#include <map>
-#include <nlohmann/json.hpp>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "commands.h"
 #include "percas/annotator/services.h"
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
-#include "percas/query/query.h"
 #include "percas/query/examine.h"
 #include "percas/query/knowledge_base.h"
+#include "percas/query/query.h"
 #include "percas/query/query_plan.h"
 
 namespace percas::cli {
@@ -20,82 +20,100 @@ namespace percas::cli {
 namespace {
 
 // The query's text: the argument, or the file an @FILE argument names.
-std::string QueryText(const std::string& argument) {
-  if (argument.empty() || argument[0] != '@') return argument;
+std::string QueryText(const std::string &argument) {
+  if (argument.empty() || argument[0] != '@')
+    return argument;
   std::ifstream in(argument.substr(1));
-  if (!in) throw ConfigError(argument.substr(1) + ": cannot read the query file");
+  if (!in)
+    throw ConfigError(argument.substr(1) + ": cannot read the query file");
   std::stringstream buffer;
   buffer << in.rdbuf();
   return buffer.str();
 }
 
-
 // A Prolog goal over the memory's facts and the user's rules: the objects
 // its bindings name, answered as detect answers them, plus the bindings.
-int AskProlog(const AttributeCatalogue& catalogue, const PerceptualMemory& memory, const QueryArguments& args,
-              const std::string& goal) {
+int AskProlog(const AttributeCatalogue &catalogue,
+              const PerceptualMemory &memory, const QueryArguments &args,
+              const std::string &goal) {
   KnowledgeBase kb(catalogue);
-  for (const auto& rules : args.rules) kb.LoadRules(rules);
+  for (const auto &rules : args.rules)
+    kb.LoadRules(rules);
   std::map<std::string, StoredObject> objects;
-  for (StoredObject& o : memory.ListObjects()) {
+  for (StoredObject &o : memory.ListObjects()) {
     kb.Assert(o);
     objects.emplace(o.id, std::move(o));
   }
   const KnowledgeBaseAnswer answer = kb.Ask(goal);
   std::vector<StoredObject> named;
-  for (const auto& id : answer.objects) named.push_back(objects.at(id));
+  for (const auto &id : answer.objects)
+    named.push_back(objects.at(id));
   ObjectQuery every;
   every.states.clear();
-  ObjectQueryResult result = MatchObjects(named, every);
+  ObjectQueryResult result = MatchObjects(std::move(named), every);
   // In the order the goal named them, not by recency.
   std::map<std::string, std::size_t> order;
-  for (std::size_t k = 0; k < answer.objects.size(); ++k) order[answer.objects[k]] = k;
+  for (std::size_t k = 0; k < answer.objects.size(); ++k)
+    order[answer.objects[k]] = k;
   std::sort(result.objects.begin(), result.objects.end(),
-            [&](const ObjectMatch& a, const ObjectMatch& b) { return order.at(a.id) < order.at(b.id); });
+            [&](const ObjectMatch &a, const ObjectMatch &b) {
+              return order.at(a.id) < order.at(b.id);
+            });
   result.examined = answer.examined;
-  nlohmann::json out = nlohmann::json::parse(AnswerJson(result, catalogue, SystemClockNs()));
-  nlohmann::json bindings = nlohmann::json::array();
-  for (const auto& solution : answer.solutions) {
-    nlohmann::json b = nlohmann::json::object();
-    for (std::size_t k = 0; k < solution.size() && k < answer.variables.size(); ++k) b[answer.variables[k]] = solution[k];
+  // Ordered: the fields in AnswerJson's order, as a JSON query answers them.
+  nlohmann::ordered_json out = nlohmann::ordered_json::parse(
+      AnswerJson(result, catalogue, SystemClockNs()));
+  nlohmann::ordered_json bindings = nlohmann::ordered_json::array();
+  for (const auto &solution : answer.solutions) {
+    nlohmann::ordered_json b = nlohmann::ordered_json::object();
+    for (std::size_t k = 0; k < solution.size() && k < answer.variables.size();
+         ++k)
+      b[answer.variables[k]] = solution[k];
     bindings.push_back(std::move(b));
   }
   out["bindings"] = std::move(bindings);
-  std::cout << out.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+  std::cout << out.dump(-1, ' ', false,
+                        nlohmann::ordered_json::error_handler_t::replace)
+            << "\n";
   return kExitOk;
 }
 
-bool IsJson(const std::string& text) {
+bool IsJson(const std::string &text) {
   const auto first = text.find_first_not_of(" \t\r\n");
   return first != std::string::npos && text[first] == '{';
 }
 
-bool IsExamine(const std::string& text) {
+bool IsExamine(const std::string &text) {
   const auto doc = nlohmann::json::parse(text, nullptr, false);
   return doc.is_object() && doc.contains("examine");
 }
 
-}  // namespace
+} // namespace
 
-int PlanForQuery(const Registry& registry, const QueryArguments& args) {
+int PlanForQuery(const Registry &registry, const QueryArguments &args) {
   const std::string text = QueryText(args.query);
   SourceKind source = SourceKind::kPcd;
-  const auto& names = PercasEnumNames(SourceKind{});
+  const auto &names = PercasEnumNames(SourceKind{});
   for (std::size_t k = 0; k < names.size(); ++k) {
-    if (names[k] == args.source) source = static_cast<SourceKind>(k);
+    if (names[k] == args.source)
+      source = static_cast<SourceKind>(k);
   }
-  const QueryPlan plan = PlanQuery(ParseJsonQuery(text), AttributeCatalogue::FromRegistry(registry), registry, source);
+  const QueryPlan plan =
+      PlanQuery(ParseJsonQuery(text),
+                AttributeCatalogue::FromRegistry(registry), registry, source);
   std::cout << PlanDescriptor(plan, text, source);
   return kExitOk;
 }
 
-int RunForQuery(const Registry& registry, RunArguments args) {
+int RunForQuery(const Registry &registry, RunArguments args) {
   const std::string text = QueryText(args.query);
-  const AttributeCatalogue catalogue = AttributeCatalogue::FromRegistry(registry);
+  const AttributeCatalogue catalogue =
+      AttributeCatalogue::FromRegistry(registry);
   const Query query = ParseJsonQuery(text);
   query.Validated(catalogue);
   const std::filesystem::path scratch =
-      std::filesystem::temp_directory_path() / ("percas-query-" + std::to_string(SystemClockNs()));
+      std::filesystem::temp_directory_path() /
+      ("percas-query-" + std::to_string(SystemClockNs()));
   std::filesystem::create_directories(scratch);
   struct Cleanup {
     std::filesystem::path dir;
@@ -106,34 +124,45 @@ int RunForQuery(const Registry& registry, RunArguments args) {
   } cleanup{scratch};
   if (args.pipeline.empty()) {
     args.pipeline = (scratch / "planned.yaml").string();
-    std::ofstream(args.pipeline) << PlanDescriptor(PlanQuery(query, catalogue, registry, SourceKind::kAuto), text,
-                                                   SourceKind::kAuto);
+    std::ofstream(args.pipeline) << PlanDescriptor(
+        PlanQuery(query, catalogue, registry, SourceKind::kAuto), text,
+        SourceKind::kAuto);
   }
   // Without a memory of the user's, the run's perception lives only as long
   // as the answer needs it.
-  if (args.memory.empty()) args.memory = "sqlite:" + (scratch / "memory.db").string();
-  if (args.output.empty()) args.output = (scratch / "frames.jsonl").string();
+  if (args.memory.empty())
+    args.memory = "sqlite:" + (scratch / "memory.db").string();
+  if (args.output.empty())
+    args.output = (scratch / "frames.jsonl").string();
   args.quiet = true;
-  if (const int rc = Run(registry, args); rc != kExitOk) return rc;
+  if (const int rc = Run(registry, args); rc != kExitOk)
+    return rc;
   const auto memory = OpenMemory(args.memory, MemoryAccess::kReadOnly);
-  std::cout << AnswerJson(memory->FindObjects(query.detect()), catalogue, SystemClockNs()) << "\n";
+  std::cout << AnswerJson(memory->FindObjects(query.detect()), catalogue,
+                          SystemClockNs())
+            << "\n";
   return kExitOk;
 }
 
-int QueryMemory(const Registry& registry, const QueryArguments& args) {
+int QueryMemory(const Registry &registry, const QueryArguments &args) {
   const std::string text = QueryText(args.query);
-  const AttributeCatalogue catalogue = AttributeCatalogue::FromRegistry(registry);
+  const AttributeCatalogue catalogue =
+      AttributeCatalogue::FromRegistry(registry);
   if (!IsJson(text)) {
     const auto memory = OpenMemory(args.memory, MemoryAccess::kReadOnly);
     return AskProlog(catalogue, *memory, args, text);
   }
-  if (!args.rules.empty()) throw ConfigError("query: --rules applies to Prolog goals, not to a JSON query");
+  if (!args.rules.empty())
+    throw ConfigError(
+        "query: --rules applies to Prolog goals, not to a JSON query");
   if (IsExamine(text)) {
     const ExamineRequest request = ParseJsonExamine(text);
     // Examining writes what it finds back, to a memory that must exist.
     OpenMemory(args.memory, MemoryAccess::kReadOnly);
     const auto memory = OpenMemory(args.memory);
-    std::cout << ExamineJson(Examine(*memory, registry, catalogue, request), catalogue, SystemClockNs()) << "\n";
+    std::cout << ExamineJson(Examine(*memory, registry, catalogue, request),
+                             catalogue, SystemClockNs())
+              << "\n";
     return kExitOk;
   }
   const Query query = ParseJsonQuery(text);
@@ -145,4 +174,4 @@ int QueryMemory(const Registry& registry, const QueryArguments& args) {
   return kExitOk;
 }
 
-}  // namespace percas::cli
+} // namespace percas::cli
