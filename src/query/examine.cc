@@ -21,30 +21,31 @@ using JsonDoc = nlohmann::ordered_json;
 // without a stamp is stored at its storing time): the newest first.
 constexpr std::size_t kScenesSearched = 50;
 
-bool HoldsObject(const Hypothesis& h, const std::string& id) {
-  for (const auto* identity : h.Select<ObjectIdentity>()) {
-    if (identity->object_id == id) return true;
+bool HoldsObject(const Hypothesis &h, const std::string &id) {
+  for (const auto *identity : h.Select<ObjectIdentity>()) {
+    if (identity->object_id == id)
+      return true;
   }
   return false;
 }
 
-// The stored scene of the object's last sighting with the object's
-// hypothesis the only one left in it; false when no stored scene holds it.
-bool LoadSighting(const PerceptualMemory& memory, const Registry& registry, const StoredObject& object,
-                  DecodedScene& out, std::string& scene_id) {
-  std::vector<StoredScene> scenes = memory.ListScenes({object.last_seen_ns, object.last_seen_ns, 0});
-  std::vector<StoredScene> recent = memory.ListScenes();
-  std::reverse(recent.begin(), recent.end());
-  if (recent.size() > kScenesSearched) recent.resize(kScenesSearched);
-  scenes.insert(scenes.end(), recent.begin(), recent.end());
-  std::set<std::string> tried;
-  for (const StoredScene& s : scenes) {
-    if (!tried.insert(s.id).second) continue;
+// The first of `scenes` holding the object, with the object's hypothesis
+// the only one left in it; false when none holds it.
+bool FindSighting(const PerceptualMemory &memory, const Registry &registry,
+                  const StoredObject &object,
+                  const std::vector<StoredScene> &scenes,
+                  std::set<std::string> &tried, DecodedScene &out,
+                  std::string &scene_id) {
+  for (const StoredScene &s : scenes) {
+    if (!tried.insert(s.id).second)
+      continue;
     DecodedScene scene = LoadScene(memory, s.id, registry);
-    auto& hypotheses = scene.cas.hypotheses();
-    const auto it = std::find_if(hypotheses.begin(), hypotheses.end(),
-                                 [&](const Hypothesis& h) { return HoldsObject(h, object.id); });
-    if (it == hypotheses.end()) continue;
+    auto &hypotheses = scene.cas.hypotheses();
+    const auto it = std::find_if(
+        hypotheses.begin(), hypotheses.end(),
+        [&](const Hypothesis &h) { return HoldsObject(h, object.id); });
+    if (it == hypotheses.end())
+      continue;
     // Only this object is examined: the others are not re-annotated.
     std::deque<Hypothesis> kept;
     kept.push_back(std::move(*it));
@@ -56,114 +57,158 @@ bool LoadSighting(const PerceptualMemory& memory, const Registry& registry, cons
   return false;
 }
 
-PlanInputs StoredInputs(const Cas& cas) {
+// The stored scene of the object's last sighting: by its stamp, else among
+// the newest scenes (listed only then).
+bool LoadSighting(const PerceptualMemory &memory, const Registry &registry,
+                  const StoredObject &object, DecodedScene &out,
+                  std::string &scene_id) {
+  std::set<std::string> tried;
+  if (FindSighting(
+          memory, registry, object,
+          memory.ListScenes({object.last_seen_ns, object.last_seen_ns, 0}),
+          tried, out, scene_id)) {
+    return true;
+  }
+  std::vector<StoredScene> recent = memory.ListScenes();
+  std::reverse(recent.begin(), recent.end());
+  if (recent.size() > kScenesSearched)
+    recent.resize(kScenesSearched);
+  return FindSighting(memory, registry, object, recent, tried, out, scene_id);
+}
+
+PlanInputs StoredInputs(const Cas &cas) {
   PlanInputs inputs;
   for (std::size_t k = 0; k < PercasEnumNames(View{}).size(); ++k) {
     const View v = static_cast<View>(k);
-    if (cas.HasView(v)) inputs.views.push_back(v);
+    if (cas.HasView(v))
+      inputs.views.push_back(v);
   }
   std::set<std::string> types;
-  for (const auto& a : cas.scene_annotations()) types.emplace(a.value->type_name());
-  for (const auto& h : cas.hypotheses()) {
-    for (const auto& a : h.annotations()) types.emplace(a.value->type_name());
+  for (const auto &a : cas.scene_annotations())
+    types.emplace(a.value->type_name());
+  for (const auto &h : cas.hypotheses()) {
+    for (const auto &a : h.annotations())
+      types.emplace(a.value->type_name());
   }
   inputs.types.assign(types.begin(), types.end());
   return inputs;
 }
 
-std::string Descriptor(const QueryPlan& plan) {
+std::string Descriptor(const QueryPlan &plan) {
   // A stored scene: the validator allows what replays of memory hold.
   std::string out = "name: examine\nsource:\n  type: memory\nsteps:\n";
-  for (const auto& s : plan.steps) out += "  - annotator: " + s.annotator + "\n";
+  for (const auto &s : plan.steps)
+    out += "  - annotator: " + s.annotator + "\n";
   return out;
 }
 
-ObjectMatch AsMatch(const StoredObject& o) {
+ObjectMatch AsMatch(const StoredObject &o) {
   ObjectQuery every;
   every.states.clear();
   ObjectQueryResult r = MatchObjects(std::vector<StoredObject>{o}, every);
   return std::move(r.objects.front());
 }
 
-}  // namespace
+} // namespace
 
-ExamineRequest ParseJsonExamine(const std::string& text) {
+ExamineRequest ParseJsonExamine(const std::string &text) {
   JsonDoc doc;
   try {
     doc = JsonDoc::parse(text);
-  } catch (const JsonDoc::exception& e) {
+  } catch (const JsonDoc::exception &e) {
     throw ConfigError(std::string("query: not JSON: ") + e.what());
   }
   if (!doc.is_object() || doc.size() != 1 || !doc.contains("examine")) {
-    throw ConfigError("query: expected {\"examine\": {\"object\": ID, \"attributes\": [...]}}");
+    throw ConfigError("query: expected {\"examine\": {\"object\": ID, "
+                      "\"attributes\": [...]}}");
   }
-  const JsonDoc& body = doc["examine"];
-  if (!body.is_object()) throw ConfigError("query: examine: expected an object");
+  const JsonDoc &body = doc["examine"];
+  if (!body.is_object())
+    throw ConfigError("query: examine: expected an object");
   ExamineRequest r;
-  for (const auto& [key, value] : body.items()) {
+  for (const auto &[key, value] : body.items()) {
     if (key == "object") {
       if (!value.is_string() || value.get<std::string>().empty()) {
-        throw ConfigError("query: examine.object: expected an object's identity");
+        throw ConfigError(
+            "query: examine.object: expected an object's identity");
       }
       r.object = value.get<std::string>();
     } else if (key == "attributes") {
-      if (!value.is_array() || value.empty()) throw ConfigError("query: examine.attributes: expected a list of keys");
-      for (const auto& a : value) {
-        if (!a.is_string()) throw ConfigError("query: examine.attributes: expected a list of keys");
+      if (!value.is_array() || value.empty())
+        throw ConfigError("query: examine.attributes: expected a list of keys");
+      for (const auto &a : value) {
+        if (!a.is_string())
+          throw ConfigError(
+              "query: examine.attributes: expected a list of keys");
         r.attributes.push_back(a.get<std::string>());
       }
     } else {
-      throw ConfigError("query: examine." + key + ": unknown key (expected object and attributes)");
+      throw ConfigError("query: examine." + key +
+                        ": unknown key (expected object and attributes)");
     }
   }
-  if (r.object.empty()) throw ConfigError("query: examine: no object given");
-  if (r.attributes.empty()) throw ConfigError("query: examine: no attributes given");
+  if (r.object.empty())
+    throw ConfigError("query: examine: no object given");
+  if (r.attributes.empty())
+    throw ConfigError("query: examine: no attributes given");
   return r;
 }
 
-ExamineResult Examine(PerceptualMemory& memory, const Registry& registry, const AttributeCatalogue& catalogue,
-                      const ExamineRequest& request) {
-  for (const auto& key : request.attributes) {
+ExamineResult Examine(PerceptualMemory &memory, const Registry &registry,
+                      const AttributeCatalogue &catalogue,
+                      const ExamineRequest &request) {
+  for (const auto &key : request.attributes) {
     if (!catalogue.Find(key)) {
-      throw ConfigError("unknown attribute '" + key + "' (known: " + catalogue.KeyList() + ")");
+      throw ConfigError("unknown attribute '" + key +
+                        "' (known: " + catalogue.KeyList() + ")");
     }
   }
   std::optional<StoredObject> object = memory.FindObject(request.object);
-  if (!object) throw ConfigError("examine: no remembered object '" + request.object + "'");
+  if (!object)
+    throw ConfigError("examine: no remembered object '" + request.object + "'");
   ExamineResult result;
   // What a live frame would need: the fallback plan.
   const auto live_plan = [&] {
-    return PlanAttributes(request.attributes, catalogue, registry, PlanInputs{SourceViews(SourceKind::kAuto), {}});
+    return PlanAttributes(request.attributes, catalogue, registry,
+                          PlanInputs{SourceViews(SourceKind::kAuto), {}});
   };
   DecodedScene scene;
   if (!LoadSighting(memory, registry, *object, scene, result.scene)) {
-    result.reason = "no stored scene holds " + object->id + ": a live frame is needed";
+    result.reason =
+        "no stored scene holds " + object->id + ": a live frame is needed";
     result.plan = live_plan();
     result.object = AsMatch(*object);
     return result;
   }
-  Hypothesis& hypothesis = scene.cas.hypotheses().front();
+  Hypothesis &hypothesis = scene.cas.hypotheses().front();
   result.hypothesis = hypothesis.id();
   try {
-    result.plan = PlanAttributes(request.attributes, catalogue, registry, StoredInputs(scene.cas));
-  } catch (const ConfigError& e) {
-    result.reason = std::string("the stored scene cannot serve (") + e.what() + "): a live frame is needed";
+    result.plan = PlanAttributes(request.attributes, catalogue, registry,
+                                 StoredInputs(scene.cas));
+  } catch (const ConfigError &e) {
+    result.reason = std::string("the stored scene cannot serve (") + e.what() +
+                    "): a live frame is needed";
     result.plan = live_plan();
     result.object = AsMatch(*object);
     return result;
   }
-  Engine engine(ParsePipeline(Descriptor(result.plan), "examine", registry), registry);
+  Engine engine(ParsePipeline(Descriptor(result.plan), "examine", registry),
+                registry);
   const FrameResult run = engine.Process(scene.cas);
-  for (const auto& f : run.failures) result.failures.push_back(f.message);
-  for (const auto& f : engine.Close()) result.failures.push_back(f.message);
+  for (const auto &f : run.failures)
+    result.failures.push_back(f.message);
+  for (const auto &f : engine.Close())
+    result.failures.push_back(f.message);
   result.from_memory = true;
 
   std::vector<AttributeSource> sources;
-  for (const auto& key : request.attributes) {
-    const auto* entry = catalogue.Find(key);
-    sources.push_back(ParseAttributeSource(key, entry->feature, entry->numeric));
+  for (const auto &key : request.attributes) {
+    const auto *entry = catalogue.Find(key);
+    sources.push_back(
+        ParseAttributeSource(key, entry->feature, entry->numeric));
   }
-  result.found = AttributesOf(scene.cas, scene.cas.hypotheses().front(), sources);
+  result.found =
+      AttributesOf(scene.cas, scene.cas.hypotheses().front(), sources);
   if (!result.found.empty()) {
     object->attributes = MergeAttributes(object->attributes, result.found);
     memory.PutObject(*object);
@@ -172,25 +217,32 @@ ExamineResult Examine(PerceptualMemory& memory, const Registry& registry, const 
   return result;
 }
 
-std::string ExamineJson(const ExamineResult& result, const AttributeCatalogue& catalogue, std::int64_t now_ns) {
+std::string ExamineJson(const ExamineResult &result,
+                        const AttributeCatalogue &catalogue,
+                        std::int64_t now_ns) {
   ObjectQueryResult one;
   one.objects.push_back(result.object);
   one.examined = 1;
   JsonDoc out = JsonDoc::parse(AnswerJson(one, catalogue, now_ns));
   out["from_memory"] = result.from_memory;
-  if (!result.scene.empty()) out["scene"] = result.scene;
-  if (!result.hypothesis.empty()) out["hypothesis"] = result.hypothesis;
-  if (!result.reason.empty()) out["reason"] = result.reason;
+  if (!result.scene.empty())
+    out["scene"] = result.scene;
+  if (!result.hypothesis.empty())
+    out["hypothesis"] = result.hypothesis;
+  if (!result.reason.empty())
+    out["reason"] = result.reason;
   JsonDoc found = JsonDoc::object();
-  for (const auto& a : result.found) {
+  for (const auto &a : result.found) {
     found[a.key].push_back(a.numeric() ? JsonDoc(a.number) : JsonDoc(a.value));
   }
   out["found"] = std::move(found);
   JsonDoc plan = JsonDoc::array();
-  for (const auto& s : result.plan.steps) plan.push_back({{"annotator", s.annotator}, {"reason", s.reason}});
+  for (const auto &s : result.plan.steps)
+    plan.push_back({{"annotator", s.annotator}, {"reason", s.reason}});
   out["plan"] = std::move(plan);
-  if (!result.failures.empty()) out["failures"] = result.failures;
+  if (!result.failures.empty())
+    out["failures"] = result.failures;
   return out.dump(-1, ' ', false, JsonDoc::error_handler_t::replace);
 }
 
-}  // namespace percas
+} // namespace percas

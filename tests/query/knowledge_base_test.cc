@@ -22,14 +22,6 @@ namespace {
 
 using json = nlohmann::json;
 
-AttributeCatalogue Catalogue() {
-  AttributeCatalogue c;
-  c.Add({"color", "percas.ColorLabels.colors", "ColorAnnotator", "", false, true, {"red", "green", "blue", "white"}});
-  c.Add({"shape", "percas.ShapeLabel.shape", "ShapeAnnotator", "", false, false, {"box", "cylinder", "sphere"}});
-  c.Add({"location", "percas.SemanticLocation.location", "SemanticLocation", "", false, false, {}});
-  c.Add({"volume_l", "percas.SizeLabel.volume_litres", "GeometryAnnotator", "", true, false, {}});
-  return c;
-}
 
 std::string ErrorOf(const std::function<void()>& f) {
   try {
@@ -65,7 +57,7 @@ class KnowledgeBaseTest : public ::testing::Test {
 
 TEST_F(KnowledgeBaseTest, DetectGivesTheJsonFrontEndsAnswer) {
   const auto objects = test::RandomObjects(600, 21);
-  KnowledgeBase kb(Catalogue());
+  KnowledgeBase kb(test::RandomObjectsCatalogue());
   for (const auto& o : objects) kb.Assert(o);
   EXPECT_EQ(kb.size(), 600u);
   // The same queries in both front ends: the same objects.
@@ -102,7 +94,7 @@ TEST_F(KnowledgeBaseTest, DetectGivesTheJsonFrontEndsAnswer) {
 
 TEST_F(KnowledgeBaseTest, FactsCarryStatePoseTimesAndConfidence) {
   auto objects = test::RandomObjects(3, 4);
-  KnowledgeBase kb(Catalogue());
+  KnowledgeBase kb(test::RandomObjectsCatalogue());
   for (const auto& o : objects) kb.Assert(o);
   const StoredObject& o = objects[1];
   const std::string id = "'" + o.id + "'";  // obj-00001 unquoted is obj - 1
@@ -160,7 +152,7 @@ expect_salt_near(K) :- category(K, ketchup), \+ (next_to(K, S), category(S, salt
   attribute(salt, "color", "white");
   attribute(lonely, "shape", "cylinder");
   attribute(lonely, "color", "red");
-  KnowledgeBase kb(Catalogue());
+  KnowledgeBase kb(test::RandomObjectsCatalogue());
   kb.LoadRules(dir + "/kitchen.pl");
   for (const auto* o : {&ketchup, &salt, &lonely}) kb.Assert(*o);
   EXPECT_EQ(IdSet(kb.Ask("category(O, ketchup)").objects), (std::set<std::string>{"obj-ketchup", "obj-lonely"}));
@@ -174,7 +166,7 @@ expect_salt_near(K) :- category(K, ketchup), \+ (next_to(K, S), category(S, salt
   ASSERT_EQ(d.solutions.size(), 1u);
   EXPECT_NEAR(std::stod(d.solutions[0][0]), 2.0, 1e-9);
   // A second knowledge base shares neither facts nor rules.
-  KnowledgeBase other(Catalogue());
+  KnowledgeBase other(test::RandomObjectsCatalogue());
   EXPECT_TRUE(other.Ask("object(O)").solutions.empty());
   EXPECT_EQ(ErrorOf([&] { other.Ask("category(O, ketchup)"); }),
             "Prolog: unknown predicate category/2 (no fact or rule defines it)");
@@ -183,7 +175,7 @@ expect_salt_near(K) :- category(K, ketchup), \+ (next_to(K, S), category(S, salt
 TEST_F(KnowledgeBaseTest, PrologErrorsAreMessagesNamingTheProblem) {
   const std::string dir = test::TempDir("kb_errors");
   std::ofstream(dir + "/broken.pl") << "good(1).\nbad(X) :- X = .\n";
-  KnowledgeBase kb(Catalogue());
+  KnowledgeBase kb(test::RandomObjectsCatalogue());
   EXPECT_EQ(ErrorOf([&] { kb.LoadRules(dir + "/broken.pl"); }),
             dir + "/broken.pl:2:14: Syntax error: Unbalanced operator");
   // Nothing of a file that does not read is added, not even its good clause.
@@ -215,7 +207,7 @@ TEST_F(KnowledgeBaseTest, SyncReplacesTheFactsWithTheMemorysObjects) {
   auto memory = OpenMemory(dir + "/memory.db");
   const auto objects = test::RandomObjects(40, 3);
   memory->PutObjects({objects.begin(), objects.begin() + 30});
-  KnowledgeBase kb(Catalogue());
+  KnowledgeBase kb(test::RandomObjectsCatalogue());
   kb.Assert(objects[35]);  // not in the memory: Sync drops it
   kb.Sync(*memory);
   EXPECT_EQ(kb.size(), 30u);

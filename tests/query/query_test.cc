@@ -29,14 +29,6 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using test::RandomObjects;
 
-AttributeCatalogue SmallCatalogue() {
-  AttributeCatalogue c;
-  c.Add({"color", "percas.ColorLabels.colors", "ColorAnnotator", "", false, true, {"red", "green", "blue", "white"}});
-  c.Add({"shape", "percas.ShapeLabel.shape", "ShapeAnnotator", "", false, false, {"box", "cylinder", "sphere"}});
-  c.Add({"location", "percas.SemanticLocation.location", "SemanticLocation", "", false, false, {}});
-  c.Add({"volume_l", "percas.SizeLabel.volume_litres", "GeometryAnnotator", "", true, false, {}});
-  return c;
-}
 
 std::string ErrorOf(const std::function<void()>& f) {
   try {
@@ -63,13 +55,13 @@ TEST(JsonQuery, EvidencesStatesTimesAndNumbersBecomeConstraints) {
   EXPECT_EQ(d.seen_after_ns, 1000);
   EXPECT_TRUE(d.partial);
   EXPECT_EQ(d.limit, 3u);
-  EXPECT_NO_THROW(q.Validated(SmallCatalogue()));
+  EXPECT_NO_THROW(q.Validated(test::RandomObjectsCatalogue()));
   // The default state is present.
   EXPECT_EQ(ParseJsonQuery(R"({"detect": {"color": "red"}})").detect().states, std::vector<std::string>{"present"});
 }
 
 TEST(JsonQuery, UnknownKeysValuesAndMalformedQueriesAreOneLineErrorsNamingThem) {
-  const auto catalogue = SmallCatalogue();
+  const auto catalogue = test::RandomObjectsCatalogue();
   const auto validate = [&](const std::string& text) { return ErrorOf([&] { ParseJsonQuery(text).Validated(catalogue); }); };
   EXPECT_EQ(validate(R"({"detect": {"logo": "x"}})"),
             "unknown attribute 'logo' (known: color, location, shape, volume_l)");
@@ -236,7 +228,7 @@ TEST(SqliteQueries, GiveTheReferenceScansAnswerFromTheIndexAlone) {
     EXPECT_EQ(m.state, "present");
     EXPECT_EQ(m.matched, 2);
   }
-  const json j = json::parse(AnswerJson(answer, SmallCatalogue(), 2000));
+  const json j = json::parse(AnswerJson(answer, test::RandomObjectsCatalogue(), 2000));
   EXPECT_EQ(j["examined"], answer.examined);
   const auto& first = j["objects"][0];
   EXPECT_EQ(first["identity"], answer.objects[0].id);
