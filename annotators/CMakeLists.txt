@@ -1,18 +1,24 @@
 include(${PROJECT_SOURCE_DIR}/cmake/PercasPlugin.cmake)
 
-# percas_annotator(<plugin> ALGORITHM <lib> <sources...> ADAPTER <sources...>
+# percas_annotator(<plugin> [ALGORITHM <lib> <sources...>] ADAPTER <sources...>
 #                  [LINKS <libs...>] [TEST_LIBRARIES <libs...>] [TEST_PLUGINS <plugins...>])
 # One folder's three parts: the algorithm as a static library (testable
 # without the framework), the plugin adapter, and test/<plugin>_test.cc.
 function(percas_annotator plugin)
   cmake_parse_arguments(ARG "" "" "ALGORITHM;ADAPTER;LINKS;TEST_LIBRARIES;TEST_PLUGINS" ${ARGN})
-  list(POP_FRONT ARG_ALGORITHM algorithm)
-  add_library(${algorithm} STATIC ${ARG_ALGORITHM})
-  # Headers of another folder are included by their path ("common/union_find.h");
-  # a folder's own by name.
-  target_include_directories(${algorithm} PUBLIC ${PROJECT_SOURCE_DIR}/annotators)
-  target_link_libraries(${algorithm} PUBLIC ${ARG_LINKS})
-  target_compile_options(${algorithm} PRIVATE ${PERCAS_WARNINGS})
+  if(ARG_ALGORITHM)
+    list(POP_FRONT ARG_ALGORITHM algorithm)
+    add_library(${algorithm} STATIC ${ARG_ALGORITHM})
+    # Headers of another folder are included by their path ("common/union_find.h");
+    # a folder's own by name.
+    target_include_directories(${algorithm} PUBLIC ${PROJECT_SOURCE_DIR}/annotators)
+    target_link_libraries(${algorithm} PUBLIC ${ARG_LINKS})
+    target_compile_options(${algorithm} PRIVATE ${PERCAS_WARNINGS})
+  else()
+    # An adapter over what the framework provides (the semantic map): no
+    # algorithm of its own.
+    set(algorithm ${ARG_LINKS})
+  endif()
   percas_add_plugin(${plugin} SOURCES ${ARG_ADAPTER} LIBRARIES ${algorithm})
   target_compile_options(${plugin} PRIVATE ${PERCAS_WARNINGS})
   # Installed as a target. Its RUNPATH is relative (lib/percas/plugins ->

@@ -26,7 +26,6 @@ foreach(t ${PERCAS_FUZZ_TARGETS})
     target_link_libraries(${exe} PRIVATE percas_fuzz_standalone_main)
   endif()
 endforeach()
-target_link_libraries(percas_fuzz_semantic_map PRIVATE semantic_map)
 target_link_libraries(percas_fuzz_model_library PRIVATE psorr_algorithm)
 # Descriptors are validated against the shipped plugins' declarations.
 add_dependencies(percas_fuzz_pipeline ${_plugins})

@@ -34,8 +34,11 @@ add_library(percas SHARED
   memory/open_memory.cc
   memory/object_attribute.cc
   memory/object_query.cc
+  world/semantic_map.cc
   query/attribute_catalogue.cc
   query/query.cc
+  query/spatial_relation.cc
+  query/expectations.cc
   query/query_plan.cc
   query/examine.cc
   memory/memory_source.cc

@@ -172,6 +172,7 @@ class IdentityResolution final : public Annotator {
     stored.pose.frame = std::string(EnumName(belief.frame));
     stored.pose.position = belief.position;
     stored.pose.orientation = belief.orientation;
+    stored.pose.extent = belief.extent;
     if (const auto it = attributes_.find(belief.identity); it != attributes_.end()) stored.attributes = it->second;
     stored.document = EncodeFeatures(belief);
     // The run's memory takes it on its writer thread; a memory of our own

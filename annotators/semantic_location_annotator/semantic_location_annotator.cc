@@ -2,7 +2,7 @@
 #include "percas/error.h"
 #include "percas/plugin.h"
 #include "percas/typesystem/semantic_location.h"
-#include "semantic_map.h"
+#include "percas/world/semantic_map.h"
 
 namespace percas::annotators {
 

@@ -119,6 +119,18 @@ struct AttributeList {
   void Serialize(FeatureVisitor& v) { v("attributes", attributes, "what queries match, with provenance"); }
 };
 
+// A pose as objects stored it before poses had extents.
+struct LegacyPose {
+  std::string frame;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector4d orientation = Eigen::Vector4d(0, 0, 0, 1);
+  void Serialize(FeatureVisitor& v) {
+    v("frame", frame, "world or sensor");
+    v("position", position, "box centre, metres");
+    v("orientation", orientation, "qx, qy, qz, qw");
+  }
+};
+
 }  // namespace
 
 std::vector<std::uint8_t> EncodeObjectDocument(const StoredObject& object) {
@@ -163,7 +175,19 @@ StoredObject DecodeObjectDocument(const std::uint8_t* data, std::size_t size) {
     bson_iter_document(&it, &length, &body);
     o.document.assign(body, body + length);
   }
-  if (FindField(root, "pose", &it)) ReadStruct(Recurse(it, false, "pose"), o.pose, "pose");
+  if (FindField(root, "pose", &it)) {
+    const bson_iter_t pose = Recurse(it, false, "pose");
+    bson_iter_t extent;
+    if (FindField(pose, "extent", &extent)) {
+      ReadStruct(pose, o.pose, "pose");
+    } else {
+      LegacyPose legacy;  // stored before poses had extents
+      ReadStruct(pose, legacy, "pose");
+      o.pose.frame = std::move(legacy.frame);
+      o.pose.position = legacy.position;
+      o.pose.orientation = legacy.orientation;
+    }
+  }
   if (FindField(root, "attributes", &it)) {
     AttributeList list;
     ReadStruct(root, list, "", OtherFields::kAllowed);

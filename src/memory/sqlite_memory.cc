@@ -20,7 +20,7 @@ namespace {
 constexpr const char* kFormat = "percas.memory.sqlite";
 // Version 2 added object_attributes (queries); version 1 files are
 // upgraded when opened for writing and read as they are otherwise.
-constexpr int kSchemaVersion = 2;
+constexpr int kSchemaVersion = 3;
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE percas_meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -86,6 +86,14 @@ CREATE TABLE object_attributes(
   PRIMARY KEY(object_id, seq)) WITHOUT ROWID;
 CREATE INDEX object_attributes_by_value ON object_attributes(key, value, state);
 CREATE INDEX object_attributes_by_number ON object_attributes(key, state, number);
+)sql";
+
+// Version 3: the last pose's box sides, which spatial relations (on, left
+// of) need; objects stored before have zeros (not known).
+constexpr const char* kExtentSchema = R"sql(
+ALTER TABLE objects ADD COLUMN ex REAL NOT NULL DEFAULT 0;
+ALTER TABLE objects ADD COLUMN ey REAL NOT NULL DEFAULT 0;
+ALTER TABLE objects ADD COLUMN ez REAL NOT NULL DEFAULT 0;
 )sql";
 
 class Statement {
@@ -199,7 +207,7 @@ SqliteMemory::SqliteMemory(const std::string& path, bool read_only)
       try {
         tables = list_tables(has_meta);
         if (tables == 0) {
-          Exec(std::string(kSchema) + kAttributeSchema + "INSERT INTO percas_meta VALUES ('format', '" + kFormat +
+          Exec(std::string(kSchema) + kAttributeSchema + kExtentSchema + "INSERT INTO percas_meta VALUES ('format', '" + kFormat +
                "'), ('schema_version', '" + std::to_string(kSchemaVersion) + "');");
           has_meta = true;
         }
@@ -216,10 +224,13 @@ SqliteMemory::SqliteMemory(const std::string& path, bool read_only)
       if (values["format"] != kFormat) {
         throw IoError(path + ": percas_meta.format is '" + values["format"] + "', not a percas memory");
       }
-      if (values["schema_version"] == "1" && !read_only) {
-        Upgrade1To2();
-      } else if (values["schema_version"] == "1") {
+      const std::string& version = values["schema_version"];
+      if ((version == "1" || version == "2") && !read_only) {
+        Upgrade();
+      } else if (version == "1") {
         has_attribute_index_ = false;  // queries scan the objects instead
+      } else if (version == "2") {
+        has_extent_columns_ = false;  // queries answer extents as not known
       } else if (values["schema_version"] != std::to_string(kSchemaVersion)) {
         throw IoError(path + ": schema version " + values["schema_version"] + "; this percas reads version " +
                       std::to_string(kSchemaVersion));
@@ -359,10 +370,11 @@ class ObjectWriter {
   ObjectWriter(sqlite3* db, const std::string& file)
       : upsert_(db,
                 "INSERT INTO objects(id, state, first_seen_ns, last_seen_ns, doc, pose_frame, px, py, pz, qx, qy, qz, "
-                "qw) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT(id) DO UPDATE SET "
+                "qw, ex, ey, ez) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT(id) DO UPDATE SET "
                 "state = excluded.state, first_seen_ns = excluded.first_seen_ns, last_seen_ns = excluded.last_seen_ns, "
                 "doc = excluded.doc, pose_frame = excluded.pose_frame, px = excluded.px, py = excluded.py, "
-                "pz = excluded.pz, qx = excluded.qx, qy = excluded.qy, qz = excluded.qz, qw = excluded.qw",
+                "pz = excluded.pz, qx = excluded.qx, qy = excluded.qy, qz = excluded.qz, qw = excluded.qw, "
+                "ex = excluded.ex, ey = excluded.ey, ez = excluded.ez",
                 file),
         clear_(db, "DELETE FROM object_attributes WHERE object_id = ?", file),
         insert_(db,
@@ -382,6 +394,7 @@ class ObjectWriter {
         .Bind(6, p.frame);
     for (int k = 0; k < 3; ++k) upsert_.Bind(7 + k, p.position[k]);
     for (int k = 0; k < 4; ++k) upsert_.Bind(10 + k, p.orientation[k]);
+    for (int k = 0; k < 3; ++k) upsert_.Bind(14 + k, p.extent[k]);
     upsert_.Step();
     clear_.Reset();
     clear_.Bind(1, object.id);
@@ -427,7 +440,7 @@ void SqliteMemory::PutObjects(const std::vector<StoredObject>& objects) {
   }
 }
 
-void SqliteMemory::Upgrade1To2() {
+void SqliteMemory::Upgrade() {
   ExecWhileBusy("BEGIN IMMEDIATE");
   try {
     // Another process may have upgraded it meanwhile.
@@ -437,7 +450,7 @@ void SqliteMemory::Upgrade1To2() {
       if (select.Step()) version = select.Text(0);
     }
     if (version == "1") {
-      Exec(kAttributeSchema);
+      Exec(std::string(kAttributeSchema) + kExtentSchema);
       std::vector<std::vector<std::uint8_t>> docs;
       {
         Statement select(db_, "SELECT doc FROM objects", path_);
@@ -446,8 +459,10 @@ void SqliteMemory::Upgrade1To2() {
       // Each object stored again as it is, now with its pose and attribute rows.
       ObjectWriter writer(db_, path_);
       for (const auto& doc : docs) writer.Write(DecodeObjectDocument(doc.data(), doc.size()), doc);
-      Exec("UPDATE percas_meta SET value = '2' WHERE key = 'schema_version'");
+    } else if (version == "2") {
+      Exec(kExtentSchema);  // version 2's documents hold no extents either
     }
+    Exec("UPDATE percas_meta SET value = '" + std::to_string(kSchemaVersion) + "' WHERE key = 'schema_version'");
     Exec("COMMIT");
   } catch (...) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -515,9 +530,11 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
   const std::string time_filter = "o.last_seen_ns >= ? AND o.last_seen_ns <= ?";
   // Each candidate's row comes once per value it has, joined in: one
   // statement, instead of one per answer loading its values.
-  const std::string kColumns = "o.id, o.state, o.first_seen_ns, o.last_seen_ns, o.pose_frame, o.px, o.py, o.pz, "
-                               "o.qx, o.qy, o.qz, o.qw, v.key, v.value, v.number, v.confidence, v.annotator, "
-                               "v.frame_index, v.frame_id, v.stamp_ns";
+  const std::string kColumns = std::string("o.id, o.state, o.first_seen_ns, o.last_seen_ns, o.pose_frame, o.px, o.py, "
+                                           "o.pz, o.qx, o.qy, o.qz, o.qw, ") +
+                               (has_extent_columns_ ? "o.ex, o.ey, o.ez, " : "0, 0, 0, ") +
+                               "v.key, v.value, v.number, v.confidence, v.annotator, v.frame_index, v.frame_id, "
+                               "v.stamp_ns";
   // An object without values stays (the outer join) unless an evidence's
   // driver found it, which means it has one.
   const std::string kValues = " CROSS JOIN object_attributes v";
@@ -587,19 +604,20 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
         o.pose.frame = select.Text(4);
         o.pose.position = Eigen::Vector3d(select.Real(5), select.Real(6), select.Real(7));
         o.pose.orientation = Eigen::Vector4d(select.Real(8), select.Real(9), select.Real(10), select.Real(11));
+        o.pose.extent = Eigen::Vector3d(select.Real(12), select.Real(13), select.Real(14));
         candidates.push_back(std::move(o));
       }
     }
-    if (skipping || select.IsNull(12)) continue;
+    if (skipping || select.IsNull(15)) continue;
     ObjectAttribute a;
-    a.key = select.Text(12);
-    a.value = select.Text(13);
-    a.number = select.IsNull(14) ? std::numeric_limits<double>::quiet_NaN() : select.Real(14);
-    a.confidence = static_cast<float>(select.Real(15));
-    a.annotator = select.Text(16);
-    a.frame_index = select.Int(17);
-    a.frame_id = select.Text(18);
-    a.stamp_ns = select.Int(19);
+    a.key = select.Text(15);
+    a.value = select.Text(16);
+    a.number = select.IsNull(17) ? std::numeric_limits<double>::quiet_NaN() : select.Real(17);
+    a.confidence = static_cast<float>(select.Real(18));
+    a.annotator = select.Text(19);
+    a.frame_index = select.Int(20);
+    a.frame_id = select.Text(21);
+    a.stamp_ns = select.Int(22);
     candidates.back().attributes.push_back(std::move(a));
   }
   // The candidates through the reference matcher: the same answer and rank

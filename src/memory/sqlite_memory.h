@@ -35,13 +35,15 @@ class SqliteMemory final : public PerceptualMemory {
  private:
   void Exec(const std::string& sql);
   void ExecWhileBusy(const std::string& sql);
-  void Upgrade1To2();
+  // Brings a version 1 or 2 file to this version, in one transaction.
+  void Upgrade();
 
   std::string path_;
   std::string uri_;
   sqlite3* db_ = nullptr;
   mutable std::mutex mutex_;
   bool has_attribute_index_ = true;  // false: a version 1 file opened read-only
+  bool has_extent_columns_ = true;   // false: a version 2 file opened read-only
 };
 
 }  // namespace percas

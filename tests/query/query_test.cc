@@ -2,6 +2,7 @@
 // catalogue, attributes read from annotations, and the SQLite store's
 // pushed-down answers against the reference scan.
 #include <gtest/gtest.h>
+#include <bson/bson.h>
 #include <sqlite3.h>
 
 #include <filesystem>
@@ -276,7 +277,7 @@ TEST(SqliteQueries, AVersion1MemoryIsUpgradedAndItsObjectsIndexed) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
   std::string downgrade = "DROP TABLE object_attributes; UPDATE percas_meta SET value = '1' WHERE key = 'schema_version';";
-  for (const char* column : {"pose_frame", "px", "py", "pz", "qx", "qy", "qz", "qw"}) {
+  for (const char* column : {"pose_frame", "px", "py", "pz", "qx", "qy", "qz", "qw", "ex", "ey", "ez"}) {
     downgrade += std::string("ALTER TABLE objects DROP COLUMN ") + column + ";";
   }
   ASSERT_EQ(sqlite3_exec(db, downgrade.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
@@ -295,6 +296,47 @@ TEST(SqliteQueries, AVersion1MemoryIsUpgradedAndItsObjectsIndexed) {
   for (const auto& m : upgraded.objects) EXPECT_EQ(m.pose.frame, "world") << m.id;
 }
 
+TEST(SqliteQueries, AVersion2MemoryGainsExtentColumnsKnownFromNewSightings) {
+  const std::string dir = test::TempDir("query_upgrade2");
+  const std::string path = dir + "/v2.db";
+  auto objects = RandomObjects(20, 4);
+  {
+    auto memory = OpenMemory(path);
+    for (const auto& o : objects) memory->PutObject(o);
+  }
+  // What percas before extents left: version 2, no extent columns, and
+  // documents whose poses have none.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  const char* downgrade =
+      "UPDATE percas_meta SET value = '2' WHERE key = 'schema_version'; ALTER TABLE objects DROP COLUMN ex; "
+      "ALTER TABLE objects DROP COLUMN ey; ALTER TABLE objects DROP COLUMN ez;";
+  ASSERT_EQ(sqlite3_exec(db, downgrade, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  sqlite3_close(db);
+  const ObjectQuery q = ParseJsonQuery(R"({"detect": {"location": "table", "state": "any"}})").detect();
+  const auto expected = Ids(MatchObjects(objects, q));
+  ASSERT_FALSE(expected.empty());
+  const auto read_only = OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
+  EXPECT_EQ(Ids(read_only), expected);
+  for (const auto& m : read_only.objects) EXPECT_EQ(m.pose.extent, Eigen::Vector3d::Zero()) << m.id;
+  {
+    auto memory = OpenMemory(path);  // upgraded
+    memory->PutObject(objects[0]);
+  }
+  const auto upgraded = OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
+  EXPECT_EQ(Ids(upgraded), expected);
+  const ObjectQuery every = ParseJsonQuery(R"({"detect": {"state": "any"}})").detect();
+  const auto all = OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(every);
+  ASSERT_EQ(all.objects.size(), objects.size());
+  for (const auto& m : all.objects) {
+    // Rewritten since the upgrade: its extent; the others' columns default to zeros.
+    EXPECT_EQ(m.pose.extent, m.id == objects[0].id ? objects[0].pose.extent : Eigen::Vector3d::Zero()) << m.id;
+  }
+  const auto again = OpenMemory(path, MemoryAccess::kReadOnly)->FindObject(objects[0].id);
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(again->pose.extent, objects[0].pose.extent);
+}
+
 TEST(ObjectDocuments, KeepPoseAndAttributesAndReadOldDocumentsWithout) {
   const auto objects = RandomObjects(3, 2);
   for (const auto& o : objects) {
@@ -302,12 +344,26 @@ TEST(ObjectDocuments, KeepPoseAndAttributesAndReadOldDocumentsWithout) {
     const StoredObject back = DecodeObjectDocument(bytes.data(), bytes.size());
     EXPECT_EQ(back.pose.frame, "world");
     EXPECT_EQ(back.pose.position, o.pose.position);
+    EXPECT_EQ(back.pose.extent, o.pose.extent);
     ASSERT_EQ(back.attributes.size(), o.attributes.size());
     for (std::size_t i = 0; i < o.attributes.size(); ++i) {
       EXPECT_EQ(back.attributes[i].key, o.attributes[i].key);
       EXPECT_EQ(back.attributes[i].value, o.attributes[i].value);
       EXPECT_FLOAT_EQ(back.attributes[i].confidence, o.attributes[i].confidence);
     }
+  }
+  // A pose as objects stored it before extents: read, with the extent not known.
+  {
+    bson_t* legacy = BCON_NEW("identity", BCON_UTF8("obj-legacy"), "state", BCON_UTF8("present"), "first_seen_ns",
+                              BCON_INT64(1), "last_seen_ns", BCON_INT64(2), "pose", "{", "frame", BCON_UTF8("world"),
+                              "position", "[", BCON_DOUBLE(0.5), BCON_DOUBLE(0.25), BCON_DOUBLE(0.75), "]",
+                              "orientation", "[", BCON_DOUBLE(0), BCON_DOUBLE(0), BCON_DOUBLE(0), BCON_DOUBLE(1), "]",
+                              "}");
+    const StoredObject old = DecodeObjectDocument(bson_get_data(legacy), legacy->len);
+    bson_destroy(legacy);
+    EXPECT_EQ(old.pose.frame, "world");
+    EXPECT_EQ(old.pose.position, Eigen::Vector3d(0.5, 0.25, 0.75));
+    EXPECT_EQ(old.pose.extent, Eigen::Vector3d::Zero());
   }
   StoredObject bare;
   bare.id = "old";

@@ -63,6 +63,8 @@ inline std::vector<StoredObject> RandomObjects(int n, std::uint64_t seed) {
     o.last_seen_ns = o.first_seen_ns + static_cast<std::int64_t>(rng() % 1000);
     o.pose.frame = "world";
     o.pose.position = Eigen::Vector3d(0.1 * i, 0, 0.8);
+    // Not from rng: the attributes stay what they were before extents.
+    o.pose.extent = Eigen::Vector3d(0.08 + 0.01 * (i % 5), 0.06, 0.1 + 0.02 * (i % 3));
     const auto attribute = [&](std::string key, std::string value,
                                double number) {
       ObjectAttribute a;

@@ -81,6 +81,7 @@ struct QueryArguments {
   std::string query;   // JSON text, or @FILE
   std::string source = "pcd";  // plan: what the frames come as
   std::vector<std::string> rules;  // Prolog rule files
+  std::string map;                 // semantic map YAML: inside, expect
 };
 
 int Run(const Registry& registry, const RunArguments& args);

@@ -99,6 +99,9 @@ void AddQuery(CLI::App& app, CommandLine& c) {
                           "goal, e.g. 'detect([color:red, shape:cylinder], Objects)', or @FILE")
       ->required();
   c.query_cmd->add_option("--rules", c.query.rules, "Prolog rule file(s) a Prolog goal may use");
+  c.query_cmd->add_option("--map", c.query.map,
+                          "semantic map YAML: its regions for \"inside\" (and Prolog inside/2), its expected "
+                          "objects for {\"expect\": {}}");
   c.plan_cmd = app.add_subcommand("plan", "Print the pipeline a query needs on live frames, as a descriptor: QUERY");
   c.plan_cmd->add_option("query", c.query.query, "JSON query, or @FILE")->required();
   c.plan_cmd->add_option("--source", c.query.source, "what the frames come as")

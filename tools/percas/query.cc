@@ -3,6 +3,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -11,9 +12,11 @@
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/query/examine.h"
+#include "percas/query/expectations.h"
 #include "percas/query/knowledge_base.h"
 #include "percas/query/query.h"
 #include "percas/query/query_plan.h"
+#include "percas/world/semantic_map.h"
 
 namespace percas::cli {
 
@@ -83,9 +86,47 @@ bool IsJson(const std::string &text) {
   return first != std::string::npos && text[first] == '{';
 }
 
-bool IsExamine(const std::string &text) {
+// The kind of a JSON query: its one key (detect, examine, expect).
+std::string KindOf(const std::string &text) {
   const auto doc = nlohmann::json::parse(text, nullptr, false);
-  return doc.is_object() && doc.contains("examine");
+  return doc.is_object() && doc.size() == 1 ? doc.begin().key() : "";
+}
+
+std::optional<SemanticMap> MapOf(const QueryArguments &args) {
+  if (args.map.empty())
+    return std::nullopt;
+  return LoadSemanticMap(args.map);
+}
+
+// {"expect": {}} or {"expect": {"region": "counter"}}.
+int Expect(const Registry &registry, const QueryArguments &args,
+           const std::string &text) {
+  const auto doc = nlohmann::json::parse(text);
+  const auto &body = doc.at("expect");
+  std::string region;
+  if (!body.is_object())
+    throw ConfigError("query: expect: expected {} or {\"region\": NAME}");
+  for (const auto &[key, value] : body.items()) {
+    if (key != "region" || !value.is_string())
+      throw ConfigError("query: expect." + key +
+                        (key == "region" ? ": expected a region's name"
+                                         : ": unknown key (expected region)"));
+    region = value.get<std::string>();
+  }
+  if (args.map.empty())
+    throw ConfigError("query: expect: needs the semantic map that expects "
+                      "the objects (--map FILE)");
+  const SemanticMap map = LoadSemanticMap(args.map);
+  if (map.expected.empty())
+    throw ConfigError(args.map + ": expects no objects (no 'expected' list)");
+  const AttributeCatalogue catalogue =
+      AttributeCatalogue::FromRegistry(registry);
+  const auto memory = OpenMemory(args.memory, MemoryAccess::kReadOnly);
+  std::cout << ExpectationJson(
+                   CheckExpectations(map, *memory, catalogue, region),
+                   catalogue, SystemClockNs())
+            << "\n";
+  return kExitOk;
 }
 
 } // namespace
@@ -138,7 +179,7 @@ int RunForQuery(const Registry &registry, RunArguments args) {
   if (const int rc = Run(registry, args); rc != kExitOk)
     return rc;
   const auto memory = OpenMemory(args.memory, MemoryAccess::kReadOnly);
-  std::cout << AnswerJson(memory->FindObjects(query.detect()), catalogue,
+  std::cout << AnswerJson(AnswerQuery(query, *memory), catalogue,
                           SystemClockNs())
             << "\n";
   return kExitOk;
@@ -155,7 +196,10 @@ int QueryMemory(const Registry &registry, const QueryArguments &args) {
   if (!args.rules.empty())
     throw ConfigError(
         "query: --rules applies to Prolog goals, not to a JSON query");
-  if (IsExamine(text)) {
+  const std::string kind = KindOf(text);
+  if (kind == "expect")
+    return Expect(registry, args, text);
+  if (kind == "examine") {
     const ExamineRequest request = ParseJsonExamine(text);
     // Examining writes what it finds back, to a memory that must exist.
     OpenMemory(args.memory, MemoryAccess::kReadOnly);
@@ -167,9 +211,11 @@ int QueryMemory(const Registry &registry, const QueryArguments &args) {
   }
   const Query query = ParseJsonQuery(text);
   query.Validated(catalogue);
+  const std::optional<SemanticMap> map = MapOf(args);
   // Read-only: a query never creates or changes a memory.
   const auto memory = OpenMemory(args.memory, MemoryAccess::kReadOnly);
-  const ObjectQueryResult result = memory->FindObjects(query.detect());
+  const ObjectQueryResult result =
+      AnswerQuery(query, *memory, map ? &*map : nullptr);
   std::cout << AnswerJson(result, catalogue, SystemClockNs()) << "\n";
   return kExitOk;
 }

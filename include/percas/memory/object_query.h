@@ -19,11 +19,16 @@ struct ObjectPose {
   std::string frame;  // "world", "sensor", or empty when unknown
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Vector4d orientation = Eigen::Vector4d(0, 0, 0, 1);  // qx, qy, qz, qw
+  // The box's sides: the larger horizontal, the smaller, the height (along
+  // world z, or the sensor's -y); zeros when not known (objects stored
+  // before extents were).
+  Eigen::Vector3d extent = Eigen::Vector3d::Zero();
 
   void Serialize(FeatureVisitor& v) {
     v("frame", frame, "world or sensor; empty when unknown");
     v("position", position, "box centre, metres");
     v("orientation", orientation, "box axes as a unit quaternion qx, qy, qz, qw");
+    v("extent", extent, "box sides: the larger horizontal, the smaller, the height, metres; zeros when unknown");
   }
 };
 
