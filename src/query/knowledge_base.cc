@@ -11,6 +11,8 @@
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/query/attribute_catalogue.h"
+#include "percas/query/spatial_relation.h"
+#include "percas/world/semantic_map.h"
 #include "query/knowledge_base_prelude.h"
 
 namespace percas {
@@ -56,7 +58,14 @@ void EnsureEngine() {
     Check(PL_unify_chars(text, PL_STRING | REP_UTF8, static_cast<size_t>(-1),
                          prolog::kPrelude),
           "loading the prelude");
-    const bool loaded = PL_call(goal, nullptr);
+    bool loaded = PL_call(goal, nullptr);
+    if (loaded) {
+      const term_t args = PL_new_term_refs(3);
+      loaded = PL_put_float(args, spatial::kNextToDistance) && PL_put_float(args + 1, spatial::kSupportGap) &&
+               PL_put_float(args + 2, spatial::kBesideMargin) &&
+               PL_call_predicate(nullptr, PL_Q_NODEBUG | PL_Q_CATCH_EXCEPTION,
+                                 PL_predicate("percas_kb_geometry", 3, "percas_kb"), args);
+    }
     PL_discard_foreign_frame(frame);
     if (!loaded)
       throw Error(
@@ -214,6 +223,9 @@ void KnowledgeBase::Assert(const StoredObject &object) {
                       Float(p.position.z())}),
                 List({Float(p.orientation[0]), Float(p.orientation[1]),
                       Float(p.orientation[2]), Float(p.orientation[3])})}));
+  if (p.extent.z() > 0) {
+    add(Compound("extent", {o, List({Float(p.extent.x()), Float(p.extent.y()), Float(p.extent.z())})}));
+  }
   for (const ObjectAttribute &a : object.attributes) {
     const term_t value = a.numeric() ? Float(a.number) : Atom(a.value);
     if (a.numeric() && std::isnan(a.number))
@@ -231,6 +243,36 @@ void KnowledgeBase::Assert(const StoredObject &object) {
                                Atom(a.annotator), Int(a.stamp_ns)}));
   }
   state_->ids.insert(object.id);
+}
+
+void KnowledgeBase::AssertMap(const SemanticMap &map) {
+  std::lock_guard lock(EngineMutex());
+  EnsureEngine();
+  Frame frame;
+  const module_t m = PL_new_module(PL_new_atom(state_->module.c_str()));
+  const auto replace = [&](const char *name, int arity) {
+    // retractall(M:Name(_, ...)): the previous map's facts go.
+    const term_t head = PL_new_term_ref();
+    const atom_t a = PL_new_atom(name);
+    Check(PL_put_functor(head, PL_new_functor(a, static_cast<std::size_t>(arity))), "building a term");
+    PL_unregister_atom(a);
+    const term_t qualified = Compound(":", {Atom(state_->module), head});
+    const predicate_t retractall = PL_predicate("retractall", 1, "system");
+    Check(PL_call_predicate(nullptr, PL_Q_NODEBUG | PL_Q_CATCH_EXCEPTION, retractall, qualified),
+          "replacing the map's facts");
+  };
+  replace("region", 4);
+  replace("expected", 3);
+  const auto add = [&](term_t fact) { Check(PL_assert(fact, m, PL_ASSERTZ), "asserting a fact"); };
+  const auto vector = [](const Eigen::Vector3d &v) { return List({Float(v.x()), Float(v.y()), Float(v.z())}); };
+  for (const SemanticRegion &r : map.regions) {
+    add(Compound("region", {Atom(r.name), vector(r.center), vector(r.size), Float(r.yaw)}));
+  }
+  for (const ExpectedObject &e : map.expected) {
+    std::vector<term_t> evidence;
+    for (const auto &[key, value] : e.where) evidence.push_back(Compound(":", {Atom(key), Atom(value)}));
+    add(Compound("expected", {Atom(e.name), Atom(e.region), List(evidence)}));
+  }
 }
 
 void KnowledgeBase::Retract(const std::string &id) {

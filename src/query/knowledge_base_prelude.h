@@ -3,21 +3,28 @@
 // The Prolog side of KnowledgeBase: module percas_kb, loaded once per
 // process. Its predicates take the knowledge base's module M as their first
 // argument; percas_kb_init/3 gives M its fact predicates and the library
-// rules (detect/2, on/2, next_to/2, distance/3, confidence/4) as thin
+// rules (detect/2, on/2, next_to/2, distance/3, confidence/4, left_of/3,
+// right_of/3, inside/2, in_place/2, misplaced/2, missing/1) as thin
 // clauses calling in here, so that user rules in M may extend them.
 // Entry points never throw: an error comes back as a message string.
 namespace percas::prolog {
 
 inline constexpr const char* kPrelude = R"prolog(
 :- module(percas_kb, [percas_kb_init/3, percas_kb_ask/7, percas_kb_load/4,
-                      percas_kb_forget/2, percas_kb_examined/1]).
+                      percas_kb_forget/2, percas_kb_examined/1, percas_kb_geometry/3]).
 
-% Next to: box centres in one frame at most this far apart (metres).
-next_to_distance(0.3).
+% The geometry's constants, set from C++ (percas/query/spatial_relation.h)
+% when the prelude loads, so that both front ends answer alike.
+:- dynamic next_to_distance/1, support_gap/1, beside_margin/1.
+percas_kb_geometry(NextTo, Gap, Margin) :-
+    retractall(next_to_distance(_)), assertz(next_to_distance(NextTo)),
+    retractall(support_gap(_)), assertz(support_gap(Gap)),
+    retractall(beside_margin(_)), assertz(beside_margin(Margin)).
 
 percas_kb_init(M, Keys, Domains) :-
-    forall(member(P, [object/1, state/2, seen/2, first_seen/2, pose/4, attribute/6,
-                      by_state/4, percas_key/1, percas_value/2, location/2]),
+    forall(member(P, [object/1, state/2, seen/2, first_seen/2, pose/4, extent/2, attribute/6,
+                      by_state/4, percas_key/1, percas_value/2, location/2,
+                      region/4, expected/3]),
            dynamic(M:P)),
     forall(member(K, Keys), (dynamic(M:K/2), assertz(M:percas_key(K)))),
     forall(member(K-Vs, Domains), forall(member(V, Vs), assertz(M:percas_value(K, V)))),
@@ -27,6 +34,14 @@ library_rule(M, detect(E, Os), percas_kb:detect(M, E, Os)).
 library_rule(M, on(O, S), percas_kb:on(M, O, S)).
 library_rule(M, next_to(A, B), percas_kb:next_to(M, A, B)).
 library_rule(M, distance(A, B, D), percas_kb:distance(M, A, B, D)).
+library_rule(M, left_of(A, B, V), percas_kb:beside(M, left, A, B, V)).
+library_rule(M, right_of(A, B, V), percas_kb:beside(M, right, A, B, V)).
+library_rule(M, left_of(A, B), percas_kb:beside_sensor(M, left, A, B)).
+library_rule(M, right_of(A, B), percas_kb:beside_sensor(M, right, A, B)).
+library_rule(M, inside(O, R), percas_kb:inside(M, O, R)).
+library_rule(M, in_place(E, O), percas_kb:expected_match(M, E, O, true)).
+library_rule(M, misplaced(E, O), percas_kb:misplaced(M, E, O)).
+library_rule(M, missing(E), percas_kb:missing(M, E)).
 library_rule(M, confidence(O, K, V, C), M:attribute(O, K, V, C, _, _)).
 
 % --- detect(+Evidence, -Objects) --------------------------------------------
@@ -124,8 +139,67 @@ distance(M, A, B, D) :-
 
 next_to(M, A, B) :- next_to_distance(Max), distance(M, A, B, D), D =< Max.
 
-% On a support: the semantic location the object was seen at.
+% On a support: the semantic location the object was seen at, or a
+% remembered object whose top its bottom rests on.
 on(M, O, S) :- M:location(O, S).
+on(M, O, S) :- supports(M, S, O).
+
+% The geometry of percas/query/spatial_relation.cc, on [X, Y, Z] lists.
+up(sensor, [0, -1, 0]) :- !.
+up(_, [0, 0, 1]).
+
+dot([A, B, C], [D, E, F], X) :- X is A * D + B * E + C * F.
+minus([A, B, C], [D, E, F], [X, Y, Z]) :- X is A - D, Y is B - E, Z is C - F.
+cross([A, B, C], [D, E, F], [X, Y, Z]) :- X is B * F - C * E, Y is C * D - A * F, Z is A * E - B * D.
+norm(V, N) :- dot(V, V, S), N is sqrt(S).
+% V without its component along the unit vector U.
+across(V, U, W) :- dot(V, U, K), U = [A, B, C], minus(V, [K * A, K * B, K * C], W).
+
+same_frame(M, A, B, F, PA, PB) :-
+    M:pose(A, F, PA, _), F \== '', M:pose(B, F, PB, _), A \== B.
+
+supports(M, Below, Above) :-
+    same_frame(M, Above, Below, F, PA, PB),
+    M:extent(Above, [_, _, HA]), M:extent(Below, [XB, _, HB]), HA > 0, HB > 0,
+    up(F, U), dot(PA, U, ZA), dot(PB, U, ZB),
+    support_gap(Gap), abs((ZA - HA / 2) - (ZB + HB / 2)) =< Gap,
+    minus(PA, PB, D), across(D, U, H), norm(H, Horizontal), Horizontal =< XB / 2.
+
+% A left (right) of B as seen from V: A in front of the viewer and beyond
+% the margin across the horizontal line of sight to B.
+beside(M, Side, A, B, V) :-
+    same_frame(M, A, B, F, PA, PB),
+    up(F, U), minus(PB, V, S0), across(S0, U, S), norm(S, L), L > 1.0e-9,
+    minus(PA, V, AV), dot(AV, S, Ahead), Ahead > 0,
+    minus(PA, PB, D), cross(S, D, C), dot(C, U, CU), Offset is CU / L,
+    beside_margin(Margin),
+    (   Side == left -> Offset > Margin ; Offset < -Margin ).
+
+% Objects in the sensor frame, seen from the sensor.
+beside_sensor(M, Side, A, B) :- M:pose(B, sensor, _, _), beside(M, Side, A, B, [0, 0, 0]).
+
+inside(M, O, R) :-
+    M:pose(O, world, [X, Y, Z], _), M:region(R, [CX, CY, CZ], [SX, SY, SZ], Yaw),
+    DX is X - CX, DY is Y - CY,
+    abs(cos(Yaw) * DX + sin(Yaw) * DY) =< SX / 2,
+    abs(-sin(Yaw) * DX + cos(Yaw) * DY) =< SY / 2,
+    abs(Z - CZ) =< SZ / 2.
+
+% --- expectations: the semantic map's expected objects ----------------------
+% As CheckExpectations: among present and occluded objects, in the region
+% by the world pose, else by the location attribute.
+expected_match(M, E, O, InPlace) :-
+    M:expected(E, R, Evidence),
+    detect(M, [state:present, state:occluded|Evidence], Os), member(O, Os),
+    (   in_region(M, O, R) -> InPlace = true ; InPlace = false ).
+
+in_region(M, O, R) :- M:pose(O, world, _, _), !, inside(M, O, R).
+in_region(M, O, R) :- M:location(O, R).
+
+misplaced(M, E, O) :-
+    M:expected(E, _, _), \+ expected_match(M, E, _, true), expected_match(M, E, O, false).
+
+missing(M, E) :- M:expected(E, _, _), \+ expected_match(M, E, _, _).
 
 % --- entry points: errors come back as a message, never as an exception ----
 percas_kb_ask(M, Text, Max, Limit, Names, Rows, Error) :-
@@ -175,7 +249,7 @@ add(M, T) :-
 
 percas_kb_forget(M, O) :-
     retractall(M:object(O)), retractall(M:state(O, _)), retractall(M:seen(O, _)),
-    retractall(M:first_seen(O, _)), retractall(M:pose(O, _, _, _)),
+    retractall(M:first_seen(O, _)), retractall(M:pose(O, _, _, _)), retractall(M:extent(O, _)),
     retractall(M:attribute(O, _, _, _, _, _)), retractall(M:by_state(_, _, _, O)),
     forall(M:percas_key(K), (G =.. [K, O, _], retractall(M:G))).
 

@@ -19,6 +19,7 @@ KnowledgeBase::KnowledgeBase(const AttributeCatalogue&) { Unavailable(); }
 KnowledgeBase::~KnowledgeBase() = default;
 void KnowledgeBase::Assert(const StoredObject&) { Unavailable(); }
 void KnowledgeBase::Retract(const std::string&) { Unavailable(); }
+void KnowledgeBase::AssertMap(const SemanticMap&) { Unavailable(); }
 void KnowledgeBase::Sync(const PerceptualMemory&) { Unavailable(); }
 std::size_t KnowledgeBase::size() const noexcept { return 0; }
 void KnowledgeBase::LoadRules(const std::string&) { Unavailable(); }

@@ -40,6 +40,8 @@ int AskProlog(const AttributeCatalogue &catalogue,
               const PerceptualMemory &memory, const QueryArguments &args,
               const std::string &goal) {
   KnowledgeBase kb(catalogue);
+  if (!args.map.empty())
+    kb.AssertMap(LoadSemanticMap(args.map));
   for (const auto &rules : args.rules)
     kb.LoadRules(rules);
   std::map<std::string, StoredObject> objects;

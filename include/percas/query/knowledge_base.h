@@ -9,6 +9,7 @@ namespace percas {
 
 class AttributeCatalogue;
 class PerceptualMemory;
+struct SemanticMap;
 struct StoredObject;
 
 // What a Prolog goal proved: its named variables and, per solution, each
@@ -27,11 +28,16 @@ struct KnowledgeBaseAnswer {
 // The perceptual memory as Prolog facts, with the user's rules over them
 // (docs/queries.md#prolog), on an embedded SWI-Prolog. Per remembered object:
 //   object(O), state(O, present), seen(O, LastNs), first_seen(O, FirstNs),
-//   pose(O, Frame, [X, Y, Z], [QX, QY, QZ, QW]),
+//   pose(O, Frame, [X, Y, Z], [QX, QY, QZ, QW]), extent(O, [Long, Short, Height]),
 //   color(O, red), volume_l(O, 0.4), ... (one predicate per attribute key),
 //   attribute(O, Key, Value, Confidence, Annotator, StampNs),
+// per region and expected object of a semantic map (AssertMap):
+//   region(Name, [CX, CY, CZ], [SX, SY, SZ], Yaw), expected(Name, Region, [Key:Value, ...]),
 // and the library's rules: detect(+Evidence, -Objects), confidence/4,
-// on/2, next_to/2, distance/3. Each knowledge base is its own Prolog module,
+// on/2, next_to/2, distance/3, left_of/3 and right_of/3 (from a viewer
+// [X, Y, Z]; /2 in the sensor frame), inside/2, in_place/2, misplaced/2,
+// missing/1 (spatial_relation.h's geometry, expectations.h's meaning).
+// Each knowledge base is its own Prolog module,
 // so two never share facts; calls are serialised on one engine.
 //
 // Every Prolog error (a syntax error in a rule file or goal, an unknown
@@ -53,6 +59,8 @@ class KnowledgeBase {
   // Asserts an object's facts, replacing any it had.
   void Assert(const StoredObject& object);
   void Retract(const std::string& id);
+  // Asserts the map's regions and expected objects, replacing a previous map's.
+  void AssertMap(const SemanticMap& map);
   // Replaces every object's facts with what `memory` remembers now.
   void Sync(const PerceptualMemory& memory);
   std::size_t size() const noexcept;  // objects with facts
