@@ -1,8 +1,8 @@
 // Queries answered from memory: the JSON front end, the attribute
 // catalogue, attributes read from annotations, and the SQLite store's
 // pushed-down answers against the reference scan.
-#include <gtest/gtest.h>
 #include <bson/bson.h>
+#include <gtest/gtest.h>
 #include <sqlite3.h>
 
 #include <filesystem>
@@ -30,11 +30,10 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 using test::RandomObjects;
 
-
-std::string ErrorOf(const std::function<void()>& f) {
+std::string ErrorOf(const std::function<void()> &f) {
   try {
     f();
-  } catch (const ConfigError& e) {
+  } catch (const ConfigError &e) {
     return e.what();
   }
   return "";
@@ -44,7 +43,7 @@ TEST(JsonQuery, EvidencesStatesTimesAndNumbersBecomeConstraints) {
   const Query q = ParseJsonQuery(
       R"({"detect": {"color": "red", "shape": "cylinder", "volume_l": {"<": 0.5, ">=": 0.1},
           "state": "any", "seen_after": 1000, "match": "partial", "limit": 3}})");
-  const ObjectQuery& d = q.detect();
+  const ObjectQuery &d = q.detect();
   ASSERT_EQ(d.where.size(), 4u);
   EXPECT_EQ(d.where[0].key, "color");
   EXPECT_EQ(d.where[0].value, "red");
@@ -58,24 +57,38 @@ TEST(JsonQuery, EvidencesStatesTimesAndNumbersBecomeConstraints) {
   EXPECT_EQ(d.limit, 3u);
   EXPECT_NO_THROW(q.Validated(test::RandomObjectsCatalogue()));
   // The default state is present.
-  EXPECT_EQ(ParseJsonQuery(R"({"detect": {"color": "red"}})").detect().states, std::vector<std::string>{"present"});
+  EXPECT_EQ(ParseJsonQuery(R"({"detect": {"color": "red"}})").detect().states,
+            std::vector<std::string>{"present"});
 }
 
-TEST(JsonQuery, UnknownKeysValuesAndMalformedQueriesAreOneLineErrorsNamingThem) {
+TEST(JsonQuery,
+     UnknownKeysValuesAndMalformedQueriesAreOneLineErrorsNamingThem) {
   const auto catalogue = test::RandomObjectsCatalogue();
-  const auto validate = [&](const std::string& text) { return ErrorOf([&] { ParseJsonQuery(text).Validated(catalogue); }); };
-  EXPECT_EQ(validate(R"({"detect": {"logo": "x"}})"),
-            "unknown attribute 'logo' (known: color, location, shape, volume_l)");
-  EXPECT_EQ(validate(R"({"detect": {"color": "purple"}})"), "color: unknown value 'purple' (one of red, green, blue, white)");
+  const auto validate = [&](const std::string &text) {
+    return ErrorOf([&] { ParseJsonQuery(text).Validated(catalogue); });
+  };
+  EXPECT_EQ(
+      validate(R"({"detect": {"logo": "x"}})"),
+      "unknown attribute 'logo' (known: color, location, shape, volume_l)");
+  EXPECT_EQ(validate(R"({"detect": {"color": "purple"}})"),
+            "color: unknown value 'purple' (one of red, green, blue, white)");
   EXPECT_EQ(validate(R"({"detect": {"volume_l": "big"}})"),
-            "volume_l: a number attribute; compare it with a number (e.g. {\"<\": 0.5})");
-  EXPECT_NE(validate(R"({"detect": {"color": "red")").find("query: not JSON"), std::string::npos);
-  EXPECT_EQ(validate(R"({"examine": {"object": "x"}})"), "query: 'examine' (expected detect)");
-  EXPECT_EQ(validate(R"({"detect": {"state": "lost"}})"), "state: 'lost' (expected present, occluded, gone or any)");
+            "volume_l: a number attribute; compare it with a number (e.g. "
+            "{\"<\": 0.5})");
+  EXPECT_NE(validate(R"({"detect": {"color": "red")").find("query: not JSON"),
+            std::string::npos);
+  EXPECT_EQ(validate(R"({"examine": {"object": "x"}})"),
+            "query: 'examine' (expected detect)");
+  EXPECT_EQ(validate(R"({"detect": {"state": "lost"}})"),
+            "state: 'lost' (expected present, occluded, gone or any)");
   EXPECT_EQ(validate(R"({"detect": {"volume_l": {"~": 1}}})"),
             "volume_l: operator '~' (expected =, !=, <, <=, > or >=)");
-  EXPECT_EQ(validate(std::string(1000000, '[')), "query: nested deeper than 32 levels");
-  EXPECT_EQ(validate(R"({"detect": {"location": "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[["}})"), "");
+  EXPECT_EQ(validate(std::string(1000000, '[')),
+            "query: nested deeper than 32 levels");
+  EXPECT_EQ(
+      validate(
+          R"({"detect": {"location": "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[["}})"),
+      "");
   // An open domain (region names) takes any value.
   EXPECT_EQ(validate(R"({"detect": {"location": "kitchen_counter"}})"), "");
 }
@@ -83,18 +96,20 @@ TEST(JsonQuery, UnknownKeysValuesAndMalformedQueriesAreOneLineErrorsNamingThem) 
 TEST(AttributeCatalogue, ComesFromTheAnnotatorsDeclarationsWithTheirDomains) {
   const auto registry = test::RegistryWithTestPlugins();
   const auto catalogue = AttributeCatalogue::FromRegistry(*registry);
-  const auto* color = catalogue.Find("color");
+  const auto *color = catalogue.Find("color");
   ASSERT_NE(color, nullptr) << catalogue.KeyList();
   EXPECT_EQ(color->annotator, "ColorAnnotator");
   EXPECT_TRUE(color->list);
-  EXPECT_NE(std::find(color->values.begin(), color->values.end(), "red"), color->values.end());
-  const auto* volume = catalogue.Find("volume_l");
+  EXPECT_NE(std::find(color->values.begin(), color->values.end(), "red"),
+            color->values.end());
+  const auto *volume = catalogue.Find("volume_l");
   ASSERT_NE(volume, nullptr);
   EXPECT_TRUE(volume->numeric);
-  const auto* shape = catalogue.Find("shape");
+  const auto *shape = catalogue.Find("shape");
   ASSERT_NE(shape, nullptr);
   EXPECT_FALSE(shape->list);
-  EXPECT_NE(std::find(shape->values.begin(), shape->values.end(), "cylinder"), shape->values.end());
+  EXPECT_NE(std::find(shape->values.begin(), shape->values.end(), "cylinder"),
+            shape->values.end());
   EXPECT_NE(catalogue.Find("location"), nullptr);
   EXPECT_NE(catalogue.Find("model"), nullptr);
 }
@@ -104,40 +119,52 @@ TEST(QueryPlan, ClosesOverTheContractsAndIsADescriptorThatValidates) {
   auto registry = std::make_unique<Registry>();
   registry->LoadPlugins({test::BinaryDir() + "/lib/percas/plugins"});
   const auto catalogue = AttributeCatalogue::FromRegistry(*registry);
-  const std::string text = R"({"detect": {"color": "red", "shape": "cylinder"}})";
+  const std::string text =
+      R"({"detect": {"color": "red", "shape": "cylinder"}})";
   const QueryPlan plan = PlanQuery(ParseJsonQuery(text), catalogue, *registry);
   std::vector<std::string> names;
-  for (const auto& s : plan.steps) names.push_back(s.annotator);
-  const auto at = [&](const std::string& n) {
+  for (const auto &s : plan.steps)
+    names.push_back(s.annotator);
+  const auto at = [&](const std::string &n) {
     return std::find(names.begin(), names.end(), n) - names.begin();
   };
-  for (const char* needed : {"ColorAnnotator", "ShapeAnnotator", "IdentityResolution", "ClusterExtractor", "PlaneAnnotator",
-                             "NormalEstimator"}) {
-    EXPECT_LT(at(needed), static_cast<long>(names.size())) << needed << " missing from the plan";
+  for (const char *needed :
+       {"ColorAnnotator", "ShapeAnnotator", "IdentityResolution",
+        "ClusterExtractor", "PlaneAnnotator", "NormalEstimator"}) {
+    EXPECT_LT(at(needed), static_cast<long>(names.size()))
+        << needed << " missing from the plan";
   }
   EXPECT_EQ(names.back(), "IdentityResolution");
   EXPECT_LT(at("NormalEstimator"), at("PlaneAnnotator"));
   EXPECT_LT(at("PlaneAnnotator"), at("ClusterExtractor"));
   EXPECT_LT(at("ClusterExtractor"), at("ColorAnnotator"));
-  // Nothing twice, nothing the query does not need (no recognition, no descriptors).
-  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), names.size());
+  // Nothing twice, nothing the query does not need (no recognition, no
+  // descriptors).
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(),
+            names.size());
   EXPECT_EQ(at("PsorrAnnotator"), static_cast<long>(names.size()));
   EXPECT_EQ(at("GlobalFeatureAnnotator"), static_cast<long>(names.size()));
-  // The printed plan is a descriptor the loader accepts: every read is produced before it.
-  EXPECT_NO_THROW(ParsePipeline(PlanDescriptor(plan, text, SourceKind::kPcd), "plan.yaml", *registry));
+  // The printed plan is a descriptor the loader accepts: every read is produced
+  // before it.
+  EXPECT_NO_THROW(ParsePipeline(PlanDescriptor(plan, text, SourceKind::kPcd),
+                                "plan.yaml", *registry));
   // Deterministic.
   const QueryPlan again = PlanQuery(ParseJsonQuery(text), catalogue, *registry);
   ASSERT_EQ(again.steps.size(), plan.steps.size());
-  for (std::size_t k = 0; k < plan.steps.size(); ++k) EXPECT_EQ(again.steps[k].annotator, plan.steps[k].annotator);
-  EXPECT_THROW(PlanQuery(ParseJsonQuery(R"({"detect": {"logo": "x"}})"), catalogue, *registry), ConfigError);
+  for (std::size_t k = 0; k < plan.steps.size(); ++k)
+    EXPECT_EQ(again.steps[k].annotator, plan.steps[k].annotator);
+  EXPECT_THROW(PlanQuery(ParseJsonQuery(R"({"detect": {"logo": "x"}})"),
+                         catalogue, *registry),
+               ConfigError);
 }
 
-TEST(ObjectAttributes, AreReadFromTheLastAnnotationOfEachDeclaredTypeWithProvenance) {
+TEST(ObjectAttributes,
+     AreReadFromTheLastAnnotationOfEachDeclaredTypeWithProvenance) {
   Cas cas;
   cas.set_frame_index(7);
   cas.set_frame_id("frame_0007");
   cas.set_stamp_ns(123);
-  Hypothesis& h = cas.AddHypothesis({0, 1, 2}, Roi{});
+  Hypothesis &h = cas.AddHypothesis({0, 1, 2}, Roi{});
   cas.set_producer("colors");
   ColorLabels old_colors;
   old_colors.colors = {ColorName::kGreen};
@@ -150,9 +177,10 @@ TEST(ObjectAttributes, AreReadFromTheLastAnnotationOfEachDeclaredTypeWithProvena
   size.size = SizeName::kSmall;
   size.volume_litres = 0.25f;
   cas.Annotate(h, std::move(size), 1.0f);
-  const std::vector<AttributeSource> sources = {ParseAttributeSource("color", "percas.ColorLabels.colors", false),
-                                                ParseAttributeSource("volume_l", "percas.SizeLabel.volume_litres", true),
-                                                ParseAttributeSource("shape", "percas.ShapeLabel.shape", false)};
+  const std::vector<AttributeSource> sources = {
+      ParseAttributeSource("color", "percas.ColorLabels.colors", false),
+      ParseAttributeSource("volume_l", "percas.SizeLabel.volume_litres", true),
+      ParseAttributeSource("shape", "percas.ShapeLabel.shape", false)};
   const auto attributes = AttributesOf(cas, h, sources);
   ASSERT_EQ(attributes.size(), 3u);
   EXPECT_EQ(attributes[0].value, "red");
@@ -172,16 +200,18 @@ TEST(ObjectAttributes, AreReadFromTheLastAnnotationOfEachDeclaredTypeWithProvena
   ObjectAttribute blue;
   blue.key = "color";
   blue.value = "blue";
-  const auto merged = MergeAttributes({shape, attributes[0], attributes[1]}, {blue});
+  const auto merged =
+      MergeAttributes({shape, attributes[0], attributes[1]}, {blue});
   ASSERT_EQ(merged.size(), 2u);
   EXPECT_EQ(merged[0].value, "cylinder");
   EXPECT_EQ(merged[1].value, "blue");
   EXPECT_THROW(ParseAttributeSource("x", "nodot", false), ConfigError);
 }
 
-std::vector<std::string> Ids(const ObjectQueryResult& r) {
+std::vector<std::string> Ids(const ObjectQueryResult &r) {
   std::vector<std::string> ids;
-  for (const auto& m : r.objects) ids.push_back(m.id);
+  for (const auto &m : r.objects)
+    ids.push_back(m.id);
   return ids;
 }
 
@@ -190,7 +220,8 @@ TEST(SqliteQueries, GiveTheReferenceScansAnswerFromTheIndexAlone) {
   const auto objects = RandomObjects(800, 5);
   auto memory = OpenMemory(dir + "/memory.db");
   memory->PutObjects(objects);
-  // Replacing an object replaces its index rows: the last state and values count.
+  // Replacing an object replaces its index rows: the last state and values
+  // count.
   memory->PutObject(objects[3]);
   const std::vector<std::string> queries = {
       R"({"detect": {"color": "red"}})",
@@ -204,14 +235,18 @@ TEST(SqliteQueries, GiveTheReferenceScansAnswerFromTheIndexAlone) {
       R"({"detect": {"state": "occluded"}})",
       R"({"detect": {"color": "red", "shape": "cylinder", "volume_l": 0.5}})",
   };
-  for (const auto& text : queries) {
+  for (const auto &text : queries) {
     const ObjectQuery q = ParseJsonQuery(text).detect();
     const ObjectQueryResult reference = MatchObjects(objects, q);
     const ObjectQueryResult stored = memory->FindObjects(q);
     EXPECT_EQ(Ids(stored), Ids(reference)) << text;
-    // The index narrows what is loaded; the scan looks at every object in the states asked.
-    if (!q.where.empty() && !q.partial && q.where[0].op == AttributeConstraint::Op::kEq) {
-      EXPECT_EQ(stored.examined, static_cast<std::int64_t>(stored.objects.size())) << text;
+    // The index narrows what is loaded; the scan looks at every object in the
+    // states asked.
+    if (!q.where.empty() && !q.partial &&
+        q.where[0].op == AttributeConstraint::Op::kEq) {
+      EXPECT_EQ(stored.examined,
+                static_cast<std::int64_t>(stored.objects.size()))
+          << text;
       EXPECT_LT(stored.examined, reference.examined) << text;
     }
   }
@@ -221,17 +256,19 @@ TEST(SqliteQueries, GiveTheReferenceScansAnswerFromTheIndexAlone) {
   EXPECT_EQ(found->last_seen_ns, objects[7].last_seen_ns);
   EXPECT_EQ(found->attributes.size(), objects[7].attributes.size());
   EXPECT_FALSE(memory->FindObject("obj-none").has_value());
-  // Two evidences on 800 objects: a few dozen answers, each with its values and provenance.
+  // Two evidences on 800 objects: a few dozen answers, each with its values and
+  // provenance.
   const auto answer = memory->FindObjects(ParseJsonQuery(queries[1]).detect());
   ASSERT_FALSE(answer.objects.empty());
   ASSERT_LT(answer.objects.size(), 80u);
-  for (const auto& m : answer.objects) {
+  for (const auto &m : answer.objects) {
     EXPECT_EQ(m.state, "present");
     EXPECT_EQ(m.matched, 2);
   }
-  const json j = json::parse(AnswerJson(answer, test::RandomObjectsCatalogue(), 2000));
+  const json j =
+      json::parse(AnswerJson(answer, test::RandomObjectsCatalogue(), 2000));
   EXPECT_EQ(j["examined"], answer.examined);
-  const auto& first = j["objects"][0];
+  const auto &first = j["objects"][0];
   EXPECT_EQ(first["identity"], answer.objects[0].id);
   EXPECT_TRUE(first["color"].is_array());
   EXPECT_EQ(first["shape"], "cylinder");
@@ -242,19 +279,25 @@ TEST(SqliteQueries, GiveTheReferenceScansAnswerFromTheIndexAlone) {
 
 TEST(MongoQueries, GiveTheReferenceScansAnswerThroughTheServersIndexes) {
   const std::string uri = test::TestDatabaseUri("query_mongo");
-  if (uri.empty()) GTEST_SKIP() << "no MongoDB server for this test run (scripts/test-mongodb.sh)";
+  if (uri.empty())
+    GTEST_SKIP()
+        << "no MongoDB server for this test run (scripts/test-mongodb.sh)";
   const auto objects = RandomObjects(300, 8);
   auto memory = OpenMemory(uri);
   memory->PutObjects(objects);
-  for (const char* text : {R"({"detect": {"color": "red", "shape": "cylinder"}})",
-                           R"({"detect": {"color": "blue", "volume_l": {"<": 0.5}, "state": "any"}})",
-                           R"({"detect": {"color": {"!=": "red"}, "shape": "box"}})",
-                           R"({"detect": {"color": "green", "shape": "box", "match": "partial"}})"}) {
+  for (
+      const char *text :
+      {R"({"detect": {"color": "red", "shape": "cylinder"}})",
+       R"({"detect": {"color": "blue", "volume_l": {"<": 0.5}, "state": "any"}})",
+       R"({"detect": {"color": {"!=": "red"}, "shape": "box"}})",
+       R"({"detect": {"color": "green", "shape": "box", "match": "partial"}})"}) {
     const ObjectQuery q = ParseJsonQuery(text).detect();
     const ObjectQueryResult stored = memory->FindObjects(q);
     EXPECT_EQ(Ids(stored), Ids(MatchObjects(objects, q))) << text;
   }
-  const ObjectQuery two = ParseJsonQuery(R"({"detect": {"color": "red", "shape": "cylinder"}})").detect();
+  const ObjectQuery two =
+      ParseJsonQuery(R"({"detect": {"color": "red", "shape": "cylinder"}})")
+          .detect();
   const auto answer = memory->FindObjects(two);
   EXPECT_EQ(answer.examined, static_cast<std::int64_t>(answer.objects.size()));
   // One object by identity (examine's lookup), and none for an unknown one.
@@ -271,29 +314,39 @@ TEST(SqliteQueries, AVersion1MemoryIsUpgradedAndItsObjectsIndexed) {
   const auto objects = RandomObjects(50, 9);
   {
     auto memory = OpenMemory(path);
-    for (const auto& o : objects) memory->PutObject(o);
+    for (const auto &o : objects)
+      memory->PutObject(o);
   }
   // What percas before queries left: no attribute index, schema version 1.
-  sqlite3* db = nullptr;
+  sqlite3 *db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  std::string downgrade = "DROP TABLE object_attributes; UPDATE percas_meta SET value = '1' WHERE key = 'schema_version';";
-  for (const char* column : {"pose_frame", "px", "py", "pz", "qx", "qy", "qz", "qw", "ex", "ey", "ez"}) {
+  std::string downgrade = "DROP TABLE object_attributes; UPDATE percas_meta "
+                          "SET value = '1' WHERE key = 'schema_version';";
+  for (const char *column : {"pose_frame", "px", "py", "pz", "qx", "qy", "qz",
+                             "qw", "ex", "ey", "ez"}) {
     downgrade += std::string("ALTER TABLE objects DROP COLUMN ") + column + ";";
   }
-  ASSERT_EQ(sqlite3_exec(db, downgrade.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  ASSERT_EQ(sqlite3_exec(db, downgrade.c_str(), nullptr, nullptr, nullptr),
+            SQLITE_OK)
+      << sqlite3_errmsg(db);
   sqlite3_close(db);
-  const ObjectQuery q = ParseJsonQuery(R"({"detect": {"color": "red", "state": "any"}})").detect();
+  const ObjectQuery q =
+      ParseJsonQuery(R"({"detect": {"color": "red", "state": "any"}})")
+          .detect();
   const auto expected = Ids(MatchObjects(objects, q));
   ASSERT_FALSE(expected.empty());
   // Read-only, it is read as it is (by scanning); opened to write, upgraded.
-  EXPECT_EQ(Ids(OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q)), expected);
+  EXPECT_EQ(Ids(OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q)),
+            expected);
   EXPECT_EQ(Ids(OpenMemory(path)->FindObjects(q)), expected);
-  const auto upgraded = OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
+  const auto upgraded =
+      OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
   EXPECT_EQ(Ids(upgraded), expected);
   EXPECT_EQ(upgraded.examined, static_cast<std::int64_t>(expected.size()));
   // The poses came over from the documents.
   ASSERT_FALSE(upgraded.objects.empty());
-  for (const auto& m : upgraded.objects) EXPECT_EQ(m.pose.frame, "world") << m.id;
+  for (const auto &m : upgraded.objects)
+    EXPECT_EQ(m.pose.frame, "world") << m.id;
 }
 
 TEST(SqliteQueries, AVersion2MemoryGainsExtentColumnsKnownFromNewSightings) {
@@ -302,44 +355,58 @@ TEST(SqliteQueries, AVersion2MemoryGainsExtentColumnsKnownFromNewSightings) {
   auto objects = RandomObjects(20, 4);
   {
     auto memory = OpenMemory(path);
-    for (const auto& o : objects) memory->PutObject(o);
+    for (const auto &o : objects)
+      memory->PutObject(o);
   }
   // What percas before extents left: version 2, no extent columns, and
   // documents whose poses have none.
-  sqlite3* db = nullptr;
+  sqlite3 *db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  const char* downgrade =
-      "UPDATE percas_meta SET value = '2' WHERE key = 'schema_version'; ALTER TABLE objects DROP COLUMN ex; "
+  const char *downgrade =
+      "UPDATE percas_meta SET value = '2' WHERE key = 'schema_version'; ALTER "
+      "TABLE objects DROP COLUMN ex; "
       "ALTER TABLE objects DROP COLUMN ey; ALTER TABLE objects DROP COLUMN ez;";
-  ASSERT_EQ(sqlite3_exec(db, downgrade, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  ASSERT_EQ(sqlite3_exec(db, downgrade, nullptr, nullptr, nullptr), SQLITE_OK)
+      << sqlite3_errmsg(db);
   sqlite3_close(db);
-  const ObjectQuery q = ParseJsonQuery(R"({"detect": {"location": "table", "state": "any"}})").detect();
+  const ObjectQuery q =
+      ParseJsonQuery(R"({"detect": {"location": "table", "state": "any"}})")
+          .detect();
   const auto expected = Ids(MatchObjects(objects, q));
   ASSERT_FALSE(expected.empty());
-  const auto read_only = OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
+  const auto read_only =
+      OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
   EXPECT_EQ(Ids(read_only), expected);
-  for (const auto& m : read_only.objects) EXPECT_EQ(m.pose.extent, Eigen::Vector3d::Zero()) << m.id;
+  for (const auto &m : read_only.objects)
+    EXPECT_EQ(m.pose.extent, Eigen::Vector3d::Zero()) << m.id;
   {
-    auto memory = OpenMemory(path);  // upgraded
+    auto memory = OpenMemory(path); // upgraded
     memory->PutObject(objects[0]);
   }
-  const auto upgraded = OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
+  const auto upgraded =
+      OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
   EXPECT_EQ(Ids(upgraded), expected);
-  const ObjectQuery every = ParseJsonQuery(R"({"detect": {"state": "any"}})").detect();
-  const auto all = OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(every);
+  const ObjectQuery every =
+      ParseJsonQuery(R"({"detect": {"state": "any"}})").detect();
+  const auto all =
+      OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(every);
   ASSERT_EQ(all.objects.size(), objects.size());
-  for (const auto& m : all.objects) {
-    // Rewritten since the upgrade: its extent; the others' columns default to zeros.
-    EXPECT_EQ(m.pose.extent, m.id == objects[0].id ? objects[0].pose.extent : Eigen::Vector3d::Zero()) << m.id;
+  for (const auto &m : all.objects) {
+    // Rewritten since the upgrade: its extent; the others' columns default to
+    // zeros.
+    EXPECT_EQ(m.pose.extent, m.id == objects[0].id ? objects[0].pose.extent
+                                                   : Eigen::Vector3d::Zero())
+        << m.id;
   }
-  const auto again = OpenMemory(path, MemoryAccess::kReadOnly)->FindObject(objects[0].id);
+  const auto again =
+      OpenMemory(path, MemoryAccess::kReadOnly)->FindObject(objects[0].id);
   ASSERT_TRUE(again.has_value());
   EXPECT_EQ(again->pose.extent, objects[0].pose.extent);
 }
 
 TEST(ObjectDocuments, KeepPoseAndAttributesAndReadOldDocumentsWithout) {
   const auto objects = RandomObjects(3, 2);
-  for (const auto& o : objects) {
+  for (const auto &o : objects) {
     const auto bytes = EncodeObjectDocument(o);
     const StoredObject back = DecodeObjectDocument(bytes.data(), bytes.size());
     EXPECT_EQ(back.pose.frame, "world");
@@ -349,17 +416,22 @@ TEST(ObjectDocuments, KeepPoseAndAttributesAndReadOldDocumentsWithout) {
     for (std::size_t i = 0; i < o.attributes.size(); ++i) {
       EXPECT_EQ(back.attributes[i].key, o.attributes[i].key);
       EXPECT_EQ(back.attributes[i].value, o.attributes[i].value);
-      EXPECT_FLOAT_EQ(back.attributes[i].confidence, o.attributes[i].confidence);
+      EXPECT_FLOAT_EQ(back.attributes[i].confidence,
+                      o.attributes[i].confidence);
     }
   }
-  // A pose as objects stored it before extents: read, with the extent not known.
+  // A pose as objects stored it before extents: read, with the extent not
+  // known.
   {
-    bson_t* legacy = BCON_NEW("identity", BCON_UTF8("obj-legacy"), "state", BCON_UTF8("present"), "first_seen_ns",
-                              BCON_INT64(1), "last_seen_ns", BCON_INT64(2), "pose", "{", "frame", BCON_UTF8("world"),
-                              "position", "[", BCON_DOUBLE(0.5), BCON_DOUBLE(0.25), BCON_DOUBLE(0.75), "]",
-                              "orientation", "[", BCON_DOUBLE(0), BCON_DOUBLE(0), BCON_DOUBLE(0), BCON_DOUBLE(1), "]",
-                              "}");
-    const StoredObject old = DecodeObjectDocument(bson_get_data(legacy), legacy->len);
+    bson_t *legacy = BCON_NEW(
+        "identity", BCON_UTF8("obj-legacy"), "state", BCON_UTF8("present"),
+        "first_seen_ns", BCON_INT64(1), "last_seen_ns", BCON_INT64(2), "pose",
+        "{", "frame", BCON_UTF8("world"), "position", "[", BCON_DOUBLE(0.5),
+        BCON_DOUBLE(0.25), BCON_DOUBLE(0.75), "]", "orientation", "[",
+        BCON_DOUBLE(0), BCON_DOUBLE(0), BCON_DOUBLE(0), BCON_DOUBLE(1), "]",
+        "}");
+    const StoredObject old =
+        DecodeObjectDocument(bson_get_data(legacy), legacy->len);
     bson_destroy(legacy);
     EXPECT_EQ(old.pose.frame, "world");
     EXPECT_EQ(old.pose.position, Eigen::Vector3d(0.5, 0.25, 0.75));
@@ -374,67 +446,151 @@ TEST(ObjectDocuments, KeepPoseAndAttributesAndReadOldDocumentsWithout) {
   EXPECT_TRUE(back.pose.frame.empty());
 }
 
-// The whole chain as a user runs it: a generated sequence through the
-// tabletop pipeline into a memory, then `percas query` for each visible
-// object's true colour and shape.
-TEST(QueryCli, DetectFindsTheGeneratedObjectsByTheirTrueColourAndShape) {
+// The whole chain as a user runs it: generated sequences through the
+// tabletop pipeline into a memory, then detect for each visible object by
+// its true colour; colour and shape; colour, shape and size. Precision and
+// recall per number of evidences, and how many objects each examined.
+TEST(QueryCli,
+     DetectPrecisionAndRecallByNumberOfEvidencesOnGeneratedSequences) {
   const std::string dir = test::TempDir("query_cli");
-  int asked = 0, found = 0, answers = 0, right = 0;
-  std::string memory;
-  for (const char* seed : {"11", "13"}) {
+  const auto registry = test::RegistryWithTestPlugins();
+  const AttributeCatalogue catalogue =
+      AttributeCatalogue::FromRegistry(*registry);
+  const std::vector<std::string> keys = {"color", "shape", "size"};
+  struct Tally {
+    int asked = 0, found = 0, answers = 0, right = 0;
+    std::int64_t examined = 0;
+  };
+  Tally by_evidences[3];
+  // Two-evidence queries on sequences without staged look-alikes (whose
+  // copies all rightly match): the issue's "examined <= 2" target.
+  Tally distinct;
+  std::int64_t examined_not_answered = 0;
+  std::string memory, one_query;
+  std::string one_answer;
+  const std::vector<std::pair<std::string, std::string>> runs = {
+      {"11", "0.4"}, {"13", "0.4"}, {"17", "0.4"},
+      {"19", "0"},   {"23", "0"},   {"29", "0"}};
+  for (const auto &[seed, look_alikes] : runs) {
     const std::string seq = dir + "/seq" + seed;
-    auto r = test::RunTool("percas", {"synth", "--sequence", "--out", seq, "--frames", "12", "--event-every", "2",
-                                      "--width", "320", "--height", "240", "--seed", seed});
+    auto r = test::RunTool(
+        "percas",
+        {"synth",         "--sequence", "--out",         seq,
+         "--frames",      "12",         "--event-every", "2",
+         "--width",       "320",        "--height",      "240",
+         "--seed",        seed,         "--min-objects", "4",
+         "--max-objects", "6",          "--look-alikes", look_alikes});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     memory = "sqlite:" + seq + "/memory.db";
-    r = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/tabletop.yaml", "--input", seq + "/pcd",
-                                 "--memory", memory, "-q", "-o", seq + "/out.jsonl"});
+    r = test::RunTool("percas",
+                      {"run", test::SourceDir() + "/pipelines/tabletop.yaml",
+                       "--input", seq + "/pcd", "--memory", memory, "-q", "-o",
+                       seq + "/out.jsonl"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     std::vector<std::string> truths;
-    for (const auto& e : fs::directory_iterator(seq + "/truth")) truths.push_back(e.path().string());
+    for (const auto &e : fs::directory_iterator(seq + "/truth"))
+      truths.push_back(e.path().string());
     std::sort(truths.begin(), truths.end());
     const json truth = json::parse(test::ReadTextFile(truths.back()));
-    for (const auto& object : truth["objects"]) {
-      if (object["visible_points"].get<int>() < 300) continue;
-      ++asked;
-      const std::string query = json{{"detect", {{"color", object["color"]}, {"shape", object["shape"]}}}}.dump();
-      r = test::RunTool("percas", {"query", memory, query});
-      ASSERT_EQ(r.exit_code, 0) << r.err;
-      const json answer = json::parse(r.out);
-      const auto& p = object["pose_world"]["position"];
-      const Eigen::Vector3d where(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
-      bool hit = false;
-      for (const auto& o : answer["objects"]) {
-        ++answers;
-        const auto& q = o["pose"]["position"];
-        const Eigen::Vector3d at(q[0].get<double>(), q[1].get<double>(), q[2].get<double>());
-        // Right when some object of that colour and shape stands there.
-        bool explained = false;
-        for (const auto& t : truth["objects"]) {
-          const auto& tp = t["pose_world"]["position"];
-          explained |= t["color"] == object["color"] && t["shape"] == object["shape"] &&
-                       (at - Eigen::Vector3d(tp[0].get<double>(), tp[1].get<double>(), tp[2].get<double>())).norm() < 0.05;
+    const auto store = OpenMemory(memory, MemoryAccess::kReadOnly);
+    const auto position = [](const json &p) {
+      return Eigen::Vector3d(p[0].get<double>(), p[1].get<double>(),
+                             p[2].get<double>());
+    };
+    for (const auto &object : truth["objects"]) {
+      if (object["visible_points"].get<int>() < 300)
+        continue;
+      const Eigen::Vector3d where = position(object["pose_world"]["position"]);
+      for (std::size_t k = 1; k <= keys.size(); ++k) {
+        Tally &t = by_evidences[k - 1];
+        json body = json::object();
+        for (std::size_t i = 0; i < k; ++i)
+          body[keys[i]] = object[keys[i]];
+        const std::string text = json{{"detect", body}}.dump();
+        const Query query = ParseJsonQuery(text);
+        query.Validated(catalogue);
+        const ObjectQueryResult answer = AnswerQuery(query, *store);
+        ++t.asked;
+        t.examined += answer.examined;
+        examined_not_answered +=
+            answer.examined - static_cast<std::int64_t>(answer.objects.size());
+        if (k == 2 && look_alikes == "0") {
+          ++distinct.asked;
+          distinct.examined += answer.examined;
         }
-        right += explained;
-        hit |= (at - where).norm() < 0.05;
-        EXPECT_EQ(o["state"], "present");
-        EXPECT_EQ(o["shape"], object["shape"]);
+        bool hit = false;
+        for (const ObjectMatch &m : answer.objects) {
+          ++t.answers;
+          EXPECT_EQ(m.state, "present");
+          // Right when some object with those values stands there.
+          bool explained = false;
+          for (const auto &other : truth["objects"]) {
+            bool same = true;
+            for (std::size_t i = 0; i < k; ++i)
+              same &= other[keys[i]] == object[keys[i]];
+            explained |= same && (m.pose.position -
+                                  position(other["pose_world"]["position"]))
+                                         .norm() < 0.05;
+          }
+          t.right += explained;
+          hit |= (m.pose.position - where).norm() < 0.05;
+        }
+        t.found += hit;
+        if (k == 2 && one_query.empty()) {
+          one_query = text;
+          one_answer = AnswerJson(answer, catalogue, 0);
+        }
       }
-      found += hit;
     }
   }
-  ASSERT_GE(asked, 4);
-  const double recall = static_cast<double>(found) / asked;
-  const double precision = answers ? static_cast<double>(right) / answers : 0;
-  std::printf("detect by true colour and shape: recall %.2f (%d/%d), precision %.2f (%d/%d)\n", recall, found, asked,
-              precision, right, answers);
-  EXPECT_GE(recall, 0.6);
-  EXPECT_GE(precision, 0.8);
+  for (std::size_t k = 1; k <= keys.size(); ++k) {
+    const Tally &t = by_evidences[k - 1];
+    std::printf("detect by %zu true value(s): recall %.2f (%d/%d), precision "
+                "%.2f (%d/%d), examined %.2f per query\n",
+                k, static_cast<double>(t.found) / t.asked, t.found, t.asked,
+                t.answers ? static_cast<double>(t.right) / t.answers : 0.0,
+                t.right, t.answers, static_cast<double>(t.examined) / t.asked);
+    ASSERT_GE(t.asked, 4);
+    EXPECT_GE(static_cast<double>(t.found) / t.asked, 0.6) << k << " evidences";
+    EXPECT_GE(t.answers ? static_cast<double>(t.right) / t.answers : 0.0,
+              k == 1 ? 0.7 : 0.8)
+        << k << " evidences";
+  }
+  // The index examines only objects that match: every one is an answer.
+  EXPECT_EQ(examined_not_answered, 0);
+  // The issue's target: a two-evidence query examines at most two objects on
+  // average (PERCAP examined up to 5 of 19 hypotheses).
+  ASSERT_GE(distinct.asked, 4);
+  std::printf("two evidences without staged look-alikes: examined %.2f per "
+              "query (%d queries)\n",
+              static_cast<double>(distinct.examined) / distinct.asked,
+              distinct.asked);
+  EXPECT_LE(static_cast<double>(distinct.examined) / distinct.asked, 2.0);
 
-  auto r = test::RunTool("percas", {"query", memory, R"({"detect": {"logo": "x"}})"});
+  // The CLI gives the library's answer (ages aside).
+  ASSERT_FALSE(one_query.empty());
+  {
+    const std::string last_memory = dir + "/seq11/memory.db";
+    const auto r =
+        test::RunTool("percas", {"query", "sqlite:" + last_memory, one_query});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json cli = json::parse(r.out);
+    const json lib = json::parse(one_answer);
+    ASSERT_EQ(cli["objects"].size(), lib["objects"].size());
+    for (std::size_t i = 0; i < lib["objects"].size(); ++i) {
+      EXPECT_EQ(cli["objects"][i]["identity"], lib["objects"][i]["identity"]);
+    }
+    EXPECT_EQ(cli["examined"], lib["examined"]);
+  }
+
+  auto r = test::RunTool("percas",
+                         {"query", memory, R"({"detect": {"logo": "x"}})"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("unknown attribute 'logo' (known: color,"), std::string::npos) << r.err;
-  r = test::RunTool("percas", {"query", dir + "/none.db", R"({"detect": {"color": "red"}})"});
+  EXPECT_NE(r.err.find("unknown attribute 'logo' (known: color,"),
+            std::string::npos)
+      << r.err;
+  r = test::RunTool(
+      "percas", {"query", dir + "/none.db", R"({"detect": {"color": "red"}})"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("no such memory"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir + "/none.db"));
@@ -444,15 +600,19 @@ TEST(QueryCli, DetectFindsTheGeneratedObjectsByTheirTrueColourAndShape) {
 // objects the shipped tabletop pipeline finds, and leaves nothing behind.
 TEST(QueryCli, RunWithAQueryPlansRunsAndAnswers) {
   const std::string dir = test::TempDir("query_run");
-  auto r = test::RunTool("percas", {"synth", "--out", dir + "/scenes", "--frames", "2", "--width", "320", "--height",
-                                    "240", "--seed", "4"});
+  auto r = test::RunTool("percas",
+                         {"synth", "--out", dir + "/scenes", "--frames", "2",
+                          "--width", "320", "--height", "240", "--seed", "4"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string query = R"({"detect": {"state": "any"}})";
-  r = test::RunTool("percas", {"run", "--query", query, "--input", dir + "/scenes/pcd"});
+  r = test::RunTool("percas",
+                    {"run", "--query", query, "--input", dir + "/scenes/pcd"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json planned = json::parse(r.out);
-  r = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/tabletop.yaml", "--query", query, "--input",
-                               dir + "/scenes/pcd", "--memory", "sqlite:" + dir + "/kept.db"});
+  r = test::RunTool("percas",
+                    {"run", test::SourceDir() + "/pipelines/tabletop.yaml",
+                     "--query", query, "--input", dir + "/scenes/pcd",
+                     "--memory", "sqlite:" + dir + "/kept.db"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json shipped = json::parse(r.out);
   ASSERT_GE(planned["objects"].size(), 2u);
@@ -460,22 +620,27 @@ TEST(QueryCli, RunWithAQueryPlansRunsAndAnswers) {
   // (which also finds flat objects the query did not need). Within 5 cm:
   // the plan follows required reads only, so a round object's box is not
   // completed from a 3-D fit (GeometryAnnotator's optional PrimitiveFit).
-  for (const auto& p : planned["objects"]) {
-    const auto& a = p["pose"]["position"];
+  for (const auto &p : planned["objects"]) {
+    const auto &a = p["pose"]["position"];
     bool seen = false;
-    for (const auto& o : shipped["objects"]) {
-      const auto& b = o["pose"]["position"];
-      seen |= std::hypot(a[0].get<double>() - b[0].get<double>(), a[1].get<double>() - b[1].get<double>(),
+    for (const auto &o : shipped["objects"]) {
+      const auto &b = o["pose"]["position"];
+      seen |= std::hypot(a[0].get<double>() - b[0].get<double>(),
+                         a[1].get<double>() - b[1].get<double>(),
                          a[2].get<double>() - b[2].get<double>()) < 0.05;
     }
     EXPECT_TRUE(seen) << p.dump();
   }
-  EXPECT_TRUE(fs::exists(dir + "/kept.db"));  // a memory of the user's stays
-  for (const auto& o : shipped["objects"]) EXPECT_TRUE(o.contains("color")) << o.dump();
+  EXPECT_TRUE(fs::exists(dir + "/kept.db")); // a memory of the user's stays
+  for (const auto &o : shipped["objects"])
+    EXPECT_TRUE(o.contains("color")) << o.dump();
   r = test::RunTool("percas", {"run", "--input", dir + "/scenes/pcd"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("a pipeline descriptor is needed (or --query to plan one)"), std::string::npos) << r.err;
+  EXPECT_NE(
+      r.err.find("a pipeline descriptor is needed (or --query to plan one)"),
+      std::string::npos)
+      << r.err;
 }
 
-}  // namespace
-}  // namespace percas
+} // namespace
+} // namespace percas

@@ -49,6 +49,7 @@ struct SynthArguments {
   bool no_flat = false;
   bool sequence = false;  // one table over time instead of independent scenes
   int event_every = 8;
+  double look_alike_share = 0.4;  // with sequence: SequenceOptions::look_alike_share
   double pose_noise_mm = 0;   // with sequence: noise on the poses written to poses.txt
   double pose_noise_deg = 0;
   bool no_poses = false;      // with sequence: no poses.txt

@@ -144,6 +144,10 @@ void AddSynth(CLI::App& app, CommandLine& c) {
   c.synth_cmd->add_option("--event-every", c.synth.event_every, "with --sequence: frames between changes (0: none)")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
+  c.synth_cmd->add_option("--look-alikes", c.synth.look_alike_share,
+                          "with --sequence: share of added objects that copy the shape, colour and size of one in view")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
 
   c.synth_cmd->add_option("--pose-noise-mm", c.synth.pose_noise_mm,
                           "with --sequence: Gaussian noise (per axis, mm) on the camera poses written to poses.txt, "

@@ -38,6 +38,7 @@ int Synth(const SynthArguments& args) {
     sequence_options.initial_objects = args.min_objects;
     sequence_options.max_objects = args.max_objects;
     sequence_options.event_every = args.event_every;
+    sequence_options.look_alike_share = args.look_alike_share;
     sequence_options.include_flat = !args.no_flat;
     sequence_options.pose_noise_mm = args.pose_noise_mm;
     sequence_options.pose_noise_deg = args.pose_noise_deg;
