@@ -20,6 +20,12 @@ class PsorrAnnotator final : public Annotator {
              "percas.ModelRecognition (model, score, pose from model to sensor coordinates).");
     spec.Reads(View::kCloud).Reads(View::kNormals).Reads(View::kHypotheses).Writes<ModelRecognition>();
     spec.Attribute("model", "percas.ModelRecognition.model", "the library model it was recognised as");
+    // The model's pose as numbers, for `examine` (docs/queries.md): in the
+    // sensor frame of the sighting that the provenance names.
+    spec.NumericAttribute("model_position", "percas.ModelRecognition.position",
+                          "the model origin x, y, z in the sensor frame of that sighting, metres");
+    spec.NumericAttribute("model_orientation", "percas.ModelRecognition.orientation",
+                          "the model axes as a unit quaternion qx, qy, qz, qw in that sensor frame");
     spec.Param("library", &PsorrAnnotator::library_path_, "model library file written by `percas model add`");
     spec.Param("spacing", &PsorrAnnotator::spacing_, "hypothesis points are thinned to one per cell of this size, metres")
         .Range(0.001, 0.05);

@@ -11,8 +11,9 @@ namespace percas {
 namespace {
 
 // Collects the values of one top-level feature: an enum's name, a string,
-// a number, or each element of a vector of those. Other kinds (matrices,
-// nested structs) hold no attribute value and are skipped.
+// a number, each element of a fixed-size vector or matrix, or each element
+// of a list of those. Other kinds (nested structs, arrays) hold no
+// attribute value and are skipped.
 class FeatureValues final : public FeatureVisitor {
  public:
   explicit FeatureValues(std::string_view feature) : feature_(feature) {}
@@ -32,7 +33,16 @@ class FeatureValues final : public FeatureVisitor {
   void VisitEnum(const Feature& f, int& index, const std::vector<std::string_view>& names) override {
     if (Wanted(f) && index >= 0 && index < static_cast<int>(names.size())) symbols.emplace_back(names[index]);
   }
-  void VisitMatrix(const Feature&, const MatrixRef&) override {}
+  // A fixed-size vector or matrix (a position, a quaternion): each element
+  // a number, in storage order.
+  void VisitMatrix(const Feature& f, const MatrixRef& m) override {
+    if (!Wanted(f)) return;
+    DispatchScalarType(m.scalar, [&](auto tag) {
+      using T = typename decltype(tag)::type;
+      const auto* data = static_cast<const T*>(m.data);
+      for (int i = 0; i < m.rows * m.cols; ++i) numbers.push_back(static_cast<double>(data[i]));
+    });
+  }
   void VisitArray(const Feature& f, ArrayAccess& array) override {
     if (depth_ > 0 || f.name != feature_) return;
     ++depth_;

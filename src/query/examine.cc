@@ -142,9 +142,17 @@ ExamineRequest ParseJsonExamine(const std::string &text) {
               "query: examine.attributes: expected a list of keys");
         r.attributes.push_back(a.get<std::string>());
       }
+    } else if (key == "set") {
+      if (!value.is_object())
+        throw ConfigError("query: examine.set: expected {\"STEP.PARAM\": value, ...}");
+      for (const auto &[param, v] : value.items()) {
+        if (!v.is_primitive() || v.is_null())
+          throw ConfigError("query: examine.set." + param + ": expected a value");
+        r.overrides.push_back(param + "=" + (v.is_string() ? v.get<std::string>() : v.dump()));
+      }
     } else {
       throw ConfigError("query: examine." + key +
-                        ": unknown key (expected object and attributes)");
+                        ": unknown key (expected object, attributes and set)");
     }
   }
   if (r.object.empty())
@@ -192,7 +200,8 @@ ExamineResult Examine(PerceptualMemory &memory, const Registry &registry,
     result.object = AsMatch(*object);
     return result;
   }
-  Engine engine(ParsePipeline(Descriptor(result.plan), "examine", registry),
+  Engine engine(ParsePipeline(Descriptor(result.plan), "examine", registry,
+                              request.overrides),
                 registry);
   const FrameResult run = engine.Process(scene.cas);
   for (const auto &f : run.failures)

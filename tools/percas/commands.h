@@ -83,6 +83,7 @@ struct QueryArguments {
   std::string source = "pcd";  // plan: what the frames come as
   std::vector<std::string> rules;  // Prolog rule files
   std::string map;                 // semantic map YAML: inside, expect
+  std::vector<std::string> overrides;  // examine: STEP.PARAM=VALUE of the planned steps
 };
 
 int Run(const Registry& registry, const RunArguments& args);

@@ -99,6 +99,9 @@ void AddQuery(CLI::App& app, CommandLine& c) {
                           "goal, e.g. 'detect([color:red, shape:cylinder], Objects)', or @FILE")
       ->required();
   c.query_cmd->add_option("--rules", c.query.rules, "Prolog rule file(s) a Prolog goal may use");
+  c.query_cmd->add_option("--set", c.query.overrides,
+                          "examine: a parameter of a planned step, STEP.PARAM=VALUE (steps are named after their "
+                          "annotators, e.g. PsorrAnnotator.library=models.psorr)");
   c.query_cmd->add_option("--map", c.query.map,
                           "semantic map YAML: its regions for \"inside\" (and Prolog inside/2), its expected "
                           "objects for {\"expect\": {}}");

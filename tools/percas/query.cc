@@ -202,7 +202,9 @@ int QueryMemory(const Registry &registry, const QueryArguments &args) {
   if (kind == "expect")
     return Expect(registry, args, text);
   if (kind == "examine") {
-    const ExamineRequest request = ParseJsonExamine(text);
+    ExamineRequest request = ParseJsonExamine(text);
+    request.overrides.insert(request.overrides.end(), args.overrides.begin(),
+                             args.overrides.end());
     // Examining writes what it finds back, to a memory that must exist.
     OpenMemory(args.memory, MemoryAccess::kReadOnly);
     const auto memory = OpenMemory(args.memory);

@@ -16,6 +16,10 @@ class Registry;
 struct ExamineRequest {
   std::string object;                   // its identity
   std::vector<std::string> attributes;  // attribute keys to (re)compute
+  // Parameters of the planned steps, "STEP.PARAM=VALUE" as `percas run
+  // --set` takes them; a planned step is named after its annotator
+  // ("PsorrAnnotator.library=models.psorr").
+  std::vector<std::string> overrides;
 };
 
 struct ExamineResult {
@@ -29,8 +33,9 @@ struct ExamineResult {
   std::vector<std::string> failures;   // steps that failed, with their messages
 };
 
-// {"examine": {"object": "obj-…", "attributes": ["model", "color"]}}.
-// Throws ConfigError naming what is malformed.
+// {"examine": {"object": "obj-…", "attributes": ["model", "color"],
+//  "set": {"PsorrAnnotator.library": "models.psorr"}}}. Throws ConfigError
+// naming what is malformed.
 ExamineRequest ParseJsonExamine(const std::string& text);
 
 // Finds the stored scene of the object's last sighting and its hypothesis
