@@ -1,8 +1,13 @@
 #include "percas/query/query_plan.h"
 
 #include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
+#include <sstream>
+#include <tuple>
 
 #include "percas/error.h"
 #include "percas/pipeline/pipeline_loader.h"
@@ -21,9 +26,11 @@ struct Output {
 
 class Planner {
  public:
-  Planner(const Registry& registry, const PlanInputs& provided) : registry_(registry) {
+  Planner(const Registry& registry, const PlanInputs& provided, const AnnotatorCosts& costs)
+      : registry_(registry), costs_(costs) {
     provided_.insert(provided.views.begin(), provided.views.end());
     provided_types_.insert(provided.types.begin(), provided.types.end());
+    for (const auto& [name, ms] : costs_) unmeasured_ms_ += ms / static_cast<double>(costs_.size());
   }
 
   // Adds `annotator` and what it needs to `chosen`, producers first.
@@ -78,11 +85,23 @@ class Planner {
     return std::any_of(chosen.begin(), chosen.end(), [&](const auto& s) { return Writes(s.annotator, o); });
   }
 
-  // The writer of `need` whose own needs add the fewest steps (then the
-  // first by name); a writer that itself reads `need` does not count.
+  // What the steps `trial` adds after `chosen` cost: their measured time,
+  // 0 without measurements (the step count then decides).
+  double Cost(const std::vector<QueryPlan::Step>& trial, std::size_t chosen) const {
+    double ms = 0;
+    for (std::size_t k = chosen; k < trial.size(); ++k) {
+      const auto it = costs_.find(trial[k].annotator);
+      ms += it != costs_.end() ? it->second : unmeasured_ms_;
+    }
+    return ms;
+  }
+
+  // The writer of `need` whose added steps cost least (Cost), then add the
+  // fewest steps, then the first by name; a writer that itself reads
+  // `need` does not count.
   std::string ChooseProducer(const Output& need, const std::string& reader, const std::vector<QueryPlan::Step>& chosen,
                              const std::vector<std::string>& stack) const {
-    std::optional<std::pair<std::size_t, std::string>> best;
+    std::optional<std::tuple<double, std::size_t, std::string>> best;
     std::string last_error;
     for (const AnnotatorDescription* d : registry_.annotators()) {
       if (d->name == reader || !Writes(d->name, need)) continue;
@@ -95,27 +114,54 @@ class Planner {
         last_error = e.what();
         continue;
       }
-      const std::size_t added = trial.size() - chosen.size();
-      if (!best || added < best->first) best = std::make_pair(added, d->name);  // annotators() is sorted by name
+      const auto candidate = std::make_tuple(Cost(trial, chosen.size()), trial.size() - chosen.size(), d->name);
+      if (!best || candidate < *best) best = candidate;
     }
     if (!best) {
       throw ConfigError(last_error.empty() ? "no annotator outputs " + need.Name() + ", which " + reader + " reads"
                                            : last_error);
     }
-    return best->second;
+    return std::get<2>(*best);
   }
 
   const Registry& registry_;
+  const AnnotatorCosts& costs_;
+  double unmeasured_ms_ = 0;  // the measured steps' mean
   std::set<View> provided_;
   std::set<std::string> provided_types_;
 };
 
 }  // namespace
 
+AnnotatorCosts LoadAnnotatorCosts(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot read the step costs");
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(path + ": not JSON: " + e.what());
+  }
+  if (!doc.is_object() || !doc.contains("annotators") || !doc["annotators"].is_object()) {
+    throw ConfigError(path + ": expected {\"annotators\": {NAME: {\"mean_ms\": ms}, ...}} (percas run --profile)");
+  }
+  AnnotatorCosts costs;
+  for (const auto& [name, entry] : doc["annotators"].items()) {
+    if (!entry.is_object() || !entry.contains("mean_ms") || !entry["mean_ms"].is_number() ||
+        !std::isfinite(entry["mean_ms"].get<double>()) || entry["mean_ms"].get<double>() < 0) {
+      throw ConfigError(path + ": annotators." + name + ".mean_ms: expected a number of milliseconds, at least 0");
+    }
+    costs[name] = entry["mean_ms"].get<double>();
+  }
+  return costs;
+}
+
 QueryPlan PlanQuery(const Query& query, const AttributeCatalogue& catalogue, const Registry& registry,
-                    SourceKind source) {
+                    SourceKind source, const AnnotatorCosts& costs) {
   query.Validated(catalogue);
-  const Planner planner(registry, PlanInputs{SourceViews(source), {}});
+  const Planner planner(registry, PlanInputs{SourceViews(source), {}}, costs);
   QueryPlan plan;
   for (const auto& c : query.detect().where) {
     const auto* entry = catalogue.Find(c.key);
@@ -134,8 +180,8 @@ QueryPlan PlanQuery(const Query& query, const AttributeCatalogue& catalogue, con
 }
 
 QueryPlan PlanAttributes(const std::vector<std::string>& keys, const AttributeCatalogue& catalogue,
-                         const Registry& registry, const PlanInputs& provided) {
-  const Planner planner(registry, provided);
+                         const Registry& registry, const PlanInputs& provided, const AnnotatorCosts& costs) {
+  const Planner planner(registry, provided, costs);
   QueryPlan plan;
   for (const auto& key : keys) {
     const auto* entry = catalogue.Find(key);

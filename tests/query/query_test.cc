@@ -158,6 +158,130 @@ TEST(QueryPlan, ClosesOverTheContractsAndIsADescriptorThatValidates) {
                ConfigError);
 }
 
+// An annotator known by its declaration only (never run): what planning
+// reads.
+AnnotatorFactory Declared(const std::string &name,
+                          std::vector<std::string> reads,
+                          std::vector<std::string> writes,
+                          const std::string &attribute = "") {
+  AnnotatorFactory f;
+  f.description.name = name;
+  f.description.origin = "query_test";
+  f.description.contract.reads_types = std::move(reads);
+  f.description.contract.writes_types = std::move(writes);
+  if (!attribute.empty()) {
+    f.description.contract.attributes.push_back(
+        {attribute, f.description.contract.writes_types.front() + ".value",
+         false, "for the planner"});
+  }
+  f.create = [](const ParamValues &, std::string *error) {
+    *error = "declared only";
+    return std::unique_ptr<AnnotatorInstance>();
+  };
+  return f;
+}
+
+std::vector<std::string> Steps(const QueryPlan &plan) {
+  std::vector<std::string> names;
+  for (const auto &s : plan.steps)
+    names.push_back(s.annotator);
+  return names;
+}
+
+std::string PlanError(const Registry &registry, const std::string &key) {
+  try {
+    PlanAttributes({key}, AttributeCatalogue::FromRegistry(registry), registry,
+                   PlanInputs{});
+  } catch (const ConfigError &e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(QueryPlan, NamesTheOutputNoAnnotatorWritesAndTheCycle) {
+  Registry registry;
+  registry.AddAnnotator(
+      Declared("LogoReader", {"test.Logo"}, {"test.LogoLabel"}, "logo"));
+  EXPECT_EQ(PlanError(registry, "logo"),
+            "no annotator outputs test.Logo, which LogoReader reads");
+  registry.AddAnnotator(Declared("Ping", {"test.Pong"}, {"test.Ping"}));
+  registry.AddAnnotator(Declared("Pong", {"test.Ping"}, {"test.Pong"}));
+  registry.AddAnnotator(
+      Declared("Echo", {"test.Ping"}, {"test.EchoLabel"}, "echo"));
+  EXPECT_EQ(PlanError(registry, "echo"),
+            "the annotators' contracts form a cycle: Echo needs Ping needs "
+            "Pong needs Ping");
+  EXPECT_EQ(PlanError(registry, "nothing"),
+            "unknown attribute 'nothing' (known: echo, logo)");
+}
+
+TEST(QueryPlan, MeasuredCostsChooseAmongProducers) {
+  Registry registry;
+  registry.AddAnnotator(
+      Declared("Labeller", {"test.Mark"}, {"test.MarkLabel"}, "mark"));
+  registry.AddAnnotator(Declared("SlowMarker", {}, {"test.Mark"}));
+  registry.AddAnnotator(Declared("FastMarker", {}, {"test.Mark"}));
+  registry.AddAnnotator(Declared("TwoStepMarker", {"test.Pre"}, {"test.Mark"}));
+  registry.AddAnnotator(Declared("PreMarker", {}, {"test.Pre"}));
+  const auto catalogue = AttributeCatalogue::FromRegistry(registry);
+  const auto plan = [&](const AnnotatorCosts &costs) {
+    return Steps(
+        PlanAttributes({"mark"}, catalogue, registry, PlanInputs{}, costs));
+  };
+  using Names = std::vector<std::string>;
+  // Unmeasured: the fewest steps, then the first by name.
+  EXPECT_EQ(plan({}), (Names{"FastMarker", "Labeller"}));
+  EXPECT_EQ(plan({{"FastMarker", 50},
+                  {"SlowMarker", 5},
+                  {"TwoStepMarker", 1},
+                  {"PreMarker", 1}}),
+            (Names{"PreMarker", "TwoStepMarker", "Labeller"}));
+  EXPECT_EQ(plan({{"FastMarker", 50},
+                  {"SlowMarker", 5},
+                  {"TwoStepMarker", 4},
+                  {"PreMarker", 4}}),
+            (Names{"SlowMarker", "Labeller"}));
+  // An unmeasured producer counts as the measured ones' mean (20 ms here).
+  EXPECT_EQ(
+      plan({{"SlowMarker", 30}, {"TwoStepMarker", 10}, {"PreMarker", 20}}),
+      (Names{"FastMarker", "Labeller"}));
+}
+
+TEST(QueryPlan, PercasRunProfilesStepsAndPercasPlanTakesTheCosts) {
+  const std::string dir = test::TempDir("plan_costs");
+  auto r = test::RunTool("percas",
+                         {"synth", "--out", dir + "/frames", "--frames", "3",
+                          "--width", "160", "--height", "120", "--seed", "5"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::RunTool("percas",
+                    {"run", test::SourceDir() + "/pipelines/tabletop.yaml",
+                     "--input", dir + "/frames/pcd", "-q", "-o",
+                     dir + "/out.jsonl", "--profile", dir + "/costs.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json profile = json::parse(test::ReadTextFile(dir + "/costs.json"));
+  EXPECT_EQ(profile["frames"], 2); // the first frame warms up
+  ASSERT_TRUE(profile["annotators"].contains("NormalEstimator"))
+      << profile.dump();
+  EXPECT_GT(profile["annotators"]["NormalEstimator"]["mean_ms"].get<double>(),
+            0);
+  EXPECT_EQ(profile["annotators"]["NormalEstimator"]["runs"], 2);
+  const AnnotatorCosts costs = LoadAnnotatorCosts(dir + "/costs.json");
+  EXPECT_EQ(costs.count("ColorAnnotator"), 1u);
+  r = test::RunTool("percas", {"plan", R"({"detect": {"color": "red"}})",
+                               "--costs", dir + "/costs.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("ColorAnnotator"), std::string::npos) << r.out;
+  test::WriteTextFile(dir + "/bad.json",
+                      R"({"annotators": {"ColorAnnotator": {"mean_ms": -1}}})");
+  r = test::RunTool("percas", {"plan", R"({"detect": {"color": "red"}})",
+                               "--costs", dir + "/bad.json"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad.json: annotators.ColorAnnotator.mean_ms: expected "
+                       "a number of milliseconds"),
+            std::string::npos)
+      << r.err;
+}
+
 TEST(ObjectAttributes,
      AreReadFromTheLastAnnotationOfEachDeclaredTypeWithProvenance) {
   Cas cas;

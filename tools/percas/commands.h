@@ -27,6 +27,7 @@ struct RunArguments {
   std::string from;    // replay: time range of the stored scenes (ISO 8601 UTC or ns since the epoch)
   std::string to;
   bool quiet = false;
+  std::string profile;  // --profile: mean ms per annotator, JSON (percas plan --costs)
 };
 
 struct MemoryArguments {
@@ -81,6 +82,7 @@ struct QueryArguments {
   std::string memory;  // memory URI
   std::string query;   // JSON text, or @FILE
   std::string source = "pcd";  // plan: what the frames come as
+  std::string costs;           // plan: measured step costs (percas run --profile)
   std::vector<std::string> rules;  // Prolog rule files
   std::string map;                 // semantic map YAML: inside, expect
   std::vector<std::string> overrides;  // examine: STEP.PARAM=VALUE of the planned steps

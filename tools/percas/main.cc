@@ -53,6 +53,9 @@ void AddRun(CLI::App& app, CommandLine& c) {
                       "write a 16-bit PNG per frame: 0 no object, k the k-th object");
   c.run_cmd->add_option("-n,--limit", c.run.limit, "stop after N frames");
   c.run_cmd->add_option("--set", c.run.overrides, "override a parameter: STEP.PARAM=VALUE");
+  c.run_cmd->add_option("--profile", c.run.profile,
+                        "write each annotator's mean time per frame (from the second frame on) to this JSON file, "
+                        "for percas plan --costs");
   c.run_cmd->add_option("--memory", c.run.memory,
                       "store every analysed frame in this perceptual memory (sqlite:PATH or a file path)");
   c.run_cmd->add_option("--memory-spill", c.run.memory_spill,
@@ -107,6 +110,9 @@ void AddQuery(CLI::App& app, CommandLine& c) {
                           "objects for {\"expect\": {}}");
   c.plan_cmd = app.add_subcommand("plan", "Print the pipeline a query needs on live frames, as a descriptor: QUERY");
   c.plan_cmd->add_option("query", c.query.query, "JSON query, or @FILE")->required();
+  c.plan_cmd->add_option("--costs", c.query.costs,
+                         "measured step times (percas run --profile): where several annotators can provide an "
+                         "output, the plan takes the cheapest");
   c.plan_cmd->add_option("--source", c.query.source, "what the frames come as")
       ->check(CLI::IsMember({"pcd", "rgbd"}))
       ->capture_default_str();

@@ -141,9 +141,12 @@ int PlanForQuery(const Registry &registry, const QueryArguments &args) {
     if (names[k] == args.source)
       source = static_cast<SourceKind>(k);
   }
+  const AnnotatorCosts costs =
+      args.costs.empty() ? AnnotatorCosts{} : LoadAnnotatorCosts(args.costs);
   const QueryPlan plan =
       PlanQuery(ParseJsonQuery(text),
-                AttributeCatalogue::FromRegistry(registry), registry, source);
+                AttributeCatalogue::FromRegistry(registry), registry, source,
+                costs);
   std::cout << PlanDescriptor(plan, text, source);
   return kExitOk;
 }

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "percas/engine.h"
@@ -145,11 +147,25 @@ int Run(const Registry& registry, const RunArguments& args) {
   Engine engine(config, registry, services);
   std::size_t done = 0;
   std::size_t mask_errors = 0;
+  // --profile: each annotator's time per run of its steps, from the second
+  // frame on (the first pays for page faults and caches).
+  std::map<std::string, std::string> annotator_of;
+  for (const auto& step : config.steps) annotator_of[step.name] = step.annotator;
+  std::map<std::string, std::pair<double, std::size_t>> profile;
+  std::size_t profiled_frames = 0;
 
   const RunSummary summary = RunPipeline(
       engine, *source, options,
       [&](const Cas& cas, const FrameResult& result) {
         if (recorder) recorder->Record(cas, result);
+        if (!args.profile.empty() && (done > 0 || total == 1)) {
+          ++profiled_frames;
+          for (const auto& t : result.timings) {
+            auto& [ms, runs] = profile[annotator_of[t.step]];
+            ms += t.ms;
+            ++runs;
+          }
+        }
         out << FrameToJsonLine(cas, result) << "\n";
         out.flush();  // a crash later must not lose frames already analysed
         for (const auto& f : result.failures) progress.Message(f.message);
@@ -172,6 +188,19 @@ int Run(const Registry& registry, const RunArguments& args) {
   if (recorder) written = recorder->Close();
   progress.Finish();
   if (!out) throw IoError((args.output.empty() ? "stdout" : args.output) + ": write failed");
+  if (!args.profile.empty()) {
+    nlohmann::ordered_json doc;
+    doc["pipeline"] = config.name;
+    doc["frames"] = profiled_frames;
+    nlohmann::ordered_json annotators = nlohmann::ordered_json::object();
+    for (const auto& [annotator, sum] : profile) {
+      annotators[annotator] = {{"mean_ms", sum.first / static_cast<double>(sum.second)}, {"runs", sum.second}};
+    }
+    doc["annotators"] = std::move(annotators);
+    std::ofstream profile_file(args.profile);
+    profile_file << doc.dump(2) << "\n";
+    if (!profile_file) throw IoError(args.profile + ": cannot write the profile");
+  }
 
   if (!args.quiet) {
     std::fprintf(stderr, "percas: %zu frames processed, %zu dropped, %zu unreadable, %zu step failures\n",
