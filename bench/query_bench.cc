@@ -110,6 +110,8 @@ int main(int argc, char** argv) {
   app.add_option("--sizes", sizes, "remembered objects per memory")->delimiter(',')->capture_default_str();
   app.add_option("--repeats", repeats, "queries per evidence count")->capture_default_str();
   app.add_option("--dir", dir, "scratch directory for the memories")->capture_default_str();
+  bool reuse = false;
+  app.add_flag("--reuse", reuse, "keep a memory a previous run left in --dir (the objects are the same: fixed seed)");
   int prolog_max = 100000;
   app.add_option("--prolog-up-to", prolog_max, "also time detect/2 on memories up to this size (0: never)")
       ->capture_default_str();
@@ -122,14 +124,17 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (int n : sizes) {
     const std::string path = dir + "/memory_" + std::to_string(n) + ".db";
-    std::filesystem::remove(path);
-    std::filesystem::remove(path + "-wal");
-    std::filesystem::remove(path + "-shm");
+    const bool kept = reuse && std::filesystem::exists(path);
+    if (!kept) {
+      std::filesystem::remove(path);
+      std::filesystem::remove(path + "-wal");
+      std::filesystem::remove(path + "-shm");
+    }
     std::mt19937_64 rng(42);
     std::vector<StoredObject> objects;
     objects.reserve(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) objects.push_back(MakeObject(i, rng));
-    {
+    if (!kept) {
       auto writer = OpenMemory(path);
       for (std::size_t k = 0; k < objects.size(); k += 5000) {
         writer->PutObjects({objects.begin() + static_cast<std::ptrdiff_t>(k),

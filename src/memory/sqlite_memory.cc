@@ -174,9 +174,10 @@ SqliteMemory::SqliteMemory(const std::string& path, bool read_only)
   sqlite3_busy_timeout(db_, 5000);
   // With 64 kB pages SQLite's default cache is 31 pages: every query would
   // reread the index pages it just read. A 64 MB cache and reads mapped
-  // from the file (no copy per page) keep a 10⁵-object memory's indexes in
-  // memory for queries.
-  sqlite3_exec(db_, "PRAGMA cache_size = -65536; PRAGMA mmap_size = 268435456", nullptr, nullptr, nullptr);
+  // from the file (no copy per page; up to SQLite's build limit, 2 GB on
+  // Debian) keep a memory's indexes in memory for queries: mapping 256 MB
+  // of a 10⁶-object memory's 2 GB gave 84 ms for two evidences, all of it 47.
+  sqlite3_exec(db_, "PRAGMA cache_size = -65536; PRAGMA mmap_size = 8589934592", nullptr, nullptr, nullptr);
   try {
     // The first read tells a foreign or damaged file from ours.
     const auto list_tables = [&](bool& has_meta) {
@@ -570,8 +571,19 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
           condition(*order[0], "a0", true);
     for (std::size_t k = 1; k < order.size(); ++k) {
       const std::string t = "a" + std::to_string(k);
-      sql += " AND EXISTS (SELECT 1 FROM object_attributes " + t + " WHERE " + t + ".object_id = a0.object_id AND " +
-             condition(*order[k], t, false) + ")";
+      if (order[k]->numeric()) {
+        // A number's index is ordered by the number, not the object: the
+        // probe reads the object's own rows instead.
+        sql += " AND EXISTS (SELECT 1 FROM object_attributes " + t + " WHERE " + t + ".object_id = a0.object_id AND " +
+               condition(*order[k], t, false) + ")";
+      } else {
+        // The value index's (key, value, state, object_id) prefix: every
+        // probe of one query lands in the same small range of it, which
+        // stays in cache (measured at 10⁶ objects: 20 ms for 14 000
+        // probes, against 37 ms through the objects' own rows).
+        sql += " AND EXISTS (SELECT 1 FROM object_attributes " + t + " INDEXED BY object_attributes_by_value WHERE " + t +
+               ".key = ? AND " + t + ".value = ? AND " + t + ".state = a0.state AND " + t + ".object_id = a0.object_id)";
+      }
     }
     sql += " AND o.id = a0.object_id AND " + time_filter + kValuesOfO;
   }
