@@ -297,6 +297,20 @@ void KnowledgeBase::Sync(const PerceptualMemory &memory) {
     Assert(o);
 }
 
+std::function<void(const StoredObject &)>
+KnowledgeBase::Following(PerceptualMemory &memory,
+                         std::function<void(const StoredObject &)> store) {
+  return [this, &memory, store = std::move(store)](const StoredObject &o) {
+    // Stored first: a fact is never ahead of what memory holds.
+    if (store) {
+      store(o);
+    } else {
+      memory.PutObject(o);
+    }
+    Assert(o);
+  };
+}
+
 void KnowledgeBase::LoadRules(const std::string &path) {
   std::ifstream in(path);
   if (!in)

@@ -21,6 +21,10 @@ void KnowledgeBase::Assert(const StoredObject&) { Unavailable(); }
 void KnowledgeBase::Retract(const std::string&) { Unavailable(); }
 void KnowledgeBase::AssertMap(const SemanticMap&) { Unavailable(); }
 void KnowledgeBase::Sync(const PerceptualMemory&) { Unavailable(); }
+std::function<void(const StoredObject&)> KnowledgeBase::Following(PerceptualMemory&,
+                                                                  std::function<void(const StoredObject&)>) {
+  Unavailable();
+}
 std::size_t KnowledgeBase::size() const noexcept { return 0; }
 void KnowledgeBase::LoadRules(const std::string&) { Unavailable(); }
 void KnowledgeBase::LoadRulesText(const std::string&, const std::string&) { Unavailable(); }

@@ -11,11 +11,16 @@
 #include <set>
 #include <thread>
 
+#include "percas/annotator/services.h"
+#include "percas/engine.h"
 #include "percas/error.h"
+#include "percas/io/frame_source.h"
 #include "percas/memory/perceptual_memory.h"
+#include "percas/pipeline/pipeline_loader.h"
 #include "percas/query/expectations.h"
 #include "percas/query/knowledge_base.h"
 #include "percas/query/query.h"
+#include "percas/registry.h"
 #include "percas/world/semantic_map.h"
 #include "query/random_objects.h"
 #include "support/test_support.h"
@@ -367,6 +372,57 @@ expected:
   }
   EXPECT_GE(statuses.size(),
             2u); // the map's four expectations do not all end alike
+}
+
+// An executive's run: the tabletop pipeline over a generated sequence with
+// the knowledge base following the identity step's writes. After every
+// frame its facts are the memory's.
+TEST_F(KnowledgeBaseTest, FollowsTheMemoryFrameByFrameDuringARun) {
+  const std::string dir = test::TempDir("kb_follow");
+  const auto r =
+      test::RunTool("percas", {"synth", "--sequence", "--out", dir + "/seq",
+                               "--frames", "8", "--event-every", "2", "--width",
+                               "320", "--height", "240", "--seed", "13"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  Registry registry;
+  registry.LoadPlugins({test::BinaryDir() + "/lib/percas/plugins"});
+  const PipelineConfig config =
+      LoadPipeline(test::SourceDir() + "/pipelines/tabletop.yaml", registry);
+  auto memory = OpenMemory("sqlite:" + dir + "/memory.db");
+  KnowledgeBase kb(AttributeCatalogue::FromRegistry(registry));
+  Services services;
+  services.memory = memory.get();
+  services.put_object = kb.Following(*memory);
+  Engine engine(config, registry, services);
+  const auto source = OpenFrameSource(config.source, {dir + "/seq/pcd"});
+  // The facts as text, and the memory's objects the same way.
+  const auto facts = [&](const KnowledgeBase &k) {
+    const auto a = k.Ask(
+        "findall(O-S-T, (object(O), state(O, S), seen(O, T)), L), msort(L, M)");
+    return a.solutions.empty() ? std::string() : a.solutions.front().back();
+  };
+  int frames = 0, compared = 0;
+  std::string last;
+  RunPipeline(
+      engine, *source, RunOptions{},
+      [&](const Cas &, const FrameResult &) {
+        ++frames;
+        KnowledgeBase fresh(AttributeCatalogue::FromRegistry(registry));
+        fresh.Sync(*memory);
+        EXPECT_EQ(kb.size(), fresh.size()) << "frame " << frames;
+        last = facts(kb);
+        EXPECT_EQ(last, facts(fresh)) << "frame " << frames;
+        compared += !last.empty() && last != "[]";
+      },
+      [](std::size_t, const std::string &message) {
+        ADD_FAILURE() << message;
+      });
+  engine.Close();
+  EXPECT_EQ(frames, 8);
+  EXPECT_GE(compared, 7); // objects from the first frame or second on
+  EXPECT_GE(kb.size(), 3u);
+  // The attributes came with the beliefs: colour facts answer.
+  EXPECT_FALSE(kb.Ask("findall(O, color(O, _), L)").objects.empty());
 }
 
 TEST_F(KnowledgeBaseTest, SyncReplacesTheFactsWithTheMemorysObjects) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -63,6 +64,12 @@ class KnowledgeBase {
   void AssertMap(const SemanticMap& map);
   // Replaces every object's facts with what `memory` remembers now.
   void Sync(const PerceptualMemory& memory);
+  // A Services::put_object for a run: hands each object belief to `store`
+  // (the run's writer; empty: `memory`'s PutObject), then asserts it here,
+  // so that the facts follow the memory frame by frame. The knowledge base
+  // must outlive the run; asserting is thread-safe.
+  std::function<void(const StoredObject&)> Following(PerceptualMemory& memory,
+                                                     std::function<void(const StoredObject&)> store = {});
   std::size_t size() const noexcept;  // objects with facts
 
   // Loads the clauses and directives of a rule file into this knowledge
