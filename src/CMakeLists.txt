@@ -34,6 +34,8 @@ add_library(percas SHARED
   memory/open_memory.cc
   memory/object_attribute.cc
   memory/object_query.cc
+  memory/job_queue.cc
+  memory/job_worker.cc
   world/semantic_map.cc
   query/attribute_catalogue.cc
   query/query.cc

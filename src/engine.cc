@@ -48,6 +48,7 @@ Engine::Engine(PipelineConfig config, const Registry& registry, const Services& 
     }
   }
   for (const auto& step_config : config_.steps) {
+    if (step_config.async) continue;  // a worker's (docs/workers.md)
     const auto& factory = registry.GetAnnotator(step_config.annotator);
     std::string error;
     auto instance = factory.create(step_config.params, &error);

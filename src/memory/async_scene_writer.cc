@@ -4,6 +4,7 @@
 #include <chrono>
 #include <optional>
 
+#include "percas/annotator/services.h"
 #include "percas/error.h"
 
 namespace percas {
@@ -20,9 +21,11 @@ void AsyncSceneWriter::Report(const std::string& message) {
   if (options_.report) options_.report(message);
 }
 
-void AsyncSceneWriter::Submit(EncodedDocument document) { Enqueue(Pending{std::move(document), std::nullopt}); }
+void AsyncSceneWriter::Submit(EncodedDocument document, std::vector<JobSpec> jobs) {
+  Enqueue(Pending{std::move(document), std::nullopt, std::move(jobs)});
+}
 
-void AsyncSceneWriter::SubmitObject(StoredObject object) { Enqueue(Pending{{}, std::move(object)}); }
+void AsyncSceneWriter::SubmitObject(StoredObject object) { Enqueue(Pending{{}, std::move(object), {}}); }
 
 void AsyncSceneWriter::Enqueue(Pending pending) {
   std::unique_lock lock(mutex_);
@@ -74,6 +77,9 @@ bool AsyncSceneWriter::Spill(const Pending& pending) {
       spill_->PutObject(*pending.object);
     } else {
       spill_->StoreEncoded(pending.document);
+      // The jobs stay with their scene: a worker on the spill file runs them.
+      const std::int64_t now = SystemClockNs();
+      for (const auto& job : pending.jobs) spill_->EnqueueJob(job, now);
     }
     return true;
   } catch (const Error& e) {
@@ -102,7 +108,12 @@ void AsyncSceneWriter::Run() {
       if (current->object) {
         target_.PutObject(*current->object);
       } else {
-        target_.StoreEncoded(current->document);
+        // Stored once; a failure enqueueing its jobs retries only those
+        // (enqueueing is idempotent).
+        if (!current->document_stored) target_.StoreEncoded(current->document);
+        current->document_stored = true;
+        const std::int64_t now = SystemClockNs();
+        for (const auto& job : current->jobs) target_.EnqueueJob(job, now);
       }
       stored = true;
     } catch (const IoError& e) {

@@ -2,6 +2,7 @@
 
 #include "memory_uri.h"
 #include "percas/error.h"
+#include "percas/typesystem/object_identity.h"
 
 namespace percas {
 
@@ -27,11 +28,25 @@ void MemoryRecorder::Record(const Cas& cas, const FrameResult& result) {
     info.pipeline = options_.pipeline;
     info.pipeline_file = options_.pipeline_file;
     info.timings = result.timings;
-    if (cas.origin() && cas.origin()->memory == memory_.uri()) {
-      writer_->Submit(EncodeLayerDocument(cas, std::move(info)));
-    } else {
-      writer_->Submit(EncodeSceneDocument(cas, std::move(info), options_.codec));
+    EncodedDocument document = cas.origin() && cas.origin()->memory == memory_.uri()
+                                   ? EncodeLayerDocument(cas, std::move(info))
+                                   : EncodeSceneDocument(cas, std::move(info), options_.codec);
+    const std::string scene_id = document.kind == EncodedDocument::Kind::kLayer ? document.scene_id : document.id;
+    std::vector<JobSpec> jobs;
+    for (const StepConfig& step : options_.async_steps) {
+      JobSpec job{options_.pipeline, step.name, scene_id, "", step.priority};
+      if (step.trigger == AsyncTrigger::kEveryScene) {
+        jobs.push_back(job);
+        continue;
+      }
+      for (const Hypothesis& h : cas.hypotheses()) {
+        for (const auto* identity : h.Select<ObjectIdentity>()) {
+          job.object_id = identity->object_id;
+          jobs.push_back(job);
+        }
+      }
     }
+    writer_->Submit(std::move(document), std::move(jobs));
   } catch (const Error& e) {
     error_ = e.what();
     if (options_.writer.report) options_.writer.report(error_ + " (no further frames are stored)");

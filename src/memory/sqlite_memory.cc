@@ -9,6 +9,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <functional>
 #include <thread>
 
 #include "bson_features.h"
@@ -89,11 +90,31 @@ CREATE INDEX object_attributes_by_number ON object_attributes(key, state, number
 )sql";
 
 // Version 3: the last pose's box sides, which spatial relations (on, left
-// of) need; objects stored before have zeros (not known).
+// of) need (objects stored before have zeros: not known), and the job
+// queue of asynchronous steps (docs/workers.md). A claim reads the
+// claimable jobs of a state in priority order from jobs_claimable.
 constexpr const char* kExtentSchema = R"sql(
 ALTER TABLE objects ADD COLUMN ex REAL NOT NULL DEFAULT 0;
 ALTER TABLE objects ADD COLUMN ey REAL NOT NULL DEFAULT 0;
 ALTER TABLE objects ADD COLUMN ez REAL NOT NULL DEFAULT 0;
+CREATE TABLE jobs(
+  id TEXT PRIMARY KEY,
+  pipeline TEXT NOT NULL,
+  step TEXT NOT NULL,
+  scene_id TEXT NOT NULL,
+  object_id TEXT NOT NULL,
+  priority INTEGER NOT NULL,
+  state TEXT NOT NULL,
+  lease_owner TEXT NOT NULL DEFAULT '',
+  lease_expires_ns INTEGER NOT NULL DEFAULT 0,
+  not_before_ns INTEGER NOT NULL DEFAULT 0,
+  attempts INTEGER NOT NULL DEFAULT 0,
+  failures INTEGER NOT NULL DEFAULT 0,
+  last_error TEXT NOT NULL DEFAULT '',
+  enqueued_ns INTEGER NOT NULL,
+  started_ns INTEGER NOT NULL DEFAULT 0,
+  finished_ns INTEGER NOT NULL DEFAULT 0);
+CREATE INDEX jobs_claimable ON jobs(state, pipeline, priority DESC, enqueued_ns);
 )sql";
 
 class Statement {
@@ -138,6 +159,20 @@ class Statement {
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
     throw IoError(file_ + ": " + sqlite3_errmsg(sqlite3_db_handle(stmt_)));
+  }
+  // Step, waiting out another process's write lock beyond the busy
+  // timeout's own waiting (a lock upgrade fails at once with BUSY).
+  bool StepWhileBusy() {
+    for (int attempt = 0;; ++attempt) {
+      const int rc = sqlite3_step(stmt_);
+      if (rc == SQLITE_ROW) return true;
+      if (rc == SQLITE_DONE) return false;
+      if ((rc != SQLITE_BUSY && rc != SQLITE_LOCKED) || attempt >= 500) {
+        throw IoError(file_ + ": " + sqlite3_errmsg(sqlite3_db_handle(stmt_)));
+      }
+      sqlite3_reset(stmt_);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
   }
   std::int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
   double Real(int col) const { return sqlite3_column_double(stmt_, col); }
@@ -230,8 +265,10 @@ SqliteMemory::SqliteMemory(const std::string& path, bool read_only)
         Upgrade();
       } else if (version == "1") {
         has_attribute_index_ = false;  // queries scan the objects instead
+        has_jobs_ = false;
       } else if (version == "2") {
         has_extent_columns_ = false;  // queries answer extents as not known
+        has_jobs_ = false;
       } else if (values["schema_version"] != std::to_string(kSchemaVersion)) {
         throw IoError(path + ": schema version " + values["schema_version"] + "; this percas reads version " +
                       std::to_string(kSchemaVersion));
@@ -635,6 +672,193 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
   // The candidates through the reference matcher: the same answer and rank
   // as a scan, from only the objects the index found.
   return MatchObjects(std::move(candidates), query);
+}
+
+namespace {
+
+constexpr const char* kJobColumns =
+    "id, pipeline, step, scene_id, object_id, priority, state, lease_owner, lease_expires_ns, not_before_ns, "
+    "attempts, failures, last_error, enqueued_ns, started_ns, finished_ns";
+
+Job ReadJob(Statement& row) {
+  Job j;
+  j.id = row.Text(0);
+  j.spec.pipeline = row.Text(1);
+  j.spec.step = row.Text(2);
+  j.spec.scene_id = row.Text(3);
+  j.spec.object_id = row.Text(4);
+  j.spec.priority = static_cast<int>(row.Int(5));
+  const std::string state = row.Text(6);
+  const auto& names = PercasEnumNames(JobState{});
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (names[k] == state) j.state = static_cast<JobState>(k);
+  }
+  j.lease_owner = row.Text(7);
+  j.lease_expires_ns = row.Int(8);
+  j.not_before_ns = row.Int(9);
+  j.attempts = static_cast<int>(row.Int(10));
+  j.failures = static_cast<int>(row.Int(11));
+  j.last_error = row.Text(12);
+  j.enqueued_ns = row.Int(13);
+  j.started_ns = row.Int(14);
+  j.finished_ns = row.Int(15);
+  return j;
+}
+
+// An UPDATE of one job: true when it changed a row (the caller held it).
+bool UpdateJob(sqlite3* db, const std::string& path, const std::string& sql, const std::function<void(Statement&)>& bind) {
+  Statement update(db, sql.c_str(), path);
+  bind(update);
+  update.StepWhileBusy();
+  return sqlite3_changes(db) > 0;
+}
+
+}  // namespace
+
+void SqliteMemory::RequireJobs() const {
+  if (!has_jobs_) throw ConfigError(path_ + ": a memory of an older percas, opened read-only, has no job queue");
+}
+
+bool SqliteMemory::EnqueueJob(const JobSpec& spec, std::int64_t now_ns) {
+  RequireJobs();
+  std::lock_guard lock(mutex_);
+  Statement insert(db_,
+                   "INSERT INTO jobs(id, pipeline, step, scene_id, object_id, priority, state, enqueued_ns) "
+                   "VALUES (?, ?, ?, ?, ?, ?, 'queued', ?) ON CONFLICT(id) DO NOTHING",
+                   path_);
+  insert.Bind(1, JobId(spec)).Bind(2, spec.pipeline).Bind(3, spec.step).Bind(4, spec.scene_id);
+  insert.Bind(5, spec.object_id).Bind(6, static_cast<std::int64_t>(spec.priority)).Bind(7, now_ns);
+  insert.StepWhileBusy();
+  return sqlite3_changes(db_) > 0;
+}
+
+std::optional<Job> SqliteMemory::ClaimJob(const std::string& worker, const std::vector<std::string>& pipelines,
+                                          std::int64_t lease_ns, std::int64_t now_ns) {
+  RequireJobs();
+  if (pipelines.empty()) return std::nullopt;
+  std::string in;
+  for (std::size_t k = 0; k < pipelines.size(); ++k) in += k ? ", ?" : "?";
+  // One statement: the row is chosen and leased under SQLite's write lock,
+  // so two workers (threads or processes) never lease one job.
+  const std::string sql =
+      "UPDATE jobs SET state = 'leased', lease_owner = ?, lease_expires_ns = ?, attempts = attempts + 1, "
+      "started_ns = ? WHERE id = (SELECT id FROM jobs WHERE pipeline IN (" + in +
+      ") AND ((state = 'queued' AND not_before_ns <= ?) OR (state = 'leased' AND lease_expires_ns < ?)) "
+      "ORDER BY priority DESC, enqueued_ns, id LIMIT 1) RETURNING " + kJobColumns;
+  std::lock_guard lock(mutex_);
+  Statement claim(db_, sql.c_str(), path_);
+  claim.Bind(1, worker).Bind(2, now_ns + lease_ns).Bind(3, now_ns);
+  int i = 4;
+  for (const auto& p : pipelines) claim.Bind(i++, p);
+  claim.Bind(i, now_ns).Bind(i + 1, now_ns);
+  std::optional<Job> job;
+  if (claim.StepWhileBusy()) job = ReadJob(claim);
+  while (claim.Step()) {
+  }
+  return job;
+}
+
+
+bool SqliteMemory::RenewJob(const std::string& id, const std::string& worker, std::int64_t lease_ns,
+                            std::int64_t now_ns) {
+  RequireJobs();
+  std::lock_guard lock(mutex_);
+  return UpdateJob(db_, path_, "UPDATE jobs SET lease_expires_ns = ? WHERE id = ? AND state = 'leased' AND lease_owner = ?",
+                      [&](Statement& s) { s.Bind(1, now_ns + lease_ns).Bind(2, id).Bind(3, worker); });
+}
+
+bool SqliteMemory::CompleteJob(const std::string& id, const std::string& worker, std::int64_t now_ns) {
+  RequireJobs();
+  std::lock_guard lock(mutex_);
+  return UpdateJob(db_, path_, 
+      "UPDATE jobs SET state = 'done', finished_ns = ?, last_error = '' WHERE id = ? AND state = 'leased' AND "
+      "lease_owner = ?",
+      [&](Statement& s) { s.Bind(1, now_ns).Bind(2, id).Bind(3, worker); });
+}
+
+bool SqliteMemory::FailJob(const std::string& id, const std::string& worker, const std::string& error,
+                           std::int64_t retry_after_ns, int max_failures, std::int64_t now_ns) {
+  RequireJobs();
+  std::lock_guard lock(mutex_);
+  return UpdateJob(db_, path_, 
+      "UPDATE jobs SET failures = failures + 1, last_error = ?, lease_owner = '', "
+      "state = CASE WHEN failures + 1 >= ? THEN 'quarantined' ELSE 'queued' END, "
+      "finished_ns = CASE WHEN failures + 1 >= ? THEN ? ELSE 0 END, not_before_ns = ? "
+      "WHERE id = ? AND state = 'leased' AND lease_owner = ?",
+      [&](Statement& s) {
+        s.Bind(1, error).Bind(2, static_cast<std::int64_t>(max_failures)).Bind(3, static_cast<std::int64_t>(max_failures));
+        s.Bind(4, now_ns).Bind(5, now_ns + retry_after_ns).Bind(6, id).Bind(7, worker);
+      });
+}
+
+bool SqliteMemory::ReleaseJob(const std::string& id, const std::string& worker) {
+  RequireJobs();
+  std::lock_guard lock(mutex_);
+  return UpdateJob(db_, path_, 
+      "UPDATE jobs SET state = 'queued', lease_owner = '', attempts = max(attempts - 1, 0) WHERE id = ? AND "
+      "state = 'leased' AND lease_owner = ?",
+      [&](Statement& s) { s.Bind(1, id).Bind(2, worker); });
+}
+
+std::vector<Job> SqliteMemory::ListJobs(std::optional<JobState> state) const {
+  RequireJobs();
+  std::lock_guard lock(mutex_);
+  Statement select(db_,
+                   (std::string("SELECT ") + kJobColumns + " FROM jobs" + (state ? " WHERE state = ?" : "") +
+                    " ORDER BY enqueued_ns, id")
+                       .c_str(),
+                   path_);
+  if (state) select.Bind(1, std::string(EnumName(*state)));
+  std::vector<Job> out;
+  while (select.Step()) out.push_back(ReadJob(select));
+  return out;
+}
+
+JobStats SqliteMemory::JobsStats(std::int64_t now_ns) const {
+  JobStats stats;
+  std::map<std::string, std::int64_t> by_worker;
+  for (const Job& j : ListJobs(std::nullopt)) {
+    switch (j.state) {
+      case JobState::kQueued:
+        ++stats.queued;
+        break;
+      case JobState::kLeased:
+        ++stats.leased;
+        stats.expired += j.lease_expires_ns < now_ns;
+        break;
+      case JobState::kDone:
+        ++stats.done;
+        stats.wait_ms.push_back(static_cast<double>(j.finished_ns - j.enqueued_ns) * 1e-6);
+        stats.run_ms.push_back(static_cast<double>(j.finished_ns - j.started_ns) * 1e-6);
+        ++by_worker[j.lease_owner];
+        break;
+      case JobState::kQuarantined:
+        ++stats.quarantined;
+        break;
+    }
+  }
+  stats.done_by_worker.assign(by_worker.begin(), by_worker.end());
+  return stats;
+}
+
+std::int64_t SqliteMemory::RetryQuarantinedJobs(std::int64_t now_ns) {
+  RequireJobs();
+  std::lock_guard lock(mutex_);
+  Statement update(db_,
+                   "UPDATE jobs SET state = 'queued', failures = 0, not_before_ns = ?, finished_ns = 0 WHERE state = "
+                   "'quarantined'",
+                   path_);
+  update.Bind(1, now_ns);
+  update.StepWhileBusy();
+  return sqlite3_changes(db_);
+}
+
+std::int64_t SqliteMemory::PurgeDoneJobs() {
+  RequireJobs();
+  std::lock_guard lock(mutex_);
+  Statement remove(db_, "DELETE FROM jobs WHERE state = 'done'", path_);
+  remove.StepWhileBusy();
+  return sqlite3_changes(db_);
 }
 
 MemoryStats SqliteMemory::Stats() const {

@@ -31,12 +31,25 @@ class SqliteMemory final : public PerceptualMemory {
   MemoryStats Stats() const override;
   void ForEachDocument(const std::string& collection,
                        const std::function<void(const std::uint8_t*, std::size_t)>& visit) const override;
+  bool EnqueueJob(const JobSpec& spec, std::int64_t now_ns) override;
+  std::optional<Job> ClaimJob(const std::string& worker, const std::vector<std::string>& pipelines,
+                              std::int64_t lease_ns, std::int64_t now_ns) override;
+  bool RenewJob(const std::string& id, const std::string& worker, std::int64_t lease_ns, std::int64_t now_ns) override;
+  bool CompleteJob(const std::string& id, const std::string& worker, std::int64_t now_ns) override;
+  bool FailJob(const std::string& id, const std::string& worker, const std::string& error, std::int64_t retry_after_ns,
+               int max_failures, std::int64_t now_ns) override;
+  bool ReleaseJob(const std::string& id, const std::string& worker) override;
+  std::vector<Job> ListJobs(std::optional<JobState> state) const override;
+  JobStats JobsStats(std::int64_t now_ns) const override;
+  std::int64_t RetryQuarantinedJobs(std::int64_t now_ns) override;
+  std::int64_t PurgeDoneJobs() override;
 
  private:
   void Exec(const std::string& sql);
   void ExecWhileBusy(const std::string& sql);
   // Brings a version 1 or 2 file to this version, in one transaction.
   void Upgrade();
+  void RequireJobs() const;
 
   std::string path_;
   std::string uri_;
@@ -44,6 +57,7 @@ class SqliteMemory final : public PerceptualMemory {
   mutable std::mutex mutex_;
   bool has_attribute_index_ = true;  // false: a version 1 file opened read-only
   bool has_extent_columns_ = true;   // false: a version 2 file opened read-only
+  bool has_jobs_ = true;             // false: a version 1 or 2 file opened read-only
 };
 
 }  // namespace percas

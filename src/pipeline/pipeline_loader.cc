@@ -220,6 +220,30 @@ void CheckContracts(const PipelineConfig& config, const Registry& registry) {
     const auto& contract = description.contract;
     const std::string prefix = step.location.ToString() + ": steps[" + std::to_string(i) + "] ('" +
                                step.name + "', " + step.annotator + ")";
+    if (step.async) {
+      // What the memory stores of a frame: its views but the derived ones
+      // it was not asked to keep, and every live step's annotations.
+      std::set<View> stored = views;
+      if (!config.memory_store_normals) stored.erase(View::kNormals);
+      if (!config.memory_store_labels) stored.erase(View::kLabels);
+      for (auto view : contract.reads_views) {
+        if (!stored.count(view)) {
+          throw ConfigError(prefix + " is asynchronous and reads the view '" + std::string(EnumName(view)) +
+                            "', which the memory does not store" +
+                            (view == View::kNormals || view == View::kLabels
+                                 ? " (keep it with memory: {store: [" + std::string(EnumName(view)) + "]})"
+                                 : std::string(" (no earlier step provides it)")));
+        }
+      }
+      for (const auto& type : contract.reads_types) {
+        if (!types.count(type) && config.source.type != SourceKind::kMemory) {
+          throw ConfigError(prefix + " is asynchronous and reads '" + type +
+                            "', which no earlier step of the frame loop writes");
+        }
+      }
+      // Its writes come later, from a worker: no step of the loop sees them.
+      continue;
+    }
     auto writers_of = [&](auto matches) {
       std::vector<std::string> names;
       for (const auto* d : registry.annotators()) {
@@ -401,8 +425,32 @@ void ParseSource(const YAML::Node& source, const Context& source_ctx, PipelineCo
 }
 
 // A step of a descriptor without `extends`: the whole step.
+// async, trigger and priority of a step (new, or edited by `extends`).
+void ParseAsync(const YAML::Node& node, const Context& step_ctx, StepConfig& step) {
+  if (node["async"]) step.async = ParseBool(node["async"], step_ctx.Child("async"));
+  if (node["trigger"]) {
+    const auto trigger = ScalarString(node["trigger"], step_ctx.Child("trigger"));
+    const auto& names = PercasEnumNames(AsyncTrigger{});
+    const auto it = std::find(names.begin(), names.end(), trigger);
+    if (it == names.end()) {
+      step_ctx.Child("trigger").Fail(node["trigger"], "'" + trigger + "' is not one of every_scene, new_object");
+    }
+    step.trigger = static_cast<AsyncTrigger>(it - names.begin());
+  }
+  if (node["priority"]) {
+    try {
+      step.priority = node["priority"].as<int>();
+    } catch (const YAML::Exception&) {
+      step_ctx.Child("priority").Fail(node["priority"], "expected an integer");
+    }
+  }
+  for (const char* key : {"trigger", "priority"}) {
+    if (node[key] && !step.async) step_ctx.Child(key).Fail(node[key], "only an asynchronous step (async: true) has one");
+  }
+}
+
 StepConfig ParseStep(const YAML::Node& node, const Context& step_ctx, const Registry& registry) {
-  CheckKeys(node, step_ctx, {"annotator", "name", "params", "on_error"});
+  CheckKeys(node, step_ctx, {"annotator", "name", "params", "on_error", "async", "trigger", "priority"});
   if (!node["annotator"]) step_ctx.Fail(node, "missing key 'annotator'");
   StepConfig step;
   step.location = step_ctx.Where(node);
@@ -411,6 +459,7 @@ StepConfig ParseStep(const YAML::Node& node, const Context& step_ctx, const Regi
   step.name = node["name"] ? ScalarString(node["name"], step_ctx.Child("name")) : step.annotator;
   if (node["on_error"]) step.on_error = ParseOnError(node["on_error"], step_ctx.Child("on_error"));
   step.params = ParseParamMap(factory.description, node["params"], step_ctx.Child("params"));
+  ParseAsync(node, step_ctx, step);
   return step;
 }
 
@@ -429,7 +478,8 @@ std::string StepNames(const std::vector<StepConfig>& steps) {
 // or adds a new one at the end, `after:` or `before:` a named step.
 void ApplyStepEdit(const YAML::Node& node, const Context& step_ctx, const Registry& registry,
                    std::vector<StepConfig>& steps) {
-  CheckKeys(node, step_ctx, {"annotator", "name", "params", "on_error", "remove", "after", "before"});
+  CheckKeys(node, step_ctx,
+            {"annotator", "name", "params", "on_error", "remove", "after", "before", "async", "trigger", "priority"});
   const std::string name = node["name"] ? ScalarString(node["name"], step_ctx.Child("name"))
                            : node["annotator"] ? ScalarString(node["annotator"], step_ctx.Child("annotator"))
                                                : std::string();
@@ -449,8 +499,8 @@ void ApplyStepEdit(const YAML::Node& node, const Context& step_ctx, const Regist
     }
     if (node["remove"]) {
       if (!ParseBool(node["remove"], step_ctx.Child("remove"))) return;
-      if (node["params"] || node["on_error"]) {
-        step_ctx.Fail(node, "a removed step takes no params or on_error");
+      if (node["params"] || node["on_error"] || node["async"] || node["trigger"] || node["priority"]) {
+        step_ctx.Fail(node, "a removed step takes no params, on_error, async, trigger or priority");
       }
       steps.erase(existing);
       return;
@@ -460,6 +510,7 @@ void ApplyStepEdit(const YAML::Node& node, const Context& step_ctx, const Regist
       existing->params[key] = std::move(value);
     }
     if (node["on_error"]) existing->on_error = ParseOnError(node["on_error"], step_ctx.Child("on_error"));
+    ParseAsync(node, step_ctx, *existing);
     return;
   }
   if (node["remove"]) {
@@ -471,7 +522,7 @@ void ApplyStepEdit(const YAML::Node& node, const Context& step_ctx, const Regist
                             "); a new step needs 'annotator'");
   }
   YAML::Node plain;
-  for (const char* key : {"annotator", "name", "params", "on_error"}) {
+  for (const char* key : {"annotator", "name", "params", "on_error", "async", "trigger", "priority"}) {
     if (node[key]) plain[key] = node[key];
   }
   StepConfig step = ParseStep(plain, step_ctx, registry);

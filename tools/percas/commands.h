@@ -88,6 +88,27 @@ struct QueryArguments {
   std::vector<std::string> overrides;  // examine: STEP.PARAM=VALUE of the planned steps
 };
 
+struct WorkerArguments {
+  std::string memory;
+  std::string pipeline;
+  std::vector<std::string> overrides;
+  std::string name;
+  int concurrency = 1;
+  double lease_s = 10;
+  int max_failures = 3;
+  int poll_ms = 200;
+  bool until_idle = false;
+  bool quiet = false;
+};
+
+struct JobsArguments {
+  std::string action;  // stats, ls, retry, purge
+  std::string memory;
+  std::string state;   // ls --state
+};
+
+int Worker(const Registry& registry, const WorkerArguments& args);
+int Jobs(const JobsArguments& args);
 int Run(const Registry& registry, const RunArguments& args);
 int RunForQuery(const Registry& registry, RunArguments args);
 int QueryMemory(const Registry& registry, const QueryArguments& args);

@@ -28,6 +28,10 @@ struct CommandLine {
   ModelArguments model;
   ColorModelArguments colormodel;
   QueryArguments query;
+  WorkerArguments worker;
+  JobsArguments jobs;
+  CLI::App* worker_cmd = nullptr;
+  std::vector<CLI::App*> jobs_cmds;
   CLI::App* query_cmd = nullptr;
   CLI::App* plan_cmd = nullptr;
   CLI::App *run_cmd = nullptr, *memory_cmd = nullptr, *stats_cmd = nullptr, *ls_cmd = nullptr, *show_cmd = nullptr,
@@ -116,6 +120,42 @@ void AddQuery(CLI::App& app, CommandLine& c) {
   c.plan_cmd->add_option("--source", c.query.source, "what the frames come as")
       ->check(CLI::IsMember({"pcd", "rgbd"}))
       ->capture_default_str();
+}
+
+void AddWorker(CLI::App& app, CommandLine& c) {
+  c.worker_cmd = app.add_subcommand(
+      "worker", "Run the asynchronous steps of a pipeline on the jobs its runs queued in a memory: MEMORY --pipeline FILE");
+  c.worker_cmd->add_option("memory", c.worker.memory, "memory URI (sqlite:PATH or a PATH)")->required();
+  c.worker_cmd->add_option("-p,--pipeline", c.worker.pipeline, "the descriptor whose async steps the jobs name")
+      ->required();
+  c.worker_cmd->add_option("--set", c.worker.overrides, "override a parameter: STEP.PARAM=VALUE");
+  c.worker_cmd->add_option("--name", c.worker.name, "the lease owner's name (default: host:pid)");
+  c.worker_cmd->add_option("-j,--concurrency", c.worker.concurrency, "jobs run at once")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  c.worker_cmd->add_option("--lease", c.worker.lease_s, "seconds a claimed job is held without renewal")
+      ->check(CLI::Range(0.1, 86400.0))
+      ->capture_default_str();
+  c.worker_cmd->add_option("--max-failures", c.worker.max_failures, "failures before a job is quarantined")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  c.worker_cmd->add_option("--poll-ms", c.worker.poll_ms, "how often an idle worker looks for jobs")
+      ->check(CLI::Range(1, 600000))
+      ->capture_default_str();
+  c.worker_cmd->add_flag("--until-idle", c.worker.until_idle, "exit once no job of the pipeline is queued or leased");
+  c.worker_cmd->add_flag("-q,--quiet", c.worker.quiet, "no messages on stderr");
+  auto* jobs = app.add_subcommand("jobs", "The job queue of a memory: stats, ls, retry, purge");
+  jobs->require_subcommand(1);
+  for (const auto& [name, doc] : std::vector<std::pair<std::string, std::string>>{
+           {"stats", "counts by state, wait and run time percentiles, jobs done per worker (JSON)"},
+           {"ls", "every job, one JSON line each"},
+           {"retry", "queue quarantined jobs again"},
+           {"purge", "remove done jobs (their results stay)"}}) {
+    auto* sub = jobs->add_subcommand(name, doc);
+    sub->add_option("memory", c.jobs.memory, "memory URI")->required();
+    if (name == "ls") sub->add_option("--state", c.jobs.state, "queued, leased, done or quarantined");
+    c.jobs_cmds.push_back(sub);
+  }
 }
 
 void AddValidateAndDescribe(CLI::App& app, CommandLine& c) {
@@ -254,6 +294,13 @@ int RunWithPlugins(CommandLine& c) {
     if (*c.run_cmd) return Run(registry, c.run);
     if (*c.query_cmd) return QueryMemory(registry, c.query);
     if (*c.plan_cmd) return PlanForQuery(registry, c.query);
+    if (*c.worker_cmd) return Worker(registry, c.worker);
+    for (auto* sub : c.jobs_cmds) {
+      if (*sub) {
+        c.jobs.action = sub->get_name();
+        return Jobs(c.jobs);
+      }
+    }
     for (auto* sub : {c.stats_cmd, c.ls_cmd, c.show_cmd, c.export_cmd, c.import_cmd}) {
       if (*sub) {
         c.memory.action = sub->get_name();
@@ -288,6 +335,7 @@ int main(int argc, char** argv) {
   AddRun(app, c);
   AddMemory(app, c);
   AddQuery(app, c);
+  AddWorker(app, c);
   AddValidateAndDescribe(app, c);
   AddSynth(app, c);
   AddModels(app, c);

@@ -53,7 +53,8 @@ class AsyncSceneWriter {
   AsyncSceneWriter(const AsyncSceneWriter&) = delete;
   AsyncSceneWriter& operator=(const AsyncSceneWriter&) = delete;
 
-  void Submit(EncodedDocument document);
+  // `jobs` are enqueued in the store the scene went to, once it is there.
+  void Submit(EncodedDocument document, std::vector<JobSpec> jobs = {});
   void SubmitObject(StoredObject object);  // PutObject on the writer thread
   AsyncWriterSummary Close();
   const std::string& spill_uri() const noexcept { return options_.spill_uri; }
@@ -65,7 +66,11 @@ class AsyncSceneWriter {
   struct Pending {
     EncodedDocument document;           // scenes and layers
     std::optional<StoredObject> object;  // objects
-    bool spillable() const noexcept { return object || document.kind == EncodedDocument::Kind::kScene; }
+    std::vector<JobSpec> jobs;           // asynchronous steps' jobs on the document's scene
+    bool document_stored = false;        // stored; its jobs are still to be enqueued
+    bool spillable() const noexcept {
+      return !document_stored && (object || document.kind == EncodedDocument::Kind::kScene);
+    }
     std::string name() const { return object ? "object " + object->id : "scene " + document.id; }
   };
   void Enqueue(Pending pending);

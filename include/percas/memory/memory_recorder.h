@@ -14,6 +14,10 @@ struct MemoryRecorderOptions {
   std::string pipeline_file;
   SceneCodecOptions codec;    // which derived views are stored besides the sensor's
   AsyncWriterOptions writer;  // see DefaultWriterOptions
+  // The pipeline's asynchronous steps: each stored scene gets their jobs
+  // (every_scene), or one per object it shows (new_object; a job per
+  // object and step, enqueued once), queued behind the scene.
+  std::vector<StepConfig> async_steps;
 };
 
 // Writer settings that suit a store: the embedded store keeps one frame in

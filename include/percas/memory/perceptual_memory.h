@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "percas/memory/object_attribute.h"
+#include "percas/memory/job.h"
 #include "percas/memory/object_query.h"
 #include "percas/memory/scene_codec.h"
 
@@ -136,6 +137,34 @@ class PerceptualMemory {
   virtual ObjectQueryResult FindObjects(const ObjectQuery& query) const;
 
   virtual MemoryStats Stats() const = 0;
+
+  // The job queue of asynchronous steps (docs/workers.md), in the same
+  // store as the scenes. A store without one throws ConfigError naming it.
+  // Adds the job unless one with its id is there (done or not): true when
+  // added.
+  virtual bool EnqueueJob(const JobSpec& spec, std::int64_t now_ns);
+  // Leases the highest-priority, oldest claimable job of `pipelines`
+  // (queued and past its backoff, or leased with the lease run out) to
+  // `worker` until now + lease, atomically: two workers never hold one job.
+  virtual std::optional<Job> ClaimJob(const std::string& worker, const std::vector<std::string>& pipelines,
+                                      std::int64_t lease_ns, std::int64_t now_ns);
+  // While `worker` holds the lease: extends it (Renew), marks the job done
+  // (Complete), records a failure (Fail: queued again after
+  // `retry_after_ns`, quarantined with the error at `max_failures`), or
+  // gives it back unfinished (Release). False when `worker` no longer
+  // holds it (its lease ran out and another claimed it).
+  virtual bool RenewJob(const std::string& id, const std::string& worker, std::int64_t lease_ns, std::int64_t now_ns);
+  virtual bool CompleteJob(const std::string& id, const std::string& worker, std::int64_t now_ns);
+  virtual bool FailJob(const std::string& id, const std::string& worker, const std::string& error,
+                       std::int64_t retry_after_ns, int max_failures, std::int64_t now_ns);
+  virtual bool ReleaseJob(const std::string& id, const std::string& worker);
+  // Oldest first; every state when `state` is empty.
+  virtual std::vector<Job> ListJobs(std::optional<JobState> state = std::nullopt) const;
+  virtual JobStats JobsStats(std::int64_t now_ns) const;
+  // Quarantined jobs queued again with their failures forgotten; done
+  // jobs removed (their results stay). Each returns how many.
+  virtual std::int64_t RetryQuarantinedJobs(std::int64_t now_ns);
+  virtual std::int64_t PurgeDoneJobs();
 
   // Raw documents of a collection ("scenes", "scene_layers" or "objects"), for export and
   // import between stores. InsertDocument checks a document, keeps its own

@@ -35,11 +35,23 @@ struct SourceConfig {
   SourceLocation location;
 };
 
+// When an asynchronous step's job is enqueued (docs/workers.md): for every
+// stored scene, or once per object, on the scene that first shows it.
+enum class AsyncTrigger { kEveryScene, kNewObject };
+PERCAS_ENUM_NAMES(AsyncTrigger, "every_scene", "new_object")
+
 struct StepConfig {
   std::string name;       // unique in the pipeline; defaults to the annotator name
   std::string annotator;  // registered name
   ParamValues params;     // only those given; the rest keep their defaults
   OnError on_error = OnError::kContinue;
+  // An asynchronous step does not run in the frame loop: the run enqueues
+  // a job in the memory per trigger, and `percas worker` runs it on the
+  // stored scene. Its reads are what the memory stores; nothing reads its
+  // writes in the loop.
+  bool async = false;
+  AsyncTrigger trigger = AsyncTrigger::kEveryScene;
+  int priority = 0;  // higher runs first
   SourceLocation location;
 };
 

@@ -1,0 +1,77 @@
+// The job queue's store-independent parts: job identities, and the
+// refusal of stores that keep no queue.
+#include <cstdio>
+
+#include "percas/error.h"
+#include "percas/memory/job.h"
+#include "percas/memory/perceptual_memory.h"
+
+namespace percas {
+namespace {
+
+// FNV-1a over `text`, from `basis`: two bases give 96 independent-enough bits.
+std::uint64_t Fnv1a(const std::string &text, std::uint64_t basis) {
+  std::uint64_t h = basis;
+  for (const unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+[[noreturn]] void NoQueue(const PerceptualMemory &memory) {
+  throw ConfigError(memory.uri() +
+                    ": this store keeps no job queue (asynchronous steps need "
+                    "the embedded store)");
+}
+
+} // namespace
+
+std::string JobId(const JobSpec &spec) {
+  // Unit separators keep "a|b" + "c" apart from "a" + "b|c".
+  const std::string key = spec.pipeline + '\x1f' + spec.step + '\x1f' +
+                          (spec.object_id.empty() ? "scene:" + spec.scene_id
+                                                  : "object:" + spec.object_id);
+  char hex[25];
+  std::snprintf(
+      hex, sizeof hex, "%016llx%08llx",
+      static_cast<unsigned long long>(Fnv1a(key, 14695981039346656037ULL)),
+      static_cast<unsigned long long>(Fnv1a(key, 0x84222325cbf29ce4ULL) &
+                                      0xffffffffULL));
+  return hex;
+}
+
+bool PerceptualMemory::EnqueueJob(const JobSpec &, std::int64_t) {
+  NoQueue(*this);
+}
+std::optional<Job> PerceptualMemory::ClaimJob(const std::string &,
+                                              const std::vector<std::string> &,
+                                              std::int64_t, std::int64_t) {
+  NoQueue(*this);
+}
+bool PerceptualMemory::RenewJob(const std::string &, const std::string &,
+                                std::int64_t, std::int64_t) {
+  NoQueue(*this);
+}
+bool PerceptualMemory::CompleteJob(const std::string &, const std::string &,
+                                   std::int64_t) {
+  NoQueue(*this);
+}
+bool PerceptualMemory::FailJob(const std::string &, const std::string &,
+                               const std::string &, std::int64_t, int,
+                               std::int64_t) {
+  NoQueue(*this);
+}
+bool PerceptualMemory::ReleaseJob(const std::string &, const std::string &) {
+  NoQueue(*this);
+}
+std::vector<Job> PerceptualMemory::ListJobs(std::optional<JobState>) const {
+  NoQueue(*this);
+}
+JobStats PerceptualMemory::JobsStats(std::int64_t) const { NoQueue(*this); }
+std::int64_t PerceptualMemory::RetryQuarantinedJobs(std::int64_t) {
+  NoQueue(*this);
+}
+std::int64_t PerceptualMemory::PurgeDoneJobs() { NoQueue(*this); }
+
+} // namespace percas
