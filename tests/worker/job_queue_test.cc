@@ -1,0 +1,206 @@
+// The job queue of the embedded memory: idempotent enqueueing, claims in
+// priority order that two workers never share, leases that run out,
+// backoff, quarantine, and what `percas jobs` reports.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <thread>
+
+#include "percas/error.h"
+#include "percas/memory/perceptual_memory.h"
+#include "percas/pipeline/pipeline_loader.h"
+#include "percas/registry.h"
+#include "support/test_support.h"
+
+namespace percas {
+namespace {
+
+constexpr std::int64_t kMs = 1'000'000;
+
+JobSpec Spec(const std::string &scene, const std::string &step = "colors",
+             int priority = 0) {
+  return JobSpec{"tabletop", step, scene, "", priority};
+}
+
+TEST(JobQueue, EnqueueingIsIdempotentAndClaimsFollowPriorityThenAge) {
+  auto memory = OpenMemory(test::TempDir("jobs_order") + "/m.db");
+  EXPECT_TRUE(memory->EnqueueJob(Spec("s1"), 100));
+  EXPECT_FALSE(memory->EnqueueJob(Spec("s1"), 200)); // the same job
+  EXPECT_TRUE(memory->EnqueueJob(Spec("s2"), 300));
+  EXPECT_TRUE(memory->EnqueueJob(Spec("s3", "recognition", 5), 400));
+  EXPECT_TRUE(memory->EnqueueJob(JobSpec{"other", "colors", "s4", "", 9}, 500));
+  // An object's job is one whatever scene shows it.
+  EXPECT_EQ(JobId(JobSpec{"tabletop", "psorr", "s1", "obj-1", 0}),
+            JobId(JobSpec{"tabletop", "psorr", "s2", "obj-1", 0}));
+  EXPECT_NE(JobId(Spec("s1")), JobId(Spec("s2")));
+  EXPECT_NE(JobId(Spec("s1")), JobId(Spec("s1", "recognition")));
+  ASSERT_EQ(memory->ListJobs().size(), 4u);
+
+  std::vector<std::string> order;
+  while (auto job = memory->ClaimJob("w", {"tabletop"}, 1000 * kMs, 1000))
+    order.push_back(job->spec.scene_id);
+  // Priority first, then the oldest; the other pipeline's job is not ours.
+  EXPECT_EQ(order, (std::vector<std::string>{"s3", "s1", "s2"}));
+  EXPECT_EQ(memory->ListJobs(JobState::kQueued).size(), 1u);
+  EXPECT_EQ(memory->ListJobs(JobState::kLeased).size(), 3u);
+}
+
+TEST(JobQueue, AnExpiredLeaseIsClaimableAndItsOldHolderCanNoLongerFinish) {
+  auto memory = OpenMemory(test::TempDir("jobs_lease") + "/m.db");
+  memory->EnqueueJob(Spec("s1"), 0);
+  const auto a = memory->ClaimJob("a", {"tabletop"}, 100 * kMs, 1 * kMs);
+  ASSERT_TRUE(a.has_value());
+  EXPECT_EQ(a->attempts, 1);
+  EXPECT_FALSE(memory->ClaimJob("b", {"tabletop"}, 100 * kMs, 50 * kMs)
+                   .has_value()); // held
+  EXPECT_TRUE(
+      memory->RenewJob(a->id, "a", 100 * kMs, 60 * kMs)); // until 160 ms
+  EXPECT_FALSE(
+      memory->ClaimJob("b", {"tabletop"}, 100 * kMs, 150 * kMs).has_value());
+  EXPECT_EQ(memory->JobsStats(200 * kMs).expired, 1);
+  const auto b =
+      memory->ClaimJob("b", {"tabletop"}, 100 * kMs, 200 * kMs); // a died
+  ASSERT_TRUE(b.has_value());
+  EXPECT_EQ(b->id, a->id);
+  EXPECT_EQ(b->attempts, 2);
+  EXPECT_FALSE(memory->RenewJob(a->id, "a", 100 * kMs, 210 * kMs));
+  EXPECT_FALSE(memory->CompleteJob(a->id, "a", 220 * kMs));
+  EXPECT_TRUE(memory->CompleteJob(b->id, "b", 230 * kMs));
+  EXPECT_FALSE(memory->ClaimJob("c", {"tabletop"}, 100 * kMs, 10'000 * kMs)
+                   .has_value()); // done stays done
+  const JobStats stats = memory->JobsStats(300 * kMs);
+  EXPECT_EQ(stats.done, 1);
+  ASSERT_EQ(stats.done_by_worker.size(), 1u);
+  EXPECT_EQ(stats.done_by_worker[0].first, "b");
+  ASSERT_EQ(stats.run_ms.size(), 1u);
+  EXPECT_DOUBLE_EQ(stats.run_ms[0], 30.0); // claimed at 200 ms, done at 230 ms
+  EXPECT_DOUBLE_EQ(stats.wait_ms[0], 230.0); // enqueued at 0
+}
+
+TEST(JobQueue, FailuresBackOffThenQuarantineWithTheMessageAndRetryQueuesAgain) {
+  auto memory = OpenMemory(test::TempDir("jobs_fail") + "/m.db");
+  memory->EnqueueJob(Spec("s1"), 0);
+  std::int64_t now = 0;
+  for (int failure = 1; failure <= 3; ++failure) {
+    const auto job = memory->ClaimJob("w", {"tabletop"}, 1000 * kMs, now);
+    ASSERT_TRUE(job.has_value()) << failure;
+    EXPECT_EQ(job->failures, failure - 1);
+    ASSERT_TRUE(memory->FailJob(job->id, "w", "step 'colors' failed: no points",
+                                500 * kMs, 3, now));
+    if (failure < 3) {
+      // Backing off: not claimable before the pause is over.
+      EXPECT_FALSE(
+          memory->ClaimJob("w", {"tabletop"}, 1000 * kMs, now + 499 * kMs)
+              .has_value());
+      now += 500 * kMs;
+    }
+  }
+  const auto quarantined = memory->ListJobs(JobState::kQuarantined);
+  ASSERT_EQ(quarantined.size(), 1u);
+  EXPECT_EQ(quarantined[0].last_error, "step 'colors' failed: no points");
+  EXPECT_EQ(quarantined[0].failures, 3);
+  EXPECT_FALSE(
+      memory->ClaimJob("w", {"tabletop"}, 1000 * kMs, now + 10'000 * kMs)
+          .has_value());
+  EXPECT_EQ(memory->RetryQuarantinedJobs(now), 1);
+  const auto again = memory->ClaimJob("w", {"tabletop"}, 1000 * kMs, now);
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(again->failures, 0);
+  // Given back unfinished (a stopping worker): queued, the claim not counted.
+  EXPECT_TRUE(memory->ReleaseJob(again->id, "w"));
+  const auto after = memory->ClaimJob("w", {"tabletop"}, 1000 * kMs, now);
+  ASSERT_TRUE(after.has_value());
+  EXPECT_EQ(after->attempts, again->attempts);
+  EXPECT_TRUE(memory->CompleteJob(after->id, "w", now));
+  EXPECT_EQ(memory->PurgeDoneJobs(), 1);
+  EXPECT_TRUE(memory->ListJobs().empty());
+}
+
+// Four threads with their own connections claim 400 jobs at once: each is
+// leased to exactly one.
+TEST(JobQueue, ConcurrentClaimsNeverShareAJob) {
+  const std::string path = test::TempDir("jobs_race") + "/m.db";
+  {
+    auto memory = OpenMemory(path);
+    for (int i = 0; i < 400; ++i)
+      memory->EnqueueJob(Spec("s" + std::to_string(i)), i);
+  }
+  std::vector<std::vector<std::string>> claimed(4);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      auto memory = OpenMemory(path);
+      const std::string me = "w" + std::to_string(t);
+      while (auto job = memory->ClaimJob(me, {"tabletop"}, 60'000 * kMs,
+                                         SystemClockNs())) {
+        claimed[static_cast<std::size_t>(t)].push_back(job->id);
+        EXPECT_TRUE(memory->CompleteJob(job->id, me, SystemClockNs()));
+      }
+    });
+  }
+  for (auto &th : threads)
+    th.join();
+  std::set<std::string> all;
+  std::size_t total = 0;
+  for (const auto &c : claimed) {
+    total += c.size();
+    all.insert(c.begin(), c.end());
+  }
+  EXPECT_EQ(total, 400u);
+  EXPECT_EQ(all.size(), 400u);
+  EXPECT_EQ(OpenMemory(path, MemoryAccess::kReadOnly)
+                ->JobsStats(SystemClockNs())
+                .done,
+            400);
+}
+
+std::string LoadError(const std::string &yaml) {
+  Registry registry;
+  registry.LoadPlugins({test::BinaryDir() + "/lib/percas/plugins"});
+  try {
+    ParsePipeline(yaml, "async.yaml", registry);
+  } catch (const ConfigError &e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(AsyncSteps, AreValidatedAgainstWhatTheMemoryStores) {
+  const std::string base =
+      "name: a\nsource: {type: pcd}\nsteps:\n  - {annotator: NormalEstimator}\n"
+      "  - {annotator: PlaneAnnotator}\n  - {annotator: ClusterExtractor}\n";
+  EXPECT_EQ(LoadError(base + "  - {annotator: ColorAnnotator, async: true, "
+                             "trigger: new_object, priority: 3}\n"),
+            "no error");
+  // PSORR reads normals, which the memory keeps only when asked to.
+  const std::string psorr =
+      "  - {annotator: PsorrAnnotator, async: true, params: {library: x}}\n";
+  EXPECT_NE(LoadError(base + psorr)
+                .find("is asynchronous and reads the view 'normals', which the "
+                      "memory does not "
+                      "store (keep it with memory: {store: [normals]})"),
+            std::string::npos)
+      << LoadError(base + psorr);
+  EXPECT_EQ(LoadError("memory: {uri: \"sqlite:m.db\", store: [normals]}\n" +
+                      base + psorr),
+            "no error");
+  EXPECT_NE(
+      LoadError(base + "  - {annotator: ColorAnnotator, trigger: new_object}\n")
+          .find("trigger: only an asynchronous step (async: true) has one"),
+      std::string::npos);
+  EXPECT_NE(
+      LoadError(
+          base +
+          "  - {annotator: ColorAnnotator, async: true, trigger: sometimes}\n")
+          .find("'sometimes' is not one of every_scene, new_object"),
+      std::string::npos);
+  // A live step cannot read what an asynchronous one writes.
+  EXPECT_NE(LoadError(base +
+                      "  - {annotator: PrimitiveShapeAnnotator, async: true}\n"
+                      "  - {annotator: ShapeAnnotator}\n")
+                .find("ShapeAnnotator"),
+            std::string::npos);
+}
+
+} // namespace
+} // namespace percas
