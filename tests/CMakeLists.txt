@@ -47,6 +47,8 @@ percas_add_test(sqlite_memory_test memory/sqlite_memory_test.cc LIBRARIES SQLite
 percas_add_test(semantic_map_test world/semantic_map_test.cc)
 percas_add_test(job_queue_test worker/job_queue_test.cc)
 add_dependencies(job_queue_test ${_needs_plugins})
+percas_add_test(worker_cli_test worker/worker_cli_test.cc LIBRARIES nlohmann_json::nlohmann_json)
+add_dependencies(worker_cli_test ${_needs_plugins} percas_cli)
 percas_add_test(query_test query/query_test.cc LIBRARIES SQLite::SQLite3 mongo::bson_shared nlohmann_json::nlohmann_json)
 add_dependencies(query_test ${_needs_plugins} percas_cli)
 percas_add_test(spatial_query_test query/spatial_query_test.cc LIBRARIES nlohmann_json::nlohmann_json)

@@ -739,18 +739,21 @@ std::optional<Job> SqliteMemory::ClaimJob(const std::string& worker, const std::
   std::string in;
   for (std::size_t k = 0; k < pipelines.size(); ++k) in += k ? ", ?" : "?";
   // One statement: the row is chosen and leased under SQLite's write lock,
-  // so two workers (threads or processes) never lease one job.
+  // so two workers (threads or processes) never lease one job. A scene
+  // another job holds is skipped: layers are built on the layers before
+  // them, so two at once on one scene would number their annotations alike.
   const std::string sql =
       "UPDATE jobs SET state = 'leased', lease_owner = ?, lease_expires_ns = ?, attempts = attempts + 1, "
       "started_ns = ? WHERE id = (SELECT id FROM jobs WHERE pipeline IN (" + in +
       ") AND ((state = 'queued' AND not_before_ns <= ?) OR (state = 'leased' AND lease_expires_ns < ?)) "
+      "AND scene_id NOT IN (SELECT scene_id FROM jobs WHERE state = 'leased' AND lease_expires_ns >= ?) "
       "ORDER BY priority DESC, enqueued_ns, id LIMIT 1) RETURNING " + kJobColumns;
   std::lock_guard lock(mutex_);
   Statement claim(db_, sql.c_str(), path_);
   claim.Bind(1, worker).Bind(2, now_ns + lease_ns).Bind(3, now_ns);
   int i = 4;
   for (const auto& p : pipelines) claim.Bind(i++, p);
-  claim.Bind(i, now_ns).Bind(i + 1, now_ns);
+  claim.Bind(i, now_ns).Bind(i + 1, now_ns).Bind(i + 2, now_ns);
   std::optional<Job> job;
   if (claim.StepWhileBusy()) job = ReadJob(claim);
   while (claim.Step()) {

@@ -145,7 +145,8 @@ class PerceptualMemory {
   virtual bool EnqueueJob(const JobSpec& spec, std::int64_t now_ns);
   // Leases the highest-priority, oldest claimable job of `pipelines`
   // (queued and past its backoff, or leased with the lease run out) to
-  // `worker` until now + lease, atomically: two workers never hold one job.
+  // `worker` until now + lease, atomically: two workers never hold one job,
+  // nor two jobs of one scene at once (their layers would clash).
   virtual std::optional<Job> ClaimJob(const std::string& worker, const std::vector<std::string>& pipelines,
                                       std::int64_t lease_ns, std::int64_t now_ns);
   // While `worker` holds the lease: extends it (Renew), marks the job done

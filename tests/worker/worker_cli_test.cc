@@ -1,0 +1,258 @@
+// `percas worker` as users run it: worker processes draining a memory's
+// jobs while some are killed with SIGKILL, a failing step quarantined, and
+// a frame loop whose asynchronous step's results reach the beliefs later.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "percas/memory/perceptual_memory.h"
+#include "support/test_support.h"
+
+extern char **environ;
+
+namespace percas {
+namespace {
+
+using json = nlohmann::json;
+
+// A `percas` process running in the background.
+pid_t Spawn(const std::vector<std::string> &args) {
+  std::vector<std::string> all = {test::BinaryDir() + "/bin/percas"};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char *> argv;
+  for (auto &a : all)
+    argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ),
+            0);
+  return pid;
+}
+
+int Wait(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+std::string LayerIds(const PerceptualMemory &memory, const std::string &scene,
+                     std::size_t *count) {
+  std::set<std::string> ids;
+  const auto layers = memory.LoadSceneLayers(scene);
+  *count = layers.size();
+  // The worker keys each layer by its job: JobId of (pipeline, step, scene).
+  for (const auto &job : memory.ListJobs()) {
+    if (job.spec.scene_id == scene)
+      ids.insert(job.id);
+  }
+  std::string out;
+  for (const auto &id : ids)
+    out += id + " ";
+  return out;
+}
+
+const char *kSegmentation = "source: {type: pcd}\nsteps:\n  - {annotator: "
+                            "NormalEstimator, name: normals}\n"
+                            "  - {annotator: PlaneAnnotator, name: planes}\n  "
+                            "- {annotator: ClusterExtractor, name: clusters}\n";
+
+TEST(WorkerCli, WorkersKilledMidRunLoseNothingAndStoreEachResultOnce) {
+  const std::string dir = test::TempDir("worker_kill");
+  auto r = test::RunTool("percas",
+                         {"synth", "--out", dir + "/frames", "--frames", "100",
+                          "--width", "160", "--height", "120", "--seed", "3",
+                          "--min-objects", "2", "--max-objects", "3"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ostringstream pipeline;
+  pipeline << "name: ten_async\n" << kSegmentation;
+  for (int k = 0; k < 10; ++k)
+    pipeline << "  - {annotator: ColorAnnotator, name: colors_" << k
+             << ", async: true}\n";
+  std::ofstream(dir + "/ten.yaml") << pipeline.str();
+  const std::string memory_path = dir + "/memory.db";
+  r = test::RunTool("percas",
+                    {"run", dir + "/ten.yaml", "--input", dir + "/frames/pcd",
+                     "--memory", memory_path, "-q", "-o", dir + "/out.jsonl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(OpenMemory(memory_path, MemoryAccess::kReadOnly)
+                ->JobsStats(SystemClockNs())
+                .queued,
+            1000);
+
+  const std::vector<std::string> worker = {
+      "worker",       memory_path, "-p", dir + "/ten.yaml",
+      "--until-idle", "--lease",   "1",  "--poll-ms",
+      "20",           "-q"};
+  std::vector<pid_t> running;
+  for (int k = 0; k < 3; ++k)
+    running.push_back(Spawn(worker));
+  // Two of them killed while they hold jobs, and replaced.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(running[0], SIGKILL);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  kill(running[1], SIGKILL);
+  EXPECT_EQ(Wait(running[0]), -SIGKILL);
+  EXPECT_EQ(Wait(running[1]), -SIGKILL);
+  running.erase(running.begin(), running.begin() + 2);
+  for (int k = 0; k < 2; ++k)
+    running.push_back(Spawn(worker));
+  for (pid_t pid : running)
+    EXPECT_EQ(Wait(pid), 0);
+
+  const auto memory = OpenMemory(memory_path, MemoryAccess::kReadOnly);
+  const JobStats stats = memory->JobsStats(SystemClockNs());
+  EXPECT_EQ(stats.done, 1000);
+  EXPECT_EQ(stats.queued + stats.leased + stats.quarantined, 0);
+  std::printf("1000 jobs by %zu workers (two killed): done per worker",
+              stats.done_by_worker.size());
+  for (const auto &[name, n] : stats.done_by_worker)
+    std::printf(" %lld", static_cast<long long>(n));
+  std::printf("\n");
+  // Every scene has one layer per job, each stored once.
+  int scenes = 0;
+  for (const auto &scene : memory->ListScenes()) {
+    std::size_t layers = 0;
+    const std::string jobs = LayerIds(*memory, scene.id, &layers);
+    EXPECT_EQ(layers, 10u) << scene.id << ": " << jobs;
+    ++scenes;
+  }
+  EXPECT_EQ(scenes, 100);
+}
+
+TEST(WorkerCli,
+     AFailingStepIsRetriedThenQuarantinedWithItsErrorAndTheWorkerGoesOn) {
+  const std::string dir = test::TempDir("worker_fail");
+  auto r = test::RunTool("percas",
+                         {"synth", "--out", dir + "/frames", "--frames", "3",
+                          "--width", "160", "--height", "120", "--seed", "4"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ofstream(dir + "/failing.yaml")
+      << "name: failing\nmemory: {uri: \"sqlite:" << dir
+      << "/memory.db\", store: [normals]}\n"
+      << kSegmentation
+      << "  - {annotator: ColorAnnotator, name: colors, async: true}\n"
+         "  - {annotator: PsorrAnnotator, name: psorr, async: true, priority: "
+         "1,\n"
+         "     params: {library: /nonexistent/models.psorr}}\n";
+  r = test::RunTool("percas",
+                    {"run", dir + "/failing.yaml", "--input",
+                     dir + "/frames/pcd", "-q", "-o", dir + "/out.jsonl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::RunTool("percas",
+                    {"worker", dir + "/memory.db", "-p", dir + "/failing.yaml",
+                     "--until-idle", "--max-failures", "2", "--poll-ms", "20"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("failed: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("3 jobs done, 6 failed (3 quarantined)"),
+            std::string::npos)
+      << r.err;
+  r = test::RunTool(
+      "percas", {"jobs", "ls", dir + "/memory.db", "--state", "quarantined"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string line;
+  int quarantined = 0;
+  while (std::getline(lines, line)) {
+    const json j = json::parse(line);
+    ++quarantined;
+    EXPECT_EQ(j["step"], "psorr");
+    EXPECT_EQ(j["failures"], 2);
+    EXPECT_NE(j["error"].get<std::string>().find("/nonexistent/models.psorr"),
+              std::string::npos)
+        << line;
+  }
+  EXPECT_EQ(quarantined, 3);
+  r = test::RunTool("percas", {"jobs", "stats", dir + "/memory.db"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["done"], 3);
+  // Queued again on request (the library fixed, say).
+  r = test::RunTool("percas", {"jobs", "retry", dir + "/memory.db"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(
+      json::parse(test::RunTool("percas", {"jobs", "stats", dir + "/memory.db"})
+                      .out)["queued"],
+      3);
+}
+
+// The tabletop pipeline with its colour step made asynchronous, per new
+// object: the frame loop's figures are those of the pipeline without it,
+// and a worker then gives every remembered object its colour.
+TEST(WorkerCli,
+     AnAsynchronousStepLeavesTheFrameLoopAloneAndItsResultsReachTheBeliefs) {
+  const std::string dir = test::TempDir("worker_async");
+  auto r =
+      test::RunTool("percas", {"synth", "--sequence", "--out", dir + "/seq",
+                               "--frames", "8", "--event-every", "2", "--width",
+                               "320", "--height", "240", "--seed", "13"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ofstream(dir + "/async.yaml")
+      << "extends: tabletop\nname: tabletop_async\nsteps:\n  - name: color\n"
+         "    async: true\n    trigger: new_object\n";
+  std::ofstream(dir + "/without.yaml")
+      << "extends: tabletop\nname: without\nsteps:\n  - name: color\n"
+         "    remove: true\n";
+  r = test::RunTool("percas", {"run", dir + "/async.yaml", "--input",
+                               dir + "/seq/pcd", "--memory", dir + "/memory.db",
+                               "-q", "-o", dir + "/async.jsonl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::RunTool("percas",
+                    {"run", dir + "/without.yaml", "--input", dir + "/seq/pcd",
+                     "-q", "-o", dir + "/without.jsonl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // Per frame: the same objects at the same places.
+  std::istringstream a(test::ReadTextFile(dir + "/async.jsonl")),
+      b(test::ReadTextFile(dir + "/without.jsonl"));
+  std::string la, lb;
+  int frames = 0;
+  while (std::getline(a, la) && std::getline(b, lb)) {
+    const json fa = json::parse(la), fb = json::parse(lb);
+    ASSERT_EQ(fa["objects"].size(), fb["objects"].size()) << "frame " << frames;
+    for (std::size_t k = 0; k < fa["objects"].size(); ++k) {
+      EXPECT_EQ(fa["objects"][k]["points"], fb["objects"][k]["points"])
+          << "frame " << frames;
+      EXPECT_EQ(fa["objects"][k]["pose"], fb["objects"][k]["pose"])
+          << "frame " << frames;
+      EXPECT_FALSE(fa["objects"][k].contains("color"))
+          << "the colour step ran in the loop";
+    }
+    ++frames;
+  }
+  EXPECT_EQ(frames, 8);
+  const auto before =
+      json::parse(test::RunTool("percas", {"query", dir + "/memory.db",
+                                           R"({"detect": {"state": "any"}})"})
+                      .out);
+  ASSERT_GE(before["objects"].size(), 3u);
+  for (const auto &o : before["objects"])
+    EXPECT_FALSE(o.contains("color")) << o.dump();
+  const auto jobs = json::parse(
+      test::RunTool("percas", {"jobs", "stats", dir + "/memory.db"}).out);
+  EXPECT_EQ(jobs["queued"], before["objects"].size()); // one per object
+
+  r = test::RunTool("percas", {"worker", dir + "/memory.db", "-p",
+                               dir + "/async.yaml", "--until-idle", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto after =
+      json::parse(test::RunTool("percas", {"query", dir + "/memory.db",
+                                           R"({"detect": {"state": "any"}})"})
+                      .out);
+  int coloured = 0;
+  for (const auto &o : after["objects"])
+    coloured += o.contains("color");
+  std::printf("%d of %zu remembered objects coloured by the worker\n", coloured,
+              after["objects"].size());
+  EXPECT_GE(coloured, static_cast<int>(after["objects"].size()) - 1);
+}
+
+} // namespace
+} // namespace percas
