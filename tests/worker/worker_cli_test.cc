@@ -184,6 +184,42 @@ TEST(WorkerCli,
       3);
 }
 
+TEST(WorkerCli, SigtermFinishesTheJobsInHandAndClaimsNoMore) {
+  const std::string dir = test::TempDir("worker_term");
+  auto r = test::RunTool("percas",
+                         {"synth", "--out", dir + "/frames", "--frames", "20",
+                          "--width", "160", "--height", "120", "--seed", "5"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ostringstream pipeline;
+  pipeline << "name: many\n" << kSegmentation;
+  for (int k = 0; k < 10; ++k)
+    pipeline << "  - {annotator: ColorAnnotator, name: colors_" << k
+             << ", async: true}\n";
+  std::ofstream(dir + "/many.yaml") << pipeline.str();
+  r = test::RunTool("percas",
+                    {"run", dir + "/many.yaml", "--input", dir + "/frames/pcd",
+                     "--memory", dir + "/memory.db", "-q", "-o",
+                     dir + "/out.jsonl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // Without --until-idle a worker waits for jobs for ever; SIGTERM ends it.
+  const pid_t pid = Spawn({"worker", dir + "/memory.db", "-p",
+                           dir + "/many.yaml", "-j", "2", "-q"});
+  // Once it is working (a signal while it loads its plugins just ends it).
+  const auto memory = OpenMemory(dir + "/memory.db", MemoryAccess::kReadOnly);
+  for (int k = 0; k < 500 && memory->JobsStats(SystemClockNs()).done == 0;
+       ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  kill(pid, SIGTERM);
+  EXPECT_EQ(Wait(pid), 0);
+  const JobStats stats = memory->JobsStats(SystemClockNs());
+  EXPECT_EQ(stats.leased, 0); // nothing left held
+  EXPECT_GT(stats.done, 0);
+  EXPECT_EQ(stats.done + stats.queued, 200);
+  std::printf("stopped after %lld of 200 jobs\n",
+              static_cast<long long>(stats.done));
+}
+
 // The tabletop pipeline with its colour step made asynchronous, per new
 // object: the frame loop's figures are those of the pipeline without it,
 // and a worker then gives every remembered object its colour.

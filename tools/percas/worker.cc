@@ -29,6 +29,8 @@ double Percentile(std::vector<double> v, double p) {
 } // namespace
 
 int Worker(const Registry &registry, const WorkerArguments &args) {
+  std::signal(SIGTERM, OnStopSignal);
+  std::signal(SIGINT, OnStopSignal);
   const PipelineConfig config =
       LoadPipeline(args.pipeline, registry, args.overrides);
   const auto memory =
@@ -48,8 +50,6 @@ int Worker(const Registry &registry, const WorkerArguments &args) {
       std::cerr << "percas: worker " << m << "\n";
   };
   // SIGTERM and SIGINT: the jobs in hand are finished, no more are claimed.
-  std::signal(SIGTERM, OnStopSignal);
-  std::signal(SIGINT, OnStopSignal);
   const WorkerSummary s = RunWorker(*store, registry, config, options);
   if (!args.quiet) {
     std::fprintf(
