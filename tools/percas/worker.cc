@@ -29,6 +29,7 @@ double Percentile(std::vector<double> v, double p) {
 } // namespace
 
 int Worker(const Registry &registry, const WorkerArguments &args) {
+  // SIGTERM and SIGINT: the jobs in hand are finished, no more are claimed.
   std::signal(SIGTERM, OnStopSignal);
   std::signal(SIGINT, OnStopSignal);
   const PipelineConfig config =
@@ -49,7 +50,6 @@ int Worker(const Registry &registry, const WorkerArguments &args) {
     if (!quiet)
       std::cerr << "percas: worker " << m << "\n";
   };
-  // SIGTERM and SIGINT: the jobs in hand are finished, no more are claimed.
   const WorkerSummary s = RunWorker(*store, registry, config, options);
   if (!args.quiet) {
     std::fprintf(
