@@ -47,3 +47,7 @@ add_dependencies(percas_bench_real percas_cli)
 add_executable(percas_bench_query query_bench.cc)
 target_link_libraries(percas_bench_query PRIVATE percas percas_prolog CLI11::CLI11)
 target_compile_options(percas_bench_query PRIVATE ${PERCAS_WARNINGS})
+
+add_executable(percas_bench_jobs jobs_bench.cc)
+target_link_libraries(percas_bench_jobs PRIVATE percas CLI11::CLI11)
+target_compile_options(percas_bench_jobs PRIVATE ${PERCAS_WARNINGS})
