@@ -97,7 +97,7 @@ constexpr const char* kExtentSchema = R"sql(
 ALTER TABLE objects ADD COLUMN ex REAL NOT NULL DEFAULT 0;
 ALTER TABLE objects ADD COLUMN ey REAL NOT NULL DEFAULT 0;
 ALTER TABLE objects ADD COLUMN ez REAL NOT NULL DEFAULT 0;
-CREATE TABLE jobs(
+CREATE TABLE IF NOT EXISTS jobs(
   id TEXT PRIMARY KEY,
   pipeline TEXT NOT NULL,
   step TEXT NOT NULL,
@@ -114,7 +114,7 @@ CREATE TABLE jobs(
   enqueued_ns INTEGER NOT NULL,
   started_ns INTEGER NOT NULL DEFAULT 0,
   finished_ns INTEGER NOT NULL DEFAULT 0);
-CREATE INDEX jobs_claimable ON jobs(state, pipeline, priority DESC, enqueued_ns);
+CREATE INDEX IF NOT EXISTS jobs_claimable ON jobs(state, pipeline, priority DESC, enqueued_ns);
 )sql";
 
 class Statement {

@@ -70,7 +70,8 @@ TEST_F(PipelineLoader, UnknownKeysAreErrorsWithLineAndKey) {
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps: [{annotator: Recorder}]\nstpes: []\n"),
             "p.yaml:3:1: stpes: unknown key 'stpes' (allowed: description, extends, memory, name, source, steps)");
   EXPECT_EQ(ErrorOf("source: {type: pcd}\nsteps:\n  - annotator: Recorder\n    parms: {}\n"),
-            "p.yaml:4:5: steps[0].parms: unknown key 'parms' (allowed: annotator, name, on_error, params)");
+            "p.yaml:4:5: steps[0].parms: unknown key 'parms' (allowed: annotator, async, name, on_error, params, "
+            "priority, trigger)");
   EXPECT_EQ(ErrorOf("source: {type: pcd, pth: x}\nsteps: [{annotator: Recorder}]\n"),
             "p.yaml:1:21: source.pth: unknown key 'pth' (allowed: on_error, path, type)");
 }

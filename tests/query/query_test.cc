@@ -444,8 +444,9 @@ TEST(SqliteQueries, AVersion1MemoryIsUpgradedAndItsObjectsIndexed) {
   // What percas before queries left: no attribute index, schema version 1.
   sqlite3 *db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  std::string downgrade = "DROP TABLE object_attributes; UPDATE percas_meta "
-                          "SET value = '1' WHERE key = 'schema_version';";
+  std::string downgrade = "DROP TABLE object_attributes; DROP TABLE jobs; "
+                          "UPDATE percas_meta SET value = '1' WHERE key = "
+                          "'schema_version';";
   for (const char *column : {"pose_frame", "px", "py", "pz", "qx", "qy", "qz",
                              "qw", "ex", "ey", "ez"}) {
     downgrade += std::string("ALTER TABLE objects DROP COLUMN ") + column + ";";
@@ -487,8 +488,8 @@ TEST(SqliteQueries, AVersion2MemoryGainsExtentColumnsKnownFromNewSightings) {
   sqlite3 *db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
   const char *downgrade =
-      "UPDATE percas_meta SET value = '2' WHERE key = 'schema_version'; ALTER "
-      "TABLE objects DROP COLUMN ex; "
+      "UPDATE percas_meta SET value = '2' WHERE key = 'schema_version'; DROP "
+      "TABLE jobs; ALTER TABLE objects DROP COLUMN ex; "
       "ALTER TABLE objects DROP COLUMN ey; ALTER TABLE objects DROP COLUMN ez;";
   ASSERT_EQ(sqlite3_exec(db, downgrade, nullptr, nullptr, nullptr), SQLITE_OK)
       << sqlite3_errmsg(db);
@@ -503,9 +504,13 @@ TEST(SqliteQueries, AVersion2MemoryGainsExtentColumnsKnownFromNewSightings) {
   EXPECT_EQ(Ids(read_only), expected);
   for (const auto &m : read_only.objects)
     EXPECT_EQ(m.pose.extent, Eigen::Vector3d::Zero()) << m.id;
+  // No job queue before the upgrade: said, not crashed.
+  EXPECT_THROW(OpenMemory(path, MemoryAccess::kReadOnly)->ListJobs(),
+               ConfigError);
   {
-    auto memory = OpenMemory(path); // upgraded
+    auto memory = OpenMemory(path); // upgraded, with a job queue
     memory->PutObject(objects[0]);
+    EXPECT_TRUE(memory->EnqueueJob(JobSpec{"p", "s", "scene", "", 0}, 1));
   }
   const auto upgraded =
       OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
