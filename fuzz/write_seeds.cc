@@ -119,6 +119,12 @@ void SemanticMapSeeds(const fs::path& out) {
         "regions:\n  - name: kitchen\n    center: [0, 0, 1]\n    size: [10, 10, 2]\n  - name: counter\n"
         "    center: [2, 0, 1.1]\n    size: [2, 0.6, 0.4]\n    yaw: 1.5707963267948966\n");
   Write(out / "one.yaml", "regions:\n  - {name: table, center: [0.5, 0, 0.7], size: [1.2, 0.8, 0.3]}\n");
+  // The objects a map expects in its regions (queries' expectations).
+  Write(out / "expected.yaml",
+        "regions:\n  - {name: table, center: [0.5, 0, 0.7], size: [1.2, 0.8, 0.3]}\n"
+        "  - {name: shelf, center: [-1, 2, 1.5], size: [0.6, 0.3, 0.4]}\nexpected:\n"
+        "  - name: mug\n    region: table\n    where: {color: red, shape: cylinder}\n"
+        "  - {region: shelf, where: {shape: box}}\n");
 }
 
 void SceneImportSeeds(const fs::path& out) {
