@@ -28,7 +28,16 @@ double Percentile(std::vector<double> v, double p) {
   return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
 }
 
-std::string Fresh(const std::string &dir, const std::string &name) {
+// A new, empty queue: a file under `dir`, or a database of its own on the
+// server `mongodb` names.
+std::string Fresh(const std::string &dir, const std::string &mongodb,
+                  const std::string &name) {
+  if (!mongodb.empty()) {
+    const auto slash = mongodb.find('/', mongodb.find("://") + 3);
+    return (slash == std::string::npos ? mongodb : mongodb.substr(0, slash)) +
+           "/percas_bench_jobs_" + name + "_" +
+           std::to_string(percas::SystemClockNs() % 1000000000);
+  }
   const std::string path = dir + "/" + name + ".db";
   for (const char *suffix : {"", "-wal", "-shm"})
     std::filesystem::remove(path + suffix);
@@ -97,15 +106,19 @@ int main(int argc, char **argv) {
   app.add_option("--work-ms", work_ms, "CPU time per job in the scaling figure")
       ->capture_default_str();
   app.add_option("--dir", dir, "scratch directory")->capture_default_str();
+  std::string mongodb;
+  app.add_option(
+      "--mongodb", mongodb,
+      "measure on this MongoDB server instead (a database per measure)");
   CLI11_PARSE(app, argc, argv);
   std::filesystem::create_directories(dir);
 
   {
     // Warm-up: the first transactions pay for page faults and file growth.
-    auto warm = percas::OpenMemory(Fresh(dir, "warm"));
+    auto warm = percas::OpenMemory(Fresh(dir, mongodb, "warm"));
     Enqueue(*warm, 200);
   }
-  const std::string path = Fresh(dir, "queue");
+  const std::string path = Fresh(dir, mongodb, "queue");
   auto memory = percas::OpenMemory(path);
   const auto start = Clock::now();
   Enqueue(*memory, jobs);
@@ -121,7 +134,8 @@ int main(int argc, char **argv) {
 
   double seconds[2] = {0, 0};
   for (int workers = 1; workers <= 2; ++workers) {
-    const std::string cpu = Fresh(dir, "cpu_" + std::to_string(workers));
+    const std::string cpu =
+        Fresh(dir, mongodb, "cpu_" + std::to_string(workers));
     {
       auto queue = percas::OpenMemory(cpu);
       Enqueue(*queue, cpu_jobs);

@@ -1,6 +1,7 @@
 // The job queue's store-independent parts: job identities, and the
 // refusal of stores that keep no queue.
 #include <cstdio>
+#include <map>
 
 #include "percas/error.h"
 #include "percas/memory/job.h"
@@ -22,7 +23,7 @@ std::uint64_t Fnv1a(const std::string &text, std::uint64_t basis) {
 [[noreturn]] void NoQueue(const PerceptualMemory &memory) {
   throw ConfigError(memory.uri() +
                     ": this store keeps no job queue (asynchronous steps need "
-                    "the embedded store)");
+                    "the embedded store or MongoDB)");
 }
 
 } // namespace
@@ -39,6 +40,33 @@ std::string JobId(const JobSpec &spec) {
       static_cast<unsigned long long>(Fnv1a(key, 0x84222325cbf29ce4ULL) &
                                       0xffffffffULL));
   return hex;
+}
+
+JobStats SummarizeJobs(const std::vector<Job>& jobs, std::int64_t now_ns) {
+  JobStats stats;
+  std::map<std::string, std::int64_t> by_worker;
+  for (const Job& j : jobs) {
+    switch (j.state) {
+      case JobState::kQueued:
+        ++stats.queued;
+        break;
+      case JobState::kLeased:
+        ++stats.leased;
+        stats.expired += j.lease_expires_ns < now_ns;
+        break;
+      case JobState::kDone:
+        ++stats.done;
+        stats.wait_ms.push_back(static_cast<double>(j.finished_ns - j.enqueued_ns) * 1e-6);
+        stats.run_ms.push_back(static_cast<double>(j.finished_ns - j.started_ns) * 1e-6);
+        ++by_worker[j.lease_owner];
+        break;
+      case JobState::kQuarantined:
+        ++stats.quarantined;
+        break;
+    }
+  }
+  stats.done_by_worker.assign(by_worker.begin(), by_worker.end());
+  return stats;
 }
 
 bool PerceptualMemory::EnqueueJob(const JobSpec &, std::int64_t) {

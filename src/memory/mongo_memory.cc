@@ -167,6 +167,9 @@ void MongoMemory::CreateIndexes() {
       // detect (FindObjects): an evidence's key and value (or number), then the state.
       {"objects", "by_attribute", {{"attributes.key", 1}, {"attributes.value", 1}, {"state", 1}}},
       {"objects", "by_attribute_number", {{"attributes.key", 1}, {"attributes.number", 1}}},
+      // The job queue: claims by state, pipeline and rank; live leases by scene.
+      {"jobs", "claimable", {{"state", 1}, {"pipeline", 1}, {"priority", -1}, {"enqueued_ns", 1}}},
+      {"jobs", "by_scene", {{"scene_id", 1}, {"state", 1}}},
   };
   PooledClient client(pool_);
   for (const auto& index : indexes) {
@@ -581,6 +584,336 @@ void MongoMemory::ForEachDocument(const std::string& collection_name,
       visit(bson_get_data(doc), doc->len);
     }
   }
+}
+
+}  // namespace percas
+
+namespace percas {
+namespace {
+
+std::string StringField(const bson_t* doc, const char* key) {
+  bson_iter_t it;
+  if (!bson_iter_init_find(&it, doc, key) || !BSON_ITER_HOLDS_UTF8(&it)) return "";
+  std::uint32_t n = 0;
+  const char* text = bson_iter_utf8(&it, &n);
+  return std::string(text, n);
+}
+
+std::int64_t IntField(const bson_t* doc, const char* key) {
+  bson_iter_t it;
+  if (!bson_iter_init_find(&it, doc, key)) return 0;
+  if (BSON_ITER_HOLDS_INT64(&it)) return bson_iter_int64(&it);
+  if (BSON_ITER_HOLDS_INT32(&it)) return bson_iter_int32(&it);
+  if (BSON_ITER_HOLDS_DOUBLE(&it)) return static_cast<std::int64_t>(bson_iter_double(&it));
+  return 0;
+}
+
+// A job's _id is the ObjectId its 24 hex digits spell, as scenes' are. Its
+// times are doubles (ns, exact to a quarter of a microsecond today): the
+// MongoDB test server compares 64-bit integers above 2^53 wrongly.
+void AppendJobId(bson_t* doc, const std::string& id) {
+  bson_oid_t oid;
+  if (!bson_oid_is_valid(id.c_str(), id.size())) throw ConfigError("job id '" + id + "' is not 24 hex digits");
+  bson_oid_init_from_string(&oid, id.c_str());
+  BSON_APPEND_OID(doc, "_id", &oid);
+}
+
+Job JobOf(const bson_t* doc) {
+  Job j;
+  bson_iter_t id;
+  if (bson_iter_init_find(&id, doc, "_id") && BSON_ITER_HOLDS_OID(&id)) {
+    char hex[25];
+    bson_oid_to_string(bson_iter_oid(&id), hex);
+    j.id = hex;
+  }
+  j.spec.pipeline = StringField(doc, "pipeline");
+  j.spec.step = StringField(doc, "step");
+  j.spec.scene_id = StringField(doc, "scene_id");
+  j.spec.object_id = StringField(doc, "object_id");
+  j.spec.priority = static_cast<int>(IntField(doc, "priority"));
+  const std::string state = StringField(doc, "state");
+  const auto& names = PercasEnumNames(JobState{});
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (names[k] == state) j.state = static_cast<JobState>(k);
+  }
+  j.lease_owner = StringField(doc, "lease_owner");
+  j.lease_expires_ns = IntField(doc, "lease_expires_ns");
+  j.not_before_ns = IntField(doc, "not_before_ns");
+  j.attempts = static_cast<int>(IntField(doc, "attempts"));
+  j.failures = static_cast<int>(IntField(doc, "failures"));
+  j.last_error = StringField(doc, "last_error");
+  j.enqueued_ns = IntField(doc, "enqueued_ns");
+  j.started_ns = IntField(doc, "started_ns");
+  j.finished_ns = IntField(doc, "finished_ns");
+  return j;
+}
+
+// {_id, state: leased, lease_owner}: a job while `worker` holds it.
+void HeldBy(bson_t* filter, const std::string& id, const std::string& worker) {
+  AppendJobId(filter, id);
+  BSON_APPEND_UTF8(filter, "state", "leased");
+  BSON_APPEND_UTF8(filter, "lease_owner", worker.c_str());
+}
+
+}  // namespace
+
+// Updates the job documents `filter` matches (one or all); returns how
+// many matched. Throws IoError naming what failed.
+std::int64_t MongoMemory::UpdateJobs(const bson_t* filter, const bson_t* update, bool many,
+                                     const std::string& what) const {
+  PooledClient client(pool_);
+  Collection jobs(client.get(), database_, "jobs");
+  OwnedBson reply;
+  bson_error_t error;
+  const bool ok = many ? mongoc_collection_update_many(jobs.get(), filter, update, nullptr, reply.get(), &error)
+                       : mongoc_collection_update_one(jobs.get(), filter, update, nullptr, reply.get(), &error);
+  if (!ok) throw IoError(uri_text_ + ": " + what + ": " + error.message);
+  return IntField(reply.get(), "matchedCount");
+}
+
+// findAndModify on jobs: the document after the update, or nullopt.
+std::optional<Job> MongoMemory::ModifyJob(const bson_t* query, const bson_t* sort, const bson_t* update,
+                                          const std::string& what) const {
+  PooledClient client(pool_);
+  Collection jobs(client.get(), database_, "jobs");
+  mongoc_find_and_modify_opts_t* opts = mongoc_find_and_modify_opts_new();
+  if (sort) mongoc_find_and_modify_opts_set_sort(opts, sort);
+  mongoc_find_and_modify_opts_set_update(opts, update);
+  mongoc_find_and_modify_opts_set_flags(opts, MONGOC_FIND_AND_MODIFY_RETURN_NEW);
+  OwnedBson reply;
+  bson_error_t error;
+  const bool ok = mongoc_collection_find_and_modify_with_opts(jobs.get(), query, opts, reply.get(), &error);
+  mongoc_find_and_modify_opts_destroy(opts);
+  if (!ok) throw IoError(uri_text_ + ": " + what + ": " + error.message);
+  bson_iter_t it;
+  if (!bson_iter_init_find(&it, reply.get(), "value") || !BSON_ITER_HOLDS_DOCUMENT(&it)) return std::nullopt;
+  std::uint32_t length = 0;
+  const std::uint8_t* data = nullptr;
+  bson_iter_document(&it, &length, &data);
+  bson_t value;
+  if (!bson_init_static(&value, data, length)) return std::nullopt;
+  return JobOf(&value);
+}
+
+bool MongoMemory::EnqueueJob(const JobSpec& spec, std::int64_t now_ns) {
+  const std::string id = JobId(spec);
+  OwnedBson doc;
+  AppendJobId(doc.get(), id);
+  BSON_APPEND_UTF8(doc.get(), "pipeline", spec.pipeline.c_str());
+  BSON_APPEND_UTF8(doc.get(), "step", spec.step.c_str());
+  BSON_APPEND_UTF8(doc.get(), "scene_id", spec.scene_id.c_str());
+  BSON_APPEND_UTF8(doc.get(), "object_id", spec.object_id.c_str());
+  BSON_APPEND_INT32(doc.get(), "priority", spec.priority);
+  BSON_APPEND_UTF8(doc.get(), "state", "queued");
+  BSON_APPEND_UTF8(doc.get(), "lease_owner", "");
+  BSON_APPEND_DOUBLE(doc.get(), "lease_expires_ns", static_cast<double>(0));
+  BSON_APPEND_DOUBLE(doc.get(), "not_before_ns", static_cast<double>(0));
+  BSON_APPEND_INT32(doc.get(), "attempts", 0);
+  BSON_APPEND_INT32(doc.get(), "failures", 0);
+  BSON_APPEND_UTF8(doc.get(), "last_error", "");
+  BSON_APPEND_DOUBLE(doc.get(), "enqueued_ns", static_cast<double>(now_ns));
+  BSON_APPEND_DOUBLE(doc.get(), "started_ns", static_cast<double>(0));
+  BSON_APPEND_DOUBLE(doc.get(), "finished_ns", static_cast<double>(0));
+  PooledClient client(pool_);
+  Collection jobs(client.get(), database_, "jobs");
+  bson_error_t error;
+  if (mongoc_collection_insert_one(jobs.get(), doc.get(), nullptr, nullptr, &error)) return true;
+  if (error.code == 11000) return false;  // the same job, already queued (or done)
+  throw IoError(uri_text_ + ": enqueueing job " + id + ": " + error.message);
+}
+
+std::optional<Job> MongoMemory::ClaimJob(const std::string& worker, const std::vector<std::string>& pipelines,
+                                         std::int64_t lease_ns, std::int64_t now_ns) {
+  if (pipelines.empty()) return std::nullopt;
+  // The scenes live leases hold: skipped (their layers would clash).
+  std::vector<std::string> held;
+  {
+    PooledClient client(pool_);
+    Collection jobs(client.get(), database_, "jobs");
+    OwnedBson filter, opts;
+    bson_t range, projection;
+    BSON_APPEND_UTF8(filter.get(), "state", "leased");
+    bson_append_document_begin(filter.get(), "lease_expires_ns", -1, &range);
+    BSON_APPEND_DOUBLE(&range, "$gte", static_cast<double>(now_ns));
+    bson_append_document_end(filter.get(), &range);
+    bson_append_document_begin(opts.get(), "projection", -1, &projection);
+    BSON_APPEND_INT32(&projection, "scene_id", 1);
+    bson_append_document_end(opts.get(), &projection);
+    Cursor cursor(mongoc_collection_find_with_opts(jobs.get(), filter.get(), opts.get(), nullptr));
+    const bson_t* doc = nullptr;
+    while (cursor.Next(&doc, uri_text_ + ": listing leased jobs")) held.push_back(StringField(doc, "scene_id"));
+  }
+  OwnedBson query, sort, update;
+  bson_t in, list, nin, nlist, any, a, b, t;
+  bson_append_document_begin(query.get(), "pipeline", -1, &in);
+  bson_append_array_begin(&in, "$in", -1, &list);
+  for (std::size_t k = 0; k < pipelines.size(); ++k) {
+    BSON_APPEND_UTF8(&list, std::to_string(k).c_str(), pipelines[k].c_str());
+  }
+  bson_append_array_end(&in, &list);
+  bson_append_document_end(query.get(), &in);
+  bson_append_document_begin(query.get(), "scene_id", -1, &nin);
+  bson_append_array_begin(&nin, "$nin", -1, &nlist);
+  for (std::size_t k = 0; k < held.size(); ++k) BSON_APPEND_UTF8(&nlist, std::to_string(k).c_str(), held[k].c_str());
+  bson_append_array_end(&nin, &nlist);
+  bson_append_document_end(query.get(), &nin);
+  bson_append_array_begin(query.get(), "$or", -1, &any);
+  bson_append_document_begin(&any, "0", -1, &a);
+  BSON_APPEND_UTF8(&a, "state", "queued");
+  bson_append_document_begin(&a, "not_before_ns", -1, &t);
+  BSON_APPEND_DOUBLE(&t, "$lte", static_cast<double>(now_ns));
+  bson_append_document_end(&a, &t);
+  bson_append_document_end(&any, &a);
+  bson_append_document_begin(&any, "1", -1, &b);
+  BSON_APPEND_UTF8(&b, "state", "leased");
+  bson_append_document_begin(&b, "lease_expires_ns", -1, &t);
+  BSON_APPEND_DOUBLE(&t, "$lt", static_cast<double>(now_ns));
+  bson_append_document_end(&b, &t);
+  bson_append_document_end(&any, &b);
+  bson_append_array_end(query.get(), &any);
+  BSON_APPEND_INT32(sort.get(), "priority", -1);
+  BSON_APPEND_INT32(sort.get(), "enqueued_ns", 1);
+  BSON_APPEND_INT32(sort.get(), "_id", 1);
+  bson_t set, inc;
+  bson_append_document_begin(update.get(), "$set", -1, &set);
+  BSON_APPEND_UTF8(&set, "state", "leased");
+  BSON_APPEND_UTF8(&set, "lease_owner", worker.c_str());
+  BSON_APPEND_DOUBLE(&set, "lease_expires_ns", static_cast<double>(now_ns + lease_ns));
+  BSON_APPEND_DOUBLE(&set, "started_ns", static_cast<double>(now_ns));
+  bson_append_document_end(update.get(), &set);
+  bson_append_document_begin(update.get(), "$inc", -1, &inc);
+  BSON_APPEND_INT32(&inc, "attempts", 1);
+  bson_append_document_end(update.get(), &inc);
+  std::optional<Job> job = ModifyJob(query.get(), sort.get(), update.get(), "claiming a job");
+  if (!job) return std::nullopt;
+  // Another worker may have leased a job of the same scene between the two
+  // reads: then this one gives its claim back (both may; a later claim
+  // gets it), so that two never run on one scene.
+  PooledClient client(pool_);
+  Collection jobs(client.get(), database_, "jobs");
+  OwnedBson leased;
+  bson_t live;
+  BSON_APPEND_UTF8(leased.get(), "scene_id", job->spec.scene_id.c_str());
+  BSON_APPEND_UTF8(leased.get(), "state", "leased");
+  bson_append_document_begin(leased.get(), "lease_expires_ns", -1, &live);
+  BSON_APPEND_DOUBLE(&live, "$gte", static_cast<double>(now_ns));
+  bson_append_document_end(leased.get(), &live);
+  bson_error_t error;
+  const std::int64_t live_leases =
+      mongoc_collection_count_documents(jobs.get(), leased.get(), nullptr, nullptr, nullptr, &error);
+  if (live_leases < 0) throw IoError(uri_text_ + ": checking the scene of job " + job->id + ": " + error.message);
+  if (live_leases > 1) {  // this claim is one of them
+    ReleaseJob(job->id, worker);
+    return std::nullopt;
+  }
+  return job;
+}
+
+bool MongoMemory::RenewJob(const std::string& id, const std::string& worker, std::int64_t lease_ns,
+                           std::int64_t now_ns) {
+  OwnedBson filter, update;
+  HeldBy(filter.get(), id, worker);
+  bson_t set;
+  bson_append_document_begin(update.get(), "$set", -1, &set);
+  BSON_APPEND_DOUBLE(&set, "lease_expires_ns", static_cast<double>(now_ns + lease_ns));
+  bson_append_document_end(update.get(), &set);
+  return UpdateJobs(filter.get(), update.get(), false, "renewing job " + id) > 0;
+}
+
+bool MongoMemory::CompleteJob(const std::string& id, const std::string& worker, std::int64_t now_ns) {
+  OwnedBson filter, update;
+  HeldBy(filter.get(), id, worker);
+  bson_t set;
+  bson_append_document_begin(update.get(), "$set", -1, &set);
+  BSON_APPEND_UTF8(&set, "state", "done");
+  BSON_APPEND_DOUBLE(&set, "finished_ns", static_cast<double>(now_ns));
+  BSON_APPEND_UTF8(&set, "last_error", "");
+  bson_append_document_end(update.get(), &set);
+  return UpdateJobs(filter.get(), update.get(), false, "completing job " + id) > 0;
+}
+
+bool MongoMemory::FailJob(const std::string& id, const std::string& worker, const std::string& error,
+                          std::int64_t retry_after_ns, int max_failures, std::int64_t now_ns) {
+  // Counted while still held, then queued again or quarantined: no other
+  // worker can take it in between.
+  OwnedBson filter, count;
+  HeldBy(filter.get(), id, worker);
+  bson_t inc, set;
+  bson_append_document_begin(count.get(), "$inc", -1, &inc);
+  BSON_APPEND_INT32(&inc, "failures", 1);
+  bson_append_document_end(count.get(), &inc);
+  bson_append_document_begin(count.get(), "$set", -1, &set);
+  BSON_APPEND_UTF8(&set, "last_error", error.c_str());
+  bson_append_document_end(count.get(), &set);
+  const std::optional<Job> failed = ModifyJob(filter.get(), nullptr, count.get(), "recording a failure of job " + id);
+  if (!failed) return false;
+  const bool quarantine = failed->failures >= max_failures;
+  OwnedBson after;
+  bson_append_document_begin(after.get(), "$set", -1, &set);
+  BSON_APPEND_UTF8(&set, "state", quarantine ? "quarantined" : "queued");
+  BSON_APPEND_UTF8(&set, "lease_owner", "");
+  BSON_APPEND_DOUBLE(&set, "not_before_ns", static_cast<double>(now_ns + retry_after_ns));
+  BSON_APPEND_DOUBLE(&set, "finished_ns", static_cast<double>(quarantine ? now_ns : 0));
+  bson_append_document_end(after.get(), &set);
+  return UpdateJobs(filter.get(), after.get(), false, "recording a failure of job " + id) > 0;
+}
+
+bool MongoMemory::ReleaseJob(const std::string& id, const std::string& worker) {
+  OwnedBson filter, update;
+  HeldBy(filter.get(), id, worker);
+  bson_t set, inc;
+  bson_append_document_begin(update.get(), "$set", -1, &set);
+  BSON_APPEND_UTF8(&set, "state", "queued");
+  BSON_APPEND_UTF8(&set, "lease_owner", "");
+  bson_append_document_end(update.get(), &set);
+  bson_append_document_begin(update.get(), "$inc", -1, &inc);
+  BSON_APPEND_INT32(&inc, "attempts", -1);
+  bson_append_document_end(update.get(), &inc);
+  return UpdateJobs(filter.get(), update.get(), false, "releasing job " + id) > 0;
+}
+
+std::vector<Job> MongoMemory::ListJobs(std::optional<JobState> state) const {
+  PooledClient client(pool_);
+  Collection jobs(client.get(), database_, "jobs");
+  OwnedBson filter, opts;
+  if (state) BSON_APPEND_UTF8(filter.get(), "state", std::string(EnumName(*state)).c_str());
+  bson_t sort;
+  bson_append_document_begin(opts.get(), "sort", -1, &sort);
+  BSON_APPEND_INT32(&sort, "enqueued_ns", 1);
+  BSON_APPEND_INT32(&sort, "_id", 1);
+  bson_append_document_end(opts.get(), &sort);
+  Cursor cursor(mongoc_collection_find_with_opts(jobs.get(), filter.get(), opts.get(), nullptr));
+  std::vector<Job> out;
+  const bson_t* doc = nullptr;
+  while (cursor.Next(&doc, uri_text_ + ": listing jobs")) out.push_back(JobOf(doc));
+  return out;
+}
+
+JobStats MongoMemory::JobsStats(std::int64_t now_ns) const { return SummarizeJobs(ListJobs(std::nullopt), now_ns); }
+
+std::int64_t MongoMemory::RetryQuarantinedJobs(std::int64_t now_ns) {
+  OwnedBson filter, update;
+  BSON_APPEND_UTF8(filter.get(), "state", "quarantined");
+  bson_t set;
+  bson_append_document_begin(update.get(), "$set", -1, &set);
+  BSON_APPEND_UTF8(&set, "state", "queued");
+  BSON_APPEND_INT32(&set, "failures", 0);
+  BSON_APPEND_DOUBLE(&set, "not_before_ns", static_cast<double>(now_ns));
+  BSON_APPEND_DOUBLE(&set, "finished_ns", static_cast<double>(0));
+  bson_append_document_end(update.get(), &set);
+  return UpdateJobs(filter.get(), update.get(), true, "queueing quarantined jobs again");
+}
+
+std::int64_t MongoMemory::PurgeDoneJobs() {
+  PooledClient client(pool_);
+  Collection jobs(client.get(), database_, "jobs");
+  OwnedBson filter, reply;
+  BSON_APPEND_UTF8(filter.get(), "state", "done");
+  bson_error_t error;
+  if (!mongoc_collection_delete_many(jobs.get(), filter.get(), nullptr, reply.get(), &error)) {
+    throw IoError(uri_text_ + ": removing done jobs: " + error.message);
+  }
+  return IntField(reply.get(), "deletedCount");
 }
 
 }  // namespace percas

@@ -35,6 +35,18 @@ class MongoMemory final : public PerceptualMemory {
   MemoryStats Stats() const override;
   void ForEachDocument(const std::string& collection,
                        const std::function<void(const std::uint8_t*, std::size_t)>& visit) const override;
+  bool EnqueueJob(const JobSpec& spec, std::int64_t now_ns) override;
+  std::optional<Job> ClaimJob(const std::string& worker, const std::vector<std::string>& pipelines,
+                              std::int64_t lease_ns, std::int64_t now_ns) override;
+  bool RenewJob(const std::string& id, const std::string& worker, std::int64_t lease_ns, std::int64_t now_ns) override;
+  bool CompleteJob(const std::string& id, const std::string& worker, std::int64_t now_ns) override;
+  bool FailJob(const std::string& id, const std::string& worker, const std::string& error, std::int64_t retry_after_ns,
+               int max_failures, std::int64_t now_ns) override;
+  bool ReleaseJob(const std::string& id, const std::string& worker) override;
+  std::vector<Job> ListJobs(std::optional<JobState> state) const override;
+  JobStats JobsStats(std::int64_t now_ns) const override;
+  std::int64_t RetryQuarantinedJobs(std::int64_t now_ns) override;
+  std::int64_t PurgeDoneJobs() override;
 
  private:
   std::vector<StoredObject> FindDecoded(const bson_t* filter) const;  // decoded, in first-seen order
@@ -45,6 +57,9 @@ class MongoMemory final : public PerceptualMemory {
   void InsertThroughGridFs(_mongoc_client_t* client, const bson_t& doc);
   std::vector<std::uint8_t> DownloadFromGridFs(_mongoc_client_t* client, const bson_t& reference) const;
   static bool IsGridFsReference(const bson_t& doc);
+  std::int64_t UpdateJobs(const bson_t* filter, const bson_t* update, bool many, const std::string& what) const;
+  std::optional<Job> ModifyJob(const bson_t* query, const bson_t* sort, const bson_t* update,
+                               const std::string& what) const;
 
   std::string uri_text_;  // credentials redacted: what messages and uri() show
   std::string database_;

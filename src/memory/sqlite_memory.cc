@@ -817,32 +817,7 @@ std::vector<Job> SqliteMemory::ListJobs(std::optional<JobState> state) const {
   return out;
 }
 
-JobStats SqliteMemory::JobsStats(std::int64_t now_ns) const {
-  JobStats stats;
-  std::map<std::string, std::int64_t> by_worker;
-  for (const Job& j : ListJobs(std::nullopt)) {
-    switch (j.state) {
-      case JobState::kQueued:
-        ++stats.queued;
-        break;
-      case JobState::kLeased:
-        ++stats.leased;
-        stats.expired += j.lease_expires_ns < now_ns;
-        break;
-      case JobState::kDone:
-        ++stats.done;
-        stats.wait_ms.push_back(static_cast<double>(j.finished_ns - j.enqueued_ns) * 1e-6);
-        stats.run_ms.push_back(static_cast<double>(j.finished_ns - j.started_ns) * 1e-6);
-        ++by_worker[j.lease_owner];
-        break;
-      case JobState::kQuarantined:
-        ++stats.quarantined;
-        break;
-    }
-  }
-  stats.done_by_worker.assign(by_worker.begin(), by_worker.end());
-  return stats;
-}
+JobStats SqliteMemory::JobsStats(std::int64_t now_ns) const { return SummarizeJobs(ListJobs(std::nullopt), now_ns); }
 
 std::int64_t SqliteMemory::RetryQuarantinedJobs(std::int64_t now_ns) {
   RequireJobs();

@@ -17,13 +17,34 @@ namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
 
+// Every queue test runs on the embedded store and, when the tests have a
+// MongoDB server (PERCAS_TEST_MONGODB_URI), on a database of its own there.
+class JobQueue : public ::testing::TestWithParam<std::string> {
+protected:
+  std::string Uri(const std::string &name) const {
+    if (GetParam() == "sqlite")
+      return "sqlite:" + test::TempDir(name) + "/m.db";
+    return test::TestDatabaseUri(name);
+  }
+  void SetUp() override {
+    if (GetParam() == "mongodb" && test::TestDatabaseUri("probe").empty())
+      GTEST_SKIP() << "no MongoDB test server (PERCAS_TEST_MONGODB_URI)";
+  }
+};
+
+INSTANTIATE_TEST_SUITE_P(Stores, JobQueue,
+                         ::testing::Values("sqlite", "mongodb"),
+                         [](const auto &param_info) {
+                           return param_info.param;
+                         });
+
 JobSpec Spec(const std::string &scene, const std::string &step = "colors",
              int priority = 0) {
   return JobSpec{"tabletop", step, scene, "", priority};
 }
 
-TEST(JobQueue, EnqueueingIsIdempotentAndClaimsFollowPriorityThenAge) {
-  auto memory = OpenMemory(test::TempDir("jobs_order") + "/m.db");
+TEST_P(JobQueue, EnqueueingIsIdempotentAndClaimsFollowPriorityThenAge) {
+  auto memory = OpenMemory(Uri("jobs_order"));
   EXPECT_TRUE(memory->EnqueueJob(Spec("s1"), 100));
   EXPECT_FALSE(memory->EnqueueJob(Spec("s1"), 200)); // the same job
   EXPECT_TRUE(memory->EnqueueJob(Spec("s2"), 300));
@@ -45,8 +66,8 @@ TEST(JobQueue, EnqueueingIsIdempotentAndClaimsFollowPriorityThenAge) {
   EXPECT_EQ(memory->ListJobs(JobState::kLeased).size(), 3u);
 }
 
-TEST(JobQueue, AnExpiredLeaseIsClaimableAndItsOldHolderCanNoLongerFinish) {
-  auto memory = OpenMemory(test::TempDir("jobs_lease") + "/m.db");
+TEST_P(JobQueue, AnExpiredLeaseIsClaimableAndItsOldHolderCanNoLongerFinish) {
+  auto memory = OpenMemory(Uri("jobs_lease"));
   memory->EnqueueJob(Spec("s1"), 0);
   const auto a = memory->ClaimJob("a", {"tabletop"}, 100 * kMs, 1 * kMs);
   ASSERT_TRUE(a.has_value());
@@ -77,8 +98,9 @@ TEST(JobQueue, AnExpiredLeaseIsClaimableAndItsOldHolderCanNoLongerFinish) {
   EXPECT_DOUBLE_EQ(stats.wait_ms[0], 230.0); // enqueued at 0
 }
 
-TEST(JobQueue, FailuresBackOffThenQuarantineWithTheMessageAndRetryQueuesAgain) {
-  auto memory = OpenMemory(test::TempDir("jobs_fail") + "/m.db");
+TEST_P(JobQueue,
+       FailuresBackOffThenQuarantineWithTheMessageAndRetryQueuesAgain) {
+  auto memory = OpenMemory(Uri("jobs_fail"));
   memory->EnqueueJob(Spec("s1"), 0);
   std::int64_t now = 0;
   for (int failure = 1; failure <= 3; ++failure) {
@@ -118,8 +140,8 @@ TEST(JobQueue, FailuresBackOffThenQuarantineWithTheMessageAndRetryQueuesAgain) {
 
 // Four threads with their own connections claim 400 jobs at once: each is
 // leased to exactly one.
-TEST(JobQueue, ConcurrentClaimsNeverShareAJob) {
-  const std::string path = test::TempDir("jobs_race") + "/m.db";
+TEST_P(JobQueue, ConcurrentClaimsNeverShareAJob) {
+  const std::string path = Uri("jobs_race");
   {
     auto memory = OpenMemory(path);
     for (int i = 0; i < 400; ++i)

@@ -66,8 +66,23 @@ const char *kSegmentation = "source: {type: pcd}\nsteps:\n  - {annotator: "
                             "  - {annotator: PlaneAnnotator, name: planes}\n  "
                             "- {annotator: ClusterExtractor, name: clusters}\n";
 
-TEST(WorkerCli, WorkersKilledMidRunLoseNothingAndStoreEachResultOnce) {
-  const std::string dir = test::TempDir("worker_kill");
+// On the embedded store and, when the tests have one, the MongoDB server.
+class WorkerStores : public ::testing::TestWithParam<std::string> {
+protected:
+  void SetUp() override {
+    if (GetParam() == "mongodb" && test::TestDatabaseUri("probe").empty())
+      GTEST_SKIP() << "no MongoDB test server (PERCAS_TEST_MONGODB_URI)";
+  }
+};
+
+INSTANTIATE_TEST_SUITE_P(Stores, WorkerStores,
+                         ::testing::Values("sqlite", "mongodb"),
+                         [](const auto &param_info) {
+                           return param_info.param;
+                         });
+
+TEST_P(WorkerStores, WorkersKilledMidRunLoseNothingAndStoreEachResultOnce) {
+  const std::string dir = test::TempDir("worker_kill_" + GetParam());
   auto r = test::RunTool("percas",
                          {"synth", "--out", dir + "/frames", "--frames", "100",
                           "--width", "160", "--height", "120", "--seed", "3",
@@ -79,7 +94,9 @@ TEST(WorkerCli, WorkersKilledMidRunLoseNothingAndStoreEachResultOnce) {
     pipeline << "  - {annotator: ColorAnnotator, name: colors_" << k
              << ", async: true}\n";
   std::ofstream(dir + "/ten.yaml") << pipeline.str();
-  const std::string memory_path = dir + "/memory.db";
+  const std::string memory_path = GetParam() == "sqlite"
+                                      ? dir + "/memory.db"
+                                      : test::TestDatabaseUri("worker_kill");
   r = test::RunTool("percas",
                     {"run", dir + "/ten.yaml", "--input", dir + "/frames/pcd",
                      "--memory", memory_path, "-q", "-o", dir + "/out.jsonl"});

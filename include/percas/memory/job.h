@@ -53,4 +53,7 @@ struct JobStats {
   std::vector<std::pair<std::string, std::int64_t>> done_by_worker;
 };
 
+// JobsStats computed from every job (for stores without a cheaper way).
+JobStats SummarizeJobs(const std::vector<Job> &jobs, std::int64_t now_ns);
+
 } // namespace percas
