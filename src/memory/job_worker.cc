@@ -110,7 +110,10 @@ public:
         Report(std::string("claiming: ") + e.what() + " (retrying)");
       }
       if (!job) {
-        if (options_.until_idle && !Pending())
+        bool pending = true;
+        if (options_.until_idle)
+          WhileUnreachable("listing jobs", [&] { pending = Pending(); });
+        if (options_.until_idle && !pending)
           return;
         std::this_thread::sleep_for(options_.poll);
         continue;
@@ -219,22 +222,55 @@ private:
     }
   }
 
+  // `f` again while the store cannot be reached (an IoError), pausing
+  // between tries; false when the worker is told to stop first.
+  template <class F> bool WhileUnreachable(const std::string &what, F f) {
+    for (bool reported = false;;) {
+      try {
+        f();
+        return true;
+      } catch (const IoError &e) {
+        if (!reported)
+          Report(what + ": " + e.what() + " (retrying)");
+        reported = true;
+      }
+      if (options_.stop && options_.stop->load())
+        return false;
+      std::this_thread::sleep_for(options_.poll);
+    }
+  }
+
   Outcome RunOne(const Job &job) {
     std::string error;
-    bool lost = false;
+    bool lost = false, unreachable = false;
     {
       LeaseKeeper lease(memory_, job, name_, options_.lease);
       try {
         Execute(job);
+      } catch (const IoError &e) {
+        // The store, not the step: no failure counted. The job is left to
+        // its lease (a layer it stored makes the next run only complete it).
+        Report("job " + job.id + ": " + e.what() +
+               " (the store is unreachable; the job is retried)");
+        unreachable = true;
       } catch (const std::exception
                    &e) { // a plugin's exception stops here, not the worker
         error = e.what();
       }
       lost = lease.lost();
     }
+    if (unreachable) {
+      std::this_thread::sleep_for(options_.poll);
+      return Outcome::kLost;
+    }
     const std::int64_t now = SystemClockNs();
     if (error.empty()) {
-      if (memory_.CompleteJob(job.id, name_, now))
+      bool completed = false;
+      if (!WhileUnreachable("completing job " + job.id, [&] {
+            completed = memory_.CompleteJob(job.id, name_, now);
+          }))
+        return Outcome::kLost;
+      if (completed)
         return Outcome::kDone;
       Report("job " + job.id +
              ": the lease ran out before it was done (another worker has it)");
@@ -245,9 +281,11 @@ private:
     const auto backoff =
         options_.retry_after * (1LL << std::min(job.failures, 16));
     const bool quarantined = job.failures + 1 >= options_.max_failures;
-    memory_.FailJob(job.id, name_, error,
-                    std::chrono::nanoseconds(backoff).count(),
-                    options_.max_failures, now);
+    WhileUnreachable("recording a failure of job " + job.id, [&] {
+      memory_.FailJob(job.id, name_, error,
+                      std::chrono::nanoseconds(backoff).count(),
+                      options_.max_failures, now);
+    });
     Report("job " + job.id + " (" + job.spec.step + " on scene " +
            job.spec.scene_id + ") failed: " + error +
            (quarantined ? " (quarantined)" : " (retried)"));

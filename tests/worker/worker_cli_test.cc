@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -235,6 +237,81 @@ TEST(WorkerCli, SigtermFinishesTheJobsInHandAndClaimsNoMore) {
   EXPECT_EQ(stats.done + stats.queued, 200);
   std::printf("stopped after %lld of 200 jobs\n",
               static_cast<long long>(stats.done));
+}
+
+// A MongoDB server of this test's own (scripts/test-mongodb.sh), frozen
+// with SIGSTOP while workers drain its queue, then thawed: they wait
+// through the outage (the driver's timeouts end in errors they retry) and
+// finish every job once, none quarantined. Its own server, because the
+// other tests share theirs.
+TEST(WorkerCli, WorkersWaitOutAFrozenMongoDbServerAndLoseNothing) {
+  if (test::TestDatabaseUri("probe").empty())
+    GTEST_SKIP() << "no MongoDB test server (PERCAS_TEST_MONGODB_URI)";
+  const std::string dir = test::TempDir("worker_frozen");
+  const std::string port = std::to_string(20000 + getpid() % 20000);
+  const std::string script = test::SourceDir() + "/scripts/test-mongodb.sh";
+  FILE *started =
+      popen((script + " start " + port + " " + dir + "/server").c_str(), "r");
+  ASSERT_NE(started, nullptr);
+  char line[256] = {};
+  const bool got = std::fgets(line, sizeof line, started) != nullptr;
+  pclose(started);
+  ASSERT_TRUE(got) << "the private server did not start";
+  std::string uri = line;
+  uri.erase(uri.find_last_not_of(" \n") + 1);
+  uri = uri.substr(0, uri.rfind('/')) + "/percas_frozen";
+  struct Stop {
+    std::string command;
+    ~Stop() { (void)std::system(command.c_str()); }
+  } stop{script + " stop " + dir + "/server"};
+  const pid_t server = static_cast<pid_t>(
+      std::stol(test::ReadTextFile(dir + "/server/congodb.pid")));
+
+  auto r = test::RunTool("percas",
+                         {"synth", "--out", dir + "/frames", "--frames", "20",
+                          "--width", "160", "--height", "120", "--seed", "6"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ostringstream pipeline;
+  pipeline << "name: frozen\n" << kSegmentation;
+  for (int k = 0; k < 10; ++k)
+    pipeline << "  - {annotator: ColorAnnotator, name: colors_" << k
+             << ", async: true}\n";
+  std::ofstream(dir + "/frozen.yaml") << pipeline.str();
+  r = test::RunTool("percas", {"run", dir + "/frozen.yaml", "--input",
+                               dir + "/frames/pcd", "--memory", uri, "-q", "-o",
+                               dir + "/out.jsonl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<pid_t> workers;
+  for (int k = 0; k < 2; ++k)
+    workers.push_back(
+        Spawn({"worker", uri, "-p", dir + "/frozen.yaml", "--until-idle",
+               "--lease", "60", "--poll-ms", "100", "-q"}));
+  std::int64_t done_before = 0;
+  {
+    const auto memory = OpenMemory(uri, MemoryAccess::kReadOnly);
+    for (int k = 0; k < 500 && done_before < 20; ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      done_before = memory->JobsStats(SystemClockNs()).done;
+    }
+  }
+  // Longer than the driver's 10 s socket timeout: requests in flight fail.
+  kill(server, SIGSTOP);
+  EXPECT_LT(done_before, 200) << "the queue was drained before the freeze";
+  std::printf("frozen after %lld of 200 jobs\n",
+              static_cast<long long>(done_before));
+  std::this_thread::sleep_for(std::chrono::seconds(12));
+  kill(server, SIGCONT);
+  for (pid_t pid : workers)
+    EXPECT_EQ(Wait(pid), 0);
+  const auto memory = OpenMemory(uri, MemoryAccess::kReadOnly);
+  const JobStats stats = memory->JobsStats(SystemClockNs());
+  EXPECT_EQ(stats.done, 200);
+  EXPECT_EQ(stats.quarantined, 0);
+  for (const auto &scene : memory->ListScenes()) {
+    std::size_t layers = 0;
+    LayerIds(*memory, scene.id, &layers);
+    EXPECT_EQ(layers, 10u) << scene.id;
+  }
 }
 
 // The tabletop pipeline with its colour step made asynchronous, per new
