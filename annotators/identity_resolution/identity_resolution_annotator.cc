@@ -175,13 +175,10 @@ class IdentityResolution final : public Annotator {
     stored.pose.extent = belief.extent;
     if (const auto it = attributes_.find(belief.identity); it != attributes_.end()) stored.attributes = it->second;
     // What others added to the belief (a worker's asynchronous step: its
-    // model) stays, for the keys this run does not see.
-    PerceptualMemory* memory = own_memory_ ? own_memory_.get() : store_;
-    if (memory) {
-      if (const auto old = memory->FindObject(belief.identity)) {
-        stored.attributes = MergeAttributes(old->attributes, stored.attributes);
-      }
-    }
+    // model) stays, for the keys this run does not see. The store merges
+    // it on its writing thread: a read here would stall the frame on a
+    // server (68 ms a frame on the MongoDB test server).
+    stored.keep_other_attributes = true;
     stored.document = EncodeFeatures(belief);
     // The run's memory takes it on its writer thread; a memory of our own
     // (the memory parameter) is written here.

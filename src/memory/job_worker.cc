@@ -210,14 +210,12 @@ private:
         const auto found = AttributesOf(scene.cas, h, sources);
         if (found.empty())
           continue;
-        std::optional<StoredObject> object =
-            memory_.FindObject(identity->object_id);
-        // Its belief is queued behind the scene in the live run: retried.
-        if (!object)
+        // Only the attributes: the loop may have written its pose and
+        // state meanwhile. No belief yet (queued behind the scene in the
+        // live run): retried.
+        if (!memory_.MergeObjectAttributes(identity->object_id, found))
           throw Error("object " + identity->object_id +
                       " is not in memory yet");
-        object->attributes = MergeAttributes(object->attributes, found);
-        memory_.PutObject(*object);
       }
     }
   }

@@ -444,7 +444,13 @@ std::vector<std::vector<std::uint8_t>> MongoMemory::LoadSceneLayers(const std::s
   return out;
 }
 
-void MongoMemory::PutObject(const StoredObject& object) {
+void MongoMemory::PutObject(const StoredObject& given) {
+  // Read first on this (the writer's) thread; another writer between the
+  // read and the replace can lose its attributes (no transaction here).
+  StoredObject object = given;
+  if (object.keep_other_attributes) {
+    if (const auto old = FindObject(object.id)) object.attributes = MergeAttributes(old->attributes, object.attributes);
+  }
   // Object documents are updated in place, so they hold no binary fields
   // (see docs/memory.md) and are replaced whole, keyed by identity.
   const std::vector<std::uint8_t> stored = EncodeObjectDocument(object);

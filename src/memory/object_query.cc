@@ -123,6 +123,14 @@ const std::vector<std::string>& ObjectStateNames() {
   return names;
 }
 
+bool PerceptualMemory::MergeObjectAttributes(const std::string& id, const std::vector<ObjectAttribute>& attributes) {
+  std::optional<StoredObject> object = FindObject(id);
+  if (!object) return false;
+  object->attributes = MergeAttributes(object->attributes, attributes);
+  PutObject(*object);
+  return true;
+}
+
 std::optional<StoredObject> PerceptualMemory::FindObject(const std::string& id) const {
   for (StoredObject& o : ListObjects()) {
     if (o.id == id) return std::move(o);

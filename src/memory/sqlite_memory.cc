@@ -470,8 +470,46 @@ void SqliteMemory::PutObjects(const std::vector<StoredObject>& objects) {
   ExecWhileBusy("BEGIN IMMEDIATE");
   try {
     ObjectWriter writer(db_, path_);
-    for (std::size_t k = 0; k < objects.size(); ++k) writer.Write(objects[k], stored[k]);
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      if (!objects[k].keep_other_attributes) {
+        writer.Write(objects[k], stored[k]);
+        continue;
+      }
+      // Merged inside the transaction: no other writer comes in between.
+      StoredObject merged = objects[k];
+      Statement select(db_, "SELECT doc FROM objects WHERE id = ?", path_);
+      select.Bind(1, merged.id);
+      if (select.Step()) {
+        const auto doc = select.Blob(0);
+        const StoredObject old = DecodeObjectDocument(doc.data(), doc.size());
+        merged.attributes = MergeAttributes(old.attributes, merged.attributes);
+      }
+      writer.Write(merged, EncodeObjectDocument(merged));
+    }
     Exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+bool SqliteMemory::MergeObjectAttributes(const std::string& id, const std::vector<ObjectAttribute>& attributes) {
+  std::lock_guard lock(mutex_);
+  ExecWhileBusy("BEGIN IMMEDIATE");
+  try {
+    Statement select(db_, "SELECT doc FROM objects WHERE id = ?", path_);
+    select.Bind(1, id);
+    bool found = false;
+    if (select.Step()) {
+      const auto doc = select.Blob(0);
+      StoredObject object = DecodeObjectDocument(doc.data(), doc.size());
+      object.attributes = MergeAttributes(object.attributes, attributes);
+      ObjectWriter writer(db_, path_);
+      writer.Write(object, EncodeObjectDocument(object));
+      found = true;
+    }
+    Exec("COMMIT");
+    return found;
   } catch (...) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;

@@ -25,6 +25,7 @@ class SqliteMemory final : public PerceptualMemory {
   std::vector<std::vector<std::uint8_t>> LoadSceneLayers(const std::string& scene_id) const override;
   void PutObject(const StoredObject& object) override;
   void PutObjects(const std::vector<StoredObject>& objects) override;  // one transaction
+  bool MergeObjectAttributes(const std::string& id, const std::vector<ObjectAttribute>& attributes) override;
   std::vector<StoredObject> ListObjects() const override;
   std::optional<StoredObject> FindObject(const std::string& id) const override;
   ObjectQueryResult FindObjects(const ObjectQuery& query) const override;

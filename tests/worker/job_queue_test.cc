@@ -176,6 +176,56 @@ TEST_P(JobQueue, ConcurrentClaimsNeverShareAJob) {
             400);
 }
 
+ObjectAttribute Value(const std::string &key, const std::string &value) {
+  ObjectAttribute a;
+  a.key = key;
+  a.value = value;
+  return a;
+}
+
+std::set<std::string> KeysValues(const StoredObject &o) {
+  std::set<std::string> out;
+  for (const auto &a : o.attributes)
+    out.insert(a.key + "=" + a.value);
+  return out;
+}
+
+// A worker's attribute (model) survives the loop's next write of the
+// belief, and the worker's merge leaves the loop's pose alone.
+TEST_P(JobQueue, AWorkersAttributesSurviveTheLoopsWritesAndLeaveItsPose) {
+  auto memory = OpenMemory(Uri("jobs_merge"));
+  StoredObject o;
+  o.id = "obj-1";
+  o.state = "present";
+  o.pose.frame = "world";
+  o.attributes = {Value("color", "red")};
+  memory->PutObject(o);
+  EXPECT_FALSE(
+      memory->MergeObjectAttributes("obj-none", {Value("model", "mug")}));
+  ASSERT_TRUE(memory->MergeObjectAttributes("obj-1", {Value("model", "mug")}));
+  // The loop's next sighting: a new colour and pose, no model.
+  o.attributes = {Value("color", "blue")};
+  o.pose.position = Eigen::Vector3d(1, 2, 3);
+  o.keep_other_attributes = true;
+  memory->PutObject(o);
+  auto stored = memory->FindObject("obj-1");
+  ASSERT_TRUE(stored.has_value());
+  EXPECT_EQ(KeysValues(*stored),
+            (std::set<std::string>{"color=blue", "model=mug"}));
+  EXPECT_EQ(stored->pose.position, Eigen::Vector3d(1, 2, 3));
+  // The worker's merge changes attributes only.
+  ASSERT_TRUE(memory->MergeObjectAttributes("obj-1", {Value("model", "cup")}));
+  stored = memory->FindObject("obj-1");
+  EXPECT_EQ(KeysValues(*stored),
+            (std::set<std::string>{"color=blue", "model=cup"}));
+  EXPECT_EQ(stored->pose.position, Eigen::Vector3d(1, 2, 3));
+  // Without the flag a write replaces the attributes whole.
+  o.keep_other_attributes = false;
+  memory->PutObject(o);
+  EXPECT_EQ(KeysValues(*memory->FindObject("obj-1")),
+            std::set<std::string>{"color=blue"});
+}
+
 std::string LoadError(const std::string &yaml) {
   Registry registry;
   registry.LoadPlugins({test::BinaryDir() + "/lib/percas/plugins"});

@@ -42,6 +42,11 @@ struct StoredObject {
   std::vector<std::uint8_t> document;  // BSON: accumulated annotations, last pose, scenes
   ObjectPose pose;                      // the last sighting's box pose
   std::vector<ObjectAttribute> attributes;  // what queries match, with provenance
+  // For PutObject only (not stored): the attributes of keys this object
+  // has none of are kept from the stored one, as another writer (a
+  // worker's asynchronous step) left them. Read and merged by the store,
+  // on the writing thread, in the write's transaction where it has one.
+  bool keep_other_attributes = false;
 };
 
 // The stored form of an object, the same in every store and in exports:
@@ -127,6 +132,12 @@ class PerceptualMemory {
   virtual void PutObjects(const std::vector<StoredObject>& objects) {
     for (const auto& o : objects) PutObject(o);
   }
+  // Merges `attributes` into the stored object's (MergeAttributes: its
+  // other keys stay), leaving the rest of it as it is; false when there is
+  // no such object. A worker's results reach a belief so, whatever the
+  // frame loop wrote meanwhile. This default reads and replaces; the
+  // embedded store does both in one transaction.
+  virtual bool MergeObjectAttributes(const std::string& id, const std::vector<ObjectAttribute>& attributes);
   virtual std::vector<StoredObject> ListObjects() const = 0;
   // One remembered object by identity, or nullopt. This default scans
   // ListObjects; stores look it up by key.
