@@ -1,5 +1,6 @@
 // The job queue's store-independent parts: job identities, and the
 // refusal of stores that keep no queue.
+#include <algorithm>
 #include <cstdio>
 #include <map>
 
@@ -26,7 +27,45 @@ std::uint64_t Fnv1a(const std::string &text, std::uint64_t basis) {
                     "the embedded store or MongoDB)");
 }
 
+// JobsStats from every job.
+JobStats SummarizeJobs(const std::vector<Job> &jobs, std::int64_t now_ns) {
+  JobStats stats;
+  std::map<std::string, std::int64_t> by_worker;
+  for (const Job &j : jobs) {
+    switch (j.state) {
+    case JobState::kQueued:
+      ++stats.queued;
+      break;
+    case JobState::kLeased:
+      ++stats.leased;
+      stats.expired += j.lease_expires_ns < now_ns;
+      break;
+    case JobState::kDone:
+      ++stats.done;
+      stats.wait_ms.push_back(
+          static_cast<double>(j.finished_ns - j.enqueued_ns) * 1e-6);
+      stats.run_ms.push_back(static_cast<double>(j.finished_ns - j.started_ns) *
+                             1e-6);
+      ++by_worker[j.lease_owner];
+      break;
+    case JobState::kQuarantined:
+      ++stats.quarantined;
+      break;
+    }
+  }
+  stats.done_by_worker.assign(by_worker.begin(), by_worker.end());
+  return stats;
+}
+
 } // namespace
+
+std::optional<JobState> JobStateNamed(std::string_view name) {
+  const auto &names = PercasEnumNames(JobState{});
+  const auto it = std::find(names.begin(), names.end(), name);
+  if (it == names.end())
+    return std::nullopt;
+  return static_cast<JobState>(it - names.begin());
+}
 
 std::string JobId(const JobSpec &spec) {
   // Unit separators keep "a|b" + "c" apart from "a" + "b|c".
@@ -40,33 +79,6 @@ std::string JobId(const JobSpec &spec) {
       static_cast<unsigned long long>(Fnv1a(key, 0x84222325cbf29ce4ULL) &
                                       0xffffffffULL));
   return hex;
-}
-
-JobStats SummarizeJobs(const std::vector<Job>& jobs, std::int64_t now_ns) {
-  JobStats stats;
-  std::map<std::string, std::int64_t> by_worker;
-  for (const Job& j : jobs) {
-    switch (j.state) {
-      case JobState::kQueued:
-        ++stats.queued;
-        break;
-      case JobState::kLeased:
-        ++stats.leased;
-        stats.expired += j.lease_expires_ns < now_ns;
-        break;
-      case JobState::kDone:
-        ++stats.done;
-        stats.wait_ms.push_back(static_cast<double>(j.finished_ns - j.enqueued_ns) * 1e-6);
-        stats.run_ms.push_back(static_cast<double>(j.finished_ns - j.started_ns) * 1e-6);
-        ++by_worker[j.lease_owner];
-        break;
-      case JobState::kQuarantined:
-        ++stats.quarantined;
-        break;
-    }
-  }
-  stats.done_by_worker.assign(by_worker.begin(), by_worker.end());
-  return stats;
 }
 
 bool PerceptualMemory::EnqueueJob(const JobSpec &, std::int64_t) {
@@ -96,7 +108,11 @@ bool PerceptualMemory::ReleaseJob(const std::string &, const std::string &) {
 std::vector<Job> PerceptualMemory::ListJobs(std::optional<JobState>) const {
   NoQueue(*this);
 }
-JobStats PerceptualMemory::JobsStats(std::int64_t) const { NoQueue(*this); }
+// Every store so far counts the jobs it lists (ListJobs says when there is
+// no queue).
+JobStats PerceptualMemory::JobsStats(std::int64_t now_ns) const {
+  return SummarizeJobs(ListJobs(std::nullopt), now_ns);
+}
 std::int64_t PerceptualMemory::RetryQuarantinedJobs(std::int64_t) {
   NoQueue(*this);
 }

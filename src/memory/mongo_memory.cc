@@ -637,11 +637,7 @@ Job JobOf(const bson_t* doc) {
   j.spec.scene_id = StringField(doc, "scene_id");
   j.spec.object_id = StringField(doc, "object_id");
   j.spec.priority = static_cast<int>(IntField(doc, "priority"));
-  const std::string state = StringField(doc, "state");
-  const auto& names = PercasEnumNames(JobState{});
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    if (names[k] == state) j.state = static_cast<JobState>(k);
-  }
+  if (const auto state = JobStateNamed(StringField(doc, "state"))) j.state = *state;
   j.lease_owner = StringField(doc, "lease_owner");
   j.lease_expires_ns = IntField(doc, "lease_expires_ns");
   j.not_before_ns = IntField(doc, "not_before_ns");
@@ -895,7 +891,6 @@ std::vector<Job> MongoMemory::ListJobs(std::optional<JobState> state) const {
   return out;
 }
 
-JobStats MongoMemory::JobsStats(std::int64_t now_ns) const { return SummarizeJobs(ListJobs(std::nullopt), now_ns); }
 
 std::int64_t MongoMemory::RetryQuarantinedJobs(std::int64_t now_ns) {
   OwnedBson filter, update;

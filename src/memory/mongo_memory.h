@@ -44,7 +44,6 @@ class MongoMemory final : public PerceptualMemory {
                int max_failures, std::int64_t now_ns) override;
   bool ReleaseJob(const std::string& id, const std::string& worker) override;
   std::vector<Job> ListJobs(std::optional<JobState> state) const override;
-  JobStats JobsStats(std::int64_t now_ns) const override;
   std::int64_t RetryQuarantinedJobs(std::int64_t now_ns) override;
   std::int64_t PurgeDoneJobs() override;
 

@@ -726,11 +726,7 @@ Job ReadJob(Statement& row) {
   j.spec.scene_id = row.Text(3);
   j.spec.object_id = row.Text(4);
   j.spec.priority = static_cast<int>(row.Int(5));
-  const std::string state = row.Text(6);
-  const auto& names = PercasEnumNames(JobState{});
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    if (names[k] == state) j.state = static_cast<JobState>(k);
-  }
+  if (const auto state = JobStateNamed(row.Text(6))) j.state = *state;
   j.lease_owner = row.Text(7);
   j.lease_expires_ns = row.Int(8);
   j.not_before_ns = row.Int(9);
@@ -855,7 +851,6 @@ std::vector<Job> SqliteMemory::ListJobs(std::optional<JobState> state) const {
   return out;
 }
 
-JobStats SqliteMemory::JobsStats(std::int64_t now_ns) const { return SummarizeJobs(ListJobs(std::nullopt), now_ns); }
 
 std::int64_t SqliteMemory::RetryQuarantinedJobs(std::int64_t now_ns) {
   RequireJobs();

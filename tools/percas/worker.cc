@@ -87,12 +87,10 @@ int Jobs(const JobsArguments &args) {
   if (args.action == "ls") {
     std::optional<JobState> state;
     if (!args.state.empty()) {
-      const auto &names = PercasEnumNames(JobState{});
-      const auto it = std::find(names.begin(), names.end(), args.state);
-      if (it == names.end())
+      state = JobStateNamed(args.state);
+      if (!state)
         throw ConfigError("--state: '" + args.state +
                           "' (expected queued, leased, done or quarantined)");
-      state = static_cast<JobState>(it - names.begin());
     }
     for (const Job &j : memory->ListJobs(state)) {
       nlohmann::ordered_json line = {{"id", j.id},

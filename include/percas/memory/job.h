@@ -1,7 +1,9 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "percas/types/enum_names.h"
@@ -53,7 +55,7 @@ struct JobStats {
   std::vector<std::pair<std::string, std::int64_t>> done_by_worker;
 };
 
-// JobsStats computed from every job (for stores without a cheaper way).
-JobStats SummarizeJobs(const std::vector<Job> &jobs, std::int64_t now_ns);
+// The state a stored or given name spells, or nullopt.
+std::optional<JobState> JobStateNamed(std::string_view name);
 
 } // namespace percas
