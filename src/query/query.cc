@@ -251,8 +251,7 @@ Query ParseJsonQuery(const std::string& text) {
 namespace {
 
 // A relation's object, as the memory holds it.
-ObjectPose TargetPose(const PerceptualMemory& memory, const SpatialRelation& r) {
-  const auto target = memory.FindObject(r.target);
+ObjectPose TargetPose(const std::optional<StoredObject>& target, const SpatialRelation& r) {
   if (!target) throw ConfigError(std::string(RelationName(r.kind)) + ": no remembered object '" + r.target + "'");
   if (target->pose.frame.empty()) {
     throw ConfigError(std::string(RelationName(r.kind)) + ": object '" + r.target + "' has no pose");
@@ -302,28 +301,29 @@ ObjectQueryResult AnswerQuery(const Query& query, const PerceptualMemory& memory
     const std::string name = RelationName(r.kind);
     if (r.kind == SpatialRelation::Kind::kInside) {
       if (!map) throw ConfigError("inside: needs a semantic map (--map FILE)");
-      for (const auto& region : map->regions) {
-        if (region.name == r.target) resolved.region = &region;
-      }
+      resolved.region = map->Find(r.target);
       if (!resolved.region) {
         throw ConfigError("inside: no region '" + r.target + "' in the semantic map (regions: " + RegionNames(*map) + ")");
       }
-    } else if (r.kind == SpatialRelation::Kind::kOn && !memory.FindObject(r.target)) {
+      relations.push_back(std::move(resolved));
+      continue;
+    }
+    const std::optional<StoredObject> target = memory.FindObject(r.target);
+    if (r.kind == SpatialRelation::Kind::kOn && !target) {
       // On a place, not an object: where the object was seen.
       AttributeConstraint location;
       location.key = "location";
       location.value = r.target;
       detect.where.push_back(std::move(location));
       continue;
-    } else {
-      resolved.target = TargetPose(memory, r);
-      if (r.kind == SpatialRelation::Kind::kLeftOf || r.kind == SpatialRelation::Kind::kRightOf) {
-        if (r.viewer) {
-          resolved.viewer = *r.viewer;
-        } else if (resolved.target.frame != "sensor") {
-          throw ConfigError(name + ": objects in the " + resolved.target.frame +
-                            " frame need the viewer's position ({\"object\": ..., \"from\": [x, y, z]})");
-        }
+    }
+    resolved.target = TargetPose(target, r);
+    if (r.kind == SpatialRelation::Kind::kLeftOf || r.kind == SpatialRelation::Kind::kRightOf) {
+      if (r.viewer) {
+        resolved.viewer = *r.viewer;
+      } else if (resolved.target.frame != "sensor") {
+        throw ConfigError(name + ": objects in the " + resolved.target.frame +
+                          " frame need the viewer's position ({\"object\": ..., \"from\": [x, y, z]})");
       }
     }
     relations.push_back(std::move(resolved));
