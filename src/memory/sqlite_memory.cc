@@ -463,9 +463,31 @@ class ObjectWriter {
 
 }  // namespace
 
+namespace {
+
+// The stored object `id` (the caller holds the connection); a damaged
+// document is an IoError naming the file and the object.
+std::optional<StoredObject> ReadObject(sqlite3* db, const std::string& path, const std::string& id) {
+  Statement select(db, "SELECT doc FROM objects WHERE id = ?", path);
+  select.Bind(1, id);
+  if (!select.Step()) return std::nullopt;
+  const auto doc = select.Blob(0);
+  try {
+    return DecodeObjectDocument(doc.data(), doc.size());
+  } catch (const TypeError& e) {
+    throw IoError(path + ": stored object '" + id + "': " + e.what());
+  }
+}
+
+}  // namespace
+
 void SqliteMemory::PutObjects(const std::vector<StoredObject>& objects) {
+  // Encoded before the lock; an object merged with the stored one is
+  // encoded inside it, once merged.
   std::vector<std::vector<std::uint8_t>> stored;
-  for (const auto& object : objects) stored.push_back(EncodeObjectDocument(object));
+  for (const auto& object : objects) {
+    stored.push_back(object.keep_other_attributes ? std::vector<std::uint8_t>() : EncodeObjectDocument(object));
+  }
   std::lock_guard lock(mutex_);
   ExecWhileBusy("BEGIN IMMEDIATE");
   try {
@@ -477,12 +499,8 @@ void SqliteMemory::PutObjects(const std::vector<StoredObject>& objects) {
       }
       // Merged inside the transaction: no other writer comes in between.
       StoredObject merged = objects[k];
-      Statement select(db_, "SELECT doc FROM objects WHERE id = ?", path_);
-      select.Bind(1, merged.id);
-      if (select.Step()) {
-        const auto doc = select.Blob(0);
-        const StoredObject old = DecodeObjectDocument(doc.data(), doc.size());
-        merged.attributes = MergeAttributes(old.attributes, merged.attributes);
+      if (const auto old = ReadObject(db_, path_, merged.id)) {
+        merged.attributes = MergeAttributes(old->attributes, merged.attributes);
       }
       writer.Write(merged, EncodeObjectDocument(merged));
     }
@@ -497,19 +515,14 @@ bool SqliteMemory::MergeObjectAttributes(const std::string& id, const std::vecto
   std::lock_guard lock(mutex_);
   ExecWhileBusy("BEGIN IMMEDIATE");
   try {
-    Statement select(db_, "SELECT doc FROM objects WHERE id = ?", path_);
-    select.Bind(1, id);
-    bool found = false;
-    if (select.Step()) {
-      const auto doc = select.Blob(0);
-      StoredObject object = DecodeObjectDocument(doc.data(), doc.size());
-      object.attributes = MergeAttributes(object.attributes, attributes);
+    std::optional<StoredObject> object = ReadObject(db_, path_, id);
+    if (object) {
+      object->attributes = MergeAttributes(object->attributes, attributes);
       ObjectWriter writer(db_, path_);
-      writer.Write(object, EncodeObjectDocument(object));
-      found = true;
+      writer.Write(*object, EncodeObjectDocument(*object));
     }
     Exec("COMMIT");
-    return found;
+    return object.has_value();
   } catch (...) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
@@ -565,15 +578,7 @@ std::vector<StoredObject> SqliteMemory::ListObjects() const {
 
 std::optional<StoredObject> SqliteMemory::FindObject(const std::string& id) const {
   std::lock_guard lock(mutex_);
-  Statement select(db_, "SELECT doc FROM objects WHERE id = ?", path_);
-  select.Bind(1, id);
-  if (!select.Step()) return std::nullopt;
-  const auto doc = select.Blob(0);
-  try {
-    return DecodeObjectDocument(doc.data(), doc.size());
-  } catch (const TypeError& e) {
-    throw IoError(path_ + ": stored object '" + id + "': " + e.what());
-  }
+  return ReadObject(db_, path_, id);
 }
 
 ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
