@@ -21,6 +21,9 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # an independent BSON decoder (PyMongo's) that checks `percas memory export`
   python3-bson
+  # percas serve: the HTTP server (header-only, MIT); its browser test loads
+  # the page in headless Chromium; xmllint checks the report is well-formed
+  libcpp-httplib-dev chromium fonts-dejavu-core libxml2-utils
 )
 
 missing=()

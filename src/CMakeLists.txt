@@ -37,6 +37,7 @@ add_library(percas SHARED
   memory/job_queue.cc
   memory/job_worker.cc
   world/semantic_map.cc
+  render/overlay.cc
   query/attribute_catalogue.cc
   query/query.cc
   query/spatial_relation.cc

@@ -18,6 +18,8 @@ struct RunArguments {
   std::vector<std::string> inputs;
   std::string output;  // empty: stdout
   std::string masks;
+  bool masks_preview = false;  // a colour <stem>.preview.png beside each mask
+  std::string overlay;         // a PNG per frame: the picture with the hypotheses drawn
   std::size_t limit = 0;
   std::vector<std::string> overrides;
   std::string memory;  // overrides the descriptor's memory:

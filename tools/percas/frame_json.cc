@@ -1,9 +1,10 @@
 #include "frame_json.h"
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <algorithm>
 
 #include "percas/error.h"
+#include "percas/io/image_io.h"
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/model_recognition.h"
 #include "percas/typesystem/object_identity.h"
@@ -109,24 +110,22 @@ std::string FrameToJsonLine(const Cas& cas, const FrameResult& result) {
   return out.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
-void WriteObjectMask(const std::string& path, const Cas& cas) {
+Image ObjectMask(const Cas& cas) {
   const auto& cloud = cas.RequireCloud();
-  cv::Mat mask(cloud.height(), cloud.width(), CV_16UC1, cv::Scalar(0));
+  Image mask(cloud.width(), cloud.height(), PixelFormat::kMono16);
+  auto* px = reinterpret_cast<std::uint16_t*>(mask.data());
+  std::fill_n(px, cloud.size(), std::uint16_t{0});
   const auto n = static_cast<int>(cloud.size());
   std::uint16_t k = 0;
   for (const auto& h : cas.hypotheses()) {
     ++k;
     for (int i : h.indices()) {
-      if (i >= 0 && i < n) mask.at<std::uint16_t>(i / cloud.width(), i % cloud.width()) = k;
+      if (i >= 0 && i < n) px[i] = k;
     }
   }
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, mask);
-  } catch (const cv::Exception& e) {
-    throw IoError(path + ": cannot write the mask: " + e.what());
-  }
-  if (!ok) throw IoError(path + ": cannot write the mask");
+  return mask;
 }
+
+void WriteObjectMask(const std::string& path, const Cas& cas) { WriteImage(path, ObjectMask(cas)); }
 
 }  // namespace percas

@@ -12,8 +12,11 @@ namespace percas {
 // One line of the documented output contract (docs/output.md).
 std::string FrameToJsonLine(const Cas& cas, const FrameResult& result);
 
-// 16-bit PNG: 0 = no object, k = the k-th hypothesis (1-based, as in the
-// output's "objects"); pixel index = cloud index. Throws IoError.
+// The object mask: Mono16 of the cloud's grid (N×1 when unorganized),
+// 0 = no object, k = the k-th hypothesis (1-based, as in the output's
+// "objects"); pixel index = cloud index.
+Image ObjectMask(const Cas& cas);
+// ObjectMask as a 16-bit PNG. Throws IoError.
 void WriteObjectMask(const std::string& path, const Cas& cas);
 
 }  // namespace percas

@@ -55,6 +55,11 @@ void AddRun(CLI::App& app, CommandLine& c) {
   c.run_cmd->add_option("-o,--output", c.run.output, "write JSON lines here instead of stdout");
   c.run_cmd->add_option("--masks", c.run.masks,
                       "write a 16-bit PNG per frame: 0 no object, k the k-th object");
+  c.run_cmd->add_flag("--masks-preview", c.run.masks_preview,
+                      "with --masks: also <stem>.preview.png, the mask in colours an image viewer shows");
+  c.run_cmd->add_option("--overlay", c.run.overlay,
+                        "write <stem>.png per frame here: the frame's picture with each object tinted in its "
+                        "identity's colour, boxed and labelled, and the support plane outlined");
   c.run_cmd->add_option("-n,--limit", c.run.limit, "stop after N frames");
   c.run_cmd->add_option("--set", c.run.overrides, "override a parameter: STEP.PARAM=VALUE");
   c.run_cmd->add_option("--profile", c.run.profile,

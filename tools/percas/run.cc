@@ -14,10 +14,12 @@
 #include "percas/error.h"
 #include "frame_json.h"
 #include "percas/io/frame_source.h"
+#include "percas/io/image_io.h"
 #include "percas/memory/memory_recorder.h"
 #include "percas/memory/memory_source.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/pipeline/pipeline_loader.h"
+#include "percas/render/overlay.h"
 
 namespace percas::cli {
 namespace {
@@ -101,10 +103,12 @@ int Run(const Registry& registry, const RunArguments& args) {
     if (!args.from.empty() || !args.to.empty()) throw ConfigError("--from/--to: only a replay (--input sqlite:PATH) has times");
     source = OpenFrameSource(config.source, args.inputs);
   }
-  if (!args.masks.empty()) {
+  if (args.masks_preview && args.masks.empty()) throw ConfigError("--masks-preview: give --masks DIR too");
+  for (const auto& [dir, what] : {std::pair{args.masks, "mask"}, std::pair{args.overlay, "overlay"}}) {
+    if (dir.empty()) continue;
     std::error_code ec;
-    std::filesystem::create_directories(args.masks, ec);
-    if (ec) throw IoError(args.masks + ": cannot create the mask directory: " + ec.message());
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw IoError(dir + ": cannot create the " + what + " directory: " + ec.message());
   }
   std::ofstream file;
   if (!args.output.empty()) {
@@ -157,7 +161,7 @@ int Run(const Registry& registry, const RunArguments& args) {
   if (recorder) services.put_object = [&recorder](const StoredObject& o) { recorder->RecordObject(o); };
   Engine engine(config, registry, services);
   std::size_t done = 0;
-  std::size_t mask_errors = 0;
+  std::size_t mask_errors = 0;  // masks and overlays not written
   // --profile: each annotator's time per run of its steps, from the second
   // frame on (the first pays for page faults and caches).
   std::map<std::string, std::string> annotator_of;
@@ -180,10 +184,22 @@ int Run(const Registry& registry, const RunArguments& args) {
         out << FrameToJsonLine(cas, result) << "\n";
         out.flush();  // a crash later must not lose frames already analysed
         for (const auto& f : result.failures) progress.Message(f.message);
+        const auto stem = std::filesystem::path(cas.source()).stem().string();
         if (!args.masks.empty() && cas.cloud()) {
-          const auto stem = std::filesystem::path(cas.source()).stem().string();
           try {
-            WriteObjectMask((std::filesystem::path(args.masks) / (stem + ".png")).string(), cas);
+            const Image mask = ObjectMask(cas);
+            WriteImage((std::filesystem::path(args.masks) / (stem + ".png")).string(), mask);
+            if (args.masks_preview) {
+              WriteImage((std::filesystem::path(args.masks) / (stem + ".preview.png")).string(), MaskPreview(mask));
+            }
+          } catch (const Error& e) {
+            ++mask_errors;
+            progress.Message(e.what());
+          }
+        }
+        if (!args.overlay.empty()) {
+          try {
+            WriteImage((std::filesystem::path(args.overlay) / (stem + ".png")).string(), DrawOverlay(OverlaySceneOf(cas)));
           } catch (const Error& e) {
             ++mask_errors;
             progress.Message(e.what());
