@@ -27,6 +27,8 @@ percas_add_test(frame_json_test cli/frame_json_test.cc LIBRARIES percas_cli_outp
 percas_add_test(scene_generator_test synth/scene_generator_test.cc LIBRARIES percas_synth nlohmann_json::nlohmann_json)
 percas_add_test(overlay_test render/overlay_test.cc LIBRARIES percas_synth)
 add_dependencies(overlay_test ${_needs_plugins})
+percas_add_test(pictures_cli_test cli/pictures_cli_test.cc LIBRARIES nlohmann_json::nlohmann_json opencv_imgcodecs opencv_core)
+add_dependencies(pictures_cli_test ${_needs_plugins} percas_cli)
 percas_add_test(cli_test cli/cli_test.cc LIBRARIES nlohmann_json::nlohmann_json point_counter_algorithm opencv_imgcodecs)
 foreach(t catalogue_test plugin_loading_test pipeline_loader_test engine_test cli_test)
   add_dependencies(${t} ${_needs_plugins})

@@ -6,9 +6,11 @@ target_include_directories(percas_cli_output PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(percas_cli_output PRIVATE ${PERCAS_WARNINGS})
 
 add_executable(percas_cli percas/main.cc percas/describe.cc percas/run.cc percas/synth.cc percas/memory.cc
-                          percas/model.cc percas/query.cc percas/colormodel.cc percas/worker.cc)
+                          percas/model.cc percas/query.cc percas/colormodel.cc percas/worker.cc
+                          percas/render.cc percas/report.cc)
 set_target_properties(percas_cli PROPERTIES OUTPUT_NAME percas)
-target_link_libraries(percas_cli PRIVATE percas percas_prolog nlohmann_json::nlohmann_json percas_cli_output percas_synth psorr_algorithm graph_cut_color yaml-cpp CLI11::CLI11)
+target_link_libraries(percas_cli PRIVATE percas percas_prolog nlohmann_json::nlohmann_json percas_cli_output percas_synth psorr_algorithm graph_cut_color yaml-cpp CLI11::CLI11
+                                         opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_options(percas_cli PRIVATE ${PERCAS_WARNINGS})
 # libpercas beside it, relative: bin/ -> lib (installed; the build tree has
 # the same layout). One RUNPATH for both, so CMake adds no padding entry

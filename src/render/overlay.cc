@@ -156,7 +156,15 @@ OverlayObject ObjectOf(const Hypothesis& h, const std::vector<int>& pixel_of_poi
     const int x = pixel % width, y = pixel / width;
     x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
   }
-  if (x1 >= 0) o.box = Roi{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+  if (x1 >= 0) {
+    o.box = Roi{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+  } else if (!h.roi().empty()) {
+    // Points unknown (a finished run drawn without its masks): the ROI, clipped.
+    const Roi& r = h.roi();
+    const int bx0 = std::clamp(r.x, 0, width), by0 = std::clamp(r.y, 0, height);
+    const int bx1 = std::clamp(r.x + r.width, 0, width), by1 = std::clamp(r.y + r.height, 0, height);
+    if (bx1 > bx0 && by1 > by0) o.box = Roi{bx0, by0, bx1 - bx0, by1 - by0};
+  }
 
   std::string line = identity ? IdentityTail(identity->object_id) : h.id();
   if (const auto* colors = h.Find<ColorLabels>(); colors && !colors->colors.empty()) {

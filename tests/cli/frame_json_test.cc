@@ -98,6 +98,41 @@ TEST(FrameJson, MapsTypedAnnotationsToTheContractFields) {
   EXPECT_TRUE(box["identity"].is_null());
 }
 
+// percas render reads a finished run back: the same objects, points (from
+// the mask), ROIs and annotations, so that the same line comes out again.
+TEST(FrameJson, ALineRestoredWithItsMaskGivesTheSameLineAgain) {
+  const Cas cas = SceneWithTwoObjects();
+  FrameResult result;
+  result.total_ms = 1;
+  const std::string line = FrameToJsonLine(cas, result);
+  const Image mask = ObjectMask(cas);
+  Registry registry;
+  Cas back = test::MakeCas(test::MakePlaneCloud(6, 4, 1.f), 5, "frames/five.pcd");
+  back.set_stamp_ns(1234567890123LL);
+  EXPECT_EQ(RestoreFrameJson(line, registry, &mask, back), 0u);
+  ASSERT_EQ(back.hypotheses().size(), 2u);
+  EXPECT_EQ(back.hypotheses()[0].indices(), cas.hypotheses()[0].indices());
+  EXPECT_EQ(back.hypotheses()[1].roi(), cas.hypotheses()[1].roi());
+  EXPECT_EQ(FrameToJsonLine(back, result), line);
+
+  // Without the mask the objects have no points; a type no plugin registers is left out and counted.
+  json doc = json::parse(line);
+  doc["objects"][0]["annotations"]["acme.Unknown"] = json::array({{{"id", 99}, {"features", json::object()}}});
+  Cas bare = test::MakeCas(test::MakePlaneCloud(6, 4, 1.f));
+  EXPECT_EQ(RestoreFrameJson(doc.dump(), registry, nullptr, bare), 1u);
+  EXPECT_TRUE(bare.hypotheses()[0].indices().empty());
+  EXPECT_EQ(bare.hypotheses()[0].Find<ObjectIdentity>()->object_id, "mug-1");
+
+  doc["objects"][0]["roi"] = "wide";
+  Cas broken = test::MakeCas(test::MakePlaneCloud(6, 4, 1.f));
+  try {
+    RestoreFrameJson(doc.dump(), registry, nullptr, broken);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("objects[0].roi: expected [x, y, width, height]"), std::string::npos) << e.what();
+  }
+}
+
 TEST(FrameJson, DroppedFramesAndFailuresAreReported) {
   const Cas cas = test::MakeCas(test::MakePlaneCloud(2, 2, 1.f));
   FrameResult result;

@@ -1,6 +1,7 @@
 #include "support/test_support.h"
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -105,12 +106,28 @@ std::string ShellQuote(const std::string& s) {
 }  // namespace
 
 CommandResult RunTool(const std::string& tool, const std::vector<std::string>& args) {
+  return RunProgram(BinaryDir() + "/bin/" + tool, args);
+}
+
+std::string FindOnPath(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::string dirs = path ? path : "/usr/bin:/bin";
+  for (std::size_t begin = 0; begin <= dirs.size();) {
+    const auto end = std::min(dirs.find(':', begin), dirs.size());
+    const fs::path candidate = fs::path(dirs.substr(begin, end - begin)) / name;
+    if (end > begin && access(candidate.c_str(), X_OK) == 0) return candidate.string();
+    begin = end + 1;
+  }
+  return {};
+}
+
+CommandResult RunProgram(const std::string& program, const std::vector<std::string>& args) {
   static int counter = 0;
   const auto dir = fs::temp_directory_path();
   const auto tag = std::to_string(getpid()) + "_" + std::to_string(counter++);
   const auto out_path = (dir / ("percas_cmd_out_" + tag)).string();
   const auto err_path = (dir / ("percas_cmd_err_" + tag)).string();
-  std::string command = ShellQuote(BinaryDir() + "/bin/" + tool);
+  std::string command = ShellQuote(program);
   for (const auto& a : args) command += " " + ShellQuote(a);
   command += " >" + ShellQuote(out_path) + " 2>" + ShellQuote(err_path) + " </dev/null";
   const int status = std::system(command.c_str());

@@ -41,6 +41,10 @@ struct CommandResult {
 };
 // Runs build/bin/<tool> with arguments through /bin/sh (arguments are quoted).
 CommandResult RunTool(const std::string& tool, const std::vector<std::string>& args);
+// Runs any program the same way.
+CommandResult RunProgram(const std::string& program, const std::vector<std::string>& args);
+// The executable `name` on PATH, or "" (tests needing it then skip).
+std::string FindOnPath(const std::string& name);
 
 }  // namespace percas::test
 

@@ -109,6 +109,23 @@ struct JobsArguments {
   std::string state;   // ls --state
 };
 
+struct RenderArguments {
+  std::string results;              // RESULTS.jsonl of percas run
+  std::vector<std::string> inputs;  // the frames it ran on
+  std::string out;                  // one <stem>.png per frame
+  std::string masks;                // the run's --masks: object pixels (else boxes only)
+  bool quiet = false;
+};
+
+struct ReportArguments {
+  std::string results;
+  std::string output = "report.html";
+  std::string overlays;  // <stem>.png of --overlay or percas render: thumbnails
+  std::string title;
+};
+
+int Render(const Registry& registry, const RenderArguments& args);
+int Report(const ReportArguments& args);
 int Worker(const Registry& registry, const WorkerArguments& args);
 int Jobs(const JobsArguments& args);
 int Run(const Registry& registry, const RunArguments& args);

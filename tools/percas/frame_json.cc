@@ -110,6 +110,75 @@ std::string FrameToJsonLine(const Cas& cas, const FrameResult& result) {
   return out.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
+namespace {
+
+// Restores {type: [{id, annotator, confidence, features}]} onto the scene or a hypothesis.
+std::size_t RestoreAnnotations(const json& by_type, const Registry& registry, Cas& cas, Hypothesis* h,
+                               const std::string& where) {
+  std::size_t skipped = 0;
+  if (!by_type.is_object()) throw Error(where + ": expected an object of annotation lists by type");
+  for (const auto& [type, list] : by_type.items()) {
+    if (!registry.FindType(type)) {
+      skipped += list.is_array() ? list.size() : 1;
+      continue;
+    }
+    if (!list.is_array()) throw Error(where + "." + type + ": expected a list of annotations");
+    for (const auto& a : list) {
+      if (!a.is_object() || !a.contains("id") || !a.contains("features")) {
+        throw Error(where + "." + type + ": an annotation without id or features");
+      }
+      auto value = registry.CreateType(type);
+      FeaturesFromJson(a["features"].dump(), *value);
+      cas.Restore(std::move(value), a["id"].get<std::uint64_t>(), a.value("annotator", std::string()),
+                  a.value("confidence", 1.0f), h);
+    }
+  }
+  return skipped;
+}
+
+}  // namespace
+
+std::size_t RestoreFrameJson(const std::string& line, const Registry& registry, const Image* mask, Cas& cas) {
+  json doc;
+  try {
+    doc = json::parse(line);
+  } catch (const json::exception& e) {
+    throw Error(std::string("not a JSON line: ") + e.what());
+  }
+  std::size_t skipped = 0;
+  try {
+    json planes = json::object();
+    planes[std::string(Plane::kTypeName)] = doc.value("planes", json::array());
+    skipped += RestoreAnnotations(planes, registry, cas, nullptr, "planes");
+    skipped += RestoreAnnotations(doc.value("annotations", json::object()), registry, cas, nullptr, "annotations");
+    const json objects = doc.value("objects", json::array());
+    if (!objects.is_array()) throw Error("objects: expected a list");
+    std::vector<std::vector<int>> points(objects.size());
+    if (mask && mask->format() == PixelFormat::kMono16) {
+      const auto* px = reinterpret_cast<const std::uint16_t*>(mask->data());
+      const std::size_t n = static_cast<std::size_t>(mask->width()) * static_cast<std::size_t>(mask->height());
+      for (std::size_t i = 0; i < n; ++i) {
+        if (px[i] > 0 && px[i] <= points.size()) points[px[i] - 1].push_back(static_cast<int>(i));
+      }
+    }
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      const json& o = objects[k];
+      const std::string where = "objects[" + std::to_string(k) + "]";
+      Roi roi;
+      if (o.contains("roi")) {
+        const json& r = o["roi"];
+        if (!r.is_array() || r.size() != 4) throw Error(where + ".roi: expected [x, y, width, height]");
+        roi = Roi{r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>()};
+      }
+      Hypothesis& h = cas.RestoreHypothesis(o.value("id", "h" + std::to_string(k)), std::move(points[k]), roi);
+      skipped += RestoreAnnotations(o.value("annotations", json::object()), registry, cas, &h, where + ".annotations");
+    }
+  } catch (const json::exception& e) {
+    throw Error(std::string("unexpected value: ") + e.what());
+  }
+  return skipped;
+}
+
 Image ObjectMask(const Cas& cas) {
   const auto& cloud = cas.RequireCloud();
   Image mask(cloud.width(), cloud.height(), PixelFormat::kMono16);

@@ -31,6 +31,9 @@ struct CommandLine {
   WorkerArguments worker;
   JobsArguments jobs;
   CLI::App* worker_cmd = nullptr;
+  CLI::App *render_cmd = nullptr, *report_cmd = nullptr;
+  RenderArguments render;
+  ReportArguments report;
   std::vector<CLI::App*> jobs_cmds;
   CLI::App* query_cmd = nullptr;
   CLI::App* plan_cmd = nullptr;
@@ -80,6 +83,22 @@ void AddRun(CLI::App& app, CommandLine& c) {
                       "(2026-12-13T23:12:19Z) or ns since the epoch");
   c.run_cmd->add_option("--to", c.run.to, "replay: last stored time, as --from");
   c.run_cmd->add_flag("-q,--quiet", c.run.quiet, "no progress output");
+}
+
+void AddPictures(CLI::App& app, CommandLine& c) {
+  c.render_cmd = app.add_subcommand("render", "Draw a finished run's objects over its frames: RESULTS.jsonl --input FRAMES --out DIR");
+  c.render_cmd->add_option("results", c.render.results, "the JSON lines of percas run")->required()->check(CLI::ExistingFile);
+  c.render_cmd->add_option("-i,--input", c.render.inputs, "the frames the run read (PCD files or directories, or an rgbd directory)")
+      ->required();
+  c.render_cmd->add_option("--out", c.render.out, "directory for one <stem>.png per frame")->required();
+  c.render_cmd->add_option("--masks", c.render.masks, "the run's --masks directory: objects are tinted (else boxes and labels only)");
+  c.render_cmd->add_flag("-q,--quiet", c.render.quiet, "no summary on stderr");
+
+  c.report_cmd = app.add_subcommand("report", "One self-contained HTML page about a run: RESULTS.jsonl -o report.html");
+  c.report_cmd->add_option("results", c.report.results, "the JSON lines of percas run")->required()->check(CLI::ExistingFile);
+  c.report_cmd->add_option("-o,--output", c.report.output, "the HTML file to write")->capture_default_str();
+  c.report_cmd->add_option("--overlays", c.report.overlays, "directory of <stem>.png overlays (--overlay, percas render): thumbnails");
+  c.report_cmd->add_option("--title", c.report.title, "heading (default: the results file's name)");
 }
 
 void AddMemory(CLI::App& app, CommandLine& c) {
@@ -274,6 +293,7 @@ int RunWithoutPlugins(CommandLine& c) {
     }
     if (*c.colormodel_cmd) return ColorModelLearn(c.colormodel);
     if (*c.synth_cmd) return Synth(c.synth);
+    if (*c.report_cmd) return Report(c.report);
   } catch (const std::exception& e) {
     std::cerr << "percas: " << e.what() << "\n";
     return kExitFailure;
@@ -300,6 +320,7 @@ int RunWithPlugins(CommandLine& c) {
     if (*c.query_cmd) return QueryMemory(registry, c.query);
     if (*c.plan_cmd) return PlanForQuery(registry, c.query);
     if (*c.worker_cmd) return Worker(registry, c.worker);
+    if (*c.render_cmd) return Render(registry, c.render);
     for (auto* sub : c.jobs_cmds) {
       if (*sub) {
         c.jobs.action = sub->get_name();
@@ -341,6 +362,7 @@ int main(int argc, char** argv) {
   AddMemory(app, c);
   AddQuery(app, c);
   AddWorker(app, c);
+  AddPictures(app, c);
   AddValidateAndDescribe(app, c);
   AddSynth(app, c);
   AddModels(app, c);
