@@ -24,6 +24,8 @@ option(PERCAS_FUZZ "Build the fuzz targets with libFuzzer (Clang)" OFF)
 option(PERCAS_WITH_MONGODB "Build the MongoDB perceptual-memory store (needs libmongoc)" ON)
 # Prolog queries and rule files (percas::prolog); JSON and C++ queries need only core.
 option(PERCAS_WITH_PROLOG "Build the Prolog knowledge base (needs SWI-Prolog, swi-prolog-core)" ON)
+# percas serve, the web memory browser (needs cpp-httplib, libcpp-httplib-dev).
+option(PERCAS_WITH_SERVE "Build percas serve (needs cpp-httplib)" ON)
 
 include(GNUInstallDirs)
 find_program(CCACHE_PROGRAM ccache)
@@ -85,6 +87,12 @@ endif()
 # fails for some language setups, so only the libraries percas uses are found
 # by hand and wrapped in an imported target.
 include(cmake/FindPclLibraries.cmake)
+if(PERCAS_WITH_SERVE)
+  # Debian's cpp-httplib is a compiled library: its pkg-config flags carry
+  # the feature macros its ABI was built with.
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+endif()
 
 if(PERCAS_BUILD_TESTS)
   enable_testing()

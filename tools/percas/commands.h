@@ -124,6 +124,15 @@ struct ReportArguments {
   std::string title;
 };
 
+struct ServeArguments {
+  std::string memory;
+  int port = 8080;  // 0: any free port (printed)
+  std::string bind = "127.0.0.1";
+  std::string map;  // semantic map for "inside" queries
+  int threads = 4;
+};
+
+int Serve(const Registry& registry, const ServeArguments& args);
 int Render(const Registry& registry, const RenderArguments& args);
 int Report(const ReportArguments& args);
 int Worker(const Registry& registry, const WorkerArguments& args);

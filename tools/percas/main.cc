@@ -31,7 +31,8 @@ struct CommandLine {
   WorkerArguments worker;
   JobsArguments jobs;
   CLI::App* worker_cmd = nullptr;
-  CLI::App *render_cmd = nullptr, *report_cmd = nullptr;
+  CLI::App *render_cmd = nullptr, *report_cmd = nullptr, *serve_cmd = nullptr;
+  ServeArguments serve;
   RenderArguments render;
   ReportArguments report;
   std::vector<CLI::App*> jobs_cmds;
@@ -93,6 +94,18 @@ void AddPictures(CLI::App& app, CommandLine& c) {
   c.render_cmd->add_option("--out", c.render.out, "directory for one <stem>.png per frame")->required();
   c.render_cmd->add_option("--masks", c.render.masks, "the run's --masks directory: objects are tinted (else boxes and labels only)");
   c.render_cmd->add_flag("-q,--quiet", c.render.quiet, "no summary on stderr");
+
+  c.serve_cmd = app.add_subcommand("serve", "A read-only web browser of a memory's scenes and objects: MEMORY [--port 8080]");
+  c.serve_cmd->add_option("memory", c.serve.memory, "memory URI (sqlite:PATH, a PATH, or mongodb://...)")->required();
+  c.serve_cmd->add_option("--port", c.serve.port, "TCP port; 0: any free one (printed)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  c.serve_cmd->add_option("--bind", c.serve.bind, "address to listen on; anything but loopback exposes the memory")
+      ->capture_default_str();
+  c.serve_cmd->add_option("--map", c.serve.map, "semantic map YAML, for queries with \"inside\"")->check(CLI::ExistingFile);
+  c.serve_cmd->add_option("--threads", c.serve.threads, "requests handled at once")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
 
   c.report_cmd = app.add_subcommand("report", "One self-contained HTML page about a run: RESULTS.jsonl -o report.html");
   c.report_cmd->add_option("results", c.report.results, "the JSON lines of percas run")->required()->check(CLI::ExistingFile);
@@ -321,6 +334,7 @@ int RunWithPlugins(CommandLine& c) {
     if (*c.plan_cmd) return PlanForQuery(registry, c.query);
     if (*c.worker_cmd) return Worker(registry, c.worker);
     if (*c.render_cmd) return Render(registry, c.render);
+    if (*c.serve_cmd) return Serve(registry, c.serve);
     for (auto* sub : c.jobs_cmds) {
       if (*sub) {
         c.jobs.action = sub->get_name();
