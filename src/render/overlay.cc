@@ -333,6 +333,7 @@ Image DrawOverlay(const OverlayScene& scene, const OverlayOptions& options) {
       cv::polylines(image, points, true, cv::Scalar(255, 230, 40), 2 * thickness, cv::LINE_AA);
     }
   }
+  std::vector<cv::Rect> placed;  // label blocks drawn so far
   for (std::size_t j = 0; j < scene.objects.size(); ++j) {
     const auto& o = scene.objects[j];
     if (o.box.empty()) continue;
@@ -354,11 +355,32 @@ Image DrawOverlay(const OverlayScene& scene, const OverlayOptions& options) {
     }
     const int block_h = line_h * static_cast<int>(o.label_lines.size()) + 2;
     const int block_w = text_w + 6 + 4;
-    // Above the box when there is room, else inside its top.
-    int y = box.y - block_h >= 0 ? box.y - block_h : box.y;
-    int x = std::clamp(box.x, 0, std::max(0, w - block_w));
+    // Above the box, inside its top, below it; else below the label it
+    // would cover: labels of neighbouring objects stay readable.
+    const int x = std::clamp(box.x, 0, std::max(0, w - block_w));
+    auto fits = [&](int top) {
+      const cv::Rect r(x, std::clamp(top, 0, std::max(0, h - block_h)), block_w, block_h);
+      for (const auto& other : placed) {
+        if ((r & other).area() > 0) return false;
+      }
+      return true;
+    };
+    int y = -1;
+    for (int top : {box.y - block_h, box.y, box.y + box.height}) {
+      if (top >= 0 && top + block_h <= h && fits(top)) {
+        y = top;
+        break;
+      }
+    }
+    if (y < 0) y = std::max(0, box.y - block_h);
+    for (int tries = 0; tries < 8 && !fits(y); ++tries) {
+      for (const auto& other : placed) {
+        if ((cv::Rect(x, y, block_w, block_h) & other).area() > 0) y = other.y + other.height;
+      }
+    }
     y = std::clamp(y, 0, std::max(0, h - block_h));
     const cv::Rect block(x, y, std::min(block_w, w - x), std::min(block_h, h - y));
+    placed.push_back(block);
     cv::Mat region = image(block);
     region.setTo(cv::Scalar(20, 20, 20));
     cv::rectangle(image, cv::Rect(x, y, 4, block.height), Cv(colors[j]), cv::FILLED);

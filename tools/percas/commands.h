@@ -129,7 +129,7 @@ struct ServeArguments {
   int port = 8080;  // 0: any free port (printed)
   std::string bind = "127.0.0.1";
   std::string map;  // semantic map for "inside" queries
-  int threads = 4;
+  int threads = 8;  // a browser opens up to six connections
 };
 
 int Serve(const Registry& registry, const ServeArguments& args);

@@ -102,6 +102,9 @@ int Serve(const Registry& registry, const ServeArguments& args) {
     r.set_content(nlohmann::json({{"error", message}}).dump(), "application/json");
   });
   server.set_payload_max_length(1 << 20);  // queries are small
+  // A browser keeps up to six connections open, each holding a thread of
+  // the pool while idle: short keep-alive so that no request waits for one.
+  server.set_keep_alive_timeout(1);
 
   if (!IsLoopback(args.bind)) {
     std::fprintf(stderr, "percas: warning: serving on %s: anyone who can reach it can read the memory\n", args.bind.c_str());

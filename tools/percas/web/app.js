@@ -90,8 +90,10 @@ function positionsPlot(sightings) {
   const points = sightings.map(s => s.world_position || s.sensor_position).filter(Boolean);
   if (points.length < 1) return null;
   const xs = points.map(p => p[0]), ys = points.map(p => p[1]);
-  const x0 = Math.min(...xs) - 0.05, x1 = Math.max(...xs) + 0.05, y0 = Math.min(...ys) - 0.05, y1 = Math.max(...ys) + 0.05;
-  const scale = Math.min(300 / (x1 - x0), 300 / (y1 - y0));
+  // At least half a metre across, so that centimetres of noise look like centimetres.
+  const span = Math.max(0.5, Math.max(...xs) - Math.min(...xs) + 0.1, Math.max(...ys) - Math.min(...ys) + 0.1);
+  const x0 = (Math.min(...xs) + Math.max(...xs) - span) / 2, y0 = (Math.min(...ys) + Math.max(...ys) - span) / 2;
+  const scale = 300 / span;
   const ns = 'http://www.w3.org/2000/svg';
   const svg = document.createElementNS(ns, 'svg');
   svg.setAttribute('width', '320'); svg.setAttribute('height', '320'); svg.setAttribute('id', 'positions');
@@ -101,7 +103,7 @@ function positionsPlot(sightings) {
     c.setAttribute('r', i === 0 ? '5' : '3'); c.setAttribute('fill', i === 0 ? '#c22' : '#4a7fc1');
     svg.append(c);
   });
-  return el('div', {}, el('h3', {}, 'Positions (x, y; newest red)'), svg);
+  return el('div', {}, el('h3', {}, 'Positions seen from above (x, y over ' + span.toFixed(2) + ' m; newest red)'), svg);
 }
 
 async function showObject(id) {
@@ -111,7 +113,12 @@ async function showObject(id) {
   view.replaceChildren(el('h2', {}, 'Object ' + id),
     objectsTable([o], 'object'),
     el('h3', {}, 'Where each attribute came from'),
-    el('table', { id: 'provenance' }, el('tbody', {}, provenance.map(([k, p]) => el('tr', {}, el('td', {}, k), el('td', {}, JSON.stringify(p)))))),
+    el('table', { id: 'provenance' },
+      el('thead', {}, el('tr', {}, ['attribute', 'value', 'annotator', 'confidence', 'frame', 'age'].map(h => el('th', {}, h)))),
+      el('tbody', {}, provenance.flatMap(([k, list]) => (Array.isArray(list) ? list : [list]).map(p => el('tr', {},
+        el('td', {}, k), el('td', {}, typeof p.value === 'number' ? fixed(p.value) : String(p.value)), el('td', {}, p.annotator || ''),
+        el('td', { class: 'n' }, fixed(p.confidence, 2)), el('td', {}, p.frame_id || ''),
+        el('td', { class: 'n' }, p.age_s !== undefined ? Math.round(p.age_s) + ' s' : '')))))),
     positionsPlot(data.sightings),
     el('h3', {}, 'Sightings, newest first (' + data.sightings.length + ' in the last ' + data.scenes_looked_at + ' of ' + data.scenes_in_span + ' scenes of its time span)'),
     el('div', { class: 'grid', id: 'sightings' }, data.sightings.map(s => el('a', { href: '#/scene/' + s.scene, class: 'card' },
