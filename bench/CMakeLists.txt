@@ -51,3 +51,10 @@ target_compile_options(percas_bench_query PRIVATE ${PERCAS_WARNINGS})
 add_executable(percas_bench_jobs jobs_bench.cc)
 target_link_libraries(percas_bench_jobs PRIVATE percas CLI11::CLI11)
 target_compile_options(percas_bench_jobs PRIVATE ${PERCAS_WARNINGS})
+
+# Overlays, --overlay in a run and percas serve's API over real HTTP.
+if(PERCAS_WITH_SERVE)
+  percas_add_pipeline_bench(percas_bench_pictures pictures_bench.cc PkgConfig::HTTPLIB)
+  target_compile_definitions(percas_bench_pictures PRIVATE PERCAS_CLI="$<TARGET_FILE:percas_cli>")
+  add_dependencies(percas_bench_pictures percas_cli graph_cut_color_segmentation)
+endif()

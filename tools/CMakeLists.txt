@@ -7,7 +7,7 @@ target_compile_options(percas_cli_output PRIVATE ${PERCAS_WARNINGS})
 
 add_executable(percas_cli percas/main.cc percas/describe.cc percas/run.cc percas/synth.cc percas/memory.cc
                           percas/model.cc percas/query.cc percas/colormodel.cc percas/worker.cc
-                          percas/render.cc percas/report.cc percas/memory_browser.cc
+                          percas/render.cc percas/report.cc percas/memory_browser.cc percas/picture_writer.cc
                           ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 # The browser's page is built into the binary (cmake/EmbedWebAssets.cmake).
 set(_web ${CMAKE_CURRENT_SOURCE_DIR}/percas/web)

@@ -82,7 +82,9 @@ ObjectQueryResult Match(Objects&& objects, const ObjectQuery& query) {
     result.objects.push_back(std::move(m));
   }
   RankMatches(result.objects);
-  if (query.limit && result.objects.size() > query.limit) result.objects.resize(query.limit);
+  auto& ranked = result.objects;
+  ranked.erase(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(std::min(query.offset, ranked.size())));
+  if (query.limit && ranked.size() > query.limit) ranked.resize(query.limit);
   return result;
 }
 

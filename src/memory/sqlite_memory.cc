@@ -625,9 +625,16 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
   std::string sql;
   std::vector<const AttributeConstraint*> order;
   const bool scan = indexed.empty();
+  // No evidence at all: the rank is by last sighting, then id, so a page of
+  // it is a page of the objects table (the browser's listing of 10^4).
+  const bool page = scan && query.where.empty() && query.limit > 0;
   if (scan) {
     // Nothing the index narrows: every object in the states and time asked.
-    sql = "SELECT " + kColumns + " FROM objects o" + kAllValues + " WHERE o.state IN (" + state_list + ") AND " +
+    const std::string objects =
+        page ? "(SELECT * FROM objects WHERE state IN (" + state_list +
+                   ") AND last_seen_ns >= ? AND last_seen_ns <= ? ORDER BY last_seen_ns DESC, id LIMIT ?)"
+             : std::string("objects");
+    sql = "SELECT " + kColumns + " FROM " + objects + " o" + kAllValues + " WHERE o.state IN (" + state_list + ") AND " +
           time_filter;
   } else if (query.partial) {
     std::string any;
@@ -669,6 +676,12 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
   }
   Statement select(db_, sql.c_str(), path_);
   int i = 1;
+  if (page) {
+    for (const auto& state : states) select.Bind(i++, state);
+    select.Bind(i++, query.seen_after_ns);
+    select.Bind(i++, query.seen_before_ns);
+    select.Bind(i++, static_cast<std::int64_t>(query.limit + query.offset));
+  }
   if (scan) {
     for (const auto& state : states) select.Bind(i++, state);
   } else {

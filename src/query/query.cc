@@ -117,6 +117,11 @@ Query& Query::Partial(bool partial) {
   detect_.partial = partial;
   return *this;
 }
+Query& Query::Offset(std::size_t offset) {
+  detect_.offset = offset;
+  return *this;
+}
+
 Query& Query::Limit(std::size_t limit) {
   detect_.limit = limit;
   return *this;
@@ -190,6 +195,9 @@ Query ParseJsonQuery(const std::string& text) {
     } else if (key == "limit") {
       if (!value.is_number_unsigned()) throw ConfigError(where + ": expected a count");
       q.Limit(value.get<std::size_t>());
+    } else if (key == "offset") {
+      if (!value.is_number_unsigned()) throw ConfigError(where + ": expected a count");
+      q.Offset(value.get<std::size_t>());
     } else if (key == "on" || key == "next_to" || key == "inside") {
       if (!value.is_string()) {
         throw ConfigError(where + (key == "inside" ? ": expected a region's name" : ": expected an object's identity") +
@@ -329,8 +337,8 @@ ObjectQueryResult AnswerQuery(const Query& query, const PerceptualMemory& memory
     relations.push_back(std::move(resolved));
   }
   if (relations.empty()) return memory.FindObjects(detect);
-  const std::size_t limit = detect.limit;
-  detect.limit = 0;  // the relations pick among every match
+  const std::size_t limit = detect.limit, offset = detect.offset;
+  detect.limit = detect.offset = 0;  // the relations pick among every match
   ObjectQueryResult result = memory.FindObjects(detect);
   auto& objects = result.objects;
   objects.erase(std::remove_if(objects.begin(), objects.end(),
@@ -339,6 +347,7 @@ ObjectQueryResult AnswerQuery(const Query& query, const PerceptualMemory& memory
                                                      [&](const ResolvedRelation& r) { return r.Holds(m); });
                                }),
                 objects.end());
+  objects.erase(objects.begin(), objects.begin() + static_cast<std::ptrdiff_t>(std::min(offset, objects.size())));
   if (limit && objects.size() > limit) objects.resize(limit);
   return result;
 }

@@ -220,7 +220,13 @@ TEST_F(Serve, ObjectsAreTheRemembersIdentitiesFilteredByState) {
   const json present = GetJson("/api/objects?state=present");
   for (const auto& o : present["objects"]) EXPECT_EQ(o["state"], "present");
   EXPECT_LE(present["objects"].size(), any["objects"].size());
-  EXPECT_EQ(GetJson("/api/objects?state=any&limit=2")["objects"].size(), std::min<std::size_t>(2, ids.size()));
+  // Pages of the same ranked list (most recently seen first).
+  const json first = GetJson("/api/objects?state=any&limit=2"), next = GetJson("/api/objects?state=any&limit=2&offset=2");
+  ASSERT_EQ(first["objects"].size(), 2u);
+  EXPECT_TRUE(first["more"].get<bool>());
+  EXPECT_EQ(first["objects"][0]["identity"], any["objects"][0]["identity"]);
+  EXPECT_EQ(next["objects"][0]["identity"], any["objects"][2]["identity"]);
+  EXPECT_FALSE(GetJson("/api/objects?state=any&offset=" + std::to_string(ids.size() - 1))["more"].get<bool>());
 }
 
 TEST_F(Serve, AnObjectsSightingsAreTheFramesHoldingItsIdentity) {
@@ -274,6 +280,8 @@ TEST_F(Serve, BadRequestsAreJsonErrorsAndTheServerKeepsServing) {
       {"/api/scenes/000000000000000000000000/image.png", 404, "no scene"},
       {"/api/scenes/zzz/image.png?overlay=yes", 400, "overlay 'yes': expected 0 or 1"},
       {"/api/objects?state=lost", 400, "state 'lost': expected present, occluded, gone or any"},
+      {"/api/objects?limit=-5", 400, "limit -5: out of range [1, 10000]"},
+      {"/api/objects?offset=x", 400, "offset 'x': expected an integer"},
       {"/api/objects/obj-none", 404, "no object obj-none"},
       {"/api/nothing", 404, "no such resource: GET /api/nothing"},
   };

@@ -358,15 +358,30 @@ TEST(SqliteQueries, GiveTheReferenceScansAnswerFromTheIndexAlone) {
       R"({"detect": {"color": "white", "seen_after": 800, "seen_before": 1500}})",
       R"({"detect": {"state": "occluded"}})",
       R"({"detect": {"color": "red", "shape": "cylinder", "volume_l": 0.5}})",
+      // Pages (the memory browser's listing): pushed down to SQL when there is no evidence.
+      R"({"detect": {"state": "any", "limit": 25, "offset": 50}})",
+      R"({"detect": {"state": "occluded", "limit": 10}})",
+      R"({"detect": {"state": "any", "seen_after": 800, "limit": 7, "offset": 2}})",
+      R"({"detect": {"color": "red", "limit": 5, "offset": 3}})",
   };
   for (const auto &text : queries) {
     const ObjectQuery q = ParseJsonQuery(text).detect();
     const ObjectQueryResult reference = MatchObjects(objects, q);
     const ObjectQueryResult stored = memory->FindObjects(q);
     EXPECT_EQ(Ids(stored), Ids(reference)) << text;
+    if (q.limit) {
+      // A page is that slice of the whole ranked answer.
+      ObjectQuery whole = q;
+      whole.limit = whole.offset = 0;
+      const auto all = Ids(MatchObjects(objects, whole));
+      ASSERT_GE(all.size(), q.offset + q.limit) << text;
+      EXPECT_EQ(Ids(stored), std::vector<std::string>(all.begin() + static_cast<std::ptrdiff_t>(q.offset),
+                                                      all.begin() + static_cast<std::ptrdiff_t>(q.offset + q.limit)))
+          << text;
+    }
     // The index narrows what is loaded; the scan looks at every object in the
     // states asked.
-    if (!q.where.empty() && !q.partial &&
+    if (!q.where.empty() && !q.partial && !q.limit &&
         q.where[0].op == AttributeConstraint::Op::kEq) {
       EXPECT_EQ(stored.examined,
                 static_cast<std::int64_t>(stored.objects.size()))
@@ -414,7 +429,8 @@ TEST(MongoQueries, GiveTheReferenceScansAnswerThroughTheServersIndexes) {
       {R"({"detect": {"color": "red", "shape": "cylinder"}})",
        R"({"detect": {"color": "blue", "volume_l": {"<": 0.5}, "state": "any"}})",
        R"({"detect": {"color": {"!=": "red"}, "shape": "box"}})",
-       R"({"detect": {"color": "green", "shape": "box", "match": "partial"}})"}) {
+       R"({"detect": {"color": "green", "shape": "box", "match": "partial"}})",
+       R"({"detect": {"state": "any", "limit": 20, "offset": 40}})"}) {
     const ObjectQuery q = ParseJsonQuery(text).detect();
     const ObjectQueryResult stored = memory->FindObjects(q);
     EXPECT_EQ(Ids(stored), Ids(MatchObjects(objects, q))) << text;

@@ -19,7 +19,8 @@ struct RunArguments {
   std::string output;  // empty: stdout
   std::string masks;
   bool masks_preview = false;  // a colour <stem>.preview.png beside each mask
-  std::string overlay;         // a PNG per frame: the picture with the hypotheses drawn
+  std::string overlay;         // a picture per frame with the hypotheses drawn
+  std::string overlay_format = "png";  // png (lossless, ~7 ms to encode a VGA frame) or jpg (~1 ms)
   std::size_t limit = 0;
   std::vector<std::string> overrides;
   std::string memory;  // overrides the descriptor's memory:

@@ -64,6 +64,10 @@ void AddRun(CLI::App& app, CommandLine& c) {
   c.run_cmd->add_option("--overlay", c.run.overlay,
                         "write <stem>.png per frame here: the frame's picture with each object tinted in its "
                         "identity's colour, boxed and labelled, and the support plane outlined");
+  c.run_cmd->add_option("--overlay-format", c.run.overlay_format,
+                        "png, or jpg: about a millisecond to encode a VGA frame instead of seven")
+      ->check(CLI::IsMember({"png", "jpg"}))
+      ->capture_default_str();
   c.run_cmd->add_option("-n,--limit", c.run.limit, "stop after N frames");
   c.run_cmd->add_option("--set", c.run.overrides, "override a parameter: STEP.PARAM=VALUE");
   c.run_cmd->add_option("--profile", c.run.profile,

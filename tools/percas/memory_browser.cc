@@ -120,8 +120,9 @@ std::string EncodePng(const Image& image) {
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   std::vector<unsigned char> png;
-  // Level 1: a VGA picture in a few milliseconds; the browser does not mind the size.
-  cv::imencode(".png", bgr, png, {cv::IMWRITE_PNG_COMPRESSION, 1});
+  // OpenCV's default settings: ~7 ms a VGA picture, faster than level 1
+  // (whose filter strategy costs more than it saves).
+  cv::imencode(".png", bgr, png);
   return std::string(png.begin(), png.end());
 }
 
@@ -258,8 +259,19 @@ BrowserReply MemoryBrowser::Objects(const Params& params) const {
         throw HttpError{400, "state '" + *state + "': expected present, occluded, gone or any"};
       }
     }
-    query.limit = static_cast<std::size_t>(Integer(params, "limit", 0, 0, 1000000));
-    return BrowserReply{200, "application/json", AnswerJson(memory_.FindObjects(query), catalogue_, SystemClockNs())};
+    // A page of the ranked answer: a memory of 10^4 objects is 12 MB of JSON.
+    const auto limit = static_cast<std::size_t>(Integer(params, "limit", 200, 1, 10000));
+    const auto offset = static_cast<std::size_t>(Integer(params, "offset", 0, 0, std::numeric_limits<std::int32_t>::max()));
+    // One more than the page tells whether there is a next one.
+    query.offset = offset;
+    query.limit = limit + 1;
+    ObjectQueryResult result = memory_.FindObjects(query);
+    const bool more = result.objects.size() > limit;
+    if (more) result.objects.resize(limit);
+    json doc = json::parse(AnswerJson(result, catalogue_, SystemClockNs()));
+    doc["offset"] = offset;
+    doc["more"] = more;
+    return JsonReply(doc);
   });
 }
 

@@ -34,7 +34,8 @@ class MemoryBrowser {
   BrowserReply Scene(const std::string& id) const;
   // GET /api/scenes/{id}/image.png?overlay=0|1&labels=0|1&width=W&crop=HYPOTHESIS
   BrowserReply SceneImage(const std::string& id, const Params& params) const;
-  // GET /api/objects?state=present|occluded|gone|any&limit=N
+  // GET /api/objects?state=present|occluded|gone|any&limit=N&offset=K: a page
+  // of the remembered objects (most recently seen first) and their total.
   BrowserReply Objects(const Params& params) const;
   // GET /api/objects/{id}?limit=N: the belief and its sightings, newest first.
   BrowserReply Object(const std::string& id, const Params& params) const;

@@ -294,7 +294,8 @@ int Report(const ReportArguments& args) {
     std::size_t shown = 0;
     for (std::size_t i : chosen) {
       const auto stem = std::filesystem::path(rows[i].source).stem().string();
-      const std::string uri = Thumbnail(std::filesystem::path(args.overlays) / (stem + ".png"));
+      std::string uri = Thumbnail(std::filesystem::path(args.overlays) / (stem + ".png"));
+      if (uri.empty()) uri = Thumbnail(std::filesystem::path(args.overlays) / (stem + ".jpg"));
       if (uri.empty()) continue;
       html << "<figure><img src=\"" << uri << "\" alt=\"frame " << rows[i].frame << "\" width=\"160\"/><figcaption>frame "
            << rows[i].frame << " · " << rows[i].objects << " objects" << (rows[i].problems.empty() ? "" : " ⚠")

@@ -13,6 +13,7 @@
 #include "percas/engine.h"
 #include "percas/error.h"
 #include "frame_json.h"
+#include "picture_writer.h"
 #include "percas/io/frame_source.h"
 #include "percas/io/image_io.h"
 #include "percas/memory/memory_recorder.h"
@@ -160,6 +161,9 @@ int Run(const Registry& registry, const RunArguments& args) {
   services.memory = memory.get();
   if (recorder) services.put_object = [&recorder](const StoredObject& o) { recorder->RecordObject(o); };
   Engine engine(config, registry, services);
+  std::unique_ptr<PictureWriter> overlays;
+  // Its failures are reported from its thread (stderr lines, as the memory writer's).
+  if (!args.overlay.empty()) overlays = std::make_unique<PictureWriter>([&](const std::string& m) { progress.Message(m); });
   std::size_t done = 0;
   std::size_t mask_errors = 0;  // masks and overlays not written
   // --profile: each annotator's time per run of its steps, from the second
@@ -197,13 +201,9 @@ int Run(const Registry& registry, const RunArguments& args) {
             progress.Message(e.what());
           }
         }
-        if (!args.overlay.empty()) {
-          try {
-            WriteImage((std::filesystem::path(args.overlay) / (stem + ".png")).string(), DrawOverlay(OverlaySceneOf(cas)));
-          } catch (const Error& e) {
-            ++mask_errors;
-            progress.Message(e.what());
-          }
+        if (overlays) {
+          overlays->Write((std::filesystem::path(args.overlay) / (stem + "." + args.overlay_format)).string(),
+                          DrawOverlay(OverlaySceneOf(cas)));
         }
         progress.Frame(++done, cas, result);
       },
@@ -211,6 +211,7 @@ int Run(const Registry& registry, const RunArguments& args) {
         progress.Message("frame " + std::to_string(index) + " skipped: " + message);
       });
   for (const auto& f : engine.Close()) progress.Message(f.message);
+  if (overlays) mask_errors += overlays->Finish();
   AsyncWriterSummary written;
   if (recorder) written = recorder->Close();
   progress.Finish();

@@ -55,7 +55,8 @@ struct ObjectQuery {
   std::int64_t seen_after_ns = std::numeric_limits<std::int64_t>::min();
   std::int64_t seen_before_ns = std::numeric_limits<std::int64_t>::max();
   bool partial = false;   // objects matching some evidence, ranked by how many
-  std::size_t limit = 0;  // 0: all
+  std::size_t limit = 0;   // 0: all
+  std::size_t offset = 0;  // ranked matches skipped before the limit (paging)
 };
 
 struct ObjectMatch {

@@ -32,6 +32,7 @@ class Query {
   Query& SeenBefore(std::int64_t ns);
   Query& Partial(bool partial = true);
   Query& Limit(std::size_t limit);
+  Query& Offset(std::size_t offset);  // the ranked matches skipped first (paging)
   // Spatial relations (every one must hold, partial or not): on a
   // remembered object or a location, next to / left of / right of an
   // object, inside a region of the semantic map.

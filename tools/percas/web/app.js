@@ -74,15 +74,20 @@ async function showScene(id) {
 }
 
 async function showObjects() {
-  const state = new URLSearchParams(location.hash.split('?')[1] || '').get('state') || 'any';
-  const data = await api('/api/objects?state=' + encodeURIComponent(state));
+  const params = new URLSearchParams(location.hash.split('?')[1] || '');
+  const state = params.get('state') || 'any', offset = Number(params.get('offset') || 0), page = 200;
+  const data = await api('/api/objects?state=' + encodeURIComponent(state) + '&limit=' + page + '&offset=' + offset);
   const select = el('select', { id: 'state' }, ['any', 'present', 'occluded', 'gone'].map(s => {
     const option = el('option', { value: s }, s);
     if (s === state) option.selected = true;
     return option;
   }));
   select.addEventListener('change', () => { location.hash = '#/objects?state=' + select.value; });
-  view.replaceChildren(el('h2', {}, 'Remembered objects'), el('p', {}, 'state ', select, ' · ', data.objects.length + ' objects'),
+  const pager = el('span', { id: 'pager' },
+    offset > 0 ? link('#/objects?state=' + state + '&offset=' + Math.max(0, offset - page), '« newer') : null, ' ',
+    data.more ? link('#/objects?state=' + state + '&offset=' + (offset + page), 'older »') : null);
+  view.replaceChildren(el('h2', {}, 'Remembered objects, most recently seen first'),
+    el('p', {}, 'state ', select, ' · objects ' + (data.objects.length ? (offset + 1) + '–' + (offset + data.objects.length) : 'none') + ' ', pager),
     objectsTable(data.objects, 'objects'));
 }
 
