@@ -181,6 +181,15 @@ TEST_F(Pictures, ReportLoadsInAHeadlessBrowser) {
   EXPECT_NE(dom.out.find("<table id=\"steps\">"), std::string::npos) << dom.out.substr(0, 500);
   EXPECT_NE(dom.out.find("<td>clusters</td>"), std::string::npos);
   EXPECT_NE(dom.out.find("3 frames"), std::string::npos);
+  // The picture docs/pictures.md shows (scripts/update-doc-screenshots.sh copies it).
+  const fs::path shots = fs::path(test::BinaryDir()) / "docs-screenshots";
+  fs::create_directories(shots);
+  const std::string overlaid = *dir_ + "/browser_report_thumbs.html";
+  ASSERT_EQ(test::RunTool("percas", {"report", *dir_ + "/results.jsonl", "-o", overlaid, "--overlays", *dir_ + "/overlay"}).exit_code, 0);
+  const auto shot = test::RunProgram(chromium, {"--headless", "--no-sandbox", "--disable-gpu", "--window-size=1100,1600",
+                                                "--screenshot=" + (shots / "report.jpeg").string(), "file://" + overlaid});
+  ASSERT_EQ(shot.exit_code, 0) << shot.err;
+  EXPECT_EQ(cv::imread((shots / "report.jpeg").string()).cols, 1100);
 }
 
 }  // namespace

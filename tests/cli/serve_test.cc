@@ -368,10 +368,10 @@ TEST_F(Serve, TheBrowserShowsEveryRememberedObject) {
   fs::create_directories(shots);
   const json all = GetJson("/api/scenes");
   for (const auto& [name, hash] : std::vector<std::pair<std::string, std::string>>{
-           {"browser-scenes.png", ""},
-           {"browser-scene.png", "#/scene/" + all["scenes"][2]["id"].get<std::string>()},
-           {"browser-objects.png", "#/objects"},
-           {"browser-object.png", "#/object/" + *RunIdentities().begin()}}) {
+           {"browser-scenes.jpeg", ""},
+           {"browser-scene.jpeg", "#/scene/" + all["scenes"][2]["id"].get<std::string>()},
+           {"browser-objects.jpeg", "#/objects"},
+           {"browser-object.jpeg", "#/object/" + *RunIdentities().begin()}}) {
     auto shot = flags;
     shot.insert(shot.end(), {"--screenshot=" + (shots / name).string(), base + hash});
     const auto r = test::RunProgram(test::FindOnPath("timeout"), shot);
