@@ -345,6 +345,41 @@ TEST_F(Serve, ServesThePageAndStopsCleanlyOnSigterm) {
   EXPECT_NE(missing.err.find("none.db"), std::string::npos) << missing.err;
 }
 
+// The same memory moved to the MongoDB test server serves the same answers.
+TEST_F(Serve, AMongoDbMemoryServesTheSameScenesAndObjects) {
+  const std::string uri = test::TestDatabaseUri("serve");
+  if (uri.empty()) GTEST_SKIP() << "no MongoDB server for this test run (scripts/test-mongodb.sh)";
+  ASSERT_EQ(test::RunTool("percas", {"memory", "export", Memory(), *dir_ + "/export"}).exit_code, 0);
+  const auto imported = test::RunTool("percas", {"memory", "import", uri, *dir_ + "/export"});
+  ASSERT_EQ(imported.exit_code, 0) << imported.err;
+  Server mongo = Server::Start({uri, "--port", "0"}, *dir_ + "/mongo.log");
+  ASSERT_GT(mongo.port, 0) << test::ReadTextFile(*dir_ + "/mongo.log");
+  httplib::Client client("127.0.0.1", mongo.port);
+  client.set_read_timeout(30, 0);
+  for (const std::string path : {"/api/scenes", "/api/objects?state=any"}) {
+    const auto theirs = client.Get(path.c_str());
+    ASSERT_TRUE(theirs);
+    ASSERT_EQ(theirs->status, 200) << theirs->body;
+    json a = json::parse(theirs->body), b = GetJson(path);
+    if (path == "/api/scenes") {
+      ASSERT_EQ(a["scenes"].size(), b["scenes"].size());
+      for (std::size_t i = 0; i < a["scenes"].size(); ++i) {
+        EXPECT_EQ(a["scenes"][i]["id"], b["scenes"][i]["id"]);
+        EXPECT_EQ(a["scenes"][i]["hypotheses"], b["scenes"][i]["hypotheses"]);
+      }
+    } else {
+      ASSERT_EQ(a["objects"].size(), b["objects"].size());
+      for (std::size_t i = 0; i < a["objects"].size(); ++i) EXPECT_EQ(a["objects"][i]["identity"], b["objects"][i]["identity"]);
+    }
+  }
+  const std::string id = GetJson("/api/scenes")["scenes"][0]["id"];
+  const auto image = client.Get(("/api/scenes/" + id + "/image.png?overlay=0").c_str());
+  ASSERT_TRUE(image);
+  EXPECT_EQ(image->status, 200);
+  EXPECT_EQ(image->body, Get("/api/scenes/" + id + "/image.png?overlay=0")->body);
+  EXPECT_EQ(mongo.Stop(), 0);
+}
+
 // Debian's chromium loads the page against the memory, runs its script and
 // shows every remembered object; the screenshots go to the build tree
 // (docs/pictures.md shows copies).

@@ -1,5 +1,8 @@
 #include "picture_writer.h"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include "percas/error.h"
 #include "percas/io/image_io.h"
 
@@ -31,6 +34,13 @@ std::size_t PictureWriter::Finish() {
 }
 
 void PictureWriter::Loop() {
+#ifdef __linux__
+  // Encoding takes the CPU the frame loop leaves idle, not the loop's own:
+  // SCHED_IDLE needs no privilege. When the loop keeps every core busy the
+  // queue fills and Write() waits, so no picture is ever dropped.
+  sched_param idle{};
+  pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle);
+#endif
   std::unique_lock lock(mutex_);
   for (;;) {
     changed_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
