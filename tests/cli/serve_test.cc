@@ -399,6 +399,18 @@ TEST_F(Serve, TheBrowserShowsEveryRememberedObject) {
   }
   EXPECT_EQ(dom.out.find("id=\"error\""), std::string::npos);
 
+  // One scene: its hypotheses, each with its annotations folded in.
+  const json scenes = GetJson("/api/scenes");
+  auto scene_args = flags;
+  scene_args.insert(scene_args.end(), {"--dump-dom", base + "#/scene/" + scenes["scenes"][2]["id"].get<std::string>()});
+  const auto scene_dom = test::RunProgram(test::FindOnPath("timeout"), scene_args);
+  ASSERT_EQ(scene_dom.exit_code, 0) << scene_dom.err;
+  EXPECT_NE(scene_dom.out.find("<table id=\"hypotheses\">"), std::string::npos);
+  std::size_t folded = 0;
+  for (auto at = scene_dom.out.find("<details>"); at != std::string::npos; at = scene_dom.out.find("<details>", at + 1)) ++folded;
+  EXPECT_EQ(folded, (*lines_)[2]["objects"].size());
+  EXPECT_NE(scene_dom.out.find("percas.ObjectIdentity"), std::string::npos);
+
   const fs::path shots = fs::path(test::BinaryDir()) / "docs-screenshots";
   fs::create_directories(shots);
   const json all = GetJson("/api/scenes");

@@ -51,6 +51,14 @@ async function showScenes() {
       : el('p', { class: 'muted' }, 'no scenes stored'));
 }
 
+// A hypothesis' annotations, folded: type, producer, confidence, features.
+function annotationsDetails(annotations) {
+  const entries = Object.entries(annotations || {});
+  return el('details', {}, el('summary', {}, entries.length + ' types'),
+    entries.map(([type, list]) => el('div', { class: 'annotation' }, el('b', {}, type), ' ',
+      list.map(a => a.annotator + ' (' + fixed(a.confidence, 2) + '): ' + JSON.stringify(a.features)).join('; '))));
+}
+
 async function showScene(id) {
   const s = await api('/api/scenes/' + encodeURIComponent(id));
   const f = s.frame;
@@ -67,7 +75,7 @@ async function showScene(id) {
         el('td', { class: 'n' }, o.points), el('td', {}, (o.color || []).join(', ')), el('td', {}, o.shape || ''),
         el('td', {}, o.size || ''), el('td', {}, o.location || ''),
         el('td', {}, o.recognition ? o.recognition.model + ' ' + fixed(o.recognition.score, 2) : ''),
-        el('td', {}, Object.keys(o.annotations || {}).join(', ')))))),
+        el('td', {}, annotationsDetails(o.annotations)))))),
     el('h3', {}, 'Timings (ms)'),
     el('table', { id: 'timings' }, el('tbody', {}, timings.map(([k, v]) => el('tr', {}, el('td', {}, k), el('td', { class: 'n' }, fixed(v, 2)))))),
     f.warnings ? el('p', { class: 'error' }, f.warnings.map(w => w.step + ': ' + w.message).join('; ')) : null);
