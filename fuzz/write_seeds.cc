@@ -1,6 +1,6 @@
 // Writes the seed corpora of every fuzz target from inputs percas itself
 // makes (no copied files): `percas_fuzz_seeds OUT_DIR` fills
-// OUT_DIR/<target>/ for pcd, rgbd, pipeline, semantic_map, scene_import,
+// OUT_DIR/<target>/ for pcd, rgbd, pipeline, semantic_map, scene_import, frame_json,
 // obj and model_library.
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "fuzz_support.h"
+#include "percas/frame_json.h"
 #include "psorr/model_io.h"
 #include "percas/cas/cas.h"
 #include "percas/cas/depth_cloud.h"
@@ -127,6 +128,49 @@ void SemanticMapSeeds(const fs::path& out) {
         "  - {region: shelf, where: {shape: box}}\n");
 }
 
+// Lines of percas run: a plane, two objects with boxes, colours, shapes and
+// an identity, one referring to the plane; and a dropped frame.
+void FrameJsonSeeds(const fs::path& out) {
+  Cas cas;
+  cas.cloud() = PointCloud(8, 6);
+  cas.set_source("fuzz/frame0.pcd");
+  cas.set_producer("planes");
+  Plane plane;
+  plane.coefficients = Eigen::Vector4f(0, -1, 0, 0.5f);
+  plane.hull = {{-0.2f, 0.1f, 1}, {0.2f, 0.1f, 1}, {0, 0.1f, 1.4f}};
+  plane.role = PlaneRole::kSupport;
+  cas.Annotate(plane);
+  const FsRef plane_ref = cas.LastAnnotationRef();
+  cas.set_producer("objects");
+  Hypothesis& mug = cas.AddHypothesis({0, 1, 8, 9}, Roi{0, 0, 2, 2});
+  cas.AddHypothesis({20, 21, 28}, Roi{4, 2, 2, 2});
+  OrientedBox box;
+  box.extent = Eigen::Vector3f(0.08f, 0.1f, 0.08f);
+  box.supporting_plane = plane_ref;
+  cas.Annotate(mug, box, 0.9f);
+  ColorLabels colors;
+  colors.colors = {ColorName::kRed};
+  colors.ratios = {1.0f};
+  cas.Annotate(mug, colors);
+  ShapeLabel shape;
+  shape.shape = ShapeName::kCylinder;
+  cas.Annotate(mug, shape, 0.8f);
+  ObjectIdentity identity;
+  identity.object_id = "obj-0001";
+  cas.Annotate(mug, identity);
+  FrameResult result;
+  result.total_ms = 12.5;
+  result.timings = {{"planes", 4.0}, {"objects", 8.5}};
+  Write(out / "objects.jsonl", FrameToJsonLine(cas, result));
+  Cas empty;
+  empty.set_source("fuzz/frame1.pcd");
+  FrameResult dropped;
+  dropped.dropped = true;
+  dropped.dropped_by = "planes";
+  dropped.drop_reason = "no plane";
+  Write(out / "dropped.jsonl", FrameToJsonLine(empty, dropped));
+}
+
 void SceneImportSeeds(const fs::path& out) {
   Cas cas;
   cas.set_source("fuzz/frame0.pcd");
@@ -240,6 +284,7 @@ int main(int argc, char** argv) {
     PipelineSeeds(out / "pipeline", argv[2]);
     SemanticMapSeeds(out / "semantic_map");
     SceneImportSeeds(out / "scene_import");
+    FrameJsonSeeds(out / "frame_json");
     ObjSeeds(out / "obj");
     ModelLibrarySeeds(out / "model_library");
   } catch (const std::exception& e) {
