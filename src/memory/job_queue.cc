@@ -69,9 +69,11 @@ std::optional<JobState> JobStateNamed(std::string_view name) {
 
 std::string JobId(const JobSpec &spec) {
   // Unit separators keep "a|b" + "c" apart from "a" + "b|c".
-  const std::string key = spec.pipeline + '\x1f' + spec.step + '\x1f' +
-                          (spec.object_id.empty() ? "scene:" + spec.scene_id
-                                                  : "object:" + spec.object_id);
+  std::string key = spec.pipeline + '\x1f' + spec.step + '\x1f' +
+                    (spec.object_id.empty() ? "scene:" + spec.scene_id
+                                            : "object:" + spec.object_id);
+  if (spec.per_scene && !spec.object_id.empty())
+    key += "\x1fscene:" + spec.scene_id;
   char hex[25];
   std::snprintf(
       hex, sizeof hex, "%016llx%08llx",

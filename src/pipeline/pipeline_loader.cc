@@ -433,7 +433,7 @@ void ParseAsync(const YAML::Node& node, const Context& step_ctx, StepConfig& ste
     const auto& names = PercasEnumNames(AsyncTrigger{});
     const auto it = std::find(names.begin(), names.end(), trigger);
     if (it == names.end()) {
-      step_ctx.Child("trigger").Fail(node["trigger"], "'" + trigger + "' is not one of every_scene, new_object");
+      step_ctx.Child("trigger").Fail(node["trigger"], "'" + trigger + "' is not one of every_scene, new_object, changed_object");
     }
     step.trigger = static_cast<AsyncTrigger>(it - names.begin());
   }

@@ -7,7 +7,9 @@
 #include <thread>
 
 #include "percas/error.h"
+#include "percas/memory/memory_recorder.h"
 #include "percas/memory/perceptual_memory.h"
+#include "percas/typesystem/object_identity.h"
 #include "percas/pipeline/pipeline_loader.h"
 #include "percas/registry.h"
 #include "support/test_support.h"
@@ -237,12 +239,115 @@ std::string LoadError(const std::string &yaml) {
   return "no error";
 }
 
+StoredObject Belief(const std::string &id, const std::string &state,
+                    const std::string &color, double x) {
+  StoredObject o;
+  o.id = id;
+  o.state = state;
+  o.pose.frame = "world";
+  o.pose.position = Eigen::Vector3d(x, 0.2, 0.8);
+  ObjectAttribute a;
+  a.key = "color";
+  a.value = color;
+  o.attributes.push_back(a);
+  ObjectAttribute volume;  // a number: changes with every sighting, ignored
+  volume.key = "volume_l";
+  volume.number = x;
+  o.attributes.push_back(volume);
+  return o;
+}
+
+// A frame showing these identities, stamped `t` seconds.
+Cas FrameShowing(const std::vector<std::string> &ids, int t) {
+  Cas cas = test::MakeCas(test::MakePlaneCloud(4, 4, 1.f), static_cast<std::uint64_t>(t));
+  cas.set_stamp_ns(static_cast<std::int64_t>(t) * 1'000'000'000);
+  int k = 0;
+  for (const auto &id : ids) {
+    Hypothesis &h = cas.AddHypothesis({k++}, Roi{0, 0, 1, 1});
+    ObjectIdentity identity;
+    identity.object_id = id;
+    cas.Annotate(h, identity);
+  }
+  return cas;
+}
+
+// changed_object: a job for an object on each recorded scene that shows it
+// moved, with another symbolic attribute or in another state; none for a
+// new object, for centimetres of pose noise or for a changed number.
+TEST_P(JobQueue, ChangedObjectJobsFollowMovesAttributesAndStates) {
+  auto memory = OpenMemory(Uri("changed_object"));
+  StepConfig step;
+  step.name = "recheck";
+  step.annotator = "ColorAnnotator";
+  step.async = true;
+  step.trigger = AsyncTrigger::kChangedObject;
+  int confirmations = 1;
+  const auto run = [&](const std::vector<std::pair<std::vector<StoredObject>, std::vector<std::string>>> &frames,
+                       int first_t) {
+    MemoryRecorderOptions options;
+    options.changed_object_confirmations = confirmations;
+    options.pipeline = "tabletop";
+    options.async_steps = {step};
+    options.writer = DefaultWriterOptions(*memory);
+    MemoryRecorder recorder(*memory, options);
+    int t = first_t;
+    for (const auto &[beliefs, shown] : frames) {
+      for (const auto &b : beliefs) recorder.RecordObject(b);
+      recorder.Record(FrameShowing(shown, t++), FrameResult{});
+    }
+    EXPECT_EQ(recorder.Close().failed, 0u);
+  };
+  run({{{Belief("obj-a", "present", "red", 0.0), Belief("obj-b", "present", "blue", 1.0)}, {"obj-a", "obj-b"}},
+       {{Belief("obj-a", "present", "red", 0.01), Belief("obj-b", "present", "blue", 1.0)}, {"obj-a", "obj-b"}},
+       {{Belief("obj-a", "present", "red", 0.21), Belief("obj-b", "present", "blue", 1.0)}, {"obj-a", "obj-b"}},
+       {{Belief("obj-a", "present", "red", 0.21), Belief("obj-b", "present", "red", 1.0)}, {"obj-a", "obj-b"}},
+       {{Belief("obj-a", "occluded", "red", 0.21), Belief("obj-b", "present", "red", 1.0)}, {"obj-b"}},
+       {{Belief("obj-a", "present", "red", 0.21), Belief("obj-b", "present", "red", 1.0)}, {"obj-a", "obj-b"}}},
+      1);
+  // A later run compares its first sighting with what the memory holds.
+  run({{{Belief("obj-a", "present", "red", 0.22), Belief("obj-b", "present", "red", 1.5)}, {"obj-a", "obj-b"}}}, 7);
+
+  const auto scenes = memory->ListScenes();
+  ASSERT_EQ(scenes.size(), 7u);
+  std::set<std::pair<std::string, std::string>> expected{{"obj-a", scenes[2].id},  // moved 20 cm
+                                                         {"obj-b", scenes[3].id},  // blue -> red
+                                                         {"obj-a", scenes[5].id},  // occluded -> present
+                                                         {"obj-b", scenes[6].id}}; // moved since the last run
+  std::set<std::pair<std::string, std::string>> queued;
+  for (const auto &job : memory->ListJobs()) {
+    EXPECT_EQ(job.spec.step, "recheck");
+    queued.insert({job.spec.object_id, job.spec.scene_id});
+  }
+  EXPECT_EQ(queued, expected);
+
+  // By default a change must hold for two beliefs in a row: a one-sighting
+  // flicker makes no job, a change that stays makes one, on the second.
+  confirmations = 2;
+  memory->PurgeDoneJobs();
+  const std::size_t before = memory->ListJobs().size();
+  run({{{Belief("obj-b", "present", "green", 1.5)}, {"obj-b"}},   // 8: flicker
+       {{Belief("obj-b", "present", "red", 1.5)}, {"obj-b"}},     // 9: back
+       {{Belief("obj-b", "present", "green", 1.5)}, {"obj-b"}},   // 10: green...
+       {{Belief("obj-b", "present", "green", 1.51)}, {"obj-b"}}}, // 11: ...holds
+      8);
+  const auto later = memory->ListScenes();
+  ASSERT_EQ(later.size(), 11u);
+  std::vector<std::string> flicker_jobs;
+  for (const auto &job : memory->ListJobs()) {
+    if (!expected.count({job.spec.object_id, job.spec.scene_id})) flicker_jobs.push_back(job.spec.scene_id);
+  }
+  EXPECT_EQ(memory->ListJobs().size(), before + 1);
+  EXPECT_EQ(flicker_jobs, std::vector<std::string>{later[10].id});
+}
+
 TEST(AsyncSteps, AreValidatedAgainstWhatTheMemoryStores) {
   const std::string base =
       "name: a\nsource: {type: pcd}\nsteps:\n  - {annotator: NormalEstimator}\n"
       "  - {annotator: PlaneAnnotator}\n  - {annotator: ClusterExtractor}\n";
   EXPECT_EQ(LoadError(base + "  - {annotator: ColorAnnotator, async: true, "
                              "trigger: new_object, priority: 3}\n"),
+            "no error");
+  EXPECT_EQ(LoadError(base + "  - {annotator: ColorAnnotator, async: true, trigger: changed_object}\n"),
             "no error");
   // PSORR reads normals, which the memory keeps only when asked to.
   const std::string psorr =
@@ -264,7 +369,7 @@ TEST(AsyncSteps, AreValidatedAgainstWhatTheMemoryStores) {
       LoadError(
           base +
           "  - {annotator: ColorAnnotator, async: true, trigger: sometimes}\n")
-          .find("'sometimes' is not one of every_scene, new_object"),
+          .find("'sometimes' is not one of every_scene, new_object, changed_object"),
       std::string::npos);
   // A live step cannot read what an asynchronous one writes.
   EXPECT_NE(LoadError(base +

@@ -24,6 +24,9 @@ struct JobSpec {
   std::string scene_id;  // the stored scene it runs on
   std::string object_id; // the object that triggered it; empty for every_scene
   int priority = 0;      // higher runs first
+  // changed_object: one job per object and scene it changed in (else one
+  // per object). Only the id depends on it.
+  bool per_scene = false;
 };
 
 struct Job {
@@ -42,9 +45,9 @@ struct Job {
 };
 
 // A job's identity, from what it runs (24 hex digits): the pipeline, the
-// step and its object, or its scene when it has no object. Enqueueing is
-// idempotent (an object's job is enqueued once, whichever scene first
-// shows it), and results keyed by it are written once.
+// step and its object (and scene, per_scene), or its scene when it has no
+// object. Enqueueing is idempotent (an object's job is enqueued once,
+// whichever scene first shows it), and results keyed by it are written once.
 std::string JobId(const JobSpec &spec);
 
 struct JobStats {

@@ -1,7 +1,12 @@
 #pragma once
 
+#include <map>
 #include <memory>
+#include <optional>
+#include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "percas/engine.h"
 #include "percas/memory/async_scene_writer.h"
@@ -16,8 +21,18 @@ struct MemoryRecorderOptions {
   AsyncWriterOptions writer;  // see DefaultWriterOptions
   // The pipeline's asynchronous steps: each stored scene gets their jobs
   // (every_scene), or one per object it shows (new_object; a job per
-  // object and step, enqueued once), queued behind the scene.
+  // object and step, enqueued once), or one per object it shows changed
+  // (changed_object), queued behind the scene.
   std::vector<StepConfig> async_steps;
+  // changed_object: an object whose belief (RecordObject) moved farther
+  // than this since its last one, or whose state or a symbolic attribute
+  // (colour, shape, size, location, model, ...) differs. Numbers (a
+  // volume) are left out: they change with every sighting.
+  double changed_object_move_m = 0.05;
+  // ... and holds the change over this many beliefs in a row: an attribute
+  // that flickers for one sighting (a small sphere once taken for a box)
+  // makes no job.
+  int changed_object_confirmations = 2;
 };
 
 // Writer settings that suit a store: the embedded store keeps one frame in
@@ -42,7 +57,10 @@ class MemoryRecorder {
   // Encodes the frame in the calling (pipeline) thread and queues it.
   void Record(const Cas& cas, const FrameResult& result);
   // Queues an object belief behind the frames recorded so far (the run's
-  // Services::put_object).
+  // Services::put_object). With a changed_object step, the belief is
+  // compared with the last one of the run (the first time, with the one
+  // the memory holds); a change makes a job on the next recorded scene
+  // that shows the object.
   void RecordObject(const StoredObject& object);
   // Waits for every queued frame; the counts of stored, spilled and failed.
   AsyncWriterSummary Close();
@@ -54,6 +72,24 @@ class MemoryRecorder {
   PerceptualMemory& memory_;
   MemoryRecorderOptions options_;
   std::unique_ptr<AsyncSceneWriter> writer_;
+  struct Belief {
+    std::string state;
+    std::vector<std::pair<std::string, std::string>> symbols;  // sorted
+    std::optional<Eigen::Vector3d> position;
+  };
+  static Belief BeliefOf(const StoredObject& object);
+  bool Changed(const Belief& before, const Belief& now) const;
+  // Per object of this run: the belief last reported (or first seen) and a
+  // change waiting for its confirmations.
+  struct Watched {
+    Belief reported;
+    std::optional<Belief> pending;
+    int confirmations = 0;
+  };
+  void Watch(const std::string& id, Belief now);
+  bool watch_changes_ = false;
+  std::map<std::string, Watched> watched_;
+  std::set<std::string> changed_;              // since the last Record
   std::string error_;
   bool closed_ = false;
   AsyncWriterSummary summary_;

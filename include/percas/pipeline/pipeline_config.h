@@ -36,9 +36,11 @@ struct SourceConfig {
 };
 
 // When an asynchronous step's job is enqueued (docs/workers.md): for every
-// stored scene, or once per object, on the scene that first shows it.
-enum class AsyncTrigger { kEveryScene, kNewObject };
-PERCAS_ENUM_NAMES(AsyncTrigger, "every_scene", "new_object")
+// stored scene; once per object, on the scene that first shows it; or for
+// an object on each scene that shows it changed (its state, a symbolic
+// attribute, or its place).
+enum class AsyncTrigger { kEveryScene, kNewObject, kChangedObject };
+PERCAS_ENUM_NAMES(AsyncTrigger, "every_scene", "new_object", "changed_object")
 
 struct StepConfig {
   std::string name;       // unique in the pipeline; defaults to the annotator name
