@@ -110,6 +110,13 @@ bool PerceptualMemory::ReleaseJob(const std::string &, const std::string &) {
 std::vector<Job> PerceptualMemory::ListJobs(std::optional<JobState>) const {
   NoQueue(*this);
 }
+std::optional<Job> PerceptualMemory::FindJob(const std::string &id) const {
+  for (auto &job : ListJobs(std::nullopt)) {
+    if (job.id == id)
+      return std::move(job);
+  }
+  return std::nullopt;
+}
 // Every store so far counts the jobs it lists (ListJobs says when there is
 // no queue).
 JobStats PerceptualMemory::JobsStats(std::int64_t now_ns) const {

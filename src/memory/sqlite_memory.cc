@@ -869,6 +869,15 @@ std::vector<Job> SqliteMemory::ListJobs(std::optional<JobState> state) const {
   return out;
 }
 
+std::optional<Job> SqliteMemory::FindJob(const std::string& id) const {
+  RequireJobs();
+  std::lock_guard lock(mutex_);
+  Statement select(db_, (std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?").c_str(), path_);
+  select.Bind(1, id);
+  if (!select.Step()) return std::nullopt;
+  return ReadJob(select);
+}
+
 
 std::int64_t SqliteMemory::RetryQuarantinedJobs(std::int64_t now_ns) {
   RequireJobs();

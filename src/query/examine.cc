@@ -1,9 +1,13 @@
 #include "percas/query/examine.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <thread>
 
+#include "percas/annotator/services.h"
 #include "percas/engine.h"
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
@@ -150,9 +154,30 @@ ExamineRequest ParseJsonExamine(const std::string &text) {
           throw ConfigError("query: examine.set." + param + ": expected a value");
         r.overrides.push_back(param + "=" + (v.is_string() ? v.get<std::string>() : v.dump()));
       }
+    } else if (key == "queue") {
+      r.via_queue = true;
+      if (value.is_boolean()) {
+        r.via_queue = value.get<bool>();
+      } else if (value.is_object()) {
+        for (const auto &[q, v] : value.items()) {
+          if (q == "wait_s") {
+            if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 3600)
+              throw ConfigError("query: examine.queue.wait_s: expected seconds in [0, 3600]");
+            r.wait_s = v.get<double>();
+          } else if (q == "priority") {
+            if (!v.is_number_integer())
+              throw ConfigError("query: examine.queue.priority: expected an integer");
+            r.priority = v.get<int>();
+          } else {
+            throw ConfigError("query: examine.queue." + q + ": unknown key (expected wait_s and priority)");
+          }
+        }
+      } else {
+        throw ConfigError("query: examine.queue: expected true or {\"wait_s\": S, \"priority\": P}");
+      }
     } else {
       throw ConfigError("query: examine." + key +
-                        ": unknown key (expected object, attributes and set)");
+                        ": unknown key (expected object, attributes, set and queue)");
     }
   }
   if (r.object.empty())
@@ -226,6 +251,101 @@ ExamineResult Examine(PerceptualMemory &memory, const Registry &registry,
   return result;
 }
 
+ExamineResult ExamineViaQueue(PerceptualMemory &memory, const Registry &registry,
+                              const AttributeCatalogue &catalogue,
+                              const PipelineConfig &pipeline,
+                              const ExamineRequest &request) {
+  for (const auto &key : request.attributes) {
+    if (!catalogue.Find(key)) {
+      throw ConfigError("unknown attribute '" + key +
+                        "' (known: " + catalogue.KeyList() + ")");
+    }
+  }
+  // The asynchronous steps that declare the attributes asked for.
+  std::vector<const StepConfig *> steps;
+  std::string async_steps;
+  for (const auto &key : request.attributes) {
+    bool declared = false;
+    for (const auto &step : pipeline.steps) {
+      if (!step.async)
+        continue;
+      for (const auto &a : registry.GetAnnotator(step.annotator).description.contract.attributes) {
+        if (a.key != key)
+          continue;
+        declared = true;
+        if (std::find(steps.begin(), steps.end(), &step) == steps.end())
+          steps.push_back(&step);
+      }
+    }
+    if (!declared) {
+      for (const auto &step : pipeline.steps) {
+        if (step.async)
+          async_steps += (async_steps.empty() ? "" : ", ") + step.name + " (" + step.annotator + ")";
+      }
+      throw ConfigError("examine: no asynchronous step of " + pipeline.file + " declares '" + key +
+                        "' (its asynchronous steps: " + (async_steps.empty() ? "none" : async_steps) + ")");
+    }
+  }
+  std::optional<StoredObject> object = memory.FindObject(request.object);
+  if (!object)
+    throw ConfigError("examine: no remembered object '" + request.object + "'");
+  ExamineResult result;
+  DecodedScene scene;
+  if (!LoadSighting(memory, registry, *object, scene, result.scene)) {
+    result.reason = "no stored scene holds " + object->id + ": a live frame is needed";
+    result.status = "failed";
+    result.object = AsMatch(*object);
+    return result;
+  }
+  result.hypothesis = scene.cas.hypotheses().front().id();
+  std::vector<std::string> ids;
+  for (const StepConfig *step : steps) {
+    JobSpec spec{pipeline.name, step->name, result.scene, object->id, request.priority, true};
+    memory.EnqueueJob(spec, SystemClockNs());
+    ids.push_back(JobId(spec));
+  }
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::microseconds(static_cast<std::int64_t>(request.wait_s * 1e6));
+  for (;;) {
+    result.jobs.clear();
+    bool all_done = true, failed = false;
+    for (const auto &id : ids) {
+      std::optional<Job> job = memory.FindJob(id);
+      if (!job)
+        throw Error("examine: job " + id + " vanished from the queue (purged?)");
+      all_done &= job->state == JobState::kDone;
+      if (job->state == JobState::kQuarantined) {
+        failed = true;
+        result.failures.push_back(job->spec.step + ": " + job->last_error);
+      }
+      result.jobs.push_back(std::move(*job));
+    }
+    if (all_done || failed) {
+      result.status = failed ? "failed" : "done";
+      break;
+    }
+    if (std::chrono::steady_clock::now() >= deadline) {
+      result.status = "pending";
+      result.reason = "queued for the workers of " + pipeline.name + ": not done within " +
+                      std::to_string(static_cast<int>(std::ceil(request.wait_s))) +
+                      " s (ask again to wait for the same jobs)";
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  object = memory.FindObject(request.object);
+  if (!object)
+    throw Error("examine: object '" + request.object + "' vanished from the memory");
+  result.from_memory = true;
+  for (const auto &a : object->attributes) {
+    if (std::find(request.attributes.begin(), request.attributes.end(), a.key) != request.attributes.end() &&
+        result.status == "done")
+      result.found.push_back(a);
+  }
+  result.object = AsMatch(*object);
+  return result;
+}
+
 std::string ExamineJson(const ExamineResult &result,
                         const AttributeCatalogue &catalogue,
                         std::int64_t now_ns) {
@@ -251,6 +371,20 @@ std::string ExamineJson(const ExamineResult &result,
   out["plan"] = std::move(plan);
   if (!result.failures.empty())
     out["failures"] = result.failures;
+  if (!result.status.empty()) {
+    out["status"] = result.status;
+    JsonDoc jobs = JsonDoc::array();
+    for (const auto &j : result.jobs) {
+      JsonDoc job{{"id", j.id}, {"step", j.spec.step}, {"state", std::string(EnumName(j.state))},
+                  {"attempts", j.attempts}};
+      if (!j.last_error.empty())
+        job["error"] = j.last_error;
+      if (!j.lease_owner.empty())
+        job["worker"] = j.lease_owner;
+      jobs.push_back(std::move(job));
+    }
+    out["jobs"] = std::move(jobs);
+  }
   return out.dump(-1, ' ', false, JsonDoc::error_handler_t::replace);
 }
 

@@ -384,5 +384,70 @@ TEST(WorkerCli,
   EXPECT_GE(coloured, static_cast<int>(after["objects"].size()) - 1);
 }
 
+// examine through the queue: enqueued at high priority for the workers of
+// an asynchronous pipeline, waited for; pending while no worker runs, done
+// with the attribute once one does.
+TEST(WorkerCli, ExamineThroughTheQueueWaitsForAWorkersResult) {
+  const std::string dir = test::TempDir("worker_examine");
+  auto r = test::RunTool("percas", {"synth", "--sequence", "--out", dir + "/seq", "--frames", "4", "--width", "320",
+                                    "--height", "240", "--seed", "21"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ofstream(dir + "/without.yaml") << "extends: tabletop\nname: without\nsteps:\n  - name: color\n    remove: true\n";
+  std::ofstream(dir + "/async.yaml")
+      << "extends: tabletop\nname: tabletop_async\nsteps:\n  - name: color\n    async: true\n    trigger: new_object\n";
+  const std::string memory = dir + "/memory.db";
+  r = test::RunTool("percas", {"run", dir + "/without.yaml", "-i", dir + "/seq/pcd", "--memory", memory, "-q", "-o",
+                               dir + "/frames.jsonl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto objects = json::parse(test::RunTool("percas", {"query", memory, R"({"detect": {"state": "present"}})"}).out);
+  ASSERT_FALSE(objects["objects"].empty());
+  const std::string id = objects["objects"][0]["identity"];
+  ASSERT_FALSE(objects["objects"][0].contains("color"));
+  const auto examine = [&](double wait_s) {
+    return R"({"examine": {"object": ")" + id + R"(", "attributes": ["color"], "queue": {"wait_s": )" +
+           std::to_string(wait_s) + "}}}";
+  };
+
+  // No worker: pending, the job queued at the examine priority.
+  r = test::RunTool("percas", {"query", memory, examine(0.3), "-p", dir + "/async.yaml"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json pending = json::parse(r.out);
+  EXPECT_EQ(pending["status"], "pending");
+  ASSERT_EQ(pending["jobs"].size(), 1u);
+  EXPECT_EQ(pending["jobs"][0]["state"], "queued");
+  EXPECT_EQ(pending["jobs"][0]["step"], "color");
+  EXPECT_FALSE(pending["objects"][0].contains("color"));
+  const auto queued = json::parse(test::RunTool("percas", {"jobs", "stats", memory}).out);
+  EXPECT_EQ(queued["queued"], 1);
+
+  // A worker of that pipeline runs it; asking again waits for the same job.
+  const pid_t worker = Spawn({"worker", memory, "-p", dir + "/async.yaml", "--poll-ms", "50", "-q"});
+  r = test::RunTool("percas", {"query", memory, examine(60), "-p", dir + "/async.yaml"});
+  kill(worker, SIGTERM);
+  EXPECT_EQ(Wait(worker), 0);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json done = json::parse(r.out);
+  EXPECT_EQ(done["status"], "done") << r.out;
+  EXPECT_EQ(done["jobs"][0]["id"], pending["jobs"][0]["id"]);
+  ASSERT_TRUE(done["found"].contains("color")) << r.out;
+  EXPECT_EQ(done["objects"][0]["color"], done["found"]["color"]);
+  // ... and the belief keeps it: detect finds the object by that colour.
+  const std::string colour = done["found"]["color"][0];
+  const auto by_colour = json::parse(
+      test::RunTool("percas", {"query", memory, R"({"detect": {"color": ")" + colour + R"("}})"}).out);
+  bool found = false;
+  for (const auto &o : by_colour["objects"]) found |= o["identity"] == id;
+  EXPECT_TRUE(found);
+
+  r = test::RunTool("percas", {"query", memory, examine(1)});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("examine through the queue needs --pipeline FILE"), std::string::npos) << r.err;
+  r = test::RunTool("percas", {"query", memory,
+                               R"({"examine": {"object": ")" + id + R"(", "attributes": ["model"], "queue": true}})",
+                               "-p", dir + "/async.yaml"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("declares 'model' (its asynchronous steps: color (ColorAnnotator))"), std::string::npos) << r.err;
+}
+
 } // namespace
 } // namespace percas

@@ -89,6 +89,7 @@ struct QueryArguments {
   std::vector<std::string> rules;  // Prolog rule files
   std::string map;                 // semantic map YAML: inside, expect
   std::vector<std::string> overrides;  // examine: STEP.PARAM=VALUE of the planned steps
+  std::string pipeline;  // examine through the queue: the asynchronous pipeline whose workers do it
 };
 
 struct WorkerArguments {

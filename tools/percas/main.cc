@@ -153,6 +153,8 @@ void AddQuery(CLI::App& app, CommandLine& c) {
   c.query_cmd->add_option("--map", c.query.map,
                           "semantic map YAML: its regions for \"inside\" (and Prolog inside/2), its expected "
                           "objects for {\"expect\": {}}");
+  c.query_cmd->add_option("-p,--pipeline", c.query.pipeline,
+                          "examine with \"queue\": the asynchronous pipeline whose workers (percas worker -p) run it");
   c.plan_cmd = app.add_subcommand("plan", "Print the pipeline a query needs on live frames, as a descriptor: QUERY");
   c.plan_cmd->add_option("query", c.query.query, "JSON query, or @FILE")->required();
   c.plan_cmd->add_option("--costs", c.query.costs,

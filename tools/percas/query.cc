@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "percas/pipeline/pipeline_loader.h"
 #include "percas/annotator/services.h"
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
@@ -208,6 +209,19 @@ int QueryMemory(const Registry &registry, const QueryArguments &args) {
     ExamineRequest request = ParseJsonExamine(text);
     request.overrides.insert(request.overrides.end(), args.overrides.begin(),
                              args.overrides.end());
+    if (request.via_queue) {
+      if (args.pipeline.empty())
+        throw ConfigError("query: examine through the queue needs --pipeline FILE, the asynchronous pipeline "
+                          "whose workers run it");
+      if (!request.overrides.empty())
+        throw ConfigError("query: examine through the queue runs the workers' parameters: no --set or \"set\"");
+      const PipelineConfig pipeline = LoadPipeline(args.pipeline, registry);
+      OpenMemory(args.memory, MemoryAccess::kReadOnly);  // must exist
+      const auto memory = OpenMemory(args.memory);
+      const ExamineResult result = ExamineViaQueue(*memory, registry, catalogue, pipeline, request);
+      std::cout << ExamineJson(result, catalogue, SystemClockNs()) << "\n";
+      return result.status == "failed" ? kExitFailure : kExitOk;
+    }
     // Examining writes what it finds back, to a memory that must exist.
     OpenMemory(args.memory, MemoryAccess::kReadOnly);
     const auto memory = OpenMemory(args.memory);

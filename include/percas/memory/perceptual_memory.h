@@ -172,6 +172,8 @@ class PerceptualMemory {
   virtual bool ReleaseJob(const std::string& id, const std::string& worker);
   // Oldest first; every state when `state` is empty.
   virtual std::vector<Job> ListJobs(std::optional<JobState> state = std::nullopt) const;
+  // One job by id (JobId), or nullopt. The default looks through ListJobs.
+  virtual std::optional<Job> FindJob(const std::string& id) const;
   virtual JobStats JobsStats(std::int64_t now_ns) const;
   // Quarantined jobs queued again with their failures forgotten; done
   // jobs removed (their results stay). Each returns how many.

@@ -3,7 +3,9 @@
 #include <string>
 #include <vector>
 
+#include "percas/memory/job.h"
 #include "percas/memory/object_query.h"
+#include "percas/pipeline/pipeline_config.h"
 #include "percas/query/query_plan.h"
 
 namespace percas {
@@ -20,6 +22,12 @@ struct ExamineRequest {
   // --set` takes them; a planned step is named after its annotator
   // ("PsorrAnnotator.library=models.psorr").
   std::vector<std::string> overrides;
+  // {"queue": {"wait_s": 10, "priority": 100}}: not run here but enqueued
+  // for the workers of an asynchronous pipeline (ExamineViaQueue), and
+  // waited for at most wait_s.
+  bool via_queue = false;
+  double wait_s = 10;
+  int priority = 100;
 };
 
 struct ExamineResult {
@@ -31,6 +39,11 @@ struct ExamineResult {
   std::string hypothesis;    // the object's hypothesis in it
   std::vector<ObjectAttribute> found;  // what the examination annotated
   std::vector<std::string> failures;   // steps that failed, with their messages
+  // Through the queue: "done", "pending" (not done within wait_s: ask
+  // again, the jobs stay queued) or "failed" (a job quarantined); the jobs
+  // as last seen.
+  std::string status;
+  std::vector<Job> jobs;
 };
 
 // {"examine": {"object": "obj-…", "attributes": ["model", "color"],
@@ -48,6 +61,18 @@ ExamineRequest ParseJsonExamine(const std::string& text);
 // unknown object or attribute.
 ExamineResult Examine(PerceptualMemory& memory, const Registry& registry, const AttributeCatalogue& catalogue,
                       const ExamineRequest& request);
+
+// `examine` through the job queue: finds the object's last stored
+// sighting, enqueues (at the request's priority) a job for each of
+// `pipeline`'s asynchronous steps whose annotator declares one of the
+// attributes, on that scene and object, and polls until they are done,
+// one quarantined, or wait_s passed. A worker running `pipeline` does the
+// work (percas worker); its results reach the object as a worker's always
+// do. Enqueueing is idempotent: asking again waits for the same jobs.
+// Throws ConfigError for an unknown object or attribute, or an attribute
+// no asynchronous step of `pipeline` declares.
+ExamineResult ExamineViaQueue(PerceptualMemory& memory, const Registry& registry, const AttributeCatalogue& catalogue,
+                              const PipelineConfig& pipeline, const ExamineRequest& request);
 
 // The result as one JSON document: {"objects": [the object], "examined": 1,
 // "from_memory": true, "scene": …, "found": {...}, "plan": [...]} (the
