@@ -449,5 +449,67 @@ TEST(WorkerCli, ExamineThroughTheQueueWaitsForAWorkersResult) {
   EXPECT_NE(r.err.find("declares 'model' (its asynchronous steps: color (ColorAnnotator))"), std::string::npos) << r.err;
 }
 
+// PSORR off the frame loop: the loop stores the same objects as a loop
+// without recognition, and once a worker has run, the remembered objects
+// carry the models the live recognition pipeline finds on the same frames.
+TEST(WorkerCli, AsynchronousPsorrGivesTheBeliefsTheLiveRecognitionsModels) {
+  const std::string dir = test::TempDir("worker_psorr");
+  auto r = test::RunTool("percas", {"synth", "--workpieces", "-n", "3", "--seed", "1000", "-o", dir});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string library = dir + "/lib.psorr";
+  for (const char *name : {"l_bracket", "flanged_shaft", "boss_block"}) {
+    r = test::RunTool("percas", {"model", "add", library, name, dir + "/models/" + name + ".obj"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  // PSORR reads normals: the memory keeps them for its jobs.
+  const std::string memory = dir + "/memory.db";
+  std::ofstream(dir + "/async.yaml") << "extends: recognition\nname: recognition_async\n"
+                                        "memory: {uri: \"sqlite:" << memory << "\", store: [normals]}\n"
+                                        "steps:\n  - name: psorr\n    async: true\n    trigger: new_object\n"
+                                        "    params: {library: " << library << "}\n"
+                                        "  - annotator: GeometryAnnotator\n  - annotator: IdentityResolution\n";
+  std::ofstream(dir + "/without.yaml") << "extends: recognition\nname: without\nsteps:\n  - name: psorr\n"
+                                          "    remove: true\n  - annotator: GeometryAnnotator\n"
+                                          "  - annotator: IdentityResolution\n";
+  r = test::RunTool("percas", {"run", dir + "/async.yaml", "-i", dir + "/pcd", "-q", "-o", dir + "/async.jsonl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::RunTool("percas", {"run", dir + "/without.yaml", "-i", dir + "/pcd", "-q", "-o", dir + "/without.jsonl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::RunTool("percas", {"run", test::SourceDir() + "/pipelines/recognition.yaml", "--set", "psorr.library=" + library,
+                               "-i", dir + "/pcd", "-q", "-o", dir + "/live.jsonl"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream a(test::ReadTextFile(dir + "/async.jsonl")), b(test::ReadTextFile(dir + "/without.jsonl")),
+      c(test::ReadTextFile(dir + "/live.jsonl"));
+  std::string la, lb, lc;
+  std::multiset<std::string> live_models;
+  while (std::getline(a, la) && std::getline(b, lb) && std::getline(c, lc)) {
+    const json fa = json::parse(la), fb = json::parse(lb), fc = json::parse(lc);
+    ASSERT_EQ(fa["objects"].size(), fb["objects"].size());
+    for (std::size_t k = 0; k < fa["objects"].size(); ++k) {
+      EXPECT_EQ(fa["objects"][k]["points"], fb["objects"][k]["points"]);
+      EXPECT_FALSE(fa["objects"][k].contains("recognition")) << "PSORR ran in the loop";
+    }
+    for (const auto &o : fc["objects"]) {
+      if (o.contains("recognition")) live_models.insert(o["recognition"]["model"].get<std::string>());
+    }
+  }
+  ASSERT_FALSE(live_models.empty());
+  r = test::RunTool("percas", {"worker", memory, "-p", dir + "/async.yaml", "--until-idle", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto stats = json::parse(test::RunTool("percas", {"jobs", "stats", memory}).out);
+  EXPECT_EQ(stats["quarantined"], 0);
+  EXPECT_GT(stats["done"].get<int>(), 0);
+  const auto after = json::parse(test::RunTool("percas", {"query", memory, R"({"detect": {"state": "any"}})"}).out);
+  std::multiset<std::string> remembered_models;
+  for (const auto &o : after["objects"]) {
+    if (o.contains("model")) remembered_models.insert(o["model"].get<std::string>());
+  }
+  std::printf("live recognitions over the frames: %zu; remembered objects with a model after the worker: %zu of %zu\n",
+              live_models.size(), remembered_models.size(), after["objects"].size());
+  // Each remembered model is one the live pipeline recognised.
+  ASSERT_FALSE(remembered_models.empty());
+  for (const auto &m : remembered_models) EXPECT_TRUE(live_models.count(m)) << m;
+}
+
 } // namespace
 } // namespace percas
