@@ -891,6 +891,17 @@ std::vector<Job> MongoMemory::ListJobs(std::optional<JobState> state) const {
   return out;
 }
 
+std::optional<Job> MongoMemory::FindJob(const std::string& id) const {
+  PooledClient client(pool_);
+  Collection jobs(client.get(), database_, "jobs");
+  OwnedBson filter;
+  AppendJobId(filter.get(), id);
+  Cursor cursor(mongoc_collection_find_with_opts(jobs.get(), filter.get(), nullptr, nullptr));
+  const bson_t* doc = nullptr;
+  if (!cursor.Next(&doc, uri_text_ + ": finding job " + id)) return std::nullopt;
+  return JobOf(doc);
+}
+
 
 std::int64_t MongoMemory::RetryQuarantinedJobs(std::int64_t now_ns) {
   OwnedBson filter, update;

@@ -44,6 +44,7 @@ class MongoMemory final : public PerceptualMemory {
                int max_failures, std::int64_t now_ns) override;
   bool ReleaseJob(const std::string& id, const std::string& worker) override;
   std::vector<Job> ListJobs(std::optional<JobState> state) const override;
+  std::optional<Job> FindJob(const std::string& id) const override;
   std::int64_t RetryQuarantinedJobs(std::int64_t now_ns) override;
   std::int64_t PurgeDoneJobs() override;
 

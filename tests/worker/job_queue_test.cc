@@ -66,6 +66,20 @@ TEST_P(JobQueue, EnqueueingIsIdempotentAndClaimsFollowPriorityThenAge) {
   EXPECT_EQ(order, (std::vector<std::string>{"s3", "s1", "s2"}));
   EXPECT_EQ(memory->ListJobs(JobState::kQueued).size(), 1u);
   EXPECT_EQ(memory->ListJobs(JobState::kLeased).size(), 3u);
+  // One job by id, as examine through the queue polls it.
+  const auto s3 = memory->FindJob(JobId(Spec("s3", "recognition", 5)));
+  ASSERT_TRUE(s3.has_value());
+  EXPECT_EQ(s3->state, JobState::kLeased);
+  EXPECT_EQ(s3->spec.scene_id, "s3");
+  EXPECT_EQ(s3->lease_owner, "w");
+  EXPECT_EQ(memory->FindJob(JobId(JobSpec{"other", "colors", "s4", "", 9}))->state, JobState::kQueued);
+  EXPECT_FALSE(memory->FindJob(JobId(Spec("s9"))).has_value());
+  // changed_object's jobs are one per object and scene.
+  JobSpec changed{"tabletop", "psorr", "s1", "obj-1", 0, true};
+  JobSpec again = changed;
+  again.scene_id = "s2";
+  EXPECT_NE(JobId(changed), JobId(again));
+  EXPECT_NE(JobId(changed), JobId(JobSpec{"tabletop", "psorr", "s1", "obj-1", 0}));
 }
 
 TEST_P(JobQueue, AnExpiredLeaseIsClaimableAndItsOldHolderCanNoLongerFinish) {
