@@ -5,6 +5,7 @@
 
 #include "identity_resolution/identity_tracker.h"
 #include "percas/annotator/annotator_spec.h"
+#include "percas/cas/depth_cloud.h"
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/memory/scene_codec.h"
@@ -82,7 +83,7 @@ class IdentityResolution final : public Annotator {
     }
     frame.camera_to_world = cas.camera_to_world();
     frame.cloud = &cloud;
-    frame.camera = cas.intrinsics() ? cas.intrinsics() : identity::EstimateIntrinsics(cloud);
+    frame.camera = cas.intrinsics() ? cas.intrinsics() : EstimateIntrinsics(cloud);
     frame.stamp_ns = cas.stamp_ns() ? cas.stamp_ns() : Now();
     frame.frame_index = static_cast<std::int64_t>(cas.frame_index());
     frame.frame_id = cas.frame_id();

@@ -336,34 +336,4 @@ PlaceView CheckPlace(const PointCloud& cloud, const CameraIntrinsics& camera, co
   return empty >= 0.7 * (empty + occupied) ? PlaceView::kEmpty : PlaceView::kOccupied;
 }
 
-std::optional<CameraIntrinsics> EstimateIntrinsics(const PointCloud& cloud) {
-  if (!cloud.organized()) return std::nullopt;
-  // u = fx·(x/z) + cx and v = fy·(y/z) + cy, fitted on a grid of points.
-  double su = 0, sa = 0, saa = 0, sau = 0, sv = 0, sb = 0, sbb = 0, sbv = 0;
-  int n = 0;
-  const int step = std::max(1, std::min(cloud.width(), cloud.height()) / 40);
-  for (int v = 0; v < cloud.height(); v += step) {
-    for (int u = 0; u < cloud.width(); u += step) {
-      const Eigen::Vector3f& p = cloud.positions()[static_cast<std::size_t>(v) * cloud.width() + u];
-      if (!PointCloud::IsValid(p) || p.z() <= 0) continue;
-      const double a = p.x() / p.z(), b = p.y() / p.z();
-      su += u, sa += a, saa += a * a, sau += a * u;
-      sv += v, sb += b, sbb += b * b, sbv += b * v;
-      ++n;
-    }
-  }
-  if (n < 20) return std::nullopt;
-  const double da = n * saa - sa * sa, db = n * sbb - sb * sb;
-  if (std::abs(da) < 1e-12 || std::abs(db) < 1e-12) return std::nullopt;
-  CameraIntrinsics k;
-  k.width = cloud.width();
-  k.height = cloud.height();
-  k.fx = (n * sau - sa * su) / da;
-  k.cx = (su - k.fx * sa) / n;
-  k.fy = (n * sbv - sb * sv) / db;
-  k.cy = (sv - k.fy * sb) / n;
-  if (k.fx <= 0 || k.fy <= 0) return std::nullopt;
-  return k;
-}
-
 }  // namespace percas::annotators::identity

@@ -156,10 +156,6 @@ enum class PlaceView {
 PlaceView CheckPlace(const PointCloud& cloud, const CameraIntrinsics& camera, const Eigen::Isometry3d& beliefs_to_camera,
                      const Eigen::Vector3d& position, const Eigen::Vector3d& extent, double slack = 0);
 
-// The pinhole of an organized cloud from its own points (least squares of
-// pixel coordinates on x/z and y/z), for sources without intrinsics.
-std::optional<CameraIntrinsics> EstimateIntrinsics(const PointCloud& cloud);
-
 // Appearance (colour, size, shape) distance in [0, 1]; terms unknown on
 // either side are left out of the weighted mean.
 double AppearanceDistance(const Observation& o, const ObjectBelief& b, const ResolverParams& params);

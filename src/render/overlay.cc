@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "percas/cas/cas.h"
+#include "percas/cas/depth_cloud.h"
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/footprint.h"
 #include "percas/typesystem/model_recognition.h"
@@ -41,36 +42,29 @@ Rgb HsvToRgb(double hue, double saturation, double value) {
 
 cv::Scalar Cv(const Rgb& c) { return cv::Scalar(c[0], c[1], c[2]); }
 
-bool Finite(const Eigen::Vector3f& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
+// No measurement there: a dark blue-grey, apart from any object's colour.
+constexpr Rgb kNoPoint{24, 24, 32};
 
-// u = fx·x/z + cx (and v alike) fitted to an organized cloud's grid: the
-// projection its points came from, when no intrinsics were given.
-std::optional<OverlayProjection> EstimateProjection(const PointCloud& cloud) {
-  const int w = cloud.width(), h = cloud.height();
-  const std::size_t step = std::max<std::size_t>(1, cloud.size() / 20000);
-  double sx = 0, su = 0, sxx = 0, sxu = 0, sy = 0, sv = 0, syy = 0, syv = 0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < cloud.size(); i += step) {
-    const auto& p = cloud.positions()[i];
-    if (!Finite(p) || p.z() <= 1e-3f) continue;
-    const double a = p.x() / p.z(), b = p.y() / p.z();
-    const double u = static_cast<double>(i % static_cast<std::size_t>(w)) + 0.5;
-    const double v = static_cast<double>(i / static_cast<std::size_t>(w)) + 0.5;
-    sx += a, su += u, sxx += a * a, sxu += a * u;
-    sy += b, sv += v, syy += b * b, syv += b * v;
-    ++n;
-  }
-  if (n < 16 || h < 2) return std::nullopt;
-  const double dn = static_cast<double>(n);
-  const double dx = dn * sxx - sx * sx, dy = dn * syy - sy * sy;
-  if (dx <= 1e-12 || dy <= 1e-12) return std::nullopt;
-  OverlayProjection k;
-  k.fx = (dn * sxu - sx * su) / dx;
-  k.cx = (su - k.fx * sx) / dn;
-  k.fy = (dn * syv - sy * sv) / dy;
-  k.cy = (sv - k.fy * sy) / dn;
-  if (!(k.fx > 0) || !(k.fy > 0)) return std::nullopt;
-  return k;
+bool InFront(const Eigen::Vector3f& p) { return PointCloud::IsValid(p) && p.z() > 1e-3f; }
+
+// Where the pinhole `k` sees the point (in front of it).
+std::array<double, 2> Project(const OverlayProjection& k, const Eigen::Vector3f& p) {
+  return {k.fx * p.x() / p.z() + k.cx, k.fy * p.y() / p.z() + k.cy};
+}
+
+// Intrinsics of an image of k's size, for a picture of width × height.
+OverlayProjection ScaledTo(const CameraIntrinsics& k, int width, int height) {
+  const double sx = static_cast<double>(width) / k.width, sy = static_cast<double>(height) / k.height;
+  return {k.fx * sx, k.fy * sy, k.cx * sx, k.cy * sy};
+}
+
+bool Usable(const std::optional<CameraIntrinsics>& k) { return k && k->width > 0 && k->height > 0; }
+
+// Near is light, far is dark.
+Rgb DepthGrey(float z) {
+  const float t = std::clamp((z - 0.3f) / 3.0f, 0.0f, 1.0f);
+  const auto g = static_cast<std::uint8_t>(230 - 190 * t);
+  return {g, g, g};
 }
 
 Image CloudPicture(const PointCloud& cloud) {
@@ -78,15 +72,10 @@ Image CloudPicture(const PointCloud& cloud) {
   auto* px = reinterpret_cast<Rgb*>(out.data());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const auto& p = cloud.positions()[i];
-    if (!Finite(p)) {
-      px[i] = {24, 24, 32};
-    } else if (cloud.has_colors()) {
-      px[i] = cloud.colors()[i];
+    if (!PointCloud::IsValid(p)) {
+      px[i] = kNoPoint;
     } else {
-      // Near is light, far is dark.
-      const float t = std::clamp((p.z() - 0.3f) / 3.0f, 0.0f, 1.0f);
-      const auto g = static_cast<std::uint8_t>(230 - 190 * t);
-      px[i] = {g, g, g};
+      px[i] = cloud.has_colors() ? cloud.colors()[i] : DepthGrey(p.z());
     }
   }
   return out;
@@ -97,13 +86,13 @@ Image CloudPicture(const PointCloud& cloud) {
 void RenderUnorganized(const PointCloud& cloud, OverlayScene* scene) {
   std::vector<float> a, b;
   for (const auto& p : cloud.positions()) {
-    if (Finite(p) && p.z() > 1e-3f) {
+    if (InFront(p)) {
       a.push_back(p.x() / p.z());
       b.push_back(p.y() / p.z());
     }
   }
   scene->background = Image(kVirtualWidth, kVirtualHeight, PixelFormat::kRgb8);
-  std::fill_n(reinterpret_cast<Rgb*>(scene->background.data()), kVirtualWidth * kVirtualHeight, Rgb{24, 24, 32});
+  std::fill_n(reinterpret_cast<Rgb*>(scene->background.data()), kVirtualWidth * kVirtualHeight, kNoPoint);
   scene->pixel_of_point.assign(cloud.size(), -1);
   if (a.size() < 2) return;
   auto percentile = [](std::vector<float> v, double q) {
@@ -120,19 +109,14 @@ void RenderUnorganized(const PointCloud& cloud, OverlayScene* scene) {
   auto* px = reinterpret_cast<Rgb*>(scene->background.data());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const auto& p = cloud.positions()[i];
-    if (!Finite(p) || p.z() <= 1e-3f) continue;
-    const double u = k.fx * p.x() / p.z() + k.cx, v = k.fy * p.y() / p.z() + k.cy;
+    if (!InFront(p)) continue;
+    const auto [u, v] = Project(k, p);
     if (!(u >= 0 && u < kVirtualWidth && v >= 0 && v < kVirtualHeight)) continue;
     const int pixel = static_cast<int>(v) * kVirtualWidth + static_cast<int>(u);
     scene->pixel_of_point[i] = pixel;
     if (p.z() < depth[static_cast<std::size_t>(pixel)]) {
       depth[static_cast<std::size_t>(pixel)] = p.z();
-      if (cloud.has_colors()) {
-        px[pixel] = cloud.colors()[i];
-      } else {
-        const auto g = static_cast<std::uint8_t>(230 - 190 * std::clamp((p.z() - 0.3f) / 3.0f, 0.0f, 1.0f));
-        px[pixel] = {g, g, g};
-      }
+      px[pixel] = cloud.has_colors() ? cloud.colors()[i] : DepthGrey(p.z());
     }
   }
 }
@@ -234,17 +218,15 @@ OverlayScene OverlayBackgroundOf(const Cas& cas) {
   const auto& color = cas.color();
   const bool have_color = color && color->format() == PixelFormat::kRgb8 && !color->empty();
   if (cloud && !cloud->empty() && !cloud->organized()) {
-    if (have_color && cas.intrinsics() && cas.intrinsics()->width > 0 && cas.intrinsics()->height > 0) {
+    if (have_color && Usable(cas.intrinsics())) {
       scene.background = *color;
-      const auto& in = *cas.intrinsics();
-      const double sx = static_cast<double>(color->width()) / in.width, sy = static_cast<double>(color->height()) / in.height;
-      OverlayProjection k{in.fx * sx, in.fy * sy, in.cx * sx, in.cy * sy};
+      const OverlayProjection k = ScaledTo(*cas.intrinsics(), color->width(), color->height());
       scene.projection = k;
       scene.pixel_of_point.assign(cloud->size(), -1);
       for (std::size_t i = 0; i < cloud->size(); ++i) {
         const auto& p = cloud->positions()[i];
-        if (!Finite(p) || p.z() <= 1e-3f) continue;
-        const double u = k.fx * p.x() / p.z() + k.cx, v = k.fy * p.y() / p.z() + k.cy;
+        if (!InFront(p)) continue;
+        const auto [u, v] = Project(k, p);
         if (u >= 0 && u < color->width() && v >= 0 && v < color->height()) {
           scene.pixel_of_point[i] = static_cast<int>(v) * color->width() + static_cast<int>(u);
         }
@@ -268,13 +250,9 @@ OverlayScene OverlayBackgroundOf(const Cas& cas) {
     }
     scene.pixel_of_point.resize(cloud->size());
     for (std::size_t i = 0; i < cloud->size(); ++i) scene.pixel_of_point[i] = static_cast<int>(i);
-    if (cas.intrinsics() && cas.intrinsics()->width > 0 && cas.intrinsics()->height > 0) {
-      const auto& in = *cas.intrinsics();
-      const double sx = static_cast<double>(cloud->width()) / in.width, sy = static_cast<double>(cloud->height()) / in.height;
-      scene.projection = OverlayProjection{in.fx * sx, in.fy * sy, in.cx * sx, in.cy * sy};
-    } else {
-      scene.projection = EstimateProjection(*cloud);
-    }
+    // Without intrinsics, the pinhole the grid was taken through.
+    const std::optional<CameraIntrinsics> k = Usable(cas.intrinsics()) ? cas.intrinsics() : EstimateIntrinsics(*cloud);
+    if (Usable(k)) scene.projection = ScaledTo(*k, cloud->width(), cloud->height());
     return scene;
   }
   if (have_color) {
@@ -295,8 +273,9 @@ OverlayScene OverlaySceneOf(const Cas& cas) {
       if (plane->role != PlaneRole::kSupport || plane->hull.size() < 3) continue;
       std::vector<std::array<float, 2>> outline;
       for (const auto& p : plane->hull) {
-        if (!Finite(p) || p.z() <= 1e-3f) continue;
-        outline.push_back({static_cast<float>(k.fx * p.x() / p.z() + k.cx), static_cast<float>(k.fy * p.y() / p.z() + k.cy)});
+        if (!InFront(p)) continue;
+        const auto [u, v] = Project(k, p);
+        outline.push_back({static_cast<float>(u), static_cast<float>(v)});
       }
       if (outline.size() >= 3) scene.support_outlines.push_back(std::move(outline));
     }

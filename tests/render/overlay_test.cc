@@ -149,8 +149,8 @@ TEST(Overlay, ProjectionOfAnOrganizedCloudIsEstimatedFromItsGrid) {
   ASSERT_TRUE(scene.projection.has_value());
   EXPECT_NEAR(scene.projection->fx, k.fx, 0.01 * k.fx);
   EXPECT_NEAR(scene.projection->fy, k.fy, 0.01 * k.fy);
-  EXPECT_NEAR(scene.projection->cx, k.cx + 0.5, 2.0);  // pixel centres
-  EXPECT_NEAR(scene.projection->cy, k.cy + 0.5, 2.0);
+  EXPECT_NEAR(scene.projection->cx, k.cx, 2.0);
+  EXPECT_NEAR(scene.projection->cy, k.cy, 2.0);
   // Without a colour view the cloud's own colours are the picture.
   EXPECT_EQ(At(scene.background, 240 * 640 + 320), frame.cloud.colors()[240 * 640 + 320]);
 }

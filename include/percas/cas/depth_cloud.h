@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "percas/cas/camera_intrinsics.h"
@@ -24,5 +25,10 @@ bool PositionsMatchDepth(const std::vector<Eigen::Vector3f>& positions, const Im
 // its size, and the test whether they are exactly that image's pixels.
 void ColorsFromImage(const Image& color, std::vector<Rgb>& colors);
 bool ColorsMatchImage(const std::vector<Rgb>& colors, const Image& color);
+
+// The pinhole an organized cloud was taken through, from its own points
+// (least squares of pixel coordinates on x/z and y/z), for sources without
+// intrinsics; nullopt for an unorganized cloud or too few points.
+std::optional<CameraIntrinsics> EstimateIntrinsics(const PointCloud& cloud);
 
 }  // namespace percas
