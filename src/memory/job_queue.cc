@@ -4,22 +4,13 @@
 #include <cstdio>
 #include <map>
 
+#include "fnv1a.h"
 #include "percas/error.h"
 #include "percas/memory/job.h"
 #include "percas/memory/perceptual_memory.h"
 
 namespace percas {
 namespace {
-
-// FNV-1a over `text`, from `basis`: two bases give 96 independent-enough bits.
-std::uint64_t Fnv1a(const std::string &text, std::uint64_t basis) {
-  std::uint64_t h = basis;
-  for (const unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
 
 [[noreturn]] void NoQueue(const PerceptualMemory &memory) {
   throw ConfigError(memory.uri() +
@@ -74,11 +65,12 @@ std::string JobId(const JobSpec &spec) {
                                             : "object:" + spec.object_id);
   if (spec.per_scene && !spec.object_id.empty())
     key += "\x1fscene:" + spec.scene_id;
+  // Two bases give 96 independent-enough bits.
   char hex[25];
   std::snprintf(
       hex, sizeof hex, "%016llx%08llx",
-      static_cast<unsigned long long>(Fnv1a(key, 14695981039346656037ULL)),
-      static_cast<unsigned long long>(Fnv1a(key, 0x84222325cbf29ce4ULL) &
+      static_cast<unsigned long long>(detail::Fnv1a(key)),
+      static_cast<unsigned long long>(detail::Fnv1a(key, 0x84222325cbf29ce4ULL) &
                                       0xffffffffULL));
   return hex;
 }

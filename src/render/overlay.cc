@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <opencv2/imgproc.hpp>
 
+#include "fnv1a.h"
 #include "percas/cas/cas.h"
 #include "percas/cas/depth_cloud.h"
 #include "percas/typesystem/color_labels.h"
@@ -196,9 +197,9 @@ Rgb IndexColor(int k) {
 }
 
 Rgb OverlayColor(std::string_view key) {
-  std::uint64_t hash = 1469598103934665603ULL;  // FNV-1a: stable across runs and platforms
-  for (unsigned char c : key) hash = (hash ^ c) * 1099511628211ULL;
-  return IndexColor(static_cast<int>(hash % 1000003ULL));
+  // This basis is a digit short of FNV's own; kept, so that every object
+  // keeps the colour earlier runs and pictures gave it.
+  return IndexColor(static_cast<int>(detail::Fnv1a(key, 1469598103934665603ULL) % 1000003ULL));
 }
 
 Image MaskPreview(const Image& mask) {
