@@ -617,21 +617,21 @@ std::int64_t IntField(const bson_t* doc, const char* key) {
 // A job's _id is the ObjectId its 24 hex digits spell, as scenes' are. Its
 // times are doubles (ns, exact to a quarter of a microsecond today): the
 // MongoDB test server compares 64-bit integers above 2^53 wrongly.
-void AppendJobId(bson_t* doc, const std::string& id) {
-  bson_oid_t oid;
-  if (!bson_oid_is_valid(id.c_str(), id.size())) throw ConfigError("job id '" + id + "' is not 24 hex digits");
-  bson_oid_init_from_string(&oid, id.c_str());
-  BSON_APPEND_OID(doc, "_id", &oid);
+void AppendJobId(bson_t* doc, const std::string& id) { bson_detail::AppendObjectId(doc, "_id", id, "job id"); }
+
+// {state: leased, lease_expires_ns: {$gte: now}}: the leases a live worker holds.
+void AppendLiveLease(bson_t* filter, std::int64_t now_ns) {
+  bson_t range;
+  BSON_APPEND_UTF8(filter, "state", "leased");
+  bson_append_document_begin(filter, "lease_expires_ns", -1, &range);
+  BSON_APPEND_DOUBLE(&range, "$gte", static_cast<double>(now_ns));
+  bson_append_document_end(filter, &range);
 }
 
 Job JobOf(const bson_t* doc) {
   Job j;
   bson_iter_t id;
-  if (bson_iter_init_find(&id, doc, "_id") && BSON_ITER_HOLDS_OID(&id)) {
-    char hex[25];
-    bson_oid_to_string(bson_iter_oid(&id), hex);
-    j.id = hex;
-  }
+  if (bson_iter_init_find(&id, doc, "_id") && BSON_ITER_HOLDS_OID(&id)) j.id = bson_detail::ObjectIdHex(*bson_iter_oid(&id));
   j.spec.pipeline = StringField(doc, "pipeline");
   j.spec.step = StringField(doc, "step");
   j.spec.scene_id = StringField(doc, "scene_id");
@@ -733,11 +733,8 @@ std::optional<Job> MongoMemory::ClaimJob(const std::string& worker, const std::v
     PooledClient client(pool_);
     Collection jobs(client.get(), database_, "jobs");
     OwnedBson filter, opts;
-    bson_t range, projection;
-    BSON_APPEND_UTF8(filter.get(), "state", "leased");
-    bson_append_document_begin(filter.get(), "lease_expires_ns", -1, &range);
-    BSON_APPEND_DOUBLE(&range, "$gte", static_cast<double>(now_ns));
-    bson_append_document_end(filter.get(), &range);
+    bson_t projection;
+    AppendLiveLease(filter.get(), now_ns);
     bson_append_document_begin(opts.get(), "projection", -1, &projection);
     BSON_APPEND_INT32(&projection, "scene_id", 1);
     bson_append_document_end(opts.get(), &projection);
@@ -794,12 +791,8 @@ std::optional<Job> MongoMemory::ClaimJob(const std::string& worker, const std::v
   PooledClient client(pool_);
   Collection jobs(client.get(), database_, "jobs");
   OwnedBson leased;
-  bson_t live;
   BSON_APPEND_UTF8(leased.get(), "scene_id", job->spec.scene_id.c_str());
-  BSON_APPEND_UTF8(leased.get(), "state", "leased");
-  bson_append_document_begin(leased.get(), "lease_expires_ns", -1, &live);
-  BSON_APPEND_DOUBLE(&live, "$gte", static_cast<double>(now_ns));
-  bson_append_document_end(leased.get(), &live);
+  AppendLiveLease(leased.get(), now_ns);
   bson_error_t error;
   const std::int64_t live_leases =
       mongoc_collection_count_documents(jobs.get(), leased.get(), nullptr, nullptr, nullptr, &error);
@@ -901,7 +894,6 @@ std::optional<Job> MongoMemory::FindJob(const std::string& id) const {
   if (!cursor.Next(&doc, uri_text_ + ": finding job " + id)) return std::nullopt;
   return JobOf(doc);
 }
-
 
 std::int64_t MongoMemory::RetryQuarantinedJobs(std::int64_t now_ns) {
   OwnedBson filter, update;

@@ -117,6 +117,19 @@ CREATE TABLE IF NOT EXISTS jobs(
 CREATE INDEX IF NOT EXISTS jobs_claimable ON jobs(state, pipeline, priority DESC, enqueued_ns);
 )sql";
 
+// Lock upgrades and journal-mode changes can fail at once with BUSY (SQLite
+// skips the busy handler where waiting could deadlock): `attempt` (an
+// SQLite call, returning its result code) is made again while it reports
+// BUSY or LOCKED, for as long as the busy timeout. Returns the last code.
+template <class Attempt>
+int RetryWhileBusy(Attempt attempt) {
+  for (int tries = 0;; ++tries) {
+    const int rc = attempt();
+    if ((rc != SQLITE_BUSY && rc != SQLITE_LOCKED) || tries >= 500) return rc;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
 class Statement {
  public:
   Statement(sqlite3* db, const char* sql, const std::string& file) : file_(file) {
@@ -163,16 +176,14 @@ class Statement {
   // Step, waiting out another process's write lock beyond the busy
   // timeout's own waiting (a lock upgrade fails at once with BUSY).
   bool StepWhileBusy() {
-    for (int attempt = 0;; ++attempt) {
-      const int rc = sqlite3_step(stmt_);
-      if (rc == SQLITE_ROW) return true;
-      if (rc == SQLITE_DONE) return false;
-      if ((rc != SQLITE_BUSY && rc != SQLITE_LOCKED) || attempt >= 500) {
-        throw IoError(file_ + ": " + sqlite3_errmsg(sqlite3_db_handle(stmt_)));
-      }
-      sqlite3_reset(stmt_);
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
+    const int rc = RetryWhileBusy([&] {
+      const int step = sqlite3_step(stmt_);
+      if (step == SQLITE_BUSY || step == SQLITE_LOCKED) sqlite3_reset(stmt_);
+      return step;
+    });
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw IoError(file_ + ": " + sqlite3_errmsg(sqlite3_db_handle(stmt_)));
   }
   std::int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
   double Real(int col) const { return sqlite3_column_double(stmt_, col); }
@@ -294,17 +305,8 @@ SqliteMemory::~SqliteMemory() {
 }
 
 void SqliteMemory::ExecWhileBusy(const std::string& sql) {
-  // Lock upgrades and journal-mode changes can fail at once with BUSY
-  // (SQLite skips the busy handler where waiting could deadlock): retry
-  // for as long as the busy timeout.
-  for (int attempt = 0;; ++attempt) {
-    const int rc = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, nullptr);
-    if (rc == SQLITE_OK) return;
-    if ((rc != SQLITE_BUSY && rc != SQLITE_LOCKED) || attempt >= 500) {
-      throw IoError(path_ + ": " + sqlite3_errmsg(db_) + " (" + sql + ")");
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  const int rc = RetryWhileBusy([&] { return sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, nullptr); });
+  if (rc != SQLITE_OK) throw IoError(path_ + ": " + sqlite3_errmsg(db_) + " (" + sql + ")");
 }
 
 void SqliteMemory::Exec(const std::string& sql) {
@@ -813,7 +815,6 @@ std::optional<Job> SqliteMemory::ClaimJob(const std::string& worker, const std::
   return job;
 }
 
-
 bool SqliteMemory::RenewJob(const std::string& id, const std::string& worker, std::int64_t lease_ns,
                             std::int64_t now_ns) {
   RequireJobs();
@@ -825,7 +826,7 @@ bool SqliteMemory::RenewJob(const std::string& id, const std::string& worker, st
 bool SqliteMemory::CompleteJob(const std::string& id, const std::string& worker, std::int64_t now_ns) {
   RequireJobs();
   std::lock_guard lock(mutex_);
-  return UpdateJob(db_, path_, 
+  return UpdateJob(db_, path_,
       "UPDATE jobs SET state = 'done', finished_ns = ?, last_error = '' WHERE id = ? AND state = 'leased' AND "
       "lease_owner = ?",
       [&](Statement& s) { s.Bind(1, now_ns).Bind(2, id).Bind(3, worker); });
@@ -835,7 +836,7 @@ bool SqliteMemory::FailJob(const std::string& id, const std::string& worker, con
                            std::int64_t retry_after_ns, int max_failures, std::int64_t now_ns) {
   RequireJobs();
   std::lock_guard lock(mutex_);
-  return UpdateJob(db_, path_, 
+  return UpdateJob(db_, path_,
       "UPDATE jobs SET failures = failures + 1, last_error = ?, lease_owner = '', "
       "state = CASE WHEN failures + 1 >= ? THEN 'quarantined' ELSE 'queued' END, "
       "finished_ns = CASE WHEN failures + 1 >= ? THEN ? ELSE 0 END, not_before_ns = ? "
@@ -849,7 +850,7 @@ bool SqliteMemory::FailJob(const std::string& id, const std::string& worker, con
 bool SqliteMemory::ReleaseJob(const std::string& id, const std::string& worker) {
   RequireJobs();
   std::lock_guard lock(mutex_);
-  return UpdateJob(db_, path_, 
+  return UpdateJob(db_, path_,
       "UPDATE jobs SET state = 'queued', lease_owner = '', attempts = max(attempts - 1, 0) WHERE id = ? AND "
       "state = 'leased' AND lease_owner = ?",
       [&](Statement& s) { s.Bind(1, id).Bind(2, worker); });
@@ -877,7 +878,6 @@ std::optional<Job> SqliteMemory::FindJob(const std::string& id) const {
   if (!select.Step()) return std::nullopt;
   return ReadJob(select);
 }
-
 
 std::int64_t SqliteMemory::RetryQuarantinedJobs(std::int64_t now_ns) {
   RequireJobs();
