@@ -113,6 +113,22 @@ ObjectMatch AsMatch(const StoredObject &o) {
   return std::move(r.objects.front());
 }
 
+// The object an examination is about, once its attributes are known ones.
+std::optional<StoredObject> ExaminedObject(const PerceptualMemory &memory,
+                                           const AttributeCatalogue &catalogue,
+                                           const ExamineRequest &request) {
+  for (const auto &key : request.attributes) {
+    if (!catalogue.Find(key)) {
+      throw ConfigError("unknown attribute '" + key +
+                        "' (known: " + catalogue.KeyList() + ")");
+    }
+  }
+  std::optional<StoredObject> object = memory.FindObject(request.object);
+  if (!object)
+    throw ConfigError("examine: no remembered object '" + request.object + "'");
+  return object;
+}
+
 } // namespace
 
 ExamineRequest ParseJsonExamine(const std::string &text) {
@@ -190,15 +206,8 @@ ExamineRequest ParseJsonExamine(const std::string &text) {
 ExamineResult Examine(PerceptualMemory &memory, const Registry &registry,
                       const AttributeCatalogue &catalogue,
                       const ExamineRequest &request) {
-  for (const auto &key : request.attributes) {
-    if (!catalogue.Find(key)) {
-      throw ConfigError("unknown attribute '" + key +
-                        "' (known: " + catalogue.KeyList() + ")");
-    }
-  }
-  std::optional<StoredObject> object = memory.FindObject(request.object);
-  if (!object)
-    throw ConfigError("examine: no remembered object '" + request.object + "'");
+  std::optional<StoredObject> object =
+      ExaminedObject(memory, catalogue, request);
   ExamineResult result;
   // What a live frame would need: the fallback plan.
   const auto live_plan = [&] {
@@ -255,12 +264,8 @@ ExamineResult ExamineViaQueue(PerceptualMemory &memory, const Registry &registry
                               const AttributeCatalogue &catalogue,
                               const PipelineConfig &pipeline,
                               const ExamineRequest &request) {
-  for (const auto &key : request.attributes) {
-    if (!catalogue.Find(key)) {
-      throw ConfigError("unknown attribute '" + key +
-                        "' (known: " + catalogue.KeyList() + ")");
-    }
-  }
+  std::optional<StoredObject> object =
+      ExaminedObject(memory, catalogue, request);
   // The asynchronous steps that declare the attributes asked for.
   std::vector<const StepConfig *> steps;
   std::string async_steps;
@@ -286,9 +291,6 @@ ExamineResult ExamineViaQueue(PerceptualMemory &memory, const Registry &registry
                         "' (its asynchronous steps: " + (async_steps.empty() ? "none" : async_steps) + ")");
     }
   }
-  std::optional<StoredObject> object = memory.FindObject(request.object);
-  if (!object)
-    throw ConfigError("examine: no remembered object '" + request.object + "'");
   ExamineResult result;
   DecodedScene scene;
   if (!LoadSighting(memory, registry, *object, scene, result.scene)) {
