@@ -8,22 +8,13 @@
 
 #include "commands.h"
 #include "percas/error.h"
+#include "utc_time.h"
 #include "percas/memory/perceptual_memory.h"
 
 namespace percas::cli {
 namespace {
 
-std::string Time(std::int64_t ns) {
-  if (ns == 0) return "-";
-  const std::time_t seconds = static_cast<std::time_t>(ns / 1000000000);
-  std::tm utc{};
-  gmtime_r(&seconds, &utc);
-  char text[64];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &utc);
-  char millis[8];
-  std::snprintf(millis, sizeof millis, ".%03dZ", static_cast<int>((ns / 1000000) % 1000));
-  return std::string(text) + millis;
-}
+std::string Time(std::int64_t ns) { return ns == 0 ? "-" : UtcTime(ns); }
 
 const char* const kCollections[] = {"scenes", "scene_layers", "objects"};
 

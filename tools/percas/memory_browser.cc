@@ -2,14 +2,13 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cstring>
-#include <ctime>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "frame_json.h"
+#include "utc_time.h"
 #include "percas/error.h"
 #include "percas/memory/object_query.h"
 #include "percas/memory/scene_codec.h"
@@ -82,16 +81,6 @@ void RequireSceneId(const std::string& id) {
   if (!hex) throw HttpError{400, "scene id '" + id + "': expected 24 hex digits"};
 }
 
-std::string IsoTime(std::int64_t ns) {
-  const std::time_t seconds = static_cast<std::time_t>(ns / 1000000000);
-  std::tm tm{};
-  gmtime_r(&seconds, &tm);
-  char text[40];
-  const std::size_t n = std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &tm);
-  std::snprintf(text + n, sizeof text - n, ".%03dZ", static_cast<int>((ns / 1000000) % 1000));
-  return text;
-}
-
 // The scene with its layers; an unknown id is a 404.
 DecodedScene Load(const PerceptualMemory& memory, const std::string& id, const Registry& registry) {
   RequireSceneId(id);
@@ -110,13 +99,12 @@ DecodedScene Load(const PerceptualMemory& memory, const std::string& id, const R
 }
 
 json SceneRow(const StoredScene& s) {
-  return {{"id", s.id},           {"time_ns", s.time_ns},   {"time", IsoTime(s.time_ns)},
+  return {{"id", s.id},           {"time_ns", s.time_ns},   {"time", UtcTime(s.time_ns)},
           {"frame_index", s.frame_index}, {"frame_id", s.frame_id}, {"source", s.source},
           {"pipeline", s.pipeline}, {"hypotheses", s.hypotheses}, {"bytes", s.bytes}};
 }
 
-std::string EncodePng(const Image& image) {
-  const cv::Mat rgb(image.height(), image.width(), CV_8UC3, const_cast<std::uint8_t*>(image.data()));
+std::string EncodePng(const cv::Mat& rgb) {
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   std::vector<unsigned char> png;
@@ -187,11 +175,11 @@ BrowserReply MemoryBrowser::Scene(const std::string& id) const {
     result.timings = scene.info.timings;
     json doc;
     doc["id"] = id;
-    doc["time"] = IsoTime(scene.cas.stamp_ns());
+    doc["time"] = UtcTime(scene.cas.stamp_ns());
     doc["pipeline"] = scene.info.pipeline;
     doc["pipeline_file"] = scene.info.pipeline_file;
     doc["percas_version"] = scene.info.percas_version;
-    doc["stored_at"] = IsoTime(scene.info.stored_at_ns);
+    doc["stored_at"] = UtcTime(scene.info.stored_at_ns);
     doc["frame"] = json::parse(FrameToJsonLine(scene.cas, result));
     return JsonReply(doc);
   });
@@ -204,7 +192,8 @@ BrowserReply MemoryBrowser::SceneImage(const std::string& id, const Params& para
     const auto width = static_cast<int>(Integer(params, "width", 0, 0, 4096));
     const std::string* crop = Param(params, "crop");
     const DecodedScene scene = Load(memory_, id, registry_);
-    OverlayScene drawing = overlay ? OverlaySceneOf(scene.cas) : OverlayBackgroundOf(scene.cas);
+    // A crop needs its object's box, drawn or not.
+    OverlayScene drawing = overlay || crop ? OverlaySceneOf(scene.cas) : OverlayBackgroundOf(scene.cas);
     if (drawing.background.empty()) throw HttpError{404, "scene " + id + " has no picture (no colour view and no cloud)"};
     Roi region{0, 0, drawing.background.width(), drawing.background.height()};
     if (crop) {
@@ -217,8 +206,8 @@ BrowserReply MemoryBrowser::SceneImage(const std::string& id, const Params& para
         if (h) k = static_cast<std::size_t>(h - &hs[0]);
       }
       if (k >= hs.size() || k >= drawing.objects.size()) throw HttpError{404, "scene " + id + " has no hypothesis " + *crop};
-      if (overlay) drawing.objects = {drawing.objects[k]};
-      const Roi box = overlay ? drawing.objects[0].box : OverlaySceneOf(scene.cas).objects[k].box;
+      const Roi box = drawing.objects[k].box;
+      drawing.objects = {drawing.objects[k]};
       if (box.empty()) throw HttpError{404, "hypothesis " + *crop + " of scene " + id + " is not in the picture"};
       const int margin = std::max(8, std::max(box.width, box.height) / 5);
       const int x0 = std::max(0, box.x - margin), y0 = std::max(0, box.y - margin);
@@ -236,12 +225,8 @@ BrowserReply MemoryBrowser::SceneImage(const std::string& id, const Params& para
       cv::Mat small;
       cv::resize(part, small, cv::Size(width, std::max(1, part.rows * width / part.cols)), 0, 0, cv::INTER_AREA);
       part = small;
-    } else {
-      part = part.clone();
     }
-    Image out(part.cols, part.rows, PixelFormat::kRgb8);
-    for (int y = 0; y < part.rows; ++y) std::memcpy(out.row<std::uint8_t>(y), part.ptr(y), out.row_bytes());
-    return BrowserReply{200, "image/png", EncodePng(out)};
+    return BrowserReply{200, "image/png", EncodePng(part)};
   });
 }
 
@@ -301,7 +286,7 @@ BrowserReply MemoryBrowser::Object(const std::string& id, const Params& params) 
       const DecodedScene scene = LoadScene(memory_, s.id, registry_);
       const Hypothesis* h = WithIdentity(scene.cas, id);
       if (!h) continue;
-      json sighting{{"scene", s.id}, {"time_ns", s.time_ns}, {"time", IsoTime(s.time_ns)}, {"frame_id", s.frame_id},
+      json sighting{{"scene", s.id}, {"time_ns", s.time_ns}, {"time", UtcTime(s.time_ns)}, {"frame_id", s.frame_id},
                     {"hypothesis", h->id()}};
       if (const auto* box = h->Find<OrientedBox>()) {
         Eigen::Vector3d p = box->position.cast<double>();
