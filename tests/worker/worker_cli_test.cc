@@ -68,6 +68,16 @@ const char *kSegmentation = "source: {type: pcd}\nsteps:\n  - {annotator: "
                             "  - {annotator: PlaneAnnotator, name: planes}\n  "
                             "- {annotator: ClusterExtractor, name: clusters}\n";
 
+// Segmentation, then ten asynchronous colour steps: ten jobs per scene.
+std::string TenAsyncColourSteps(const std::string &name) {
+  std::ostringstream pipeline;
+  pipeline << "name: " << name << "\n" << kSegmentation;
+  for (int k = 0; k < 10; ++k)
+    pipeline << "  - {annotator: ColorAnnotator, name: colors_" << k
+             << ", async: true}\n";
+  return pipeline.str();
+}
+
 // On the embedded store and, when the tests have one, the MongoDB server.
 class WorkerStores : public ::testing::TestWithParam<std::string> {
 protected:
@@ -90,12 +100,7 @@ TEST_P(WorkerStores, WorkersKilledMidRunLoseNothingAndStoreEachResultOnce) {
                           "--width", "160", "--height", "120", "--seed", "3",
                           "--min-objects", "2", "--max-objects", "3"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  std::ostringstream pipeline;
-  pipeline << "name: ten_async\n" << kSegmentation;
-  for (int k = 0; k < 10; ++k)
-    pipeline << "  - {annotator: ColorAnnotator, name: colors_" << k
-             << ", async: true}\n";
-  std::ofstream(dir + "/ten.yaml") << pipeline.str();
+  std::ofstream(dir + "/ten.yaml") << TenAsyncColourSteps("ten_async");
   const std::string memory_path = GetParam() == "sqlite"
                                       ? dir + "/memory.db"
                                       : test::TestDatabaseUri("worker_kill");
@@ -209,12 +214,7 @@ TEST(WorkerCli, SigtermFinishesTheJobsInHandAndClaimsNoMore) {
                          {"synth", "--out", dir + "/frames", "--frames", "20",
                           "--width", "160", "--height", "120", "--seed", "5"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  std::ostringstream pipeline;
-  pipeline << "name: many\n" << kSegmentation;
-  for (int k = 0; k < 10; ++k)
-    pipeline << "  - {annotator: ColorAnnotator, name: colors_" << k
-             << ", async: true}\n";
-  std::ofstream(dir + "/many.yaml") << pipeline.str();
+  std::ofstream(dir + "/many.yaml") << TenAsyncColourSteps("many");
   r = test::RunTool("percas",
                     {"run", dir + "/many.yaml", "--input", dir + "/frames/pcd",
                      "--memory", dir + "/memory.db", "-q", "-o",
@@ -271,12 +271,7 @@ TEST(WorkerCli, WorkersWaitOutAFrozenMongoDbServerAndLoseNothing) {
                          {"synth", "--out", dir + "/frames", "--frames", "20",
                           "--width", "160", "--height", "120", "--seed", "6"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  std::ostringstream pipeline;
-  pipeline << "name: frozen\n" << kSegmentation;
-  for (int k = 0; k < 10; ++k)
-    pipeline << "  - {annotator: ColorAnnotator, name: colors_" << k
-             << ", async: true}\n";
-  std::ofstream(dir + "/frozen.yaml") << pipeline.str();
+  std::ofstream(dir + "/frozen.yaml") << TenAsyncColourSteps("frozen");
   r = test::RunTool("percas", {"run", dir + "/frozen.yaml", "--input",
                                dir + "/frames/pcd", "--memory", uri, "-q", "-o",
                                dir + "/out.jsonl"});
