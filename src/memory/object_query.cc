@@ -82,9 +82,7 @@ ObjectQueryResult Match(Objects&& objects, const ObjectQuery& query) {
     result.objects.push_back(std::move(m));
   }
   RankMatches(result.objects);
-  auto& ranked = result.objects;
-  ranked.erase(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(std::min(query.offset, ranked.size())));
-  if (query.limit && ranked.size() > query.limit) ranked.resize(query.limit);
+  KeepPage(result.objects, query.offset, query.limit);
   return result;
 }
 
@@ -96,6 +94,11 @@ ObjectQueryResult MatchObjects(const std::vector<StoredObject>& objects, const O
 
 ObjectQueryResult MatchObjects(std::vector<StoredObject>&& objects, const ObjectQuery& query) {
   return Match(objects, query);
+}
+
+void KeepPage(std::vector<ObjectMatch>& ranked, std::size_t offset, std::size_t limit) {
+  ranked.erase(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(std::min(offset, ranked.size())));
+  if (limit && ranked.size() > limit) ranked.resize(limit);
 }
 
 void RankMatches(std::vector<ObjectMatch>& matches) {

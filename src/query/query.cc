@@ -347,8 +347,7 @@ ObjectQueryResult AnswerQuery(const Query& query, const PerceptualMemory& memory
                                                      [&](const ResolvedRelation& r) { return r.Holds(m); });
                                }),
                 objects.end());
-  objects.erase(objects.begin(), objects.begin() + static_cast<std::ptrdiff_t>(std::min(offset, objects.size())));
-  if (limit && objects.size() > limit) objects.resize(limit);
+  KeepPage(objects, offset, limit);
   return result;
 }
 

@@ -85,6 +85,8 @@ ObjectQueryResult MatchObjects(const std::vector<StoredObject>& objects, const O
 ObjectQueryResult MatchObjects(std::vector<StoredObject>&& objects, const ObjectQuery& query);
 // That order, for stores that collect matches themselves.
 void RankMatches(std::vector<ObjectMatch>& matches);
+// The page of ranked matches a query's offset and limit (0: all) ask for.
+void KeepPage(std::vector<ObjectMatch>& ranked, std::size_t offset, std::size_t limit);
 
 // What a store's indexes can narrow a query by: its evidences that an
 // index answers (a symbol's equality, a number's comparison; "not red"
