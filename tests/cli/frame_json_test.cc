@@ -5,6 +5,7 @@
 
 #include "percas/engine.h"
 #include "percas/error.h"
+#include "percas/io/image_io.h"
 #include "percas/frame_json.h"
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/object_identity.h"
@@ -148,7 +149,7 @@ TEST(FrameJson, DroppedFramesAndFailuresAreReported) {
 TEST(ObjectMask, KthObjectIsPixelValueK) {
   const Cas cas = SceneWithTwoObjects();
   const auto path = test::TempDir("mask") + "/five.png";
-  WriteObjectMask(path, cas);
+  WriteImage(path, ObjectMask(cas));  // as percas run --masks writes it
   const cv::Mat mask = cv::imread(path, cv::IMREAD_UNCHANGED);
   ASSERT_EQ(mask.type(), CV_16UC1);
   ASSERT_EQ(mask.cols, 6);
@@ -163,7 +164,7 @@ TEST(ObjectMask, KthObjectIsPixelValueK) {
 TEST(ObjectMask, FrameWithoutCloudIsAnError) {
   Cas cas;
   cas.set_source("img.png");
-  EXPECT_THROW(WriteObjectMask(test::TempDir("mask2") + "/x.png", cas), Error);
+  EXPECT_THROW(ObjectMask(cas), Error);
 }
 
 }  // namespace

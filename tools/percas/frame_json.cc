@@ -4,7 +4,6 @@
 #include <algorithm>
 
 #include "percas/error.h"
-#include "percas/io/image_io.h"
 #include "percas/typesystem/color_labels.h"
 #include "percas/typesystem/model_recognition.h"
 #include "percas/typesystem/object_identity.h"
@@ -194,7 +193,5 @@ Image ObjectMask(const Cas& cas) {
   }
   return mask;
 }
-
-void WriteObjectMask(const std::string& path, const Cas& cas) { WriteImage(path, ObjectMask(cas)); }
 
 }  // namespace percas

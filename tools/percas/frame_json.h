@@ -21,11 +21,10 @@ std::string FrameToJsonLine(const Cas& cas, const FrameResult& result);
 // many. Throws Error naming the field when the line is not such output.
 std::size_t RestoreFrameJson(const std::string& line, const Registry& registry, const Image* mask, Cas& cas);
 
-// The object mask: Mono16 of the cloud's grid (N×1 when unorganized),
-// 0 = no object, k = the k-th hypothesis (1-based, as in the output's
-// "objects"); pixel index = cloud index.
+// The object mask (--masks, written as a 16-bit PNG): Mono16 of the
+// cloud's grid (N×1 when unorganized), 0 = no object, k = the k-th
+// hypothesis (1-based, as in the output's "objects"); pixel index = cloud
+// index. Throws Error naming the frame when it has no cloud.
 Image ObjectMask(const Cas& cas);
-// ObjectMask as a 16-bit PNG. Throws IoError.
-void WriteObjectMask(const std::string& path, const Cas& cas);
 
 }  // namespace percas

@@ -121,11 +121,13 @@ int Run(const Registry& registry, const RunArguments& args) {
   const std::string memory_uri = args.memory.empty() ? config.memory : args.memory;
   std::unique_ptr<PerceptualMemory> memory;
   if (!memory_uri.empty()) memory = OpenMemory(memory_uri);
+  std::vector<StepConfig> async_steps;
   for (const auto& step : config.steps) {
-    if (step.async && !memory) {
-      throw ConfigError(config.file + ": step '" + step.name +
-                        "' is asynchronous: its jobs go to a memory (--memory or the descriptor's memory:)");
-    }
+    if (step.async) async_steps.push_back(step);
+  }
+  if (!async_steps.empty() && !memory) {
+    throw ConfigError(config.file + ": step '" + async_steps.front().name +
+                      "' is asynchronous: its jobs go to a memory (--memory or the descriptor's memory:)");
   }
 
   RunOptions options;
@@ -147,9 +149,7 @@ int Run(const Registry& registry, const RunArguments& args) {
     }
     recording.writer = DefaultWriterOptions(*memory, args.memory_spill.empty() ? "percas-spill.db" : args.memory_spill);
     recording.writer.report = [&progress](const std::string& m) { progress.Message("memory: " + m); };
-    for (const auto& step : config.steps) {
-      if (step.async) recording.async_steps.push_back(step);
-    }
+    recording.async_steps = async_steps;
     // A store without a job queue says so before the first frame.
     if (!recording.async_steps.empty()) memory->ListJobs(JobState::kQueued);
     recorder = std::make_unique<MemoryRecorder>(*memory, std::move(recording));
