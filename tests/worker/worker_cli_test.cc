@@ -434,6 +434,11 @@ TEST(WorkerCli, ExamineThroughTheQueueWaitsForAWorkersResult) {
   for (const auto &o : by_colour["objects"]) found |= o["identity"] == id;
   EXPECT_TRUE(found);
 
+  // An asynchronous step's jobs need a memory to go to.
+  r = test::RunTool("percas", {"run", dir + "/async.yaml", "-i", dir + "/seq/pcd", "-q", "-o", dir + "/none.jsonl"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("async.yaml: step 'color' is asynchronous: its jobs go to a memory"), std::string::npos) << r.err;
+
   r = test::RunTool("percas", {"query", memory, examine(1)});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("examine through the queue needs --pipeline FILE"), std::string::npos) << r.err;
