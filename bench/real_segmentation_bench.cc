@@ -80,7 +80,42 @@ std::string CategoryOf(const std::string& stem) {
   return "all";
 }
 
-Score ScoreMask(const std::vector<std::uint32_t>& truth, const std::vector<std::uint16_t>& mask) {
+// Lists, for one frame, what the figures count against a method: each true
+// segment not found (its size, best IoU, the reported segments covering it)
+// and each reported segment that matches none.
+void PrintMisses(const std::string& stem, const std::map<std::uint32_t, std::int64_t>& true_size,
+                 const std::map<std::uint16_t, std::int64_t>& reported_size,
+                 const std::map<std::pair<std::uint32_t, std::uint16_t>, std::int64_t>& overlap,
+                 const std::map<std::uint16_t, bool>& matched, const std::map<std::uint32_t, double>& best_iou) {
+  for (const auto& [label, size] : true_size) {
+    if (size < kMinTruePoints || best_iou.at(label) >= 0.5) continue;
+    std::string covered;
+    std::int64_t unreported = size;
+    for (auto it = overlap.lower_bound({label, 0}); it != overlap.end() && it->first.first == label; ++it) {
+      covered += " " + std::to_string(it->first.second) + ":" + std::to_string(it->second) + "/" +
+                 std::to_string(reported_size.at(it->first.second));
+      unreported -= it->second;
+    }
+    std::printf("  %-10s missed  label %u, %lld points, best IoU %.2f; unreported %lld; in reported (id:shared/size)%s\n",
+                stem.c_str(), label, static_cast<long long>(size), best_iou.at(label),
+                static_cast<long long>(unreported), covered.c_str());
+  }
+  for (const auto& [id, size] : reported_size) {
+    if (matched.count(id)) continue;
+    std::string truth;
+    std::int64_t background = size;
+    for (const auto& [key, n] : overlap) {
+      if (key.second != id) continue;
+      truth += " " + std::to_string(key.first) + ":" + std::to_string(n);
+      background -= n;
+    }
+    std::printf("  %-10s spurious reported %u, %lld points; table/background %lld; labels%s\n", stem.c_str(), id,
+                static_cast<long long>(size), static_cast<long long>(background), truth.c_str());
+  }
+}
+
+Score ScoreMask(const std::vector<std::uint32_t>& truth, const std::vector<std::uint16_t>& mask,
+                const std::string* misses_of = nullptr) {
   Score s;
   s.frames = 1;
   std::map<std::uint32_t, std::int64_t> true_size;
@@ -94,6 +129,7 @@ Score ScoreMask(const std::vector<std::uint32_t>& truth, const std::vector<std::
   s.reported = static_cast<int>(reported_size.size());
   for (const auto& [k, n] : reported_size) s.reported_points += n;
   std::map<std::uint16_t, bool> matched;
+  std::map<std::uint32_t, double> best_iou_of;
   for (const auto& [label, size] : true_size) {
     if (size < kMinTruePoints) continue;
     ++s.true_segments;
@@ -111,12 +147,14 @@ Score ScoreMask(const std::vector<std::uint32_t>& truth, const std::vector<std::
       }
     }
     s.credited_points += best_in;
+    best_iou_of[label] = best_iou;
     if (best_iou >= 0.5) {
       ++s.found;
       matched[best] = true;
     }
   }
   s.reported_ok = static_cast<int>(matched.size());
+  if (misses_of) PrintMisses(*misses_of, true_size, reported_size, overlap, matched, best_iou_of);
   return s;
 }
 
@@ -161,8 +199,9 @@ struct Method {
   std::string note;
 };
 
-void ScoreMethod(Method& method, const std::vector<Frame>& frames, const std::string& mask_dir,
+void ScoreMethod(Method& method, const std::vector<Frame>& frames, const std::string& mask_dir, bool misses,
                  const std::vector<std::vector<int>>* unorganized_index = nullptr) {
+  if (misses) std::printf("\n%s: what is missed or spurious\n", method.name.c_str());
   for (std::size_t f = 0; f < frames.size(); ++f) {
     const Frame& frame = frames[f];
     std::vector<std::uint16_t> mask;
@@ -175,7 +214,7 @@ void ScoreMethod(Method& method, const std::vector<Frame>& frames, const std::st
     } else {
       mask = ReadMask((fs::path(mask_dir) / (frame.stem + ".png")).string(), frame.labels.size());
     }
-    const Score s = ScoreMask(frame.labels, mask);
+    const Score s = ScoreMask(frame.labels, mask, misses ? &frame.stem : nullptr);
     method.by_category[frame.category].Add(s);
     method.total.Add(s);
   }
@@ -210,6 +249,7 @@ int main(int argc, char** argv) {
   std::string percas_cli = std::string(PERCAS_BINARY_DIR) + "/bin/percas";
   std::string work = (fs::temp_directory_path() / "percas_bench_real").string();
   bool unorganized = false;
+  bool misses = false;
   int limit = 0;
   app.add_option("--real", dirs, "directories of labelled PCD files (label field: mOSD's convention)");
   app.add_option("--baseline", baseline, "the PCL reference program (../shared/baseline/build.sh prints its path)");
@@ -218,6 +258,8 @@ int main(int argc, char** argv) {
   app.add_option("--percas", percas_cli, "the percas CLI")->capture_default_str();
   app.add_option("--work", work, "directory for masks and converted frames")->capture_default_str();
   app.add_flag("--unorganized", unorganized, "also run percas on unorganized copies of the frames (NaNs dropped)");
+  app.add_flag("--misses", misses,
+               "list each missed true segment and each spurious reported one, per frame and method");
   app.add_option("--limit", limit, "only the first N frames")->check(CLI::Range(0, 1000000));
   CLI11_PARSE(app, argc, argv);
   if (dirs.empty()) dirs.push_back(data + "/real/mosd-learn");
@@ -263,7 +305,7 @@ int main(int argc, char** argv) {
     Run(percas_command(warm_list, work + "/warmup"), nullptr);
     Method percas{"percas " + fs::path(pipeline).stem().string(), {}, {}, 0, ""};
     percas.wall_s = Run(percas_command(file_list, work + "/percas"), nullptr);
-    ScoreMethod(percas, frames, work + "/percas");
+    ScoreMethod(percas, frames, work + "/percas", misses);
     methods.push_back(percas);
 
     if (unorganized) {
@@ -289,7 +331,7 @@ int main(int argc, char** argv) {
       }
       Method m{"percas, unorganized copies", {}, {}, 0, ""};
       m.wall_s = Run(percas_command(list, work + "/percas_unorganized"), nullptr);
-      ScoreMethod(m, frames, work + "/percas_unorganized", &index);
+      ScoreMethod(m, frames, work + "/percas_unorganized", misses, &index);
       methods.push_back(m);
     }
 
@@ -307,7 +349,7 @@ int main(int argc, char** argv) {
         std::smatch median;
         static const std::regex median_line("median total_ms ([0-9.]+)");
         if (std::regex_search(printed, median, median_line)) m.note = "  (its own median, reading excluded: " + median[1].str() + " ms)";
-        ScoreMethod(m, frames, out);
+        ScoreMethod(m, frames, out, misses);
         methods.push_back(m);
       }
     } else {
