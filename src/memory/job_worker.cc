@@ -98,6 +98,8 @@ public:
 
   void Run(WorkerSummary &summary, std::mutex &summary_mutex) {
     const std::vector<std::string> pipelines = {config_.name};
+    const std::unique_ptr<JobWakeup> wakeup = memory_.WatchJobs();
+    std::string mode = wakeup->Mode();
     for (;;) {
       if (options_.stop && options_.stop->load())
         return;
@@ -115,7 +117,11 @@ public:
           WhileUnreachable("listing jobs", [&] { pending = Pending(); });
         if (options_.until_idle && !pending)
           return;
-        std::this_thread::sleep_for(options_.poll);
+        wakeup->Wait(options_.poll);
+        if (wakeup->Mode() != mode) {
+          mode = wakeup->Mode();
+          Report("waits for jobs by " + mode);
+        }
         continue;
       }
       const Outcome outcome = RunOne(*job);
@@ -167,6 +173,31 @@ private:
                 .first->second;
   }
 
+  // An object's job annotates that object alone: the scene's other
+  // hypotheses are its other objects' jobs (each would otherwise store the
+  // step's annotations of every hypothesis again in its own layer).
+  static void KeepOnlyObject(Cas &cas, const std::string &object_id) {
+    auto &hypotheses = cas.hypotheses();
+    const std::size_t stored = cas.origin() ? cas.origin()->hypotheses : 0;
+    std::size_t kept_stored = 0, index = 0;
+    for (auto it = hypotheses.begin(); it != hypotheses.end(); ++index) {
+      bool is_object = false;
+      for (const auto *identity : it->Select<ObjectIdentity>())
+        is_object |= identity->object_id == object_id;
+      if (is_object) {
+        kept_stored += index < stored;
+        ++it;
+      } else {
+        it = hypotheses.erase(it);
+      }
+    }
+    if (cas.origin()) {
+      Cas::StoredOrigin origin = *cas.origin();
+      origin.hypotheses = kept_stored;
+      cas.set_origin(std::move(origin));
+    }
+  }
+
   // Runs the job; throws Error with what failed.
   void Execute(const Job &job) {
     const auto step = std::find_if(config_.steps.begin(), config_.steps.end(),
@@ -178,6 +209,8 @@ private:
                         " has no asynchronous step '" + job.spec.step + "'");
     }
     DecodedScene scene = LoadScene(memory_, job.spec.scene_id, registry_);
+    if (!job.spec.object_id.empty())
+      KeepOnlyObject(scene.cas, job.spec.object_id);
     bool stored = false;
     for (const auto &layer : memory_.LoadSceneLayers(job.spec.scene_id))
       stored |= LayerId(layer) == job.id;

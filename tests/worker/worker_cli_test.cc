@@ -18,6 +18,9 @@
 #include <thread>
 
 #include "percas/memory/perceptual_memory.h"
+#include "percas/registry.h"
+#include "percas/typesystem/color_labels.h"
+#include "percas/typesystem/object_identity.h"
 #include "support/test_support.h"
 
 extern char **environ;
@@ -318,7 +321,8 @@ TEST(WorkerCli,
   auto r =
       test::RunTool("percas", {"synth", "--sequence", "--out", dir + "/seq",
                                "--frames", "8", "--event-every", "2", "--width",
-                               "320", "--height", "240", "--seed", "13"});
+                               "320", "--height", "240", "--seed", "13",
+                               "--min-objects", "3"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::ofstream(dir + "/async.yaml")
       << "extends: tabletop\nname: tabletop_async\nsteps:\n  - name: color\n"
@@ -377,6 +381,34 @@ TEST(WorkerCli,
   std::printf("%d of %zu remembered objects coloured by the worker\n", coloured,
               after["objects"].size());
   EXPECT_GE(coloured, static_cast<int>(after["objects"].size()) - 1);
+
+  // Each object's job annotated its own object in the scene it was first
+  // seen in, and no other: a scene showing several new objects holds one
+  // colour per object, not one per object and job.
+  const auto memory = OpenMemory(dir + "/memory.db");
+  const Registry registry;
+  std::map<std::string, std::set<std::string>> objects_of_scene;
+  for (const auto &job : memory->ListJobs())
+    objects_of_scene[job.spec.scene_id].insert(job.spec.object_id);
+  std::size_t scenes_with_several = 0;
+  for (const auto &[scene_id, objects] : objects_of_scene) {
+    scenes_with_several += objects.size() > 1;
+    const DecodedScene scene = LoadScene(*memory, scene_id, registry);
+    std::size_t coloured_hypotheses = 0;
+    for (const auto &h : scene.cas.hypotheses()) {
+      const auto colours = h.Select<ColorLabels>();
+      ASSERT_LE(colours.size(), 1u) << "scene " << scene_id << ", hypothesis " << h.id();
+      if (colours.empty())
+        continue;
+      ++coloured_hypotheses;
+      const auto identities = h.Select<ObjectIdentity>();
+      ASSERT_EQ(identities.size(), 1u);
+      EXPECT_TRUE(objects.count(identities.front()->object_id))
+          << "a hypothesis of an object without a job in scene " << scene_id;
+    }
+    EXPECT_EQ(coloured_hypotheses, objects.size()) << "scene " << scene_id;
+  }
+  EXPECT_GE(scenes_with_several, 1u) << "no scene shows several new objects: the check above proves nothing";
 }
 
 // examine through the queue: enqueued at high priority for the workers of
