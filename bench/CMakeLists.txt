@@ -58,3 +58,11 @@ if(PERCAS_WITH_SERVE)
   target_compile_definitions(percas_bench_pictures PRIVATE PERCAS_CLI="$<TARGET_FILE:percas_cli>")
   add_dependencies(percas_bench_pictures percas_cli graph_cut_color_segmentation)
 endif()
+
+# First sighting to asynchronous PSORR result, a worker beside the loop (docs/workers.md).
+add_executable(percas_bench_async_latency async_latency_bench.cc)
+target_link_libraries(percas_bench_async_latency PRIVATE percas CLI11::CLI11)
+target_compile_definitions(percas_bench_async_latency PRIVATE PERCAS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_compile_options(percas_bench_async_latency PRIVATE ${PERCAS_WARNINGS})
+add_dependencies(percas_bench_async_latency percas_cli psorr geometry_annotator identity_resolution normal_estimator
+                 plane_annotator cluster_extractor)

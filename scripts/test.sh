@@ -35,4 +35,5 @@ ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure --timeout 600
 "$build_dir/bin/percas_bench_identity" --sequences 1 --frames 8 --width 320 --height 240 2>/dev/null | tail -7
 "$build_dir/bin/percas_bench_psorr" --scenes 2 --no-ycb | tail -9
 "$build_dir/bin/percas_bench_real" --limit 3 --work "$build_dir/bench_real" | tail -3
+"$build_dir/bin/percas_bench_async_latency" --frames 3 --work "$build_dir/bench_async_latency" | tail -3
 echo "percas: all tests passed ($build_dir)"
