@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <thread>
 
 #include "fnv1a.h"
 #include "percas/error.h"
@@ -118,5 +119,12 @@ std::int64_t PerceptualMemory::RetryQuarantinedJobs(std::int64_t) {
   NoQueue(*this);
 }
 std::int64_t PerceptualMemory::PurgeDoneJobs() { NoQueue(*this); }
+
+void JobWakeup::Wait(std::chrono::milliseconds timeout) {
+  std::this_thread::sleep_for(timeout);
+}
+std::unique_ptr<JobWakeup> PerceptualMemory::WatchJobs() const {
+  return std::make_unique<JobWakeup>();
+}
 
 } // namespace percas

@@ -920,4 +920,90 @@ std::int64_t MongoMemory::PurgeDoneJobs() {
   return IntField(reply.get(), "deletedCount");
 }
 
+namespace {
+
+// Wakes a worker on a change stream of the jobs collection (MongoDB
+// replica sets and sharded clusters; docs/workers.md, "Wake-up"). The
+// stream is opened at the first Wait and kept, so that a job enqueued
+// while the worker claims is seen at its next Wait. A standalone server
+// (or one without the $changeStream stage) answers the opening with an
+// error: from then on it polls. A lost connection drops the stream; it is
+// opened again at the next Wait.
+class ChangeStreamWakeup final : public JobWakeup {
+ public:
+  ChangeStreamWakeup(mongoc_client_pool_t* pool, std::string database)
+      : pool_(pool), database_(std::move(database)) {}
+  ~ChangeStreamWakeup() override { Close(); }
+  ChangeStreamWakeup(const ChangeStreamWakeup&) = delete;
+  ChangeStreamWakeup& operator=(const ChangeStreamWakeup&) = delete;
+
+  void Wait(std::chrono::milliseconds timeout) override {
+    if (!polling_reason_.empty() || (!stream_ && !Open(timeout))) {
+      JobWakeup::Wait(timeout);
+      return;
+    }
+    const bson_t* change = nullptr;
+    if (mongoc_change_stream_next(stream_, &change)) return;  // a job was added or changed
+    if (Failed()) JobWakeup::Wait(timeout);
+    // else: nothing within the timeout (the server's maxAwaitTimeMS)
+  }
+
+  std::string Mode() const override {
+    return polling_reason_.empty() ? "change stream" : "polling (" + polling_reason_ + ")";
+  }
+
+ private:
+  bool Open(std::chrono::milliseconds timeout) {
+    client_ = mongoc_client_pool_pop(pool_);
+    collection_ = mongoc_client_get_collection(client_, database_.c_str(), "jobs");
+    // New jobs, and jobs queued again (a retry, a released lease).
+    // (A claim, which sets "leased", wakes nobody.)
+    bson_t* pipeline = BCON_NEW("pipeline", "[", "{", "$match", "{", "$or", "[", "{", "operationType", "insert", "}",
+                                "{", "operationType", "replace", "}", "{", "updateDescription.updatedFields.state",
+                                "queued", "}", "]", "}", "}", "]");
+    bson_t* options = BCON_NEW("maxAwaitTimeMS", BCON_INT64(static_cast<std::int64_t>(timeout.count())));
+    stream_ = mongoc_collection_watch(collection_, pipeline, options);
+    bson_destroy(pipeline);
+    bson_destroy(options);
+    return !Failed();
+  }
+
+  // True (and the stream closed) when it failed; a server's refusal makes
+  // the wake-up poll for good.
+  bool Failed() {
+    bson_error_t error;
+    const bson_t* reply = nullptr;
+    if (!stream_ || !mongoc_change_stream_error_document(stream_, &error, &reply)) return false;
+    const bool connection = error.domain == MONGOC_ERROR_STREAM || error.domain == MONGOC_ERROR_SERVER_SELECTION ||
+                            error.domain == MONGOC_ERROR_CLIENT;
+    if (!connection) {
+      polling_reason_ = std::string("the server has no change streams: ") + error.message;
+    }
+    Close();
+    return true;
+  }
+
+  void Close() {
+    if (stream_) mongoc_change_stream_destroy(stream_);
+    if (collection_) mongoc_collection_destroy(collection_);
+    if (client_) mongoc_client_pool_push(pool_, client_);
+    stream_ = nullptr;
+    collection_ = nullptr;
+    client_ = nullptr;
+  }
+
+  mongoc_client_pool_t* pool_;
+  std::string database_;
+  mongoc_client_t* client_ = nullptr;
+  mongoc_collection_t* collection_ = nullptr;
+  mongoc_change_stream_t* stream_ = nullptr;
+  std::string polling_reason_;
+};
+
+}  // namespace
+
+std::unique_ptr<JobWakeup> MongoMemory::WatchJobs() const {
+  return std::make_unique<ChangeStreamWakeup>(pool_, database_);
+}
+
 }  // namespace percas

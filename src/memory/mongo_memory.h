@@ -47,6 +47,7 @@ class MongoMemory final : public PerceptualMemory {
   std::optional<Job> FindJob(const std::string& id) const override;
   std::int64_t RetryQuarantinedJobs(std::int64_t now_ns) override;
   std::int64_t PurgeDoneJobs() override;
+  std::unique_ptr<JobWakeup> WatchJobs() const override;
 
  private:
   std::vector<StoredObject> FindDecoded(const bson_t* filter) const;  // decoded, in first-seen order

@@ -3,9 +3,12 @@
 // backoff, quarantine, and what `percas jobs` reports.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdio>
 #include <set>
 #include <thread>
 
+#include "percas/annotator/services.h"
 #include "percas/error.h"
 #include "percas/memory/memory_recorder.h"
 #include "percas/memory/perceptual_memory.h"
@@ -80,6 +83,38 @@ TEST_P(JobQueue, EnqueueingIsIdempotentAndClaimsFollowPriorityThenAge) {
   again.scene_id = "s2";
   EXPECT_NE(JobId(changed), JobId(again));
   EXPECT_NE(JobId(changed), JobId(JobSpec{"tabletop", "psorr", "s1", "obj-1", 0}));
+}
+
+// An idle worker's wait: on a change stream where the store has one (a
+// MongoDB replica set) a job enqueued by another connection wakes it long
+// before its timeout; elsewhere it polls, and says why.
+TEST_P(JobQueue, AnIdleWorkerWakesOnANewJobOrSaysWhyItPolls) {
+  const std::string uri = Uri("jobs_wakeup");
+  auto memory = OpenMemory(uri);
+  const auto wakeup = memory->WatchJobs();
+  wakeup->Wait(std::chrono::milliseconds(20)); // opens the stream, if any
+  const std::string mode = wakeup->Mode();
+  if (GetParam() == "sqlite") {
+    EXPECT_EQ(mode, "polling");
+    return;
+  }
+  if (mode != "change stream") {
+    // The MongoDB test server (CongoDB) is no replica set.
+    EXPECT_EQ(mode.rfind("polling (the server has no change streams: ", 0), 0u) << mode;
+    std::printf("MongoDB test server: %s\n", mode.c_str());
+    return;
+  }
+  auto other = OpenMemory(uri);
+  std::thread enqueue([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    other->EnqueueJob(Spec("s1"), SystemClockNs());
+  });
+  const auto start = std::chrono::steady_clock::now();
+  wakeup->Wait(std::chrono::seconds(60));
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  enqueue.join();
+  EXPECT_LT(waited, 30.0) << "the new job did not wake the wait";
+  EXPECT_TRUE(memory->ClaimJob("w", {"tabletop"}, 1000 * kMs, SystemClockNs()).has_value());
 }
 
 TEST_P(JobQueue, AnExpiredLeaseIsClaimableAndItsOldHolderCanNoLongerFinish) {

@@ -182,7 +182,7 @@ void AddWorker(CLI::App& app, CommandLine& c) {
   c.worker_cmd->add_option("--max-failures", c.worker.max_failures, "failures before a job is quarantined")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  c.worker_cmd->add_option("--poll-ms", c.worker.poll_ms, "how often an idle worker looks for jobs")
+  c.worker_cmd->add_option("--poll-ms", c.worker.poll_ms, "how often an idle worker looks for jobs (at most this long on a MongoDB change stream)")
       ->check(CLI::Range(1, 600000))
       ->capture_default_str();
   c.worker_cmd->add_flag("--until-idle", c.worker.until_idle, "exit once no job of the pipeline is queued or leased");

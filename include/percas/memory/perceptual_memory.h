@@ -10,6 +10,7 @@
 
 #include "percas/memory/object_attribute.h"
 #include "percas/memory/job.h"
+#include "percas/memory/job_wakeup.h"
 #include "percas/memory/object_query.h"
 #include "percas/memory/scene_codec.h"
 
@@ -179,6 +180,10 @@ class PerceptualMemory {
   // jobs removed (their results stay). Each returns how many.
   virtual std::int64_t RetryQuarantinedJobs(std::int64_t now_ns);
   virtual std::int64_t PurgeDoneJobs();
+  // How a worker thread waits for new jobs: polling by default; a store
+  // that can report changes (MongoDB change streams) wakes it sooner. The
+  // result must not outlive the memory.
+  virtual std::unique_ptr<JobWakeup> WatchJobs() const;
 
   // Raw documents of a collection ("scenes", "scene_layers" or "objects"), for export and
   // import between stores. InsertDocument checks a document, keeps its own
