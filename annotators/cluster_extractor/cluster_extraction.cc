@@ -13,6 +13,7 @@
 #include "common/organized_components.h"
 #include "common/pcl_bridge.h"
 #include "common/plane_geometry.h"
+#include "enclosed_floors.h"
 
 namespace percas::annotators {
 namespace {
@@ -151,6 +152,14 @@ std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eig
                                          (options.drop_walls && IsBoundingWall(cloud, c, plane));
                                 }),
                  clusters.end());
+  if (options.enclosed_floors) {
+    EnclosedFloorOptions floor;
+    floor.below = options.min_height;
+    floor.tolerance = options.tolerance;
+    floor.min_points = std::max(options.min_points, options.convexity.min_segment_points);
+    floor.concavity_tolerance_deg = options.convexity.concavity_tolerance_deg;
+    AddEnclosedFloors(cloud, frame, clusters, floor);
+  }
   std::stable_sort(clusters.begin(), clusters.end(),
                    [](const auto& a, const auto& b) { return a.size() > b.size(); });
   return clusters;

@@ -28,6 +28,9 @@ struct ClusterOptions {
   // Clusters that are walls, backsplashes or cupboard sides are dropped
   // (IsBoundingWall).
   bool drop_walls = true;
+  // The floors inside open containers (a bowl, a pot) lie below
+  // min_height; they are parts of their own (AddEnclosedFloors).
+  bool enclosed_floors = true;
 
   template <class V>
   void Serialize(V& v) {
@@ -47,6 +50,10 @@ struct ClusterOptions {
     v.Param("drop_walls", drop_walls,
             "drop clusters that are one vertical plane bounding the support (walls, backsplashes, cupboard "
             "sides: no support points beyond them)");
+    v.Param("enclosed_floors", enclosed_floors,
+            "find the floor inside open containers (a pot, a bowl): lower than min_height, but enclosed by the "
+            "container in the image and raised above the plane; a part of its own where it meets the walls at a "
+            "crease, else the container's; organized clouds");
     convexity.Serialize(v);
   }
   // Throws std::invalid_argument when the heights or sizes contradict.
@@ -67,8 +74,8 @@ bool IsBoundingWall(const PointCloud& cloud, const std::vector<int>& cluster, co
 // its concave boundaries (SplitAtConcaveBoundaries), keeping the
 // components that stand on the plane: at least half of their points project
 // inside its hull, or their base touches it near the hull (see hull_margin),
-// and that are not walls bounding it (IsBoundingWall).
-// Largest first.
+// and that are not walls bounding it (IsBoundingWall), and the floors
+// inside open containers among them (AddEnclosedFloors). Largest first.
 std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eigen::Vector4f& plane,
                                               const std::vector<Eigen::Vector3f>& hull,
                                               const ClusterOptions& options);

@@ -11,7 +11,8 @@ class ClusterExtractor final : public Annotator {
   static void Declare(AnnotatorSpec<ClusterExtractor>& spec) {
     spec.Doc("Object hypotheses: connected clusters of the points above the support plane that "
              "stand on it (mostly over its hull, or touching it near the hull), split at concave "
-             "boundaries (touching and stacked objects), without walls that bound the support. Frames "
+             "boundaries (touching and stacked objects), without walls that bound the support, with the "
+             "floors inside open containers. Frames "
              "without a support plane get none.");
     spec.Reads(View::kCloud).Reads<Plane>().Writes(View::kHypotheses);
     spec.Options(&ClusterExtractor::options_);
