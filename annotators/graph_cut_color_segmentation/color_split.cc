@@ -101,7 +101,8 @@ class Seam {
       }
     }
     if (judged == 0) return true;  // too little contact to say: colour decides
-    return separating > 0 && separating >= options.min_separating_share * static_cast<float>(judged);
+    return separating >= options.min_separating_cells ||
+           (separating > 0 && static_cast<float>(separating) >= options.min_separating_share * static_cast<float>(judged));
   }
 
  private:

@@ -25,12 +25,16 @@ struct ColorSplitOptions {
   // neighbours beside it); at a convex edge or on one smooth surface they
   // are one object.
   // Each stretch of boundary (cells of seam_cell metres) is judged on its
-  // own; the parts are separate objects when at least min_separating_share
-  // of the stretches show a concave crease or a step.
+  // own; the parts are separate objects when at least min_separating_cells
+  // stretches show a concave crease or a step (9 cm of boundary: a box on
+  // a box whose fronts are nearly flush still folds along its sides), or
+  // at least min_separating_share of them do (a short boundary). One or two
+  // noisy stretches along a longer printed boundary are neither.
   float crease_angle_deg = 12.f;
   float step = 0.006f;
   float seam_cell = 0.03f;
-  float min_separating_share = 0.3f;
+  int min_separating_cells = 3;
+  float min_separating_share = 0.5f;
 
   template <class V>
   void Serialize(V& v) {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <map>
 #include <numeric>
 #include <random>
 
@@ -10,6 +11,7 @@
 #include "graph_cut_color_segmentation/color_split.h"
 #include "graph_cut_color_segmentation/multi_label_graph_cut.h"
 #include "percas/error.h"
+#include "percas/io/pcd_io.h"
 #include "percas/testing/annotator_runner.h"
 #include "percas/typesystem/color_regions.h"
 #include "percas/typesystem/color_segmentation.h"
@@ -372,6 +374,53 @@ TEST(GraphCutColorSegmentation, TouchingObjectsOfDifferentColoursComeApartAndPri
   EXPECT_GE(static_cast<double>(printed_whole) / printed, 0.85) << printed_whole << " of " << printed << " printed objects whole";
 }
 
+// Real Kinect frames of mOSD through normals, planes, clusters and the
+// split: the best IoU of each labelled part with a hypothesis.
+std::map<std::uint32_t, double> RealPartIous(const std::string& path, const std::string& colour_params) {
+  testing::AnnotatorRunner normals("NormalEstimator");
+  testing::AnnotatorRunner planes("PlaneAnnotator", "{min_inliers: 2000}");
+  testing::AnnotatorRunner clusters("ClusterExtractor");
+  testing::AnnotatorRunner colour("GraphCutColorSegmentation", colour_params);
+  PointCloud cloud = ReadPcd(path);
+  const std::vector<std::uint32_t> truth = cloud.labels();
+  Cas cas = test::MakeCas(std::move(cloud));
+  for (auto* step : {&normals, &planes, &clusters, &colour}) EXPECT_TRUE(step->Process(cas).ok());
+  std::map<std::uint32_t, std::int64_t> size;
+  for (std::uint32_t l : truth) size[l] += l >= 20;
+  std::map<std::uint32_t, double> best;
+  for (const auto& h : cas.hypotheses()) {
+    std::map<std::uint32_t, std::int64_t> shared;
+    for (int i : h.indices()) ++shared[truth[static_cast<std::size_t>(i)]];
+    for (const auto& [label, n] : shared) {
+      if (label < 20) continue;
+      const double iou = static_cast<double>(n) / static_cast<double>(size[label] + static_cast<std::int64_t>(h.indices().size()) - n);
+      best[label] = std::max(best[label], iou);
+    }
+  }
+  return best;
+}
+
+// A white box on a blue one (mOSD learn22), fronts nearly flush: the
+// boundary folds along the boxes' sides only, 3 of its 11 stretches. Each
+// box is a hypothesis of its own; without the split they are one.
+TEST(GraphCutColorSegmentation, RealStackedBoxesWithNearlyFlushFrontsComeApart) {
+  PERCAS_REQUIRE_SHARED(path, "real/mosd-learn/learn22.pcd");
+  const auto without = RealPartIous(path, "{split: false}");
+  ASSERT_LT(std::min(without.at(20), without.at(30)), 0.5) << "geometry alone already splits them";
+  const auto with = RealPartIous(path, "{split: true}");
+  EXPECT_GE(with.at(20), 0.7);
+  EXPECT_GE(with.at(30), 0.7);
+}
+
+// A bowl (mOSD learn33) whose colour boundary shows one concave stretch
+// of three: print and shading, not a second object. The bowl stays whole.
+TEST(GraphCutColorSegmentation, OneNoisyStretchOfAShortBoundaryDoesNotSplitARealObject) {
+  PERCAS_REQUIRE_SHARED(path, "real/mosd-learn/learn33.pcd");
+  const auto without = RealPartIous(path, "{split: false}");
+  const auto with = RealPartIous(path, "{split: true}");
+  ASSERT_GE(without.at(40), 0.8);
+  EXPECT_NEAR(with.at(40), without.at(40), 0.01);
+}
 
 TEST(GraphCutColorSegmentation, WritesTheViewRegionsAndLegend) {
   Cas cas = test::MakeCas(PaintedCloud(60, 40, ThreeRegions, 8.0));
