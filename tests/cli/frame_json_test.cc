@@ -1,3 +1,4 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -132,6 +133,43 @@ TEST(FrameJson, ALineRestoredWithItsMaskGivesTheSameLineAgain) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("objects[0].roi: expected [x, y, width, height]"), std::string::npos) << e.what();
   }
+}
+
+// Numbers a JSON line cannot hold in the CAS are errors naming the field
+// (a fuzzer's roi of 4.4e71 was cast to int: undefined behaviour).
+TEST(FrameJson, NumbersOutOfRangeAreErrorsNamingTheField) {
+  const Cas cas = SceneWithTwoObjects();
+  const json line = json::parse(FrameToJsonLine(cas, FrameResult{}));
+  Registry registry;
+  auto error_of = [&](const json& doc) {
+    Cas back = test::MakeCas(test::MakePlaneCloud(6, 4, 1.f));
+    try {
+      RestoreFrameJson(doc.dump(), registry, nullptr, back);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  json doc = line;
+  doc["objects"][1]["roi"][0] = 4.44444e+71;
+  EXPECT_THAT(error_of(doc), ::testing::HasSubstr("objects[1].roi[0]: 4.44444e+71 is not an integer"));
+  doc = line;
+  doc["objects"][0]["roi"][2] = 2.5;
+  EXPECT_THAT(error_of(doc), ::testing::HasSubstr("objects[0].roi[2]: 2.5 is not an integer"));
+  doc = line;
+  doc["objects"][0]["roi"][3] = -3000000000LL;
+  EXPECT_THAT(error_of(doc), ::testing::HasSubstr("objects[0].roi[3]: -3000000000 is not an integer in [-2147483648, 2147483647]"));
+  doc = line;
+  doc["objects"][0]["roi"][1] = 7.0;  // a whole number written as a float is fine
+  EXPECT_EQ(error_of(doc), "no error");
+  doc = line;
+  auto& identity = doc["objects"][0]["annotations"]["percas.ObjectIdentity"][0];
+  ASSERT_TRUE(identity.is_object()) << doc["objects"][0].dump();
+  identity["id"] = -1;
+  EXPECT_THAT(error_of(doc), ::testing::HasSubstr(".id: -1 is not an integer in [0, "));
+  identity["id"] = 3;
+  identity["confidence"] = 1e300;
+  EXPECT_THAT(error_of(doc), ::testing::HasSubstr(".confidence: 1e+300 is not a finite number"));
 }
 
 TEST(FrameJson, DroppedFramesAndFailuresAreReported) {

@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "percas/error.h"
 #include "percas/typesystem/color_labels.h"
@@ -33,6 +35,45 @@ json AnnotationsByType(const std::vector<Annotation>& annotations, std::string_v
     out[std::string(a.value->type_name())].push_back(AnnotationJson(a));
   }
   return out;
+}
+
+// A JSON number as the integer type T, or an Error naming `where`
+// (nlohmann's get<T> casts a double outside T's range: undefined behaviour).
+template <class T>
+T WholeNumber(const json& v, const std::string& where) {
+  using Limits = std::numeric_limits<T>;
+  if (v.is_number_unsigned()) {
+    const auto x = v.get<std::uint64_t>();
+    if (x <= static_cast<std::uint64_t>(Limits::max())) return static_cast<T>(x);
+  } else if (v.is_number_integer()) {
+    const auto x = v.get<std::int64_t>();
+    if ((Limits::is_signed || x >= 0) && x >= static_cast<std::int64_t>(Limits::min()) &&
+        (x < 0 || static_cast<std::uint64_t>(x) <= static_cast<std::uint64_t>(Limits::max()))) {
+      return static_cast<T>(x);
+    }
+  } else if (v.is_number_float()) {
+    const double d = v.get<double>();
+    // max + 1 is exact in a double for every integer width (a power of two).
+    if (std::isfinite(d) && d == std::floor(d) && d >= static_cast<double>(Limits::min()) &&
+        d < static_cast<double>(Limits::max()) + 1.0) {
+      return static_cast<T>(d);
+    }
+  } else {
+    throw Error(where + ": expected an integer, not " + v.type_name());
+  }
+  throw Error(where + ": " + v.dump() + " is not an integer in [" + std::to_string(Limits::min()) + ", " +
+              std::to_string(Limits::max()) + "]");
+}
+
+// A finite number that fits a float, or `fallback` when absent.
+float FloatNumber(const json& object, const char* key, float fallback, const std::string& where) {
+  if (!object.contains(key)) return fallback;
+  const json& v = object[key];
+  const double d = v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
+  if (!std::isfinite(d) || std::abs(d) > static_cast<double>(std::numeric_limits<float>::max())) {
+    throw Error(where + "." + key + ": " + v.dump() + " is not a finite number");
+  }
+  return static_cast<float>(d);
 }
 
 json Vec(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
@@ -128,8 +169,8 @@ std::size_t RestoreAnnotations(const json& by_type, const Registry& registry, Ca
       }
       auto value = registry.CreateType(type);
       FeaturesFromJson(a["features"].dump(), *value);
-      cas.Restore(std::move(value), a["id"].get<std::uint64_t>(), a.value("annotator", std::string()),
-                  a.value("confidence", 1.0f), h);
+      cas.Restore(std::move(value), WholeNumber<std::uint64_t>(a["id"], where + "." + type + ".id"),
+                  a.value("annotator", std::string()), FloatNumber(a, "confidence", 1.0f, where + "." + type), h);
     }
   }
   return skipped;
@@ -167,7 +208,8 @@ std::size_t RestoreFrameJson(const std::string& line, const Registry& registry, 
       if (o.contains("roi")) {
         const json& r = o["roi"];
         if (!r.is_array() || r.size() != 4) throw Error(where + ".roi: expected [x, y, width, height]");
-        roi = Roi{r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>()};
+        roi = Roi{WholeNumber<int>(r[0], where + ".roi[0]"), WholeNumber<int>(r[1], where + ".roi[1]"),
+                  WholeNumber<int>(r[2], where + ".roi[2]"), WholeNumber<int>(r[3], where + ".roi[3]")};
       }
       Hypothesis& h = cas.RestoreHypothesis(o.value("id", "h" + std::to_string(k)), std::move(points[k]), roi);
       skipped += RestoreAnnotations(o.value("annotations", json::object()), registry, cas, &h, where + ".annotations");
