@@ -53,7 +53,7 @@ struct ClusterOptions {
     v.Param("enclosed_floors", enclosed_floors,
             "find the floor inside open containers (a pot, a bowl): lower than min_height, but enclosed by the "
             "container in the image and raised above the plane; a part of its own where it meets the walls at a "
-            "crease, else the container's; organized clouds");
+            "crease, else the container's");
     convexity.Serialize(v);
   }
   // Throws std::invalid_argument when the heights or sizes contradict.

@@ -26,8 +26,10 @@ struct EnclosedFloorOptions {
 // plane by the container's bottom. Where the floor meets the container's
 // inside smoothly it joins that cluster; where it meets it at a concave
 // crease it is a part of its own, as ClusterExtractor splits at concave
-// boundaries elsewhere. Organized clouds only (the enclosure is an image
-// property). Adds to `clusters`, whose order it keeps.
+// boundaries elsewhere. The enclosure is an image property: an
+// unorganized cloud is looked at through a virtual pinhole image from its
+// sensor (its points are in the sensor's frame). Adds to `clusters`, whose
+// order it keeps.
 void AddEnclosedFloors(const PointCloud& cloud, const PlaneFrame& frame, std::vector<std::vector<int>>& clusters,
                        const EnclosedFloorOptions& options);
 

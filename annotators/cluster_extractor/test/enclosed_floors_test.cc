@@ -16,9 +16,24 @@ struct Segmented {
   std::vector<std::vector<int>> clusters;
 };
 
-Segmented SegmentRealFrame(const std::string& path, const ClusterOptions& options) {
+// An unorganized copy: the valid points only, in raster order.
+PointCloud Unorganized(const PointCloud& cloud) {
+  std::vector<std::size_t> keep;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (PointCloud::IsValid(cloud.positions()[i])) keep.push_back(i);
+  }
+  PointCloud flat(static_cast<int>(keep.size()), 1);
+  flat.EnableLabels();
+  for (std::size_t k = 0; k < keep.size(); ++k) {
+    flat.positions()[k] = cloud.positions()[keep[k]];
+    flat.labels()[k] = cloud.labels()[keep[k]];
+  }
+  return flat;
+}
+
+Segmented SegmentRealFrame(const std::string& path, const ClusterOptions& options, bool unorganized = false) {
   Segmented s;
-  PointCloud cloud = ReadPcd(path);
+  PointCloud cloud = unorganized ? Unorganized(ReadPcd(path)) : ReadPcd(path);
   s.truth = cloud.labels();
   EstimateNormals(cloud, {});
   for (const auto& p : DetectPlanes(cloud, std::nullopt, {})) {
@@ -54,6 +69,19 @@ TEST(EnclosedFloors, ThePotsFloorInsideIsAPartOfItsOwn) {
   EXPECT_LT(BestIou(without, 44), 0.1);
   EXPECT_EQ(with.clusters.size(), without.clusters.size() + 1);
   // The pot's walls are what they were.
+  EXPECT_NEAR(BestIou(with, 43), BestIou(without, 43), 0.02);
+}
+
+// The same pot in an unorganized copy of the frame: the floor is found
+// through a virtual image from the sensor.
+TEST(EnclosedFloors, AnUnorganizedCloudsFloorIsFoundThroughAView) {
+  PERCAS_REQUIRE_SHARED(path, "real/mosd-learn/learn36.pcd");
+  ClusterOptions options;
+  const Segmented with = SegmentRealFrame(path, options, true);
+  options.enclosed_floors = false;
+  const Segmented without = SegmentRealFrame(path, options, true);
+  EXPECT_GE(BestIou(with, 44), 0.7);
+  EXPECT_LT(BestIou(without, 44), 0.1);
   EXPECT_NEAR(BestIou(with, 43), BestIou(without, 43), 0.02);
 }
 
