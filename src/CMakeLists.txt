@@ -25,6 +25,7 @@ add_library(percas SHARED
   io/pcd_source.cc
   io/rgbd_source.cc
   io/frame_source.cc
+  io/file_limits.cc
   io/obj_io.cc
   frame_memory.cc
   memory/bson_helpers.cc

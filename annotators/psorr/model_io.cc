@@ -16,6 +16,7 @@
 #include <tuple>
 
 #include "percas/error.h"
+#include "percas/io/file_limits.h"
 #include "percas/io/obj_io.h"
 #include "percas/io/pcd_io.h"
 #include "percas/memory/scene_codec.h"
@@ -291,6 +292,7 @@ void SaveLibrary(const std::string& path, const std::vector<std::pair<std::strin
 }
 
 std::vector<std::pair<std::string, OrientedPointSet>> LoadLibraryModels(const std::string& path) {
+  RequireFileAtMost(path, kMaxModelLibraryBytes, "model library");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open the model library");
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

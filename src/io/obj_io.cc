@@ -6,10 +6,12 @@
 #include <sstream>
 
 #include "percas/error.h"
+#include "percas/io/file_limits.h"
 
 namespace percas {
 
 TriangleMesh ReadObj(const std::string& path) {
+  RequireFileAtMost(path, kMaxObjFileBytes, "OBJ mesh");
   std::ifstream in(path);
   if (!in) throw IoError(path + ": cannot open the mesh");
   TriangleMesh mesh;

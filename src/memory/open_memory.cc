@@ -10,6 +10,7 @@
 #endif
 #include "percas/annotator/services.h"
 #include "percas/error.h"
+#include "percas/io/file_limits.h"
 #include "percas/memory/perceptual_memory.h"
 #include "percas/registry.h"
 #include "percas/typesystem/object_belief.h"
@@ -206,6 +207,10 @@ struct PreparedDocument {
 
 PreparedDocument PrepareDocument(const std::string& collection, const std::uint8_t* data, std::size_t size) {
   PreparedDocument out;
+  if (size > kMaxDocumentBytes) {
+    throw TypeError("a document of " + ByteSize(size) + " is more than the " + ByteSize(kMaxDocumentBytes) +
+                    " limit for one document");
+  }
   if (collection == "scenes") {
     // Decoding checks the document and gives what stores index it by; the
     // document itself is stored as it came. Unknown types need no plugin.

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <filesystem>
 
 #include "percas/error.h"
+#include "percas/io/file_limits.h"
 #include "support/test_support.h"
 
 namespace percas {
@@ -42,6 +44,21 @@ TEST(ObjIo, WriteThenReadGivesTheSameMesh) {
   ASSERT_EQ(back.vertices.size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) EXPECT_TRUE(back.vertices[i].isApprox(mesh.vertices[i], 1e-9));
   EXPECT_EQ(back.triangles, mesh.triangles);
+}
+
+// An OBJ announces no size: what reading it holds grows with the file, so
+// the file is bounded (a sparse file: no disk is used).
+TEST(ObjIo, AMeshFileOverTheLimitIsRefusedBeforeReading) {
+  const std::string path = test::TempDir("obj_io_limit") + "/huge.obj";
+  std::ofstream(path) << "v 0 0 0\n";
+  std::filesystem::resize_file(path, kMaxObjFileBytes + 1);
+  try {
+    ReadObj(path);
+    FAIL() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": a 268.4 MB OBJ mesh exceeds the 256 MiB limit");
+  }
+  std::filesystem::remove(path);
 }
 
 TEST(ObjIo, BadFilesNameTheFileAndLine) {

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "percas/error.h"
+#include "percas/io/file_limits.h"
 #include "percas/engine.h"
 #include "percas/io/pcd_io.h"
 #include "percas/io/pcd_source.h"
@@ -296,6 +297,24 @@ TEST(SqliteMemory, ReadingAMissingMemoryFailsAndCreatesNothing) {
   EXPECT_NE(test::RunTool("percas", {"memory", "show", absent, "000000000000000000000000"}).exit_code, 0);
   EXPECT_NE(test::RunTool("percas", {"memory", "export", absent, dir + "/dump"}).exit_code, 0);
   EXPECT_FALSE(fs::exists(absent));
+  // A dump document over the document limit is refused before it is read
+  // (a sparse file: no disk is used); the file is read one document at a
+  // time, never whole.
+  fs::create_directories(dir + "/huge-dump");
+  {
+    const std::uint32_t claimed = static_cast<std::uint32_t>(kMaxDocumentBytes + 1);
+    std::ofstream huge(dir + "/huge-dump/scenes.bson", std::ios::binary);
+    const char prefix[4] = {static_cast<char>(claimed & 0xff), static_cast<char>(claimed >> 8 & 0xff),
+                            static_cast<char>(claimed >> 16 & 0xff), static_cast<char>(claimed >> 24 & 0xff)};
+    huge.write(prefix, 4);
+  }
+  fs::resize_file(dir + "/huge-dump/scenes.bson", kMaxDocumentBytes + 16);
+  const auto huge = test::RunTool("percas", {"memory", "import", dir + "/huge.db", dir + "/huge-dump"});
+  EXPECT_NE(huge.exit_code, 0);
+  EXPECT_NE(huge.err.find("scenes.bson: document at byte 0 claims 1.1 GB, more than the 1 GiB limit for one document"),
+            std::string::npos)
+      << huge.err;
+  fs::remove(dir + "/huge-dump/scenes.bson");
   const auto import = test::RunTool("percas", {"memory", "import", dir + "/new.db", dir + "/no-such-dump"});
   EXPECT_NE(import.exit_code, 0);
   EXPECT_NE(import.err.find("no-such-dump: no such directory to import"), std::string::npos) << import.err;

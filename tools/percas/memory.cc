@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "percas/error.h"
+#include "percas/io/file_limits.h"
 #include "utc_time.h"
 #include "percas/memory/perceptual_memory.h"
 
@@ -61,19 +62,36 @@ int Import(PerceptualMemory& memory, const std::string& directory) {
   for (const char* collection : kCollections) {
     const std::string path = (std::filesystem::path(directory) / (std::string(collection) + ".bson")).string();
     if (!std::filesystem::exists(path)) continue;
+    // One document at a time: a dump holds a memory's every scene.
     std::ifstream in(path, std::ios::binary);
-    const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    std::size_t offset = 0, count = 0;
-    while (offset < bytes.size()) {
-      if (bytes.size() - offset < 5) throw IoError(path + ": truncated document at byte " + std::to_string(offset));
-      std::uint32_t length = 0;
-      std::memcpy(&length, bytes.data() + offset, 4);  // BSON lengths are little-endian int32
-      if (length < 5 || length > bytes.size() - offset) {
+    if (!in) throw IoError(path + ": cannot open");
+    const std::uint64_t file_size = std::filesystem::file_size(path);
+    std::vector<std::uint8_t> document;
+    std::uint64_t offset = 0;
+    std::size_t count = 0;
+    while (offset < file_size) {
+      if (file_size - offset < 5) throw IoError(path + ": truncated document at byte " + std::to_string(offset));
+      std::uint8_t prefix[4];
+      if (!in.read(reinterpret_cast<char*>(prefix), 4)) throw IoError(path + ": read failed at byte " + std::to_string(offset));
+      const std::uint32_t length = static_cast<std::uint32_t>(prefix[0]) | static_cast<std::uint32_t>(prefix[1]) << 8 |
+                                   static_cast<std::uint32_t>(prefix[2]) << 16 |
+                                   static_cast<std::uint32_t>(prefix[3]) << 24;  // BSON lengths are little-endian
+      if (length < 5 || length > file_size - offset) {
         throw IoError(path + ": document at byte " + std::to_string(offset) + " claims " + std::to_string(length) +
                       " bytes; the file is truncated or not BSON");
       }
+      if (length > kMaxDocumentBytes) {
+        throw IoError(path + ": document at byte " + std::to_string(offset) + " claims " + ByteSize(length) +
+                      ", more than the " + ByteSize(kMaxDocumentBytes) + " limit for one document (" +
+                      std::to_string(count) + " documents before it were imported)");
+      }
+      document.resize(length);
+      std::memcpy(document.data(), prefix, 4);
+      if (!in.read(reinterpret_cast<char*>(document.data() + 4), static_cast<std::streamsize>(length - 4))) {
+        throw IoError(path + ": read failed at byte " + std::to_string(offset));
+      }
       try {
-        memory.InsertDocument(collection, reinterpret_cast<const std::uint8_t*>(bytes.data() + offset), length);
+        memory.InsertDocument(collection, document.data(), length);
       } catch (const Error& e) {
         throw IoError(path + ": document " + std::to_string(count) + " (byte " + std::to_string(offset) +
                       "): " + e.what() + " (" + std::to_string(count) + " documents before it were imported)");

@@ -16,6 +16,7 @@
 #include "psorr/model_io.h"
 #include "psorr/recognition.h"
 #include "percas/error.h"
+#include "percas/io/file_limits.h"
 #include "percas/io/pcd_io.h"
 #include "percas/engine.h"
 #include "percas/pipeline/pipeline_loader.h"
@@ -427,6 +428,21 @@ TEST(ModelFiles, BadFilesAreNamed) {
   } catch (const IoError& e) {
     EXPECT_EQ(std::string(e.what()), dir + "/cut.psorr: model 0 is truncated or not BSON");
   }
+}
+
+// A library announces no size either: a file over the limit is refused
+// before it is read (a sparse file: no disk is used).
+TEST(ModelFiles, ALibraryFileOverTheLimitIsRefusedBeforeReading) {
+  const std::string path = test::TempDir("psorr_huge") + "/huge.psorr";
+  test::WriteTextFile(path, "x");
+  std::filesystem::resize_file(path, kMaxModelLibraryBytes + 1);
+  try {
+    LoadLibraryModels(path);
+    FAIL() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": a 1.1 GB model library exceeds the 1 GiB limit");
+  }
+  std::filesystem::remove(path);
 }
 
 // A mesh in millimetres grew the sampling to gigabytes and a bare bad_alloc.
