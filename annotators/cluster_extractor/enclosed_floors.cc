@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 
 #include "common/organized_components.h"
 
 namespace percas::annotators {
 namespace {
-
-constexpr float kPi = 3.14159265358979f;
 
 // What borders one low component in the image.
 struct Border {
@@ -25,7 +24,7 @@ Border BorderOf(const PointCloud& cloud, const std::vector<int>& component, int 
                 const Eigen::Vector3f& up, const EnclosedFloorOptions& o) {
   Border b;
   const int w = cloud.width(), h = cloud.height();
-  const float smooth_dot = std::cos(o.concavity_tolerance_deg * kPi / 180.f);
+  const float smooth_dot = std::cos(o.concavity_tolerance_deg * std::numbers::pi_v<float> / 180.f);
   for (int i : component) {
     const int u = i % w, v = i / w;
     const Eigen::Vector3f& p = cloud.positions()[static_cast<std::size_t>(i)];
@@ -73,7 +72,6 @@ float ShareInside(const PointCloud& cloud, const PlaneFrame& frame, const std::v
   }
   return static_cast<float>(inside) / static_cast<float>(component.size());
 }
-
 
 // A floor found: its points, and the cluster it joins (-1: a part of its own).
 struct Floor {
