@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "percentile.h"
 #include "percas/annotator/services.h"
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
@@ -33,6 +34,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using percas::bench::Percentile;
 
 pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
   std::vector<std::string> all = args;
@@ -57,12 +59,6 @@ void Run(const std::vector<std::string>& args, const std::string& log) {
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     throw percas::IoError(args[0] + " " + args[1] + " failed; see " + log);
   }
-}
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5)];
 }
 
 }  // namespace
