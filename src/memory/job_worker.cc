@@ -227,7 +227,8 @@ private:
       info.timings = result.timings;
       memory_.StoreSceneLayer(scene.cas, info);
     }
-    // The beliefs of the objects it annotated gain the step's attributes.
+    // The beliefs of the objects it annotated (an object's job: that
+    // object, KeepOnlyObject) gain the step's attributes.
     std::vector<AttributeSource> sources;
     for (const auto &a : registry_.GetAnnotator(step->annotator)
                              .description.contract.attributes) {
@@ -237,9 +238,6 @@ private:
       return;
     for (const Hypothesis &h : scene.cas.hypotheses()) {
       for (const auto *identity : h.Select<ObjectIdentity>()) {
-        if (!job.spec.object_id.empty() &&
-            identity->object_id != job.spec.object_id)
-          continue;
         const auto found = AttributesOf(scene.cas, h, sources);
         if (found.empty())
           continue;
