@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <memory>
 
 #include "bson_features.h"
 #include "percas/error.h"
@@ -954,15 +955,15 @@ class ChangeStreamWakeup final : public JobWakeup {
 
  private:
   bool Open(std::chrono::milliseconds timeout) {
-    client_ = mongoc_client_pool_pop(pool_);
-    collection_ = mongoc_client_get_collection(client_, database_.c_str(), "jobs");
+    client_ = std::make_unique<PooledClient>(pool_);
+    collection_ = std::make_unique<Collection>(client_->get(), database_, "jobs");
     // New jobs, and jobs queued again (a retry, a released lease).
     // (A claim, which sets "leased", wakes nobody.)
     bson_t* pipeline = BCON_NEW("pipeline", "[", "{", "$match", "{", "$or", "[", "{", "operationType", "insert", "}",
                                 "{", "operationType", "replace", "}", "{", "updateDescription.updatedFields.state",
                                 "queued", "}", "]", "}", "}", "]");
     bson_t* options = BCON_NEW("maxAwaitTimeMS", BCON_INT64(static_cast<std::int64_t>(timeout.count())));
-    stream_ = mongoc_collection_watch(collection_, pipeline, options);
+    stream_ = mongoc_collection_watch(collection_->get(), pipeline, options);
     bson_destroy(pipeline);
     bson_destroy(options);
     return !Failed();
@@ -985,17 +986,15 @@ class ChangeStreamWakeup final : public JobWakeup {
 
   void Close() {
     if (stream_) mongoc_change_stream_destroy(stream_);
-    if (collection_) mongoc_collection_destroy(collection_);
-    if (client_) mongoc_client_pool_push(pool_, client_);
     stream_ = nullptr;
-    collection_ = nullptr;
-    client_ = nullptr;
+    collection_.reset();  // before its client goes back to the pool
+    client_.reset();
   }
 
   mongoc_client_pool_t* pool_;
   std::string database_;
-  mongoc_client_t* client_ = nullptr;
-  mongoc_collection_t* collection_ = nullptr;
+  std::unique_ptr<PooledClient> client_;  // held while the stream is open
+  std::unique_ptr<Collection> collection_;
   mongoc_change_stream_t* stream_ = nullptr;
   std::string polling_reason_;
 };
