@@ -42,6 +42,20 @@ Segmented SegmentRealFrame(const std::string& path, const ClusterOptions& option
   return s;
 }
 
+// The frame segmented with the enclosed-floor step and without it.
+struct WithAndWithout {
+  Segmented with, without;
+};
+
+WithAndWithout SegmentBothWays(const std::string& path, bool unorganized = false) {
+  ClusterOptions options;
+  WithAndWithout both;
+  both.with = SegmentRealFrame(path, options, unorganized);
+  options.enclosed_floors = false;
+  both.without = SegmentRealFrame(path, options, unorganized);
+  return both;
+}
+
 // The best IoU of a labelled part with any cluster.
 double BestIou(const Segmented& s, std::uint32_t label) {
   std::int64_t points = 0;
@@ -61,10 +75,7 @@ double BestIou(const Segmented& s, std::uint32_t label) {
 // (label 44), which is lost without the enclosed-floor step.
 TEST(EnclosedFloors, ThePotsFloorInsideIsAPartOfItsOwn) {
   PERCAS_REQUIRE_SHARED(path, "real/mosd-learn/learn36.pcd");
-  ClusterOptions options;
-  const Segmented with = SegmentRealFrame(path, options);
-  options.enclosed_floors = false;
-  const Segmented without = SegmentRealFrame(path, options);
+  const auto [with, without] = SegmentBothWays(path);
   EXPECT_GE(BestIou(with, 44), 0.7);
   EXPECT_LT(BestIou(without, 44), 0.1);
   EXPECT_EQ(with.clusters.size(), without.clusters.size() + 1);
@@ -76,10 +87,7 @@ TEST(EnclosedFloors, ThePotsFloorInsideIsAPartOfItsOwn) {
 // through a virtual image from the sensor.
 TEST(EnclosedFloors, AnUnorganizedCloudsFloorIsFoundThroughAView) {
   PERCAS_REQUIRE_SHARED(path, "real/mosd-learn/learn36.pcd");
-  ClusterOptions options;
-  const Segmented with = SegmentRealFrame(path, options, true);
-  options.enclosed_floors = false;
-  const Segmented without = SegmentRealFrame(path, options, true);
+  const auto [with, without] = SegmentBothWays(path, true);
   EXPECT_GE(BestIou(with, 44), 0.7);
   EXPECT_LT(BestIou(without, 44), 0.1);
   EXPECT_NEAR(BestIou(with, 43), BestIou(without, 43), 0.02);
@@ -90,10 +98,7 @@ TEST(EnclosedFloors, AnUnorganizedCloudsFloorIsFoundThroughAView) {
 // is a labelled part.
 TEST(EnclosedFloors, ABowlsCurvedFloorJoinsTheBowl) {
   PERCAS_REQUIRE_SHARED(path, "real/mosd-learn/learn35.pcd");
-  ClusterOptions options;
-  const Segmented with = SegmentRealFrame(path, options);
-  options.enclosed_floors = false;
-  const Segmented without = SegmentRealFrame(path, options);
+  const auto [with, without] = SegmentBothWays(path);
   EXPECT_EQ(with.clusters.size(), without.clusters.size());
   // The floor (several hundred points) is in a cluster now.
   auto clustered = [](const Segmented& s) {
