@@ -10,6 +10,9 @@ function(percas_add_test name)
   target_link_libraries(${name} PRIVATE percas percas_test_support GTest::gtest GTest::gtest_main
                         ${ARG_LIBRARIES})
   target_compile_options(${name} PRIVATE ${PERCAS_WARNINGS})
+  if(TARGET percas_mongodb)
+    add_dependencies(${name} percas_mongodb)  # loaded at run time, not linked
+  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
     PROPERTIES ENVIRONMENT "PERCAS_PLUGIN_PATH=" ENVIRONMENT_MODIFICATION "PERCAS_CHECK_CONTRACTS=set:1")
 endfunction()

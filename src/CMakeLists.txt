@@ -72,9 +72,21 @@ target_link_libraries(percas
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs
           percas_pcl Threads::Threads ${CMAKE_DL_LIBS} mongo::bson_shared SQLite::SQLite3)
 if(PERCAS_WITH_MONGODB)
-  target_sources(percas PRIVATE memory/mongo_memory.cc)
-  target_link_libraries(percas PRIVATE mongo::mongoc_shared)
+  # The MongoDB store is a module loaded on the first mongodb:// open, so that
+  # programs not using MongoDB never load libmongoc (src/memory/mongo_module.h).
+  target_sources(percas PRIVATE memory/mongo_module_loader.cc)
   target_compile_definitions(percas PRIVATE PERCAS_WITH_MONGODB=1)
+  add_library(percas_mongodb MODULE memory/mongo_memory.cc memory/mongo_module_entry.cc)
+  target_include_directories(percas_mongodb PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(percas_mongodb PRIVATE percas mongo::mongoc_shared mongo::bson_shared)
+  target_compile_options(percas_mongodb PRIVATE ${PERCAS_WARNINGS})
+  set_target_properties(percas_mongodb PROPERTIES
+    PREFIX "" OUTPUT_NAME percas_mongodb
+    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/percas
+    CXX_VISIBILITY_PRESET hidden
+    # libpercas one directory up, built and installed.
+    INSTALL_RPATH "$ORIGIN/.." BUILD_WITH_INSTALL_RPATH ON)
+  install(TARGETS percas_mongodb LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/percas)
 else()
   target_compile_definitions(percas PRIVATE PERCAS_WITH_MONGODB=0)
 endif()

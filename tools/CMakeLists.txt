@@ -17,6 +17,9 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc
   DEPENDS ${_web}/index.html ${_web}/app.js ${_web}/style.css ${PROJECT_SOURCE_DIR}/cmake/EmbedWebAssets.cmake
   COMMENT "Embedding the memory browser's page")
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+if(TARGET percas_mongodb)
+  add_dependencies(percas_cli percas_mongodb)  # loaded at run time, not linked
+endif()
 target_include_directories(percas_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/percas)
 if(PERCAS_WITH_SERVE)
   target_sources(percas_cli PRIVATE percas/serve.cc)

@@ -6,7 +6,7 @@
 #include "bson_features.h"
 #include "memory_uri.h"
 #if PERCAS_WITH_MONGODB
-#include "mongo_memory.h"
+#include "mongo_module.h"
 #endif
 #include "percas/annotator/services.h"
 #include "percas/error.h"
@@ -44,7 +44,7 @@ std::unique_ptr<PerceptualMemory> OpenMemory(const std::string& uri, MemoryAcces
   }
   if (IsMongoUri(uri)) {
 #if PERCAS_WITH_MONGODB
-    return std::make_unique<MongoMemory>(uri, read_only);
+    return OpenMongoMemory(uri, read_only);
 #else
     (void)read_only;
     throw ConfigError("memory '" + RedactUri(uri) +

@@ -6,6 +6,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "percas/error.h"
@@ -190,6 +192,11 @@ TEST(MongoMemory, ADeadServerIsAClearErrorWithinTheTimeout) {
   }
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
   EXPECT_THROW(OpenMemory("mongodb://"), ConfigError);
+  // The driver came with the store module, on the first mongodb:// open.
+  std::ifstream maps("/proc/self/maps");
+  const std::string mapped((std::istreambuf_iterator<char>(maps)), std::istreambuf_iterator<char>());
+  EXPECT_NE(mapped.find("percas_mongodb.so"), std::string::npos);
+  EXPECT_NE(mapped.find("libmongoc"), std::string::npos);
 }
 
 }  // namespace

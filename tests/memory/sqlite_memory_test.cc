@@ -60,6 +60,28 @@ std::string ErrorOpening(const std::string& uri) {
   return "no error";
 }
 
+bool ProcessHasMapped(const std::string& library) {
+  std::ifstream maps("/proc/self/maps");
+  std::string line;
+  while (std::getline(maps, line)) {
+    if (line.find(library) != std::string::npos) return true;
+  }
+  return false;
+}
+
+// libmongoc creates /dev/shm/mongoc-PID when it is loaded, leaves it behind
+// when the process is killed, and warns on stderr when a later process gets
+// that PID: a program not using MongoDB must not load it.
+TEST(SqliteMemory, AProgramNotUsingMongoDbNeverLoadsItsDriver) {
+  const std::string path = test::TempDir("sqlite_memory_no_mongoc") + "/mem.db";
+  auto memory = OpenMemory("sqlite:" + path);
+  memory->StoreScene(Frame(0, 1'000'000'000LL), SceneInfo{});
+  ASSERT_EQ(memory->ListScenes().size(), 1u);
+  ASSERT_TRUE(ProcessHasMapped("libpercas"));
+  EXPECT_FALSE(ProcessHasMapped("libmongoc"));
+  EXPECT_FALSE(fs::exists("/dev/shm/mongoc-" + std::to_string(getpid())));
+}
+
 TEST(SqliteMemory, StoresListsAndLoadsFramesAndSurvivesReopening) {
   const std::string path = test::TempDir("sqlite_memory") + "/mem.db";
   const Registry registry;
