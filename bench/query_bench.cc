@@ -105,6 +105,9 @@ int main(int argc, char** argv) {
                             objects.begin() + static_cast<std::ptrdiff_t>(std::min(objects.size(), k + 5000))});
       }
     }
+    // A kept memory of an older schema is upgraded first: read-only, it
+    // would be answered by scanning.
+    if (kept) OpenMemory(path);
     const auto memory = OpenMemory(path, MemoryAccess::kReadOnly);
     std::unique_ptr<KnowledgeBase> kb;
     if (prolog && n <= prolog_max) {

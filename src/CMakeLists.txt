@@ -32,6 +32,7 @@ add_library(percas SHARED
   memory/bson_features.cc
   memory/scene_codec.cc
   memory/sqlite_memory.cc
+  memory/attribute_blob.cc
   memory/open_memory.cc
   memory/object_attribute.cc
   memory/object_query.cc

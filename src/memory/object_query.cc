@@ -52,6 +52,7 @@ T Take(T& x) { return std::move(x); }
 template <typename Objects>
 ObjectQueryResult Match(Objects&& objects, const ObjectQuery& query) {
   ObjectQueryResult result;
+  result.objects.reserve(objects.size());
   for (auto& o : objects) {
     if (!query.states.empty() && std::find(query.states.begin(), query.states.end(), o.state) == query.states.end()) {
       continue;

@@ -3,6 +3,7 @@
 #include <bson/bson.h>
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -11,7 +12,9 @@
 #include <set>
 #include <functional>
 #include <thread>
+#include <unordered_set>
 
+#include "attribute_blob.h"
 #include "bson_features.h"
 #include "percas/error.h"
 
@@ -19,9 +22,10 @@ namespace percas {
 namespace {
 
 constexpr const char* kFormat = "percas.memory.sqlite";
-// Version 2 added object_attributes (queries); version 1 files are
-// upgraded when opened for writing and read as they are otherwise.
-constexpr int kSchemaVersion = 3;
+// Version 2 added object_attributes (queries), 3 extents and jobs, 4
+// object_summaries; older files are upgraded when opened for writing and
+// read as they are otherwise.
+constexpr int kSchemaVersion = 4;
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE percas_meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -117,6 +121,25 @@ CREATE TABLE IF NOT EXISTS jobs(
 CREATE INDEX IF NOT EXISTS jobs_claimable ON jobs(state, pipeline, priority DESC, enqueued_ns);
 )sql";
 
+// Version 4: what a query answers of an object, in one row per object
+// clustered by id: its state, sightings, last pose and its attributes with
+// their provenance (attribute_blob.h). An answer is one row read, not one
+// per value and another for the pose (measured at 10⁶ objects, two
+// evidences: most of the time went to those reads). object_attributes
+// stays the index that finds the candidates.
+constexpr const char* kSummarySchema = R"sql(
+CREATE TABLE object_summaries(
+  id TEXT PRIMARY KEY,
+  state TEXT NOT NULL,
+  first_seen_ns INTEGER NOT NULL,
+  last_seen_ns INTEGER NOT NULL,
+  pose_frame TEXT NOT NULL,
+  px REAL NOT NULL, py REAL NOT NULL, pz REAL NOT NULL,
+  qx REAL NOT NULL, qy REAL NOT NULL, qz REAL NOT NULL, qw REAL NOT NULL,
+  ex REAL NOT NULL, ey REAL NOT NULL, ez REAL NOT NULL,
+  attributes BLOB NOT NULL) WITHOUT ROWID;
+)sql";
+
 // Lock upgrades and journal-mode changes can fail at once with BUSY (SQLite
 // skips the busy handler where waiting could deadlock): `attempt` (an
 // SQLite call, returning its result code) is made again while it reports
@@ -193,6 +216,11 @@ class Statement {
     return t ? std::string(reinterpret_cast<const char*>(t), static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col)))
              : std::string();
   }
+  // The column's bytes, valid until the next Step or Reset.
+  std::pair<const std::uint8_t*, std::size_t> BlobView(int col) const {
+    const auto* b = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, col));
+    return {b, b ? static_cast<std::size_t>(sqlite3_column_bytes(stmt_, col)) : 0};
+  }
   std::vector<std::uint8_t> Blob(int col) const {
     const auto* b = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, col));
     return b ? std::vector<std::uint8_t>(b, b + sqlite3_column_bytes(stmt_, col)) : std::vector<std::uint8_t>();
@@ -254,7 +282,7 @@ SqliteMemory::SqliteMemory(const std::string& path, bool read_only)
       try {
         tables = list_tables(has_meta);
         if (tables == 0) {
-          Exec(std::string(kSchema) + kAttributeSchema + kExtentSchema + "INSERT INTO percas_meta VALUES ('format', '" + kFormat +
+          Exec(std::string(kSchema) + kAttributeSchema + kExtentSchema + kSummarySchema + "INSERT INTO percas_meta VALUES ('format', '" + kFormat +
                "'), ('schema_version', '" + std::to_string(kSchemaVersion) + "');");
           has_meta = true;
         }
@@ -272,14 +300,11 @@ SqliteMemory::SqliteMemory(const std::string& path, bool read_only)
         throw IoError(path + ": percas_meta.format is '" + values["format"] + "', not a percas memory");
       }
       const std::string& version = values["schema_version"];
-      if ((version == "1" || version == "2") && !read_only) {
+      if ((version == "1" || version == "2" || version == "3") && !read_only) {
         Upgrade();
-      } else if (version == "1") {
-        has_attribute_index_ = false;  // queries scan the objects instead
-        has_jobs_ = false;
-      } else if (version == "2") {
-        has_extent_columns_ = false;  // queries answer extents as not known
-        has_jobs_ = false;
+      } else if (version == "1" || version == "2" || version == "3") {
+        has_summaries_ = false;  // queries scan the objects' documents instead
+        has_jobs_ = version == "3";
       } else if (values["schema_version"] != std::to_string(kSchemaVersion)) {
         throw IoError(path + ": schema version " + values["schema_version"] + "; this percas reads version " +
                       std::to_string(kSchemaVersion));
@@ -416,6 +441,10 @@ class ObjectWriter {
                 "pz = excluded.pz, qx = excluded.qx, qy = excluded.qy, qz = excluded.qz, qw = excluded.qw, "
                 "ex = excluded.ex, ey = excluded.ey, ez = excluded.ez",
                 file),
+        summary_(db,
+                 "INSERT OR REPLACE INTO object_summaries(id, state, first_seen_ns, last_seen_ns, pose_frame, px, py, "
+                 "pz, qx, qy, qz, qw, ex, ey, ez, attributes) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                 file),
         clear_(db, "DELETE FROM object_attributes WHERE object_id = ?", file),
         insert_(db,
                 "INSERT INTO object_attributes(object_id, seq, state, key, value, number, confidence, annotator, "
@@ -436,6 +465,7 @@ class ObjectWriter {
     for (int k = 0; k < 4; ++k) upsert_.Bind(10 + k, p.orientation[k]);
     for (int k = 0; k < 3; ++k) upsert_.Bind(14 + k, p.extent[k]);
     upsert_.Step();
+    WriteSummary(object);
     clear_.Reset();
     clear_.Bind(1, object.id);
     clear_.Step();
@@ -459,8 +489,23 @@ class ObjectWriter {
     }
   }
 
+  // The object's row in object_summaries (the upgrade to version 4 writes
+  // it alone, from what the version 3 tables hold).
+  void WriteSummary(const StoredObject& object) {
+    const auto& p = object.pose;
+    const std::vector<std::uint8_t> blob = EncodeAttributeBlob(object.attributes);
+    summary_.Reset();
+    summary_.Bind(1, object.id).Bind(2, object.state).Bind(3, object.first_seen_ns).Bind(4, object.last_seen_ns);
+    summary_.Bind(5, p.frame);
+    for (int k = 0; k < 3; ++k) summary_.Bind(6 + k, p.position[k]);
+    for (int k = 0; k < 4; ++k) summary_.Bind(9 + k, p.orientation[k]);
+    for (int k = 0; k < 3; ++k) summary_.Bind(13 + k, p.extent[k]);
+    summary_.BindBlob(16, blob.data(), blob.size());
+    summary_.Step();
+  }
+
  private:
-  Statement upsert_, clear_, insert_;
+  Statement upsert_, summary_, clear_, insert_;
 };
 
 }  // namespace
@@ -541,7 +586,7 @@ void SqliteMemory::Upgrade() {
       if (select.Step()) version = select.Text(0);
     }
     if (version == "1") {
-      Exec(std::string(kAttributeSchema) + kExtentSchema);
+      Exec(std::string(kAttributeSchema) + kExtentSchema + kSummarySchema);
       std::vector<std::vector<std::uint8_t>> docs;
       {
         Statement select(db_, "SELECT doc FROM objects", path_);
@@ -550,8 +595,11 @@ void SqliteMemory::Upgrade() {
       // Each object stored again as it is, now with its pose and attribute rows.
       ObjectWriter writer(db_, path_);
       for (const auto& doc : docs) writer.Write(DecodeObjectDocument(doc.data(), doc.size()), doc);
-    } else if (version == "2") {
-      Exec(kExtentSchema);  // version 2's documents hold no extents either
+    } else if (version == "2" || version == "3") {
+      // Version 2's documents hold no extents either: its columns start as zeros.
+      if (version == "2") Exec(kExtentSchema);
+      Exec(kSummarySchema);
+      FillSummaries();
     }
     Exec("UPDATE percas_meta SET value = '" + std::to_string(kSchemaVersion) + "' WHERE key = 'schema_version'");
     Exec("COMMIT");
@@ -559,6 +607,61 @@ void SqliteMemory::Upgrade() {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
+}
+
+namespace {
+
+// The object whose summary columns (state, sightings, pose and extent, from
+// column `first`) a row holds, with the attributes of the blob in column
+// `first + 15` when it has one.
+StoredObject SummaryAt(const Statement& row, const std::string& path, int first = 0, bool blob = true) {
+  StoredObject o;
+  o.id = row.Text(first);
+  o.state = row.Text(first + 1);
+  o.first_seen_ns = row.Int(first + 2);
+  o.last_seen_ns = row.Int(first + 3);
+  o.pose.frame = row.Text(first + 4);
+  o.pose.position = Eigen::Vector3d(row.Real(first + 5), row.Real(first + 6), row.Real(first + 7));
+  o.pose.orientation = Eigen::Vector4d(row.Real(first + 8), row.Real(first + 9), row.Real(first + 10), row.Real(first + 11));
+  o.pose.extent = Eigen::Vector3d(row.Real(first + 12), row.Real(first + 13), row.Real(first + 14));
+  if (blob) {
+    const auto [data, size] = row.BlobView(first + 15);
+    DecodeAttributeBlob(data, size, path + ": stored object '" + o.id + "'", o.attributes);
+  }
+  return o;
+}
+
+}  // namespace
+
+void SqliteMemory::FillSummaries() {
+  // From the rows version 3 answered queries from, so that the answers stay
+  // what they were.
+  Statement select(db_,
+                   "SELECT o.id, o.state, o.first_seen_ns, o.last_seen_ns, o.pose_frame, o.px, o.py, o.pz, o.qx, o.qy, "
+                   "o.qz, o.qw, o.ex, o.ey, o.ez, v.key, v.value, v.number, v.confidence, v.annotator, v.frame_index, "
+                   "v.frame_id, v.stamp_ns FROM objects o LEFT JOIN object_attributes v ON v.object_id = o.id "
+                   "ORDER BY o.id, v.seq",
+                   path_);
+  ObjectWriter writer(db_, path_);
+  std::optional<StoredObject> current;
+  while (select.Step()) {
+    if (!current || current->id != select.Text(0)) {
+      if (current) writer.WriteSummary(*current);
+      current = SummaryAt(select, path_, 0, false);
+    }
+    if (select.IsNull(15)) continue;
+    ObjectAttribute a;
+    a.key = select.Text(15);
+    a.value = select.Text(16);
+    a.number = select.IsNull(17) ? std::numeric_limits<double>::quiet_NaN() : select.Real(17);
+    a.confidence = static_cast<float>(select.Real(18));
+    a.annotator = select.Text(19);
+    a.frame_index = select.Int(20);
+    a.frame_id = select.Text(21);
+    a.stamp_ns = select.Int(22);
+    current->attributes.push_back(std::move(a));
+  }
+  if (current) writer.WriteSummary(*current);
 }
 
 std::vector<StoredObject> SqliteMemory::ListObjects() const {
@@ -584,7 +687,7 @@ std::optional<StoredObject> SqliteMemory::FindObject(const std::string& id) cons
 }
 
 ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
-  if (!has_attribute_index_) return PerceptualMemory::FindObjects(query);
+  if (!has_summaries_) return PerceptualMemory::FindObjects(query);
   std::lock_guard lock(mutex_);
   // The evidences the index answers; the rest are checked on the candidates.
   const std::vector<const AttributeConstraint*> indexed = IndexedEvidences(query);
@@ -610,43 +713,55 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
     }
     if (c.numeric()) st.Bind(i++, c.number);
   };
-  const std::string time_filter = "o.last_seen_ns >= ? AND o.last_seen_ns <= ?";
-  // Each candidate's row comes once per value it has, joined in: one
-  // statement, instead of one per answer loading its values.
-  const std::string kColumns = std::string("o.id, o.state, o.first_seen_ns, o.last_seen_ns, o.pose_frame, o.px, o.py, "
-                                           "o.pz, o.qx, o.qy, o.qz, o.qw, ") +
-                               (has_extent_columns_ ? "o.ex, o.ey, o.ez, " : "0, 0, 0, ") +
-                               "v.key, v.value, v.number, v.confidence, v.annotator, v.frame_index, v.frame_id, "
-                               "v.stamp_ns";
-  // An object without values stays (the outer join) unless an evidence's
-  // driver found it, which means it has one.
-  const std::string kValues = " CROSS JOIN object_attributes v";
-  const std::string kValuesOfO = " AND v.object_id = o.id";
-  const std::string kAllValues = " LEFT JOIN object_attributes v ON v.object_id = o.id";
+  const std::string time_filter = "s.last_seen_ns >= ? AND s.last_seen_ns <= ?";
+  // One row per answer: its summary (kSummarySchema).
+  const std::string kColumns =
+      "s.id, s.state, s.first_seen_ns, s.last_seen_ns, s.pose_frame, s.px, s.py, s.pz, s.qx, s.qy, s.qz, s.qw, s.ex, "
+      "s.ey, s.ez, s.attributes";
 
+  // Parameters in the order they appear in the statement.
+  std::vector<std::function<void(Statement&, int&)>> binds;
+  const auto bind_states = [&](Statement& st, int& i) {
+    for (const auto& state : states) st.Bind(i++, state);
+  };
+  const auto bind_time = [&](Statement& st, int& i) {
+    st.Bind(i++, query.seen_after_ns);
+    st.Bind(i++, query.seen_before_ns);
+  };
   std::string sql;
-  std::vector<const AttributeConstraint*> order;
+  std::int64_t expected_candidates = 0;  // at most; for reserving
   const bool scan = indexed.empty();
   // No evidence at all: the rank is by last sighting, then id, so a page of
   // it is a page of the objects table (the browser's listing of 10^4).
   const bool page = scan && query.where.empty() && query.limit > 0;
-  if (scan) {
+  if (page) {
+    sql = "SELECT " + kColumns + " FROM (SELECT id FROM objects WHERE state IN (" + state_list +
+          ") AND last_seen_ns >= ? AND last_seen_ns <= ? ORDER BY last_seen_ns DESC, id LIMIT ?) p CROSS JOIN "
+          "object_summaries s WHERE s.id = p.id";
+    binds.push_back(bind_states);
+    binds.push_back(bind_time);
+    binds.push_back([&](Statement& st, int& i) { st.Bind(i++, static_cast<std::int64_t>(query.limit + query.offset)); });
+  } else if (scan) {
     // Nothing the index narrows: every object in the states and time asked.
-    const std::string objects =
-        page ? "(SELECT * FROM objects WHERE state IN (" + state_list +
-                   ") AND last_seen_ns >= ? AND last_seen_ns <= ? ORDER BY last_seen_ns DESC, id LIMIT ?)"
-             : std::string("objects");
-    sql = "SELECT " + kColumns + " FROM " + objects + " o" + kAllValues + " WHERE o.state IN (" + state_list + ") AND " +
-          time_filter;
+    sql = "SELECT " + kColumns + " FROM object_summaries s WHERE s.state IN (" + state_list + ") AND " + time_filter;
+    binds.push_back(bind_states);
+    binds.push_back(bind_time);
   } else if (query.partial) {
     std::string any;
-    for (std::size_t k = 0; k < indexed.size(); ++k) any += (k ? " OR (" : "(") + condition(*indexed[k], "a", true) + ")";
-    sql = "SELECT " + kColumns + " FROM objects o" + kAllValues +
-          " WHERE o.id IN (SELECT a.object_id FROM object_attributes a WHERE " + any + ") AND " + time_filter;
-    order = indexed;
+    for (std::size_t k = 0; k < indexed.size(); ++k) {
+      any += (k ? " OR (" : "(") + condition(*indexed[k], "a", true) + ")";
+      binds.push_back([&, c = indexed[k]](Statement& st, int& i) { bind(st, i, *c, true); });
+    }
+    sql = "SELECT " + kColumns + " FROM object_summaries s WHERE s.id IN (SELECT a.object_id FROM object_attributes a "
+          "WHERE " + any + ") AND " + time_filter;
+    binds.push_back(bind_time);
   } else {
-    // The rarest evidence (in the states asked) drives; the others are
-    // index probes per candidate.
+    // The candidates are the intersection of the two rarest evidences'
+    // index ranges, each read in order (measured at 10⁶ objects, two
+    // evidences: 3 ms, against 10 ms probing the rarer one's 14 000
+    // candidates one by one). The other evidences, and a second one far
+    // more common than the rarest, are probed per candidate: few are left
+    // to probe, and reading a long range would cost more.
     std::vector<std::pair<std::int64_t, const AttributeConstraint*>> counted;
     for (const auto* c : indexed) {
       Statement count(db_, ("SELECT count(*) FROM object_attributes a WHERE " + condition(*c, "a", true)).c_str(), path_);
@@ -655,77 +770,61 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
       counted.push_back({count.Step() ? count.Int(0) : 0, c});
     }
     std::stable_sort(counted.begin(), counted.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-    for (const auto& [n, c] : counted) order.push_back(c);
-    sql = "SELECT " + kColumns + " FROM object_attributes a0 CROSS JOIN objects o" + kValues + " WHERE " +
-          condition(*order[0], "a0", true);
-    for (std::size_t k = 1; k < order.size(); ++k) {
+    expected_candidates = counted[0].first;
+    constexpr std::int64_t kIntersectUpTo = 8;  // times the rarest evidence's rows
+    const auto intersected = [&](std::size_t k) {
+      return k == 0 || (k == 1 && counted[1].first <= kIntersectUpTo * std::max<std::int64_t>(counted[0].first, 1));
+    };
+    std::string sets, probes;
+    for (std::size_t k = 0; k < counted.size(); ++k) {
+      const auto* c = counted[k].second;
       const std::string t = "a" + std::to_string(k);
-      if (order[k]->numeric()) {
+      if (intersected(k)) {
+        sets += (k ? " INTERSECT " : "") + ("SELECT " + t + ".object_id FROM object_attributes " + t + " WHERE ") +
+                condition(*c, t, true);
+        binds.push_back([&, c](Statement& st, int& i) { bind(st, i, *c, true); });
+      } else if (c->numeric()) {
         // A number's index is ordered by the number, not the object: the
         // probe reads the object's own rows instead.
-        sql += " AND EXISTS (SELECT 1 FROM object_attributes " + t + " WHERE " + t + ".object_id = a0.object_id AND " +
-               condition(*order[k], t, false) + ")";
+        probes += " AND EXISTS (SELECT 1 FROM object_attributes " + t + " WHERE " + t + ".object_id = s.id AND " +
+                  condition(*c, t, false) + ")";
       } else {
         // The value index's (key, value, state, object_id) prefix: every
-        // probe of one query lands in the same small range of it, which
-        // stays in cache (measured at 10⁶ objects: 20 ms for 14 000
-        // probes, against 37 ms through the objects' own rows).
-        sql += " AND EXISTS (SELECT 1 FROM object_attributes " + t + " INDEXED BY object_attributes_by_value WHERE " + t +
-               ".key = ? AND " + t + ".value = ? AND " + t + ".state = a0.state AND " + t + ".object_id = a0.object_id)";
+        // probe of one query lands in the same small range of it.
+        probes += " AND EXISTS (SELECT 1 FROM object_attributes " + t + " INDEXED BY object_attributes_by_value WHERE " +
+                  t + ".key = ? AND " + t + ".value = ? AND " + t + ".state = s.state AND " + t + ".object_id = s.id)";
       }
     }
-    sql += " AND o.id = a0.object_id AND " + time_filter + kValuesOfO;
+    // Ordered, two index ranges are intersected by merging them (3 ms at
+    // 10⁶ objects) instead of through a temporary B-tree (9 ms).
+    if (sets.find(" INTERSECT ") != std::string::npos) sets += " ORDER BY 1";
+    sql = "WITH ids(id) AS (" + sets + ") SELECT " + kColumns +
+          " FROM ids CROSS JOIN object_summaries s WHERE s.id = ids.id AND " + time_filter + probes;
+    binds.push_back(bind_time);
+    for (std::size_t k = 1; k < counted.size(); ++k) {
+      const auto* c = counted[k].second;
+      if (intersected(k)) continue;
+      binds.push_back([&, c](Statement& st, int& i) {
+        st.Bind(i++, c->key);
+        if (!c->numeric()) {
+          st.Bind(i++, c->value);
+        } else {
+          st.Bind(i++, c->number);
+        }
+      });
+    }
   }
   Statement select(db_, sql.c_str(), path_);
   int i = 1;
-  if (page) {
-    for (const auto& state : states) select.Bind(i++, state);
-    select.Bind(i++, query.seen_after_ns);
-    select.Bind(i++, query.seen_before_ns);
-    select.Bind(i++, static_cast<std::int64_t>(query.limit + query.offset));
-  }
-  if (scan) {
-    for (const auto& state : states) select.Bind(i++, state);
-  } else {
-    for (std::size_t k = 0; k < order.size(); ++k) bind(select, i, *order[k], query.partial || k == 0);
-  }
-  select.Bind(i++, query.seen_after_ns);
-  select.Bind(i++, query.seen_before_ns);
+  for (const auto& b : binds) b(select, i);
   std::vector<StoredObject> candidates;
-  // The driver may hold two values of one object (a range, a repeated
-  // colour): its rows come again, and are skipped.
-  std::set<std::string> seen;
-  bool skipping = false;
-  std::string current;
+  candidates.reserve(static_cast<std::size_t>(std::clamp<std::int64_t>(expected_candidates, 16, 1 << 16)));
+  // A driver holding two values of one object (a repeated colour, two
+  // states asked) yields it twice: kept once.
+  std::unordered_set<std::string> seen;
   while (select.Step()) {
-    const std::string id = select.Text(0);
-    if (id != current) {
-      current = id;
-      skipping = !seen.insert(id).second;
-      if (!skipping) {
-        StoredObject o;
-        o.id = id;
-        o.state = select.Text(1);
-        o.first_seen_ns = select.Int(2);
-        o.last_seen_ns = select.Int(3);
-        o.pose.frame = select.Text(4);
-        o.pose.position = Eigen::Vector3d(select.Real(5), select.Real(6), select.Real(7));
-        o.pose.orientation = Eigen::Vector4d(select.Real(8), select.Real(9), select.Real(10), select.Real(11));
-        o.pose.extent = Eigen::Vector3d(select.Real(12), select.Real(13), select.Real(14));
-        candidates.push_back(std::move(o));
-      }
-    }
-    if (skipping || select.IsNull(15)) continue;
-    ObjectAttribute a;
-    a.key = select.Text(15);
-    a.value = select.Text(16);
-    a.number = select.IsNull(17) ? std::numeric_limits<double>::quiet_NaN() : select.Real(17);
-    a.confidence = static_cast<float>(select.Real(18));
-    a.annotator = select.Text(19);
-    a.frame_index = select.Int(20);
-    a.frame_id = select.Text(21);
-    a.stamp_ns = select.Int(22);
-    candidates.back().attributes.push_back(std::move(a));
+    StoredObject o = SummaryAt(select, path_);
+    if (seen.insert(o.id).second) candidates.push_back(std::move(o));
   }
   // The candidates through the reference matcher: the same answer and rank
   // as a scan, from only the objects the index found.

@@ -50,14 +50,14 @@ class SqliteMemory final : public PerceptualMemory {
   void ExecWhileBusy(const std::string& sql);
   // Brings a version 1 or 2 file to this version, in one transaction.
   void Upgrade();
+  void FillSummaries();  // object_summaries from version 3's tables
   void RequireJobs() const;
 
   std::string path_;
   std::string uri_;
   sqlite3* db_ = nullptr;
   mutable std::mutex mutex_;
-  bool has_attribute_index_ = true;  // false: a version 1 file opened read-only
-  bool has_extent_columns_ = true;   // false: a version 2 file opened read-only
+  bool has_summaries_ = true;        // false: a version 1 to 3 file opened read-only
   bool has_jobs_ = true;             // false: a version 1 or 2 file opened read-only
 };
 

@@ -460,7 +460,7 @@ TEST(SqliteQueries, AVersion1MemoryIsUpgradedAndItsObjectsIndexed) {
   // What percas before queries left: no attribute index, schema version 1.
   sqlite3 *db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  std::string downgrade = "DROP TABLE object_attributes; DROP TABLE jobs; "
+  std::string downgrade = "DROP TABLE object_attributes; DROP TABLE jobs; DROP TABLE object_summaries; "
                           "UPDATE percas_meta SET value = '1' WHERE key = "
                           "'schema_version';";
   for (const char *column : {"pose_frame", "px", "py", "pz", "qx", "qy", "qz",
@@ -505,7 +505,7 @@ TEST(SqliteQueries, AVersion2MemoryGainsExtentColumnsKnownFromNewSightings) {
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
   const char *downgrade =
       "UPDATE percas_meta SET value = '2' WHERE key = 'schema_version'; DROP "
-      "TABLE jobs; ALTER TABLE objects DROP COLUMN ex; "
+      "TABLE jobs; DROP TABLE object_summaries; ALTER TABLE objects DROP COLUMN ex; "
       "ALTER TABLE objects DROP COLUMN ey; ALTER TABLE objects DROP COLUMN ez;";
   ASSERT_EQ(sqlite3_exec(db, downgrade, nullptr, nullptr, nullptr), SQLITE_OK)
       << sqlite3_errmsg(db);
@@ -515,11 +515,12 @@ TEST(SqliteQueries, AVersion2MemoryGainsExtentColumnsKnownFromNewSightings) {
           .detect();
   const auto expected = Ids(MatchObjects(objects, q));
   ASSERT_FALSE(expected.empty());
+  // Read-only, it is answered from the documents (these, written by this
+  // percas, hold extents; a real version 2 file's do not).
   const auto read_only =
       OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
   EXPECT_EQ(Ids(read_only), expected);
-  for (const auto &m : read_only.objects)
-    EXPECT_EQ(m.pose.extent, Eigen::Vector3d::Zero()) << m.id;
+  EXPECT_EQ(read_only.examined, static_cast<std::int64_t>(objects.size()));
   // No job queue before the upgrade: said, not crashed.
   EXPECT_THROW(OpenMemory(path, MemoryAccess::kReadOnly)->ListJobs(),
                ConfigError);
@@ -547,6 +548,85 @@ TEST(SqliteQueries, AVersion2MemoryGainsExtentColumnsKnownFromNewSightings) {
       OpenMemory(path, MemoryAccess::kReadOnly)->FindObject(objects[0].id);
   ASSERT_TRUE(again.has_value());
   EXPECT_EQ(again->pose.extent, objects[0].pose.extent);
+}
+
+// Version 3 answered from its attribute rows and pose columns; version 4
+// answers from one summary row per object, built from those at the upgrade.
+TEST(SqliteQueries, AVersion3MemoryGainsSummariesAndAnswersTheSame) {
+  const std::string path = test::TempDir("query_upgrade3") + "/v3.db";
+  const auto objects = RandomObjects(300, 12);
+  {
+    auto memory = OpenMemory(path);
+    memory->PutObjects(objects);
+  }
+  sqlite3 *db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "DROP TABLE object_summaries; UPDATE percas_meta SET "
+                         "value = '3' WHERE key = 'schema_version';",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK)
+      << sqlite3_errmsg(db);
+  sqlite3_close(db);
+  const ObjectQuery q = ParseJsonQuery(
+      R"({"detect": {"color": "red", "shape": "box", "state": "any"}})")
+                            .detect();
+  const auto expected = MatchObjects(objects, q);
+  ASSERT_FALSE(expected.objects.empty());
+  const auto read_only =
+      OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
+  EXPECT_EQ(Ids(read_only), Ids(expected));
+  EXPECT_EQ(read_only.examined, static_cast<std::int64_t>(objects.size()));
+  OpenMemory(path); // upgraded
+  const auto upgraded =
+      OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(q);
+  ASSERT_EQ(Ids(upgraded), Ids(expected));
+  EXPECT_EQ(upgraded.examined,
+            static_cast<std::int64_t>(expected.objects.size()));
+  for (std::size_t k = 0; k < upgraded.objects.size(); ++k) {
+    const auto &got = upgraded.objects[k];
+    const auto &want = expected.objects[k];
+    EXPECT_EQ(got.pose.extent, want.pose.extent) << got.id;
+    EXPECT_EQ(got.pose.position, want.pose.position) << got.id;
+    ASSERT_EQ(got.attributes.size(), want.attributes.size()) << got.id;
+    for (std::size_t a = 0; a < got.attributes.size(); ++a) {
+      EXPECT_EQ(got.attributes[a].key, want.attributes[a].key);
+      EXPECT_EQ(got.attributes[a].value, want.attributes[a].value);
+      EXPECT_EQ(got.attributes[a].annotator, want.attributes[a].annotator);
+      EXPECT_EQ(got.attributes[a].frame_id, want.attributes[a].frame_id);
+      EXPECT_EQ(got.attributes[a].stamp_ns, want.attributes[a].stamp_ns);
+      EXPECT_FLOAT_EQ(got.attributes[a].confidence,
+                      want.attributes[a].confidence);
+    }
+  }
+}
+
+// A summary row is read from a file like any other input: damage is an
+// error naming the file and the object, not a crash or a wrong answer.
+TEST(SqliteQueries, ADamagedSummaryIsAnErrorNamingTheObject) {
+  const std::string path = test::TempDir("query_damaged_summary") + "/m.db";
+  const auto objects = RandomObjects(20, 3);
+  OpenMemory(path)->PutObjects(objects);
+  sqlite3 *db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  const std::string damage =
+      "UPDATE object_summaries SET attributes = substr(attributes, 1, 9) "
+      "WHERE id = '" + objects[4].id + "';";
+  ASSERT_EQ(sqlite3_exec(db, damage.c_str(), nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  const ObjectQuery every =
+      ParseJsonQuery(R"({"detect": {"state": "any"}})").detect();
+  try {
+    OpenMemory(path, MemoryAccess::kReadOnly)->FindObjects(every);
+    FAIL() << "a damaged summary was read";
+  } catch (const IoError &e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": stored object '" +
+                                         objects[4].id +
+                                         "': damaged attribute blob"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(ObjectDocuments, KeepPoseAndAttributesAndReadOldDocumentsWithout) {
