@@ -122,14 +122,17 @@ CREATE INDEX IF NOT EXISTS jobs_claimable ON jobs(state, pipeline, priority DESC
 )sql";
 
 // Version 4: what a query answers of an object, in one row per object
-// clustered by id: its state, sightings, last pose and its attributes with
-// their provenance (attribute_blob.h). An answer is one row read, not one
-// per value and another for the pose (measured at 10⁶ objects, two
-// evidences: most of the time went to those reads). object_attributes
-// stays the index that finds the candidates.
-constexpr const char* kSummarySchema = R"sql(
+// under an integer key: its state, sightings, last pose and its attributes
+// with their provenance (attribute_blob.h). An answer is one row read, not
+// one per value and another for the pose, and the attribute rows carry the
+// key so that the value indexes hand out integers in key order: two
+// evidences' ranges are merged, and each answer is one rowid lookup
+// (measured at 10⁶ objects, two evidences: most of the time went to text
+// id lookups). object_attributes stays the index that finds candidates.
+constexpr const char* kSummaryTables = R"sql(
 CREATE TABLE object_summaries(
-  id TEXT PRIMARY KEY,
+  key INTEGER PRIMARY KEY,
+  id TEXT NOT NULL UNIQUE,
   state TEXT NOT NULL,
   first_seen_ns INTEGER NOT NULL,
   last_seen_ns INTEGER NOT NULL,
@@ -137,7 +140,15 @@ CREATE TABLE object_summaries(
   px REAL NOT NULL, py REAL NOT NULL, pz REAL NOT NULL,
   qx REAL NOT NULL, qy REAL NOT NULL, qz REAL NOT NULL, qw REAL NOT NULL,
   ex REAL NOT NULL, ey REAL NOT NULL, ez REAL NOT NULL,
-  attributes BLOB NOT NULL) WITHOUT ROWID;
+  attributes BLOB NOT NULL);
+ALTER TABLE object_attributes ADD COLUMN object_key INTEGER NOT NULL DEFAULT 0;
+DROP INDEX object_attributes_by_value;
+DROP INDEX object_attributes_by_number;
+)sql";
+// Created once the keys are filled in (an upgrade fills them first).
+constexpr const char* kSummaryIndexes = R"sql(
+CREATE INDEX object_attributes_by_value ON object_attributes(key, value, state, object_key);
+CREATE INDEX object_attributes_by_number ON object_attributes(key, state, number, object_key);
 )sql";
 
 // Lock upgrades and journal-mode changes can fail at once with BUSY (SQLite
@@ -282,7 +293,7 @@ SqliteMemory::SqliteMemory(const std::string& path, bool read_only)
       try {
         tables = list_tables(has_meta);
         if (tables == 0) {
-          Exec(std::string(kSchema) + kAttributeSchema + kExtentSchema + kSummarySchema + "INSERT INTO percas_meta VALUES ('format', '" + kFormat +
+          Exec(std::string(kSchema) + kAttributeSchema + kExtentSchema + kSummaryTables + kSummaryIndexes + "INSERT INTO percas_meta VALUES ('format', '" + kFormat +
                "'), ('schema_version', '" + std::to_string(kSchemaVersion) + "');");
           has_meta = true;
         }
@@ -433,7 +444,8 @@ namespace {
 class ObjectWriter {
  public:
   ObjectWriter(sqlite3* db, const std::string& file)
-      : upsert_(db,
+      : file_(file),
+        upsert_(db,
                 "INSERT INTO objects(id, state, first_seen_ns, last_seen_ns, doc, pose_frame, px, py, pz, qx, qy, qz, "
                 "qw, ex, ey, ez) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT(id) DO UPDATE SET "
                 "state = excluded.state, first_seen_ns = excluded.first_seen_ns, last_seen_ns = excluded.last_seen_ns, "
@@ -442,13 +454,17 @@ class ObjectWriter {
                 "ex = excluded.ex, ey = excluded.ey, ez = excluded.ez",
                 file),
         summary_(db,
-                 "INSERT OR REPLACE INTO object_summaries(id, state, first_seen_ns, last_seen_ns, pose_frame, px, py, "
-                 "pz, qx, qy, qz, qw, ex, ey, ez, attributes) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                 "INSERT INTO object_summaries(id, state, first_seen_ns, last_seen_ns, pose_frame, px, py, pz, qx, qy, "
+                 "qz, qw, ex, ey, ez, attributes) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT(id) "
+                 "DO UPDATE SET state = excluded.state, first_seen_ns = excluded.first_seen_ns, last_seen_ns = "
+                 "excluded.last_seen_ns, pose_frame = excluded.pose_frame, px = excluded.px, py = excluded.py, pz = "
+                 "excluded.pz, qx = excluded.qx, qy = excluded.qy, qz = excluded.qz, qw = excluded.qw, ex = excluded.ex, "
+                 "ey = excluded.ey, ez = excluded.ez, attributes = excluded.attributes RETURNING key",
                  file),
         clear_(db, "DELETE FROM object_attributes WHERE object_id = ?", file),
         insert_(db,
                 "INSERT INTO object_attributes(object_id, seq, state, key, value, number, confidence, annotator, "
-                "frame_index, frame_id, stamp_ns) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                "frame_index, frame_id, stamp_ns, object_key) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 file) {}
 
   // `document` is the object's encoded document (EncodeObjectDocument).
@@ -465,7 +481,7 @@ class ObjectWriter {
     for (int k = 0; k < 4; ++k) upsert_.Bind(10 + k, p.orientation[k]);
     for (int k = 0; k < 3; ++k) upsert_.Bind(14 + k, p.extent[k]);
     upsert_.Step();
-    WriteSummary(object);
+    const std::int64_t key = WriteSummary(object);
     clear_.Reset();
     clear_.Bind(1, object.id);
     clear_.Step();
@@ -474,7 +490,7 @@ class ObjectWriter {
       insert_.Reset();
       insert_.Bind(1, object.id).Bind(2, seq++).Bind(3, object.state).Bind(4, a.key);
       insert_.Bind(7, static_cast<double>(a.confidence));
-      insert_.Bind(8, a.annotator).Bind(9, a.frame_index).Bind(10, a.frame_id).Bind(11, a.stamp_ns);
+      insert_.Bind(8, a.annotator).Bind(9, a.frame_index).Bind(10, a.frame_id).Bind(11, a.stamp_ns).Bind(12, key);
       if (a.numeric()) {
         insert_.BindNull(5);
         if (std::isnan(a.number)) {
@@ -489,9 +505,10 @@ class ObjectWriter {
     }
   }
 
-  // The object's row in object_summaries (the upgrade to version 4 writes
-  // it alone, from what the version 3 tables hold).
-  void WriteSummary(const StoredObject& object) {
+  // The object's row in object_summaries, and its key (kept when the row
+  // is rewritten). The upgrade to version 4 writes it alone, from what the
+  // version 3 tables hold.
+  std::int64_t WriteSummary(const StoredObject& object) {
     const auto& p = object.pose;
     const std::vector<std::uint8_t> blob = EncodeAttributeBlob(object.attributes);
     summary_.Reset();
@@ -501,10 +518,15 @@ class ObjectWriter {
     for (int k = 0; k < 4; ++k) summary_.Bind(9 + k, p.orientation[k]);
     for (int k = 0; k < 3; ++k) summary_.Bind(13 + k, p.extent[k]);
     summary_.BindBlob(16, blob.data(), blob.size());
-    summary_.Step();
+    if (!summary_.Step()) throw IoError(file_ + ": no key for the summary of object '" + object.id + "'");
+    const std::int64_t key = summary_.Int(0);
+    while (summary_.Step()) {
+    }
+    return key;
   }
 
  private:
+  std::string file_;
   Statement upsert_, summary_, clear_, insert_;
 };
 
@@ -586,7 +608,7 @@ void SqliteMemory::Upgrade() {
       if (select.Step()) version = select.Text(0);
     }
     if (version == "1") {
-      Exec(std::string(kAttributeSchema) + kExtentSchema + kSummarySchema);
+      Exec(std::string(kAttributeSchema) + kExtentSchema + kSummaryTables + kSummaryIndexes);
       std::vector<std::vector<std::uint8_t>> docs;
       {
         Statement select(db_, "SELECT doc FROM objects", path_);
@@ -598,8 +620,11 @@ void SqliteMemory::Upgrade() {
     } else if (version == "2" || version == "3") {
       // Version 2's documents hold no extents either: its columns start as zeros.
       if (version == "2") Exec(kExtentSchema);
-      Exec(kSummarySchema);
+      Exec(kSummaryTables);
       FillSummaries();
+      Exec("UPDATE object_attributes SET object_key = (SELECT s.key FROM object_summaries s WHERE s.id = "
+           "object_attributes.object_id)");
+      Exec(kSummaryIndexes);
     }
     Exec("UPDATE percas_meta SET value = '" + std::to_string(kSchemaVersion) + "' WHERE key = 'schema_version'");
     Exec("COMMIT");
@@ -752,14 +777,14 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
       any += (k ? " OR (" : "(") + condition(*indexed[k], "a", true) + ")";
       binds.push_back([&, c = indexed[k]](Statement& st, int& i) { bind(st, i, *c, true); });
     }
-    sql = "SELECT " + kColumns + " FROM object_summaries s WHERE s.id IN (SELECT a.object_id FROM object_attributes a "
-          "WHERE " + any + ") AND " + time_filter;
+    sql = "SELECT " + kColumns + " FROM object_summaries s WHERE s.key IN (SELECT a.object_key FROM object_attributes "
+          "a WHERE " + any + ") AND " + time_filter;
     binds.push_back(bind_time);
   } else {
     // The candidates are the intersection of the two rarest evidences'
-    // index ranges, each read in order (measured at 10⁶ objects, two
-    // evidences: 3 ms, against 10 ms probing the rarer one's 14 000
-    // candidates one by one). The other evidences, and a second one far
+    // index ranges, each read in key order and merged (measured at 10⁶
+    // objects, two evidences: 3 ms, against 9 ms through a temporary B-tree
+    // and 10 ms probing the rarer one's 14 000 candidates one by one). The other evidences, and a second one far
     // more common than the rarest, are probed per candidate: few are left
     // to probe, and reading a long range would cost more.
     std::vector<std::pair<std::int64_t, const AttributeConstraint*>> counted;
@@ -780,7 +805,7 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
       const auto* c = counted[k].second;
       const std::string t = "a" + std::to_string(k);
       if (intersected(k)) {
-        sets += (k ? " INTERSECT " : "") + ("SELECT " + t + ".object_id FROM object_attributes " + t + " WHERE ") +
+        sets += (k ? " INTERSECT " : "") + ("SELECT " + t + ".object_key FROM object_attributes " + t + " WHERE ") +
                 condition(*c, t, true);
         binds.push_back([&, c](Statement& st, int& i) { bind(st, i, *c, true); });
       } else if (c->numeric()) {
@@ -789,17 +814,16 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
         probes += " AND EXISTS (SELECT 1 FROM object_attributes " + t + " WHERE " + t + ".object_id = s.id AND " +
                   condition(*c, t, false) + ")";
       } else {
-        // The value index's (key, value, state, object_id) prefix: every
+        // The value index's (key, value, state, object_key) prefix: every
         // probe of one query lands in the same small range of it.
         probes += " AND EXISTS (SELECT 1 FROM object_attributes " + t + " INDEXED BY object_attributes_by_value WHERE " +
-                  t + ".key = ? AND " + t + ".value = ? AND " + t + ".state = s.state AND " + t + ".object_id = s.id)";
+                  t + ".key = ? AND " + t + ".value = ? AND " + t + ".state = s.state AND " + t + ".object_key = s.key)";
       }
     }
-    // Ordered, two index ranges are intersected by merging them (3 ms at
-    // 10⁶ objects) instead of through a temporary B-tree (9 ms).
+    // Ordered, the two ranges are merged instead of sorted into a B-tree.
     if (sets.find(" INTERSECT ") != std::string::npos) sets += " ORDER BY 1";
-    sql = "WITH ids(id) AS (" + sets + ") SELECT " + kColumns +
-          " FROM ids CROSS JOIN object_summaries s WHERE s.id = ids.id AND " + time_filter + probes;
+    sql = "WITH ids(k) AS (" + sets + ") SELECT " + kColumns +
+          " FROM ids CROSS JOIN object_summaries s WHERE s.key = ids.k AND " + time_filter + probes;
     binds.push_back(bind_time);
     for (std::size_t k = 1; k < counted.size(); ++k) {
       const auto* c = counted[k].second;

@@ -448,6 +448,16 @@ TEST(MongoQueries, GiveTheReferenceScansAnswerThroughTheServersIndexes) {
   EXPECT_FALSE(memory->FindObject("obj-none").has_value());
 }
 
+// What percas before summaries left: no object_summaries, attribute rows
+// without their object's integer key, the value indexes without it.
+constexpr const char *kDowngradeToVersion3 =
+    "DROP TABLE object_summaries; DROP INDEX object_attributes_by_value; DROP "
+    "INDEX object_attributes_by_number; ALTER TABLE object_attributes DROP "
+    "COLUMN object_key; CREATE INDEX object_attributes_by_value ON "
+    "object_attributes(key, value, state); CREATE INDEX "
+    "object_attributes_by_number ON object_attributes(key, state, number); "
+    "UPDATE percas_meta SET value = '3' WHERE key = 'schema_version';";
+
 TEST(SqliteQueries, AVersion1MemoryIsUpgradedAndItsObjectsIndexed) {
   const std::string dir = test::TempDir("query_upgrade");
   const std::string path = dir + "/old.db";
@@ -503,11 +513,11 @@ TEST(SqliteQueries, AVersion2MemoryGainsExtentColumnsKnownFromNewSightings) {
   // documents whose poses have none.
   sqlite3 *db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  const char *downgrade =
+  const std::string downgrade = std::string(kDowngradeToVersion3) +
       "UPDATE percas_meta SET value = '2' WHERE key = 'schema_version'; DROP "
-      "TABLE jobs; DROP TABLE object_summaries; ALTER TABLE objects DROP COLUMN ex; "
+      "TABLE jobs; ALTER TABLE objects DROP COLUMN ex; "
       "ALTER TABLE objects DROP COLUMN ey; ALTER TABLE objects DROP COLUMN ez;";
-  ASSERT_EQ(sqlite3_exec(db, downgrade, nullptr, nullptr, nullptr), SQLITE_OK)
+  ASSERT_EQ(sqlite3_exec(db, downgrade.c_str(), nullptr, nullptr, nullptr), SQLITE_OK)
       << sqlite3_errmsg(db);
   sqlite3_close(db);
   const ObjectQuery q =
@@ -561,10 +571,7 @@ TEST(SqliteQueries, AVersion3MemoryGainsSummariesAndAnswersTheSame) {
   }
   sqlite3 *db = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db,
-                         "DROP TABLE object_summaries; UPDATE percas_meta SET "
-                         "value = '3' WHERE key = 'schema_version';",
-                         nullptr, nullptr, nullptr),
+  ASSERT_EQ(sqlite3_exec(db, kDowngradeToVersion3, nullptr, nullptr, nullptr),
             SQLITE_OK)
       << sqlite3_errmsg(db);
   sqlite3_close(db);
