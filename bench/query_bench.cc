@@ -79,38 +79,59 @@ int main(int argc, char** argv) {
   int prolog_max = 100000;
   app.add_option("--prolog-up-to", prolog_max, "also time detect/2 on memories up to this size (0: never)")
       ->capture_default_str();
+  std::string mongodb;
+  app.add_option("--mongodb", mongodb,
+                 "also time the MongoDB store: a server URI without a database (mongodb://host:port); each size goes "
+                 "into the database percas_bench_query_<size>, built when empty and kept");
   CLI11_PARSE(app, argc, argv);
   std::filesystem::create_directories(dir);
 
   const bool prolog = KnowledgeBase::Available() && prolog_max > 0;
-  std::printf("| objects | evidences | p50 ms | p95 ms | answers p50 | examined p50 | scan p50 ms | same as scan |"
-              " Prolog p50 ms | Prolog p95 ms | Prolog same |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| store | objects | evidences | p50 ms | p95 ms | answers p50 | examined p50 | scan p50 ms | same as "
+              "scan | Prolog p50 ms | Prolog p95 ms | Prolog same |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::vector<std::string> stores = {"sqlite"};
+  if (!mongodb.empty()) stores.push_back("mongodb");
+  for (const std::string& store : stores) {
   for (int n : sizes) {
-    const std::string path = dir + "/memory_" + std::to_string(n) + ".db";
-    const bool kept = reuse && std::filesystem::exists(path);
-    if (!kept) {
-      std::filesystem::remove(path);
-      std::filesystem::remove(path + "-wal");
-      std::filesystem::remove(path + "-shm");
-    }
     std::mt19937_64 rng(42);
     std::vector<StoredObject> objects;
     objects.reserve(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) objects.push_back(MakeObject(i, rng));
-    if (!kept) {
-      auto writer = OpenMemory(path);
+    const auto fill = [&](PerceptualMemory& writer) {
       for (std::size_t k = 0; k < objects.size(); k += 5000) {
-        writer->PutObjects({objects.begin() + static_cast<std::ptrdiff_t>(k),
-                            objects.begin() + static_cast<std::ptrdiff_t>(std::min(objects.size(), k + 5000))});
+        writer.PutObjects({objects.begin() + static_cast<std::ptrdiff_t>(k),
+                           objects.begin() + static_cast<std::ptrdiff_t>(std::min(objects.size(), k + 5000))});
+      }
+    };
+    std::string uri;
+    if (store == "sqlite") {
+      uri = dir + "/memory_" + std::to_string(n) + ".db";
+      const bool kept = reuse && std::filesystem::exists(uri);
+      if (!kept) {
+        std::filesystem::remove(uri);
+        std::filesystem::remove(uri + "-wal");
+        std::filesystem::remove(uri + "-shm");
+      }
+      // A kept memory of an older schema is upgraded here: read-only, it
+      // would be answered by scanning.
+      auto writer = OpenMemory(uri);
+      if (!kept) fill(*writer);
+    } else {
+      uri = mongodb + "/percas_bench_query_" + std::to_string(n);
+      auto writer = OpenMemory(uri);
+      const std::int64_t held = writer->Stats().objects;
+      if (held == 0) {
+        fill(*writer);
+      } else if (held != n) {
+        std::fprintf(stderr, "percas_bench_query: %s holds %lld objects, not %d: drop that database first\n",
+                     RedactUri(uri).c_str(), static_cast<long long>(held), n);
+        return 1;
       }
     }
-    // A kept memory of an older schema is upgraded first: read-only, it
-    // would be answered by scanning.
-    if (kept) OpenMemory(path);
-    const auto memory = OpenMemory(path, MemoryAccess::kReadOnly);
+    const auto memory = OpenMemory(uri, MemoryAccess::kReadOnly);
     std::unique_ptr<KnowledgeBase> kb;
-    if (prolog && n <= prolog_max) {
+    if (prolog && n <= prolog_max && store == "sqlite") {  // the same facts whatever the store
       const auto start = Clock::now();
       kb = std::make_unique<KnowledgeBase>(BenchCatalogue());
       for (const auto& o : objects) kb->Assert(o);
@@ -153,7 +174,7 @@ int main(int argc, char** argv) {
           }
         }
       }
-      std::printf("| %d | %d | %.2f | %.2f | %.0f | %.0f | %.2f | %s |", n, evidences, Percentile(ms, 0.5),
+      std::printf("| %s | %d | %d | %.2f | %.2f | %.0f | %.0f | %.2f | %s |", store.c_str(), n, evidences, Percentile(ms, 0.5),
                   Percentile(ms, 0.95), Percentile(answers, 0.5), Percentile(examined, 0.5), Percentile(scan_ms, 0.5),
                   same ? "yes" : "NO");
       if (kb) {
@@ -163,6 +184,7 @@ int main(int argc, char** argv) {
         std::printf(" – | – | – |\n");
       }
     }
+  }
   }
   return 0;
 }

@@ -53,6 +53,8 @@ set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600 ENVIRONMENT "PER
 percas_add_test(scene_codec_test memory/scene_codec_test.cc)
 add_dependencies(scene_codec_test ${_needs_plugins})
 percas_add_test(sqlite_memory_test memory/sqlite_memory_test.cc LIBRARIES SQLite::SQLite3)
+percas_add_test(attribute_blob_test memory/attribute_blob_test.cc)
+target_include_directories(attribute_blob_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 percas_add_test(semantic_map_test world/semantic_map_test.cc)
 percas_add_test(job_queue_test worker/job_queue_test.cc)
 add_dependencies(job_queue_test ${_needs_plugins})
