@@ -622,8 +622,9 @@ void SqliteMemory::Upgrade() {
       if (version == "2") Exec(kExtentSchema);
       Exec(kSummaryTables);
       FillSummaries();
-      Exec("UPDATE object_attributes SET object_key = (SELECT s.key FROM object_summaries s WHERE s.id = "
-           "object_attributes.object_id)");
+      // A row of no object (none should exist) keeps key 0, which no summary has.
+      Exec("UPDATE object_attributes SET object_key = coalesce((SELECT s.key FROM object_summaries s WHERE s.id = "
+           "object_attributes.object_id), 0)");
       Exec(kSummaryIndexes);
     }
     Exec("UPDATE percas_meta SET value = '" + std::to_string(kSchemaVersion) + "' WHERE key = 'schema_version'");
