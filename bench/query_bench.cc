@@ -84,6 +84,7 @@ int main(int argc, char** argv) {
                  "also time the MongoDB store: a server URI without a database (mongodb://host:port); each size goes "
                  "into the database percas_bench_query_<size>, built when empty and kept");
   CLI11_PARSE(app, argc, argv);
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // each row as it is measured: a large run may be stopped
   std::filesystem::create_directories(dir);
 
   const bool prolog = KnowledgeBase::Available() && prolog_max > 0;
