@@ -236,6 +236,26 @@ LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOp
   BinaryMove move;
   move.vertex_of.assign(static_cast<std::size_t>(n), -1);
 
+  // Expansion: the labels each node may move to (bit α), kept for its
+  // current label and refreshed when that changes, so that a move's scan
+  // over the nodes tests one bit instead of two data terms and a bound.
+  const bool masks = options.method == MoveMethod::kExpansion && num_labels <= 32;
+  std::vector<std::uint32_t> expandable(masks ? static_cast<std::size_t>(n) : 0);
+  const auto refresh = [&](int p) {
+    const int lp = labels[p];
+    std::uint32_t m = 0;
+    for (int alpha = 0; alpha < num_labels; ++alpha) {
+      if (alpha == lp || !may_take(p, alpha)) continue;
+      // Switching can save at most the node's edges' full pair cost.
+      if (problem.Unary(p, alpha) - problem.Unary(p, lp) > adj.weight_sums[p] * max_pair) continue;
+      m |= 1u << alpha;
+    }
+    expandable[static_cast<std::size_t>(p)] = m;
+  };
+  if (masks) {
+    for (int p = 0; p < n; ++p) refresh(p);
+  }
+
   // Runs one move given how each node takes part; keeps it only when it lowers E.
   auto run_move = [&](auto&& classify) {
     move.nodes.clear();
@@ -264,6 +284,9 @@ LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOp
         const double delta = EnergyDelta(problem, adj, labels, changed, new_labels, scratch);
         if (delta < -1e-9 * std::max(1.0, std::abs(result.energy))) {
           for (std::size_t i = 0; i < changed.size(); ++i) labels[changed[i]] = new_labels[i];
+          if (masks) {
+            for (int p : changed) refresh(p);
+          }
           result.energy += delta;
           improved = true;
         }
@@ -293,9 +316,13 @@ LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOp
         if (stale(key)) continue;
         improved |= record(key, run_move([&](int p, int& l0, int& l1) {
           const int lp = labels[p];
-          if (lp == alpha || !may_take(p, alpha)) return false;
-          // Switching can save at most the node's edges' full pair cost.
-          if (problem.Unary(p, alpha) - problem.Unary(p, lp) > adj.weight_sums[p] * max_pair) return false;
+          if (masks) {
+            if (!(expandable[static_cast<std::size_t>(p)] >> alpha & 1u)) return false;
+          } else {
+            if (lp == alpha || !may_take(p, alpha)) return false;
+            // Switching can save at most the node's edges' full pair cost.
+            if (problem.Unary(p, alpha) - problem.Unary(p, lp) > adj.weight_sums[p] * max_pair) return false;
+          }
           l0 = lp;
           l1 = alpha;
           return true;
