@@ -377,5 +377,28 @@ TEST(MongoMemory, ServerRestartedMidRunLosesNothing) {
   waitpid(server, nullptr, 0);
 }
 
+// libpercas loads the MongoDB store module from beside itself: a libpercas
+// copied without it (a broken install) says which file is missing.
+TEST(MongoMemory, AMissingStoreModuleIsAnErrorNamingItsPath) {
+  namespace fs = std::filesystem;
+  const std::string lib = test::TempDir("mongo_module_missing");
+  for (const auto& entry : fs::directory_iterator(test::BinaryDir() + "/lib")) {
+    if (entry.path().filename().string().rfind("libpercas.so", 0) == 0) {
+      fs::copy(entry.path(), lib + "/" + entry.path().filename().string(), fs::copy_options::copy_symlinks);
+    }
+  }
+  const std::string uri = "mongodb://127.0.0.1:9/percas?serverSelectionTimeoutMS=200";
+  const auto r = test::RunProgram("env", {"LD_LIBRARY_PATH=" + lib, test::BinaryDir() + "/bin/percas", "memory", "stats", uri});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("the MongoDB store module " + fs::canonical(lib).string() +
+                       "/percas/percas_mongodb.so cannot be loaded"),
+            std::string::npos)
+      << r.err;
+  // With the module in place the same command reaches the (dead) server.
+  const auto installed = test::RunTool("percas", {"memory", "stats", uri});
+  EXPECT_EQ(installed.exit_code, 1) << installed.err;
+  EXPECT_NE(installed.err.find("the MongoDB server does not answer"), std::string::npos) << installed.err;
+}
+
 }  // namespace
 }  // namespace percas
