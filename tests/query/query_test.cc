@@ -828,6 +828,34 @@ TEST(QueryCli,
   EXPECT_FALSE(fs::exists(dir + "/none.db"));
 }
 
+// A detect that nothing remembered answers says what looking again takes:
+// the steps `percas run --query` would run on live frames.
+TEST(QueryCli, AnAnswerWithoutObjectsCarriesThePlanOfALiveLook) {
+  const std::string path = test::TempDir("query_plan_answer") + "/m.db";
+  OpenMemory(path)->PutObjects(RandomObjects(60, 21));
+  auto r = test::RunTool("percas", {"query", path, R"({"detect": {"color": "red", "state": "any"}})"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  json answer = json::parse(r.out);
+  ASSERT_FALSE(answer["objects"].empty());
+  EXPECT_FALSE(answer.contains("plan")) << r.out;  // answered from memory
+  r = test::RunTool("percas", {"query", path, R"({"detect": {"color": "red", "volume_l": {"<": -1}}})"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  answer = json::parse(r.out);
+  EXPECT_TRUE(answer["objects"].empty());
+  ASSERT_TRUE(answer.contains("plan")) << r.out;
+  std::vector<std::string> steps;
+  for (const auto &step : answer["plan"]) steps.push_back(step["annotator"]);
+  // The same steps as `percas plan` gives for that query.
+  const auto planned = test::RunTool("percas", {"plan", R"({"detect": {"color": "red", "volume_l": {"<": -1}}})"});
+  ASSERT_EQ(planned.exit_code, 0) << planned.err;
+  for (const char *annotator : {"ColorAnnotator", "GeometryAnnotator"}) {
+    EXPECT_NE(std::find(steps.begin(), steps.end(), annotator), steps.end()) << r.out;
+  }
+  for (const auto &step : steps) {
+    EXPECT_NE(planned.out.find("annotator: " + step), std::string::npos) << step << "\n" << planned.out;
+  }
+}
+
 // Plan, run and answer in one command: the planned pipeline finds the
 // objects the shipped tabletop pipeline finds, and leaves nothing behind.
 TEST(QueryCli, RunWithAQueryPlansRunsAndAnswers) {
