@@ -14,7 +14,7 @@ if(NOT PERCAS_FUZZ)
 endif()
 
 get_property(_plugins GLOBAL PROPERTY PERCAS_SHIPPED_PLUGINS)
-set(PERCAS_FUZZ_TARGETS pcd rgbd pipeline semantic_map scene_import obj model_library frame_json)
+set(PERCAS_FUZZ_TARGETS pcd rgbd pipeline semantic_map scene_import obj model_library frame_json attribute_blob)
 foreach(t ${PERCAS_FUZZ_TARGETS})
   set(exe percas_fuzz_${t})
   add_executable(${exe} ${t}_fuzz.cc)
@@ -28,11 +28,14 @@ foreach(t ${PERCAS_FUZZ_TARGETS})
 endforeach()
 target_link_libraries(percas_fuzz_model_library PRIVATE psorr_algorithm)
 target_link_libraries(percas_fuzz_frame_json PRIVATE percas_cli_output)
+# The blob codec is internal to libpercas (its symbols are exported).
+target_include_directories(percas_fuzz_attribute_blob PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # Descriptors are validated against the shipped plugins' declarations.
 add_dependencies(percas_fuzz_pipeline ${_plugins})
 
 add_executable(percas_fuzz_seeds write_seeds.cc)
 target_link_libraries(percas_fuzz_seeds PRIVATE percas_fuzz_support psorr_algorithm percas_cli_output)
+target_include_directories(percas_fuzz_seeds PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(percas_fuzz_seeds PRIVATE ${PERCAS_WARNINGS})
 if(PERCAS_FUZZ)
   target_link_options(percas_fuzz_seeds PRIVATE -fsanitize=address,undefined)

@@ -1,7 +1,7 @@
 // Writes the seed corpora of every fuzz target from inputs percas itself
 // makes (no copied files): `percas_fuzz_seeds OUT_DIR` fills
 // OUT_DIR/<target>/ for pcd, rgbd, pipeline, semantic_map, scene_import, frame_json,
-// obj and model_library.
+// obj, model_library and attribute_blob.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "fuzz_support.h"
+#include "memory/attribute_blob.h"
 #include "percas/frame_json.h"
 #include "psorr/model_io.h"
 #include "percas/cas/cas.h"
@@ -270,6 +271,32 @@ void ModelLibrarySeeds(const fs::path& out) {
   Write(out / "library.bin", ReadAll(library));
 }
 
+// Summary rows' attribute blobs: none, one symbolic value, a numeric one
+// with a long annotator name and negative frame numbers.
+void AttributeBlobSeeds(const fs::path& out) {
+  ObjectAttribute colour;
+  colour.key = "color";
+  colour.value = "red";
+  colour.confidence = 0.8f;
+  colour.annotator = "ColorAnnotator";
+  colour.frame_index = 12;
+  colour.frame_id = "frame_0012";
+  colour.stamp_ns = 1'700'000'000'000'000'000LL;
+  ObjectAttribute volume;
+  volume.key = "volume_l";
+  volume.number = 0.25;
+  volume.annotator = "an annotator with a name longer than sixteen characters";
+  volume.frame_index = -1;
+  volume.stamp_ns = -5;
+  const auto write = [&](const char* name, const std::vector<ObjectAttribute>& attributes) {
+    const auto blob = EncodeAttributeBlob(attributes);
+    Write(out / name, std::string(blob.begin(), blob.end()));
+  };
+  write("empty.bin", {});
+  write("colour.bin", {colour});
+  write("colour_and_volume.bin", {colour, volume, colour});
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -287,6 +314,7 @@ int main(int argc, char** argv) {
     FrameJsonSeeds(out / "frame_json");
     ObjSeeds(out / "obj");
     ModelLibrarySeeds(out / "model_library");
+    AttributeBlobSeeds(out / "attribute_blob");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "percas_fuzz_seeds: %s\n", e.what());
     return 1;

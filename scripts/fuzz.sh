@@ -6,7 +6,7 @@
 #   PERCAS_FUZZ_RUNS=N      stop each target after N executions instead (a long run: 1000000)
 #   PERCAS_FUZZ_NO_BUILD=1  use the build as it is: runs of different targets side by side,
 #                           one per core (scripts/fuzz.sh 600 pcd & scripts/fuzz.sh 600 obj)
-# Targets: pcd rgbd pipeline semantic_map scene_import obj model_library frame_json.
+# Targets: pcd rgbd pipeline semantic_map scene_import obj model_library frame_json attribute_blob.
 # The corpus grows in DIR/fuzz-corpus/<target> between runs; a crash, leak,
 # timeout (30 s) or input using more than 2 GB is written to
 # DIR/fuzz-artifacts/ and the script fails. Replay one with
@@ -17,7 +17,7 @@ seconds=${1:-60}
 shift || true
 targets=("$@")
 if [[ ${#targets[@]} -eq 0 ]]; then
-  targets=(pcd rgbd pipeline semantic_map scene_import obj model_library frame_json)
+  targets=(pcd rgbd pipeline semantic_map scene_import obj model_library frame_json attribute_blob)
 fi
 build_dir=${PERCAS_FUZZ_BUILD:-build-fuzz}
 

@@ -111,6 +111,9 @@ void DecodeAttributeBlob(const std::uint8_t* data, std::size_t size, const std::
     a.key = in.String("key");
     a.value = in.String("value");
     a.number = std::bit_cast<double>(in.Fixed<std::uint64_t>("number"));
+    // As encoding does: a symbolic value has no number (a foreign or
+    // damaged blob may hold one).
+    if (!a.value.empty()) a.number = std::numeric_limits<double>::quiet_NaN();
     a.confidence = std::bit_cast<float>(in.Fixed<std::uint32_t>("confidence"));
     a.annotator = in.String("annotator");
     a.frame_index = in.Signed("frame index");
