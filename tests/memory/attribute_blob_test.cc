@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -63,6 +64,26 @@ TEST(AttributeBlob, RoundTripsEveryFieldExactly) {
   const auto empty = EncodeAttributeBlob({});
   DecodeAttributeBlob(empty.data(), empty.size(), "m.db", none);
   EXPECT_TRUE(none.empty());
+}
+
+// Found by the fuzz target: a foreign blob may give a symbolic value a
+// number, which the attribute rows could never hold; it is dropped.
+TEST(AttributeBlob, ASymbolicValueNeverCarriesANumber) {
+  std::vector<ObjectAttribute> one(1);
+  one[0].key = "color";
+  one[0].value = "red";
+  auto blob = EncodeAttributeBlob(one);
+  // layout version, count, "color", "red", then the number's 8 bytes
+  const std::size_t number_at = 1 + 1 + 6 + 4;
+  const double planted = 1.5;
+  std::uint64_t bits;
+  std::memcpy(&bits, &planted, sizeof bits);
+  for (int k = 0; k < 8; ++k) blob[number_at + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(bits >> (8 * k));
+  std::vector<ObjectAttribute> back;
+  DecodeAttributeBlob(blob.data(), blob.size(), "m.db", back);
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].value, "red");
+  EXPECT_TRUE(std::isnan(back[0].number)) << back[0].number;
 }
 
 TEST(AttributeBlob, EveryTruncationAndCorruptionIsANamedErrorOrAValidDecode) {
