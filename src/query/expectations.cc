@@ -97,16 +97,16 @@ ExpectationReport CheckExpectations(const SemanticMap &map,
 std::string ExpectationJson(const ExpectationReport &report,
                             const AttributeCatalogue &catalogue,
                             std::int64_t now_ns) {
-  using json = nlohmann::ordered_json;
-  json entries = json::array();
+  using OrderedJson = nlohmann::ordered_json;
+  OrderedJson entries = OrderedJson::array();
   int counts[3] = {0, 0, 0};
   for (const auto &e : report.entries) {
     ++counts[static_cast<int>(e.status)];
-    json objects = json::array();
+    OrderedJson objects = OrderedJson::array();
     for (std::size_t k = 0; k < e.objects.size(); ++k) {
-      json o = ObjectMatchJson(e.objects[k], catalogue, now_ns);
+      OrderedJson o = ObjectMatchJson(e.objects[k], catalogue, now_ns);
       o["found_in"] =
-          e.found_in[k].empty() ? json(nullptr) : json(e.found_in[k]);
+          e.found_in[k].empty() ? OrderedJson(nullptr) : OrderedJson(e.found_in[k]);
       objects.push_back(std::move(o));
     }
     entries.push_back({{"name", e.name},
@@ -114,13 +114,13 @@ std::string ExpectationJson(const ExpectationReport &report,
                        {"status", StatusName(e.status)},
                        {"objects", objects}});
   }
-  json out;
+  OrderedJson out;
   out["expectations"] = std::move(entries);
   out["in_place"] = counts[0];
   out["misplaced"] = counts[1];
   out["missing"] = counts[2];
   out["examined"] = report.examined;
-  return out.dump(-1, ' ', false, json::error_handler_t::replace);
+  return out.dump(-1, ' ', false, OrderedJson::error_handler_t::replace);
 }
 
 } // namespace percas
