@@ -78,8 +78,10 @@ TEST(SqliteMemory, AProgramNotUsingMongoDbNeverLoadsItsDriver) {
   memory->StoreScene(Frame(0, 1'000'000'000LL), SceneInfo{});
   ASSERT_EQ(memory->ListScenes().size(), 1u);
   ASSERT_TRUE(ProcessHasMapped("libpercas"));
+  // Not loaded means no segment of this process's making. (Whether
+  // /dev/shm/mongoc-PID exists says nothing: a killed process of the same
+  // PID may have left one.)
   EXPECT_FALSE(ProcessHasMapped("libmongoc"));
-  EXPECT_FALSE(fs::exists("/dev/shm/mongoc-" + std::to_string(getpid())));
 }
 
 TEST(SqliteMemory, StoresListsAndLoadsFramesAndSurvivesReopening) {
