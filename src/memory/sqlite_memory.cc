@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <limits>
 #include <map>
-#include <set>
 #include <functional>
 #include <thread>
 #include <unordered_set>
@@ -785,9 +784,10 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
     // The candidates are the intersection of the two rarest evidences'
     // index ranges, each read in key order and merged (measured at 10⁶
     // objects, two evidences: 3 ms, against 9 ms through a temporary B-tree
-    // and 10 ms probing the rarer one's 14 000 candidates one by one). The other evidences, and a second one far
-    // more common than the rarest, are probed per candidate: few are left
-    // to probe, and reading a long range would cost more.
+    // and 10 ms probing the rarer one's 14 000 candidates one by one). The
+    // other evidences, and a second one far more common than the rarest,
+    // are probed per candidate: few are left to probe, and reading a long
+    // range would cost more.
     std::vector<std::pair<std::int64_t, const AttributeConstraint*>> counted;
     for (const auto* c : indexed) {
       Statement count(db_, ("SELECT count(*) FROM object_attributes a WHERE " + condition(*c, "a", true)).c_str(), path_);
@@ -802,6 +802,8 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
       return k == 0 || (k == 1 && counted[1].first <= kIntersectUpTo * std::max<std::int64_t>(counted[0].first, 1));
     };
     std::string sets, probes;
+    // The probes' parameters come after the time filter's.
+    std::vector<std::function<void(Statement&, int&)>> probe_binds;
     for (std::size_t k = 0; k < counted.size(); ++k) {
       const auto* c = counted[k].second;
       const std::string t = "a" + std::to_string(k);
@@ -809,7 +811,10 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
         sets += (k ? " INTERSECT " : "") + ("SELECT " + t + ".object_key FROM object_attributes " + t + " WHERE ") +
                 condition(*c, t, true);
         binds.push_back([&, c](Statement& st, int& i) { bind(st, i, *c, true); });
-      } else if (c->numeric()) {
+        continue;
+      }
+      probe_binds.push_back([&, c](Statement& st, int& i) { bind(st, i, *c, false); });
+      if (c->numeric()) {
         // A number's index is ordered by the number, not the object: the
         // probe reads the object's own rows instead.
         probes += " AND EXISTS (SELECT 1 FROM object_attributes " + t + " WHERE " + t + ".object_id = s.id AND " +
@@ -822,22 +827,11 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
       }
     }
     // Ordered, the two ranges are merged instead of sorted into a B-tree.
-    if (sets.find(" INTERSECT ") != std::string::npos) sets += " ORDER BY 1";
+    if (counted.size() > 1 && intersected(1)) sets += " ORDER BY 1";
     sql = "WITH ids(k) AS (" + sets + ") SELECT " + kColumns +
           " FROM ids CROSS JOIN object_summaries s WHERE s.key = ids.k AND " + time_filter + probes;
     binds.push_back(bind_time);
-    for (std::size_t k = 1; k < counted.size(); ++k) {
-      const auto* c = counted[k].second;
-      if (intersected(k)) continue;
-      binds.push_back([&, c](Statement& st, int& i) {
-        st.Bind(i++, c->key);
-        if (!c->numeric()) {
-          st.Bind(i++, c->value);
-        } else {
-          st.Bind(i++, c->number);
-        }
-      });
-    }
+    binds.insert(binds.end(), probe_binds.begin(), probe_binds.end());
   }
   Statement select(db_, sql.c_str(), path_);
   int i = 1;
