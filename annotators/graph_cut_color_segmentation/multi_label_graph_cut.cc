@@ -236,19 +236,22 @@ LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOp
   BinaryMove move;
   move.vertex_of.assign(static_cast<std::size_t>(n), -1);
 
-  // Expansion: the labels each node may move to (bit α), kept for its
-  // current label and refreshed when that changes, so that a move's scan
-  // over the nodes tests one bit instead of two data terms and a bound.
+  // Whether an expansion move to `alpha` may change node p.
+  const auto can_expand = [&](int p, int alpha) {
+    const int lp = labels[p];
+    if (lp == alpha || !may_take(p, alpha)) return false;
+    // Switching can save at most the node's edges' full pair cost.
+    return !(problem.Unary(p, alpha) - problem.Unary(p, lp) > adj.weight_sums[p] * max_pair);
+  };
+  // Expansion: those labels per node (bit α), kept for its current label
+  // and refreshed when that changes, so that a move's scan over the nodes
+  // tests one bit instead of two data terms and a bound.
   const bool masks = options.method == MoveMethod::kExpansion && num_labels <= 32;
   std::vector<std::uint32_t> expandable(masks ? static_cast<std::size_t>(n) : 0);
   const auto refresh = [&](int p) {
-    const int lp = labels[p];
     std::uint32_t m = 0;
     for (int alpha = 0; alpha < num_labels; ++alpha) {
-      if (alpha == lp || !may_take(p, alpha)) continue;
-      // Switching can save at most the node's edges' full pair cost.
-      if (problem.Unary(p, alpha) - problem.Unary(p, lp) > adj.weight_sums[p] * max_pair) continue;
-      m |= 1u << alpha;
+      if (can_expand(p, alpha)) m |= 1u << alpha;
     }
     expandable[static_cast<std::size_t>(p)] = m;
   };
@@ -315,15 +318,9 @@ LabelingResult MinimizeLabeling(const LabelingProblem& problem, const LabelingOp
         const auto key = static_cast<std::size_t>(alpha);
         if (stale(key)) continue;
         improved |= record(key, run_move([&](int p, int& l0, int& l1) {
-          const int lp = labels[p];
-          if (masks) {
-            if (!(expandable[static_cast<std::size_t>(p)] >> alpha & 1u)) return false;
-          } else {
-            if (lp == alpha || !may_take(p, alpha)) return false;
-            // Switching can save at most the node's edges' full pair cost.
-            if (problem.Unary(p, alpha) - problem.Unary(p, lp) > adj.weight_sums[p] * max_pair) return false;
-          }
-          l0 = lp;
+          const bool may = masks ? (expandable[static_cast<std::size_t>(p)] >> alpha & 1u) != 0 : can_expand(p, alpha);
+          if (!may) return false;
+          l0 = labels[p];
           l1 = alpha;
           return true;
         }));
