@@ -13,4 +13,7 @@ nlohmann::ordered_json ObjectMatchJson(const ObjectMatch &m,
                                        const AttributeCatalogue &catalogue,
                                        std::int64_t now_ns);
 
+// A plan's steps as answers carry them: [{"annotator", "reason"}, ...].
+nlohmann::ordered_json PlanStepsJson(const QueryPlan &plan);
+
 } // namespace percas

@@ -15,6 +15,7 @@
 #include "percas/query/attribute_catalogue.h"
 #include "percas/registry.h"
 #include "percas/typesystem/object_identity.h"
+#include "query/answer_json.h"
 
 namespace percas {
 namespace {
@@ -367,10 +368,7 @@ std::string ExamineJson(const ExamineResult &result,
     found[a.key].push_back(a.numeric() ? JsonDoc(a.number) : JsonDoc(a.value));
   }
   out["found"] = std::move(found);
-  JsonDoc plan = JsonDoc::array();
-  for (const auto &s : result.plan.steps)
-    plan.push_back({{"annotator", s.annotator}, {"reason", s.reason}});
-  out["plan"] = std::move(plan);
+  out["plan"] = PlanStepsJson(result.plan);
   if (!result.failures.empty())
     out["failures"] = result.failures;
   if (!result.status.empty()) {

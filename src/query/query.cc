@@ -8,6 +8,7 @@
 #include "percas/error.h"
 #include "query/answer_json.h"
 #include "percas/memory/perceptual_memory.h"
+#include "percas/query/query_plan.h"
 #include "percas/world/semantic_map.h"
 
 namespace percas {
@@ -394,12 +395,20 @@ nlohmann::ordered_json ObjectMatchJson(const ObjectMatch& m, const AttributeCata
   return o;
 }
 
-std::string AnswerJson(const ObjectQueryResult& result, const AttributeCatalogue& catalogue, std::int64_t now_ns) {
+json PlanStepsJson(const QueryPlan& plan) {
+  json steps = json::array();
+  for (const auto& s : plan.steps) steps.push_back({{"annotator", s.annotator}, {"reason", s.reason}});
+  return steps;
+}
+
+std::string AnswerJson(const ObjectQueryResult& result, const AttributeCatalogue& catalogue, std::int64_t now_ns,
+                       const QueryPlan* plan) {
   json objects = json::array();
   for (const ObjectMatch& m : result.objects) objects.push_back(ObjectMatchJson(m, catalogue, now_ns));
   json out;
   out["objects"] = std::move(objects);
   out["examined"] = result.examined;
+  if (plan) out["plan"] = PlanStepsJson(*plan);
   return out.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 

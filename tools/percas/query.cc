@@ -237,20 +237,13 @@ int QueryMemory(const Registry &registry, const QueryArguments &args) {
   const auto memory = OpenMemory(args.memory, MemoryAccess::kReadOnly);
   const ObjectQueryResult result =
       AnswerQuery(query, *memory, map ? &*map : nullptr);
-  if (!result.objects.empty()) {
-    std::cout << AnswerJson(result, catalogue, SystemClockNs()) << "\n";
-    return kExitOk;
-  }
   // Nothing remembered answers it: the answer says what looking again
   // takes, the steps `percas run --query` would run on live frames.
-  nlohmann::ordered_json out = nlohmann::ordered_json::parse(
-      AnswerJson(result, catalogue, SystemClockNs()));
-  nlohmann::ordered_json plan = nlohmann::ordered_json::array();
-  for (const auto &step : PlanQuery(query, catalogue, registry).steps)
-    plan.push_back({{"annotator", step.annotator}, {"reason", step.reason}});
-  out["plan"] = std::move(plan);
-  std::cout << out.dump(-1, ' ', false,
-                        nlohmann::ordered_json::error_handler_t::replace)
+  std::optional<QueryPlan> live;
+  if (result.objects.empty())
+    live = PlanQuery(query, catalogue, registry);
+  std::cout << AnswerJson(result, catalogue, SystemClockNs(),
+                          live ? &*live : nullptr)
             << "\n";
   return kExitOk;
 }

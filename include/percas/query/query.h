@@ -72,10 +72,15 @@ ObjectQueryResult AnswerQuery(const Query& query, const PerceptualMemory& memory
 // naming what is malformed ("query: detect.volume_l: ...").
 Query ParseJsonQuery(const std::string& text);
 
+struct QueryPlan;
+
 // The answer as one JSON document: {"objects": [...], "examined": N}; each
 // object carries identity, state, pose, first/last seen, its attributes by
 // key (with the same field names as `percas run`'s objects) and, under
 // "provenance", where each value came from and how old it is at `now_ns`.
-std::string AnswerJson(const ObjectQueryResult& result, const AttributeCatalogue& catalogue, std::int64_t now_ns);
+// With `plan` (what a live look would take), also "plan": [{"annotator",
+// "reason"}, ...].
+std::string AnswerJson(const ObjectQueryResult& result, const AttributeCatalogue& catalogue, std::int64_t now_ns,
+                       const QueryPlan* plan = nullptr);
 
 }  // namespace percas
