@@ -64,6 +64,45 @@ AttributeCatalogue BenchCatalogue() {
   return c;
 }
 
+void Fill(PerceptualMemory& writer, const std::vector<StoredObject>& objects) {
+  for (std::size_t k = 0; k < objects.size(); k += 5000) {
+    writer.PutObjects({objects.begin() + static_cast<std::ptrdiff_t>(k),
+                       objects.begin() + static_cast<std::ptrdiff_t>(std::min(objects.size(), k + 5000))});
+  }
+}
+
+// The file memory of `objects` in `dir`, kept from an earlier run when asked.
+std::string FilledSqliteMemory(const std::vector<StoredObject>& objects, const std::string& dir, bool reuse) {
+  const std::string path = dir + "/memory_" + std::to_string(objects.size()) + ".db";
+  const bool kept = reuse && std::filesystem::exists(path);
+  if (!kept) {
+    std::filesystem::remove(path);
+    std::filesystem::remove(path + "-wal");
+    std::filesystem::remove(path + "-shm");
+  }
+  // A kept memory of an older schema is upgraded here: read-only, it would
+  // be answered by scanning.
+  auto writer = OpenMemory(path);
+  if (!kept) Fill(*writer, objects);
+  return path;
+}
+
+// The database percas_bench_query_<size> on `server`, filled when empty and
+// kept otherwise; "" (said why) when it holds other objects.
+std::string FilledMongoMemory(const std::vector<StoredObject>& objects, const std::string& server) {
+  const std::string uri = server + "/percas_bench_query_" + std::to_string(objects.size());
+  auto writer = OpenMemory(uri);
+  const std::int64_t held = writer->Stats().objects;
+  if (held == 0) {
+    Fill(*writer, objects);
+  } else if (held != static_cast<std::int64_t>(objects.size())) {
+    std::fprintf(stderr, "percas_bench_query: %s holds %lld objects, not %zu: drop that database first\n",
+                 RedactUri(uri).c_str(), static_cast<long long>(held), objects.size());
+    return {};
+  }
+  return uri;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -91,45 +130,20 @@ int main(int argc, char** argv) {
   std::printf("| store | objects | evidences | p50 ms | p95 ms | answers p50 | examined p50 | scan p50 ms | same as "
               "scan | Prolog p50 ms | Prolog p95 ms | Prolog same |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  std::vector<std::string> stores = {"sqlite"};
-  if (!mongodb.empty()) stores.push_back("mongodb");
-  for (const std::string& store : stores) {
-  for (int n : sizes) {
+  // Every size on SQLite, then every size on MongoDB when asked.
+  std::vector<std::pair<std::string, int>> runs;
+  for (const char* store : {"sqlite", "mongodb"}) {
+    if (std::string(store) == "mongodb" && mongodb.empty()) continue;
+    for (int n : sizes) runs.emplace_back(store, n);
+  }
+  for (const auto& [store, n] : runs) {
     std::mt19937_64 rng(42);
     std::vector<StoredObject> objects;
     objects.reserve(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) objects.push_back(MakeObject(i, rng));
-    const auto fill = [&](PerceptualMemory& writer) {
-      for (std::size_t k = 0; k < objects.size(); k += 5000) {
-        writer.PutObjects({objects.begin() + static_cast<std::ptrdiff_t>(k),
-                           objects.begin() + static_cast<std::ptrdiff_t>(std::min(objects.size(), k + 5000))});
-      }
-    };
-    std::string uri;
-    if (store == "sqlite") {
-      uri = dir + "/memory_" + std::to_string(n) + ".db";
-      const bool kept = reuse && std::filesystem::exists(uri);
-      if (!kept) {
-        std::filesystem::remove(uri);
-        std::filesystem::remove(uri + "-wal");
-        std::filesystem::remove(uri + "-shm");
-      }
-      // A kept memory of an older schema is upgraded here: read-only, it
-      // would be answered by scanning.
-      auto writer = OpenMemory(uri);
-      if (!kept) fill(*writer);
-    } else {
-      uri = mongodb + "/percas_bench_query_" + std::to_string(n);
-      auto writer = OpenMemory(uri);
-      const std::int64_t held = writer->Stats().objects;
-      if (held == 0) {
-        fill(*writer);
-      } else if (held != n) {
-        std::fprintf(stderr, "percas_bench_query: %s holds %lld objects, not %d: drop that database first\n",
-                     RedactUri(uri).c_str(), static_cast<long long>(held), n);
-        return 1;
-      }
-    }
+    const std::string uri = store == "sqlite" ? FilledSqliteMemory(objects, dir, reuse)
+                                              : FilledMongoMemory(objects, mongodb);
+    if (uri.empty()) return 1;
     const auto memory = OpenMemory(uri, MemoryAccess::kReadOnly);
     std::unique_ptr<KnowledgeBase> kb;
     if (prolog && n <= prolog_max && store == "sqlite") {  // the same facts whatever the store
@@ -185,7 +199,6 @@ int main(int argc, char** argv) {
         std::printf(" – | – | – |\n");
       }
     }
-  }
   }
   return 0;
 }
