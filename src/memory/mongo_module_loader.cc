@@ -1,7 +1,5 @@
 #include <dlfcn.h>
 
-#include <mutex>
-
 #include "mongo_module.h"
 #include "percas/error.h"
 #include "percas/memory/perceptual_memory.h"
