@@ -284,14 +284,21 @@ TEST(WorkerCli, WorkersWaitOutAFrozenMongoDbServerAndLoseNothing) {
     workers.push_back(
         Spawn({"worker", uri, "-p", dir + "/frozen.yaml", "--until-idle",
                "--lease", "60", "--poll-ms", "100", "-q"}));
+  // Frozen once both workers are at work: a worker that only starts during
+  // the freeze cannot open the memory, and says so (exit 1), which is
+  // another case than waiting it out.
   std::int64_t done_before = 0;
+  std::size_t working = 0;
   {
     const auto memory = OpenMemory(uri, MemoryAccess::kReadOnly);
-    for (int k = 0; k < 500 && done_before < 20; ++k) {
+    for (int k = 0; k < 2000 && (done_before < 20 || working < 2); ++k) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      done_before = memory->JobsStats(SystemClockNs()).done;
+      const JobStats before = memory->JobsStats(SystemClockNs());
+      done_before = before.done;
+      working = before.done_by_worker.size();
     }
   }
+  EXPECT_EQ(working, 2u) << "a worker had done no job before the freeze";
   // Longer than the driver's 10 s socket timeout: requests in flight fail.
   kill(server, SIGSTOP);
   EXPECT_LT(done_before, 200) << "the queue was drained before the freeze";
