@@ -4,3 +4,6 @@ percas_annotator(graph_cut_color_segmentation
   LINKS percas_annotator_common color_naming yaml-cpp opencv_core TBB::tbb
   TEST_LIBRARIES percas_synth
   TEST_PLUGINS normal_estimator plane_annotator cluster_extractor)
+# GCC's -O2 only vectorises loops of a known trip count; the data term's
+# loop over the colour labels is most of the graph's construction.
+target_compile_options(graph_cut_color PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fvect-cost-model=dynamic>)

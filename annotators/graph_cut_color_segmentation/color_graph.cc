@@ -14,28 +14,40 @@
 namespace percas::annotators {
 
 ColorDataTerm::ColorDataTerm(const ColorModel& model) {
-  for (const auto& l : model.labels) {
-    const Eigen::Matrix3d inv = l.covariance.inverse();
-    Label out;
-    out.mean_h = static_cast<float>(l.mean[0]);
-    out.mean_s = static_cast<float>(l.mean[1]);
-    out.mean_v = static_cast<float>(l.mean[2]);
-    const double entries[6] = {inv(0, 0), inv(0, 1), inv(0, 2), inv(1, 1), inv(1, 2), inv(2, 2)};
-    for (int i = 0; i < 6; ++i) out.inv[i] = static_cast<float>(entries[i]);
-    out.log_norm = static_cast<float>(0.5 * std::log(l.covariance.determinant()));
-    labels_.push_back(out);
+  const std::size_t n = model.labels.size();
+  for (auto* column : {&mean_h_, &mean_s_, &mean_v_, &inv_hh_, &inv_hs_, &inv_hv_, &inv_ss_, &inv_sv_, &inv_vv_, &log_norm_}) {
+    column->resize(n);
+  }
+  for (std::size_t l = 0; l < n; ++l) {
+    const auto& label = model.labels[l];
+    const Eigen::Matrix3d inv = label.covariance.inverse();
+    const double hue = std::fmod(label.mean[0], 360.0);
+    mean_h_[l] = static_cast<float>(hue < 0 ? hue + 360.0 : hue);
+    mean_s_[l] = static_cast<float>(label.mean[1]);
+    mean_v_[l] = static_cast<float>(label.mean[2]);
+    inv_hh_[l] = static_cast<float>(inv(0, 0));
+    inv_hs_[l] = static_cast<float>(2 * inv(0, 1));
+    inv_hv_[l] = static_cast<float>(2 * inv(0, 2));
+    inv_ss_[l] = static_cast<float>(inv(1, 1));
+    inv_sv_[l] = static_cast<float>(2 * inv(1, 2));
+    inv_vv_[l] = static_cast<float>(inv(2, 2));
+    log_norm_[l] = static_cast<float>(0.5 * std::log(label.covariance.determinant()));
   }
 }
 
 void ColorDataTerm::Costs(float hue, float sat, float val, float* cost) const noexcept {
-  for (std::size_t l = 0; l < labels_.size(); ++l) {
-    const Label& m = labels_[l];
-    float dh = std::fmod(hue - m.mean_h + 540.f, 360.f) - 180.f;  // shortest signed angle
-    const float ds = sat - m.mean_s, dv = val - m.mean_v;
-    const float* i = m.inv;
-    const float q = i[0] * dh * dh + i[3] * ds * ds + i[5] * dv * dv +
-                    2.f * (i[1] * dh * ds + i[2] * dh * dv + i[4] * ds * dv);
-    cost[l] = 0.5f * q + m.log_norm;
+  // One column per coefficient, so that the loop over labels vectorises;
+  // hue and the means lie in [0, 360).
+  const int n = num_labels();
+  for (int l = 0; l < n; ++l) {
+    // The shortest signed angle without a branch: |d| or 360 − |d|, whose
+    // sign flips when |d| > 180.
+    const float d = hue - mean_h_[l], abs_d = std::fabs(d);
+    const float dh = std::copysign(std::min(abs_d, 360.f - abs_d), (180.f - abs_d) * d);
+    const float ds = sat - mean_s_[l], dv = val - mean_v_[l];
+    const float q = inv_hh_[l] * dh * dh + inv_ss_[l] * ds * ds + inv_vv_[l] * dv * dv + inv_hs_[l] * dh * ds +
+                    inv_hv_[l] * dh * dv + inv_sv_[l] * ds * dv;
+    cost[l] = 0.5f * q + log_norm_[l];
   }
 }
 
@@ -139,8 +151,12 @@ ColorGraph BuildColorGraph(const PointCloud& cloud, const std::vector<int>& indi
       const Hsv hsv = ToHsv(colors[static_cast<std::size_t>(graph.points[k])]);
       float* cost = &problem.unary[k * static_cast<std::size_t>(num_labels)];
       data.Costs(hsv.h, hsv.s, hsv.v, cost);
-      const int best = static_cast<int>(std::min_element(cost, cost + num_labels) - cost);
-      const float best_cost = cost[best];
+      // The smallest cost as a reduction (vectorised), then its label; a
+      // min_element's compare-and-move chain was most of this loop's time.
+      float best_cost = cost[0];
+      for (int l = 1; l < num_labels; ++l) best_cost = std::min(best_cost, cost[l]);
+      int best = 0;
+      while (best + 1 < num_labels && !(cost[best] <= best_cost)) ++best;
       const float* swap_row = &swap[static_cast<std::size_t>(best) * num_labels];
       for (int l = 0; l < num_labels; ++l) cost[l] = std::min(swap_row[l] * (cost[l] - best_cost), options.max_data_cost);
     }

@@ -79,15 +79,14 @@ class ColorDataTerm {
   explicit ColorDataTerm(const ColorModel& model);
   // cost[l] for l in labels; hue degrees, s and v in [0, 1].
   void Costs(float hue, float sat, float val, float* cost) const noexcept;
-  int num_labels() const noexcept { return static_cast<int>(labels_.size()); }
+  int num_labels() const noexcept { return static_cast<int>(mean_h_.size()); }
 
  private:
-  struct Label {
-    float mean_h, mean_s, mean_v;
-    float inv[6];  // symmetric inverse covariance: hh, hs, hv, ss, sv, vv
-    float log_norm;
-  };
-  std::vector<Label> labels_;
+  // Per label: the mean, the symmetric inverse covariance (off-diagonal
+  // entries doubled) and ½ log det Σ.
+  std::vector<float> mean_h_, mean_s_, mean_v_;
+  std::vector<float> inv_hh_, inv_hs_, inv_hv_, inv_ss_, inv_sv_, inv_vv_;
+  std::vector<float> log_norm_;
 };
 
 }  // namespace percas::annotators

@@ -100,6 +100,37 @@ TEST(GraphCutColor, EnergyNeverIncreasesAcrossMoves) {
   }
 }
 
+// ThreeRegions scaled by `s`.
+std::function<Rgb(int, int)> ThreeRegionsScaled(int s) {
+  return [s](int u, int v) { return ThreeRegions(u / s, v / s); };
+}
+
+TEST(GraphCutColor, AFrameLargeEnoughToSolveInTwoPartsGetsExactPixelCounts) {
+  // 86 400 points are solved as an upper and a lower part at once; the green
+  // square straddles where they meet.
+  const ColorModel model = DefaultColorModel();
+  const PointCloud cloud = PaintedCloud(360, 240, ThreeRegionsScaled(6), 8.0);
+  const Labelled out = Label(cloud, model);
+  EXPECT_EQ(out.Count(model, "green"), 400 * 36);
+  EXPECT_EQ(out.Count(model, "red"), (30 * 40 - 200) * 36);
+  EXPECT_EQ(out.Count(model, "blue"), (30 * 40 - 200) * 36);
+}
+
+TEST(MultiLabelGraphCut, ARestartFromTheResultFindsNoBetterMove) {
+  // Later moves re-solve only the pieces near nodes that changed since their
+  // label last ran; a fresh minimisation from the result re-solves every
+  // piece, and must find nothing to improve. Both sizes: one part and two.
+  const ColorModel model = DefaultColorModel();
+  for (const int scale : {3, 6}) {
+    const PointCloud cloud = PaintedCloud(60 * scale, 40 * scale, ThreeRegionsScaled(scale), 45.0, 11);
+    const Labelled out = Label(cloud, model);
+    ASSERT_GE(out.result.cycles, 2) << "scale " << scale;  // later cycles ran, from the log
+    const LabelingResult again = MinimizeLabeling(out.graph.problem, {MoveMethod::kExpansion, 10}, out.result.labels);
+    EXPECT_EQ(again.labels, out.result.labels) << "scale " << scale;
+    EXPECT_NEAR(again.energy, out.result.energy, 1e-9 * out.result.energy) << "scale " << scale;
+  }
+}
+
 TEST(GraphCutColor, ExpansionAndSwapAgreeOnEasyCases) {
   const ColorModel model = DefaultColorModel();
   const PointCloud cloud = PaintedCloud(60, 40, ThreeRegions, 8.0);
