@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <limits>
 #include <numeric>
@@ -369,10 +370,10 @@ class MoveMaker {
   int SplitPoint() const {
     if (!masks_) return n_ / 2;
     std::uint64_t total = 0;
-    for (std::uint32_t m : expandable_) total += static_cast<std::uint64_t>(__builtin_popcount(m));
+    for (std::uint32_t m : expandable_) total += static_cast<std::uint64_t>(std::popcount(m));
     std::uint64_t sum = 0;
     int p = 0;
-    while (p < n_ - 1 && 2 * sum < total) sum += static_cast<std::uint64_t>(__builtin_popcount(expandable_[static_cast<std::size_t>(p++)]));
+    while (p < n_ - 1 && 2 * sum < total) sum += static_cast<std::uint64_t>(std::popcount(expandable_[static_cast<std::size_t>(p++)]));
     return std::clamp(p, 1, n_ - 1);
   }
 
