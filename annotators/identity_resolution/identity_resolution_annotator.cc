@@ -3,6 +3,7 @@
 #include <map>
 #include <memory>
 
+#include "identity_resolution/feature_motion.h"
 #include "identity_resolution/identity_tracker.h"
 #include "percas/annotator/annotator_spec.h"
 #include "percas/cas/depth_cloud.h"
@@ -31,7 +32,7 @@ class IdentityResolution final : public Annotator {
              "from their places, and objects moved while out of view, are new objects with "
              "percas.IdentityCandidates naming what they may be. Place gates grow with the "
              "declared pose noise; without camera poses the camera's motion is estimated from the objects "
-             "(a warning says when it cannot be). With `memory`, the beliefs are loaded at start and every "
+             "and from image features between frames (a warning says when it cannot be). With `memory`, the beliefs are loaded at start and every "
              "change is stored in the memory's objects, so a new run continues the same identities "
              "(`percas run --memory` fills it in).");
     spec.Reads(View::kCloud).Reads(View::kHypotheses).Reads<OrientedBox>().Writes<ObjectIdentity>();
@@ -82,6 +83,7 @@ class IdentityResolution final : public Annotator {
       }
     }
     frame.camera_to_world = cas.camera_to_world();
+    MeasureFeatureMotion(cloud, frame);
     frame.cloud = &cloud;
     frame.camera = cas.intrinsics() ? cas.intrinsics() : EstimateIntrinsics(cloud);
     frame.stamp_ns = cas.stamp_ns() ? cas.stamp_ns() : Now();
@@ -122,6 +124,26 @@ class IdentityResolution final : public Annotator {
   }
 
  private:
+  // Without a camera pose, the camera's motion since the last frame from
+  // image features, for the tracker's motion estimate.
+  void MeasureFeatureMotion(const PointCloud& cloud, identity::TrackerFrame& frame) {
+    if (frame.camera_to_world || !params_.estimate_motion || !params_.feature_motion) {
+      previous_features_.reset();
+      return;
+    }
+    identity::FeatureMotionOptions options;
+    options.max_features = params_.feature_motion_keypoints;
+    identity::SceneFeatures features = identity::ExtractSceneFeatures(cloud, options);
+    if (previous_features_) {
+      const identity::FeatureMotion motion = identity::EstimateFeatureMotion(*previous_features_, features, options);
+      if (motion.ok) {
+        frame.sensor_motion = motion.current_to_previous;
+        frame.sensor_motion_rms = motion.rms;
+      }
+    }
+    previous_features_ = std::move(features);
+  }
+
   // The sensor-frame view of a hypothesis; the tracker moves it into the
   // beliefs' frame.
   static std::optional<Observation> ObservationOf(const Hypothesis& h, const PointCloud& cloud) {
@@ -193,6 +215,7 @@ class IdentityResolution final : public Annotator {
   std::string memory_uri_;
   identity::ResolverParams params_;
   std::unique_ptr<identity::IdentityTracker> tracker_;
+  std::optional<identity::SceneFeatures> previous_features_;  // the last frame's, without a pose
   std::unique_ptr<PerceptualMemory> own_memory_;  // opened for the memory parameter
   PerceptualMemory* store_ = nullptr;             // the beliefs' memory: own_memory_ or the run's
   // Each identity's queryable attributes, as last seen (with provenance).

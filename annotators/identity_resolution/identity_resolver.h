@@ -78,6 +78,11 @@ struct ResolverParams {
   bool estimate_motion = true;
   double motion_inlier_distance = 0.05;
   int motion_min_objects = 2;
+  // With estimate_motion: also measure the camera's motion between
+  // consecutive frames from image features (ORB keypoints with their depth),
+  // which carries the estimate over frames where too few objects agree.
+  bool feature_motion = true;
+  int feature_motion_keypoints = 500;
 
   template <class V>
   void Serialize(V& v) {
@@ -138,6 +143,11 @@ struct ResolverParams {
     v.Param("motion_min_objects", motion_min_objects,
             "seen objects that must agree with remembered places for a motion estimate")
         .Range(2, 100);
+    v.Param("feature_motion", feature_motion,
+            "with estimate_motion: also measure the camera's motion between consecutive frames from image features "
+            "(ORB keypoints with depth), for frames where too few objects agree with remembered ones");
+    v.Param("feature_motion_keypoints", feature_motion_keypoints, "ORB keypoints per frame for feature_motion")
+        .Range(50, 5000);
   }
 };
 

@@ -11,6 +11,10 @@ namespace percas::annotators::identity {
 
 namespace {
 
+// Radians by which the objects' motion estimate may differ from the image
+// features' before the features are believed instead (about 3°).
+constexpr double kMaxFeatureDisagreement = 0.05;
+
 Eigen::Vector3d ZAxis(const Eigen::Vector4d& q) {
   return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix().col(2);
 }
@@ -97,8 +101,19 @@ IdentityTracker::Placement IdentityTracker::Place(const TrackerFrame& frame, con
     for (std::size_t j : landmarks) remembered.push_back(beliefs_[j].orientation);
     up_beliefs_ = UpOf(remembered);
   }
-  const Eigen::Isometry3d prior = odometry_.value_or(Eigen::Isometry3d::Identity());
+  // The image features' motion since the last frame, when measured, predicts the pose.
+  const bool hinted = frame.sensor_motion.has_value() && odometry_.has_value();
+  const Eigen::Isometry3d prior =
+      hinted ? Eigen::Isometry3d(*odometry_ * *frame.sensor_motion) : odometry_.value_or(Eigen::Isometry3d::Identity());
+  const auto by_features = [&] {
+    p.sensor_to_beliefs = prior;
+    p.translation_sigma = frame.sensor_motion_rms + params_.motion_inlier_distance / 3;
+    odometry_ = prior;
+    result.motion_estimated = true;
+    return p;
+  };
   if (landmarks.empty()) {
+    if (hinted) return by_features();
     // Nothing to measure against: the first frame defines the frame, and
     // after that the camera is where it last was.
     p.sensor_to_beliefs = prior;
@@ -139,13 +154,20 @@ IdentityTracker::Placement IdentityTracker::Place(const TrackerFrame& frame, con
     estimate = EstimateSensorPose(motion, *up_sensor, *up_beliefs_, prior, options);
   }
   result.motion_inliers = estimate.inliers;
-  if (estimate.ok) {
+  // With a feature motion, the objects' estimate (anchored to the remembered
+  // places, so it does not drift) is taken only where it agrees with it.
+  const auto agrees = [&](const Eigen::Isometry3d& pose) {
+    const double turn = Eigen::AngleAxisd(pose.linear().transpose() * prior.linear()).angle();
+    return (pose.translation() - prior.translation()).norm() <= params_.motion_inlier_distance && turn <= kMaxFeatureDisagreement;
+  };
+  if (estimate.ok && (!hinted || agrees(estimate.sensor_to_beliefs))) {
     p.sensor_to_beliefs = estimate.sensor_to_beliefs;
     p.translation_sigma = estimate.rms + params_.motion_inlier_distance / 3;
     odometry_ = estimate.sensor_to_beliefs;
     result.motion_estimated = true;
     return p;
   }
+  if (hinted) return by_features();
   p.sensor_to_beliefs = prior;
   p.known = frame.observations.empty();
   if (!p.known) {

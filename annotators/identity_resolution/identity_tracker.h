@@ -16,6 +16,11 @@ namespace percas::annotators::identity {
 struct TrackerFrame {
   std::vector<Observation> observations;  // positions and orientations in the sensor frame
   std::optional<Eigen::Isometry3d> camera_to_world;
+  // Without a camera pose: this frame's sensor frame into the previous
+  // frame's, measured from image features (EstimateFeatureMotion), and the
+  // residual of that fit in metres.
+  std::optional<Eigen::Isometry3d> sensor_motion;
+  double sensor_motion_rms = 0;
   const PointCloud* cloud = nullptr;      // for looking at remembered places; may be null
   std::optional<CameraIntrinsics> camera;
   std::int64_t stamp_ns = 0;

@@ -6,6 +6,7 @@
 
 #include "identity_resolution/assignment.h"
 #include "identity_resolution/camera_motion.h"
+#include "identity_resolution/feature_motion.h"
 #include "identity_resolution/identity_resolver.h"
 #include "identity_resolution/identity_tracker.h"
 #include "percas/cas/depth_cloud.h"
@@ -552,6 +553,129 @@ TEST(IdentityResolution, AStaticSceneSeenFromAMovingCameraKeepsEveryIdentity) {
   EXPECT_GE(identities_of_truth.size(), 4u);
   for (const auto& [truth, ids] : identities_of_truth) EXPECT_EQ(ids.size(), 1u) << truth;
   for (const auto& [id, truths] : truths_of_identity) EXPECT_EQ(truths.size(), 1u) << id;
+}
+
+// The camera's motion between two rendered frames of an orbit, from their
+// image features alone, against the true poses.
+TEST(FeatureMotion, RecoversTheCameraMotionBetweenTwoFramesOfAnOrbit) {
+  synth::SequenceOptions options;
+  options.frames = 30;
+  options.event_every = 0;
+  const synth::Sequence sequence = synth::RandomSequence(21, options);
+  FeatureMotionOptions fm;
+  int checked = 0;
+  for (const int f : {3, 11, 20}) {
+    const synth::RenderedFrame a = synth::Render(sequence.frames[static_cast<std::size_t>(f)]);
+    const synth::RenderedFrame b = synth::Render(sequence.frames[static_cast<std::size_t>(f + 1)]);
+    const FeatureMotion motion = EstimateFeatureMotion(ExtractSceneFeatures(a.cloud, fm), ExtractSceneFeatures(b.cloud, fm), fm);
+    ASSERT_TRUE(motion.ok) << "frame " << f << ": " << motion.inliers << " of " << motion.matches << " matches agree";
+    const Eigen::Isometry3d truth = a.spec.camera_to_world.inverse() * b.spec.camera_to_world;
+    const Eigen::Isometry3d error = truth.inverse() * motion.current_to_previous;
+    EXPECT_LT(error.translation().norm(), 0.01) << "frame " << f;
+    EXPECT_LT(Eigen::AngleAxisd(error.linear()).angle(), 0.5 * std::numbers::pi / 180) << "frame " << f;
+    EXPECT_GT(truth.translation().norm(), 0.02) << "frame " << f;  // the camera did move
+    ++checked;
+  }
+  EXPECT_EQ(checked, 3);
+}
+
+TEST(FeatureMotion, FramesOfDifferentScenesOrWithoutTextureGiveNoMotion) {
+  synth::SequenceOptions options;
+  options.frames = 2;
+  options.event_every = 0;
+  FeatureMotionOptions fm;
+  const synth::RenderedFrame a = synth::Render(synth::RandomSequence(21, options).frames[0]);
+  const synth::RenderedFrame other = synth::Render(synth::RandomSequence(5, options).frames[0]);
+  EXPECT_FALSE(EstimateFeatureMotion(ExtractSceneFeatures(a.cloud, fm), ExtractSceneFeatures(other.cloud, fm), fm).ok);
+  PointCloud blank = a.cloud;
+  for (auto& c : blank.colors()) c = Rgb{128, 128, 128};
+  const SceneFeatures none = ExtractSceneFeatures(blank, fm);
+  EXPECT_TRUE(none.points.empty());
+  EXPECT_FALSE(EstimateFeatureMotion(none, none, fm).ok);
+}
+
+// Chained over 40 frames of an orbit, the motions drift little: each is
+// unbiased (a loose inlier distance let RANSAC settle on motions about half
+// the true one, which drifted 0.75 m and 40° over these frames).
+TEST(FeatureMotion, ChainedOverAnOrbitTheMotionsDriftLittle) {
+  synth::SequenceOptions options;
+  options.frames = 60;
+  options.event_every = 0;
+  const synth::Sequence sequence = synth::RandomSequence(21, options);
+  FeatureMotionOptions fm;
+  Eigen::Isometry3d chain = Eigen::Isometry3d::Identity(), first, last;
+  SceneFeatures previous;
+  double step_error = 0;
+  int steps = 0;
+  for (int f = 0; f < 40; ++f) {
+    const synth::RenderedFrame frame = synth::Render(sequence.frames[static_cast<std::size_t>(f)]);
+    SceneFeatures current = ExtractSceneFeatures(frame.cloud, fm);
+    if (f == 0) {
+      first = frame.spec.camera_to_world;
+    } else {
+      const FeatureMotion motion = EstimateFeatureMotion(previous, current, fm);
+      ASSERT_TRUE(motion.ok) << "frame " << f;
+      chain = chain * motion.current_to_previous;
+      const Eigen::Isometry3d truth = last.inverse() * frame.spec.camera_to_world;
+      step_error += (truth.inverse() * motion.current_to_previous).translation().norm();
+      ++steps;
+    }
+    previous = std::move(current);
+    last = frame.spec.camera_to_world;
+  }
+  const Eigen::Isometry3d drift = (first.inverse() * last).inverse() * chain;
+  EXPECT_LT(step_error / steps, 0.005);
+  EXPECT_LT(drift.translation().norm(), 0.1);
+  EXPECT_LT(Eigen::AngleAxisd(drift.linear()).angle(), 5.0 * std::numbers::pi / 180);
+}
+
+// Without camera poses, the camera orbiting fast past few objects: too few
+// agree for the objects' own motion estimate on many frames, and the image
+// features carry it over them.
+TEST(IdentityResolution, WithoutPosesImageFeaturesCarryTheMotionWhereTooFewObjectsAgree) {
+  Registry registry;
+  registry.LoadDefaultPlugins();
+  synth::SequenceOptions options;
+    options.frames = 16;
+  options.initial_objects = 3;
+  options.event_every = 0;
+  options.orbit = 2.4;
+  const synth::Sequence sequence = synth::RandomSequence(12, options);
+  struct Outcome {
+    std::size_t identities = 0, warnings = 0;
+    bool merged = false;
+  };
+  const auto run = [&](bool features) {
+    const auto config = LoadPipeline(test::SourceDir() + "/pipelines/tabletop.yaml", registry,
+                                     {"planes.min_inliers=500", "clusters.min_points=30", "flat_objects.min_points=30",
+                                      std::string("identity.feature_motion=") + (features ? "true" : "false")});
+    Engine engine(config, registry);
+    std::map<std::string, std::set<std::string>> truths_of_identity;
+    Outcome out;
+    for (std::size_t f = 0; f < sequence.frames.size(); ++f) {
+      synth::RenderedFrame frame = synth::Render(sequence.frames[f]);
+      Cas cas;
+      cas.cloud() = frame.cloud;
+      cas.set_frame_index(f);
+      engine.Process(cas);
+      for (const auto& w : cas.warnings()) out.warnings += w.step == "identity";
+      for (const auto& h : cas.hypotheses()) {
+        const auto* id = h.Find<ObjectIdentity>();
+        const auto label = synth::MajorityLabelOf(frame.labels, h.indices());
+        if (!id || label.label < synth::kFirstObjectLabel) continue;
+        truths_of_identity[id->object_id].insert(frame.spec.objects.at(label.label - synth::kFirstObjectLabel).id);
+      }
+    }
+    out.identities = truths_of_identity.size();
+    for (const auto& [id, truths] : truths_of_identity) out.merged |= truths.size() > 1;
+    return out;
+  };
+  const Outcome with = run(true), without = run(false);
+  EXPECT_FALSE(with.merged);
+  EXPECT_EQ(with.warnings, 0u);
+  EXPECT_LE(with.identities, 4u);  // 3 objects; a fragment may be a fourth
+  EXPECT_GT(without.warnings, 0u) << "the scene no longer needs the features; make it harder";
+  EXPECT_GT(without.identities, with.identities);
 }
 
 // What a user runs: a generated sequence through `percas run --memory`,

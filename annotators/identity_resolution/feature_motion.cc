@@ -1,0 +1,172 @@
+#include "identity_resolution/feature_motion.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+
+namespace percas::annotators::identity {
+namespace {
+
+int Hamming(const std::array<std::uint64_t, 4>& a, const std::array<std::uint64_t, 4>& b) noexcept {
+  return std::popcount(a[0] ^ b[0]) + std::popcount(a[1] ^ b[1]) + std::popcount(a[2] ^ b[2]) +
+         std::popcount(a[3] ^ b[3]);
+}
+
+// For each element of `from`, the index of its nearest in `to` (or -1 beyond max_distance).
+std::vector<int> Nearest(const SceneFeatures& from, const SceneFeatures& to, int max_distance) {
+  std::vector<int> nearest(from.descriptors.size(), -1);
+  for (std::size_t i = 0; i < from.descriptors.size(); ++i) {
+    int best = max_distance + 1;
+    for (std::size_t j = 0; j < to.descriptors.size(); ++j) {
+      const int d = Hamming(from.descriptors[i], to.descriptors[j]);
+      if (d < best) {
+        best = d;
+        nearest[i] = static_cast<int>(j);
+      }
+    }
+  }
+  return nearest;
+}
+
+Eigen::Isometry3d Rigid(const Eigen::Matrix3Xd& current, const Eigen::Matrix3Xd& previous) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.matrix() = Eigen::umeyama(current, previous, false);
+  return t;
+}
+
+}  // namespace
+
+SceneFeatures ExtractSceneFeatures(const PointCloud& cloud, const FeatureMotionOptions& options) {
+  SceneFeatures out;
+  if (!cloud.organized() || !cloud.has_colors() || cloud.size() == 0) return out;
+  const int w = cloud.width(), h = cloud.height();
+  const cv::Mat rgb(h, w, CV_8UC3, const_cast<Rgb*>(cloud.colors().data()));
+  cv::Mat grey, small;
+  cv::cvtColor(rgb, grey, cv::COLOR_RGB2GRAY);
+  const double scale = std::min(1.0, static_cast<double>(std::max(options.detection_width, 16)) / w);
+  if (scale < 1.0) {
+    cv::resize(grey, small, cv::Size(), scale, scale, cv::INTER_AREA);
+  } else {
+    small = grey;
+  }
+  // A low FAST threshold: tables and boxes of plain colours have few strong
+  // corners. Four pyramid levels: with two, turns of 8° between frames lose
+  // most matches.
+  const cv::Ptr<cv::ORB> orb = cv::ORB::create(options.max_features, 1.2f, 4, 15, 0, 2, cv::ORB::HARRIS_SCORE, 31, 5);
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+  orb->detectAndCompute(small, cv::noArray(), keypoints, descriptors);
+  if (descriptors.empty() || descriptors.cols != 32) return out;
+  for (std::size_t k = 0; k < keypoints.size(); ++k) {
+    // The nearest valid point around the keypoint: corners lie on depth
+    // edges, where the object in front is what the corner belongs to.
+    const int u0 = static_cast<int>(std::lround(keypoints[k].pt.x / scale));
+    const int v0 = static_cast<int>(std::lround(keypoints[k].pt.y / scale));
+    const Eigen::Vector3f* best = nullptr;
+    for (int v = std::max(0, v0 - 1); v <= std::min(h - 1, v0 + 1); ++v) {
+      for (int u = std::max(0, u0 - 1); u <= std::min(w - 1, u0 + 1); ++u) {
+        const Eigen::Vector3f& p = cloud.positions()[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u)];
+        if (PointCloud::IsValid(p) && (best == nullptr || p.squaredNorm() < best->squaredNorm())) best = &p;
+      }
+    }
+    if (best == nullptr) continue;
+    std::array<std::uint64_t, 4> d{};
+    std::memcpy(d.data(), descriptors.ptr<std::uint8_t>(static_cast<int>(k)), 32);
+    out.points.push_back(*best);
+    out.descriptors.push_back(d);
+  }
+  return out;
+}
+
+FeatureMotion EstimateFeatureMotion(const SceneFeatures& previous, const SceneFeatures& current,
+                                    const FeatureMotionOptions& options) {
+  FeatureMotion result;
+  const std::vector<int> forward = Nearest(current, previous, options.max_hamming);
+  const std::vector<int> backward = Nearest(previous, current, options.max_hamming);
+  std::vector<std::pair<int, int>> matches;  // (current, previous)
+  for (std::size_t i = 0; i < forward.size(); ++i) {
+    if (forward[i] >= 0 && backward[static_cast<std::size_t>(forward[i])] == static_cast<int>(i)) {
+      matches.emplace_back(static_cast<int>(i), forward[i]);
+    }
+  }
+  result.matches = static_cast<int>(matches.size());
+  if (result.matches < std::max(3, options.min_inliers)) return result;
+
+  const auto cur = [&](int m) { return current.points[static_cast<std::size_t>(matches[static_cast<std::size_t>(m)].first)].cast<double>(); };
+  const auto prev = [&](int m) { return previous.points[static_cast<std::size_t>(matches[static_cast<std::size_t>(m)].second)].cast<double>(); };
+  const auto tolerance = [&](const Eigen::Vector3d& p) { return options.inlier_distance + options.inlier_depth_ratio * p.norm(); };
+  const auto inliers_of = [&](const Eigen::Isometry3d& t, std::vector<int>* inliers) {
+    int count = 0;
+    for (int m = 0; m < result.matches; ++m) {
+      const Eigen::Vector3d p = prev(m);
+      if ((t * cur(m) - p).norm() <= tolerance(p)) {
+        ++count;
+        if (inliers) inliers->push_back(m);
+      }
+    }
+    return count;
+  };
+
+  std::mt19937 rng(20261222u);
+  std::uniform_int_distribution<int> pick(0, result.matches - 1);
+  int best_count = 0;
+  Eigen::Isometry3d best = Eigen::Isometry3d::Identity();
+  Eigen::Matrix3Xd a(3, 3), b(3, 3);
+  for (int it = 0; it < options.iterations; ++it) {
+    const int s[3] = {pick(rng), pick(rng), pick(rng)};
+    if (s[0] == s[1] || s[0] == s[2] || s[1] == s[2]) continue;
+    bool consistent = true;
+    for (int i = 0; i < 3 && consistent; ++i) {
+      const int j = (i + 1) % 3;
+      // A rigid motion keeps distances; and points too close together fix no rotation.
+      const double dc = (cur(s[i]) - cur(s[j])).norm(), dp = (prev(s[i]) - prev(s[j])).norm();
+      consistent = dp > 0.05 && std::abs(dc - dp) <= tolerance(prev(s[i])) + tolerance(prev(s[j]));
+    }
+    if (!consistent) continue;
+    for (int i = 0; i < 3; ++i) {
+      a.col(i) = cur(s[i]);
+      b.col(i) = prev(s[i]);
+    }
+    const Eigen::Isometry3d t = Rigid(a, b);
+    const int count = inliers_of(t, nullptr);
+    if (count > best_count) {
+      best_count = count;
+      best = t;
+    }
+  }
+  if (best_count < std::max(3, options.min_inliers)) {
+    result.inliers = best_count;
+    return result;
+  }
+  // Least squares on the inliers, twice (the set settles).
+  std::vector<int> inliers;
+  for (int round = 0; round < 2; ++round) {
+    inliers.clear();
+    inliers_of(best, &inliers);
+    if (inliers.size() < 3) break;
+    Eigen::Matrix3Xd from(3, static_cast<Eigen::Index>(inliers.size())), to(3, static_cast<Eigen::Index>(inliers.size()));
+    for (std::size_t k = 0; k < inliers.size(); ++k) {
+      from.col(static_cast<Eigen::Index>(k)) = cur(inliers[k]);
+      to.col(static_cast<Eigen::Index>(k)) = prev(inliers[k]);
+    }
+    best = Rigid(from, to);
+  }
+  inliers.clear();
+  result.inliers = inliers_of(best, &inliers);
+  double sum = 0;
+  for (int m : inliers) sum += (best * cur(m) - prev(m)).squaredNorm();
+  result.rms = inliers.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(inliers.size()));
+  result.current_to_previous = best;
+  result.ok = result.inliers >= options.min_inliers;
+  return result;
+}
+
+}  // namespace percas::annotators::identity
