@@ -15,25 +15,43 @@
 namespace percas::annotators::identity {
 namespace {
 
-int Hamming(const std::array<std::uint64_t, 4>& a, const std::array<std::uint64_t, 4>& b) noexcept {
+inline int Hamming(const std::array<std::uint64_t, 4>& a, const std::array<std::uint64_t, 4>& b) noexcept {
   return std::popcount(a[0] ^ b[0]) + std::popcount(a[1] ^ b[1]) + std::popcount(a[2] ^ b[2]) +
          std::popcount(a[3] ^ b[3]);
 }
 
-// For each element of `from`, the index of its nearest in `to` (or -1 beyond max_distance).
-std::vector<int> Nearest(const SceneFeatures& from, const SceneFeatures& to, int max_distance) {
-  std::vector<int> nearest(from.descriptors.size(), -1);
-  for (std::size_t i = 0; i < from.descriptors.size(); ++i) {
-    int best = max_distance + 1;
-    for (std::size_t j = 0; j < to.descriptors.size(); ++j) {
-      const int d = Hamming(from.descriptors[i], to.descriptors[j]);
-      if (d < best) {
-        best = d;
-        nearest[i] = static_cast<int>(j);
+// Mutual nearest descriptors (current index, previous index) within
+// max_distance: one pass over all pairs finds both directions' nearest.
+// Also compiled for CPUs with POPCNT, chosen at load time: the x86-64
+// baseline has none, and libgcc's popcount call was most of the matching.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+[[gnu::target_clones("popcnt", "default")]]
+#endif
+std::vector<std::pair<int, int>> MutualMatches(const SceneFeatures& current, const SceneFeatures& previous,
+                                               int max_distance) {
+  const std::size_t nc = current.descriptors.size(), np = previous.descriptors.size();
+  std::vector<int> best_of_current(nc, -1), best_of_previous(np, -1);
+  std::vector<int> distance_of_current(nc, max_distance + 1), distance_of_previous(np, max_distance + 1);
+  for (std::size_t i = 0; i < nc; ++i) {
+    const auto& a = current.descriptors[i];
+    for (std::size_t j = 0; j < np; ++j) {
+      const int d = Hamming(a, previous.descriptors[j]);
+      if (d < distance_of_current[i]) {
+        distance_of_current[i] = d;
+        best_of_current[i] = static_cast<int>(j);
+      }
+      if (d < distance_of_previous[j]) {
+        distance_of_previous[j] = d;
+        best_of_previous[j] = static_cast<int>(i);
       }
     }
   }
-  return nearest;
+  std::vector<std::pair<int, int>> matches;
+  for (std::size_t i = 0; i < nc; ++i) {
+    const int j = best_of_current[i];
+    if (j >= 0 && best_of_previous[static_cast<std::size_t>(j)] == static_cast<int>(i)) matches.emplace_back(static_cast<int>(i), j);
+  }
+  return matches;
 }
 
 Eigen::Isometry3d Rigid(const Eigen::Matrix3Xd& current, const Eigen::Matrix3Xd& previous) {
@@ -89,14 +107,7 @@ SceneFeatures ExtractSceneFeatures(const PointCloud& cloud, const FeatureMotionO
 FeatureMotion EstimateFeatureMotion(const SceneFeatures& previous, const SceneFeatures& current,
                                     const FeatureMotionOptions& options) {
   FeatureMotion result;
-  const std::vector<int> forward = Nearest(current, previous, options.max_hamming);
-  const std::vector<int> backward = Nearest(previous, current, options.max_hamming);
-  std::vector<std::pair<int, int>> matches;  // (current, previous)
-  for (std::size_t i = 0; i < forward.size(); ++i) {
-    if (forward[i] >= 0 && backward[static_cast<std::size_t>(forward[i])] == static_cast<int>(i)) {
-      matches.emplace_back(static_cast<int>(i), forward[i]);
-    }
-  }
+  const std::vector<std::pair<int, int>> matches = MutualMatches(current, previous, options.max_hamming);
   result.matches = static_cast<int>(matches.size());
   if (result.matches < std::max(3, options.min_inliers)) return result;
 
