@@ -131,7 +131,10 @@ FeatureMotion EstimateFeatureMotion(const SceneFeatures& previous, const SceneFe
   int best_count = 0;
   Eigen::Isometry3d best = Eigen::Isometry3d::Identity();
   Eigen::Matrix3Xd a(3, 3), b(3, 3);
-  for (int it = 0; it < options.iterations; ++it) {
+  // Enough hypotheses to draw three inliers with 99 % confidence at the
+  // best inlier share found so far, within [iterations, max_iterations].
+  int needed = options.max_iterations;
+  for (int it = 0; it < needed; ++it) {
     const int s[3] = {pick(rng), pick(rng), pick(rng)};
     if (s[0] == s[1] || s[0] == s[2] || s[1] == s[2]) continue;
     bool consistent = true;
@@ -151,6 +154,9 @@ FeatureMotion EstimateFeatureMotion(const SceneFeatures& previous, const SceneFe
     if (count > best_count) {
       best_count = count;
       best = t;
+      const double share = static_cast<double>(count) / result.matches;
+      const double draws = std::log(0.01) / std::log(std::max(1e-12, 1.0 - share * share * share));
+      needed = static_cast<int>(std::clamp(draws, static_cast<double>(options.iterations), static_cast<double>(options.max_iterations)));
     }
   }
   if (best_count < std::max(3, options.min_inliers)) {

@@ -20,7 +20,8 @@ struct FeatureMotionOptions {
   double inlier_distance = 0.005;
   double inlier_depth_ratio = 0.003;
   int min_inliers = 8;
-  int iterations = 200;            // RANSAC hypotheses (three matches each)
+  int iterations = 200;            // RANSAC hypotheses (three matches each), at least
+  int max_iterations = 2000;       // and at most, when few matches agree
 };
 
 // ORB keypoints of an organized coloured cloud, each with its 3-D point

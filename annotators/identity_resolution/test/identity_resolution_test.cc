@@ -11,6 +11,7 @@
 #include "identity_resolution/identity_tracker.h"
 #include "percas/cas/depth_cloud.h"
 #include "percas/engine.h"
+#include "percas/io/rgbd_source.h"
 #include "percas/memory/memory_recorder.h"
 #include "percas/memory/perceptual_memory.h"
 
@@ -592,6 +593,34 @@ TEST(FeatureMotion, FramesOfDifferentScenesOrWithoutTextureGiveNoMotion) {
   const SceneFeatures none = ExtractSceneFeatures(blank, fm);
   EXPECT_TRUE(none.points.empty());
   EXPECT_FALSE(EstimateFeatureMotion(none, none, fm).ok);
+}
+
+// Real frames: a hand-held RGB-D camera around a dining table, whose poses
+// come from the dataset's own visual odometry. Between frames the camera
+// moves 0.23-0.73 m and turns 4-26 degrees, more than at 30 Hz: the pairs
+// too far apart must say so, and a motion given must be right (with 200
+// RANSAC draws and no more, the last pair's motion was 16 cm off).
+TEST(FeatureMotion, RealFramesAgreeWithTheDatasetsOdometryOrGiveNone) {
+  PERCAS_REQUIRE_SHARED(dir, "real/slambook-dining");
+  RgbdSource source(dir);
+  ASSERT_EQ(source.size(), 5u);
+  FeatureMotionOptions fm;
+  std::vector<Cas> frames;
+  for (std::size_t f = 0; f < source.size(); ++f) frames.push_back(source.Read(f));
+  int given = 0;
+  for (std::size_t f = 0; f + 1 < frames.size(); ++f) {
+    const Cas& a = frames[f];
+    const Cas& b = frames[f + 1];
+    const FeatureMotion motion =
+        EstimateFeatureMotion(ExtractSceneFeatures(*a.cloud(), fm), ExtractSceneFeatures(*b.cloud(), fm), fm);
+    const Eigen::Isometry3d truth = a.camera_to_world()->inverse() * *b.camera_to_world();
+    const Eigen::Isometry3d error = truth.inverse() * motion.current_to_previous;
+    if (!motion.ok) continue;
+    ++given;
+    EXPECT_LT(error.translation().norm(), 0.05) << "frames " << f << "-" << f + 1;
+    EXPECT_LT(Eigen::AngleAxisd(error.linear()).angle(), std::numbers::pi / 180) << "frames " << f << "-" << f + 1;
+  }
+  EXPECT_EQ(given, 1);  // frames 3-4, 0.23 m apart; the others are 0.4-0.7 m apart
 }
 
 // Chained over 40 frames of an orbit, the motions drift little: each is
