@@ -83,7 +83,9 @@ class IdentityResolution final : public Annotator {
       }
     }
     frame.camera_to_world = cas.camera_to_world();
-    MeasureFeatureMotion(cloud, frame);
+    std::vector<std::string> feature_warnings;
+    MeasureFeatureMotion(cloud, frame, feature_warnings);
+    for (const std::string& warning : feature_warnings) cas.AddWarning(warning);
     frame.cloud = &cloud;
     frame.camera = cas.intrinsics() ? cas.intrinsics() : EstimateIntrinsics(cloud);
     frame.stamp_ns = cas.stamp_ns() ? cas.stamp_ns() : Now();
@@ -126,22 +128,29 @@ class IdentityResolution final : public Annotator {
  private:
   // Without a camera pose, the camera's motion since the last frame from
   // image features, for the tracker's motion estimate.
-  void MeasureFeatureMotion(const PointCloud& cloud, identity::TrackerFrame& frame) {
+  void MeasureFeatureMotion(const PointCloud& cloud, identity::TrackerFrame& frame, std::vector<std::string>& warnings) {
     if (frame.camera_to_world || !params_.estimate_motion || !params_.feature_motion) {
       previous_features_.reset();
       return;
     }
     identity::FeatureMotionOptions options;
     options.max_features = params_.feature_motion_keypoints;
-    identity::SceneFeatures features = identity::ExtractSceneFeatures(cloud, options);
-    if (previous_features_) {
-      const identity::FeatureMotion motion = identity::EstimateFeatureMotion(*previous_features_, features, options);
-      if (motion.ok) {
-        frame.sensor_motion = motion.current_to_previous;
-        frame.sensor_motion_rms = motion.rms;
+    // OpenCV may throw on an image it cannot take: the frame goes on
+    // without a feature motion (the objects' estimate, or a warning).
+    try {
+      identity::SceneFeatures features = identity::ExtractSceneFeatures(cloud, options);
+      if (previous_features_) {
+        const identity::FeatureMotion motion = identity::EstimateFeatureMotion(*previous_features_, features, options);
+        if (motion.ok) {
+          frame.sensor_motion = motion.current_to_previous;
+          frame.sensor_motion_rms = motion.rms;
+        }
       }
+      previous_features_ = std::move(features);
+    } catch (const std::exception& e) {
+      previous_features_.reset();
+      warnings.push_back(std::string("image features for the camera's motion failed: ") + e.what());
     }
-    previous_features_ = std::move(features);
   }
 
   // The sensor-frame view of a hypothesis; the tracker moves it into the
