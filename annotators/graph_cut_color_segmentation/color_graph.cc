@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "color_annotator/color_naming.h"
 
@@ -63,7 +64,7 @@ struct RawEdge {
   float geometric;  // 1 or 1/√2 for diagonal pixels
 };
 
-std::vector<RawEdge> OrganizedEdges(const PointCloud& cloud, const std::vector<int>& points,
+std::vector<RawEdge> OrganizedEdgeSlots(const PointCloud& cloud, const std::vector<int>& points,
                                     const std::vector<int>& node_of, int neighborhood) {
   // Each node owns the slots of its forward neighbours (right, down, and
   // the two lower diagonals for 8), filled in parallel, then compacted.
@@ -85,12 +86,30 @@ std::vector<RawEdge> OrganizedEdges(const PointCloud& cloud, const std::vector<i
       }
     }
   });
-  std::vector<RawEdge> edges;
-  edges.reserve(slots.size());
-  for (const auto& e : slots) {
-    if (e.a >= 0) edges.push_back(e);
-  }
-  return edges;
+  return slots;  // empty slots (a < 0) included; BuildColorGraph skips them
+}
+
+// The elements i < n that `keep` accepts, as make(i), in order: counted per
+// chunk, then filled, both in parallel.
+template <class T, class Keep, class Make>
+std::vector<T> CompactInOrder(std::size_t n, const Keep& keep, const Make& make) {
+  constexpr std::size_t kChunk = 16384;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<std::size_t> offsets(chunks + 1, 0);
+  tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+    std::size_t count = 0;
+    for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) count += keep(i) ? 1 : 0;
+    offsets[c + 1] = count;
+  });
+  for (std::size_t c = 0; c < chunks; ++c) offsets[c + 1] += offsets[c];
+  std::vector<T> out(offsets.back());
+  tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+    std::size_t at = offsets[c];
+    for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+      if (keep(i)) out[at++] = make(i);
+    }
+  });
+  return out;
 }
 
 std::vector<RawEdge> NearestNeighbourEdges(const PointCloud& cloud, const std::vector<int>& points, int k) {
@@ -165,7 +184,7 @@ ColorGraph BuildColorGraph(const PointCloud& cloud, const std::vector<int>& indi
   std::vector<RawEdge> raw;
   if (cloud.organized()) {
     for (std::size_t k = 0; k < n; ++k) node_of[static_cast<std::size_t>(graph.points[k])] = static_cast<int>(k);
-    raw = OrganizedEdges(cloud, graph.points, node_of, options.neighborhood);
+    raw = OrganizedEdgeSlots(cloud, graph.points, node_of, options.neighborhood);
     for (int i : graph.points) node_of[static_cast<std::size_t>(i)] = -1;
   } else {
     raw = NearestNeighbourEdges(cloud, graph.points, options.k_neighbors);
@@ -174,22 +193,24 @@ ColorGraph BuildColorGraph(const PointCloud& cloud, const std::vector<int>& indi
   const float inv_contrast2 = 1.f / (2.f * options.contrast_sigma * options.contrast_sigma);
   const float inv_sigma2 = 1.f / (options.depth_sigma * options.depth_sigma);
   // Weights in parallel (two exponentials per pair), then the lists in order.
-  std::vector<float> weight(raw.size()), depth2(raw.size());
+  std::vector<float> weight(raw.size(), 0.f), depth2(raw.size(), std::numeric_limits<float>::infinity());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, raw.size(), 8192), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t k = r.begin(); k != r.end(); ++k) {
       const auto& e = raw[k];
+      if (e.a < 0) continue;
       const std::size_t pa = static_cast<std::size_t>(graph.points[e.a]), pb = static_cast<std::size_t>(graph.points[e.b]);
       depth2[k] = (cloud.positions()[pa] - cloud.positions()[pb]).squaredNorm() * inv_sigma2;
       weight[k] = options.smoothness * e.geometric * std::exp(-ColorDistance2(colors[pa], colors[pb]) * inv_contrast2) *
                   std::exp(-depth2[k]);
     }
   });
-  problem.edges.reserve(raw.size());
-  graph.neighbours.reserve(raw.size());
-  for (std::size_t k = 0; k < raw.size(); ++k) {
-    if (depth2[k] <= 9.f) graph.neighbours.emplace_back(raw[k].a, raw[k].b);
-    if (weight[k] > 1e-3f * options.smoothness) problem.edges.push_back({raw[k].a, raw[k].b, weight[k]});
-  }
+  graph.neighbours = CompactInOrder<std::pair<int, int>>(
+      raw.size(), [&](std::size_t k) { return depth2[k] <= 9.f; },
+      [&](std::size_t k) { return std::pair<int, int>(raw[k].a, raw[k].b); });
+  const float min_weight = 1e-3f * options.smoothness;
+  problem.edges = CompactInOrder<LabelingProblem::Edge>(
+      raw.size(), [&](std::size_t k) { return weight[k] > min_weight; },
+      [&](std::size_t k) { return LabelingProblem::Edge{raw[k].a, raw[k].b, weight[k]}; });
   return graph;
 }
 
