@@ -54,6 +54,25 @@ std::vector<std::pair<int, int>> MutualMatches(const SceneFeatures& current, con
   return matches;
 }
 
+// 1 / fx of an organized cloud: the median change of x / z between
+// horizontally neighbouring valid points, over a sample of rows.
+double PixelAngle(const PointCloud& cloud) {
+  const int w = cloud.width(), h = cloud.height();
+  std::vector<double> steps;
+  for (int v = 0; v < h; v += std::max(1, h / 32)) {
+    for (int u = 0; u + 1 < w; u += std::max(1, w / 64)) {
+      const Eigen::Vector3f& a = cloud.positions()[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u)];
+      const Eigen::Vector3f& b = cloud.positions()[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u) + 1];
+      if (PointCloud::IsValid(a) && PointCloud::IsValid(b) && a.z() > 0 && b.z() > 0) {
+        steps.push_back(std::abs(static_cast<double>(b.x() / b.z() - a.x() / a.z())));
+      }
+    }
+  }
+  if (steps.empty()) return 0;
+  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+  return steps[steps.size() / 2];
+}
+
 Eigen::Isometry3d Rigid(const Eigen::Matrix3Xd& current, const Eigen::Matrix3Xd& previous) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.matrix() = Eigen::umeyama(current, previous, false);
@@ -83,6 +102,7 @@ SceneFeatures ExtractSceneFeatures(const PointCloud& cloud, const FeatureMotionO
   cv::Mat descriptors;
   orb->detectAndCompute(small, cv::noArray(), keypoints, descriptors);
   if (descriptors.empty() || descriptors.cols != 32) return out;
+  out.pixel_angle = PixelAngle(cloud) / scale;
   for (std::size_t k = 0; k < keypoints.size(); ++k) {
     // The nearest valid point around the keypoint: corners lie on depth
     // edges, where the object in front is what the corner belongs to.
@@ -113,7 +133,8 @@ FeatureMotion EstimateFeatureMotion(const SceneFeatures& previous, const SceneFe
 
   const auto cur = [&](int m) { return current.points[static_cast<std::size_t>(matches[static_cast<std::size_t>(m)].first)].cast<double>(); };
   const auto prev = [&](int m) { return previous.points[static_cast<std::size_t>(matches[static_cast<std::size_t>(m)].second)].cast<double>(); };
-  const auto tolerance = [&](const Eigen::Vector3d& p) { return options.inlier_distance + options.inlier_depth_ratio * p.norm(); };
+  const double per_metre = std::max(options.inlier_depth_ratio, 1.5 * std::max(previous.pixel_angle, current.pixel_angle));
+  const auto tolerance = [&](const Eigen::Vector3d& p) { return options.inlier_distance + per_metre * p.norm(); };
   const auto inliers_of = [&](const Eigen::Isometry3d& t, std::vector<int>* inliers) {
     int count = 0;
     for (int m = 0; m < result.matches; ++m) {

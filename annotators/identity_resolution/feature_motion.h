@@ -13,10 +13,12 @@ struct FeatureMotionOptions {
   int max_features = 500;          // ORB keypoints per frame
   int detection_width = 640;       // keypoints are detected on the image shrunk to at most this wide (speed)
   int max_hamming = 64;            // descriptor distance (of 256 bits) beyond which nothing matches
-  // Metres, plus inlier_depth_ratio of the point's range: about three of a
-  // structured-light sensor's depth deviations at 1-2 m. Looser, RANSAC
-  // settles on motions biased towards none (a wrong match or a noisy
-  // corner is absorbed instead of the true motion), which drifts.
+  // Metres, plus inlier_depth_ratio of the point's range (or the
+  // keypoints' own uncertainty across the view, when larger: small
+  // images): about three of a structured-light sensor's depth deviations
+  // at 1-2 m. Looser, RANSAC settles on motions biased towards none (a
+  // wrong match or a noisy corner is absorbed instead of the true motion),
+  // which drifts.
   double inlier_distance = 0.005;
   double inlier_depth_ratio = 0.003;
   int min_inliers = 8;
@@ -30,6 +32,11 @@ struct FeatureMotionOptions {
 struct SceneFeatures {
   std::vector<Eigen::Vector3f> points;
   std::vector<std::array<std::uint64_t, 4>> descriptors;
+  // Radians one pixel of the image the keypoints were detected on spans
+  // (1 / fx, measured from the cloud): keypoints are placed to about a
+  // pixel and a half, so at range r their points are uncertain by
+  // 1.5 · pixel_angle · r across the view.
+  double pixel_angle = 0;
 };
 
 SceneFeatures ExtractSceneFeatures(const PointCloud& cloud, const FeatureMotionOptions& options);

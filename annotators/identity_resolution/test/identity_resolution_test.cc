@@ -665,7 +665,9 @@ TEST(IdentityResolution, WithoutPosesImageFeaturesCarryTheMotionWhereTooFewObjec
   Registry registry;
   registry.LoadDefaultPlugins();
   synth::SequenceOptions options;
-    options.frames = 16;
+    options.width = 320;  // small images: each keypoint's point is less certain
+  options.height = 240;
+  options.frames = 16;
   options.initial_objects = 3;
   options.event_every = 0;
   options.orbit = 2.4;
