@@ -109,6 +109,7 @@ IdentityTracker::Placement IdentityTracker::Place(const TrackerFrame& frame, con
     p.sensor_to_beliefs = prior;
     p.translation_sigma = frame.sensor_motion_rms + params_.motion_inlier_distance / 3;
     odometry_ = prior;
+    if (!up_beliefs_ && up_sensor) up_beliefs_ = prior.linear() * *up_sensor;
     result.motion_estimated = true;
     return p;
   };
