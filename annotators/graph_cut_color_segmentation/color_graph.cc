@@ -65,9 +65,9 @@ struct RawEdge {
 };
 
 std::vector<RawEdge> OrganizedEdgeSlots(const PointCloud& cloud, const std::vector<int>& points,
-                                    const std::vector<int>& node_of, int neighborhood) {
+                                        const std::vector<int>& node_of, int neighborhood) {
   // Each node owns the slots of its forward neighbours (right, down, and
-  // the two lower diagonals for 8), filled in parallel, then compacted.
+  // the two lower diagonals for 8), filled in parallel.
   const int per_node = neighborhood == 8 ? 4 : 2;
   std::vector<RawEdge> slots(points.size() * static_cast<std::size_t>(per_node), RawEdge{-1, -1, 0.f});
   const int w = cloud.width(), h = cloud.height();
@@ -170,12 +170,8 @@ ColorGraph BuildColorGraph(const PointCloud& cloud, const std::vector<int>& indi
       const Hsv hsv = ToHsv(colors[static_cast<std::size_t>(graph.points[k])]);
       float* cost = &problem.unary[k * static_cast<std::size_t>(num_labels)];
       data.Costs(hsv.h, hsv.s, hsv.v, cost);
-      // The smallest cost as a reduction (vectorised), then its label; a
-      // min_element's compare-and-move chain was most of this loop's time.
-      float best_cost = cost[0];
-      for (int l = 1; l < num_labels; ++l) best_cost = std::min(best_cost, cost[l]);
-      int best = 0;
-      while (best + 1 < num_labels && !(cost[best] <= best_cost)) ++best;
+      const int best = BestLabel(cost, num_labels);  // min_element's compare chain was most of this loop
+      const float best_cost = cost[best];
       const float* swap_row = &swap[static_cast<std::size_t>(best) * num_labels];
       for (int l = 0; l < num_labels; ++l) cost[l] = std::min(swap_row[l] * (cost[l] - best_cost), options.max_data_cost);
     }

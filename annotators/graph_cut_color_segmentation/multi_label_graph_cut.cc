@@ -21,16 +21,6 @@ namespace {
 // Problems at least this large are solved in two parts at once (see MinimizeLabeling).
 constexpr int kMinNodesToSplit = 50000;
 
-// The first label of lowest cost (as std::min_element, without its chain of
-// dependent compares: the minimum is a vectorisable reduction).
-int BestLabel(const float* cost, int num_labels) noexcept {
-  float best_cost = cost[0];
-  for (int l = 1; l < num_labels; ++l) best_cost = std::min(best_cost, cost[l]);
-  int best = 0;
-  while (best + 1 < num_labels && !(cost[best] <= best_cost)) ++best;
-  return best;
-}
-
 // Incident edges of every node (compressed rows), built once per problem.
 struct Adjacency {
   std::vector<int> offsets;     // node p's edges are entries [offsets[p], offsets[p+1])
@@ -306,9 +296,7 @@ class MoveMaker {
     return Run(-1, energy, delta, [&](int p, int& l0, int& l1) {
       const int lp = labels_[static_cast<std::size_t>(p)];
       if (lp != alpha && lp != beta) return false;
-      const int other = lp == alpha ? beta : alpha;
-      if (!MayTake(p, other)) return false;
-      if (problem_.Unary(p, other) - problem_.Unary(p, lp) > adj_.weight_sums[p] * max_pair_) return false;
+      if (!CouldGain(p, lp, lp == alpha ? beta : alpha)) return false;
       l0 = alpha;
       l1 = beta;
       return true;
@@ -331,12 +319,16 @@ class MoveMaker {
     return !limited_ || (allowed_[static_cast<std::size_t>(p)] >> label & 1u);
   }
 
+  // Whether node p, labelled `from`, could lower E by taking `to`: switching
+  // can save at most its edges' full pair cost.
+  bool CouldGain(int p, int from, int to) const noexcept {
+    return MayTake(p, to) && !(problem_.Unary(p, to) - problem_.Unary(p, from) > adj_.weight_sums[p] * max_pair_);
+  }
+
   // Whether an expansion move to α may change node p.
   bool CanExpand(int p, int alpha) const noexcept {
     const int lp = labels_[static_cast<std::size_t>(p)];
-    if (lp == alpha || !MayTake(p, alpha)) return false;
-    // Switching can save at most the node's edges' full pair cost.
-    return !(problem_.Unary(p, alpha) - problem_.Unary(p, lp) > adj_.weight_sums[p] * max_pair_);
+    return lp != alpha && CouldGain(p, lp, alpha);
   }
 
   // Those labels as a bit mask, kept per node and refreshed when its label

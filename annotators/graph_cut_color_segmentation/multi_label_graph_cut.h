@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -60,6 +61,16 @@ struct LabelingResult {
   std::vector<double> cycle_energies;
   int cycles = 0;
 };
+
+// The first label of lowest cost, as std::min_element gives it, without
+// its chain of dependent compares: the minimum is a vectorisable reduction.
+inline int BestLabel(const float* cost, int num_labels) noexcept {
+  float best_cost = cost[0];
+  for (int l = 1; l < num_labels; ++l) best_cost = std::min(best_cost, cost[l]);
+  int best = 0;
+  while (best + 1 < num_labels && !(cost[best] <= best_cost)) ++best;
+  return best;
+}
 
 // E(labels).
 double LabelingEnergy(const LabelingProblem& problem, const std::vector<int>& labels);
