@@ -1,5 +1,7 @@
 #include "identity_resolution/feature_motion.h"
 
+#include "percas/cas/depth_cloud.h"
+
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -54,25 +56,6 @@ std::vector<std::pair<int, int>> MutualMatches(const SceneFeatures& current, con
   return matches;
 }
 
-// 1 / fx of an organized cloud: the median change of x / z between
-// horizontally neighbouring valid points, over a sample of rows.
-double PixelAngle(const PointCloud& cloud) {
-  const int w = cloud.width(), h = cloud.height();
-  std::vector<double> steps;
-  for (int v = 0; v < h; v += std::max(1, h / 32)) {
-    for (int u = 0; u + 1 < w; u += std::max(1, w / 64)) {
-      const Eigen::Vector3f& a = cloud.positions()[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u)];
-      const Eigen::Vector3f& b = cloud.positions()[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u) + 1];
-      if (PointCloud::IsValid(a) && PointCloud::IsValid(b) && a.z() > 0 && b.z() > 0) {
-        steps.push_back(std::abs(static_cast<double>(b.x() / b.z() - a.x() / a.z())));
-      }
-    }
-  }
-  if (steps.empty()) return 0;
-  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
-  return steps[steps.size() / 2];
-}
-
 Eigen::Isometry3d Rigid(const Eigen::Matrix3Xd& current, const Eigen::Matrix3Xd& previous) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.matrix() = Eigen::umeyama(current, previous, false);
@@ -81,7 +64,8 @@ Eigen::Isometry3d Rigid(const Eigen::Matrix3Xd& current, const Eigen::Matrix3Xd&
 
 }  // namespace
 
-SceneFeatures ExtractSceneFeatures(const PointCloud& cloud, const FeatureMotionOptions& options) {
+SceneFeatures ExtractSceneFeatures(const PointCloud& cloud, const FeatureMotionOptions& options,
+                                   const std::optional<CameraIntrinsics>& camera) {
   SceneFeatures out;
   if (!cloud.organized() || !cloud.has_colors() || cloud.size() == 0) return out;
   const int w = cloud.width(), h = cloud.height();
@@ -102,7 +86,7 @@ SceneFeatures ExtractSceneFeatures(const PointCloud& cloud, const FeatureMotionO
   cv::Mat descriptors;
   orb->detectAndCompute(small, cv::noArray(), keypoints, descriptors);
   if (descriptors.empty() || descriptors.cols != 32) return out;
-  out.pixel_angle = PixelAngle(cloud) / scale;
+  if (const auto k = camera ? camera : EstimateIntrinsics(cloud); k && k->fx > 0) out.pixel_angle = 1.0 / (k->fx * scale);
   for (std::size_t k = 0; k < keypoints.size(); ++k) {
     // The nearest valid point around the keypoint: corners lie on depth
     // edges, where the object in front is what the corner belongs to.

@@ -3,8 +3,10 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
+#include "percas/cas/camera_intrinsics.h"
 #include "percas/cas/point_cloud.h"
 
 namespace percas::annotators::identity {
@@ -33,13 +35,16 @@ struct SceneFeatures {
   std::vector<Eigen::Vector3f> points;
   std::vector<std::array<std::uint64_t, 4>> descriptors;
   // Radians one pixel of the image the keypoints were detected on spans
-  // (1 / fx, measured from the cloud): keypoints are placed to about a
-  // pixel and a half, so at range r their points are uncertain by
-  // 1.5 · pixel_angle · r across the view.
+  // (1 / fx at that scale): keypoints are placed to about a pixel and a
+  // half, so at range r their points are uncertain by 1.5 · pixel_angle · r
+  // across the view.
   double pixel_angle = 0;
 };
 
-SceneFeatures ExtractSceneFeatures(const PointCloud& cloud, const FeatureMotionOptions& options);
+// `camera`: the cloud's pinhole; without one it is fitted from the cloud's
+// points (EstimateIntrinsics).
+SceneFeatures ExtractSceneFeatures(const PointCloud& cloud, const FeatureMotionOptions& options,
+                                   const std::optional<CameraIntrinsics>& camera = std::nullopt);
 
 struct FeatureMotion {
   bool ok = false;

@@ -32,9 +32,9 @@ class IdentityResolution final : public Annotator {
              "from their places, and objects moved while out of view, are new objects with "
              "percas.IdentityCandidates naming what they may be. Place gates grow with the "
              "declared pose noise; without camera poses the camera's motion is estimated from the objects "
-             "and from image features between frames (a warning says when it cannot be). With `memory`, the beliefs are loaded at start and every "
-             "change is stored in the memory's objects, so a new run continues the same identities "
-             "(`percas run --memory` fills it in).");
+             "and from image features between frames (a warning says when it cannot be). With `memory`, the "
+             "beliefs are loaded at start and every change is stored in the memory's objects, so a new run "
+             "continues the same identities (`percas run --memory` fills it in).");
     spec.Reads(View::kCloud).Reads(View::kHypotheses).Reads<OrientedBox>().Writes<ObjectIdentity>();
     spec.Writes<IdentityCandidates>();
     spec.ReadsOptional<ColorLabels>().ReadsOptional<ShapeLabel>().ReadsOptional(View::kIntrinsics);
@@ -83,11 +83,9 @@ class IdentityResolution final : public Annotator {
       }
     }
     frame.camera_to_world = cas.camera_to_world();
-    std::vector<std::string> feature_warnings;
-    MeasureFeatureMotion(cloud, frame, feature_warnings);
-    for (const std::string& warning : feature_warnings) cas.AddWarning(warning);
     frame.cloud = &cloud;
     frame.camera = cas.intrinsics() ? cas.intrinsics() : EstimateIntrinsics(cloud);
+    MeasureFeatureMotion(cas, cloud, frame);
     frame.stamp_ns = cas.stamp_ns() ? cas.stamp_ns() : Now();
     frame.frame_index = static_cast<std::int64_t>(cas.frame_index());
     frame.frame_id = cas.frame_id();
@@ -128,7 +126,7 @@ class IdentityResolution final : public Annotator {
  private:
   // Without a camera pose, the camera's motion since the last frame from
   // image features, for the tracker's motion estimate.
-  void MeasureFeatureMotion(const PointCloud& cloud, identity::TrackerFrame& frame, std::vector<std::string>& warnings) {
+  void MeasureFeatureMotion(Cas& cas, const PointCloud& cloud, identity::TrackerFrame& frame) {
     if (frame.camera_to_world || !params_.estimate_motion || !params_.feature_motion) {
       previous_features_.reset();
       return;
@@ -138,7 +136,7 @@ class IdentityResolution final : public Annotator {
     // OpenCV may throw on an image it cannot take: the frame goes on
     // without a feature motion (the objects' estimate, or a warning).
     try {
-      identity::SceneFeatures features = identity::ExtractSceneFeatures(cloud, options);
+      identity::SceneFeatures features = identity::ExtractSceneFeatures(cloud, options, frame.camera);
       if (previous_features_) {
         const identity::FeatureMotion motion = identity::EstimateFeatureMotion(*previous_features_, features, options);
         if (motion.ok) {
@@ -149,7 +147,7 @@ class IdentityResolution final : public Annotator {
       previous_features_ = std::move(features);
     } catch (const std::exception& e) {
       previous_features_.reset();
-      warnings.push_back(std::string("image features for the camera's motion failed: ") + e.what());
+      cas.AddWarning(std::string("image features for the camera's motion failed: ") + e.what());
     }
   }
 

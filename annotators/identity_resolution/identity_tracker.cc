@@ -105,13 +105,17 @@ IdentityTracker::Placement IdentityTracker::Place(const TrackerFrame& frame, con
   const bool hinted = frame.sensor_motion.has_value() && odometry_.has_value();
   const Eigen::Isometry3d prior =
       hinted ? Eigen::Isometry3d(*odometry_ * *frame.sensor_motion) : odometry_.value_or(Eigen::Isometry3d::Identity());
-  const auto by_features = [&] {
-    p.sensor_to_beliefs = prior;
-    p.translation_sigma = frame.sensor_motion_rms + params_.motion_inlier_distance / 3;
-    odometry_ = prior;
-    if (!up_beliefs_ && up_sensor) up_beliefs_ = prior.linear() * *up_sensor;
+  // The pose is measured: by the objects, or by the features alone.
+  const auto placed = [&](const Eigen::Isometry3d& pose, double rms) {
+    p.sensor_to_beliefs = pose;
+    p.translation_sigma = rms + params_.motion_inlier_distance / 3;
+    odometry_ = pose;
     result.motion_estimated = true;
     return p;
+  };
+  const auto by_features = [&] {
+    if (!up_beliefs_ && up_sensor) up_beliefs_ = prior.linear() * *up_sensor;
+    return placed(prior, frame.sensor_motion_rms);
   };
   if (landmarks.empty()) {
     if (hinted) return by_features();
@@ -161,13 +165,7 @@ IdentityTracker::Placement IdentityTracker::Place(const TrackerFrame& frame, con
     const double turn = Eigen::AngleAxisd(pose.linear().transpose() * prior.linear()).angle();
     return (pose.translation() - prior.translation()).norm() <= params_.motion_inlier_distance && turn <= kMaxFeatureDisagreement;
   };
-  if (estimate.ok && (!hinted || agrees(estimate.sensor_to_beliefs))) {
-    p.sensor_to_beliefs = estimate.sensor_to_beliefs;
-    p.translation_sigma = estimate.rms + params_.motion_inlier_distance / 3;
-    odometry_ = estimate.sensor_to_beliefs;
-    result.motion_estimated = true;
-    return p;
-  }
+  if (estimate.ok && (!hinted || agrees(estimate.sensor_to_beliefs))) return placed(estimate.sensor_to_beliefs, estimate.rms);
   if (hinted) return by_features();
   p.sensor_to_beliefs = prior;
   p.known = frame.observations.empty();
