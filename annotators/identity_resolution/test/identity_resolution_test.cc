@@ -556,13 +556,18 @@ TEST(IdentityResolution, AStaticSceneSeenFromAMovingCameraKeepsEveryIdentity) {
   for (const auto& [id, truths] : truths_of_identity) EXPECT_EQ(truths.size(), 1u) << id;
 }
 
+// A VGA camera orbiting a static table in `frames` frames.
+synth::Sequence StaticOrbit(int frames, std::uint64_t seed) {
+  synth::SequenceOptions options;
+  options.frames = frames;
+  options.event_every = 0;
+  return synth::RandomSequence(seed, options);
+}
+
 // The camera's motion between two rendered frames of an orbit, from their
 // image features alone, against the true poses.
 TEST(FeatureMotion, RecoversTheCameraMotionBetweenTwoFramesOfAnOrbit) {
-  synth::SequenceOptions options;
-  options.frames = 30;
-  options.event_every = 0;
-  const synth::Sequence sequence = synth::RandomSequence(21, options);
+  const synth::Sequence sequence = StaticOrbit(30, 21);
   FeatureMotionOptions fm;
   int checked = 0;
   for (const int f : {3, 11, 20}) {
@@ -581,12 +586,9 @@ TEST(FeatureMotion, RecoversTheCameraMotionBetweenTwoFramesOfAnOrbit) {
 }
 
 TEST(FeatureMotion, FramesOfDifferentScenesOrWithoutTextureGiveNoMotion) {
-  synth::SequenceOptions options;
-  options.frames = 2;
-  options.event_every = 0;
   FeatureMotionOptions fm;
-  const synth::RenderedFrame a = synth::Render(synth::RandomSequence(21, options).frames[0]);
-  const synth::RenderedFrame other = synth::Render(synth::RandomSequence(5, options).frames[0]);
+  const synth::RenderedFrame a = synth::Render(StaticOrbit(2, 21).frames[0]);
+  const synth::RenderedFrame other = synth::Render(StaticOrbit(2, 5).frames[0]);
   EXPECT_FALSE(EstimateFeatureMotion(ExtractSceneFeatures(a.cloud, fm), ExtractSceneFeatures(other.cloud, fm), fm).ok);
   PointCloud blank = a.cloud;
   for (auto& c : blank.colors()) c = Rgb{128, 128, 128};
@@ -627,10 +629,7 @@ TEST(FeatureMotion, RealFramesAgreeWithTheDatasetsOdometryOrGiveNone) {
 // unbiased (a loose inlier distance let RANSAC settle on motions about half
 // the true one, which drifted 0.75 m and 40° over these frames).
 TEST(FeatureMotion, ChainedOverAnOrbitTheMotionsDriftLittle) {
-  synth::SequenceOptions options;
-  options.frames = 60;
-  options.event_every = 0;
-  const synth::Sequence sequence = synth::RandomSequence(21, options);
+  const synth::Sequence sequence = StaticOrbit(60, 21);
   FeatureMotionOptions fm;
   Eigen::Isometry3d chain = Eigen::Isometry3d::Identity(), first, last;
   SceneFeatures previous;
@@ -665,7 +664,7 @@ TEST(IdentityResolution, WithoutPosesImageFeaturesCarryTheMotionWhereTooFewObjec
   Registry registry;
   registry.LoadDefaultPlugins();
   synth::SequenceOptions options;
-    options.width = 320;  // small images: each keypoint's point is less certain
+  options.width = 320;  // small images: each keypoint's point is less certain
   options.height = 240;
   options.frames = 16;
   options.initial_objects = 3;
