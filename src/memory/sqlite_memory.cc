@@ -739,7 +739,7 @@ ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {
     if (c.numeric()) st.Bind(i++, c.number);
   };
   const std::string time_filter = "s.last_seen_ns >= ? AND s.last_seen_ns <= ?";
-  // One row per answer: its summary (kSummarySchema).
+  // One row per answer: its summary (kSummaryTables; SummaryAt reads it).
   const std::string kColumns =
       "s.id, s.state, s.first_seen_ns, s.last_seen_ns, s.pose_frame, s.px, s.py, s.pz, s.qx, s.qy, s.qz, s.qw, s.ex, "
       "s.ey, s.ez, s.attributes";
