@@ -7,13 +7,30 @@
 
 namespace percas::fuzz {
 
-const std::string& ScratchDir() {
-  static const std::string dir = [] {
-    const auto base = std::filesystem::temp_directory_path() / ("percas-fuzz-" + std::to_string(::getpid()));
+namespace {
+
+// Removed when the fuzzer exits normally, so repeated runs do not fill the
+// disk; a crash leaves it (with the input that crashed) for a post-mortem.
+struct ScratchDirectory {
+  std::string path;
+  pid_t owner = ::getpid();
+  ScratchDirectory() {
+    const auto base = std::filesystem::temp_directory_path() / ("percas-fuzz-" + std::to_string(owner));
     std::filesystem::create_directories(base);
-    return base.string();
-  }();
-  return dir;
+    path = base.string();
+  }
+  ~ScratchDirectory() {
+    if (::getpid() != owner) return;
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+}  // namespace
+
+const std::string& ScratchDir() {
+  static const ScratchDirectory dir;
+  return dir.path;
 }
 
 std::string WriteScratch(const std::string& name, const std::uint8_t* data, std::size_t size) {

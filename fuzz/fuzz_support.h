@@ -32,7 +32,8 @@ void RefusedCleanly(std::string_view must_name, F&& read) {
   }
 }
 
-// A directory of this process's own under the temp dir (made once, reused).
+// A directory of this process's own under the temp dir (made once, reused,
+// removed when the process exits normally).
 const std::string& ScratchDir();
 // Writes `size` bytes to ScratchDir()/name and returns the path.
 std::string WriteScratch(const std::string& name, const std::uint8_t* data, std::size_t size);

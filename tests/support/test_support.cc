@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <random>
 #include <sstream>
 
@@ -23,10 +24,47 @@ std::string TestDatabaseUri(const std::string& name) {
   return (slash == std::string::npos ? uri : uri.substr(0, slash)) + "/" + db;
 }
 
+namespace {
+
+// Every run of the suite makes hundreds of directories, some of them hundreds
+// of megabytes (databases, rendered scenes); left behind, they filled the
+// disk a CI machine shares across runs. They go when the test process exits
+// unless PERCAS_KEEP_TEST_DIRS=1 keeps them for a post-mortem.
+class DirectoriesRemovedAtExit {
+ public:
+  void Add(const fs::path& dir) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    dirs_.push_back(dir);
+  }
+  ~DirectoriesRemovedAtExit() {
+    // A forked child that calls exit() must not take its parent's directories.
+    if (getpid() != owner_) return;
+    const char* keep = std::getenv("PERCAS_KEEP_TEST_DIRS");
+    if (keep && *keep && std::string(keep) != "0") return;
+    for (const auto& dir : dirs_) {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  }
+
+ private:
+  const pid_t owner_ = getpid();
+  std::mutex mutex_;
+  std::vector<fs::path> dirs_;
+};
+
+DirectoriesRemovedAtExit& TempDirs() {
+  static DirectoriesRemovedAtExit dirs;
+  return dirs;
+}
+
+}  // namespace
+
 std::string TempDir(const std::string& name) {
   auto dir = fs::temp_directory_path() / ("percas_test_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
+  TempDirs().Add(dir);
   return dir.string();
 }
 

@@ -8,7 +8,8 @@
 
 namespace percas::test {
 
-// A fresh, empty directory under the system temp dir.
+// A fresh, empty directory under the system temp dir, removed with its
+// contents when the test process exits (PERCAS_KEEP_TEST_DIRS=1 keeps it).
 std::string TempDir(const std::string& name);
 // A database of its own on the MongoDB-compatible server the test run
 // started (PERCAS_TEST_MONGODB_URI), or "" when none was started.
