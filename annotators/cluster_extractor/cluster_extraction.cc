@@ -8,12 +8,15 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "common/organized_components.h"
 #include "common/pcl_bridge.h"
 #include "common/plane_geometry.h"
 #include "enclosed_floors.h"
+#include "low_parts.h"
+#include "sensor_view.h"
 
 namespace percas::annotators {
 namespace {
@@ -131,16 +134,39 @@ std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eig
                                               const ClusterOptions& options) {
   const PlaneFrame frame(plane);
   const std::vector<Eigen::Vector2f> footprint = HullInPlane(frame, hull);
-  const auto mask = HeightBandMask(cloud, frame, options);
+  auto mask = HeightBandMask(cloud, frame, options);
   auto clusters = cloud.organized() ? OrganizedComponents(cloud, mask, options.tolerance)
                                     : EuclideanComponents(cloud, mask, options);
+  if (options.low_parts) {
+    LowPartOptions low;
+    low.below = options.min_height;
+    low.tolerance = options.tolerance;
+    low.min_points = options.min_points;
+    // Only objects anchor them: a speck of a flat object's top that reaches
+    // the band must not turn the object into a low surface of its own.
+    std::vector<std::vector<int>> anchors;
+    for (const auto& c : clusters) {
+      if (static_cast<int>(c.size()) >= options.min_points) anchors.push_back(c);
+    }
+    const auto low_surfaces = LowSurfaces(cloud, frame, anchors, low);
+    if (!low_surfaces.empty()) {
+      for (int i : low_surfaces) mask[static_cast<std::size_t>(i)] = 1;
+      clusters = cloud.organized() ? OrganizedComponents(cloud, mask, options.tolerance)
+                                   : EuclideanComponents(cloud, mask, options);
+    }
+  }
   if (options.split_concave && cloud.has_normals()) {
     ConvexSegmentationOptions convexity = options.convexity;
     convexity.tolerance = options.tolerance;  // patches touch as the cluster's points do
+    std::optional<SensorView> view;
+    if (!cloud.organized()) view.emplace(cloud);
     std::vector<std::vector<int>> parts;
     for (const auto& component : clusters) {
       if (static_cast<int>(component.size()) < options.min_points) continue;
-      for (auto& part : SplitAtConcaveBoundaries(cloud, component, convexity)) parts.push_back(std::move(part));
+      for (auto& part : view ? SplitAtConcaveBoundaries(*view, cloud, component, convexity)
+                             : SplitAtConcaveBoundaries(cloud, component, convexity)) {
+        parts.push_back(std::move(part));
+      }
     }
     clusters = std::move(parts);
   }
@@ -160,6 +186,7 @@ std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eig
     floor.concavity_tolerance_deg = options.convexity.concavity_tolerance_deg;
     AddEnclosedFloors(cloud, frame, clusters, floor);
   }
+
   std::stable_sort(clusters.begin(), clusters.end(),
                    [](const auto& a, const auto& b) { return a.size() > b.size(); });
   return clusters;

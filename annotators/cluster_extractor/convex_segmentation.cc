@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <unordered_map>
 
 #include "common/union_find.h"
+#include "sensor_view.h"
 
 namespace percas::annotators {
 namespace {
@@ -332,6 +334,46 @@ std::vector<std::vector<int>> SplitAtConcaveBoundaries(const PointCloud& cloud, 
   if (result.empty()) return {component};
   result.front().insert(result.front().end(), orphans.begin(), orphans.end());
   std::sort(result.front().begin(), result.front().end());
+  return result;
+}
+
+std::vector<std::vector<int>> SplitAtConcaveBoundaries(const SensorView& view, const PointCloud& cloud,
+                                                       const std::vector<int>& component,
+                                                       const ConvexSegmentationOptions& options) {
+  if (component.empty()) return {};
+  if (view.empty() || !cloud.has_normals()) return SplitAtConcaveBoundaries(cloud, component, options);
+  const PointCloud& image = view.image();
+  const std::vector<int> pixels = view.PixelsOf(component);
+  if (pixels.empty()) return {component};
+  const auto parts = SplitAtConcaveBoundaries(image, pixels, options);
+  std::unordered_map<int, int> part_of_pixel;
+  part_of_pixel.reserve(pixels.size());
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    for (int px : parts[k]) part_of_pixel.emplace(px, static_cast<int>(k));
+  }
+  std::vector<std::vector<int>> result(parts.size());
+  const int w = image.width(), h = image.height();
+  for (int i : component) {
+    const int px = view.PixelOf(i);
+    int part = 0;  // the largest
+    if (px >= 0) {
+      const int u = px % w, v = px / w;
+      int best = std::numeric_limits<int>::max();
+      for (int dv = -2; dv <= 2; ++dv) {
+        for (int du = -2; du <= 2; ++du) {
+          const int nu = u + du, nv = v + dv, d = du * du + dv * dv;
+          if (nu < 0 || nv < 0 || nu >= w || nv >= h || d >= best) continue;
+          const auto it = part_of_pixel.find(nv * w + nu);
+          if (it == part_of_pixel.end()) continue;
+          best = d;
+          part = it->second;
+        }
+      }
+    }
+    result[static_cast<std::size_t>(part)].push_back(i);
+  }
+  result.erase(std::remove_if(result.begin(), result.end(), [](const auto& r) { return r.empty(); }), result.end());
+  std::stable_sort(result.begin(), result.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
   return result;
 }
 

@@ -53,6 +53,19 @@ struct ConvexSegmentationOptions {
 std::vector<std::vector<int>> SplitAtConcaveBoundaries(const PointCloud& cloud, const std::vector<int>& component,
                                                        const ConvexSegmentationOptions& options);
 
+class SensorView;
+
+// The same for an unorganized cloud, split in its SensorView's image, where
+// patches follow the pixel grid as on an organized cloud (voxel patches
+// straddle creases: stacked boxes came apart half as often). A point takes
+// the part of its pixel, or of the nearest pixel round it (up to 2 away)
+// that has one; points the image does not show near the component join the
+// largest part. Every input index lands in exactly one output segment;
+// largest first.
+std::vector<std::vector<int>> SplitAtConcaveBoundaries(const SensorView& view, const PointCloud& cloud,
+                                                       const std::vector<int>& component,
+                                                       const ConvexSegmentationOptions& options);
+
 // The convexity test on two patches (centroids x, unit normals n towards the
 // sensor): true when they may join.
 bool ConvexlyConnected(const Eigen::Vector3f& x1, const Eigen::Vector3f& n1, const Eigen::Vector3f& x2,

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "common/organized_components.h"
+#include "sensor_view.h"
 
 namespace percas::annotators {
 namespace {
@@ -172,87 +173,22 @@ std::vector<Floor> FindFloors(const PointCloud& cloud, const PlaneFrame& frame,
   return floors;
 }
 
-// An unorganized cloud seen from its sensor (its points are in the
-// sensor's frame, docs/pipelines.md): a virtual pinhole image of the
-// points in front of it, each pixel the nearest point, at about one point
-// per pixel over the points' angular extent. Floors are found there, and
-// each floor pixel takes along the other points in it near its own.
+// An unorganized cloud: floors are found in its SensorView, and each floor
+// pixel takes along the other points in it near its own.
 std::vector<Floor> FindFloorsThroughAView(const PointCloud& cloud, const PlaneFrame& frame,
                                           const std::vector<std::vector<int>>& clusters,
                                           const EnclosedFloorOptions& o) {
-  std::vector<int> front;
-  std::vector<float> us, vs;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto& p = cloud.positions()[i];
-    if (!PointCloud::IsValid(p) || p.z() <= 0.05f) continue;
-    front.push_back(static_cast<int>(i));
-    us.push_back(p.x() / p.z());
-    vs.push_back(p.y() / p.z());
-  }
-  if (front.size() < 1000) return {};
-  // The extent without the outer 0.5 % on each side (strays would stretch it).
-  auto range = [](std::vector<float> values) {
-    const auto lo = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 200);
-    const auto hi = values.end() - 1 - static_cast<std::ptrdiff_t>(values.size() / 200);
-    std::nth_element(values.begin(), lo, values.end());
-    const float low = *lo;
-    std::nth_element(values.begin(), hi, values.end());
-    return std::make_pair(low, *hi);
-  };
-  const auto [u0, u1] = range(us);
-  const auto [v0, v1] = range(vs);
-  const double area = std::max(1e-6, static_cast<double>(u1 - u0) * static_cast<double>(v1 - v0));
-  const double f = std::sqrt(static_cast<double>(front.size()) / area);
-  const int w = std::clamp(static_cast<int>(std::ceil((u1 - u0) * f)) + 1, 2, 4096);
-  const int h = std::clamp(static_cast<int>(std::ceil((v1 - v0) * f)) + 1, 2, 4096);
-  std::vector<int> pixel_of(cloud.size(), -1);
-  std::vector<int> nearest(static_cast<std::size_t>(w) * h, -1);
-  for (std::size_t k = 0; k < front.size(); ++k) {
-    const int u = static_cast<int>((us[k] - u0) * f), v = static_cast<int>((vs[k] - v0) * f);
-    if (u < 0 || v < 0 || u >= w || v >= h) continue;
-    const int i = front[k];
-    const auto px = static_cast<std::size_t>(v) * w + u;
-    pixel_of[static_cast<std::size_t>(i)] = static_cast<int>(px);
-    int& best = nearest[px];
-    if (best < 0 || cloud.positions()[static_cast<std::size_t>(i)].z() < cloud.positions()[static_cast<std::size_t>(best)].z()) {
-      best = i;
-    }
-  }
-  PointCloud view(w, h);
-  if (cloud.has_normals()) view.EnableNormals();
-  for (std::size_t px = 0; px < nearest.size(); ++px) {
-    if (nearest[px] < 0) continue;
-    view.positions()[px] = cloud.positions()[static_cast<std::size_t>(nearest[px])];
-    if (cloud.has_normals()) view.normals()[px] = cloud.normals()[static_cast<std::size_t>(nearest[px])];
-  }
-  // A pixel belongs to the cluster of its nearest point.
-  std::vector<std::vector<int>> view_clusters(clusters.size());
-  for (std::size_t c = 0; c < clusters.size(); ++c) {
-    for (int i : clusters[c]) {
-      const int px = pixel_of[static_cast<std::size_t>(i)];
-      if (px >= 0 && nearest[static_cast<std::size_t>(px)] == i) view_clusters[c].push_back(px);
-    }
-  }
-  std::vector<Floor> floors = FindFloors(view, frame, view_clusters, o);
-  // Back to the cloud's points: every point of a floor pixel that no
-  // cluster holds and that lies near the pixel's nearest point.
+  const SensorView view(cloud);
+  if (view.empty()) return {};
+  std::vector<std::vector<int>> view_clusters;
+  view_clusters.reserve(clusters.size());
+  for (const auto& c : clusters) view_clusters.push_back(view.PixelsOf(c));
+  std::vector<Floor> floors = FindFloors(view.image(), frame, view_clusters, o);
   std::vector<char> clustered(cloud.size(), 0);
   for (const auto& c : clusters) {
     for (int i : c) clustered[static_cast<std::size_t>(i)] = 1;
   }
-  std::vector<int> floor_of(nearest.size(), -1);
-  for (std::size_t k = 0; k < floors.size(); ++k) {
-    for (int px : floors[k].points) floor_of[static_cast<std::size_t>(px)] = static_cast<int>(k);
-    floors[k].points.clear();
-  }
-  for (int i : front) {
-    const int px = pixel_of[static_cast<std::size_t>(i)];
-    if (px < 0 || floor_of[static_cast<std::size_t>(px)] < 0 || clustered[static_cast<std::size_t>(i)]) continue;
-    const auto& p = cloud.positions()[static_cast<std::size_t>(i)];
-    const auto& q = cloud.positions()[static_cast<std::size_t>(nearest[static_cast<std::size_t>(px)])];
-    if ((p - q).norm() > o.tolerance * std::max(1.f, q.z())) continue;
-    floors[static_cast<std::size_t>(floor_of[static_cast<std::size_t>(px)])].points.push_back(i);
-  }
+  for (auto& floor : floors) floor.points = view.PointsOf(floor.points, clustered, o.tolerance);
   return floors;
 }
 

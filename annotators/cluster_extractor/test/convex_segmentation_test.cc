@@ -8,6 +8,7 @@
 #include "plane_annotator/plane_detection.h"
 #include "cluster_extractor/cluster_extraction.h"
 #include "cluster_extractor/convex_segmentation.h"
+#include "cluster_extractor/test/real_frame_segmentation.h"
 #include "percas/io/pcd_io.h"
 #include "percas/synth/scene_generator.h"
 #include "support/test_support.h"
@@ -156,6 +157,25 @@ TEST(ConvexSegmentation, PartitionsTheComponent) {
   EXPECT_EQ(seen.size(), component.size());
   EXPECT_EQ(std::set<int>(seen.begin(), seen.end()).size(), component.size());
   for (std::size_t k = 1; k < parts.size(); ++k) EXPECT_GE(parts[k - 1].size(), parts[k].size());
+}
+
+// Unorganized copies of real mOSD frames are split in their sensor view,
+// on patches of the pixel grid as the organized frames are: two boxes
+// stacked (learn20) come apart, where voxel patches straddling the crease
+// had kept them one hypothesis (IoU 0.50 and 0.48); and a box in front of
+// another (learn0) stays one part each, where the view at the sensor's own
+// resolution but not aligned with it had empty lines cutting each into
+// three.
+TEST(SplitAtConcaveBoundaries, AnUnorganizedCloudIsSplitInItsSensorView) {
+  PERCAS_REQUIRE_SHARED(stacked, "real/mosd-learn/learn20.pcd");
+  PERCAS_REQUIRE_SHARED(in_front, "real/mosd-learn/learn0.pcd");
+  const auto s = cluster_test::SegmentRealFrame(stacked, {}, true);
+  EXPECT_GE(cluster_test::BestIou(s, 20), 0.8);
+  EXPECT_GE(cluster_test::BestIou(s, 30), 0.8);
+  const auto f = cluster_test::SegmentRealFrame(in_front, {}, true);
+  EXPECT_GE(cluster_test::BestIou(f, 20), 0.8);
+  EXPECT_GE(cluster_test::BestIou(f, 30), 0.8);
+  EXPECT_EQ(f.clusters.size(), 2u);
 }
 
 }  // namespace

@@ -3,44 +3,15 @@
 #include <map>
 
 #include "cluster_extractor/cluster_extraction.h"
-#include "normal_estimator/normal_estimation.h"
-#include "percas/io/pcd_io.h"
-#include "plane_annotator/plane_detection.h"
+#include "cluster_extractor/test/real_frame_segmentation.h"
 #include "support/test_support.h"
 
 namespace percas::annotators {
 namespace {
 
-struct Segmented {
-  std::vector<std::uint32_t> truth;
-  std::vector<std::vector<int>> clusters;
-};
-
-// An unorganized copy: the valid points only, in raster order.
-PointCloud Unorganized(const PointCloud& cloud) {
-  std::vector<std::size_t> keep;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (PointCloud::IsValid(cloud.positions()[i])) keep.push_back(i);
-  }
-  PointCloud flat(static_cast<int>(keep.size()), 1);
-  flat.EnableLabels();
-  for (std::size_t k = 0; k < keep.size(); ++k) {
-    flat.positions()[k] = cloud.positions()[keep[k]];
-    flat.labels()[k] = cloud.labels()[keep[k]];
-  }
-  return flat;
-}
-
-Segmented SegmentRealFrame(const std::string& path, const ClusterOptions& options, bool unorganized = false) {
-  Segmented s;
-  PointCloud cloud = unorganized ? Unorganized(ReadPcd(path)) : ReadPcd(path);
-  s.truth = cloud.labels();
-  EstimateNormals(cloud, {});
-  for (const auto& p : DetectPlanes(cloud, std::nullopt, {})) {
-    if (p.role == PlaneRole::kSupport) s.clusters = ExtractClusters(cloud, p.coefficients, p.hull, options);
-  }
-  return s;
-}
+using cluster_test::BestIou;
+using cluster_test::Segmented;
+using cluster_test::SegmentRealFrame;
 
 // The frame segmented with the enclosed-floor step and without it.
 struct WithAndWithout {
@@ -54,19 +25,6 @@ WithAndWithout SegmentBothWays(const std::string& path, bool unorganized = false
   options.enclosed_floors = false;
   both.without = SegmentRealFrame(path, options, unorganized);
   return both;
-}
-
-// The best IoU of a labelled part with any cluster.
-double BestIou(const Segmented& s, std::uint32_t label) {
-  std::int64_t points = 0;
-  for (std::uint32_t l : s.truth) points += l == label;
-  double best = 0;
-  for (const auto& c : s.clusters) {
-    std::int64_t shared = 0;
-    for (int i : c) shared += s.truth[static_cast<std::size_t>(i)] == label;
-    best = std::max(best, static_cast<double>(shared) / static_cast<double>(points + static_cast<std::int64_t>(c.size()) - shared));
-  }
-  return best;
 }
 
 // Real Kinect frame of mOSD: a plastic pot, open side up. Its floor inside
