@@ -13,13 +13,16 @@ using cluster_test::BestIou;
 using cluster_test::Segmented;
 using cluster_test::SegmentRealFrame;
 
-// The frame segmented with the enclosed-floor step and without it.
+// The frame segmented with the enclosed-floor step and without it. Without
+// the surfaces under the band either, which find some floors too (those
+// raised clearly above the table's noise).
 struct WithAndWithout {
   Segmented with, without;
 };
 
 WithAndWithout SegmentBothWays(const std::string& path, bool unorganized = false) {
   ClusterOptions options;
+  options.low_parts = false;
   WithAndWithout both;
   both.with = SegmentRealFrame(path, options, unorganized);
   options.enclosed_floors = false;
@@ -39,6 +42,8 @@ TEST(EnclosedFloors, ThePotsFloorInsideIsAPartOfItsOwn) {
   EXPECT_EQ(with.clusters.size(), without.clusters.size() + 1);
   // The pot's walls are what they were.
   EXPECT_NEAR(BestIou(with, 43), BestIou(without, 43), 0.02);
+  // With every step on, the floor is a part of its own still.
+  EXPECT_GE(BestIou(SegmentRealFrame(path, {}), 44), 0.7);
 }
 
 // The same pot in an unorganized copy of the frame: the floor is found
@@ -65,15 +70,19 @@ TEST(EnclosedFloors, ABowlsCurvedFloorJoinsTheBowl) {
     return n;
   };
   EXPECT_GE(clustered(with), clustered(without) + 300);
-  for (const auto& c : with.clusters) {
-    std::map<std::uint32_t, std::int64_t> labels;
-    for (int i : c) ++labels[with.truth[static_cast<std::size_t>(i)]];
-    std::uint32_t main = 0;
-    for (const auto& [l, n] : labels) {
-      if (!labels.count(main) || n > labels[main]) main = l;
+  // So with every step on: no cluster is mostly table or a fragment.
+  const Segmented defaults = SegmentRealFrame(path, {});
+  for (const Segmented* s : {&with, &defaults}) {
+    for (const auto& c : s->clusters) {
+      std::map<std::uint32_t, std::int64_t> labels;
+      for (int i : c) ++labels[s->truth[static_cast<std::size_t>(i)]];
+      std::uint32_t main = 0;
+      for (const auto& [l, n] : labels) {
+        if (!labels.count(main) || n > labels[main]) main = l;
+      }
+      EXPECT_GE(main, 20u) << "a cluster of " << c.size() << " points that is mostly table";
+      EXPECT_GE(BestIou(*s, main), 0.5) << "a fragment of part " << main << ": " << c.size() << " points";
     }
-    EXPECT_GE(main, 20u) << "a cluster of " << c.size() << " points that is mostly table";
-    EXPECT_GE(BestIou(with, main), 0.5) << "a fragment of part " << main << ": " << c.size() << " points";
   }
 }
 
