@@ -75,18 +75,33 @@ Cas PcdSource::Read(std::size_t index) const {
   if (!cas.camera_to_world()) {
     // PCL's VIEWPOINT: the sensor's pose in the frame the points are given
     // in. The CAS keeps points in the sensor's frame and the pose beside.
+    // A viewpoint that puts most points behind the sensor cannot be where
+    // they were seen from (PCL's own table_scene_mug_stereo_textured.pcd
+    // says 180° about x for a cloud already in its camera's frame): it is
+    // ignored, with a warning, and the points stay as they are.
     if (viewpoint) {
       PointCloud& points = *cas.cloud();
       const Eigen::Isometry3f to_sensor = viewpoint->inverse().cast<float>();
-      for (auto& p : points.positions()) {
-        if (PointCloud::IsValid(p)) p = to_sensor * p;
+      std::size_t valid = 0, behind = 0;
+      for (const auto& p : points.positions()) {
+        if (!PointCloud::IsValid(p)) continue;
+        ++valid;
+        behind += (to_sensor * p).z() < 0.f;
       }
-      if (points.has_normals()) {
-        for (auto& n : points.normals()) {
-          if (n.allFinite()) n = to_sensor.linear() * n;
+      if (2 * behind > valid) {
+        cas.AddWarning(path + ": its VIEWPOINT would put " + std::to_string(100 * behind / valid) +
+                       " % of the points behind the sensor; ignored (no camera pose, points as in the file)");
+      } else {
+        for (auto& p : points.positions()) {
+          if (PointCloud::IsValid(p)) p = to_sensor * p;
         }
+        if (points.has_normals()) {
+          for (auto& n : points.normals()) {
+            if (n.allFinite()) n = to_sensor.linear() * n;
+          }
+        }
+        cas.camera_to_world() = *viewpoint;
       }
-      cas.camera_to_world() = *viewpoint;
     }
   }
   return cas;

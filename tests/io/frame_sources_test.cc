@@ -130,6 +130,39 @@ TEST(PcdSource, ViewpointHeaderIsTheCameraPose) {
   EXPECT_TRUE(unposed.cloud()->positions()[0].isApprox(Eigen::Vector3f(1, 3, 3)));
 }
 
+// A VIEWPOINT that would put the points behind the sensor is not where they
+// were seen from: it is ignored with a warning naming the file, and the
+// points stay as in the file. PCL's own mug scene says 180° about x for a
+// cloud already in its camera's frame; taken as the pose, every point was
+// behind the camera and the tabletop pipeline found no plane at all.
+TEST(PcdSource, AViewpointWithThePointsBehindTheSensorIsIgnored) {
+  const auto dir = test::TempDir("pcd_viewpoint_behind");
+  test::WriteTextFile(dir + "/flipped.pcd",
+                      "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                      "VIEWPOINT 0 0 0 0 1 0 0\nPOINTS 2\nDATA ascii\n1 3 3\n1 2 5\n");
+  const Cas cas = PcdSource({dir + "/flipped.pcd"}).Read(0);
+  EXPECT_FALSE(cas.camera_to_world().has_value());
+  EXPECT_TRUE(cas.cloud()->positions()[0].isApprox(Eigen::Vector3f(1, 3, 3)));
+  ASSERT_EQ(cas.warnings().size(), 1u);
+  EXPECT_EQ(cas.warnings()[0].message,
+            dir + "/flipped.pcd: its VIEWPOINT would put 100 % of the points behind the sensor; ignored (no camera "
+                  "pose, points as in the file)");
+}
+
+TEST(PcdSourceReal, PclsMugSceneKeepsItsPointsInFrontOfTheCamera) {
+  PERCAS_REQUIRE_SHARED(path, "real/pcl/table_scene_mug_stereo_textured.pcd");
+  const Cas cas = PcdSource({path}).Read(0);
+  EXPECT_FALSE(cas.camera_to_world().has_value());
+  std::size_t in_front = 0, valid = 0;
+  for (const auto& p : cas.cloud()->positions()) {
+    if (!PointCloud::IsValid(p)) continue;
+    ++valid;
+    in_front += p.z() > 0;
+  }
+  EXPECT_GT(valid, 100000u);
+  EXPECT_EQ(in_front, valid);
+}
+
 TEST(PcdSource, EachDirectoryKeepsItsOwnPoses) {
   const auto a = test::TempDir("pcd_source_dir_a");
   const auto b = test::TempDir("pcd_source_dir_b");
