@@ -217,15 +217,26 @@ TrackResult IdentityTracker::Track(const TrackerFrame& frame) {
 
   std::vector<bool> seen(remembered, false);
   result.observations.resize(observations.size());
-  for (std::size_t i = 0; i < observations.size(); ++i) {
+  // Largest boxes first, so that a new object seen in pieces this frame is
+  // minted from its largest piece and the others are found to be its
+  // fragments.
+  std::vector<std::size_t> order(observations.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return observations[a].extent.prod() > observations[b].extent.prod();
+  });
+  std::vector<int> belief_index(observations.size(), -1);  // per observation, once placed
+  for (const std::size_t i : order) {
     const int match = resolution.belief_of[i];
     std::size_t index;
     TrackedObservation& out = result.observations[i];
     // A piece of an object another hypothesis of this frame was matched to
-    // (an over-segmented view) is that object, not a new one.
+    // (an over-segmented view), or of a new object minted this frame from
+    // a larger piece, is that object, not a new one.
     if (match < 0) {
       for (std::size_t k = 0; k < observations.size(); ++k) {
-        const int other = resolution.belief_of[k];
+        const int other = resolution.belief_of[k] >= 0 ? resolution.belief_of[k]
+                                                       : (result.observations[k].is_new ? belief_index[k] : -1);
         if (k == i || other < 0) continue;
         const ObjectBelief& b = beliefs_[static_cast<std::size_t>(other)];
         if (!IsFragmentOf(observations[i], observations[k], b)) continue;
@@ -248,6 +259,7 @@ TrackResult IdentityTracker::Track(const TrackerFrame& frame) {
       out.is_new = true;
     }
     Observe(beliefs_[index], observations[i], frame.stamp_ns, frame.frame_index, frame.frame_id);
+    belief_index[i] = static_cast<int>(index);
     result.changed.push_back(index);
     out.identity = beliefs_[index].identity;
     out.probability = resolution.probability[i];

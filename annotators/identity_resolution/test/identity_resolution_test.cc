@@ -239,6 +239,30 @@ TEST(IdentityTracker, WhenTheMotionCannotBeEstimatedItSaysSoAndMergesNothing) {
   EXPECT_TRUE(r.observations[0].is_new);
 }
 
+// An object first seen over-segmented (its handle a hypothesis of its own,
+// listed first) is one new identity, minted from its larger piece; the
+// piece is its fragment. A mug beside it, as large as the handle, is not.
+TEST(IdentityTracker, ANewObjectSeenInPiecesIsOneIdentity) {
+  IdentityTracker tracker(ResolverParams{});
+  TrackerFrame frame;
+  frame.camera_to_world = Eigen::Isometry3d::Identity();
+  Observation handle = Mug({0.06, 0, 0.8});
+  handle.extent = Eigen::Vector3d(0.04, 0.015, 0.07);
+  Observation stranger = Mug({0.4, 0, 0.8});
+  stranger.extent = handle.extent;
+  stranger.color_histogram.assign(12, 0.0f);
+  stranger.color_histogram[9] = 1.0f;
+  frame.observations = {handle, Mug({0, 0, 0.8}), stranger};
+  const TrackResult r = tracker.Track(frame);
+  ASSERT_EQ(r.observations.size(), 3u);
+  EXPECT_TRUE(r.observations[1].is_new);
+  EXPECT_TRUE(r.observations[0].fragment);
+  EXPECT_EQ(r.observations[0].identity, r.observations[1].identity);
+  EXPECT_TRUE(r.observations[2].is_new);
+  EXPECT_NE(r.observations[2].identity, r.observations[1].identity);
+  EXPECT_EQ(tracker.beliefs().size(), 2u);
+}
+
 TEST(IdentityTracker, PlaceGatesGrowWithTheDeclaredPoseNoise) {
   // Look-alikes only position tells apart, seen through a pose 8 degrees
   // off (14-22 cm at their ranges): the declared noise decides.
