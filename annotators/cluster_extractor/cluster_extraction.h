@@ -31,8 +31,9 @@ struct ClusterOptions {
   // The floors inside open containers (a bowl, a pot) lie below
   // min_height; they are parts of their own (AddEnclosedFloors).
   bool enclosed_floors = true;
-  // Parts lower than min_height but clearly above the plane's noise (the
-  // handles of a pot upside down, a plate's rim) are found (AddLowParts).
+  // Surfaces lower than min_height but clearly above the plane's noise
+  // (the handles of a pot upside down, a plate's rim) join the band
+  // (LowSurfaces).
   bool low_parts = true;
 
   template <class V>
@@ -58,9 +59,9 @@ struct ClusterOptions {
             "container in the image and raised above the plane; a part of its own where it meets the walls at a "
             "crease, else the container's");
     v.Param("low_parts", low_parts,
-            "find parts lower than min_height that touch an object and stand clearly above the plane's measured "
-            "noise (the handles of a pot upside down, a plate's rim); a part of their own where they meet the "
-            "object at a crease, else the object's (organized clouds)");
+            "also cluster surfaces near the objects lower than min_height but clearly above the plane's "
+            "measured noise (the handles of a pot upside down, a plate's rim): compact, facing up, at least "
+            "min_points; the concave split makes them parts of their own at a crease");
     convexity.Serialize(v);
   }
   // Throws std::invalid_argument when the heights or sizes contradict.
@@ -82,8 +83,9 @@ bool IsBoundingWall(const PointCloud& cloud, const std::vector<int>& cluster, co
 // components that stand on the plane: at least half of their points project
 // inside its hull, or their base touches it near the hull (see hull_margin),
 // and that are not walls bounding it (IsBoundingWall), and the floors
-// inside open containers among them (AddEnclosedFloors), and the parts
-// lower than the band that touch them (AddLowParts). Largest first.
+// inside open containers among them (AddEnclosedFloors). With low_parts
+// the band also holds the surfaces under it that LowSurfaces finds near the
+// components. Largest first.
 std::vector<std::vector<int>> ExtractClusters(const PointCloud& cloud, const Eigen::Vector4f& plane,
                                               const std::vector<Eigen::Vector3f>& hull,
                                               const ClusterOptions& options);

@@ -28,11 +28,14 @@ struct LowPartOptions {
 // are the points near `clusters` in the image that none of them holds,
 // facing up, whose height over the local level averaged over a 5×5 window
 // is above both min_rise and four times that average's spread over the
-// plane there (measured per frame, so a noisier sensor raises it). A
-// connected, compact region of them (not a ring of blurred depth round an
-// object's base) of at least min_points that touches a cluster is returned:
-// the caller clusters it with the band, where concave creases split it off
-// as a part of its own or smooth junctions keep it with its object.
+// plane near the clusters (measured per frame in units of depth², since a
+// depth sensor's noise grows with the square of the range; a noisier
+// sensor raises it). Each connected, compact region of them (not a ring of
+// blurred depth round an object's base) of at least min_points whose
+// median height clears the same threshold is returned, standing alone or
+// touching a cluster: the caller clusters it with the band, where concave
+// creases split it off as a part of its own or smooth junctions keep it
+// with its object.
 // An unorganized cloud is looked at through its SensorView.
 std::vector<int> LowSurfaces(const PointCloud& cloud, const PlaneFrame& frame,
                              const std::vector<std::vector<int>>& clusters, const LowPartOptions& options);
