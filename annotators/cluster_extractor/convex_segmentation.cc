@@ -7,6 +7,7 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "common/cluster_roi.h"
 #include "common/union_find.h"
 #include "sensor_view.h"
 
@@ -82,14 +83,8 @@ PatchGraph OrganizedPatches(const PointCloud& cloud, const std::vector<int>& com
   const int width = cloud.width();
   const auto& pts = cloud.positions();
   const auto& normals = cloud.normals();
-  int u0 = width, v0 = cloud.height(), u1 = -1, v1 = -1;
-  for (int i : component) {
-    u0 = std::min(u0, i % width);
-    u1 = std::max(u1, i % width);
-    v0 = std::min(v0, i / width);
-    v1 = std::max(v1, i / width);
-  }
-  const int w = u1 - u0 + 1, h = v1 - v0 + 1;
+  const Roi box = RoiOf(component, width);
+  const int u0 = box.x, v0 = box.y, w = box.width, h = box.height;
   std::vector<int> local(static_cast<std::size_t>(w) * h, -1);  // ROI pixel -> component point
   for (std::size_t k = 0; k < component.size(); ++k) {
     const int i = component[k];

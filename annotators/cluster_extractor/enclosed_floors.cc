@@ -5,6 +5,7 @@
 #include <map>
 #include <numbers>
 
+#include "common/cluster_roi.h"
 #include "common/organized_components.h"
 #include "sensor_view.h"
 
@@ -96,13 +97,9 @@ std::vector<Floor> FindFloors(const PointCloud& cloud, const PlaneFrame& frame,
   constexpr int kRing = 2;
   std::vector<char> in_box(cloud.size(), 0);  // 1: in a cluster's box; 2: in the ring around one
   for (const auto& c : clusters) {
-    int u0 = w, v0 = h, u1 = -1, v1 = -1;
-    for (int i : c) {
-      u0 = std::min(u0, i % w);
-      u1 = std::max(u1, i % w);
-      v0 = std::min(v0, i / w);
-      v1 = std::max(v1, i / w);
-    }
+    const Roi box = RoiOf(c, w);
+    if (box.empty()) continue;
+    const int u0 = box.x, v0 = box.y, u1 = box.x + box.width - 1, v1 = box.y + box.height - 1;
     for (int v = std::max(0, v0 - kRing); v <= std::min(h - 1, v1 + kRing); ++v) {
       for (int u = std::max(0, u0 - kRing); u <= std::min(w - 1, u1 + kRing); ++u) {
         char& b = in_box[static_cast<std::size_t>(v) * w + u];
@@ -180,14 +177,8 @@ std::vector<Floor> FindFloorsThroughAView(const PointCloud& cloud, const PlaneFr
                                           const EnclosedFloorOptions& o) {
   const SensorView view(cloud);
   if (view.empty()) return {};
-  std::vector<std::vector<int>> view_clusters;
-  view_clusters.reserve(clusters.size());
-  for (const auto& c : clusters) view_clusters.push_back(view.PixelsOf(c));
-  std::vector<Floor> floors = FindFloors(view.image(), frame, view_clusters, o);
-  std::vector<char> clustered(cloud.size(), 0);
-  for (const auto& c : clusters) {
-    for (int i : c) clustered[static_cast<std::size_t>(i)] = 1;
-  }
+  std::vector<Floor> floors = FindFloors(view.image(), frame, view.PixelsOf(clusters), o);
+  const std::vector<char> clustered = MemberMask(cloud.size(), clusters);
   for (auto& floor : floors) floor.points = view.PointsOf(floor.points, clustered, o.tolerance);
   return floors;
 }

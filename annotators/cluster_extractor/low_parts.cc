@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 
+#include "common/cluster_roi.h"
 #include "common/organized_components.h"
 #include "sensor_view.h"
 
@@ -74,10 +75,7 @@ std::vector<int> LowSurfacesInImage(const PointCloud& cloud, const PlaneFrame& f
   if (clusters.empty()) return {};
   const int w = cloud.width(), h = cloud.height();
   const auto n = cloud.size();
-  std::vector<char> clustered(n, 0);
-  for (const auto& c : clusters) {
-    for (int i : c) clustered[static_cast<std::size_t>(i)] = 1;
-  }
+  const std::vector<char> clustered = MemberMask(n, clusters);
   // Near a cluster in the image: its box grown by a quarter of its size (a
   // handle sticks out beyond its container's box). All work is done in the
   // region round those boxes.
@@ -87,20 +85,16 @@ std::vector<int> LowSurfacesInImage(const PointCloud& cloud, const PlaneFrame& f
   std::vector<Box> boxes;
   Box region{w, h, -1, -1};
   for (const auto& c : clusters) {
-    Box b{w, h, -1, -1};
-    for (int i : c) {
-      b.u0 = std::min(b.u0, i % w);
-      b.u1 = std::max(b.u1, i % w);
-      b.v0 = std::min(b.v0, i / w);
-      b.v1 = std::max(b.v1, i / w);
-    }
-    const int margin = std::max(8, std::max(b.u1 - b.u0, b.v1 - b.v0) / 4);
-    b = {std::max(0, b.u0 - margin), std::max(0, b.v0 - margin), std::min(w - 1, b.u1 + margin),
-         std::min(h - 1, b.v1 + margin)};
+    const Roi roi = RoiOf(c, w);
+    if (roi.empty()) continue;
+    const int margin = std::max(8, (std::max(roi.width, roi.height) - 1) / 4);
+    const Box b{std::max(0, roi.x - margin), std::max(0, roi.y - margin),
+                std::min(w - 1, roi.x + roi.width - 1 + margin), std::min(h - 1, roi.y + roi.height - 1 + margin)};
     boxes.push_back(b);
     region = {std::min(region.u0, b.u0), std::min(region.v0, b.v0), std::max(region.u1, b.u1),
               std::max(region.v1, b.v1)};
   }
+  if (boxes.empty()) return {};
   const int rw = region.u1 - region.u0 + 1, rh = region.v1 - region.v0 + 1;
   const auto rn = static_cast<std::size_t>(rw) * rh;
   auto pixel = [&](std::size_t r) {  // region index -> cloud index
@@ -229,14 +223,8 @@ std::vector<int> LowSurfaces(const PointCloud& cloud, const PlaneFrame& frame,
   if (cloud.organized()) return LowSurfacesInImage(cloud, frame, clusters, options);
   const SensorView view(cloud);
   if (view.empty()) return {};
-  std::vector<std::vector<int>> view_clusters;
-  view_clusters.reserve(clusters.size());
-  for (const auto& c : clusters) view_clusters.push_back(view.PixelsOf(c));
-  std::vector<char> clustered(cloud.size(), 0);
-  for (const auto& c : clusters) {
-    for (int i : c) clustered[static_cast<std::size_t>(i)] = 1;
-  }
-  return view.PointsOf(LowSurfacesInImage(view.image(), frame, view_clusters, options), clustered, options.tolerance);
+  const auto pixels = LowSurfacesInImage(view.image(), frame, view.PixelsOf(clusters), options);
+  return view.PointsOf(pixels, MemberMask(cloud.size(), clusters), options.tolerance);
 }
 
 }  // namespace percas::annotators

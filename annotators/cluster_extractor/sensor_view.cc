@@ -68,6 +68,13 @@ std::vector<int> SensorView::PixelsOf(const std::vector<int>& points) const {
   return pixels;
 }
 
+std::vector<std::vector<int>> SensorView::PixelsOf(const std::vector<std::vector<int>>& clusters) const {
+  std::vector<std::vector<int>> pixels;
+  pixels.reserve(clusters.size());
+  for (const auto& c : clusters) pixels.push_back(PixelsOf(c));
+  return pixels;
+}
+
 std::vector<int> SensorView::PointsOf(const std::vector<int>& pixels, const std::vector<char>& excluded,
                                       float tolerance) const {
   std::vector<int> points;

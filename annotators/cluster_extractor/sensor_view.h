@@ -26,8 +26,9 @@ class SensorView {
   int PixelOf(int point) const { return empty() ? -1 : pixel_of_[static_cast<std::size_t>(point)]; }
   // The cloud point a pixel shows (its nearest), -1 for none.
   int PointAt(int pixel) const { return nearest_[static_cast<std::size_t>(pixel)]; }
-  // The pixels whose nearest point is one of `points`.
+  // The pixels whose nearest point is one of `points`; of each cluster.
   std::vector<int> PixelsOf(const std::vector<int>& points) const;
+  std::vector<std::vector<int>> PixelsOf(const std::vector<std::vector<int>>& clusters) const;
   // Back to the cloud: every point in one of `pixels` that `excluded` does
   // not mark and that lies within tolerance · max(1, depth) of its pixel's
   // nearest point (the points behind it in the same ray are other surfaces).

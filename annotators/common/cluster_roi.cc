@@ -18,4 +18,12 @@ Roi RoiOf(const std::vector<int>& indices, int width) {
   return Roi{min_u, min_v, max_u - min_u + 1, max_v - min_v + 1};
 }
 
+std::vector<char> MemberMask(std::size_t size, const std::vector<std::vector<int>>& clusters) {
+  std::vector<char> mask(size, 0);
+  for (const auto& c : clusters) {
+    for (int i : c) mask[static_cast<std::size_t>(i)] = 1;
+  }
+  return mask;
+}
+
 }  // namespace percas::annotators

@@ -235,8 +235,8 @@ TrackResult IdentityTracker::Track(const TrackerFrame& frame) {
     // a larger piece, is that object, not a new one.
     if (match < 0) {
       for (std::size_t k = 0; k < observations.size(); ++k) {
-        const int other = resolution.belief_of[k] >= 0 ? resolution.belief_of[k]
-                                                       : (result.observations[k].is_new ? belief_index[k] : -1);
+        // Unmatched and placed: new (a fragment keeps -1).
+        const int other = resolution.belief_of[k] >= 0 ? resolution.belief_of[k] : belief_index[k];
         if (k == i || other < 0) continue;
         const ObjectBelief& b = beliefs_[static_cast<std::size_t>(other)];
         if (!IsFragmentOf(observations[i], observations[k], b)) continue;
