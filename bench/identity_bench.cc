@@ -197,15 +197,18 @@ int main(int argc, char** argv) {
   app.add_option("--conditions", conditions, "pose conditions to run: exact, noisy, none")
       ->check(CLI::IsMember({"exact", "noisy", "none"}));
   app.add_option("--pipeline", pipeline);
+  std::vector<std::string> settings;
+  app.add_option("--set", settings, "step.param=value overrides of the pipeline, as percas run --set takes them");
   CLI11_PARSE(app, argc, argv);
   try {
     Registry registry;
     registry.LoadDefaultPlugins();
     const double area = static_cast<double>(width) * height / (640.0 * 480.0);
-    const std::vector<std::string> overrides = {
+    std::vector<std::string> overrides = {
         "planes.min_inliers=" + std::to_string(std::max(200, static_cast<int>(2000 * area))),
         "clusters.min_points=" + std::to_string(std::max(30, static_cast<int>(100 * area))),
         "flat_objects.min_points=" + std::to_string(std::max(30, static_cast<int>(100 * area)))};
+    overrides.insert(overrides.end(), settings.begin(), settings.end());
     const PipelineConfig config = LoadPipeline(pipeline, registry, overrides);
     Run run{&config, &registry, {}, seed, sequences, std::getenv("PERCAS_BENCH_TRACE") != nullptr};
     run.options.width = width;

@@ -86,6 +86,15 @@ double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContex
   // nothing, so they are not merged. A short move beats a long one.
   if (appearance > params.moved_appearance_gate) return kForbidden;
   const bool seen_empty = context.place == PlaceView::kEmpty;
+  // Pushed aside: its place is in view and occupied, and this view's box
+  // overlaps the remembered one. What occupies the place is then the
+  // object itself, a little further on; that it is still in view makes it
+  // likelier than a look-alike that left earlier. (Were it seen in its
+  // place, that view would take it, cheaper.)
+  const double reach = 0.5 * (o.extent.head<2>().maxCoeff() + b.extent.head<2>().maxCoeff());
+  if (context.place == PlaceView::kOccupied && distance <= reach) {
+    return appearance_share * appearance + params.position_weight * distance / reach;
+  }
   // Nobody saw it leave (its place out of view or hidden): a new object
   // that merely resembles it is as likely, so only a closer look will do.
   if (!LeftItsPlace(b, context.place) &&
@@ -178,6 +187,30 @@ std::vector<std::vector<bool>> Distinctive(const std::vector<Observation>& obser
   return out;
 }
 
+std::vector<int> PiecesBesideTheirObjects(const std::vector<Observation>& observations,
+                                          const std::vector<ObjectBelief>& beliefs, const ResolverParams& params,
+                                          const Eigen::MatrixXd& appearance) {
+  std::vector<int> out(observations.size(), -1);
+  for (std::size_t k = 0; k < observations.size(); ++k) {
+    const Observation& whole = observations[k];
+    for (std::size_t m = 0; m < beliefs.size(); ++m) {
+      const ObjectBelief& b = beliefs[m];
+      if (whole.frame != b.frame || appearance(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(m)) > params.appearance_gate ||
+          (whole.position - b.position).norm() > params.position_gate + whole.position_uncertainty) {
+        continue;
+      }
+      for (std::size_t i = 0; i < observations.size(); ++i) {
+        const Observation& piece = observations[i];
+        if (i == k || out[i] >= 0 || piece.extent.prod() >= 0.5 * b.extent.prod() || !IsFragmentOf(piece, whole, b)) {
+          continue;
+        }
+        out[i] = static_cast<int>(m);
+      }
+    }
+  }
+  return out;
+}
+
 Resolution Resolve(const std::vector<Observation>& observations, const std::vector<ObjectBelief>& beliefs,
                    const std::vector<PlaceView>& places, const ResolverParams& params,
                    const Eigen::MatrixXd* appearance_matrix) {
@@ -192,6 +225,7 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
       appearance_matrix ? Eigen::MatrixXd() : AppearanceMatrix(observations, beliefs, params);
   const Eigen::MatrixXd& appearance = appearance_matrix ? *appearance_matrix : own_appearance;
   const std::vector<std::vector<bool>> distinctive = Distinctive(observations, beliefs, places, params, appearance);
+  const std::vector<int> piece_of = PiecesBesideTheirObjects(observations, beliefs, params, appearance);
   std::vector<BeliefContext> contexts(static_cast<std::size_t>(t));
   for (int j = 0; j < t; ++j) {
     const auto uj = static_cast<std::size_t>(j);
@@ -205,8 +239,13 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
     for (int j = 0; j < t; ++j) {
       BeliefContext context = contexts[static_cast<std::size_t>(j)];
       context.distinctive = distinctive[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
-      match(i, j) = MatchCost(observations[static_cast<std::size_t>(i)], beliefs[static_cast<std::size_t>(j)], context, params,
-                              appearance(i, j));
+      const Observation& o = observations[static_cast<std::size_t>(i)];
+      const ObjectBelief& b = beliefs[static_cast<std::size_t>(j)];
+      // A piece of an object seen in its place does not travel elsewhere.
+      const bool away = (o.position - b.position).norm() > params.position_gate + o.position_uncertainty;
+      match(i, j) = piece_of[static_cast<std::size_t>(i)] >= 0 && piece_of[static_cast<std::size_t>(i)] != j && away
+                        ? kForbidden
+                        : MatchCost(o, b, context, params, appearance(i, j));
       cost(i, j) = match(i, j);
     }
     cost(i, t + i) = params.new_object_cost;

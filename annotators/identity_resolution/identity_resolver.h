@@ -182,9 +182,11 @@ struct BeliefContext {
 // The cost of explaining observation `o` by belief `b` (kForbidden when
 // gated out). In its place (within the gate, widened by the observation's
 // position uncertainty) any belief may match; away from it only one that
-// looks the same and whose place was seen empty, or one that left earlier
-// (gone; or, with unseen_move_appearance_gate, one nobody saw leave) and
-// is distinctive, its place not seen occupied.
+// looks the same and whose place was seen empty, or one pushed aside (its
+// place seen occupied and the observed box overlapping the remembered
+// one), or one that left earlier (gone; or, with
+// unseen_move_appearance_gate, one nobody saw leave) and is distinctive,
+// its place not seen occupied.
 double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContext& context, const ResolverParams& params);
 // The same with their appearance distance already known.
 double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContext& context, const ResolverParams& params,
@@ -238,6 +240,16 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
 // within b's footprint beside `whole`, no side longer than b's, and its
 // colours are b's.
 bool IsFragmentOf(const Observation& piece, const Observation& whole, const ObjectBelief& b);
+
+// Per observation: the belief whose object another observation shows in
+// its place and of which this one is a piece beside it (IsFragmentOf,
+// under half the object's volume; the other view may be a piece too);
+// -1 for none. Such a piece is
+// never matched to a remembered object away from its place: a sliver of
+// an over-segmented view is no evidence that a look-alike moved there.
+std::vector<int> PiecesBesideTheirObjects(const std::vector<Observation>& observations,
+                                          const std::vector<ObjectBelief>& beliefs, const ResolverParams& params,
+                                          const Eigen::MatrixXd& appearance);
 
 // Folds a sighting into a belief: position and pose replaced, size and
 // colour histogram averaged, shape voted, times and frames recorded.

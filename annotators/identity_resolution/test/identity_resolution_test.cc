@@ -131,6 +131,56 @@ TEST(Resolve, TheAssignmentIsGlobal) {
   EXPECT_EQ(r.belief_of, (std::vector<int>{1, 0}));
 }
 
+Observation Carton(const Eigen::Vector3d& at) {
+  Observation o = Mug(at);
+  o.extent = Eigen::Vector3d(0.20, 0.15, 0.12);
+  o.shape = ShapeName::kBox;
+  return o;
+}
+
+TEST(Resolve, AnObjectPushedAsideByLessThanItsSizeIsItselfNotALookAlikeThatLeftEarlier) {
+  // a stood at the origin; its look-alike b was taken away earlier.
+  ObjectBelief a = Remembered("a", Carton({0, 0, 0.8}));
+  ObjectBelief b = Remembered("b", Carton({0.7, 0.3, 0.8}));
+  b.state = ObjectState::kGone;
+  // a's place is in view and occupied, yet the only carton there stands
+  // 15 cm off: beyond the place gate, its box overlapping a's.
+  const Observation pushed = Carton({0.15, 0.02, 0.8});
+  const Resolution r = Resolve({pushed}, {a, b}, {PlaceView::kOccupied, PlaceView::kUnknown}, ResolverParams{});
+  EXPECT_EQ(r.belief_of, (std::vector<int>{0}));
+  // Its place out of view, nothing says a is missing from it: the view is
+  // b come back (gone, and the only look-alike seen to leave).
+  EXPECT_EQ(Resolve({pushed}, {a, b}, {PlaceView::kUnknown, PlaceView::kUnknown}, ResolverParams{}).belief_of,
+            (std::vector<int>{1}));
+  // Further than the boxes' reach it is no push.
+  EXPECT_EQ(Resolve({Carton({0.35, 0, 0.8})}, {a, b}, {PlaceView::kOccupied, PlaceView::kUnknown}, ResolverParams{}).belief_of,
+            (std::vector<int>{1}));
+}
+
+TEST(Resolve, APieceBesideAnObjectInItsPlaceIsNotALookAlikeThatMovedThere) {
+  ObjectBelief a = Remembered("a", Carton({0, 0, 0.8}));
+  ObjectBelief b = Remembered("b", Carton({0.8, 0.3, 0.8}));
+  b.state = ObjectState::kGone;  // seen to leave: a carton elsewhere may be b
+  // a seen in its place, over-segmented: a sliver of its side is cut off
+  // by the image border, so its box only bounds a's from below and looks
+  // like a carton.
+  Observation sliver = Carton({0.05, 0.06, 0.8});
+  sliver.extent = Eigen::Vector3d(0.20, 0.03, 0.12);
+  sliver.truncated = true;
+  ASSERT_LE(AppearanceDistance(sliver, b, ResolverParams{}), ResolverParams{}.moved_appearance_gate);
+  const Resolution r = Resolve({Carton({0, -0.01, 0.8}), sliver}, {a, b}, {PlaceView::kOccupied, PlaceView::kUnknown},
+                               ResolverParams{});
+  EXPECT_EQ(r.belief_of, (std::vector<int>{0, -1}));
+  EXPECT_EQ(PiecesBesideTheirObjects({Carton({0, -0.01, 0.8}), sliver}, {a, b}, ResolverParams{},
+                                     AppearanceMatrix({Carton({0, -0.01, 0.8}), sliver}, {a, b}, ResolverParams{})),
+            (std::vector<int>{-1, 0}));
+  // A whole carton beside it is no piece: b, back.
+  EXPECT_EQ(Resolve({Carton({0, -0.01, 0.8}), Carton({0.05, 0.25, 0.8})}, {a, b},
+                    {PlaceView::kOccupied, PlaceView::kUnknown}, ResolverParams{})
+                .belief_of,
+            (std::vector<int>{0, 1}));
+}
+
 // A camera looking along +z at a wall 2 m away; `object_mm` puts a box's
 // front at that depth in the pixels of [u0, u1) × [v0, v1).
 // Six objects on a table, seen by a camera that turns and moves between
