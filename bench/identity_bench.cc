@@ -23,6 +23,7 @@
 #include "percas/frame_memory.h"
 #include "percas/pipeline/pipeline_loader.h"
 #include "percas/registry.h"
+#include "percas/typesystem/identity_aliases.h"
 #include "percas/typesystem/object_identity.h"
 #include "percentile.h"
 #include "percas/synth/scene_generator.h"
@@ -106,6 +107,7 @@ Figures RunCondition(const Run& run, const Condition& condition) {
     Engine engine(*run.config, *run.registry);  // a fresh belief state per sequence
     std::map<std::string, std::map<std::string, int>> truths_of;  // identity -> truth -> detections
     std::set<std::string> truths;
+    std::map<std::string, std::string> folded;  // a former identity -> the object's identity (late merges)
     if (run.trace) {
       for (const auto& e : sequence.events) {
         std::fprintf(stderr, "event f%d %s %s%s\n", e.frame, e.kind.c_str(), e.object.c_str(),
@@ -137,6 +139,9 @@ Figures RunCondition(const Run& run, const Condition& condition) {
       for (const auto& h : cas.hypotheses()) {
         const auto* id = h.Find<ObjectIdentity>();
         if (!id) continue;
+        if (const auto* aliases = h.Find<IdentityAliases>()) {
+          for (const auto& former : aliases->object_ids) folded[former] = id->object_id;
+        }
         const auto label = synth::MajorityLabelOf(frame.labels, h.indices());
         // Hypotheses of the table, the floor or nothing are not objects.
         if (label.label < synth::kFirstObjectLabel || 2 * label.count < static_cast<std::int64_t>(h.indices().size())) continue;
@@ -148,6 +153,14 @@ Figures RunCondition(const Run& run, const Condition& condition) {
         }
         truths.insert(truth);
       }
+    }
+    // Scored as the memory holds them at the end: a former identity's
+    // views count for the object it was found to be.
+    for (const auto& [former, now] : folded) {
+      const auto it = truths_of.find(former);
+      if (it == truths_of.end()) continue;
+      for (const auto& [truth, n] : it->second) truths_of[now][truth] += n;
+      truths_of.erase(former);
     }
     std::map<std::string, int> identities_per_truth;
     for (const auto& [id, counts] : truths_of) {

@@ -6,6 +6,7 @@
 #include "percas/typesystem/color_segmentation.h"
 #include "percas/typesystem/footprint.h"
 #include "percas/typesystem/global_descriptor.h"
+#include "percas/typesystem/identity_aliases.h"
 #include "percas/typesystem/identity_candidates.h"
 #include "percas/typesystem/image_features.h"
 #include "percas/typesystem/model_recognition.h"
@@ -38,6 +39,7 @@ void RegisterBuiltinTypes(Registry& registry) {
   registry.AddType(MakeTypeInfo<ColorRegions>(origin));
   registry.AddType(MakeTypeInfo<ColorSegmentation>(origin));
   registry.AddType(MakeTypeInfo<IdentityCandidates>(origin));
+  registry.AddType(MakeTypeInfo<IdentityAliases>(origin));
 }
 
 }  // namespace percas

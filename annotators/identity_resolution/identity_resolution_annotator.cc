@@ -12,6 +12,7 @@
 #include "percas/memory/scene_codec.h"
 #include "percas/plugin.h"
 #include "percas/typesystem/color_labels.h"
+#include "percas/typesystem/identity_aliases.h"
 #include "percas/typesystem/identity_candidates.h"
 #include "percas/typesystem/object_identity.h"
 #include "percas/typesystem/oriented_box.h"
@@ -30,13 +31,16 @@ class IdentityResolution final : public Annotator {
              "or gone, by looking at each unseen object's place in the depth data. An object without a "
              "look-alike that was seen to leave keeps its identity wherever it reappears; look-alikes away "
              "from their places, and objects moved while out of view, are new objects with "
-             "percas.IdentityCandidates naming what they may be. Place gates grow with the "
+             "percas.IdentityCandidates naming what they may be. A new identity that later shows to be one "
+             "gone object come back (it alone looks like it, and the two were never seen at once) is folded "
+             "into that object's: its hypotheses carry percas.IdentityAliases naming the former ids, and the "
+             "memory keeps the object under its oldest identity only. Place gates grow with the "
              "declared pose noise; without camera poses the camera's motion is estimated from the objects "
              "and from image features between frames (a warning says when it cannot be). With `memory`, the "
              "beliefs are loaded at start and every change is stored in the memory's objects, so a new run "
              "continues the same identities (`percas run --memory` fills it in).");
     spec.Reads(View::kCloud).Reads(View::kHypotheses).Reads<OrientedBox>().Writes<ObjectIdentity>();
-    spec.Writes<IdentityCandidates>();
+    spec.Writes<IdentityCandidates>().Writes<IdentityAliases>();
     spec.ReadsOptional<ColorLabels>().ReadsOptional<ShapeLabel>().ReadsOptional(View::kIntrinsics);
     spec.ReadsOptional(View::kCameraPose);
     spec.Uses(Service::kMemory).Uses(Service::kClock);
@@ -64,6 +68,7 @@ class IdentityResolution final : public Annotator {
           return Status::Error(store_->uri() + ": object " + stored.id + ": " + e.what());
         }
         attributes_[stored.id] = stored.attributes;
+        if (!stored.aliases.empty()) aliases_[stored.id] = stored.aliases;
         tracker_->Remember(std::move(belief));
       }
     } catch (const Error& e) {
@@ -92,6 +97,20 @@ class IdentityResolution final : public Annotator {
     const identity::TrackResult result = tracker_->Track(frame);
 
     for (const std::string& warning : result.warnings) cas.AddWarning(warning);
+    for (const auto& [later, older] : result.folded) {
+      // The older identity names the object from now on, with what was
+      // remembered under the later one.
+      std::vector<std::string>& names = aliases_[older];
+      names.push_back(later);
+      if (const auto it = aliases_.find(later); it != aliases_.end()) {
+        names.insert(names.end(), it->second.begin(), it->second.end());
+        aliases_.erase(it);
+      }
+      if (const auto it = attributes_.find(later); it != attributes_.end()) {
+        attributes_[older] = MergeAttributes(attributes_[older], it->second);
+        attributes_.erase(it);
+      }
+    }
     for (std::size_t i = 0; i < observed.size(); ++i) {
       const identity::TrackedObservation& t = result.observations[i];
       if (store_ && !t.fragment) {
@@ -101,6 +120,11 @@ class IdentityResolution final : public Annotator {
       ObjectIdentity id;
       id.object_id = t.identity;
       cas.Annotate(*observed[i], std::move(id), static_cast<float>(t.probability));
+      if (const auto it = aliases_.find(t.identity); it != aliases_.end()) {
+        IdentityAliases aliases;
+        aliases.object_ids = it->second;
+        cas.Annotate(*observed[i], std::move(aliases));
+      }
       if (!t.candidates.empty()) {
         IdentityCandidates candidates;
         double others = 0;
@@ -204,6 +228,8 @@ class IdentityResolution final : public Annotator {
     stored.pose.orientation = belief.orientation;
     stored.pose.extent = belief.extent;
     if (const auto it = attributes_.find(belief.identity); it != attributes_.end()) stored.attributes = it->second;
+    // Storing it removes the object documents of its former identities.
+    if (const auto it = aliases_.find(belief.identity); it != aliases_.end()) stored.aliases = it->second;
     // What others added to the belief (a worker's asynchronous step: its
     // model) stays, for the keys this run does not see. The store merges
     // it on its writing thread: a read here would stall the frame on a
@@ -227,6 +253,8 @@ class IdentityResolution final : public Annotator {
   PerceptualMemory* store_ = nullptr;             // the beliefs' memory: own_memory_ or the run's
   // Each identity's queryable attributes, as last seen (with provenance).
   std::map<std::string, std::vector<ObjectAttribute>> attributes_;
+  // The identities each object was known by before late merges found them to be it.
+  std::map<std::string, std::vector<std::string>> aliases_;
 };
 
 PERCAS_REGISTER_ANNOTATOR(IdentityResolution, "IdentityResolution");

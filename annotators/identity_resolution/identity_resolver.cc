@@ -300,6 +300,45 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
   return out;
 }
 
+void Fold(ObjectBelief& belief, const ObjectBelief& later) {
+  const double total = static_cast<double>(belief.sightings + later.sightings);
+  const double w = total > 0 ? static_cast<double>(later.sightings) / total : 0.5;
+  if (belief.extent.minCoeff() > 0 && later.extent.minCoeff() > 0) {
+    belief.extent = (1 - w) * belief.extent + w * later.extent;
+  } else if (later.extent.minCoeff() > 0) {
+    belief.extent = later.extent;
+  }
+  if (belief.color_histogram.size() == later.color_histogram.size()) {
+    for (std::size_t i = 0; i < later.color_histogram.size(); ++i) {
+      belief.color_histogram[i] = static_cast<float>((1 - w) * belief.color_histogram[i] + w * later.color_histogram[i]);
+    }
+  } else if (!later.color_histogram.empty()) {
+    belief.color_histogram = later.color_histogram;
+  }
+  if (!later.colors.empty()) belief.colors = later.colors;
+  for (std::size_t i = 0; i < later.shape_names.size() && i < later.shape_votes.size(); ++i) {
+    const auto at = std::find(belief.shape_names.begin(), belief.shape_names.end(), later.shape_names[i]);
+    if (at == belief.shape_names.end()) {
+      belief.shape_names.push_back(later.shape_names[i]);
+      belief.shape_votes.push_back(later.shape_votes[i]);
+    } else {
+      belief.shape_votes[static_cast<std::size_t>(at - belief.shape_names.begin())] += later.shape_votes[i];
+    }
+  }
+  belief.position = later.position;
+  belief.orientation = later.orientation;
+  belief.state = later.state;
+  belief.sightings += later.sightings;
+  belief.last_seen_ns = later.last_seen_ns;
+  belief.last_frame_index = later.last_frame_index;
+  belief.last_frame_id = later.last_frame_id;
+  belief.recent_frames.insert(belief.recent_frames.end(), later.recent_frames.begin(), later.recent_frames.end());
+  if (belief.recent_frames.size() > 20) {
+    belief.recent_frames.erase(belief.recent_frames.begin(),
+                               belief.recent_frames.end() - 20);
+  }
+}
+
 void Observe(ObjectBelief& belief, const Observation& o, std::int64_t stamp_ns, std::int64_t frame_index,
              const std::string& frame_id) {
   const double n = static_cast<double>(belief.sightings);

@@ -83,6 +83,11 @@ struct ResolverParams {
   // which carries the estimate over frames where too few objects agree.
   bool feature_motion = true;
   int feature_motion_keypoints = 500;
+  // Late merges: a new identity seen this many times that looks like one
+  // gone object never seen at the same time (and like no other such
+  // object) is that object, come back where nobody expected it.
+  bool fold_returned = true;
+  int fold_min_sightings = 3;
 
   template <class V>
   void Serialize(V& v) {
@@ -148,6 +153,12 @@ struct ResolverParams {
             "(ORB keypoints with depth), for frames where too few objects agree with remembered ones");
     v.Param("feature_motion_keypoints", feature_motion_keypoints, "ORB keypoints per frame for feature_motion")
         .Range(50, 5000);
+    v.Param("fold_returned", fold_returned,
+            "late merges: fold a new identity into the one gone object it looks like (within moved_appearance_gate) "
+            "that was never seen at the same time, when no other object may be either of them");
+    v.Param("fold_min_sightings", fold_min_sightings,
+            "sightings of the new identity before it is compared for a late merge (its averaged appearance)")
+        .Range(1, 1000);
   }
 };
 
@@ -250,6 +261,12 @@ bool IsFragmentOf(const Observation& piece, const Observation& whole, const Obje
 std::vector<int> PiecesBesideTheirObjects(const std::vector<Observation>& observations,
                                           const std::vector<ObjectBelief>& beliefs, const ResolverParams& params,
                                           const Eigen::MatrixXd& appearance);
+
+// Folds `later`, a newer identity of the same object, into `belief`:
+// `later`'s place and state, the sightings of both (sizes, colours and
+// shape votes weighed by them), `belief`'s first sighting and `later`'s
+// last.
+void Fold(ObjectBelief& belief, const ObjectBelief& later);
 
 // Folds a sighting into a belief: position and pose replaced, size and
 // colour histogram averaged, shape voted, times and frames recorded.

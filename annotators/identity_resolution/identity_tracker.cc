@@ -280,7 +280,69 @@ TrackResult IdentityTracker::Track(const TrackerFrame& frame) {
     }
     if (b.state != before) result.changed.push_back(k);
   }
+  if (params_.fold_returned) FoldReturnedObjects(result);
   return result;
+}
+
+void IdentityTracker::FoldReturnedObjects(TrackResult& result) {
+  // The beliefs as views: their accumulated appearance against the others'.
+  const auto as_view = [](const ObjectBelief& b) {
+    Observation o;
+    o.frame = b.frame;
+    o.position = b.position;
+    o.extent = b.extent;
+    o.color_histogram = b.color_histogram;
+    o.colors = b.colors;
+    const auto best = std::max_element(b.shape_votes.begin(), b.shape_votes.end());
+    if (best != b.shape_votes.end()) o.shape = b.shape_names[static_cast<std::size_t>(best - b.shape_votes.begin())];
+    return o;
+  };
+  // `later` was never seen while `earlier` was, and came after it.
+  const auto follows = [](const ObjectBelief& later, const ObjectBelief& earlier) {
+    return later.frame == earlier.frame && earlier.last_seen_ns < later.first_seen_ns;
+  };
+  std::vector<std::string> changed;
+  for (std::size_t index : result.changed) changed.push_back(beliefs_[index].identity);
+  bool any = false;
+  for (std::size_t y = 0; y < beliefs_.size(); ++y) {
+    ObjectBelief& young = beliefs_[y];
+    if (young.state != ObjectState::kPresent || young.sightings < params_.fold_min_sightings) continue;
+    const Observation view = as_view(young);
+    // The objects it may have been: look-alikes that were never seen while it was.
+    std::vector<std::size_t> earlier;
+    for (std::size_t x = 0; x < beliefs_.size(); ++x) {
+      if (x != y && follows(young, beliefs_[x]) && AppearanceDistance(view, beliefs_[x], params_) <= params_.look_alike_gate) {
+        earlier.push_back(x);
+      }
+    }
+    if (earlier.size() != 1) continue;
+    ObjectBelief& old = beliefs_[earlier[0]];
+    // Seen to leave its place, and close in appearance; and no other
+    // object that came after it may be it instead.
+    if (old.state != ObjectState::kGone || AppearanceDistance(view, old, params_) > params_.moved_appearance_gate) continue;
+    const Observation old_view = as_view(old);
+    bool rival = false;
+    for (std::size_t w = 0; w < beliefs_.size() && !rival; ++w) {
+      rival = w != y && w != earlier[0] && follows(beliefs_[w], old) &&
+              AppearanceDistance(old_view, beliefs_[w], params_) <= params_.look_alike_gate;
+    }
+    if (rival) continue;
+    Fold(old, young);
+    result.folded.emplace_back(young.identity, old.identity);
+    for (auto& t : result.observations) {
+      if (t.identity == young.identity) t.identity = old.identity, t.is_new = false;
+    }
+    changed.push_back(old.identity);
+    young.identity.clear();  // erased below
+    any = true;
+  }
+  if (!any) return;
+  beliefs_.erase(std::remove_if(beliefs_.begin(), beliefs_.end(), [](const ObjectBelief& b) { return b.identity.empty(); }),
+                 beliefs_.end());
+  result.changed.clear();
+  for (std::size_t k = 0; k < beliefs_.size(); ++k) {
+    if (std::find(changed.begin(), changed.end(), beliefs_[k].identity) != changed.end()) result.changed.push_back(k);
+  }
 }
 
 }  // namespace percas::annotators::identity

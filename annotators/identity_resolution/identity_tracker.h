@@ -44,6 +44,10 @@ struct TrackResult {
   std::vector<TrackedObservation> observations;  // per TrackerFrame observation
   std::vector<std::size_t> changed;              // indices into beliefs() to store
   std::vector<std::string> warnings;
+  // Late merges this frame: (identity, the older identity it was found to
+  // be). The first one's belief is gone from beliefs(); the second one's
+  // is among `changed` and has taken its sightings.
+  std::vector<std::pair<std::string, std::string>> folded;
   // Frames without a camera pose: whether the camera's motion was estimated
   // from the scene, and from how many objects.
   bool motion_estimated = false;
@@ -76,6 +80,7 @@ class IdentityTracker {
     double translation_sigma = 0, rotation_sigma = 0;
   };
   Placement Place(const TrackerFrame& frame, const Eigen::MatrixXd& appearance, TrackResult& result);
+  void FoldReturnedObjects(TrackResult& result);
   std::string Mint(std::int64_t stamp_ns);
 
   ResolverParams params_;

@@ -466,6 +466,25 @@ void MongoMemory::PutObject(const StoredObject& given) {
   if (!mongoc_collection_replace_one(objects.get(), filter.get(), &doc, opts.get(), nullptr, &error)) {
     throw IoError(uri_text_ + ": storing object " + object.id + " failed: " + error.message);
   }
+  // Identities found to be this object are stored under it alone now. (A
+  // failure here leaves them besides it; storing it again removes them.)
+  std::vector<std::string> aliases;
+  for (const std::string& alias : object.aliases) {
+    if (alias != object.id) aliases.push_back(alias);
+  }
+  if (aliases.empty()) return;
+  OwnedBson removed;
+  bson_t child, list;
+  bson_append_document_begin(removed.get(), "identity", -1, &child);
+  bson_append_array_begin(&child, "$in", -1, &list);
+  for (std::size_t k = 0; k < aliases.size(); ++k) {
+    bson_append_utf8(&list, std::to_string(k).c_str(), -1, aliases[k].data(), static_cast<int>(aliases[k].size()));
+  }
+  bson_append_array_end(&child, &list);
+  bson_append_document_end(removed.get(), &child);
+  if (!mongoc_collection_delete_many(objects.get(), removed.get(), nullptr, nullptr, &error)) {
+    throw IoError(uri_text_ + ": removing the aliases of object " + object.id + " failed: " + error.message);
+  }
 }
 
 std::vector<StoredObject> MongoMemory::ListObjects() const {

@@ -150,6 +150,15 @@ std::vector<std::uint8_t> EncodeObjectDocument(const StoredObject& object) {
     AttributeList list{object.attributes};
     bson_detail::WriteStruct(doc.get(), list);
   }
+  if (!object.aliases.empty()) {
+    bson_t list;
+    bson_append_array_begin(doc.get(), "aliases", -1, &list);
+    for (std::size_t k = 0; k < object.aliases.size(); ++k) {
+      const std::string& alias = object.aliases[k];
+      bson_append_utf8(&list, std::to_string(k).c_str(), -1, alias.data(), static_cast<int>(alias.size()));
+    }
+    bson_append_array_end(doc.get(), &list);
+  }
   if (!object.document.empty()) {
     bson_t belief;
     bson_detail::InitStaticChecked(&belief, object.document.data(), object.document.size(), "object " + object.id);
@@ -193,6 +202,12 @@ StoredObject DecodeObjectDocument(const std::uint8_t* data, std::size_t size) {
     AttributeList list;
     ReadStruct(root, list, "", OtherFields::kAllowed);
     o.attributes = std::move(list.attributes);
+  }
+  if (FindField(root, "aliases", &it)) {
+    bson_iter_t list = Recurse(it, true, "aliases");
+    for (std::size_t k = 0; bson_iter_next(&list); ++k) {
+      o.aliases.push_back(ReadString(list, "aliases[" + std::to_string(k) + "]"));
+    }
   }
   return o;
 }

@@ -461,6 +461,8 @@ class ObjectWriter {
                  "ey = excluded.ey, ez = excluded.ez, attributes = excluded.attributes RETURNING key",
                  file),
         clear_(db, "DELETE FROM object_attributes WHERE object_id = ?", file),
+        remove_(db, "DELETE FROM objects WHERE id = ?", file),
+        remove_summary_(db, "DELETE FROM object_summaries WHERE id = ?", file),
         insert_(db,
                 "INSERT INTO object_attributes(object_id, seq, state, key, value, number, confidence, annotator, "
                 "frame_index, frame_id, stamp_ns, object_key) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
@@ -480,6 +482,15 @@ class ObjectWriter {
     for (int k = 0; k < 4; ++k) upsert_.Bind(10 + k, p.orientation[k]);
     for (int k = 0; k < 3; ++k) upsert_.Bind(14 + k, p.extent[k]);
     upsert_.Step();
+    // Identities found to be this object are stored under it alone now.
+    for (const std::string& alias : object.aliases) {
+      if (alias == object.id) continue;
+      for (Statement* s : {&remove_, &remove_summary_, &clear_}) {
+        s->Reset();
+        s->Bind(1, alias);
+        s->Step();
+      }
+    }
     const std::int64_t key = WriteSummary(object);
     clear_.Reset();
     clear_.Bind(1, object.id);
@@ -526,7 +537,7 @@ class ObjectWriter {
 
  private:
   std::string file_;
-  Statement upsert_, summary_, clear_, insert_;
+  Statement upsert_, summary_, clear_, remove_, remove_summary_, insert_;
 };
 
 }  // namespace

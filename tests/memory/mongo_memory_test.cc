@@ -66,6 +66,16 @@ TEST(MongoMemory, FramesRoundTripThroughTheServer) {
   ASSERT_EQ(objects.size(), 1u);
   EXPECT_EQ(objects[0].state, "gone");
   EXPECT_EQ(objects[0].last_seen_ns, 9'000'000);
+  // A late merge: stored under its oldest identity, the newer one's document goes.
+  memory->PutObject({"mug-7", "present", 8'000'000, 9'500'000, {}, {}, {}});
+  StoredObject merged{"mug-1", "present", 5'000'000, 9'500'000, {}, {}, {}};
+  merged.aliases = {"mug-7"};
+  memory->PutObject(merged);
+  const auto after = memory->ListObjects();
+  ASSERT_EQ(after.size(), 1u);
+  EXPECT_EQ(after[0].id, "mug-1");
+  EXPECT_EQ(after[0].aliases, (std::vector<std::string>{"mug-7"}));
+  EXPECT_FALSE(memory->FindObject("mug-7"));
   EXPECT_EQ(memory->Stats().scenes, 4);
 }
 

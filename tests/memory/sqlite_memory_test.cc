@@ -139,6 +139,34 @@ TEST(SqliteMemory, ObjectsAreUpsertedByIdentity) {
   EXPECT_EQ(memory->Stats().objects, 2);
 }
 
+// A late merge: the object is stored under its oldest identity, naming the
+// newer one it was known by, whose document (and query rows) go.
+TEST(SqliteMemory, AnObjectStoredWithAliasesReplacesTheirDocuments) {
+  const std::string path = test::TempDir("sqlite_aliases") + "/mem.db";
+  auto memory = OpenMemory(path);
+  StoredObject later{"mug-7", "present", 8, 9, {}, {"world", {1, 0, 0}, {0, 0, 0, 1}, {0.1, 0.1, 0.1}}, {}};
+  later.attributes.push_back({"color", "red", 0, 0.9f, "color", 9, "f9", 9});
+  memory->PutObject(later);
+  memory->PutObject({"box-2", "present", 6, 9, {}, {}, {}});
+  StoredObject mug{"mug-1", "present", 5, 9, {}, later.pose, later.attributes};
+  mug.aliases = {"mug-7"};
+  memory->PutObject(mug);
+  const auto objects = memory->ListObjects();
+  ASSERT_EQ(objects.size(), 2u);
+  EXPECT_EQ(objects[0].id, "mug-1");
+  EXPECT_EQ(objects[0].aliases, (std::vector<std::string>{"mug-7"}));
+  EXPECT_EQ(objects[1].id, "box-2");
+  EXPECT_TRUE(objects[1].aliases.empty());
+  EXPECT_FALSE(memory->FindObject("mug-7"));
+  ObjectQuery red;
+  red.where.push_back({"color", AttributeConstraint::Op::kEq, "red", 0});
+  const ObjectQueryResult found = memory->FindObjects(red);
+  ASSERT_EQ(found.objects.size(), 1u);
+  EXPECT_EQ(found.objects[0].id, "mug-1");
+  EXPECT_EQ(memory->Stats().objects, 2);
+  EXPECT_EQ(IntegrityOf(path), "ok");
+}
+
 TEST(SqliteMemory, ForeignTruncatedAndNonDatabaseFilesAreClearErrorsAndLeftUntouched) {
   const std::string dir = test::TempDir("sqlite_foreign");
   // Another application's SQLite database.

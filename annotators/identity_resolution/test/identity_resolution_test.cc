@@ -350,6 +350,63 @@ PointCloud WallScene(std::uint16_t object_mm, int u0, int u1, int v0, int v1, Ca
   return CloudFromDepth(depth, k);
 }
 
+// A mug turns up 60 cm from where it stood while its old place was out of
+// sight: nobody saw it leave, so it gets a new identity. Once its old
+// place is seen empty, the new identity is folded into the old one. With
+// a second mug unseen since, either may have come back: nothing is folded.
+TEST(IdentityTracker, AnObjectThatCameBackWhereNobodyExpectedItIsFoldedIntoItsOldIdentity) {
+  CameraIntrinsics k;
+  const PointCloud wall = WallScene(2000, 0, 0, 0, 0, &k);  // sees through every place
+  const auto frame_at = [&](std::int64_t f, std::vector<Observation> seen, bool look) {
+    TrackerFrame frame;
+    frame.camera_to_world = Eigen::Isometry3d::Identity();
+    frame.observations = std::move(seen);
+    if (look) {
+      frame.cloud = &wall;
+      frame.camera = k;
+    }
+    frame.stamp_ns = 1000 + f;
+    frame.frame_index = f;
+    return frame;
+  };
+  for (const bool second_mug : {false, true}) {
+    IdentityTracker tracker(ResolverParams{});
+    std::vector<Observation> first = {Mug({-0.3, 0, 1.5})};
+    if (second_mug) first.push_back(Mug({0.3, 0.2, 1.5}));
+    const std::string old = tracker.Track(frame_at(0, first, false)).observations[0].identity;
+    const Observation back = Mug({0.3, -0.2, 1.5});
+    std::string young;
+    for (int f = 1; f <= 3; ++f) {
+      const TrackResult r = tracker.Track(frame_at(f, {back}, false));
+      EXPECT_TRUE(r.folded.empty());
+      if (f == 1) young = r.observations[0].identity;
+      EXPECT_EQ(r.observations[0].identity, young);
+    }
+    EXPECT_NE(young, old);
+    const TrackResult r = tracker.Track(frame_at(4, {back}, true));
+    if (second_mug) {
+      EXPECT_TRUE(r.folded.empty());
+      EXPECT_EQ(r.observations[0].identity, young);
+      EXPECT_EQ(tracker.beliefs().size(), 3u);
+      continue;
+    }
+    ASSERT_EQ(r.folded.size(), 1u);
+    EXPECT_EQ(r.folded[0], std::make_pair(young, old));
+    EXPECT_EQ(r.observations[0].identity, old);
+    ASSERT_EQ(tracker.beliefs().size(), 1u);
+    const ObjectBelief& b = tracker.beliefs()[0];
+    EXPECT_EQ(b.identity, old);
+    EXPECT_EQ(b.sightings, 5);
+    EXPECT_EQ(b.state, ObjectState::kPresent);
+    EXPECT_EQ(b.first_seen_ns, 1000);
+    EXPECT_EQ(b.last_seen_ns, 1004);
+    EXPECT_NEAR((b.position - back.position).norm(), 0, 1e-9);
+    EXPECT_EQ(r.changed, (std::vector<std::size_t>{0}));
+    // From now on it is the old identity, in place.
+    EXPECT_EQ(tracker.Track(frame_at(5, {back}, true)).observations[0].identity, old);
+  }
+}
+
 TEST(CheckPlace, EmptyOnlyWhenTheSensorSeesThroughThePlace) {
   CameraIntrinsics k;
   const PointCloud empty = WallScene(2000, 0, 0, 0, 0, &k);

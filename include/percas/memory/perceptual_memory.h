@@ -43,6 +43,10 @@ struct StoredObject {
   std::vector<std::uint8_t> document;  // BSON: accumulated annotations, last pose, scenes
   ObjectPose pose;                      // the last sighting's box pose
   std::vector<ObjectAttribute> attributes;  // what queries match, with provenance
+  // Identities found later to be this object (late merges, oldest first).
+  // Storing the object removes their object documents: each object is
+  // stored once, under its oldest identity.
+  std::vector<std::string> aliases{};
   // For PutObject only (not stored): the attributes of keys this object
   // has none of are kept from the stored one, as another writer (a
   // worker's asynchronous step) left them. Read and merged by the store,
@@ -52,9 +56,10 @@ struct StoredObject {
 
 // The stored form of an object, the same in every store and in exports:
 // {identity, state, first_seen, last_seen (datetimes), first_seen_ns,
-// last_seen_ns, pose, attributes, belief: document}; objects stored before
-// queries existed have no pose or attributes and read as none. Throws
-// TypeError naming the field.
+// last_seen_ns, pose, attributes, aliases, belief: document}; objects
+// stored before queries existed have no pose or attributes, and objects
+// without late merges no aliases: they read as none. Throws TypeError
+// naming the field.
 std::vector<std::uint8_t> EncodeObjectDocument(const StoredObject& object);
 StoredObject DecodeObjectDocument(const std::uint8_t* data, std::size_t size);
 
