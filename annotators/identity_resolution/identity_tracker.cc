@@ -297,16 +297,20 @@ void IdentityTracker::FoldReturnedObjects(TrackResult& result) {
     if (best != b.shape_votes.end()) o.shape = b.shape_names[static_cast<std::size_t>(best - b.shape_votes.begin())];
     return o;
   };
-  // `later` was never seen while `earlier` was, and came after it.
+  // `later` was never seen while `earlier` was, and came after it (a
+  // belief folded this frame has no identity left and counts for nothing).
   const auto follows = [](const ObjectBelief& later, const ObjectBelief& earlier) {
-    return later.frame == earlier.frame && earlier.last_seen_ns < later.first_seen_ns;
+    return !later.identity.empty() && !earlier.identity.empty() && later.frame == earlier.frame &&
+           earlier.last_seen_ns < later.first_seen_ns;
   };
   std::vector<std::string> changed;
   for (std::size_t index : result.changed) changed.push_back(beliefs_[index].identity);
   bool any = false;
   for (std::size_t y = 0; y < beliefs_.size(); ++y) {
     ObjectBelief& young = beliefs_[y];
-    if (young.state != ObjectState::kPresent || young.sightings < params_.fold_min_sightings) continue;
+    if (young.identity.empty() || young.state != ObjectState::kPresent || young.sightings < params_.fold_min_sightings) {
+      continue;
+    }
     const Observation view = as_view(young);
     // The objects it may have been: look-alikes that were never seen while it was.
     std::vector<std::size_t> earlier;
@@ -331,6 +335,9 @@ void IdentityTracker::FoldReturnedObjects(TrackResult& result) {
     result.folded.emplace_back(young.identity, old.identity);
     for (auto& t : result.observations) {
       if (t.identity == young.identity) t.identity = old.identity, t.is_new = false;
+      for (auto& candidate : t.candidates) {
+        if (candidate.first == young.identity) candidate.first = old.identity;
+      }
     }
     changed.push_back(old.identity);
     young.identity.clear();  // erased below

@@ -18,6 +18,7 @@
 #include <sqlite3.h>
 #include "percas/pipeline/pipeline_loader.h"
 #include "percas/testing/annotator_runner.h"
+#include "percas/typesystem/identity_aliases.h"
 #include "percas/typesystem/identity_candidates.h"
 #include "percas/typesystem/object_identity.h"
 #include "percas/typesystem/oriented_box.h"
@@ -555,6 +556,55 @@ void GoneOnlyWhenVisibleAndContinuedAfterARestart(const std::string& uri) {
   EXPECT_EQ(belief.sightings, 3);
   EXPECT_EQ(belief.recent_frames, (std::vector<std::string>{"f1", "f2", "f5"}));
   EXPECT_NEAR(belief.position.z(), 1.5, 1e-6);
+}
+
+// The box turns up behind the camera's first view while its place is out
+// of sight: a new identity. Once its old place is seen empty and the box
+// is seen again, the new identity is folded into the old one: the frame
+// names the former id, and the memory holds one object under the old id.
+TEST(IdentityResolution, ALateMergeNamesTheFormerIdentityAndTheMemoryKeepsOneObject) {
+  const std::string uri = "sqlite:" + test::TempDir("identity_fold") + "/mem.db";
+  testing::AnnotatorRunner runner("IdentityResolution", "{memory: '" + uri + "'}");
+  const Eigen::Isometry3d looking = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d away = Eigen::Isometry3d::Identity();
+  away.rotate(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitY()));  // the first place is behind
+  Cas first = WallFrame(true, looking, 1);
+  ASSERT_TRUE(runner.Process(first).ok());
+  const std::string old = IdentityOf(first);
+  std::string young;
+  for (std::int64_t stamp = 2; stamp <= 4; ++stamp) {
+    Cas elsewhere = WallFrame(true, away, stamp);  // 3 m from where it stood
+    ASSERT_TRUE(runner.Process(elsewhere).ok());
+    if (stamp == 2) young = IdentityOf(elsewhere);
+    EXPECT_EQ(IdentityOf(elsewhere), young);
+    EXPECT_EQ(elsewhere.hypotheses()[0].Find<IdentityAliases>(), nullptr);
+  }
+  ASSERT_NE(young, old);
+  EXPECT_EQ(OpenMemory(uri)->ListObjects().size(), 2u);
+  Cas empty_place = WallFrame(false, looking, 5);
+  ASSERT_TRUE(runner.Process(empty_place).ok());
+  Cas again = WallFrame(true, away, 6);
+  ASSERT_TRUE(runner.Process(again).ok());
+  EXPECT_EQ(IdentityOf(again), old);
+  const auto* aliases = again.hypotheses()[0].Find<IdentityAliases>();
+  ASSERT_NE(aliases, nullptr);
+  EXPECT_EQ(aliases->object_ids, (std::vector<std::string>{young}));
+  const auto objects = OpenMemory(uri)->ListObjects();
+  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(objects[0].id, old);
+  EXPECT_EQ(objects[0].aliases, (std::vector<std::string>{young}));
+  EXPECT_EQ(objects[0].state, "present");
+  EXPECT_EQ(objects[0].first_seen_ns, 1);
+  EXPECT_EQ(objects[0].last_seen_ns, 6);
+  ObjectBelief belief;
+  DecodeFeatures(objects[0].document.data(), objects[0].document.size(), belief);
+  EXPECT_EQ(belief.sightings, 5);
+  // A new run over the same memory carries on under the old identity.
+  testing::AnnotatorRunner next("IdentityResolution", "{memory: '" + uri + "'}");
+  Cas later = WallFrame(true, away, 7);
+  ASSERT_TRUE(next.Process(later).ok());
+  EXPECT_EQ(IdentityOf(later), old);
+  ASSERT_NE(later.hypotheses()[0].Find<IdentityAliases>(), nullptr);
 }
 
 TEST(IdentityResolution, GoneOnlyWhenItsPlaceWasVisibleAndTheMemoryContinuesAfterARestart) {
