@@ -25,6 +25,7 @@
 #include "percas/registry.h"
 #include "percas/typesystem/identity_aliases.h"
 #include "percas/typesystem/object_identity.h"
+#include "percas/typesystem/oriented_box.h"
 #include "percentile.h"
 #include "percas/synth/scene_generator.h"
 
@@ -148,8 +149,16 @@ Figures RunCondition(const Run& run, const Condition& condition) {
         const std::string truth = frame.spec.objects.at(label.label - synth::kFirstObjectLabel).id;
         ++truths_of[id->object_id][truth];
         if (run.trace) {
-          std::fprintf(stderr, "f%zu %s -> %s (p %.2f, %zu points)\n", f, truth.c_str(), id->object_id.c_str(),
-                       static_cast<double>(h.annotations().back().confidence), h.indices().size());
+          std::string box;
+          if (const auto* b = h.Find<OrientedBox>()) {
+            const Eigen::Vector3d at = sequence.frames[f].camera_to_world * b->position.cast<double>();
+            char text[160];
+            std::snprintf(text, sizeof text, ", box %.3f %.3f %.3f at world %.2f %.2f %.2f", b->extent.x(), b->extent.y(),
+                          b->extent.z(), at.x(), at.y(), at.z());
+            box = text;
+          }
+          std::fprintf(stderr, "f%zu %s -> %s (p %.2f, %zu points%s)\n", f, truth.c_str(), id->object_id.c_str(),
+                       static_cast<double>(h.annotations().back().confidence), h.indices().size(), box.c_str());
         }
         truths.insert(truth);
       }

@@ -168,9 +168,15 @@ std::vector<std::vector<bool>> Distinctive(const std::vector<Observation>& obser
       if (appearance[i][j] > params.moved_appearance_gate) continue;
       // The remembered objects it may be instead, leaving out those another
       // observation shows in their places.
-      bool competitor = false, competitor_left = false;
+      // One in whose place this observation stands counts even so: the
+      // observation may be that one (or a piece of it), where it stands.
+      bool competitor = false, competitor_left = false, in_competitor_place = false;
       for (std::size_t k = 0; k < t; ++k) {
-        if (k == j || appearance[i][k] > params.look_alike_gate || seen_in_place_by_other(k, i)) continue;
+        if (k == j || appearance[i][k] > params.look_alike_gate) continue;
+        const double gate = params.position_gate + observations[i].position_uncertainty;
+        in_competitor_place = in_competitor_place || (observations[i].frame == beliefs[k].frame &&
+                                                      (observations[i].position - beliefs[k].position).norm() <= gate);
+        if (seen_in_place_by_other(k, i)) continue;
         competitor = true;
         competitor_left = competitor_left || left(k);
       }
@@ -181,7 +187,7 @@ std::vector<std::vector<bool>> Distinctive(const std::vector<Observation>& obser
       }
       // Without competitors it is the one; among look-alikes, the only one
       // seen to leave its place is the one that moved.
-      out[i][j] = !rival && (!competitor || (left(j) && !competitor_left));
+      out[i][j] = !rival && !in_competitor_place && (!competitor || (left(j) && !competitor_left));
     }
   }
   return out;

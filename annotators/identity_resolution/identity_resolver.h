@@ -232,7 +232,9 @@ struct Resolution {
 // look_alike_gate, leaving out those another observation shows in their
 // places), or the only one of its look-alikes seen to leave its place
 // (gone, or its place seen empty now); and no other observation away from
-// every place looks like the belief.
+// every place looks like the belief, and the observation does not stand in
+// the place of another remembered object it may be (then it may be that
+// one, or a piece of it, even when another view shows that one too).
 std::vector<std::vector<bool>> Distinctive(const std::vector<Observation>& observations,
                                            const std::vector<ObjectBelief>& beliefs, const std::vector<PlaceView>& places,
                                            const ResolverParams& params, const Eigen::MatrixXd& appearance);

@@ -240,6 +240,11 @@ TrackResult IdentityTracker::Track(const TrackerFrame& frame) {
         if (k == i || other < 0) continue;
         const ObjectBelief& b = beliefs_[static_cast<std::size_t>(other)];
         if (!IsFragmentOf(observations[i], observations[k], b)) continue;
+        // A new object's size is only its largest piece's: a piece as large
+        // as half of that is a second object beside it (look-alikes side
+        // by side), not a part of it.
+        const bool minted_here = resolution.belief_of[k] < 0;
+        if (minted_here && observations[i].extent.prod() >= 0.5 * observations[k].extent.prod()) continue;
         out.identity = b.identity;
         out.probability = 0.5;
         out.fragment = true;

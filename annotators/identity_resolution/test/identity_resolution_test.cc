@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <numbers>
 #include <set>
@@ -182,6 +183,30 @@ TEST(Resolve, APieceBesideAnObjectInItsPlaceIsNotALookAlikeThatMovedThere) {
             (std::vector<int>{0, 1}));
 }
 
+TEST(Resolve, AnObjectSeenInTwoLargePiecesInItsPlaceIsNotAlsoALookAlikeThatLeftEarlier) {
+  ObjectBelief a = Remembered("a", Carton({0, 0, 0.8}));
+  ObjectBelief b = Remembered("b", Carton({0.6, 0.3, 0.8}));
+  b.state = ObjectState::kGone;  // seen to leave: a carton elsewhere may be b
+  // a, in its place, falls into a thin piece on its place and a larger one
+  // a few centimetres off: more than half of a, so no sliver, and within a's
+  // place gate, so standing where a stands.
+  Observation thin = Carton({-0.01, -0.01, 0.8});
+  thin.extent = Eigen::Vector3d(0.18, 0.12, 0.12);
+  Observation large = Carton({0.035, 0.03, 0.8});
+  large.extent = Eigen::Vector3d(0.24, 0.12, 0.12);
+  const ResolverParams params;
+  ASSERT_LE(AppearanceDistance(large, b, params), params.moved_appearance_gate);
+  ASSERT_GE(large.extent.prod(), 0.5 * a.extent.prod());
+  const Resolution r = Resolve({thin, large}, {a, b}, {PlaceView::kOccupied, PlaceView::kUnknown}, params);
+  EXPECT_EQ(std::count(r.belief_of.begin(), r.belief_of.end(), 0), 1);
+  EXPECT_EQ(std::count(r.belief_of.begin(), r.belief_of.end(), 1), 0) << "a piece of a took b's identity";
+  // Away from a's place the same carton is b, back.
+  Observation elsewhere = large;
+  elsewhere.position = Eigen::Vector3d(0.3, -0.3, 0.8);
+  EXPECT_EQ(Resolve({thin, elsewhere}, {a, b}, {PlaceView::kOccupied, PlaceView::kUnknown}, params).belief_of,
+            (std::vector<int>{0, 1}));
+}
+
 // A camera looking along +z at a wall 2 m away; `object_mm` puts a box's
 // front at that depth in the pixels of [u0, u1) × [v0, v1).
 // Six objects on a table, seen by a camera that turns and moves between
@@ -311,6 +336,23 @@ TEST(IdentityTracker, ANewObjectSeenInPiecesIsOneIdentity) {
   EXPECT_EQ(r.observations[0].identity, r.observations[1].identity);
   EXPECT_TRUE(r.observations[2].is_new);
   EXPECT_NE(r.observations[2].identity, r.observations[1].identity);
+  EXPECT_EQ(tracker.beliefs().size(), 2u);
+}
+
+TEST(IdentityTracker, TwoNewLookAlikesSideBySideAreTwoIdentities) {
+  IdentityTracker tracker(ResolverParams{});
+  TrackerFrame frame;
+  frame.camera_to_world = Eigen::Isometry3d::Identity();
+  Observation left = Mug({0, 0, 0.8});
+  Observation right = Mug({0.092, 0, 0.8});  // touching: within a mug's reach of the other's centre
+  right.extent = Eigen::Vector3d(0.088, 0.078, 0.11);
+  frame.observations = {right, left};
+  const TrackResult r = tracker.Track(frame);
+  ASSERT_EQ(r.observations.size(), 2u);
+  EXPECT_TRUE(r.observations[0].is_new);
+  EXPECT_TRUE(r.observations[1].is_new);
+  EXPECT_FALSE(r.observations[0].fragment);
+  EXPECT_NE(r.observations[0].identity, r.observations[1].identity);
   EXPECT_EQ(tracker.beliefs().size(), 2u);
 }
 
