@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <string>
 
 #include "percas/cas/cas.h"
 #include "percas/engine.h"
@@ -50,9 +51,13 @@ TEST_F(OverlayOnGeneratedScenes, TintedPixelsLieInsideEachObjectsGroundTruthMask
     Cas cas = CasOf(frame, true);
     engine.Process(cas);
     ASSERT_GE(cas.hypotheses().size(), 2u) << "seed " << seed;
-    const OverlayScene scene = OverlaySceneOf(cas);
+    OverlayScene scene = OverlaySceneOf(cas);
     ASSERT_EQ(scene.background.width(), 640);
     ASSERT_EQ(scene.objects.size(), cas.hypotheses().size());
+    // The colours follow the identities, which are minted afresh each run:
+    // fixed keys keep two objects from sharing a colour by chance (a
+    // clean-clone run on 2026-12-24 drew two alike).
+    for (std::size_t j = 0; j < scene.objects.size(); ++j) scene.objects[j].key = "object " + std::to_string(j);
     OverlayOptions tint_only;
     tint_only.tint = 1.0f;
     tint_only.boxes = tint_only.labels = tint_only.support_outlines = false;
