@@ -63,6 +63,10 @@ double AppearanceDistance(const Observation& o, const ObjectBelief& b, const Res
   return weights > 0 ? sum / weights : 1.0;
 }
 
+bool WithinPlaceGate(const Observation& o, const ObjectBelief& b, const ResolverParams& params) {
+  return o.frame == b.frame && (o.position - b.position).norm() <= params.position_gate + o.position_uncertainty;
+}
+
 double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContext& context, const ResolverParams& params) {
   return MatchCost(o, b, context, params, AppearanceDistance(o, b, params));
 }
@@ -138,6 +142,7 @@ std::vector<std::vector<bool>> Distinctive(const std::vector<Observation>& obser
                                            const ResolverParams& params, const Eigen::MatrixXd& appearance_matrix) {
   const std::size_t h = observations.size(), t = beliefs.size();
   std::vector<std::vector<double>> appearance(h, std::vector<double>(t, 1.0));
+  std::vector<std::vector<bool>> at_place(h, std::vector<bool>(t, false));  // within the place gate
   // in_place[j]: the observations seen at belief j's place looking like it.
   // (Only where the observation is in the place of that one belief alone:
   // one between two look-alikes' places shows neither.)
@@ -148,10 +153,8 @@ std::vector<std::vector<bool>> Distinctive(const std::vector<Observation>& obser
     for (std::size_t j = 0; j < t; ++j) {
       if (observations[i].frame != beliefs[j].frame) continue;
       appearance[i][j] = appearance_matrix(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
-      const double gate = params.position_gate + observations[i].position_uncertainty;
-      if (appearance[i][j] <= params.moved_appearance_gate && (observations[i].position - beliefs[j].position).norm() <= gate) {
-        places_of_i.push_back(j);
-      }
+      at_place[i][j] = WithinPlaceGate(observations[i], beliefs[j], params);
+      if (appearance[i][j] <= params.moved_appearance_gate && at_place[i][j]) places_of_i.push_back(j);
     }
     observation_in_place[i] = !places_of_i.empty();
     if (places_of_i.size() == 1) in_place[places_of_i[0]].push_back(i);
@@ -173,9 +176,7 @@ std::vector<std::vector<bool>> Distinctive(const std::vector<Observation>& obser
       bool competitor = false, competitor_left = false, in_competitor_place = false;
       for (std::size_t k = 0; k < t; ++k) {
         if (k == j || appearance[i][k] > params.look_alike_gate) continue;
-        const double gate = params.position_gate + observations[i].position_uncertainty;
-        in_competitor_place = in_competitor_place || (observations[i].frame == beliefs[k].frame &&
-                                                      (observations[i].position - beliefs[k].position).norm() <= gate);
+        in_competitor_place = in_competitor_place || at_place[i][k];
         if (seen_in_place_by_other(k, i)) continue;
         competitor = true;
         competitor_left = competitor_left || left(k);
@@ -201,8 +202,8 @@ std::vector<int> PiecesBesideTheirObjects(const std::vector<Observation>& observ
     const Observation& whole = observations[k];
     for (std::size_t m = 0; m < beliefs.size(); ++m) {
       const ObjectBelief& b = beliefs[m];
-      if (whole.frame != b.frame || appearance(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(m)) > params.appearance_gate ||
-          (whole.position - b.position).norm() > params.position_gate + whole.position_uncertainty) {
+      if (appearance(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(m)) > params.appearance_gate ||
+          !WithinPlaceGate(whole, b, params)) {
         continue;
       }
       for (std::size_t i = 0; i < observations.size(); ++i) {
@@ -248,7 +249,7 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
       const Observation& o = observations[static_cast<std::size_t>(i)];
       const ObjectBelief& b = beliefs[static_cast<std::size_t>(j)];
       // A piece of an object seen in its place does not travel elsewhere.
-      const bool away = (o.position - b.position).norm() > params.position_gate + o.position_uncertainty;
+      const bool away = !WithinPlaceGate(o, b, params);
       match(i, j) = piece_of[static_cast<std::size_t>(i)] >= 0 && piece_of[static_cast<std::size_t>(i)] != j && away
                         ? kForbidden
                         : MatchCost(o, b, context, params, appearance(i, j));

@@ -177,6 +177,10 @@ enum class PlaceView {
 PlaceView CheckPlace(const PointCloud& cloud, const CameraIntrinsics& camera, const Eigen::Isometry3d& beliefs_to_camera,
                      const Eigen::Vector3d& position, const Eigen::Vector3d& extent, double slack = 0);
 
+// Whether the observation is in the belief's place: the same frame, within
+// position_gate widened by the observation's position uncertainty.
+bool WithinPlaceGate(const Observation& o, const ObjectBelief& b, const ResolverParams& params);
+
 // Appearance (colour, size, shape) distance in [0, 1]; terms unknown on
 // either side are left out of the weighted mean.
 double AppearanceDistance(const Observation& o, const ObjectBelief& b, const ResolverParams& params);
