@@ -390,20 +390,41 @@ void Observe(ObjectBelief& belief, const Observation& o, std::int64_t stamp_ns, 
 }
 
 PlaceView CheckPlace(const PointCloud& cloud, const CameraIntrinsics& camera, const Eigen::Isometry3d& beliefs_to_camera,
-                     const Eigen::Vector3d& position, const Eigen::Vector3d& extent, double slack) {
+                     const Eigen::Vector3d& position, const Eigen::Vector3d& extent, const Eigen::Vector4d& orientation,
+                     double slack) {
   if (!cloud.organized() || camera.fx <= 0 || camera.fy <= 0) return PlaceView::kUnknown;
   // Samples well inside the box: its centre and points a quarter of the
-  // way to its sides. Only the sensor's frame matters for the rays, so the
-  // box's yaw does not.
+  // way to its sides, along the box's own axes (its z is the support's
+  // normal; in a sensor-frame belief the frame's axes are the first
+  // camera's, and its z is depth, not up).
   const double r = 0.25 * std::min(extent.x(), extent.y());
   const double hz = 0.25 * extent.z();
+  const Eigen::Quaterniond q(orientation.w(), orientation.x(), orientation.y(), orientation.z());
+  const Eigen::Matrix3d axes =
+      q.norm() > 0.5 ? Eigen::Matrix3d(q.normalized().toRotationMatrix()) : Eigen::Matrix3d::Identity();
   // Not below the centre: rays through the bottom of an empty place meet
   // the table just behind it, too close to tell.
   const Eigen::Vector3d offsets[] = {{0, 0, 0}, {r, 0, 0}, {-r, 0, 0}, {0, r, 0}, {0, -r, 0}, {0, 0, hz}};
   int empty = 0, occupied = 0;
-  const double tolerance = std::max(0.02, 0.25 * std::min(extent.x(), extent.y())) + slack;
+  const double noise = std::max(0.02, 0.25 * std::min(extent.x(), extent.y()));
+  const double tolerance = noise + slack;
+  // A ray through the box's middle that reaches its lowest quarter (the
+  // support beneath it) passed through where the box was. This holds
+  // whatever the slack: a low object's empty place is otherwise only a few
+  // centimetres in front of the table seen through it, within the pose's
+  // doubt. (Heights are as certain as the support's normal, which the
+  // motion estimate without poses aligns.)
+  const Eigen::Isometry3d camera_to_beliefs = beliefs_to_camera.inverse();
+  const Eigen::Vector3d up = axes.col(2);
+  const double bottom = up.dot(position) - 0.5 * extent.z();
+  // Only with the camera above the box: a box z pointing down would put
+  // every point beneath its "bottom".
+  const bool from_above = up.dot(camera_to_beliefs.translation() - position) > 0;
+  const auto on_support = [&](const Eigen::Vector3f& measured) {
+    return from_above && up.dot(camera_to_beliefs * measured.cast<double>()) - bottom < 0.25 * extent.z();
+  };
   for (const auto& offset : offsets) {
-    const Eigen::Vector3d p = beliefs_to_camera * (position + offset);
+    const Eigen::Vector3d p = beliefs_to_camera * (position + axes * offset);
     if (p.z() <= 0.05) continue;
     const long u = std::lround(camera.fx * p.x() / p.z() + camera.cx);
     const long v = std::lround(camera.fy * p.y() / p.z() + camera.cy);
@@ -411,7 +432,7 @@ PlaceView CheckPlace(const PointCloud& cloud, const CameraIntrinsics& camera, co
     const Eigen::Vector3f& measured = cloud.positions()[static_cast<std::size_t>(v) * cloud.width() + u];
     if (!PointCloud::IsValid(measured)) continue;
     // Seeing beyond a point inside the box means the box is not there.
-    if (measured.z() > p.z() + tolerance) {
+    if (measured.z() > p.z() + tolerance || (measured.z() > p.z() + noise && on_support(measured))) {
       ++empty;
     } else {
       ++occupied;

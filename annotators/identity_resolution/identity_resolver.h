@@ -169,13 +169,15 @@ enum class PlaceView {
   kEmpty,     // the sensor sees through where the object was
 };
 
-// Looks at the remembered box through the camera: samples points inside
+// Looks at the remembered box (centre, extent and orientation as the
+// belief holds them, x y z w) through the camera: samples points inside
 // it, projects them into the organized cloud (the pinhole of `camera`) and
 // compares the measured depth along each ray with the sample's depth.
 // `slack`: metres of doubt about where the box projects (pose noise),
 // added to the depth tolerance.
 PlaceView CheckPlace(const PointCloud& cloud, const CameraIntrinsics& camera, const Eigen::Isometry3d& beliefs_to_camera,
-                     const Eigen::Vector3d& position, const Eigen::Vector3d& extent, double slack = 0);
+                     const Eigen::Vector3d& position, const Eigen::Vector3d& extent, const Eigen::Vector4d& orientation,
+                     double slack = 0);
 
 // Whether the observation is in the belief's place: the same frame, within
 // position_gate widened by the observation's position uncertainty.

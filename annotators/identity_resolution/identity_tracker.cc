@@ -211,7 +211,7 @@ TrackResult IdentityTracker::Track(const TrackerFrame& frame) {
     const ObjectBelief& b = beliefs_[j];
     if (b.frame != placement.frame || b.state == ObjectState::kGone) continue;
     const double range = (to_camera * b.position).norm();
-    places[j] = CheckPlace(*frame.cloud, *frame.camera, to_camera, b.position, b.extent, uncertainty(range));
+    places[j] = CheckPlace(*frame.cloud, *frame.camera, to_camera, b.position, b.extent, b.orientation, uncertainty(range));
   }
   const Resolution resolution = Resolve(observations, beliefs_, places, params, &appearance);
 

@@ -210,6 +210,8 @@ namespace {
 // this much (square metres): a table above a floor.
 constexpr float kTableOverFloor = 0.4f;
 constexpr float kMinSupportArea = 0.15f;
+// A level plane this little above another is a fragment of it, not the tops of things on it.
+constexpr float kMinTopRise = 0.02f;
 
 float PolygonArea(const std::vector<Eigen::Vector2f>& polygon) {
   float twice = 0;
@@ -221,12 +223,33 @@ float PolygonArea(const std::vector<Eigen::Vector2f>& polygon) {
   return std::abs(twice) / 2;
 }
 
+// The tops of things standing on `below`: a level plane less than
+// kTableOverFloor above it (nearer the sensor along the shared normal),
+// over it (the middle of its outline within below's) and with under half
+// its points. Cartons of one height give one plane of their tops, nearer
+// than the table, and near the camera it can hold a quarter of a floor's
+// points. (The outline of tops far apart spans the table between them, so
+// its area says little.)
+bool IsTopsOfObjectsOn(const DetectedPlane& top, const DetectedPlane& below) {
+  const float rise = below.coefficients[3] - top.coefficients[3];
+  if (rise <= kMinTopRise || rise >= kTableOverFloor || top.hull.empty()) return false;
+  if (2 * top.inliers.size() >= below.inliers.size()) return false;
+  const PlaneFrame frame(below.coefficients);
+  const std::vector<Eigen::Vector2f> outline = HullInPlane(frame, below.hull);
+  if (outline.size() < 3) return false;
+  Eigen::Vector3f middle = Eigen::Vector3f::Zero();
+  for (const auto& corner : top.hull) middle += corner;
+  const Eigen::Vector3f q = frame.ToPlane(middle / static_cast<float>(top.hull.size()));
+  return InsideConvexPolygon(outline, Eigen::Vector2f(q.x(), q.y()));
+}
+
 void AssignRolesWithoutPose(std::vector<DetectedPlane>& planes, const PlaneDetectionOptions& o) {
   if (planes.empty()) return;
   const double parallel_cos = std::cos(o.horizontal_tolerance_deg * kDegToRad);
   const Eigen::Vector3f up = planes.front().coefficients.head<3>();
   const std::size_t enough = planes.front().inliers.size() / 4;
   int nearest = -1, farthest = -1;
+  std::vector<std::size_t> level;  // the planes that may be the support or the floor
   for (std::size_t i = 0; i < planes.size(); ++i) {
     const auto& p = planes[i];
     if (p.coefficients.head<3>().dot(up) < parallel_cos) {
@@ -246,6 +269,13 @@ void AssignRolesWithoutPose(std::vector<DetectedPlane>& planes, const PlaneDetec
         planes.front().coefficients[3] - p.coefficients[3] > kTableOverFloor &&
         PolygonArea(HullInPlane(PlaneFrame(p.coefficients), p.hull)) >= kMinSupportArea;
     if (p.inliers.size() < enough && !table_over_floor) continue;
+    level.push_back(i);
+  }
+  for (const std::size_t i : level) {
+    const auto& p = planes[i];
+    const bool tops = std::any_of(level.begin(), level.end(),
+                                  [&](std::size_t k) { return k != i && IsTopsOfObjectsOn(p, planes[k]); });
+    if (tops) continue;
     if (nearest < 0 || p.coefficients[3] < planes[nearest].coefficients[3]) nearest = static_cast<int>(i);
     if (farthest < 0 || p.coefficients[3] > planes[farthest].coefficients[3]) farthest = static_cast<int>(i);
   }

@@ -73,8 +73,10 @@ struct DetectedPlane {
 //    planes under floor_max_height are the floor, vertical ones walls;
 //  - without: the planes parallel to the largest one are the level ones;
 //    the support is the one nearest the camera along that normal, among
-//    those with at least a quarter of the largest one's points, and the
-//    farthest is the floor.
+//    those with at least a quarter of the largest one's points that are
+//    not the tops of things standing on another of them (under 40 cm
+//    above it, over it, with under half its points), and the farthest is
+//    the floor.
 // "Up" from the data: false when a pose is given but its world z is not up.
 // That is when no plane with 5 % of the largest one's points is level in
 // the world frame, while two such planes share one normal at offsets 10 cm

@@ -459,19 +459,28 @@ bool InView(const SceneSpec& frame, const Eigen::Vector3d& world_point) {
 
 namespace {
 
-// In view and not hidden behind another object: no other object's
-// bounding cylinder crosses the line of sight to its centre.
+// In plain view: wholly inside the image (an object cut by the image
+// border may be too small a sliver to be segmented at all) and not hidden
+// behind another object: no other object's bounding cylinder crosses the
+// line of sight to its centre.
 bool Unhidden(const SceneSpec& frame, const ObjectSpec& o) {
   const Eigen::Vector3d centre = ObjectCenter(o, frame.table.height);
-  if (!InView(frame, centre)) return false;
+  const double radius = FootprintRadius(o);
+  for (int k = 0; k < 8; ++k) {
+    const double a = k * std::numbers::pi / 4;
+    for (const double dz : {-0.5, 0.5}) {
+      const Eigen::Vector3d rim = centre + Eigen::Vector3d(radius * std::cos(a), radius * std::sin(a), dz * o.dimensions.z());
+      if (!InView(frame, rim)) return false;
+    }
+  }
   const Eigen::Vector3d eye = frame.camera_to_world.translation();
   for (const auto& other : frame.objects) {
     if (other.id == o.id) continue;
-    const double radius = FootprintRadius(other);
+    const double other_radius = FootprintRadius(other);
     const double bottom = frame.table.height + other.base_height, top = bottom + other.dimensions.z();
     for (int k = 1; k < 40; ++k) {
       const Eigen::Vector3d p = eye + (centre - eye) * (k / 40.0);
-      if (p.z() >= bottom && p.z() <= top && (p.head<2>() - other.position).norm() < radius) return false;
+      if (p.z() >= bottom && p.z() <= top && (p.head<2>() - other.position).norm() < other_radius) return false;
     }
   }
   return true;

@@ -454,23 +454,114 @@ TEST(CheckPlace, EmptyOnlyWhenTheSensorSeesThroughThePlace) {
   CameraIntrinsics k;
   const PointCloud empty = WallScene(2000, 0, 0, 0, 0, &k);
   const Eigen::Vector3d extent(0.1, 0.1, 0.1);
+  const Eigen::Vector4d upright(0, 0, 0, 1);
   const Eigen::Isometry3d identity = Eigen::Isometry3d::Identity();
-  EXPECT_EQ(CheckPlace(empty, k, identity, {0, 0, 1.5}, extent), PlaceView::kEmpty);
+  EXPECT_EQ(CheckPlace(empty, k, identity, {0, 0, 1.5}, extent, upright), PlaceView::kEmpty);
   // The box is there (its front at 1.45 m covers pixels 140-180 × 100-140).
   const PointCloud occupied = WallScene(1450, 140, 180, 100, 140, &k);
-  EXPECT_EQ(CheckPlace(occupied, k, identity, {0, 0, 1.5}, extent), PlaceView::kOccupied);
+  EXPECT_EQ(CheckPlace(occupied, k, identity, {0, 0, 1.5}, extent, upright), PlaceView::kOccupied);
   // Something in front of the place hides it: not empty either.
   const PointCloud hidden = WallScene(900, 100, 220, 60, 180, &k);
-  EXPECT_EQ(CheckPlace(hidden, k, identity, {0, 0, 1.5}, extent), PlaceView::kOccupied);
+  EXPECT_EQ(CheckPlace(hidden, k, identity, {0, 0, 1.5}, extent, upright), PlaceView::kOccupied);
   // Behind the camera or outside the image: unknown.
-  EXPECT_EQ(CheckPlace(empty, k, identity, {0, 0, -1.5}, extent), PlaceView::kUnknown);
-  EXPECT_EQ(CheckPlace(empty, k, identity, {4, 0, 1.5}, extent), PlaceView::kUnknown);
+  EXPECT_EQ(CheckPlace(empty, k, identity, {0, 0, -1.5}, extent, upright), PlaceView::kUnknown);
+  EXPECT_EQ(CheckPlace(empty, k, identity, {4, 0, 1.5}, extent, upright), PlaceView::kUnknown);
   // The intrinsics estimated from the cloud itself agree.
   const auto estimated = EstimateIntrinsics(empty);
   ASSERT_TRUE(estimated);
   EXPECT_NEAR(estimated->fx, k.fx, 0.5);
   EXPECT_NEAR(estimated->cx, k.cx, 0.5);
   EXPECT_NEAR(estimated->cy, k.cy, 0.5);
+}
+
+// The camera at `eye` looking at the centre of a 10 x 10 cm box `height`
+// tall standing at the world origin on a table at z = 0 (z up); x right,
+// y down, z forward.
+Eigen::Isometry3d CameraLookingAtTheBox(const Eigen::Vector3d& eye, double height = 0.12) {
+  const Eigen::Vector3d forward = (Eigen::Vector3d(0, 0, height / 2) - eye).normalized();
+  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() << right, forward.cross(right), forward;
+  pose.translation() = eye;
+  return pose;
+}
+
+// What that camera sees of the table, with or without the box; depth by
+// ray casting.
+PointCloud TableScene(const Eigen::Isometry3d& camera_to_world, bool with_box, CameraIntrinsics* k_out,
+                      double height = 0.12) {
+  const CameraIntrinsics k = synth::KinectIntrinsics(320, 240);
+  const Eigen::Vector3d eye = camera_to_world.translation();
+  const Eigen::Vector3d lo(-0.05, -0.05, 0), hi(0.05, 0.05, height);
+  Image depth(320, 240, PixelFormat::kMono16);
+  for (int v = 0; v < 240; ++v) {
+    for (int u = 0; u < 320; ++u) {
+      const Eigen::Vector3d ray = camera_to_world.linear() * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1);
+      double t = ray.z() < 0 ? -eye.z() / ray.z() : 0;  // the table
+      if (with_box) {                                     // slab test against the box
+        double t0 = 0, t1 = 1e9;
+        for (int a = 0; a < 3; ++a) {
+          const double ta = (lo[a] - eye[a]) / ray[a], tb = (hi[a] - eye[a]) / ray[a];
+          t0 = std::max(t0, std::min(ta, tb));
+          t1 = std::min(t1, std::max(ta, tb));
+        }
+        if (t0 <= t1 && t0 > 0) t = t0;
+      }
+      depth.row<std::uint16_t>(v)[u] = static_cast<std::uint16_t>(std::lround(1000 * t));
+    }
+  }
+  *k_out = k;
+  return CloudFromDepth(depth, k);
+}
+
+// Without camera poses a belief lives in the first camera's frame, whose
+// axes are not the box's (its z is that camera's depth, not up). Seen by a
+// camera that has since gone a quarter round the table, samples along the
+// frame's axes drop below the box's centre and meet the table just behind
+// an empty place, which then looks occupied; the box's own axes keep them
+// at its middle and above.
+TEST(CheckPlace, SamplesFollowTheBoxAxesInAnotherCamerasFrame) {
+  CameraIntrinsics k;
+  const Eigen::Isometry3d first = CameraLookingAtTheBox({0, -1.0, 0.6});
+  const Eigen::Isometry3d now = CameraLookingAtTheBox({-1.0, 0, 0.6});
+  const PointCloud empty = TableScene(now, false, &k);
+  const PointCloud occupied = TableScene(now, true, &k);
+  // The belief as the first camera's frame holds it.
+  const Eigen::Vector3d centre = first.inverse() * Eigen::Vector3d(0, 0, 0.06);
+  const Eigen::Quaterniond axes(first.inverse().linear());
+  const Eigen::Vector4d orientation(axes.x(), axes.y(), axes.z(), axes.w());
+  const Eigen::Vector3d extent(0.1, 0.1, 0.12);
+  const Eigen::Isometry3d first_to_now = now.inverse() * first;
+  // No doubt, and the doubt of a pose estimated from the scene (3 sigma of 2.7 cm).
+  for (const double slack : {0.0, 0.08}) {
+    SCOPED_TRACE(slack);
+    EXPECT_EQ(CheckPlace(empty, k, first_to_now, centre, extent, orientation, slack), PlaceView::kEmpty);
+    EXPECT_EQ(CheckPlace(occupied, k, first_to_now, centre, extent, orientation, slack), PlaceView::kOccupied);
+  }
+}
+
+// A low object's empty place lies a few centimetres in front of the table
+// seen through it: within the doubt of a pose estimated from the scene.
+// That the rays through the box's middle reach its lowest quarter (the
+// support beneath it) says the box is not there whatever the doubt.
+TEST(CheckPlace, ALowObjectsPlaceIsSeenEmptyThroughTheTableBeneathIt) {
+  CameraIntrinsics k;
+  const double height = 0.05;
+  const Eigen::Isometry3d camera = CameraLookingAtTheBox({0, -1.2, 0.6}, height);
+  const PointCloud empty = TableScene(camera, false, &k, height);
+  const PointCloud occupied = TableScene(camera, true, &k, height);
+  const Eigen::Isometry3d world_to_camera = camera.inverse();
+  const Eigen::Vector3d centre(0, 0, height / 2), extent(0.1, 0.1, height);
+  const Eigen::Vector4d upright(0, 0, 0, 1);
+  for (const double slack : {0.0, 0.08}) {
+    SCOPED_TRACE(slack);
+    EXPECT_EQ(CheckPlace(empty, k, world_to_camera, centre, extent, upright, slack), PlaceView::kEmpty);
+    EXPECT_EQ(CheckPlace(occupied, k, world_to_camera, centre, extent, upright, slack), PlaceView::kOccupied);
+  }
+  // Seen from below (a box whose z points down), the support test is off:
+  // nothing is beneath a box seen from under it.
+  const Eigen::Vector4d upside_down(1, 0, 0, 0);
+  EXPECT_EQ(CheckPlace(occupied, k, world_to_camera, centre, extent, upside_down, 0.08), PlaceView::kOccupied);
 }
 
 // One frame of the wall scene with, optionally, the box and its hypothesis.

@@ -188,6 +188,49 @@ TEST(PlaneDetection, FloorIsNotTheSupportEvenWhenLarger) {
   EXPECT_TRUE(floor_found);
 }
 
+// Without a pose the support is the nearest large level plane; three
+// cartons of one height near the camera give one plane of their tops,
+// nearer than the table and with over a quarter of the floor's points
+// (seed 705 of the identity benchmark lost six frames' objects to it).
+// Tops a few decimetres over a plane with twice their points are not it.
+TEST(PlaneDetection, TheTopsOfCartonsOfOneHeightAreNotTheSupport) {
+  PlaneDetectionOptions options;
+  options.min_inliers = 500;
+  synth::SceneSpec spec = synth::RandomScene(11, {320, 240, 0, 0, false});
+  spec.table.size = Eigen::Vector2d(1.4, 1.0);
+  const Eigen::Vector2d centre = spec.table.center;
+  const Eigen::Vector2d eye = spec.camera_to_world.translation().head<2>();
+  const Eigen::Vector2d towards = (eye - centre).normalized(), across(-towards.y(), towards.x());
+  int n = 0;
+  for (const Eigen::Vector2d& at : {Eigen::Vector2d(centre + 0.3 * towards + 0.3 * across),
+                                    Eigen::Vector2d(centre + 0.3 * towards - 0.3 * across),
+                                    Eigen::Vector2d(centre - 0.05 * towards)}) {
+    synth::ObjectSpec carton;
+    carton.id = "o" + std::to_string(n++);
+    carton.shape = ShapeName::kBox;
+    carton.color = ColorName::kBlue;
+    carton.dimensions = Eigen::Vector3d(0.3, 0.26, 0.25);
+    carton.position = at;
+    spec.objects.push_back(carton);
+  }
+  synth::RenderedFrame frame = synth::Render(spec);
+  EstimateNormals(frame.cloud, {});
+  const Eigen::Vector4f truth = TruthTablePlane(frame);
+  const auto planes = DetectPlanes(frame.cloud, std::nullopt, options);
+  ASSERT_FALSE(planes.empty());
+  // The tops are a plane of their own, 25 cm nearer than the table, with
+  // over a quarter of the largest plane's points: a support by size.
+  const auto tops = std::find_if(planes.begin(), planes.end(), [&](const DetectedPlane& p) {
+    return std::abs(p.coefficients[3] - (truth[3] - 0.25f)) < 0.02f;
+  });
+  ASSERT_NE(tops, planes.end());
+  EXPECT_GE(4 * tops->inliers.size(), planes.front().inliers.size());
+  EXPECT_NE(tops->role, PlaneRole::kSupport);
+  const DetectedPlane* support = Support(planes);
+  ASSERT_NE(support, nullptr);
+  EXPECT_NEAR(support->coefficients[3], truth[3], 0.01f);
+}
+
 TEST(PlaneAnnotator, AnnotatesPlanesThroughTheHarness) {
   synth::RenderedFrame frame = Scene(3);
   Cas cas = test::MakeCas(std::move(frame.cloud));
