@@ -108,7 +108,8 @@ IdentityTracker::Placement IdentityTracker::Place(const TrackerFrame& frame, con
   // The pose is measured: by the objects, or by the features alone.
   const auto placed = [&](const Eigen::Isometry3d& pose, double rms) {
     p.sensor_to_beliefs = pose;
-    p.translation_sigma = rms + params_.motion_inlier_distance / 3;
+    p.translation_sigma = std::max(rms, params_.pose_noise_mm / 1000);
+    p.rotation_sigma = params_.pose_noise_deg * std::numbers::pi / 180;
     odometry_ = pose;
     result.motion_estimated = true;
     return p;

@@ -356,6 +356,35 @@ TEST(IdentityTracker, TwoNewLookAlikesSideBySideAreTwoIdentities) {
   EXPECT_EQ(tracker.beliefs().size(), 2u);
 }
 
+// Without poses the doubt about where the estimated pose puts an object is
+// the registration's residual, never less than the declared pose noise:
+// four mugs agreeing exactly leave the place gate of an unseen fifth mug
+// at 0.12 m + 3 (5 mm + 0.3° at its range), about 16 cm. A look-alike
+// 10 cm from its place is the fifth mug nudged; one 16.5 cm away is a new
+// mug (a fixed floor of a third of the 5 cm inlier distance made that gate
+// 17 cm, and a look-alike put back 18 cm from an unseen object took its
+// identity in the benchmark).
+TEST(IdentityTracker, WithoutPosesThePlaceGateGrowsByTheRegistrationsResidual) {
+  const Eigen::Vector3d fifth(-0.3, -0.25, 0.8);
+  for (const double offset : {0.10, 0.165}) {
+    SCOPED_TRACE(offset);
+    IdentityTracker tracker(ResolverParams{});
+    std::vector<Eigen::Vector3d> world = kMugs;
+    world.push_back(fifth);
+    TrackerFrame frame;
+    frame.observations = SeenFrom(Orbit(0), world);
+    const TrackResult first = tracker.Track(frame);
+    world.back() = fifth + Eigen::Vector3d(offset, 0, 0);
+    frame.observations = SeenFrom(Orbit(0.1), world);
+    frame.frame_index = 1;
+    const TrackResult second = tracker.Track(frame);
+    ASSERT_TRUE(second.motion_estimated);
+    EXPECT_EQ(second.motion_inliers, 4);
+    for (std::size_t i = 0; i < kMugs.size(); ++i) EXPECT_EQ(second.observations[i].identity, first.observations[i].identity);
+    EXPECT_EQ(second.observations.back().identity == first.observations.back().identity, offset < 0.15);
+  }
+}
+
 TEST(IdentityTracker, PlaceGatesGrowWithTheDeclaredPoseNoise) {
   // Look-alikes only position tells apart, seen through a pose 8 degrees
   // off (14-22 cm at their ranges): the declared noise decides.
