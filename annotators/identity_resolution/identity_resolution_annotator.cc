@@ -182,6 +182,7 @@ class IdentityResolution final : public Annotator {
     if (!box || !box->position.allFinite() || box->extent.minCoeff() <= 0) return std::nullopt;
     Observation o;
     o.position = box->position.cast<double>();
+    o.points = h.indices().size();
     if (cloud.organized()) {
       // Points on the image's outer two pixels: the view is cut there.
       const int w = cloud.width(), hgt = cloud.height();

@@ -218,6 +218,30 @@ std::vector<int> PiecesBesideTheirObjects(const std::vector<Observation>& observ
   return out;
 }
 
+std::vector<int> NearestObjectBeside(const std::vector<Observation>& observations,
+                                     const std::vector<ObjectBelief>& beliefs, const ResolverParams& params,
+                                     const Eigen::MatrixXd& appearance) {
+  std::vector<int> out(observations.size(), -1);
+  std::vector<double> nearest(observations.size(), kForbidden);
+  for (std::size_t k = 0; k < observations.size(); ++k) {
+    const Observation& whole = observations[k];
+    for (std::size_t m = 0; m < beliefs.size(); ++m) {
+      const ObjectBelief& b = beliefs[m];
+      if (appearance(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(m)) > params.appearance_gate ||
+          !WithinPlaceGate(whole, b, params)) {
+        continue;
+      }
+      for (std::size_t i = 0; i < observations.size(); ++i) {
+        const Observation& piece = observations[i];
+        if (i == k || piece.points == 0 || 2 * piece.points >= whole.points || !IsFragmentOf(piece, whole, b)) continue;
+        const double d = (piece.position - b.position).norm();
+        if (d < nearest[i]) nearest[i] = d, out[i] = static_cast<int>(m);
+      }
+    }
+  }
+  return out;
+}
+
 Resolution Resolve(const std::vector<Observation>& observations, const std::vector<ObjectBelief>& beliefs,
                    const std::vector<PlaceView>& places, const ResolverParams& params,
                    const Eigen::MatrixXd* appearance_matrix) {
@@ -233,6 +257,7 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
   const Eigen::MatrixXd& appearance = appearance_matrix ? *appearance_matrix : own_appearance;
   const std::vector<std::vector<bool>> distinctive = Distinctive(observations, beliefs, places, params, appearance);
   const std::vector<int> piece_of = PiecesBesideTheirObjects(observations, beliefs, params, appearance);
+  const std::vector<int> beside = NearestObjectBeside(observations, beliefs, params, appearance);
   std::vector<BeliefContext> contexts(static_cast<std::size_t>(t));
   for (int j = 0; j < t; ++j) {
     const auto uj = static_cast<std::size_t>(j);
@@ -250,7 +275,15 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
       const ObjectBelief& b = beliefs[static_cast<std::size_t>(j)];
       // A piece of an object seen in its place does not travel elsewhere.
       const bool away = !WithinPlaceGate(o, b, params);
-      match(i, j) = piece_of[static_cast<std::size_t>(i)] >= 0 && piece_of[static_cast<std::size_t>(i)] != j && away
+      // Nor does a view beside an object seen in its place, that may be a
+      // piece of it, stand for a farther one (a look-alike whose place
+      // gate it reaches).
+      const int near = beside[static_cast<std::size_t>(i)];
+      const bool farther_than_its_object =
+          near >= 0 && near != j &&
+          (o.position - b.position).norm() > (o.position - beliefs[static_cast<std::size_t>(near)].position).norm();
+      match(i, j) = (piece_of[static_cast<std::size_t>(i)] >= 0 && piece_of[static_cast<std::size_t>(i)] != j && away) ||
+                            farther_than_its_object
                         ? kForbidden
                         : MatchCost(o, b, context, params, appearance(i, j));
       cost(i, j) = match(i, j);

@@ -28,6 +28,10 @@ struct Observation {
   // The view is cut by the image border: its box is only a lower bound of
   // the object's, so a smaller box does not count against a match.
   bool truncated = false;
+  // Measured points of the view (0: unknown). A box says little about a
+  // piece of a surface; its share of the points says how much of the
+  // object it is.
+  std::size_t points = 0;
 };
 
 struct ResolverParams {
@@ -269,6 +273,17 @@ bool IsFragmentOf(const Observation& piece, const Observation& whole, const Obje
 std::vector<int> PiecesBesideTheirObjects(const std::vector<Observation>& observations,
                                           const std::vector<ObjectBelief>& beliefs, const ResolverParams& params,
                                           const Eigen::MatrixXd& appearance);
+
+// Per observation: of the beliefs whose object another observation shows
+// in its place and of which this one may be a piece (IsFragmentOf, with
+// under half the points of that other view; a box says little about a
+// piece of a surface), the nearest to it; -1 for none. Such a view is
+// never matched to a belief farther from it than that one: a piece of an
+// over-segmented view within a look-alike's place gate took the
+// look-alike's identity.
+std::vector<int> NearestObjectBeside(const std::vector<Observation>& observations,
+                                     const std::vector<ObjectBelief>& beliefs, const ResolverParams& params,
+                                     const Eigen::MatrixXd& appearance);
 
 // Folds `later`, a newer identity of the same object, into `belief`:
 // `later`'s place and state, the sightings of both (sizes, colours and

@@ -183,6 +183,41 @@ TEST(Resolve, APieceBesideAnObjectInItsPlaceIsNotALookAlikeThatMovedThere) {
             (std::vector<int>{0, 1}));
 }
 
+// Two look-alike cartons 15 cm apart; the first is seen in its place and
+// over-segmented, the second not seen. The smaller piece's box is nearly
+// the whole carton's (a side and an edge of the top), so it is no sliver
+// by volume, and it lies within the second carton's place gate. It stands
+// 2 cm from the first carton's place: a piece of it, not the second
+// carton (seed 805 of the identity benchmark: the piece took the other's
+// identity, moved that belief onto the first carton, and the two traded
+// identities for eight frames).
+TEST(Resolve, APieceOfAnObjectIsNotAFartherLookAlikeWithinWhosePlaceGateItLies) {
+  const ObjectBelief a = Remembered("a", Carton({0, 0, 0.8}));
+  const ObjectBelief b = Remembered("b", Carton({0.15, 0, 0.8}));
+  Observation whole = Carton({-0.01, 0, 0.8});
+  whole.points = 3456;
+  Observation piece = Carton({0.02, 0, 0.8});
+  piece.extent = 0.85 * a.extent;
+  piece.points = 484;
+  for (Observation* o : {&whole, &piece}) o->position_uncertainty = 0.03;
+  const ResolverParams params;
+  ASSERT_TRUE(WithinPlaceGate(piece, b, params));
+  ASSERT_GE(piece.extent.prod(), 0.5 * a.extent.prod());
+  const Resolution r = Resolve({whole, piece}, {a, b}, {PlaceView::kOccupied, PlaceView::kUnknown}, params);
+  EXPECT_EQ(r.belief_of, (std::vector<int>{0, -1}));
+  // The second carton seen whole in its own place is itself; and a view
+  // with as many points as the first carton's is no piece of it: the
+  // second carton, nudged towards the first.
+  Observation second = Carton({0.15, 0.005, 0.8});
+  second.points = 3000;
+  EXPECT_EQ(Resolve({whole, second}, {a, b}, {PlaceView::kOccupied, PlaceView::kOccupied}, params).belief_of,
+            (std::vector<int>{0, 1}));
+  Observation nudged = piece;
+  nudged.points = 3000;
+  EXPECT_EQ(Resolve({whole, nudged}, {a, b}, {PlaceView::kOccupied, PlaceView::kUnknown}, params).belief_of,
+            (std::vector<int>{0, 1}));
+}
+
 TEST(Resolve, AnObjectSeenInTwoLargePiecesInItsPlaceIsNotAlsoALookAlikeThatLeftEarlier) {
   ObjectBelief a = Remembered("a", Carton({0, 0, 0.8}));
   ObjectBelief b = Remembered("b", Carton({0.6, 0.3, 0.8}));
