@@ -496,6 +496,12 @@ std::optional<StoredObject> MongoMemory::FindObject(const std::string& id) const
   OwnedBson filter;
   BSON_APPEND_UTF8(filter.get(), "identity", id.c_str());  // the by_identity index
   std::vector<StoredObject> found = FindDecoded(filter.get());
+  if (found.empty()) {
+    // A former identity, folded into the object that lists it.
+    OwnedBson by_alias;
+    BSON_APPEND_UTF8(by_alias.get(), "aliases", id.c_str());
+    found = FindDecoded(by_alias.get());
+  }
   if (found.empty()) return std::nullopt;
   return std::move(found.front());
 }

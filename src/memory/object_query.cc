@@ -138,8 +138,12 @@ bool PerceptualMemory::MergeObjectAttributes(const std::string& id, const std::v
 }
 
 std::optional<StoredObject> PerceptualMemory::FindObject(const std::string& id) const {
-  for (StoredObject& o : ListObjects()) {
+  std::vector<StoredObject> objects = ListObjects();
+  for (StoredObject& o : objects) {
     if (o.id == id) return std::move(o);
+  }
+  for (StoredObject& o : objects) {
+    if (std::find(o.aliases.begin(), o.aliases.end(), id) != o.aliases.end()) return std::move(o);
   }
   return std::nullopt;
 }

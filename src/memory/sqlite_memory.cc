@@ -558,6 +558,27 @@ std::optional<StoredObject> ReadObject(sqlite3* db, const std::string& path, con
   }
 }
 
+// The object stored under `id`, or the one `id` was folded into (a late
+// merge: it names `id` among its aliases). Only documents holding the
+// name's bytes are decoded.
+std::optional<StoredObject> ReadObjectOrAlias(sqlite3* db, const std::string& path, const std::string& id) {
+  if (auto object = ReadObject(db, path, id)) return object;
+  if (id.empty()) return std::nullopt;
+  Statement select(db, "SELECT id, doc FROM objects WHERE instr(doc, ?) > 0", path);
+  select.BindBlob(1, reinterpret_cast<const std::uint8_t*>(id.data()), id.size());
+  while (select.Step()) {
+    const std::string holder = select.Text(0);
+    const auto doc = select.Blob(1);
+    try {
+      StoredObject object = DecodeObjectDocument(doc.data(), doc.size());
+      if (std::find(object.aliases.begin(), object.aliases.end(), id) != object.aliases.end()) return object;
+    } catch (const TypeError& e) {
+      throw IoError(path + ": stored object '" + holder + "': " + e.what());
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 void SqliteMemory::PutObjects(const std::vector<StoredObject>& objects) {
@@ -594,7 +615,7 @@ bool SqliteMemory::MergeObjectAttributes(const std::string& id, const std::vecto
   std::lock_guard lock(mutex_);
   ExecWhileBusy("BEGIN IMMEDIATE");
   try {
-    std::optional<StoredObject> object = ReadObject(db_, path_, id);
+    std::optional<StoredObject> object = ReadObjectOrAlias(db_, path_, id);
     if (object) {
       object->attributes = MergeAttributes(object->attributes, attributes);
       ObjectWriter writer(db_, path_);
@@ -719,7 +740,7 @@ std::vector<StoredObject> SqliteMemory::ListObjects() const {
 
 std::optional<StoredObject> SqliteMemory::FindObject(const std::string& id) const {
   std::lock_guard lock(mutex_);
-  return ReadObject(db_, path_, id);
+  return ReadObjectOrAlias(db_, path_, id);
 }
 
 ObjectQueryResult SqliteMemory::FindObjects(const ObjectQuery& query) const {

@@ -75,7 +75,17 @@ TEST(MongoMemory, FramesRoundTripThroughTheServer) {
   ASSERT_EQ(after.size(), 1u);
   EXPECT_EQ(after[0].id, "mug-1");
   EXPECT_EQ(after[0].aliases, (std::vector<std::string>{"mug-7"}));
-  EXPECT_FALSE(memory->FindObject("mug-7"));
+  // The former identity still finds the object, and a result a worker
+  // reports under it lands there.
+  const auto former = memory->FindObject("mug-7");
+  ASSERT_TRUE(former);
+  EXPECT_EQ(former->id, "mug-1");
+  EXPECT_FALSE(memory->FindObject("mug-8"));
+  ASSERT_TRUE(memory->MergeObjectAttributes("mug-7", {{"shape", "cylinder", 0, 0.8f, "shape", 10, "f10", 10}}));
+  const auto with_shape = memory->FindObject("mug-1");
+  ASSERT_TRUE(with_shape);
+  EXPECT_EQ(with_shape->attributes.size(), 1u);
+  EXPECT_EQ(memory->ListObjects().size(), 1u);
   EXPECT_EQ(memory->Stats().scenes, 4);
 }
 

@@ -157,7 +157,18 @@ TEST(SqliteMemory, AnObjectStoredWithAliasesReplacesTheirDocuments) {
   EXPECT_EQ(objects[0].aliases, (std::vector<std::string>{"mug-7"}));
   EXPECT_EQ(objects[1].id, "box-2");
   EXPECT_TRUE(objects[1].aliases.empty());
-  EXPECT_FALSE(memory->FindObject("mug-7"));
+  // The former identity still finds the object, and a result a worker
+  // reports under it lands there.
+  const auto former = memory->FindObject("mug-7");
+  ASSERT_TRUE(former);
+  EXPECT_EQ(former->id, "mug-1");
+  EXPECT_FALSE(memory->FindObject("mug-8"));
+  EXPECT_FALSE(memory->FindObject("mug"));  // a name inside the documents, but nobody's identity
+  ASSERT_TRUE(memory->MergeObjectAttributes("mug-7", {{"shape", "cylinder", 0, 0.8f, "shape", 10, "f10", 10}}));
+  const auto merged = memory->FindObject("mug-1");
+  ASSERT_TRUE(merged);
+  EXPECT_EQ(merged->attributes.size(), 2u);
+  EXPECT_EQ(memory->ListObjects().size(), 2u);
   ObjectQuery red;
   red.where.push_back({"color", AttributeConstraint::Op::kEq, "red", 0});
   const ObjectQueryResult found = memory->FindObjects(red);

@@ -145,8 +145,10 @@ class PerceptualMemory {
   // embedded store does both in one transaction.
   virtual bool MergeObjectAttributes(const std::string& id, const std::vector<ObjectAttribute>& attributes);
   virtual std::vector<StoredObject> ListObjects() const = 0;
-  // One remembered object by identity, or nullopt. This default scans
-  // ListObjects; stores look it up by key.
+  // One remembered object by identity, or by a former identity that a
+  // late merge folded into it (its aliases: a query or a worker's result
+  // naming the old identity reaches the object), or nullopt. This default
+  // scans ListObjects; stores look it up by key.
   virtual std::optional<StoredObject> FindObject(const std::string& id) const;
   // The remembered objects a query matches, ranked (docs/queries.md). Stores
   // push the constraints down to their indexes; this default scans
