@@ -194,27 +194,41 @@ std::vector<std::vector<bool>> Distinctive(const std::vector<Observation>& obser
   return out;
 }
 
+namespace {
+
+// Calls visit(k, m) for each observation k that shows remembered object m
+// in its place (within its place gate, looking like it): the objects whose
+// pieces PiecesBesideTheirObjects and NearestObjectBeside look for.
+template <class Visit>
+void ForEachObjectSeenInItsPlace(const std::vector<Observation>& observations, const std::vector<ObjectBelief>& beliefs,
+                                 const ResolverParams& params, const Eigen::MatrixXd& appearance, Visit visit) {
+  for (std::size_t k = 0; k < observations.size(); ++k) {
+    for (std::size_t m = 0; m < beliefs.size(); ++m) {
+      if (appearance(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(m)) <= params.appearance_gate &&
+          WithinPlaceGate(observations[k], beliefs[m], params)) {
+        visit(k, m);
+      }
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<int> PiecesBesideTheirObjects(const std::vector<Observation>& observations,
                                           const std::vector<ObjectBelief>& beliefs, const ResolverParams& params,
                                           const Eigen::MatrixXd& appearance) {
   std::vector<int> out(observations.size(), -1);
-  for (std::size_t k = 0; k < observations.size(); ++k) {
+  ForEachObjectSeenInItsPlace(observations, beliefs, params, appearance, [&](std::size_t k, std::size_t m) {
     const Observation& whole = observations[k];
-    for (std::size_t m = 0; m < beliefs.size(); ++m) {
-      const ObjectBelief& b = beliefs[m];
-      if (appearance(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(m)) > params.appearance_gate ||
-          !WithinPlaceGate(whole, b, params)) {
+    const ObjectBelief& b = beliefs[m];
+    for (std::size_t i = 0; i < observations.size(); ++i) {
+      const Observation& piece = observations[i];
+      if (i == k || out[i] >= 0 || piece.extent.prod() >= 0.5 * b.extent.prod() || !IsFragmentOf(piece, whole, b)) {
         continue;
       }
-      for (std::size_t i = 0; i < observations.size(); ++i) {
-        const Observation& piece = observations[i];
-        if (i == k || out[i] >= 0 || piece.extent.prod() >= 0.5 * b.extent.prod() || !IsFragmentOf(piece, whole, b)) {
-          continue;
-        }
-        out[i] = static_cast<int>(m);
-      }
+      out[i] = static_cast<int>(m);
     }
-  }
+  });
   return out;
 }
 
@@ -223,22 +237,16 @@ std::vector<int> NearestObjectBeside(const std::vector<Observation>& observation
                                      const Eigen::MatrixXd& appearance) {
   std::vector<int> out(observations.size(), -1);
   std::vector<double> nearest(observations.size(), kForbidden);
-  for (std::size_t k = 0; k < observations.size(); ++k) {
+  ForEachObjectSeenInItsPlace(observations, beliefs, params, appearance, [&](std::size_t k, std::size_t m) {
     const Observation& whole = observations[k];
-    for (std::size_t m = 0; m < beliefs.size(); ++m) {
-      const ObjectBelief& b = beliefs[m];
-      if (appearance(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(m)) > params.appearance_gate ||
-          !WithinPlaceGate(whole, b, params)) {
-        continue;
-      }
-      for (std::size_t i = 0; i < observations.size(); ++i) {
-        const Observation& piece = observations[i];
-        if (i == k || piece.points == 0 || 2 * piece.points >= whole.points || !IsFragmentOf(piece, whole, b)) continue;
-        const double d = (piece.position - b.position).norm();
-        if (d < nearest[i]) nearest[i] = d, out[i] = static_cast<int>(m);
-      }
+    const ObjectBelief& b = beliefs[m];
+    for (std::size_t i = 0; i < observations.size(); ++i) {
+      const Observation& piece = observations[i];
+      if (i == k || piece.points == 0 || 2 * piece.points >= whole.points || !IsFragmentOf(piece, whole, b)) continue;
+      const double d = (piece.position - b.position).norm();
+      if (d < nearest[i]) nearest[i] = d, out[i] = static_cast<int>(m);
     }
-  }
+  });
   return out;
 }
 
