@@ -74,6 +74,7 @@ struct ResolverParams {
   double unseen_move_appearance_gate = 0;
   // The camera poses' uncertainty (one standard deviation per axis); the
   // place gate grows by three of them, the rotation's at the object's range.
+  // Without poses they are the least doubt of the estimated pose.
   double pose_noise_mm = 5;
   double pose_noise_deg = 0.3;
   // Frames without a camera pose: estimate the camera's motion from the
@@ -138,10 +139,12 @@ struct ResolverParams {
             "or gone, uses moved_appearance_gate)")
         .Range(0, 1);
     v.Param("pose_noise_mm", pose_noise_mm,
-            "standard deviation of the camera position given with each frame, per axis, millimetres")
+            "standard deviation of the camera position given with each frame, per axis, millimetres; without poses, the "
+            "least doubt of the estimated position (the registration's residual when larger)")
         .Range(0, 1000);
     v.Param("pose_noise_deg", pose_noise_deg,
-            "standard deviation of the camera orientation given with each frame, per axis, degrees")
+            "standard deviation of the camera orientation given with each frame, per axis, degrees; without poses, the "
+            "doubt of the estimated orientation")
         .Range(0, 45);
     v.Param("estimate_motion", estimate_motion,
             "without camera poses, estimate the camera's motion from the objects against the remembered ones "
