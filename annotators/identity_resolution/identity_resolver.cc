@@ -32,6 +32,16 @@ double MovedCost(const Observation& o, const ObjectBelief& b, double appearance,
          params.move_weight * std::min(1.0, (o.position - b.position).norm() / params.move_scale);
 }
 
+// Occlusion by nearer things and the image border only ever shorten a
+// view, so a view clearly taller than an object seen a few times is
+// another object, however alike the rest. (Shorter views say nothing: the
+// generator's and real tables' occlusions cut objects by a fifth and more.)
+bool TallerThan(const Observation& o, const ObjectBelief& b, const ResolverParams& params) {
+  constexpr std::int64_t kSightingsForAHeight = 3;  // a first view may be a sliver
+  return params.height_gate > 0 && b.sightings >= kSightingsForAHeight && b.extent[2] > 0 &&
+         o.extent[2] > (1 + params.height_gate) * b.extent[2];
+}
+
 }  // namespace
 
 double AppearanceDistance(const Observation& o, const ObjectBelief& b, const ResolverParams& params) {
@@ -63,8 +73,49 @@ double AppearanceDistance(const Observation& o, const ObjectBelief& b, const Res
   return weights > 0 ? sum / weights : 1.0;
 }
 
+Observation ViewOf(const ObjectBelief& b) {
+  Observation o;
+  o.frame = b.frame;
+  o.position = b.position;
+  o.extent = b.extent;
+  o.color_histogram = b.color_histogram;
+  o.colors = b.colors;
+  const auto best = std::max_element(b.shape_votes.begin(), b.shape_votes.end());
+  if (best != b.shape_votes.end()) o.shape = b.shape_names[static_cast<std::size_t>(best - b.shape_votes.begin())];
+  return o;
+}
+
+std::vector<bool> Succeeded(const std::vector<ObjectBelief>& beliefs, const ResolverParams& params) {
+  std::vector<bool> out(beliefs.size(), false);
+  for (std::size_t k = 0; k < beliefs.size(); ++k) {
+    const ObjectBelief& later = beliefs[k];
+    if (later.sightings < params.fold_min_sightings) continue;
+    const Observation view = ViewOf(later);
+    for (std::size_t j = 0; j < beliefs.size(); ++j) {
+      const ObjectBelief& b = beliefs[j];
+      if (out[j] || j == k || b.frame != later.frame || later.first_seen_ns <= b.last_seen_ns) continue;
+      out[j] = AppearanceDistance(view, b, params) <= params.moved_appearance_gate;
+    }
+  }
+  return out;
+}
+
 bool WithinPlaceGate(const Observation& o, const ObjectBelief& b, const ResolverParams& params) {
   return o.frame == b.frame && (o.position - b.position).norm() <= params.position_gate + o.position_uncertainty;
+}
+
+bool IsAnotherObject(const Observation& o, const ObjectBelief& b, const BeliefContext& context,
+                     const ResolverParams& params, double appearance) {
+  if (o.frame != b.frame || appearance > params.appearance_gate || TallerThan(o, b, params)) return true;
+  // Its look-alike that appeared once it was out of sight may be it,
+  // moved: then a view that is not even a look-alike of it is likelier
+  // something new put in its place.
+  return context.succeeded && appearance > params.look_alike_gate;
+}
+
+bool Overlaps(const Observation& o, const ObjectBelief& b) {
+  if (o.frame != b.frame || o.extent[1] <= 0 || b.extent[1] <= 0) return false;
+  return (o.position - b.position).norm() + o.position_uncertainty < 0.5 * (o.extent[1] + b.extent[1]);
 }
 
 double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContext& context, const ResolverParams& params) {
@@ -73,8 +124,9 @@ double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContex
 
 double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContext& context, const ResolverParams& params,
                  double appearance) {
-  if (o.frame != b.frame) return kForbidden;
-  if (appearance > params.appearance_gate) return kForbidden;
+  // (Away from its place only a view within moved_appearance_gate may be
+  // it, so the look-alike rule of IsAnotherObject matters in its place.)
+  if (IsAnotherObject(o, b, context, params, appearance)) return kForbidden;
   const double distance = (o.position - b.position).norm();
   const double gate = params.position_gate + o.position_uncertainty;
   const double appearance_share = 1 - params.position_weight;
@@ -259,6 +311,7 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
   out.belief_of.assign(static_cast<std::size_t>(h), -1);
   out.probability.assign(static_cast<std::size_t>(h), 1.0);
   out.candidates.assign(static_cast<std::size_t>(h), {});
+  out.displaced.assign(static_cast<std::size_t>(t), false);
   if (h == 0) return out;
   const Eigen::MatrixXd own_appearance =
       appearance_matrix ? Eigen::MatrixXd() : AppearanceMatrix(observations, beliefs, params);
@@ -267,9 +320,11 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
   const std::vector<int> piece_of = PiecesBesideTheirObjects(observations, beliefs, params, appearance);
   const std::vector<int> beside = NearestObjectBeside(observations, beliefs, params, appearance);
   std::vector<BeliefContext> contexts(static_cast<std::size_t>(t));
+  const std::vector<bool> succeeded = Succeeded(beliefs, params);
   for (int j = 0; j < t; ++j) {
     const auto uj = static_cast<std::size_t>(j);
     if (uj < places.size()) contexts[uj].place = places[uj];
+    contexts[uj].succeeded = succeeded[uj];
   }
   // Rows: observations, then one per belief (its "not seen" slot).
   // Columns: beliefs, then one per observation (its "new object" slot).
@@ -306,6 +361,15 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
   std::vector<bool> taken(static_cast<std::size_t>(t), false);
   for (int i = 0; i < h; ++i) {
     if (column[static_cast<std::size_t>(i)] < t) taken[static_cast<std::size_t>(column[static_cast<std::size_t>(i)])] = true;
+  }
+  // A remembered object not seen, where another object now stands.
+  for (int j = 0; j < t; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    if (taken[uj] || contexts[uj].place != PlaceView::kOccupied) continue;
+    for (int i = 0; i < h && !out.displaced[uj]; ++i) {
+      const Observation& o = observations[static_cast<std::size_t>(i)];
+      out.displaced[uj] = Overlaps(o, beliefs[uj]) && IsAnotherObject(o, beliefs[uj], contexts[uj], params, appearance(i, j));
+    }
   }
   const double boundary = params.new_object_cost + params.not_seen_cost;
   for (int i = 0; i < h; ++i) {

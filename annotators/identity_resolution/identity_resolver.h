@@ -51,6 +51,10 @@ struct ResolverParams {
   // empty this frame.
   double appearance_gate = 0.5;
   double moved_appearance_gate = 0.2;
+  // A view taller than a remembered object (seen three times or more) by
+  // more than this share of its height is not that object: nothing makes a
+  // view of an object taller than it is. 0: off.
+  double height_gate = 0.15;
   // A moved match also pays up to move_weight for the distance moved (full
   // at move_scale metres).
   double move_weight = 0.05;
@@ -115,6 +119,10 @@ struct ResolverParams {
             "appearance distance within which an object away from its place, whose place was seen empty, "
             "keeps its identity")
         .Range(0, 1);
+    v.Param("height_gate", height_gate,
+            "share by which a view may be taller than a remembered object seen three times or more and still be it "
+            "(occlusion and the image border only shorten views); 0: off")
+        .Range(0, 10);
     v.Param("move_weight", move_weight,
             "added to a moved match at move_scale metres and beyond (prefers short moves among look-alikes)")
         .Range(0, 1);
@@ -201,7 +209,21 @@ double AppearanceDistance(const Observation& o, const ObjectBelief& b, const Res
 struct BeliefContext {
   PlaceView place = PlaceView::kUnknown;
   bool distinctive = false;
+  // Another remembered object, first seen after this one was last seen,
+  // looks like it (Succeeded): this one may have moved there unseen.
+  bool succeeded = false;
 };
+
+// A belief as a view of its object: its accumulated appearance and last
+// place, to compare remembered objects with each other.
+Observation ViewOf(const ObjectBelief& b);
+
+// Per belief: whether another remembered object, seen fold_min_sightings
+// times and first seen only after this one was last seen, looks like it
+// (within moved_appearance_gate). That one may be this object, moved while
+// nobody looked; a view in this one's place that is not even a look-alike
+// of it (beyond look_alike_gate) is then not matched to it.
+std::vector<bool> Succeeded(const std::vector<ObjectBelief>& beliefs, const ResolverParams& params);
 
 // The cost of explaining observation `o` by belief `b` (kForbidden when
 // gated out). In its place (within the gate, widened by the observation's
@@ -215,6 +237,18 @@ double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContex
 // The same with their appearance distance already known.
 double MatchCost(const Observation& o, const ObjectBelief& b, const BeliefContext& context, const ResolverParams& params,
                  double appearance);
+
+// Whether the view cannot be the remembered object whatever its place: another
+// frame, beyond appearance_gate, taller (height_gate), or not even a look-alike
+// of an object that may have moved unseen to where its successor was first
+// seen (BeliefContext::succeeded).
+bool IsAnotherObject(const Observation& o, const ObjectBelief& b, const BeliefContext& context,
+                     const ResolverParams& params, double appearance);
+
+// Whether the circles inscribed in the view's and the remembered object's
+// footprints overlap, beyond the view's position uncertainty: two objects
+// cannot both stand there.
+bool Overlaps(const Observation& o, const ObjectBelief& b);
 
 // AppearanceDistance of every observation (rows) to every belief (columns):
 // the frame's costliest part, computed once and shared.
@@ -237,6 +271,10 @@ struct Resolution {
   // when that is ambiguous (look-alikes away from their places, or a close
   // second match); empty otherwise.
   std::vector<std::vector<Candidate>> candidates;
+  // Per belief: not seen, and a view that is another object (IsAnotherObject)
+  // overlaps its place (Overlaps): it is no longer there, as if its place
+  // were seen empty.
+  std::vector<bool> displaced;
 };
 
 // Per observation and belief: whether appearance alone may tell that the

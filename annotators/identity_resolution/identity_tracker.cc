@@ -279,7 +279,7 @@ TrackResult IdentityTracker::Track(const TrackerFrame& frame) {
     ObjectBelief& b = beliefs_[k];
     if (seen[k] || b.frame != placement.frame) continue;
     const ObjectState before = b.state;
-    if (places[k] == PlaceView::kEmpty) {
+    if (places[k] == PlaceView::kEmpty || resolution.displaced[k]) {
       b.state = ObjectState::kGone;
     } else if (b.state == ObjectState::kPresent) {
       b.state = ObjectState::kOccluded;
@@ -291,18 +291,6 @@ TrackResult IdentityTracker::Track(const TrackerFrame& frame) {
 }
 
 void IdentityTracker::FoldReturnedObjects(TrackResult& result) {
-  // The beliefs as views: their accumulated appearance against the others'.
-  const auto as_view = [](const ObjectBelief& b) {
-    Observation o;
-    o.frame = b.frame;
-    o.position = b.position;
-    o.extent = b.extent;
-    o.color_histogram = b.color_histogram;
-    o.colors = b.colors;
-    const auto best = std::max_element(b.shape_votes.begin(), b.shape_votes.end());
-    if (best != b.shape_votes.end()) o.shape = b.shape_names[static_cast<std::size_t>(best - b.shape_votes.begin())];
-    return o;
-  };
   // `later` was never seen while `earlier` was, and came after it (a
   // belief folded this frame has no identity left and counts for nothing).
   const auto follows = [](const ObjectBelief& later, const ObjectBelief& earlier) {
@@ -317,7 +305,7 @@ void IdentityTracker::FoldReturnedObjects(TrackResult& result) {
     if (young.identity.empty() || young.state != ObjectState::kPresent || young.sightings < params_.fold_min_sightings) {
       continue;
     }
-    const Observation view = as_view(young);
+    const Observation view = ViewOf(young);
     // The objects it may have been: look-alikes that were never seen while it was.
     std::vector<std::size_t> earlier;
     for (std::size_t x = 0; x < beliefs_.size(); ++x) {
@@ -330,7 +318,7 @@ void IdentityTracker::FoldReturnedObjects(TrackResult& result) {
     // Seen to leave its place, and close in appearance; and no other
     // object that came after it may be it instead.
     if (old.state != ObjectState::kGone || AppearanceDistance(view, old, params_) > params_.moved_appearance_gate) continue;
-    const Observation old_view = as_view(old);
+    const Observation old_view = ViewOf(old);
     bool rival = false;
     for (std::size_t w = 0; w < beliefs_.size() && !rival; ++w) {
       rival = w != y && w != earlier[0] && follows(beliefs_[w], old) &&

@@ -242,6 +242,73 @@ TEST(Resolve, AnObjectSeenInTwoLargePiecesInItsPlaceIsNotAlsoALookAlikeThatLeftE
             (std::vector<int>{0, 1}));
 }
 
+// Occlusion and the image border only shorten a view. A mug seen three
+// times is 11 cm tall; a view of the same colour and shape a fifth taller,
+// in its place, is another object (seed 504 of the identity benchmark
+// without poses: a taller object put back beside an unseen one's place
+// took its identity). A first view may be a sliver, so a belief seen once
+// says nothing of its height yet.
+TEST(Resolve, AViewTallerThanAnObjectSeenThreeTimesIsAnotherObject) {
+  ObjectBelief a = Remembered("a", Mug({0, 0, 0.8}));
+  const ObjectBelief seen_once = a;
+  for (int f = 1; f < 3; ++f) Observe(a, Mug({0, 0, 0.8}), 1000 + f, f, "f");
+  Observation taller = Mug({0.01, 0, 0.8});
+  taller.extent.z() = 1.2 * a.extent.z();
+  const ResolverParams params;
+  ASSERT_LT(AppearanceDistance(taller, a, params), 0.05) << "alike but for the height";
+  EXPECT_EQ(Resolve({taller}, {a}, {PlaceView::kOccupied}, params).belief_of, (std::vector<int>{-1}));
+  EXPECT_EQ(Resolve({taller}, {seen_once}, {PlaceView::kOccupied}, params).belief_of, (std::vector<int>{0}));
+  Observation a_little_taller = taller;
+  a_little_taller.extent.z() = 1.1 * a.extent.z();
+  EXPECT_EQ(Resolve({a_little_taller}, {a}, {PlaceView::kOccupied}, params).belief_of, (std::vector<int>{0}));
+  Observation shorter = taller;
+  shorter.extent.z() = 0.7 * a.extent.z();  // hidden behind something lower
+  EXPECT_EQ(Resolve({shorter}, {a}, {PlaceView::kOccupied}, params).belief_of, (std::vector<int>{0}));
+  ResolverParams off;
+  off.height_gate = 0;
+  EXPECT_EQ(Resolve({taller}, {a}, {PlaceView::kOccupied}, off).belief_of, (std::vector<int>{0}));
+}
+
+// A mug was last seen at the origin; since then a mug just like it turned
+// up 60 cm away (first seen later, three times). In the first mug's place
+// stands something of another colour: alike enough for a view of the mug
+// itself (within appearance_gate) but not even a look-alike of it. It is
+// something new put there, and the first mug is no longer there: the mug
+// seen since may be it (seed 801 of the identity benchmark: a carton moved
+// while its place was out of view, and another object put there took its
+// identity).
+TEST(Resolve, AViewUnlikeAnObjectWhoseLookAlikeTurnedUpSinceIsSomethingElseInItsPlace) {
+  const ObjectBelief a = Remembered("a", Mug({0, 0, 0.8}));
+  ObjectBelief since;
+  since.identity = "since";
+  for (int f = 0; f < 3; ++f) Observe(since, Mug({0.6, 0, 0.8}), 2000 + f, 1 + f, "f");
+  Observation other = Mug({0.01, 0.01, 0.8});
+  other.color_histogram.assign(12, 0.0f);
+  other.color_histogram[3] = 0.2f;
+  other.color_histogram[9] = 0.8f;
+  const ResolverParams params;
+  const double distance = AppearanceDistance(other, a, params);
+  ASSERT_GT(distance, params.look_alike_gate);
+  ASSERT_LE(distance, params.appearance_gate);
+  const std::vector<PlaceView> places = {PlaceView::kOccupied, PlaceView::kUnknown};
+  EXPECT_EQ(Succeeded({a, since}, params), (std::vector<bool>{true, false}));
+  const Resolution r = Resolve({other}, {a, since}, places, params);
+  EXPECT_EQ(r.belief_of, (std::vector<int>{-1}));
+  EXPECT_EQ(r.displaced, (std::vector<bool>{true, false}));
+  // Without the mug seen since, nothing says the first one left: the view
+  // is the first mug, seen badly.
+  const Resolution alone = Resolve({other}, {a}, {PlaceView::kOccupied}, params);
+  EXPECT_EQ(alone.belief_of, (std::vector<int>{0}));
+  // A mug in its place may be either: it stays the first one.
+  EXPECT_EQ(Resolve({Mug({0.01, 0.01, 0.8})}, {a, since}, places, params).belief_of, (std::vector<int>{0}));
+  // Something else beside the place (its footprint clear of the mug's) does
+  // not say the mug left.
+  Observation beside = other;
+  beside.position = Eigen::Vector3d(0.1, 0, 0.8);
+  const Resolution r_beside = Resolve({beside}, {a, since}, places, params);
+  EXPECT_EQ(r_beside.displaced, (std::vector<bool>{false, false}));
+}
+
 // A camera looking along +z at a wall 2 m away; `object_mm` puts a box's
 // front at that depth in the pixels of [u0, u1) × [v0, v1).
 // Six objects on a table, seen by a camera that turns and moves between
@@ -511,6 +578,57 @@ TEST(IdentityTracker, AnObjectThatCameBackWhereNobodyExpectedItIsFoldedIntoItsOl
     EXPECT_EQ(r.changed, (std::vector<std::size_t>{0}));
     // From now on it is the old identity, in place.
     EXPECT_EQ(tracker.Track(frame_at(5, {back}, true)).observations[0].identity, old);
+  }
+}
+
+// A mug turns up 60 cm from where it stood while its old place was out of
+// sight, and gets a new identity. Then the old place comes into view with
+// something of another colour standing in it: that is a new object, the
+// old mug is not there, and the new identity is folded into the old one.
+TEST(IdentityTracker, AnObjectThatMovedUnseenIsFoldedOnceSomethingElseStandsInItsPlace) {
+  const Eigen::Vector3d place(-0.3, 0, 1.5);
+  CameraIntrinsics k;
+  WallScene(2000, 0, 0, 0, 0, &k);
+  const int u = static_cast<int>(k.fx * place.x() / place.z() + k.cx), v = static_cast<int>(k.cy);
+  const PointCloud taken = WallScene(1450, u - 20, u + 20, v - 20, v + 20, &k);  // something stands there
+  Observation other = Mug(place + Eigen::Vector3d(0.01, 0, 0));
+  other.color_histogram.assign(12, 0.0f);
+  other.color_histogram[3] = 0.2f;
+  other.color_histogram[9] = 0.8f;
+  for (const bool look_alike : {false, true}) {
+    IdentityTracker tracker(ResolverParams{});
+    const auto frame_at = [&](std::int64_t f, std::vector<Observation> seen, bool look) {
+      TrackerFrame frame;
+      frame.camera_to_world = Eigen::Isometry3d::Identity();
+      frame.observations = std::move(seen);
+      if (look) {
+        frame.cloud = &taken;
+        frame.camera = k;
+      }
+      frame.stamp_ns = 1000 + f;
+      frame.frame_index = f;
+      return frame;
+    };
+    const std::string old = tracker.Track(frame_at(0, {Mug(place)}, false)).observations[0].identity;
+    const Observation moved = Mug({0.3, -0.2, 1.5});
+    std::string young;
+    for (int f = 1; f <= 3; ++f) young = tracker.Track(frame_at(f, {moved}, false)).observations[0].identity;
+    ASSERT_NE(young, old);
+    const Observation in_place = look_alike ? Mug(place + Eigen::Vector3d(0.01, 0, 0)) : other;
+    const TrackResult r = tracker.Track(frame_at(4, {moved, in_place}, true));
+    if (look_alike) {
+      // A mug in its place: it may be the old one; nothing is folded.
+      EXPECT_TRUE(r.folded.empty());
+      EXPECT_EQ(r.observations[1].identity, old);
+      EXPECT_EQ(r.observations[0].identity, young);
+      continue;
+    }
+    ASSERT_EQ(r.folded.size(), 1u);
+    EXPECT_EQ(r.folded[0], std::make_pair(young, old));
+    EXPECT_EQ(r.observations[0].identity, old);
+    EXPECT_TRUE(r.observations[1].is_new);
+    EXPECT_NE(r.observations[1].identity, old);
+    EXPECT_EQ(tracker.beliefs().size(), 2u);
   }
 }
 
