@@ -437,14 +437,19 @@ void Fold(ObjectBelief& belief, const ObjectBelief& later) {
       belief.shape_votes[static_cast<std::size_t>(at - belief.shape_names.begin())] += later.shape_votes[i];
     }
   }
-  belief.position = later.position;
-  belief.orientation = later.orientation;
-  belief.state = later.state;
   belief.sightings += later.sightings;
-  belief.last_seen_ns = later.last_seen_ns;
-  belief.last_frame_index = later.last_frame_index;
-  belief.last_frame_id = later.last_frame_id;
-  belief.recent_frames.insert(belief.recent_frames.end(), later.recent_frames.begin(), later.recent_frames.end());
+  belief.first_seen_ns = std::min(belief.first_seen_ns, later.first_seen_ns);
+  if (later.last_seen_ns >= belief.last_seen_ns) {
+    belief.position = later.position;
+    belief.orientation = later.orientation;
+    belief.state = later.state;
+    belief.last_seen_ns = later.last_seen_ns;
+    belief.last_frame_index = later.last_frame_index;
+    belief.last_frame_id = later.last_frame_id;
+    belief.recent_frames.insert(belief.recent_frames.end(), later.recent_frames.begin(), later.recent_frames.end());
+  } else {
+    belief.recent_frames.insert(belief.recent_frames.begin(), later.recent_frames.begin(), later.recent_frames.end());
+  }
   if (belief.recent_frames.size() > 20) {
     belief.recent_frames.erase(belief.recent_frames.begin(),
                                belief.recent_frames.end() - 20);

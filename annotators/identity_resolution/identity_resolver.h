@@ -326,10 +326,10 @@ std::vector<int> NearestObjectBeside(const std::vector<Observation>& observation
                                      const std::vector<ObjectBelief>& beliefs, const ResolverParams& params,
                                      const Eigen::MatrixXd& appearance);
 
-// Folds `later`, a newer identity of the same object, into `belief`:
-// `later`'s place and state, the sightings of both (sizes, colours and
-// shape votes weighed by them), `belief`'s first sighting and `later`'s
-// last.
+// Folds `later`, a newer identity of the same object, into `belief`: the
+// sightings of both (sizes, colours and shape votes weighed by them), the
+// first sighting of either, and the place, state and last sighting of the
+// one seen last.
 void Fold(ObjectBelief& belief, const ObjectBelief& later);
 
 // Folds a sighting into a belief: position and pose replaced, size and

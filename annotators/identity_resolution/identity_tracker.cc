@@ -286,19 +286,76 @@ TrackResult IdentityTracker::Track(const TrackerFrame& frame) {
     }
     if (b.state != before) result.changed.push_back(k);
   }
-  if (params_.fold_returned) FoldReturnedObjects(result);
+  if (params_.fold_returned) {
+    std::vector<std::string> changed;  // identities: indices shift as folded beliefs go
+    for (std::size_t index : result.changed) changed.push_back(beliefs_[index].identity);
+    bool any = FoldDuplicates(observations, resolution.belief_of, appearance, seen, result, changed);
+    any = FoldReturnedObjects(result, changed) || any;
+    if (any) EraseFolded(result, changed);
+  }
   return result;
 }
 
-void IdentityTracker::FoldReturnedObjects(TrackResult& result) {
+bool IdentityTracker::FoldDuplicates(const std::vector<Observation>& observations, const std::vector<int>& belief_of,
+                                     const Eigen::MatrixXd& appearance, const std::vector<bool>& seen, TrackResult& result,
+                                     std::vector<std::string>& changed) {
+  bool any = false;
+  for (std::size_t y = 0; y < seen.size(); ++y) {
+    if (seen[y] || beliefs_[y].identity.empty() || beliefs_[y].state == ObjectState::kGone) continue;
+    for (std::size_t i = 0; i < observations.size(); ++i) {
+      const int x = belief_of[i];
+      if (x < 0 || static_cast<std::size_t>(x) == y || beliefs_[static_cast<std::size_t>(x)].identity.empty()) continue;
+      ObjectBelief& other = beliefs_[static_cast<std::size_t>(x)];
+      ObjectBelief& unseen = beliefs_[y];
+      const Observation& o = observations[i];
+      const double a = appearance(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(y));
+      if (!Overlaps(o, unseen) || a > params_.look_alike_gate || IsAnotherObject(o, unseen, {}, params_, a) ||
+          AppearanceDistance(ViewOf(other), unseen, params_) > params_.look_alike_gate) {
+        continue;
+      }
+      // The view may be either, and stands where both stood: two look-alike
+      // objects cannot share a place, so these are two identities of one
+      // (an object first seen in two pieces, each taking one). The older
+      // identity names it.
+      const bool other_older = other.first_seen_ns <= unseen.first_seen_ns;
+      FoldInto(other_older ? other : unseen, other_older ? unseen : other, result, changed);
+      any = true;
+      break;
+    }
+  }
+  return any;
+}
+
+void IdentityTracker::FoldInto(ObjectBelief& kept, ObjectBelief& dropped, TrackResult& result,
+                               std::vector<std::string>& changed) {
+  Fold(kept, dropped);
+  result.folded.emplace_back(dropped.identity, kept.identity);
+  for (auto& t : result.observations) {
+    if (t.identity == dropped.identity) t.identity = kept.identity, t.is_new = false;
+    for (auto& candidate : t.candidates) {
+      if (candidate.first == dropped.identity) candidate.first = kept.identity;
+    }
+  }
+  changed.push_back(kept.identity);
+  dropped.identity.clear();  // erased by EraseFolded
+}
+
+void IdentityTracker::EraseFolded(TrackResult& result, const std::vector<std::string>& changed) {
+  beliefs_.erase(std::remove_if(beliefs_.begin(), beliefs_.end(), [](const ObjectBelief& b) { return b.identity.empty(); }),
+                 beliefs_.end());
+  result.changed.clear();
+  for (std::size_t k = 0; k < beliefs_.size(); ++k) {
+    if (std::find(changed.begin(), changed.end(), beliefs_[k].identity) != changed.end()) result.changed.push_back(k);
+  }
+}
+
+bool IdentityTracker::FoldReturnedObjects(TrackResult& result, std::vector<std::string>& changed) {
   // `later` was never seen while `earlier` was, and came after it (a
   // belief folded this frame has no identity left and counts for nothing).
   const auto follows = [](const ObjectBelief& later, const ObjectBelief& earlier) {
     return !later.identity.empty() && !earlier.identity.empty() && later.frame == earlier.frame &&
            earlier.last_seen_ns < later.first_seen_ns;
   };
-  std::vector<std::string> changed;
-  for (std::size_t index : result.changed) changed.push_back(beliefs_[index].identity);
   bool any = false;
   for (std::size_t y = 0; y < beliefs_.size(); ++y) {
     ObjectBelief& young = beliefs_[y];
@@ -325,25 +382,10 @@ void IdentityTracker::FoldReturnedObjects(TrackResult& result) {
               AppearanceDistance(old_view, beliefs_[w], params_) <= params_.look_alike_gate;
     }
     if (rival) continue;
-    Fold(old, young);
-    result.folded.emplace_back(young.identity, old.identity);
-    for (auto& t : result.observations) {
-      if (t.identity == young.identity) t.identity = old.identity, t.is_new = false;
-      for (auto& candidate : t.candidates) {
-        if (candidate.first == young.identity) candidate.first = old.identity;
-      }
-    }
-    changed.push_back(old.identity);
-    young.identity.clear();  // erased below
+    FoldInto(old, young, result, changed);
     any = true;
   }
-  if (!any) return;
-  beliefs_.erase(std::remove_if(beliefs_.begin(), beliefs_.end(), [](const ObjectBelief& b) { return b.identity.empty(); }),
-                 beliefs_.end());
-  result.changed.clear();
-  for (std::size_t k = 0; k < beliefs_.size(); ++k) {
-    if (std::find(changed.begin(), changed.end(), beliefs_[k].identity) != changed.end()) result.changed.push_back(k);
-  }
+  return any;
 }
 
 }  // namespace percas::annotators::identity

@@ -80,7 +80,14 @@ class IdentityTracker {
     double translation_sigma = 0, rotation_sigma = 0;
   };
   Placement Place(const TrackerFrame& frame, const Eigen::MatrixXd& appearance, TrackResult& result);
-  void FoldReturnedObjects(TrackResult& result);
+  // Late merges; each returns whether it folded any. `changed`: the
+  // identities to store, kept by name while folded beliefs go.
+  bool FoldDuplicates(const std::vector<Observation>& observations, const std::vector<int>& belief_of,
+                      const Eigen::MatrixXd& appearance, const std::vector<bool>& seen, TrackResult& result,
+                      std::vector<std::string>& changed);
+  bool FoldReturnedObjects(TrackResult& result, std::vector<std::string>& changed);
+  void FoldInto(ObjectBelief& kept, ObjectBelief& dropped, TrackResult& result, std::vector<std::string>& changed);
+  void EraseFolded(TrackResult& result, const std::vector<std::string>& changed);
   std::string Mint(std::int64_t stamp_ns);
 
   ResolverParams params_;

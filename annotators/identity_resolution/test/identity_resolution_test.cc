@@ -581,6 +581,46 @@ TEST(IdentityTracker, AnObjectThatCameBackWhereNobodyExpectedItIsFoldedIntoItsOl
   }
 }
 
+// A carton first seen in two large pieces side by side gets two
+// identities (each piece could be a carton). Seen whole the next frame, it
+// takes one of them, and its box covers where the other stood: two
+// look-alikes cannot share a place, so the other is folded into it (seed
+// 705 of the identity benchmark without poses: the second identity lived
+// on beside the first, was later seen to leave, and a copy of the carton
+// put on the table was folded into it). Two cartons that merely touch are
+// left two.
+TEST(IdentityTracker, TwoIdentitiesOfOneObjectInOnePlaceAreFoldedIntoTheOlder) {
+  const auto frame_at = [](std::int64_t f, std::vector<Observation> seen) {
+    TrackerFrame frame;
+    frame.camera_to_world = Eigen::Isometry3d::Identity();
+    frame.observations = std::move(seen);
+    frame.stamp_ns = 1000 + f;
+    frame.frame_index = f;
+    return frame;
+  };
+  {
+    IdentityTracker tracker(ResolverParams{});
+    Observation left = Carton({-0.04, 0, 1.5}), right = Carton({0.04, 0, 1.5});
+    left.extent = right.extent = Eigen::Vector3d(0.12, 0.11, 0.12);
+    const TrackResult first = tracker.Track(frame_at(0, {left, right}));
+    ASSERT_EQ(tracker.beliefs().size(), 2u);
+    ASSERT_NE(first.observations[0].identity, first.observations[1].identity);
+    const TrackResult whole = tracker.Track(frame_at(1, {Carton({0, 0, 1.5})}));
+    ASSERT_EQ(whole.folded.size(), 1u);
+    EXPECT_EQ(whole.observations[0].identity, whole.folded[0].second);
+    EXPECT_NE(whole.folded[0].first, whole.folded[0].second);
+    ASSERT_EQ(tracker.beliefs().size(), 1u);
+    EXPECT_EQ(tracker.beliefs()[0].sightings, 3);
+    EXPECT_EQ(tracker.beliefs()[0].state, ObjectState::kPresent);
+    EXPECT_EQ(whole.changed, (std::vector<std::size_t>{0}));
+  }
+  IdentityTracker tracker(ResolverParams{});
+  tracker.Track(frame_at(0, {Carton({-0.1, 0, 1.5}), Carton({0.1, 0, 1.5})}));  // 20 cm long: touching
+  const TrackResult one = tracker.Track(frame_at(1, {Carton({-0.1, 0, 1.5})}));
+  EXPECT_TRUE(one.folded.empty());
+  EXPECT_EQ(tracker.beliefs().size(), 2u);
+}
+
 // A mug turns up 60 cm from where it stood while its old place was out of
 // sight, and gets a new identity. Then the old place comes into view with
 // something of another colour standing in it: that is a new object, the
