@@ -94,7 +94,8 @@ struct ResolverParams {
   int feature_motion_keypoints = 500;
   // Late merges: a new identity seen this many times that looks like one
   // gone object never seen at the same time (and like no other such
-  // object) is that object, come back where nobody expected it.
+  // object) is that object, come back where nobody expected it; and two
+  // look-alike identities in one place are one object.
   bool fold_returned = true;
   int fold_min_sightings = 3;
 
@@ -170,7 +171,8 @@ struct ResolverParams {
         .Range(50, 5000);
     v.Param("fold_returned", fold_returned,
             "late merges: fold a new identity into the one gone object it looks like (within moved_appearance_gate) "
-            "that was never seen at the same time, when no other object may be either of them");
+            "that was never seen at the same time, when no other object may be either of them; and two look-alike "
+            "identities whose places a view of one of them covers into the older");
     v.Param("fold_min_sightings", fold_min_sightings,
             "sightings of the new identity before it is compared for a late merge (its averaged appearance)")
         .Range(1, 1000);
