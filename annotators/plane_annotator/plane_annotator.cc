@@ -38,12 +38,7 @@ class PlaneAnnotator final : public Annotator {
       std::snprintf(text, sizeof text, "no support plane among %zu planes of at least %lld points", planes.size(),
                     static_cast<long long>(options_.min_inliers));
       std::string message = text;
-      if (!planes.empty() && roles_from_pose) {
-        std::snprintf(text, sizeof text,
-                      " (with the camera pose, supports are level planes %.2f-%.2f m high in the world frame)",
-                      options_.min_support_height, options_.max_support_height);
-        message += text;
-      }
+      if (!planes.empty() && roles_from_pose) message += " (by the camera pose none is level with the camera above it)";
       cas.AddWarning(message + ": no object hypotheses on this frame");
     }
     for (auto& detected : planes) {

@@ -65,31 +65,6 @@ std::vector<Eigen::Vector3f> HullOf(const PointCloud& cloud, const DetectedPlane
   return hull;
 }
 
-void AssignRolesWithPose(std::vector<DetectedPlane>& planes, const Eigen::Isometry3d& camera_to_world,
-                         const PlaneDetectionOptions& o) {
-  const double level_cos = std::cos(o.horizontal_tolerance_deg * kDegToRad);
-  const double camera_height = camera_to_world.translation().z();
-  int support = -1;
-  for (std::size_t i = 0; i < planes.size(); ++i) {
-    auto& p = planes[i];
-    const Eigen::Vector3d n_world = camera_to_world.linear() * p.coefficients.head<3>().cast<double>();
-    // A point of the plane in world coordinates: the foot of the sensor's perpendicular.
-    const Eigen::Vector3d foot_camera = -p.coefficients[3] * p.coefficients.head<3>().cast<double>();
-    const double height = (camera_to_world * foot_camera).z();
-    if (n_world.z() > level_cos) {
-      if (height < o.floor_max_height) {
-        p.role = PlaneRole::kFloor;
-      } else if (support < 0 && height >= o.min_support_height && height <= o.max_support_height &&
-                 height < camera_height) {
-        support = static_cast<int>(i);  // planes are sorted largest first
-        p.role = PlaneRole::kSupport;
-      }
-    } else if (std::abs(n_world.z()) < std::sin(o.horizontal_tolerance_deg * kDegToRad)) {
-      p.role = PlaneRole::kWall;
-    }
-  }
-}
-
 // Completion gives a plane every point of the frame on it, so a table's
 // plane also takes a sideboard at the same height across the room. Its
 // inliers are binned on a grid in the plane; occupied cells within
@@ -212,6 +187,8 @@ constexpr float kTableOverFloor = 0.4f;
 constexpr float kMinSupportArea = 0.15f;
 // A level plane this little above another is a fragment of it, not the tops of things on it.
 constexpr float kMinTopRise = 0.02f;
+// Level planes this close to the floor's offset are parts of the floor.
+constexpr float kFloorLevel = 0.05f;
 
 float PolygonArea(const std::vector<Eigen::Vector2f>& polygon) {
   float twice = 0;
@@ -226,47 +203,61 @@ float PolygonArea(const std::vector<Eigen::Vector2f>& polygon) {
 // The tops of things standing on `below`: a level plane less than
 // kTableOverFloor above it (nearer the sensor along the shared normal),
 // over it (the middle of its outline within below's) and with under half
-// its points. Cartons of one height give one plane of their tops, nearer
-// than the table, and near the camera it can hold a quarter of a floor's
-// points. (The outline of tops far apart spans the table between them, so
-// its area says little.)
+// its points or an outline under half the size of its. Cartons of one
+// height give one plane of their tops, nearer than the table, and near
+// the camera it can hold a quarter of a floor's points, or more than half
+// of the table's. (The outline of tops far apart spans the table between
+// them, so neither test alone will do.)
 bool IsTopsOfObjectsOn(const DetectedPlane& top, const DetectedPlane& below) {
   const float rise = below.coefficients[3] - top.coefficients[3];
   if (rise <= kMinTopRise || rise >= kTableOverFloor || top.hull.empty()) return false;
-  if (2 * top.inliers.size() >= below.inliers.size()) return false;
   const PlaneFrame frame(below.coefficients);
   const std::vector<Eigen::Vector2f> outline = HullInPlane(frame, below.hull);
   if (outline.size() < 3) return false;
+  // Fewer points, or a smaller outline: large cartons near the camera can
+  // hold more than half the points of the table they stand on.
+  if (2 * top.inliers.size() >= below.inliers.size() &&
+      2 * PolygonArea(HullInPlane(PlaneFrame(top.coefficients), top.hull)) >= PolygonArea(outline)) {
+    return false;
+  }
   Eigen::Vector3f middle = Eigen::Vector3f::Zero();
   for (const auto& corner : top.hull) middle += corner;
   const Eigen::Vector3f q = frame.ToPlane(middle / static_cast<float>(top.hull.size()));
   return InsideConvexPolygon(outline, Eigen::Vector2f(q.x(), q.y()));
 }
 
-void AssignRolesWithoutPose(std::vector<DetectedPlane>& planes, const PlaneDetectionOptions& o) {
-  if (planes.empty()) return;
-  const double parallel_cos = std::cos(o.horizontal_tolerance_deg * kDegToRad);
-  const Eigen::Vector3f up = planes.front().coefficients.head<3>();
-  const std::size_t enough = planes.front().inliers.size() / 4;
+// Roles about `up` (in the sensor frame): the level planes are those whose
+// normal (towards the sensor) is within horizontal_tolerance_deg of it, so
+// the sensor is above them; the reference is the largest of them.
+void AssignRolesAbout(std::vector<DetectedPlane>& planes, const Eigen::Vector3f& up, const PlaneDetectionOptions& o) {
+  const double level_cos = std::cos(o.horizontal_tolerance_deg * kDegToRad);
+  const double vertical_sin = std::sin(o.horizontal_tolerance_deg * kDegToRad);
+  int reference = -1;  // planes are sorted largest first
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    const float along = planes[i].coefficients.head<3>().dot(up);
+    if (along >= level_cos) {
+      if (reference < 0) reference = static_cast<int>(i);
+    } else if (std::abs(along) < vertical_sin) {
+      planes[i].role = PlaneRole::kWall;
+    }
+  }
+  if (reference < 0) return;
+  const DetectedPlane& largest = planes[static_cast<std::size_t>(reference)];
+  const std::size_t enough = largest.inliers.size() / 4;
   int nearest = -1, farthest = -1;
   std::vector<std::size_t> level;  // the planes that may be the support or the floor
   for (std::size_t i = 0; i < planes.size(); ++i) {
     const auto& p = planes[i];
-    if (p.coefficients.head<3>().dot(up) < parallel_cos) {
-      if (std::abs(p.coefficients.head<3>().dot(up)) < std::sin(o.horizontal_tolerance_deg * kDegToRad)) {
-        planes[i].role = PlaneRole::kWall;
-      }
-      continue;
-    }
+    if (p.coefficients.head<3>().dot(up) < level_cos) continue;
     // A table seen past a larger floor may have fewer points than a
     // quarter of the floor's; it stands well above it (a box top on a
     // table does not) and spans more than a box top.
     // Parallel within the merge angle: a plane cut across object tops by
     // noise is a few degrees off.
     const bool table_over_floor =
-        p.coefficients.head<3>().dot(up) >= std::cos(o.merge_angle_deg * kDegToRad) &&
-        p.inliers.size() * 20 >= planes.front().inliers.size() &&
-        planes.front().coefficients[3] - p.coefficients[3] > kTableOverFloor &&
+        p.coefficients.head<3>().dot(largest.coefficients.head<3>()) >= std::cos(o.merge_angle_deg * kDegToRad) &&
+        p.inliers.size() * 20 >= largest.inliers.size() &&
+        largest.coefficients[3] - p.coefficients[3] > kTableOverFloor &&
         PolygonArea(HullInPlane(PlaneFrame(p.coefficients), p.hull)) >= kMinSupportArea;
     if (p.inliers.size() < enough && !table_over_floor) continue;
     level.push_back(i);
@@ -279,10 +270,17 @@ void AssignRolesWithoutPose(std::vector<DetectedPlane>& planes, const PlaneDetec
     if (nearest < 0 || p.coefficients[3] < planes[nearest].coefficients[3]) nearest = static_cast<int>(i);
     if (farthest < 0 || p.coefficients[3] > planes[farthest].coefficients[3]) farthest = static_cast<int>(i);
   }
-  if (nearest >= 0) planes[nearest].role = PlaneRole::kSupport;
-  if (farthest >= 0 && farthest != nearest &&
-      planes[farthest].coefficients[3] - planes[nearest].coefficients[3] > 0.3f) {
-    planes[farthest].role = PlaneRole::kFloor;
+  if (nearest < 0) return;
+  planes[nearest].role = PlaneRole::kSupport;
+  if (farthest == nearest || planes[farthest].coefficients[3] - planes[nearest].coefficients[3] <= 0.3f) return;
+  // The floor, and the other regions of it (SplitIntoRegions: the floor
+  // either side of a table is two planes at one level).
+  const float floor_offset = planes[farthest].coefficients[3];
+  for (auto& p : planes) {
+    if (p.role == PlaneRole::kOther && p.coefficients.head<3>().dot(up) >= level_cos &&
+        std::abs(p.coefficients[3] - floor_offset) < kFloorLevel) {
+      p.role = PlaneRole::kFloor;
+    }
   }
 }
 
@@ -449,12 +447,6 @@ std::vector<DetectedPlane> SampledRansacSegments(const PointCloud& cloud, const 
 
 }  // namespace
 
-void PlaneDetectionOptions::Validate() const {
-  if (min_support_height > max_support_height) {
-    throw std::invalid_argument("min_support_height is above max_support_height");
-  }
-}
-
 std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
                                         const std::optional<Eigen::Isometry3d>& camera_to_world,
                                         const PlaneDetectionOptions& options) {
@@ -485,11 +477,16 @@ std::vector<DetectedPlane> DetectPlanes(const PointCloud& cloud,
             [](const DetectedPlane& a, const DetectedPlane& b) { return a.inliers.size() > b.inliers.size(); });
 
   for (auto& p : planes) p.hull = HullOf(cloud, p, options.hull_samples);
-  if (camera_to_world && PoseIsGravityAligned(planes, *camera_to_world, options)) {
-    AssignRolesWithPose(planes, *camera_to_world, options);
-  } else {
-    AssignRolesWithoutPose(planes, options);
-  }
+  // With a gravity-aligned pose, up is the world's z; else the largest
+  // plane is taken as level. Either way the roles come from the planes'
+  // places relative to each other and the sensor, never from an absolute
+  // height: poses put the world's origin on the floor or on the table.
+  if (planes.empty()) return planes;
+  const Eigen::Vector3f up =
+      camera_to_world && PoseIsGravityAligned(planes, *camera_to_world, options)
+          ? (camera_to_world->linear().transpose() * Eigen::Vector3d::UnitZ()).cast<float>().eval()
+          : planes.front().coefficients.head<3>().eval();
+  AssignRolesAbout(planes, up, options);
   return planes;
 }
 

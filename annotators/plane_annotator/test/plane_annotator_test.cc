@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "normal_estimator/normal_estimation.h"
@@ -188,6 +189,31 @@ TEST(PlaneDetection, FloorIsNotTheSupportEvenWhenLarger) {
   EXPECT_TRUE(floor_found);
 }
 
+// Poses put the world's origin where their maker chose: on the floor (the
+// generator, a robot's map) or on the table. The support and the floor are
+// the same planes whichever it is (with the origin on the table and world
+// heights, the table was taken for the floor and the frame had no objects).
+TEST(PlaneDetection, TheRolesDoNotDependOnWhereThePosesWorldHasItsOrigin) {
+  PlaneDetectionOptions options;
+  options.min_inliers = 500;
+  synth::SceneSpec spec = synth::RandomScene(7, {320, 240, 2, 2, false});
+  spec.table.size = Eigen::Vector2d(0.6, 0.5);  // the floor in view too
+  synth::RenderedFrame frame = synth::Render(spec);
+  EstimateNormals(frame.cloud, {});
+  const Eigen::Vector4f truth = TruthTablePlane(frame);
+  for (const double origin_height : {0.0, frame.spec.table.height, -3.0, 5.0}) {
+    Eigen::Isometry3d pose = frame.spec.camera_to_world;
+    pose.translation().z() -= origin_height;
+    const auto planes = DetectPlanes(frame.cloud, pose, options);
+    const DetectedPlane* support = Support(planes);
+    ASSERT_NE(support, nullptr) << "origin " << origin_height << " m above the floor";
+    EXPECT_NEAR(support->coefficients[3], truth[3], 0.01f) << origin_height;
+    EXPECT_EQ(std::count_if(planes.begin(), planes.end(), [](const DetectedPlane& p) { return p.role == PlaneRole::kFloor; }),
+              1)
+        << origin_height;
+  }
+}
+
 // Without a pose the support is the nearest large level plane; three
 // cartons of one height near the camera give one plane of their tops,
 // nearer than the table and with over a quarter of the floor's points
@@ -229,6 +255,48 @@ TEST(PlaneDetection, TheTopsOfCartonsOfOneHeightAreNotTheSupport) {
   const DetectedPlane* support = Support(planes);
   ASSERT_NE(support, nullptr);
   EXPECT_NEAR(support->coefficients[3], truth[3], 0.01f);
+}
+
+// Two large cartons near the camera: their tops hold more than half the
+// points of the table they stand on, but their outline is under half of
+// the table's. They are not the support, with a pose or without (seed
+// 1004 of the identity benchmark lost two frames' objects to them).
+TEST(PlaneDetection, TopsWithMoreThanHalfTheTablesPointsAreNotTheSupportEither) {
+  PlaneDetectionOptions options;
+  options.min_inliers = 500;
+  synth::SceneSpec spec = synth::RandomScene(11, {320, 240, 0, 0, false});
+  spec.table.size = Eigen::Vector2d(1.2, 0.9);
+  const Eigen::Vector2d centre = spec.table.center;
+  const Eigen::Vector2d eye = spec.camera_to_world.translation().head<2>();
+  const Eigen::Vector2d towards = (eye - centre).normalized(), across(-towards.y(), towards.x());
+  int n = 0;
+  for (const Eigen::Vector2d& at : {Eigen::Vector2d(centre + 0.25 * towards + 0.22 * across),
+                                    Eigen::Vector2d(centre + 0.25 * towards - 0.22 * across)}) {
+    synth::ObjectSpec carton;
+    carton.id = "o" + std::to_string(n++);
+    carton.shape = ShapeName::kBox;
+    carton.color = ColorName::kBlue;
+    carton.dimensions = Eigen::Vector3d(0.34, 0.3, 0.22);
+    carton.position = at;
+    spec.objects.push_back(carton);
+  }
+  synth::RenderedFrame frame = synth::Render(spec);
+  EstimateNormals(frame.cloud, {});
+  const Eigen::Vector4f truth = TruthTablePlane(frame);
+  for (const bool with_pose : {true, false}) {
+    const auto planes =
+        DetectPlanes(frame.cloud, with_pose ? std::optional(frame.spec.camera_to_world) : std::nullopt, options);
+    const auto at_offset = [&](float offset) {
+      return std::find_if(planes.begin(), planes.end(),
+                          [&](const DetectedPlane& p) { return std::abs(p.coefficients[3] - offset) < 0.02f; });
+    };
+    const auto tops = at_offset(truth[3] - 0.22f), table = at_offset(truth[3]);
+    ASSERT_NE(tops, planes.end());
+    ASSERT_NE(table, planes.end());
+    ASSERT_GE(2 * tops->inliers.size(), table->inliers.size()) << "the tops hold over half the table's points";
+    EXPECT_NE(tops->role, PlaneRole::kSupport) << (with_pose ? "with pose" : "without pose");
+    EXPECT_EQ(table->role, PlaneRole::kSupport) << (with_pose ? "with pose" : "without pose");
+  }
 }
 
 TEST(PlaneAnnotator, AnnotatesPlanesThroughTheHarness) {
