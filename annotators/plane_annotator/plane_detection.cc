@@ -232,23 +232,21 @@ bool IsTopsOfObjectsOn(const DetectedPlane& top, const DetectedPlane& below) {
 void AssignRolesAbout(std::vector<DetectedPlane>& planes, const Eigen::Vector3f& up, const PlaneDetectionOptions& o) {
   const double level_cos = std::cos(o.horizontal_tolerance_deg * kDegToRad);
   const double vertical_sin = std::sin(o.horizontal_tolerance_deg * kDegToRad);
-  int reference = -1;  // planes are sorted largest first
+  std::vector<std::size_t> level;  // largest first, as the planes are sorted
   for (std::size_t i = 0; i < planes.size(); ++i) {
     const float along = planes[i].coefficients.head<3>().dot(up);
     if (along >= level_cos) {
-      if (reference < 0) reference = static_cast<int>(i);
+      level.push_back(i);
     } else if (std::abs(along) < vertical_sin) {
       planes[i].role = PlaneRole::kWall;
     }
   }
-  if (reference < 0) return;
-  const DetectedPlane& largest = planes[static_cast<std::size_t>(reference)];
+  if (level.empty()) return;
+  const DetectedPlane& largest = planes[level.front()];
   const std::size_t enough = largest.inliers.size() / 4;
-  int nearest = -1, farthest = -1;
-  std::vector<std::size_t> level;  // the planes that may be the support or the floor
-  for (std::size_t i = 0; i < planes.size(); ++i) {
+  std::vector<std::size_t> candidates;  // the planes that may be the support or the floor
+  for (const std::size_t i : level) {
     const auto& p = planes[i];
-    if (p.coefficients.head<3>().dot(up) < level_cos) continue;
     // A table seen past a larger floor may have fewer points than a
     // quarter of the floor's; it stands well above it (a box top on a
     // table does not) and spans more than a box top.
@@ -260,11 +258,12 @@ void AssignRolesAbout(std::vector<DetectedPlane>& planes, const Eigen::Vector3f&
         largest.coefficients[3] - p.coefficients[3] > kTableOverFloor &&
         PolygonArea(HullInPlane(PlaneFrame(p.coefficients), p.hull)) >= kMinSupportArea;
     if (p.inliers.size() < enough && !table_over_floor) continue;
-    level.push_back(i);
+    candidates.push_back(i);
   }
-  for (const std::size_t i : level) {
+  int nearest = -1, farthest = -1;
+  for (const std::size_t i : candidates) {
     const auto& p = planes[i];
-    const bool tops = std::any_of(level.begin(), level.end(),
+    const bool tops = std::any_of(candidates.begin(), candidates.end(),
                                   [&](std::size_t k) { return k != i && IsTopsOfObjectsOn(p, planes[k]); });
     if (tops) continue;
     if (nearest < 0 || p.coefficients[3] < planes[nearest].coefficients[3]) nearest = static_cast<int>(i);
@@ -276,10 +275,9 @@ void AssignRolesAbout(std::vector<DetectedPlane>& planes, const Eigen::Vector3f&
   // The floor, and the other regions of it (SplitIntoRegions: the floor
   // either side of a table is two planes at one level).
   const float floor_offset = planes[farthest].coefficients[3];
-  for (auto& p : planes) {
-    if (p.role == PlaneRole::kOther && p.coefficients.head<3>().dot(up) >= level_cos &&
-        std::abs(p.coefficients[3] - floor_offset) < kFloorLevel) {
-      p.role = PlaneRole::kFloor;
+  for (const std::size_t i : level) {
+    if (planes[i].role == PlaneRole::kOther && std::abs(planes[i].coefficients[3] - floor_offset) < kFloorLevel) {
+      planes[i].role = PlaneRole::kFloor;
     }
   }
 }
