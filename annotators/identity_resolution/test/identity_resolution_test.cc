@@ -56,6 +56,16 @@ Observation Mug(const Eigen::Vector3d& at) {
   return o;
 }
 
+// A mug of the same shape and size, its colour mostly in another hue bin:
+// within appearance_gate of a mug, beyond look_alike_gate.
+Observation MugOfAnotherColour(const Eigen::Vector3d& at) {
+  Observation o = Mug(at);
+  o.color_histogram.assign(12, 0.0f);
+  o.color_histogram[3] = 0.2f;
+  o.color_histogram[9] = 0.8f;
+  return o;
+}
+
 ObjectBelief Remembered(const std::string& id, const Observation& o) {
   ObjectBelief b;
   b.identity = id;
@@ -282,10 +292,7 @@ TEST(Resolve, AViewUnlikeAnObjectWhoseLookAlikeTurnedUpSinceIsSomethingElseInIts
   ObjectBelief since;
   since.identity = "since";
   for (int f = 0; f < 3; ++f) Observe(since, Mug({0.6, 0, 0.8}), 2000 + f, 1 + f, "f");
-  Observation other = Mug({0.01, 0.01, 0.8});
-  other.color_histogram.assign(12, 0.0f);
-  other.color_histogram[3] = 0.2f;
-  other.color_histogram[9] = 0.8f;
+  const Observation other = MugOfAnotherColour({0.01, 0.01, 0.8});
   const ResolverParams params;
   const double distance = AppearanceDistance(other, a, params);
   ASSERT_GT(distance, params.look_alike_gate);
@@ -524,6 +531,23 @@ PointCloud WallScene(std::uint16_t object_mm, int u0, int u1, int v0, int v1, Ca
   return CloudFromDepth(depth, k);
 }
 
+// Frame f of a camera at the world origin (stamp 1000 + f ns), looking at
+// `cloud` through `camera` when given (else the remembered places are not
+// looked at).
+TrackerFrame FrameAt(std::int64_t f, std::vector<Observation> seen, const PointCloud* cloud = nullptr,
+                     const CameraIntrinsics& camera = {}) {
+  TrackerFrame frame;
+  frame.camera_to_world = Eigen::Isometry3d::Identity();
+  frame.observations = std::move(seen);
+  if (cloud) {
+    frame.cloud = cloud;
+    frame.camera = camera;
+  }
+  frame.stamp_ns = 1000 + f;
+  frame.frame_index = f;
+  return frame;
+}
+
 // A mug turns up 60 cm from where it stood while its old place was out of
 // sight: nobody saw it leave, so it gets a new identity. Once its old
 // place is seen empty, the new identity is folded into the old one. With
@@ -531,33 +555,21 @@ PointCloud WallScene(std::uint16_t object_mm, int u0, int u1, int v0, int v1, Ca
 TEST(IdentityTracker, AnObjectThatCameBackWhereNobodyExpectedItIsFoldedIntoItsOldIdentity) {
   CameraIntrinsics k;
   const PointCloud wall = WallScene(2000, 0, 0, 0, 0, &k);  // sees through every place
-  const auto frame_at = [&](std::int64_t f, std::vector<Observation> seen, bool look) {
-    TrackerFrame frame;
-    frame.camera_to_world = Eigen::Isometry3d::Identity();
-    frame.observations = std::move(seen);
-    if (look) {
-      frame.cloud = &wall;
-      frame.camera = k;
-    }
-    frame.stamp_ns = 1000 + f;
-    frame.frame_index = f;
-    return frame;
-  };
   for (const bool second_mug : {false, true}) {
     IdentityTracker tracker(ResolverParams{});
     std::vector<Observation> first = {Mug({-0.3, 0, 1.5})};
     if (second_mug) first.push_back(Mug({0.3, 0.2, 1.5}));
-    const std::string old = tracker.Track(frame_at(0, first, false)).observations[0].identity;
+    const std::string old = tracker.Track(FrameAt(0, first)).observations[0].identity;
     const Observation back = Mug({0.3, -0.2, 1.5});
     std::string young;
     for (int f = 1; f <= 3; ++f) {
-      const TrackResult r = tracker.Track(frame_at(f, {back}, false));
+      const TrackResult r = tracker.Track(FrameAt(f, {back}));
       EXPECT_TRUE(r.folded.empty());
       if (f == 1) young = r.observations[0].identity;
       EXPECT_EQ(r.observations[0].identity, young);
     }
     EXPECT_NE(young, old);
-    const TrackResult r = tracker.Track(frame_at(4, {back}, true));
+    const TrackResult r = tracker.Track(FrameAt(4, {back}, &wall, k));
     if (second_mug) {
       EXPECT_TRUE(r.folded.empty());
       EXPECT_EQ(r.observations[0].identity, young);
@@ -577,7 +589,7 @@ TEST(IdentityTracker, AnObjectThatCameBackWhereNobodyExpectedItIsFoldedIntoItsOl
     EXPECT_NEAR((b.position - back.position).norm(), 0, 1e-9);
     EXPECT_EQ(r.changed, (std::vector<std::size_t>{0}));
     // From now on it is the old identity, in place.
-    EXPECT_EQ(tracker.Track(frame_at(5, {back}, true)).observations[0].identity, old);
+    EXPECT_EQ(tracker.Track(FrameAt(5, {back}, &wall, k)).observations[0].identity, old);
   }
 }
 
@@ -590,22 +602,14 @@ TEST(IdentityTracker, AnObjectThatCameBackWhereNobodyExpectedItIsFoldedIntoItsOl
 // put on the table was folded into it). Two cartons that merely touch are
 // left two.
 TEST(IdentityTracker, TwoIdentitiesOfOneObjectInOnePlaceAreFoldedIntoTheOlder) {
-  const auto frame_at = [](std::int64_t f, std::vector<Observation> seen) {
-    TrackerFrame frame;
-    frame.camera_to_world = Eigen::Isometry3d::Identity();
-    frame.observations = std::move(seen);
-    frame.stamp_ns = 1000 + f;
-    frame.frame_index = f;
-    return frame;
-  };
   {
     IdentityTracker tracker(ResolverParams{});
     Observation left = Carton({-0.04, 0, 1.5}), right = Carton({0.04, 0, 1.5});
     left.extent = right.extent = Eigen::Vector3d(0.12, 0.11, 0.12);
-    const TrackResult first = tracker.Track(frame_at(0, {left, right}));
+    const TrackResult first = tracker.Track(FrameAt(0, {left, right}));
     ASSERT_EQ(tracker.beliefs().size(), 2u);
     ASSERT_NE(first.observations[0].identity, first.observations[1].identity);
-    const TrackResult whole = tracker.Track(frame_at(1, {Carton({0, 0, 1.5})}));
+    const TrackResult whole = tracker.Track(FrameAt(1, {Carton({0, 0, 1.5})}));
     ASSERT_EQ(whole.folded.size(), 1u);
     EXPECT_EQ(whole.observations[0].identity, whole.folded[0].second);
     EXPECT_NE(whole.folded[0].first, whole.folded[0].second);
@@ -615,8 +619,8 @@ TEST(IdentityTracker, TwoIdentitiesOfOneObjectInOnePlaceAreFoldedIntoTheOlder) {
     EXPECT_EQ(whole.changed, (std::vector<std::size_t>{0}));
   }
   IdentityTracker tracker(ResolverParams{});
-  tracker.Track(frame_at(0, {Carton({-0.1, 0, 1.5}), Carton({0.1, 0, 1.5})}));  // 20 cm long: touching
-  const TrackResult one = tracker.Track(frame_at(1, {Carton({-0.1, 0, 1.5})}));
+  tracker.Track(FrameAt(0, {Carton({-0.1, 0, 1.5}), Carton({0.1, 0, 1.5})}));  // 20 cm long: touching
+  const TrackResult one = tracker.Track(FrameAt(1, {Carton({-0.1, 0, 1.5})}));
   EXPECT_TRUE(one.folded.empty());
   EXPECT_EQ(tracker.beliefs().size(), 2u);
 }
@@ -631,31 +635,16 @@ TEST(IdentityTracker, AnObjectThatMovedUnseenIsFoldedOnceSomethingElseStandsInIt
   WallScene(2000, 0, 0, 0, 0, &k);
   const int u = static_cast<int>(k.fx * place.x() / place.z() + k.cx), v = static_cast<int>(k.cy);
   const PointCloud taken = WallScene(1450, u - 20, u + 20, v - 20, v + 20, &k);  // something stands there
-  Observation other = Mug(place + Eigen::Vector3d(0.01, 0, 0));
-  other.color_histogram.assign(12, 0.0f);
-  other.color_histogram[3] = 0.2f;
-  other.color_histogram[9] = 0.8f;
+  const Observation other = MugOfAnotherColour(place + Eigen::Vector3d(0.01, 0, 0));
   for (const bool look_alike : {false, true}) {
     IdentityTracker tracker(ResolverParams{});
-    const auto frame_at = [&](std::int64_t f, std::vector<Observation> seen, bool look) {
-      TrackerFrame frame;
-      frame.camera_to_world = Eigen::Isometry3d::Identity();
-      frame.observations = std::move(seen);
-      if (look) {
-        frame.cloud = &taken;
-        frame.camera = k;
-      }
-      frame.stamp_ns = 1000 + f;
-      frame.frame_index = f;
-      return frame;
-    };
-    const std::string old = tracker.Track(frame_at(0, {Mug(place)}, false)).observations[0].identity;
+    const std::string old = tracker.Track(FrameAt(0, {Mug(place)})).observations[0].identity;
     const Observation moved = Mug({0.3, -0.2, 1.5});
     std::string young;
-    for (int f = 1; f <= 3; ++f) young = tracker.Track(frame_at(f, {moved}, false)).observations[0].identity;
+    for (int f = 1; f <= 3; ++f) young = tracker.Track(FrameAt(f, {moved})).observations[0].identity;
     ASSERT_NE(young, old);
     const Observation in_place = look_alike ? Mug(place + Eigen::Vector3d(0.01, 0, 0)) : other;
-    const TrackResult r = tracker.Track(frame_at(4, {moved, in_place}, true));
+    const TrackResult r = tracker.Track(FrameAt(4, {moved, in_place}, &taken, k));
     if (look_alike) {
       // A mug in its place: it may be the old one; nothing is folded.
       EXPECT_TRUE(r.folded.empty());

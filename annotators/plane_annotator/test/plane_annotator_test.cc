@@ -214,6 +214,30 @@ TEST(PlaneDetection, TheRolesDoNotDependOnWhereThePosesWorldHasItsOrigin) {
   }
 }
 
+// Seed 11's scene with a table of `table_size` and nothing on it but blue
+// cartons of `dimensions`, each at (towards the camera, across) metres from
+// the table's centre; rendered at 320 × 240, with normals.
+synth::RenderedFrame CartonsOnATable(const Eigen::Vector2d& table_size, const Eigen::Vector3d& dimensions,
+                                     const std::vector<Eigen::Vector2d>& offsets) {
+  synth::SceneSpec spec = synth::RandomScene(11, {320, 240, 0, 0, false});
+  spec.table.size = table_size;
+  const Eigen::Vector2d centre = spec.table.center;
+  const Eigen::Vector2d eye = spec.camera_to_world.translation().head<2>();
+  const Eigen::Vector2d towards = (eye - centre).normalized(), across(-towards.y(), towards.x());
+  for (std::size_t n = 0; n < offsets.size(); ++n) {
+    synth::ObjectSpec carton;
+    carton.id = "o" + std::to_string(n);
+    carton.shape = ShapeName::kBox;
+    carton.color = ColorName::kBlue;
+    carton.dimensions = dimensions;
+    carton.position = centre + offsets[n].x() * towards + offsets[n].y() * across;
+    spec.objects.push_back(carton);
+  }
+  synth::RenderedFrame frame = synth::Render(spec);
+  EstimateNormals(frame.cloud, {});
+  return frame;
+}
+
 // Without a pose the support is the nearest large level plane; three
 // cartons of one height near the camera give one plane of their tops,
 // nearer than the table and with over a quarter of the floor's points
@@ -222,25 +246,8 @@ TEST(PlaneDetection, TheRolesDoNotDependOnWhereThePosesWorldHasItsOrigin) {
 TEST(PlaneDetection, TheTopsOfCartonsOfOneHeightAreNotTheSupport) {
   PlaneDetectionOptions options;
   options.min_inliers = 500;
-  synth::SceneSpec spec = synth::RandomScene(11, {320, 240, 0, 0, false});
-  spec.table.size = Eigen::Vector2d(1.4, 1.0);
-  const Eigen::Vector2d centre = spec.table.center;
-  const Eigen::Vector2d eye = spec.camera_to_world.translation().head<2>();
-  const Eigen::Vector2d towards = (eye - centre).normalized(), across(-towards.y(), towards.x());
-  int n = 0;
-  for (const Eigen::Vector2d& at : {Eigen::Vector2d(centre + 0.3 * towards + 0.3 * across),
-                                    Eigen::Vector2d(centre + 0.3 * towards - 0.3 * across),
-                                    Eigen::Vector2d(centre - 0.05 * towards)}) {
-    synth::ObjectSpec carton;
-    carton.id = "o" + std::to_string(n++);
-    carton.shape = ShapeName::kBox;
-    carton.color = ColorName::kBlue;
-    carton.dimensions = Eigen::Vector3d(0.3, 0.26, 0.25);
-    carton.position = at;
-    spec.objects.push_back(carton);
-  }
-  synth::RenderedFrame frame = synth::Render(spec);
-  EstimateNormals(frame.cloud, {});
+  const synth::RenderedFrame frame =
+      CartonsOnATable({1.4, 1.0}, {0.3, 0.26, 0.25}, {{0.3, 0.3}, {0.3, -0.3}, {-0.05, 0}});
   const Eigen::Vector4f truth = TruthTablePlane(frame);
   const auto planes = DetectPlanes(frame.cloud, std::nullopt, options);
   ASSERT_FALSE(planes.empty());
@@ -264,24 +271,7 @@ TEST(PlaneDetection, TheTopsOfCartonsOfOneHeightAreNotTheSupport) {
 TEST(PlaneDetection, TopsWithMoreThanHalfTheTablesPointsAreNotTheSupportEither) {
   PlaneDetectionOptions options;
   options.min_inliers = 500;
-  synth::SceneSpec spec = synth::RandomScene(11, {320, 240, 0, 0, false});
-  spec.table.size = Eigen::Vector2d(1.2, 0.9);
-  const Eigen::Vector2d centre = spec.table.center;
-  const Eigen::Vector2d eye = spec.camera_to_world.translation().head<2>();
-  const Eigen::Vector2d towards = (eye - centre).normalized(), across(-towards.y(), towards.x());
-  int n = 0;
-  for (const Eigen::Vector2d& at : {Eigen::Vector2d(centre + 0.25 * towards + 0.22 * across),
-                                    Eigen::Vector2d(centre + 0.25 * towards - 0.22 * across)}) {
-    synth::ObjectSpec carton;
-    carton.id = "o" + std::to_string(n++);
-    carton.shape = ShapeName::kBox;
-    carton.color = ColorName::kBlue;
-    carton.dimensions = Eigen::Vector3d(0.34, 0.3, 0.22);
-    carton.position = at;
-    spec.objects.push_back(carton);
-  }
-  synth::RenderedFrame frame = synth::Render(spec);
-  EstimateNormals(frame.cloud, {});
+  const synth::RenderedFrame frame = CartonsOnATable({1.2, 0.9}, {0.34, 0.3, 0.22}, {{0.25, 0.22}, {0.25, -0.22}});
   const Eigen::Vector4f truth = TruthTablePlane(frame);
   for (const bool with_pose : {true, false}) {
     const auto planes =
