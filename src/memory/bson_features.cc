@@ -264,6 +264,13 @@ class BsonReader final : public FeatureVisitor {
     ref.id = static_cast<std::uint64_t>(id);
   }
 
+  bool Holds(const Feature& f) override {
+    const Frame& top = stack_.back();
+    if (top.array) return true;
+    bson_iter_t it = top.iter;
+    return bson_iter_find_w_len(&it, f.name.data(), static_cast<int>(f.name.size()));
+  }
+
  private:
   struct Frame {
     bson_iter_t iter;  // documents: positioned before the first field; arrays: advanced per element

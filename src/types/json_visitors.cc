@@ -241,6 +241,8 @@ class JsonReader final : public FeatureVisitor {
     ref = FsRef{id};
   }
 
+  bool Holds(const Feature& f) override { return single_ || source_.contains(std::string(f.name)); }
+
  private:
   const json& Get(const Feature& f) {
     if (single_) return source_;

@@ -68,6 +68,7 @@ class DescribeVisitor final : public FeatureVisitor {
       throw TypeError("feature '" + std::string(f.name) + "' is declared twice");
     }
     text_ += indent_ + std::string(f.name) + ": " + kind;
+    if (f.since_version > 0) text_ += " (since version " + std::to_string(f.since_version) + ")";
     if (!f.doc.empty()) text_ += "  # " + std::string(f.doc);
     text_ += "\n" + nested_;
     nested_.clear();

@@ -192,6 +192,48 @@ TEST(TypeSystem, ReadingRejectsValuesOutsideTheDeclaration) {
   ExpectReadError("\"shape\":[2,3]", "\"shape\":[2,4]", "test.Everything.descriptors: NumericArray: 6 bytes given but dtype uint8 and the shape need 8");
 }
 
+// A stored type that gained a feature in its second version: documents
+// written by the first lack it.
+struct LampV1 : FeatureStructureOf<LampV1> {
+  static constexpr std::string_view kTypeName = "test.Lamp";
+  static constexpr int kTypeVersion = 1;
+  static constexpr std::string_view kTypeDoc = "A lamp, as first declared.";
+  double watts = 0;
+  void Serialize(FeatureVisitor& v) { v("watts", watts, "power"); }
+};
+struct Lamp : FeatureStructureOf<Lamp> {
+  static constexpr std::string_view kTypeName = "test.Lamp";
+  static constexpr int kTypeVersion = 2;
+  static constexpr std::string_view kTypeDoc = "A lamp.";
+  double watts = 0;
+  std::int64_t lumens = 800;
+  void Serialize(FeatureVisitor& v) {
+    v("watts", watts, "power");
+    v.Added(2, "lumens", lumens, "light (800 in version 1 documents)");
+  }
+};
+
+TEST(TypeSystem, AFeatureAddedInALaterVersionReadsBackAsConstructedFromOlderDocuments) {
+  LampV1 old;
+  old.watts = 60;
+  Lamp lamp;
+  FeaturesFromJson(FeaturesToJson(old), lamp);
+  EXPECT_EQ(lamp.watts, 60);
+  EXPECT_EQ(lamp.lumens, 800);
+  lamp.lumens = 1500;
+  Lamp again;
+  const std::string json = FeaturesToJson(lamp);
+  EXPECT_NE(json.find("\"lumens\":1500"), std::string::npos) << json;
+  FeaturesFromJson(json, again);
+  EXPECT_EQ(again.lumens, 1500);
+  // Features there from the first are still required.
+  EXPECT_THROW(FeaturesFromJson("{\"lumens\":1}", again), TypeError);
+  // And an added feature that is there must be of its kind.
+  EXPECT_THROW(FeaturesFromJson("{\"watts\":1,\"lumens\":\"bright\"}", again), TypeError);
+  EXPECT_NE(DescribeType(MakeTypeInfo<Lamp>("test")).find("lumens: int64 (since version 2)  # light"), std::string::npos)
+      << DescribeType(MakeTypeInfo<Lamp>("test"));
+}
+
 TEST(TypeSystem, DescribeListsFeaturesWithKindsAndDocs) {
   const auto text = DescribeType(MakeTypeInfo<Everything>("test"));
   EXPECT_NE(text.find("test.Everything v3  # All feature kinds."), std::string::npos) << text;

@@ -20,6 +20,9 @@ class FeatureVisitor;
 struct Feature {
   std::string_view name;
   std::string_view doc;
+  // The type version that added it (0: there from the first). Documents
+  // stored before lack it; readers then leave the value as constructed.
+  int since_version = 0;
 };
 
 // A fixed-size matrix or vector feature (Eigen, column-major).
@@ -76,6 +79,21 @@ class FeatureVisitor {
 
   template <class T>
   void operator()(std::string_view name, T& value, std::string_view doc = {});
+
+  // A feature added to a stored type in `version` (its kTypeVersion then):
+  // documents written before lack it and read back with the value as the
+  // type constructs it, so a memory of older documents still opens.
+  template <class T>
+  void Added(int version, std::string_view name, T& value, std::string_view doc = {});
+
+ protected:
+  // Whether the source a reader reads holds the feature; writers and
+  // describers visit every feature.
+  virtual bool Holds(const Feature&) { return true; }
+
+ private:
+  template <class T>
+  void Visit(const Feature& feature, T& value);
 };
 
 namespace detail {
@@ -138,7 +156,17 @@ class VectorRef final : public ArrayAccess {
 
 template <class T>
 void FeatureVisitor::operator()(std::string_view name, T& value, std::string_view doc) {
-  const Feature feature{name, doc};
+  Visit(Feature{name, doc}, value);
+}
+
+template <class T>
+void FeatureVisitor::Added(int version, std::string_view name, T& value, std::string_view doc) {
+  const Feature feature{name, doc, version};
+  if (Holds(feature)) Visit(feature, value);
+}
+
+template <class T>
+void FeatureVisitor::Visit(const Feature& feature, T& value) {
   if constexpr (kIsScalarFeature<T>) {
     VisitScalar(feature, ScalarTypeOf<T>(), &value);
   } else if constexpr (std::is_same_v<T, std::string>) {
