@@ -5,6 +5,7 @@
 
 #include "identity_resolution/feature_motion.h"
 #include "identity_resolution/identity_tracker.h"
+#include "identity_resolution/view_cut.h"
 #include "percas/annotator/annotator_spec.h"
 #include "percas/cas/depth_cloud.h"
 #include "percas/error.h"
@@ -183,17 +184,13 @@ class IdentityResolution final : public Annotator {
     Observation o;
     o.position = box->position.cast<double>();
     o.points = h.indices().size();
-    if (cloud.organized()) {
-      // Points on the image's outer two pixels: the view is cut there.
-      const int w = cloud.width(), hgt = cloud.height();
-      for (int index : h.indices()) {
-        const int u = index % w, v = index / w;
-        if (u <= 1 || v <= 1 || u >= w - 2 || v >= hgt - 2) {
-          o.truncated = true;
-          break;
-        }
-      }
-    }
+    // The box's z is the support's normal: the height is along it.
+    const Eigen::Quaternionf q(box->orientation.w(), box->orientation.x(), box->orientation.y(), box->orientation.z());
+    const Eigen::Vector3f up = q.norm() > 0.5f ? Eigen::Vector3f(q.normalized().toRotationMatrix().col(2)) : Eigen::Vector3f::Zero();
+    const identity::ViewCut cut = identity::CutOf(cloud, h.indices(), up);
+    o.truncated = cut.truncated;
+    o.occluded = cut.occluded;
+    o.top_cut = cut.top_cut;
     const float side_x = box->extent.x(), side_y = box->extent.y();
     o.extent = Eigen::Vector3d(std::max(side_x, side_y), std::min(side_x, side_y), box->extent.z());
     o.orientation = box->orientation.cast<double>();

@@ -33,12 +33,13 @@ double MovedCost(const Observation& o, const ObjectBelief& b, double appearance,
 }
 
 // Occlusion by nearer things and the image border only ever shorten a
-// view, so a view clearly taller than an object seen a few times is
+// view, so a view clearly taller than an object whose top was seen is
 // another object, however alike the rest. (Shorter views say nothing: the
 // generator's and real tables' occlusions cut objects by a fifth and more.)
+// Twice: one view may be a low piece of an over-segmented object.
 bool TallerThan(const Observation& o, const ObjectBelief& b, const ResolverParams& params) {
-  constexpr std::int64_t kSightingsForAHeight = 3;  // a first view may be a sliver
-  return params.height_gate > 0 && b.sightings >= kSightingsForAHeight && b.extent[2] > 0 &&
+  constexpr std::int64_t kTopsForAHeight = 2;
+  return params.height_gate > 0 && b.tops_seen >= kTopsForAHeight && b.extent[2] > 0 &&
          o.extent[2] > (1 + params.height_gate) * b.extent[2];
 }
 
@@ -53,7 +54,8 @@ double AppearanceDistance(const Observation& o, const ObjectBelief& b, const Res
   if (o.extent.minCoeff() > 0 && b.extent.minCoeff() > 0) {
     double relative = 0;
     for (int k = 0; k < 3; ++k) {
-      if (o.truncated && o.extent[k] < b.extent[k]) continue;  // the rest is beyond the border
+      // The rest is beyond the border or hidden.
+      if ((k < 2 ? o.cut() : o.top_cut) && o.extent[k] < b.extent[k]) continue;
       relative += std::abs(o.extent[k] - b.extent[k]) / std::max(o.extent[k], b.extent[k]);
     }
     sum += params.size_weight * std::min(1.0, relative / 3 / params.size_scale);
@@ -416,7 +418,9 @@ void Fold(ObjectBelief& belief, const ObjectBelief& later) {
   const double total = static_cast<double>(belief.sightings + later.sightings);
   const double w = total > 0 ? static_cast<double>(later.sightings) / total : 0.5;
   if (belief.extent.minCoeff() > 0 && later.extent.minCoeff() > 0) {
+    const double height = std::max(belief.extent.z(), later.extent.z());  // the tallest view's, as in Observe
     belief.extent = (1 - w) * belief.extent + w * later.extent;
+    belief.extent.z() = height;
   } else if (later.extent.minCoeff() > 0) {
     belief.extent = later.extent;
   }
@@ -438,6 +442,7 @@ void Fold(ObjectBelief& belief, const ObjectBelief& later) {
     }
   }
   belief.sightings += later.sightings;
+  belief.tops_seen += later.tops_seen;
   belief.first_seen_ns = std::min(belief.first_seen_ns, later.first_seen_ns);
   if (later.last_seen_ns >= belief.last_seen_ns) {
     belief.position = later.position;
@@ -463,11 +468,17 @@ void Observe(ObjectBelief& belief, const Observation& o, std::int64_t stamp_ns, 
   const double keep = std::min(n, 9.0) / (std::min(n, 9.0) + 1);
   if (belief.sightings == 0 || belief.extent.minCoeff() <= 0) {
     belief.extent = o.extent;
-  } else if (o.truncated) {
+  } else if (o.cut()) {
     belief.extent = belief.extent.cwiseMax(o.extent);  // a cut view only tells the object is at least this big
   } else {
+    // Views are only ever cut shorter (and pieces of an over-segmented
+    // object are lower): the tallest view is the height. An average would
+    // sink with every sliver, and the height gate refuse the object whole.
+    const double height = std::max(belief.extent.z(), o.extent.z());
     belief.extent = keep * belief.extent + (1 - keep) * o.extent;
+    belief.extent.z() = height;
   }
+  if (!o.top_cut) ++belief.tops_seen;
   if (!o.color_histogram.empty()) {
     if (belief.color_histogram.size() != o.color_histogram.size()) {
       belief.color_histogram = o.color_histogram;

@@ -25,9 +25,15 @@ struct Observation {
   // Metres of doubt about the position from the camera pose (its declared
   // noise, or the scene registration's residual): widens the place gate.
   double position_uncertainty = 0;
-  // The view is cut by the image border: its box is only a lower bound of
-  // the object's, so a smaller box does not count against a match.
+  // The view is cut by the image border, or a nearer surface hides part of
+  // it: its box is only a lower bound of the object's, so a smaller box
+  // does not count against a match.
   bool truncated = false;
+  bool occluded = false;
+  bool cut() const { return truncated || occluded; }
+  // Its highest points border the image's edge or a nearer surface: its
+  // height (the top above the support) is only a lower bound too.
+  bool top_cut = false;
   // Measured points of the view (0: unknown). A box says little about a
   // piece of a surface; its share of the points says how much of the
   // object it is.
@@ -121,8 +127,8 @@ struct ResolverParams {
             "keeps its identity")
         .Range(0, 1);
     v.Param("height_gate", height_gate,
-            "share by which a view may be taller than a remembered object seen three times or more and still be it "
-            "(occlusion and the image border only shorten views); 0: off")
+            "share by which a view may be taller than a remembered object whose top was seen twice or more and still be "
+            "it (occlusion and the image border only shorten views); 0: off")
         .Range(0, 10);
     v.Param("move_weight", move_weight,
             "added to a moved match at move_scale metres and beyond (prefers short moves among look-alikes)")

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <set>
@@ -10,12 +11,14 @@
 #include "identity_resolution/feature_motion.h"
 #include "identity_resolution/identity_resolver.h"
 #include "identity_resolution/identity_tracker.h"
+#include "identity_resolution/view_cut.h"
 #include "percas/cas/depth_cloud.h"
 #include "percas/engine.h"
 #include "percas/io/rgbd_source.h"
 #include "percas/memory/memory_recorder.h"
 #include "percas/memory/perceptual_memory.h"
 
+#include <bson/bson.h>
 #include <sqlite3.h>
 #include "percas/pipeline/pipeline_loader.h"
 #include "percas/testing/annotator_runner.h"
@@ -42,6 +45,106 @@ TEST(SolveAssignment, FindsTheGlobalOptimumWhereGreedyFails) {
   impossible << 1, kForbidden,
                 2, kForbidden;
   EXPECT_THROW(SolveAssignment(impossible), std::invalid_argument);
+}
+
+// A 10 x 10 pixel view at 1 m before a table 1.2 m away, in a 40 x 30
+// organized cloud; `beside` fills the columns right of it at that depth.
+struct CutScene {
+  PointCloud cloud{40, 30};
+  std::vector<int> view;
+  CutScene() {
+    for (int v = 0; v < 30; ++v) {
+      for (int u = 0; u < 40; ++u) At(u, v) = Eigen::Vector3f(0.01f * u, 0.01f * v, 1.2f);
+    }
+    for (int v = 8; v < 18; ++v) {
+      for (int u = 10; u < 20; ++u) {
+        At(u, v).z() = 1.0f;
+        view.push_back(v * 40 + u);
+      }
+    }
+  }
+  Eigen::Vector3f& At(int u, int v) { return cloud.positions()[static_cast<std::size_t>(v * 40 + u)]; }
+  void Beside(int from, int to, float z) {
+    for (int v = 8; v < 18; ++v) {
+      for (int u = from; u < to; ++u) At(u, v).z() = z;
+    }
+  }
+  void Rows(int from, int to, float z) {  // above or below it
+    for (int v = from; v < to; ++v) {
+      for (int u = 10; u < 20; ++u) At(u, v).z() = z;
+    }
+  }
+};
+
+TEST(CutOf, AViewBorderedByANearerSurfaceIsOccludedOneBesideFartherOnesIsWhole) {
+  CutScene plain;
+  EXPECT_FALSE(CutOf(plain.cloud, plain.view).cut());
+  CutScene hidden;
+  hidden.Beside(20, 26, 0.8f);  // a box in front, covering its right side
+  EXPECT_TRUE(CutOf(hidden.cloud, hidden.view).occluded);
+  EXPECT_FALSE(CutOf(hidden.cloud, hidden.view).truncated);
+  // The sensor's shadow between the two (no measurement) does not hide it.
+  CutScene shadowed;
+  shadowed.Beside(20, 26, 0.8f);
+  for (int v = 8; v < 18; ++v) {
+    shadowed.At(20, v) = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    shadowed.At(21, v) = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  }
+  EXPECT_TRUE(CutOf(shadowed.cloud, shadowed.view).occluded);
+  // A surface 1 cm nearer is the same object's next face, within the sensor's noise.
+  CutScene step;
+  step.Beside(20, 26, 0.99f);
+  EXPECT_FALSE(CutOf(step.cloud, step.view).cut());
+  // Something farther beside it (the wall behind) hides nothing.
+  CutScene behind;
+  behind.Beside(20, 26, 1.6f);
+  EXPECT_FALSE(CutOf(behind.cloud, behind.view).cut());
+  // A single nearer pixel (a speck of noise) is not an occluder.
+  CutScene speck;
+  speck.At(20, 12).z() = 0.8f;
+  EXPECT_FALSE(CutOf(speck.cloud, speck.view).cut());
+}
+
+// The box reaches down to the support, so only a cut top shortens its
+// height: a nearer thing beside or below the view hides its sides or its
+// foot, one bordering its highest points (or the image edge there) its top.
+TEST(CutOf, OnlyACutAtItsHighestPointsCutsItsTop) {
+  const Eigen::Vector3f up(0, -1, 0);  // upwards is up the image
+  CutScene side;
+  side.Beside(20, 26, 0.8f);
+  EXPECT_TRUE(CutOf(side.cloud, side.view, up).occluded);
+  EXPECT_FALSE(CutOf(side.cloud, side.view, up).top_cut);
+  EXPECT_TRUE(CutOf(side.cloud, side.view).top_cut) << "without up any cut may be the top";
+  CutScene below;
+  below.Rows(18, 23, 0.8f);
+  EXPECT_TRUE(CutOf(below.cloud, below.view, up).occluded);
+  EXPECT_FALSE(CutOf(below.cloud, below.view, up).top_cut);
+  CutScene above;
+  above.Rows(4, 8, 0.8f);
+  EXPECT_TRUE(CutOf(above.cloud, above.view, up).top_cut);
+  std::vector<int> at_top, at_bottom;
+  for (int u = 10; u < 20; ++u) {
+    for (int v = 0; v < 6; ++v) at_top.push_back(v * 40 + u);
+    for (int v = 24; v < 30; ++v) at_bottom.push_back(v * 40 + u);
+  }
+  CutScene scene;
+  EXPECT_TRUE(CutOf(scene.cloud, at_top, up).top_cut);
+  EXPECT_TRUE(CutOf(scene.cloud, at_bottom, up).truncated);
+  EXPECT_FALSE(CutOf(scene.cloud, at_bottom, up).top_cut);
+}
+
+TEST(CutOf, AViewOnTheImagesOuterPixelsIsTruncatedAndAnUnorganizedCloudSaysNothing) {
+  CutScene scene;
+  std::vector<int> at_border;
+  for (int v = 8; v < 18; ++v) {
+    for (int u = 0; u < 6; ++u) at_border.push_back(v * 40 + u);
+  }
+  EXPECT_TRUE(CutOf(scene.cloud, at_border).truncated);
+  EXPECT_FALSE(CutOf(scene.cloud, at_border).occluded);
+  PointCloud unorganized(100, 1);
+  for (auto& p : unorganized.positions()) p = Eigen::Vector3f(0, 0, 1);
+  EXPECT_FALSE(CutOf(unorganized, {0, 1, 2}).cut());
+  EXPECT_FALSE(CutOf(scene.cloud, {}).cut());
 }
 
 Observation Mug(const Eigen::Vector3d& at) {
@@ -252,13 +355,13 @@ TEST(Resolve, AnObjectSeenInTwoLargePiecesInItsPlaceIsNotAlsoALookAlikeThatLeftE
             (std::vector<int>{0, 1}));
 }
 
-// Occlusion and the image border only shorten a view. A mug seen three
-// times is 11 cm tall; a view of the same colour and shape a fifth taller,
-// in its place, is another object (seed 504 of the identity benchmark
-// without poses: a taller object put back beside an unseen one's place
-// took its identity). A first view may be a sliver, so a belief seen once
-// says nothing of its height yet.
-TEST(Resolve, AViewTallerThanAnObjectSeenThreeTimesIsAnotherObject) {
+// Occlusion and the image border only shorten a view. A mug whose top was
+// seen three times is 11 cm tall; a view of the same colour and shape a
+// fifth taller, in its place, is another object (seed 504 of the identity
+// benchmark without poses: a taller object put back beside an unseen one's
+// place took its identity). One view may be a low piece of an
+// over-segmented object, so a belief seen once says nothing of its height.
+TEST(Resolve, AViewTallerThanAnObjectWhoseTopWasSeenIsAnotherObject) {
   ObjectBelief a = Remembered("a", Mug({0, 0, 0.8}));
   const ObjectBelief seen_once = a;
   for (int f = 1; f < 3; ++f) Observe(a, Mug({0, 0, 0.8}), 1000 + f, f, "f");
@@ -277,6 +380,48 @@ TEST(Resolve, AViewTallerThanAnObjectSeenThreeTimesIsAnotherObject) {
   ResolverParams off;
   off.height_gate = 0;
   EXPECT_EQ(Resolve({taller}, {a}, {PlaceView::kOccupied}, off).belief_of, (std::vector<int>{0}));
+}
+
+// A carton seen only at the image border, five times, its top cut off
+// (13 of its 16 cm), says nothing of its height: its first view with the
+// top is the carton (seed 1102 of the identity benchmark: the carton moved
+// while its place was out of view, was seen cut for six frames, and its
+// first full-height view became a third identity). Its height is the
+// tallest view's from then on, and later cut views do not lower it.
+TEST(Resolve, AnObjectWhoseTopWasNeverSeenHasNoHeightToHoldTo) {
+  const auto carton = [](double height, bool top_cut) {
+    Observation o;
+    o.position = Eigen::Vector3d(0, 0, 0.8);
+    o.extent = Eigen::Vector3d(0.165, 0.075, height);
+    o.color_histogram.assign(12, 0.0f);
+    o.color_histogram[6] = 1.0f;
+    o.shape = ShapeName::kBox;
+    o.shape_confidence = 0.9f;
+    o.truncated = top_cut;
+    o.top_cut = top_cut;
+    return o;
+  };
+  ObjectBelief b;
+  b.identity = "carton";
+  for (int f = 0; f < 5; ++f) Observe(b, carton(0.134, true), 1000 + f, f, "f");
+  EXPECT_EQ(b.tops_seen, 0);
+  const ResolverParams params;
+  const Observation whole = carton(0.158, false);
+  ASSERT_GT(whole.extent.z(), (1 + params.height_gate) * b.extent.z());
+  EXPECT_EQ(Resolve({whole}, {b}, {PlaceView::kOccupied}, params).belief_of, (std::vector<int>{0}));
+  Observe(b, whole, 2000, 5, "f");
+  Observe(b, whole, 2001, 6, "f");
+  EXPECT_EQ(b.tops_seen, 2);
+  EXPECT_DOUBLE_EQ(b.extent.z(), 0.158);
+  Observation low = carton(0.05, false);  // a low piece of it, over-segmented
+  Observe(b, low, 2002, 7, "f");
+  EXPECT_DOUBLE_EQ(b.extent.z(), 0.158);
+  EXPECT_EQ(b.tops_seen, 3);
+  // Now it has a height: a view a fifth taller is another object.
+  EXPECT_EQ(Resolve({carton(0.19, false)}, {b}, {PlaceView::kOccupied}, params).belief_of, (std::vector<int>{-1}));
+  ResolverParams off;
+  off.height_gate = 0;
+  EXPECT_EQ(Resolve({carton(0.19, false)}, {b}, {PlaceView::kOccupied}, off).belief_of, (std::vector<int>{0}));
 }
 
 // A mug was last seen at the origin; since then a mug just like it turned
@@ -953,6 +1098,43 @@ TEST(IdentityResolution, ALateMergeNamesTheFormerIdentityAndTheMemoryKeepsOneObj
 
 TEST(IdentityResolution, GoneOnlyWhenItsPlaceWasVisibleAndTheMemoryContinuesAfterARestart) {
   GoneOnlyWhenVisibleAndContinuedAfterARestart("sqlite:" + test::TempDir("identity_memory") + "/mem.db");
+}
+
+// A memory written before beliefs counted the views that saw their tops
+// (percas.ObjectBelief version 1, without tops_seen) opens, and its objects
+// keep their identities.
+TEST(IdentityResolution, AMemoryOfVersionOneBeliefsStillOpensAndContinues) {
+  const std::string uri = "sqlite:" + test::TempDir("identity_belief_v1") + "/mem.db";
+  const std::string params = "{memory: '" + uri + "'}";
+  std::string id;
+  {
+    testing::AnnotatorRunner runner("IdentityResolution", params);
+    Cas first = WallFrame(true, Eigen::Isometry3d::Identity(), 1);
+    ASSERT_TRUE(runner.Process(first).ok());
+    id = IdentityOf(first);
+  }
+  {
+    auto memory = OpenMemory(uri);
+    StoredObject stored = memory->ListObjects().at(0);
+    bson_t current;
+    ASSERT_TRUE(bson_init_static(&current, stored.document.data(), stored.document.size()));
+    ASSERT_TRUE(bson_has_field(&current, "tops_seen"));
+    bson_t old = BSON_INITIALIZER;
+    bson_copy_to_excluding_noinit(&current, &old, "tops_seen", nullptr);
+    stored.document.assign(bson_get_data(&old), bson_get_data(&old) + old.len);
+    bson_destroy(&old);
+    memory->PutObject(stored);
+  }
+  testing::AnnotatorRunner again("IdentityResolution", params);
+  Cas second = WallFrame(true, Eigen::Isometry3d::Identity(), 2);
+  ASSERT_TRUE(again.Process(second).ok());
+  EXPECT_EQ(IdentityOf(second), id);
+  const auto objects = OpenMemory(uri)->ListObjects();
+  ASSERT_EQ(objects.size(), 1u);
+  ObjectBelief belief;
+  DecodeFeatures(objects[0].document.data(), objects[0].document.size(), belief);
+  EXPECT_EQ(belief.sightings, 2);
+  EXPECT_LE(belief.tops_seen, 1);  // the first sighting's was not stored
 }
 
 TEST(IdentityResolution, TheBeliefStateLivesInAMongoDbToo) {

@@ -27,7 +27,7 @@ PERCAS_ENUM_NAMES(PositionFrame, "world", "sensor")
 // are replaced in place, see docs/memory.md).
 struct ObjectBelief : FeatureStructureOf<ObjectBelief> {
   static constexpr std::string_view kTypeName = "percas.ObjectBelief";
-  static constexpr int kTypeVersion = 1;
+  static constexpr int kTypeVersion = 2;
   static constexpr std::string_view kTypeDoc =
       "The belief state of one remembered object: its identity, state, last pose and the annotations "
       "accumulated over its sightings (identity resolution).";
@@ -43,6 +43,7 @@ struct ObjectBelief : FeatureStructureOf<ObjectBelief> {
   std::vector<ShapeName> shape_names;
   std::vector<float> shape_votes;
   std::int64_t sightings = 0;
+  std::int64_t tops_seen = 0;
   std::int64_t first_seen_ns = 0;
   std::int64_t last_seen_ns = 0;
   std::int64_t last_frame_index = 0;
@@ -54,13 +55,17 @@ struct ObjectBelief : FeatureStructureOf<ObjectBelief> {
     v("state", state, "present, occluded or gone");
     v("frame", frame, "frame of position and orientation: world (camera pose known) or sensor");
     v("position", position, "box centre at the last sighting, metres");
-    v("extent", extent, "box sides, averaged over sightings: the larger horizontal, the smaller, the height, metres");
+    v("extent", extent,
+      "box sides: the larger horizontal and the smaller averaged over uncut views, the height the tallest view's "
+      "(cut views only ever show less), metres");
     v("orientation", orientation, "box axes at the last sighting as a unit quaternion qx, qy, qz, qw");
     v("color_histogram", color_histogram, "HSV histogram averaged over sightings (percas.ColorLabels bins)");
     v("colors", colors, "symbolic colours of the last sighting, most frequent first");
     v("shape_names", shape_names, "shape classes voted for");
     v("shape_votes", shape_votes, "summed confidence of each shape class in shape_names");
     v("sightings", sightings, "frames the object was seen in");
+    v.Added(2, "tops_seen", tops_seen,
+            "sightings whose top neither the image border nor something nearer cut (0 in version 1 documents)");
     v("first_seen_ns", first_seen_ns, "stamp of the first sighting, ns since the epoch");
     v("last_seen_ns", last_seen_ns, "stamp of the last sighting, ns since the epoch");
     v("last_frame_index", last_frame_index, "index of the last frame it was seen in");

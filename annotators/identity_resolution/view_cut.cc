@@ -1,0 +1,67 @@
+#include "identity_resolution/view_cut.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace percas::annotators::identity {
+
+ViewCut CutOf(const PointCloud& cloud, const std::vector<int>& indices, const Eigen::Vector3f& up,
+              const ViewCutOptions& options) {
+  ViewCut out;
+  if (!cloud.organized() || indices.empty()) return out;
+  const int w = cloud.width(), h = cloud.height();
+  const auto& positions = cloud.positions();
+  const bool knows_up = up.squaredNorm() > 0.5f;
+  int u0 = w, v0 = h, u1 = -1, v1 = -1;
+  float top = -std::numeric_limits<float>::infinity(), bottom = std::numeric_limits<float>::infinity();
+  for (int index : indices) {
+    const int u = index % w, v = index / w;
+    u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
+    const Eigen::Vector3f& p = positions[static_cast<std::size_t>(index)];
+    if (knows_up && PointCloud::IsValid(p)) top = std::max(top, up.dot(p)), bottom = std::min(bottom, up.dot(p));
+  }
+  const double near_top = top - options.top_margin - options.top_share * (top - bottom);
+  const auto at_top = [&](const Eigen::Vector3f& p) { return !knows_up || up.dot(p) >= near_top; };
+  // The view's mask over its bounding box.
+  const int bw = u1 - u0 + 1, bh = v1 - v0 + 1;
+  std::vector<unsigned char> mask(static_cast<std::size_t>(bw) * static_cast<std::size_t>(bh), 0);
+  const auto cell = [&](int u, int v) {
+    return static_cast<std::size_t>(v - v0) * static_cast<std::size_t>(bw) + static_cast<std::size_t>(u - u0);
+  };
+  const auto in_mask = [&](int u, int v) { return u >= u0 && u <= u1 && v >= v0 && v <= v1 && mask[cell(u, v)] != 0; };
+  for (int index : indices) mask[cell(index % w, index / w)] = 1;
+  constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  int rim = 0, hidden = 0, hidden_top = 0;
+  for (int index : indices) {
+    const Eigen::Vector3f& p = positions[static_cast<std::size_t>(index)];
+    if (!PointCloud::IsValid(p)) continue;
+    const int u = index % w, v = index / w;
+    if (u <= 1 || v <= 1 || u >= w - 2 || v >= h - 2) {
+      out.truncated = true;
+      out.top_cut = out.top_cut || at_top(p);
+    }
+    bool on_rim = false, bordered_nearer = false;
+    for (const auto& step : kSteps) {
+      if (in_mask(u + step[0], v + step[1])) continue;
+      on_rim = true;
+      // The first measured point beyond the rim, unless it is the view's own.
+      for (int k = 1; k <= options.reach; ++k) {
+        const int uu = u + k * step[0], vv = v + k * step[1];
+        if (uu < 0 || vv < 0 || uu >= w || vv >= h || in_mask(uu, vv)) break;
+        const Eigen::Vector3f& q = positions[static_cast<std::size_t>(vv) * static_cast<std::size_t>(w) + static_cast<std::size_t>(uu)];
+        if (!PointCloud::IsValid(q)) continue;
+        bordered_nearer = bordered_nearer || q.z() < p.z() - options.margin - options.depth_ratio * p.z();
+        break;
+      }
+    }
+    rim += on_rim;
+    hidden += bordered_nearer;
+    hidden_top += bordered_nearer && at_top(p);
+  }
+  const auto enough = [&](int n) { return n >= options.min_occluded_rim && n >= options.min_occluded_share * rim; };
+  out.occluded = enough(hidden);
+  out.top_cut = out.top_cut || (out.occluded && enough(hidden_top));
+  return out;
+}
+
+}  // namespace percas::annotators::identity

@@ -1,0 +1,46 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "percas/cas/point_cloud.h"
+
+namespace percas::annotators::identity {
+
+// Whether the view of an object in an organized cloud shows all of it, or
+// only a part whose box is a lower bound of the object's.
+struct ViewCut {
+  bool truncated = false;  // points on the image's outer two pixels
+  bool occluded = false;   // a nearer surface borders it in the image
+  // The view's highest points border the image's edge or a nearer
+  // surface: its height (the top above the support) may be short.
+  bool top_cut = false;
+  bool cut() const { return truncated || occluded; }
+};
+
+struct ViewCutOptions {
+  // Metres, plus depth_ratio of the depth, by which a bordering surface must
+  // be nearer to hide part of the view: beyond a structured-light sensor's
+  // noise and the steps along one object's own surface.
+  double margin = 0.02;
+  double depth_ratio = 0.02;
+  // Pixels looked past from the view's rim for the next measured one: the
+  // shadows and dropped edge points between an object and what hides it.
+  int reach = 4;
+  // An occluded view has at least this many rim pixels bordering a nearer
+  // surface, and this share of its rim.
+  int min_occluded_rim = 5;
+  double min_occluded_share = 0.02;
+  // A cut rim point within top_margin metres plus top_share of the view's
+  // visible height of its highest point cuts its top.
+  double top_margin = 0.01;
+  double top_share = 0.1;
+};
+
+// `indices` are the view's points in `cloud`; `up` is the support's normal
+// in the cloud's frame (zero: unknown, and any cut may cut the top). An
+// unorganized cloud gives an uncut view (nothing to tell otherwise).
+ViewCut CutOf(const PointCloud& cloud, const std::vector<int>& indices, const Eigen::Vector3f& up = Eigen::Vector3f::Zero(),
+              const ViewCutOptions& options = {});
+
+}  // namespace percas::annotators::identity
