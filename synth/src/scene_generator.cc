@@ -1,5 +1,6 @@
 #include "percas/synth/scene_generator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -202,10 +203,6 @@ std::vector<Hit> RasteriseModels(const SceneSpec& spec, std::uint16_t first_labe
 
 Eigen::Vector3d ObjectCenter(const ObjectSpec& o, double table_height) {
   return Eigen::Vector3d(o.position.x(), o.position.y(), table_height + o.base_height + o.dimensions.z() / 2);
-}
-
-double FootprintRadius(const ObjectSpec& o) {
-  return 0.5 * std::hypot(o.dimensions.x(), o.dimensions.y());
 }
 
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
@@ -457,13 +454,11 @@ bool InView(const SceneSpec& frame, const Eigen::Vector3d& world_point) {
   return u >= 0 && v >= 0 && u < k.width && v < k.height;
 }
 
-namespace {
-
 // In plain view: wholly inside the image (an object cut by the image
 // border may be too small a sliver to be segmented at all) and not hidden
 // behind another object: no other object's bounding cylinder crosses the
 // line of sight to its centre.
-bool Unhidden(const SceneSpec& frame, const ObjectSpec& o) {
+bool InPlainView(const SceneSpec& frame, const ObjectSpec& o) {
   const Eigen::Vector3d centre = ObjectCenter(o, frame.table.height);
   const double radius = FootprintRadius(o);
   for (int k = 0; k < 8; ++k) {
@@ -486,7 +481,11 @@ bool Unhidden(const SceneSpec& frame, const ObjectSpec& o) {
   return true;
 }
 
-}  // namespace
+double FootprintRadius(const ObjectSpec& o) { return 0.5 * std::hypot(o.dimensions.x(), o.dimensions.y()); }
+
+bool LookAlike(const ObjectSpec& a, const ObjectSpec& b) {
+  return a.shape == b.shape && a.color == b.color && a.dimensions == b.dimensions && a.band_color == b.band_color;
+}
 
 Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
   Random rng(seed * 104729 + 3);
@@ -519,12 +518,28 @@ Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
   // shape, colour and size, which only position (and history) tells apart.
   // A look-alike of an object out of view or hidden is not staged: whether
   // it was added or the other one moved is then unknowable from the frames.
+  // The places objects left while nobody looked (moved or taken away with
+  // their place not in plain view), until the camera sees them. Whether an
+  // object of the same appearance put there is the one that left (it never
+  // did) or another is unknowable from the frames, so none is put there.
+  std::vector<ObjectSpec> unseen_left;
+  const auto place = [&](ObjectSpec& o) {
+    for (int attempt = 0; attempt < 10; ++attempt) {
+      if (!PlaceObject(rng, world, half, o)) return false;
+      const bool onto_unseen_left = std::any_of(unseen_left.begin(), unseen_left.end(), [&](const ObjectSpec& left) {
+        return left.id != o.id && LookAlike(left, o) &&
+               (left.position - o.position).norm() < FootprintRadius(left) + FootprintRadius(o);
+      });
+      if (!onto_unseen_left) return true;
+    }
+    return false;
+  };
   const auto add = [&](const SceneSpec* view) {
     ObjectSpec o = RandomObject(rng, options.include_flat);
     if (!world.objects.empty() && rng.Uniform() < options.look_alike_share) {
       std::vector<const ObjectSpec*> visible;
       for (const auto& other : world.objects) {
-        if (!view || Unhidden(*view, other)) visible.push_back(&other);
+        if (!view || InPlainView(*view, other)) visible.push_back(&other);
       }
       if (!visible.empty()) {
         const ObjectSpec& model = *visible[static_cast<std::size_t>(rng.Integer(0, static_cast<int>(visible.size()) - 1))];
@@ -534,7 +549,7 @@ Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
       }
     }
     o.id = "o" + std::to_string(next_id);
-    if (!PlaceObject(rng, world, half, o)) return std::string();
+    if (!place(o)) return std::string();
     ++next_id;
     world.objects.push_back(o);
     return o.id;
@@ -561,11 +576,12 @@ Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
       } else if (kind == "removed" && world.objects.size() > 2) {
         const auto at = rng.Integer(0, static_cast<int>(world.objects.size()) - 1);
         id = world.objects[static_cast<std::size_t>(at)].id;
+        unseen_left.push_back(world.objects[static_cast<std::size_t>(at)]);  // kept unless in plain view, below
         taken_away.push_back(world.objects[static_cast<std::size_t>(at)]);
         world.objects.erase(world.objects.begin() + at);
       } else if (kind == "returned") {
         ObjectSpec back = taken_away.front();
-        if (PlaceObject(rng, world, half, back)) {
+        if (place(back)) {
           back.yaw = rng.Uniform(0, std::numbers::pi);
           taken_away.erase(taken_away.begin());
           world.objects.push_back(back);
@@ -583,8 +599,9 @@ Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
         }
         ObjectSpec& o = world.objects[candidates[static_cast<std::size_t>(rng.Integer(0, static_cast<int>(candidates.size()) - 1))]];
         ObjectSpec moved = o;
-        if (PlaceObject(rng, world, half, moved) && (moved.position - o.position).norm() > 0.15) {
+        if (place(moved) && (moved.position - o.position).norm() > 0.15) {
           place_in_view = InView(frame, ObjectCenter(o, world.table.height));
+          unseen_left.push_back(o);
           o.position = moved.position;
           o.yaw = rng.Uniform(0, std::numbers::pi);
           id = o.id;
@@ -593,6 +610,7 @@ Sequence RandomSequence(std::uint64_t seed, const SequenceOptions& options) {
       if (!id.empty()) sequence.events.push_back({f, kind, id, place_in_view});
     }
     frame.objects = world.objects;
+    std::erase_if(unseen_left, [&](const ObjectSpec& left) { return InPlainView(frame, left); });  // seen now
     frame.seed = seed * 1000 + static_cast<std::uint64_t>(f);
     std::optional<Eigen::Isometry3d> reported;
     if (options.poses) {

@@ -195,6 +195,53 @@ TEST(SceneGenerator, SequencesMoveObjectsOutOfSightPutThemBackAndReportNoisyPose
   }
 }
 
+// A place an object left while it was not in plain view may, for all the
+// frames show, still hold it: an object of the same appearance is never
+// put there until the camera has seen the place (seed 1102 put a carton's
+// look-alike where the carton had stood before anyone saw it leave, and
+// the look-alike took the carton's identity).
+TEST(SceneGenerator, NoLookAlikeIsPutWhereAnObjectLeftUnseenBeforeThePlaceIsSeen) {
+  SequenceOptions options;
+  options.frames = 60;
+  options.event_every = 3;
+  options.initial_objects = 6;
+  options.max_objects = 14;
+  options.look_alike_share = 0.8;
+  int places_left_unseen = 0, arrivals = 0;
+  for (std::uint64_t seed = 1100; seed < 1112; ++seed) {
+    const Sequence sequence = RandomSequence(seed, options);
+    std::vector<ObjectSpec> unseen_left;
+    for (std::size_t f = 1; f < sequence.frames.size(); ++f) {
+      const SceneSpec& before = sequence.frames[f - 1];
+      const SceneSpec& now = sequence.frames[f];
+      const auto find = [](const SceneSpec& frame, const std::string& id) -> const ObjectSpec* {
+        for (const auto& o : frame.objects) {
+          if (o.id == id) return &o;
+        }
+        return nullptr;
+      };
+      for (const auto& o : now.objects) {
+        const ObjectSpec* was = find(before, o.id);
+        if (was && was->position == o.position) continue;
+        ++arrivals;
+        for (const auto& left : unseen_left) {
+          EXPECT_FALSE(left.id != o.id && LookAlike(left, o) &&
+                       (left.position - o.position).norm() < FootprintRadius(left) + FootprintRadius(o))
+              << "seed " << seed << " frame " << f << ": " << o.id << " put where " << left.id << " left unseen";
+        }
+      }
+      for (const auto& o : before.objects) {
+        const ObjectSpec* is = find(now, o.id);
+        if (!is || is->position != o.position) unseen_left.push_back(o);
+      }
+      std::erase_if(unseen_left, [&](const ObjectSpec& left) { return InPlainView(now, left); });
+      places_left_unseen += static_cast<int>(unseen_left.size());
+    }
+  }
+  EXPECT_GT(arrivals, 100);
+  EXPECT_GT(places_left_unseen, 50);  // frames times places still unseen: the rule had work to do
+}
+
 TEST(ModelObjects, MeshesAreClosedAndFaceOutwards) {
   const TriangleMesh box = BoxMesh({0.2, 0.1, 0.05});
   EXPECT_NEAR(box.Area(), 2 * (0.2 * 0.1 + 0.2 * 0.05 + 0.1 * 0.05), 1e-12);

@@ -222,6 +222,16 @@ int HypothesesMostlyOn(const Cas& cas, const RenderedFrame& frame, std::uint16_t
 // Whether a world point is in front of the frame's camera and inside its image.
 bool InView(const SceneSpec& frame, const Eigen::Vector3d& world_point);
 
+// Whether the object (or the place it would stand in) is in plain view:
+// wholly inside the image and not behind another of the frame's objects.
+bool InPlainView(const SceneSpec& frame, const ObjectSpec& o);
+
+// Radius of the circle about the object's footprint on the table, metres.
+double FootprintRadius(const ObjectSpec& o);
+
+// Same shape, colour, size and print: only position and history tell them apart.
+bool LookAlike(const ObjectSpec& a, const ObjectSpec& b);
+
 // Writes `frame` under `dir` as stem: pcd/<stem>.pcd, rgbd/{rgb,depth}/<stem>.png,
 // rgbd/camera.yaml, labels/<stem>.png, truth/<stem>.json,
 // semantic_maps/<stem>.yaml, and appends the
