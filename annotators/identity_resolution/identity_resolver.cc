@@ -87,16 +87,18 @@ Observation ViewOf(const ObjectBelief& b) {
   return o;
 }
 
-std::vector<bool> Succeeded(const std::vector<ObjectBelief>& beliefs, const ResolverParams& params) {
-  std::vector<bool> out(beliefs.size(), false);
+std::vector<int> Successors(const std::vector<ObjectBelief>& beliefs, const ResolverParams& params) {
+  std::vector<int> out(beliefs.size(), -1);
+  std::vector<double> closest(beliefs.size(), params.moved_appearance_gate);
   for (std::size_t k = 0; k < beliefs.size(); ++k) {
     const ObjectBelief& later = beliefs[k];
     if (later.sightings < params.fold_min_sightings) continue;
     const Observation view = ViewOf(later);
     for (std::size_t j = 0; j < beliefs.size(); ++j) {
       const ObjectBelief& b = beliefs[j];
-      if (out[j] || j == k || b.frame != later.frame || later.first_seen_ns <= b.last_seen_ns) continue;
-      out[j] = AppearanceDistance(view, b, params) <= params.moved_appearance_gate;
+      if (j == k || b.frame != later.frame || later.first_seen_ns <= b.last_seen_ns) continue;
+      const double d = AppearanceDistance(view, b, params);
+      if (d <= closest[j]) closest[j] = d, out[j] = static_cast<int>(k);
     }
   }
   return out;
@@ -322,11 +324,11 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
   const std::vector<int> piece_of = PiecesBesideTheirObjects(observations, beliefs, params, appearance);
   const std::vector<int> beside = NearestObjectBeside(observations, beliefs, params, appearance);
   std::vector<BeliefContext> contexts(static_cast<std::size_t>(t));
-  const std::vector<bool> succeeded = Succeeded(beliefs, params);
+  const std::vector<int> successor = Successors(beliefs, params);
   for (int j = 0; j < t; ++j) {
     const auto uj = static_cast<std::size_t>(j);
     if (uj < places.size()) contexts[uj].place = places[uj];
-    contexts[uj].succeeded = succeeded[uj];
+    contexts[uj].succeeded = successor[uj] >= 0;
   }
   // Rows: observations, then one per belief (its "not seen" slot).
   // Columns: beliefs, then one per observation (its "new object" slot).
@@ -374,12 +376,28 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
     }
   }
   const double boundary = params.new_object_cost + params.not_seen_cost;
+  const double temperature = 0.1 * boundary;
   for (int i = 0; i < h; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     const int j = column[ui];
     if (j < t) {
       out.belief_of[ui] = j;
       out.probability[ui] = MatchProbability(match(i, j), params);
+      // In the place of an object whose look-alike turned up since it was
+      // last seen: either it never moved and the look-alike is another, or
+      // it moved there unseen and this is something new put in its place.
+      // The frames cannot tell (each story has one unseen event); which of
+      // the two views fits it closer says how likely each is.
+      const int later = successor[static_cast<std::size_t>(j)];
+      const ObjectBelief& b = beliefs[static_cast<std::size_t>(j)];
+      if (later >= 0 && WithinPlaceGate(observations[ui], b, params)) {
+        const double share = 1 - params.position_weight;
+        const double moved = share * AppearanceDistance(ViewOf(beliefs[static_cast<std::size_t>(later)]), b, params);
+        const double stayed = share * appearance(i, j);
+        out.probability[ui] = std::min(out.probability[ui], 1 / (1 + std::exp((stayed - moved) / temperature)));
+        out.candidates[ui] = {{j, out.probability[ui]}};
+        continue;
+      }
     } else {
       double best = kForbidden;
       for (int k = 0; k < t; ++k) best = std::min(best, match(i, k));
@@ -404,7 +422,6 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
     }
     if (alternatives.empty() || (alternatives.size() == 1 && alternatives[0].first == j)) continue;
     // Relative weights exp(-cost / temperature), "new" at the boundary cost.
-    const double temperature = 0.1 * boundary;
     double total = std::exp(-boundary / temperature);
     for (const auto& [k, c] : alternatives) total += std::exp(-c / temperature);
     for (const auto& [k, c] : alternatives) out.candidates[ui].push_back({k, std::exp(-c / temperature) / total});

@@ -218,7 +218,7 @@ struct BeliefContext {
   PlaceView place = PlaceView::kUnknown;
   bool distinctive = false;
   // Another remembered object, first seen after this one was last seen,
-  // looks like it (Succeeded): this one may have moved there unseen.
+  // looks like it (Successors): this one may have moved there unseen.
   bool succeeded = false;
 };
 
@@ -226,12 +226,13 @@ struct BeliefContext {
 // place, to compare remembered objects with each other.
 Observation ViewOf(const ObjectBelief& b);
 
-// Per belief: whether another remembered object, seen fold_min_sightings
-// times and first seen only after this one was last seen, looks like it
-// (within moved_appearance_gate). That one may be this object, moved while
-// nobody looked; a view in this one's place that is not even a look-alike
-// of it (beyond look_alike_gate) is then not matched to it.
-std::vector<bool> Succeeded(const std::vector<ObjectBelief>& beliefs, const ResolverParams& params);
+// Per belief: the other remembered object, seen fold_min_sightings times
+// and first seen only after this one was last seen, that looks most like
+// it (within moved_appearance_gate); -1: none. That one may be this
+// object, moved while nobody looked: a view in this one's place that is
+// not even a look-alike of it (beyond look_alike_gate) is then not matched
+// to it, and one that is, is matched with that doubt (a candidate).
+std::vector<int> Successors(const std::vector<ObjectBelief>& beliefs, const ResolverParams& params);
 
 // The cost of explaining observation `o` by belief `b` (kForbidden when
 // gated out). In its place (within the gate, widened by the observation's

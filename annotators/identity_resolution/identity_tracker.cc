@@ -273,7 +273,10 @@ TrackResult IdentityTracker::Track(const TrackerFrame& frame) {
       if (c.probability < 0.05) continue;
       out.candidates.emplace_back(beliefs_[static_cast<std::size_t>(c.belief)].identity, c.probability);
     }
-    if (out.candidates.size() == 1 && out.candidates[0].first == out.identity) out.candidates.clear();
+    // Only itself, and sure of it: nothing to name.
+    if (out.candidates.size() == 1 && out.candidates[0].first == out.identity && out.candidates[0].second >= 0.95) {
+      out.candidates.clear();
+    }
   }
   for (std::size_t k = 0; k < remembered; ++k) {
     ObjectBelief& b = beliefs_[k];

@@ -443,7 +443,7 @@ TEST(Resolve, AViewUnlikeAnObjectWhoseLookAlikeTurnedUpSinceIsSomethingElseInIts
   ASSERT_GT(distance, params.look_alike_gate);
   ASSERT_LE(distance, params.appearance_gate);
   const std::vector<PlaceView> places = {PlaceView::kOccupied, PlaceView::kUnknown};
-  EXPECT_EQ(Succeeded({a, since}, params), (std::vector<bool>{true, false}));
+  EXPECT_EQ(Successors({a, since}, params), (std::vector<int>{1, -1}));
   const Resolution r = Resolve({other}, {a, since}, places, params);
   EXPECT_EQ(r.belief_of, (std::vector<int>{-1}));
   EXPECT_EQ(r.displaced, (std::vector<bool>{true, false}));
@@ -451,8 +451,27 @@ TEST(Resolve, AViewUnlikeAnObjectWhoseLookAlikeTurnedUpSinceIsSomethingElseInIts
   // is the first mug, seen badly.
   const Resolution alone = Resolve({other}, {a}, {PlaceView::kOccupied}, params);
   EXPECT_EQ(alone.belief_of, (std::vector<int>{0}));
-  // A mug in its place may be either: it stays the first one.
-  EXPECT_EQ(Resolve({Mug({0.01, 0.01, 0.8})}, {a, since}, places, params).belief_of, (std::vector<int>{0}));
+  // A mug in its place may be either: it stays the first one, with the
+  // doubt said (seed 1102: a carton's look-alike put where the carton had
+  // stood before anyone saw it leave took its identity at 0.99). Both
+  // views fit the first mug alike, so it is as likely new; without the mug
+  // seen since, nothing says it may be.
+  const Resolution in_place = Resolve({Mug({0.01, 0.01, 0.8})}, {a, since}, places, params);
+  EXPECT_EQ(in_place.belief_of, (std::vector<int>{0}));
+  EXPECT_NEAR(in_place.probability[0], 0.5, 0.05);
+  ASSERT_EQ(in_place.candidates[0].size(), 1u);
+  EXPECT_EQ(in_place.candidates[0][0].belief, 0);
+  const Resolution unrivalled = Resolve({Mug({0.01, 0.01, 0.8})}, {a}, {PlaceView::kOccupied}, params);
+  EXPECT_GT(unrivalled.probability[0], 0.95);
+  EXPECT_TRUE(unrivalled.candidates[0].empty());
+  // One that fits the first mug closer than the mug seen since does is
+  // likelier the first.
+  ObjectBelief unlike = since;
+  unlike.color_histogram[3] = 0.6f, unlike.color_histogram[4] = 0.1f, unlike.color_histogram[5] = 0.3f;
+  ASSERT_LE(AppearanceDistance(ViewOf(unlike), a, params), params.moved_appearance_gate);
+  const Resolution closer = Resolve({Mug({0.01, 0.01, 0.8})}, {a, unlike}, places, params);
+  EXPECT_GT(closer.probability[0], 0.75);
+  EXPECT_LT(closer.probability[0], 0.95);
   // Something else beside the place (its footprint clear of the mug's) does
   // not say the mug left.
   Observation beside = other;
