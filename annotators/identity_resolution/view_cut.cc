@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <utility>
 
 namespace percas::annotators::identity {
 
@@ -12,38 +13,49 @@ ViewCut CutOf(const PointCloud& cloud, const std::vector<int>& indices, const Ei
   const int w = cloud.width(), h = cloud.height();
   const auto& positions = cloud.positions();
   const bool knows_up = up.squaredNorm() > 0.5f;
+  // Pixel coordinates once: one division per point, not one per pass.
+  std::vector<std::pair<int, int>> pixels;
+  pixels.reserve(indices.size());
   int u0 = w, v0 = h, u1 = -1, v1 = -1;
   float top = -std::numeric_limits<float>::infinity(), bottom = std::numeric_limits<float>::infinity();
   for (int index : indices) {
-    const int u = index % w, v = index / w;
+    const int v = index / w, u = index - v * w;
+    pixels.emplace_back(u, v);
     u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
     const Eigen::Vector3f& p = positions[static_cast<std::size_t>(index)];
     if (knows_up && PointCloud::IsValid(p)) top = std::max(top, up.dot(p)), bottom = std::min(bottom, up.dot(p));
   }
   const double near_top = top - options.top_margin - options.top_share * (top - bottom);
   const auto at_top = [&](const Eigen::Vector3f& p) { return !knows_up || up.dot(p) >= near_top; };
-  // The view's mask over its bounding box.
-  const int bw = u1 - u0 + 1, bh = v1 - v0 + 1;
-  std::vector<unsigned char> mask(static_cast<std::size_t>(bw) * static_cast<std::size_t>(bh), 0);
+  // The view's mask over its bounding box with a one-pixel frame, so that
+  // the four neighbours of every view pixel are in it: most pixels are
+  // inside the view, and that test is then four loads.
+  const int stride = u1 - u0 + 3, rows = v1 - v0 + 3;
+  std::vector<unsigned char> mask(static_cast<std::size_t>(stride) * static_cast<std::size_t>(rows), 0);
   const auto cell = [&](int u, int v) {
-    return static_cast<std::size_t>(v - v0) * static_cast<std::size_t>(bw) + static_cast<std::size_t>(u - u0);
+    return static_cast<std::size_t>(v - v0 + 1) * static_cast<std::size_t>(stride) + static_cast<std::size_t>(u - u0 + 1);
   };
   const auto in_mask = [&](int u, int v) { return u >= u0 && u <= u1 && v >= v0 && v <= v1 && mask[cell(u, v)] != 0; };
-  for (int index : indices) mask[cell(index % w, index / w)] = 1;
+  for (const auto& [u, v] : pixels) mask[cell(u, v)] = 1;
   constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
   int rim = 0, hidden = 0, hidden_top = 0;
-  for (int index : indices) {
-    const Eigen::Vector3f& p = positions[static_cast<std::size_t>(index)];
+  for (std::size_t n = 0; n < pixels.size(); ++n) {
+    const auto [u, v] = pixels[n];
+    const bool at_border = u <= 1 || v <= 1 || u >= w - 2 || v >= h - 2;
+    const std::size_t c = cell(u, v);
+    const bool inside = mask[c - 1] != 0 && mask[c + 1] != 0 && mask[c - static_cast<std::size_t>(stride)] != 0 &&
+                        mask[c + static_cast<std::size_t>(stride)] != 0;
+    if (inside && !at_border) continue;
+    const Eigen::Vector3f& p = positions[static_cast<std::size_t>(indices[n])];
     if (!PointCloud::IsValid(p)) continue;
-    const int u = index % w, v = index / w;
-    if (u <= 1 || v <= 1 || u >= w - 2 || v >= h - 2) {
+    if (at_border) {
       out.truncated = true;
       out.top_cut = out.top_cut || at_top(p);
     }
-    bool on_rim = false, bordered_nearer = false;
+    if (inside) continue;
+    bool bordered_nearer = false;
     for (const auto& step : kSteps) {
       if (in_mask(u + step[0], v + step[1])) continue;
-      on_rim = true;
       // The first measured point beyond the rim, unless it is the view's own.
       for (int k = 1; k <= options.reach; ++k) {
         const int uu = u + k * step[0], vv = v + k * step[1];
@@ -54,7 +66,7 @@ ViewCut CutOf(const PointCloud& cloud, const std::vector<int>& indices, const Ei
         break;
       }
     }
-    rim += on_rim;
+    ++rim;
     hidden += bordered_nearer;
     hidden_top += bordered_nearer && at_top(p);
   }
