@@ -1,5 +1,7 @@
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -82,8 +84,27 @@ class IdentityResolution final : public Annotator {
     const PointCloud& cloud = cas.RequireCloud();
     identity::TrackerFrame frame;
     std::vector<Hypothesis*> observed;
+    // Which view each pixel shows and how high each view rises, for
+    // telling pieces of one object (CutOf).
+    std::vector<Eigen::Vector3f> ups;
+    std::vector<float> tops;
+    std::vector<int> owner(cloud.organized() ? cloud.size() : 0, -1);
     for (auto& h : cas.hypotheses()) {
-      if (auto o = ObservationOf(h, cloud)) {
+      const Eigen::Vector3f up = UpOf(h);
+      float top = -std::numeric_limits<float>::infinity();
+      for (int index : h.indices()) {
+        if (static_cast<std::size_t>(index) >= cloud.size()) continue;
+        const Eigen::Vector3f& p = cloud.positions()[static_cast<std::size_t>(index)];
+        if (!owner.empty()) owner[static_cast<std::size_t>(index)] = static_cast<int>(ups.size());
+        if (PointCloud::IsValid(p) && up.squaredNorm() > 0.5f) top = std::max(top, up.dot(p));
+      }
+      ups.push_back(up);
+      tops.push_back(top);
+    }
+    int k = 0;
+    for (auto& h : cas.hypotheses()) {
+      const identity::FrameViews others{&owner, &tops, k};
+      if (auto o = ObservationOf(h, cloud, ups[static_cast<std::size_t>(k++)], others)) {
         observed.push_back(&h);
         frame.observations.push_back(std::move(*o));
       }
@@ -178,16 +199,23 @@ class IdentityResolution final : public Annotator {
 
   // The sensor-frame view of a hypothesis; the tracker moves it into the
   // beliefs' frame.
-  static std::optional<Observation> ObservationOf(const Hypothesis& h, const PointCloud& cloud) {
+  // The box's z is the support's normal: the height is along it (zero:
+  // no box).
+  static Eigen::Vector3f UpOf(const Hypothesis& h) {
+    const auto* box = h.Find<OrientedBox>();
+    if (!box) return Eigen::Vector3f::Zero();
+    const Eigen::Quaternionf q(box->orientation.w(), box->orientation.x(), box->orientation.y(), box->orientation.z());
+    return q.norm() > 0.5f ? Eigen::Vector3f(q.normalized().toRotationMatrix().col(2)) : Eigen::Vector3f::Zero();
+  }
+
+  static std::optional<Observation> ObservationOf(const Hypothesis& h, const PointCloud& cloud, const Eigen::Vector3f& up,
+                                                  const identity::FrameViews& others) {
     const auto* box = h.Find<OrientedBox>();
     if (!box || !box->position.allFinite() || box->extent.minCoeff() <= 0) return std::nullopt;
     Observation o;
     o.position = box->position.cast<double>();
     o.points = h.indices().size();
-    // The box's z is the support's normal: the height is along it.
-    const Eigen::Quaternionf q(box->orientation.w(), box->orientation.x(), box->orientation.y(), box->orientation.z());
-    const Eigen::Vector3f up = q.norm() > 0.5f ? Eigen::Vector3f(q.normalized().toRotationMatrix().col(2)) : Eigen::Vector3f::Zero();
-    const identity::ViewCut cut = identity::CutOf(cloud, h.indices(), up);
+    const identity::ViewCut cut = identity::CutOf(cloud, h.indices(), up, {}, others);
     o.truncated = cut.truncated;
     o.occluded = cut.occluded;
     o.top_cut = cut.top_cut;

@@ -174,7 +174,10 @@ bool IsFragmentOf(const Observation& piece, const Observation& whole, const Obje
   if (piece.frame != b.frame || b.extent.minCoeff() <= 0) return false;
   const double reach = 0.5 * b.extent.norm() + 0.02;
   if ((piece.position - whole.position).norm() > reach && (piece.position - b.position).norm() > reach) return false;
-  if (piece.extent.maxCoeff() > b.extent.maxCoeff() + 0.02) return false;
+  // Beside a view whose top is cut, the object may rise into the piece:
+  // its height is no bound then.
+  const double piece_side = whole.top_cut ? piece.extent.head<2>().maxCoeff() : piece.extent.maxCoeff();
+  if (piece_side > b.extent.maxCoeff() + 0.02) return false;
   if (!piece.color_histogram.empty() && piece.color_histogram.size() == b.color_histogram.size() &&
       HistogramDistance(piece.color_histogram, b.color_histogram) > 0.35) {
     return false;

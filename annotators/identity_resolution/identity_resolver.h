@@ -310,8 +310,9 @@ Resolution Resolve(const std::vector<Observation>& observations, const std::vect
 
 // Whether `piece`, left over by the assignment, is a part of the object
 // `whole` (matched to belief `b` in the same frame) shows: its box lies
-// within b's footprint beside `whole`, no side longer than b's, and its
-// colours are b's.
+// within b's footprint beside `whole`, no side longer than b's (no
+// horizontal side, when whole's top is cut: the object may rise into the
+// piece), and its colours are b's.
 bool IsFragmentOf(const Observation& piece, const Observation& whole, const ObjectBelief& b);
 
 // Per observation: the belief whose object another observation shows in

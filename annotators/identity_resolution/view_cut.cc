@@ -1,13 +1,14 @@
 #include "identity_resolution/view_cut.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <utility>
 
 namespace percas::annotators::identity {
 
 ViewCut CutOf(const PointCloud& cloud, const std::vector<int>& indices, const Eigen::Vector3f& up,
-              const ViewCutOptions& options) {
+              const ViewCutOptions& options, const FrameViews& others) {
   ViewCut out;
   if (!cloud.organized() || indices.empty()) return out;
   const int w = cloud.width(), h = cloud.height();
@@ -38,7 +39,16 @@ ViewCut CutOf(const PointCloud& cloud, const std::vector<int>& indices, const Ei
   const auto in_mask = [&](int u, int v) { return u >= u0 && u <= u1 && v >= v0 && v <= v1 && mask[cell(u, v)] != 0; };
   for (const auto& [u, v] : pixels) mask[cell(u, v)] = 1;
   constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-  int rim = 0, hidden = 0, hidden_top = 0;
+  const bool knows_others = knows_up && others.owner && others.tops && others.owner->size() == positions.size();
+  // Another view at this one's depth, rising higher than this one's top.
+  const auto higher_piece = [&](std::size_t q_index, const Eigen::Vector3f& p, const Eigen::Vector3f& q) {
+    if (!knows_others) return false;
+    const int k = (*others.owner)[q_index];
+    return k >= 0 && k != others.self && static_cast<std::size_t>(k) < others.tops->size() &&
+           std::abs(q.z() - p.z()) <= options.margin + options.depth_ratio * p.z() &&
+           (*others.tops)[static_cast<std::size_t>(k)] > top + options.top_margin;
+  };
+  int rim = 0, hidden = 0, hidden_top = 0, beside_higher_top = 0;
   for (std::size_t n = 0; n < pixels.size(); ++n) {
     const auto [u, v] = pixels[n];
     const bool at_border = u <= 1 || v <= 1 || u >= w - 2 || v >= h - 2;
@@ -53,26 +63,29 @@ ViewCut CutOf(const PointCloud& cloud, const std::vector<int>& indices, const Ei
       out.top_cut = out.top_cut || at_top(p);
     }
     if (inside) continue;
-    bool bordered_nearer = false;
+    bool bordered_nearer = false, bordered_higher = false;
     for (const auto& step : kSteps) {
       if (in_mask(u + step[0], v + step[1])) continue;
       // The first measured point beyond the rim, unless it is the view's own.
       for (int k = 1; k <= options.reach; ++k) {
         const int uu = u + k * step[0], vv = v + k * step[1];
         if (uu < 0 || vv < 0 || uu >= w || vv >= h || in_mask(uu, vv)) break;
-        const Eigen::Vector3f& q = positions[static_cast<std::size_t>(vv) * static_cast<std::size_t>(w) + static_cast<std::size_t>(uu)];
+        const std::size_t q_index = static_cast<std::size_t>(vv) * static_cast<std::size_t>(w) + static_cast<std::size_t>(uu);
+        const Eigen::Vector3f& q = positions[q_index];
         if (!PointCloud::IsValid(q)) continue;
         bordered_nearer = bordered_nearer || q.z() < p.z() - options.margin - options.depth_ratio * p.z();
+        bordered_higher = bordered_higher || higher_piece(q_index, p, q);
         break;
       }
     }
     ++rim;
     hidden += bordered_nearer;
     hidden_top += bordered_nearer && at_top(p);
+    beside_higher_top += bordered_higher && at_top(p);
   }
   const auto enough = [&](int n) { return n >= options.min_occluded_rim && n >= options.min_occluded_share * rim; };
   out.occluded = enough(hidden);
-  out.top_cut = out.top_cut || (out.occluded && enough(hidden_top));
+  out.top_cut = out.top_cut || (out.occluded && enough(hidden_top)) || enough(beside_higher_top);
   return out;
 }
 

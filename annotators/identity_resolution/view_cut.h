@@ -37,10 +37,20 @@ struct ViewCutOptions {
   double top_share = 0.1;
 };
 
+// The frame's other views. A segmentation may split one object into
+// pieces as occlusion does, without a nearer surface to show it: a view
+// whose highest points border another view at their own depth that rises
+// higher may be the lower piece of one object, so its top is cut.
+struct FrameViews {
+  const std::vector<int>* owner = nullptr;  // per pixel of the cloud: its view, -1 none
+  const std::vector<float>* tops = nullptr;  // per view: its highest point along up
+  int self = -1;                             // this view's index
+};
+
 // `indices` are the view's points in `cloud`; `up` is the support's normal
 // in the cloud's frame (zero: unknown, and any cut may cut the top). An
 // unorganized cloud gives an uncut view (nothing to tell otherwise).
 ViewCut CutOf(const PointCloud& cloud, const std::vector<int>& indices, const Eigen::Vector3f& up = Eigen::Vector3f::Zero(),
-              const ViewCutOptions& options = {});
+              const ViewCutOptions& options = {}, const FrameViews& others = {});
 
 }  // namespace percas::annotators::identity

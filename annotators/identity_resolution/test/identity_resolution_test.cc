@@ -14,6 +14,7 @@
 #include "identity_resolution/view_cut.h"
 #include "percas/cas/depth_cloud.h"
 #include "percas/engine.h"
+#include "percas/io/pcd_source.h"
 #include "percas/io/rgbd_source.h"
 #include "percas/memory/memory_recorder.h"
 #include "percas/memory/perceptual_memory.h"
@@ -131,6 +132,55 @@ TEST(CutOf, OnlyACutAtItsHighestPointsCutsItsTop) {
   EXPECT_TRUE(CutOf(scene.cloud, at_top, up).top_cut);
   EXPECT_TRUE(CutOf(scene.cloud, at_bottom, up).truncated);
   EXPECT_FALSE(CutOf(scene.cloud, at_bottom, up).top_cut);
+}
+
+// A segmentation can split one object in two without anything in front
+// (grabber_sequences: a 0.25 m piece, then the whole 0.31 m object, which
+// the height gate then called another object). A view whose top borders
+// another view at its depth that rises higher may be its lower piece.
+TEST(CutOf, AViewWhoseTopBordersAHigherViewAtItsDepthHasItsTopCut) {
+  const Eigen::Vector3f up(0, -1, 0);  // upwards is up the image
+  CutScene scene;
+  scene.Rows(3, 8, 1.0f);  // the object goes on above the view, at its depth
+  std::vector<int> owner(scene.cloud.size(), -1), piece;
+  for (int index : scene.view) owner[static_cast<std::size_t>(index)] = 0;
+  for (int v = 3; v < 8; ++v) {
+    for (int u = 10; u < 20; ++u) {
+      owner[static_cast<std::size_t>(v * 40 + u)] = 1;
+      piece.push_back(v * 40 + u);
+    }
+  }
+  const auto top_of = [&](const std::vector<int>& indices) {
+    float top = -1e9f;
+    for (int i : indices) top = std::max(top, up.dot(scene.cloud.positions()[static_cast<std::size_t>(i)]));
+    return top;
+  };
+  const std::vector<float> tops{top_of(scene.view), top_of(piece)};
+  const ViewCut lower = CutOf(scene.cloud, scene.view, up, {}, FrameViews{&owner, &tops, 0});
+  EXPECT_TRUE(lower.top_cut);
+  EXPECT_FALSE(lower.cut()) << "nothing hides its sides: its width holds";
+  EXPECT_FALSE(CutOf(scene.cloud, scene.view, up).top_cut) << "without the other views nothing tells";
+  // The higher piece's top borders nothing higher.
+  EXPECT_FALSE(CutOf(scene.cloud, piece, up, {}, FrameViews{&owner, &tops, 1}).top_cut);
+  // Two objects of one height side by side at one depth keep their tops.
+  CutScene pair;
+  pair.Beside(20, 30, 1.0f);
+  std::vector<int> pair_owner(pair.cloud.size(), -1), right;
+  for (int index : pair.view) pair_owner[static_cast<std::size_t>(index)] = 0;
+  for (int v = 8; v < 18; ++v) {
+    for (int u = 20; u < 30; ++u) {
+      pair_owner[static_cast<std::size_t>(v * 40 + u)] = 1;
+      right.push_back(v * 40 + u);
+    }
+  }
+  const std::vector<float> pair_tops{top_of(pair.view), top_of(right)};
+  EXPECT_FALSE(CutOf(pair.cloud, pair.view, up, {}, FrameViews{&pair_owner, &pair_tops, 0}).top_cut);
+  // Nor is the view's top cut by a higher view farther behind it.
+  CutScene behind;
+  behind.Rows(3, 8, 1.5f);
+  const std::vector<float> behind_tops{top_of(behind.view), 0.0f};
+  std::vector<int> behind_owner = owner;
+  EXPECT_FALSE(CutOf(behind.cloud, behind.view, up, {}, FrameViews{&behind_owner, &behind_tops, 0}).top_cut);
 }
 
 TEST(CutOf, AViewOnTheImagesOuterPixelsIsTruncatedAndAnUnorganizedCloudSaysNothing) {
@@ -380,6 +430,25 @@ TEST(Resolve, AViewTallerThanAnObjectWhoseTopWasSeenIsAnotherObject) {
   ResolverParams off;
   off.height_gate = 0;
   EXPECT_EQ(Resolve({taller}, {a}, {PlaceView::kOccupied}, off).belief_of, (std::vector<int>{0}));
+}
+
+// A piece of an over-segmented object beside the view matched to it
+// carries its identity. It may rise above that view when the view's top
+// is cut by it (the object goes on into the piece); beside a whole view,
+// a piece taller than the object is something else.
+TEST(IsFragmentOf, APieceBesideAViewWhoseTopIsCutMayRiseAboveIt) {
+  Observation whole = Mug({0, 0, 0.8});
+  const ObjectBelief b = Remembered("a", whole);
+  Observation piece = Mug({0.03, 0, 0.8});
+  piece.extent = Eigen::Vector3d(0.05, 0.04, 1.3 * whole.extent.z());
+  EXPECT_FALSE(IsFragmentOf(piece, whole, b));
+  whole.top_cut = true;
+  EXPECT_TRUE(IsFragmentOf(piece, whole, b));
+  piece.extent.x() = b.extent.maxCoeff() + 0.05;  // wider than the object: never a piece of it
+  EXPECT_FALSE(IsFragmentOf(piece, whole, b));
+  piece.extent.x() = 0.05;
+  piece.position.x() = 0.4;  // away from the object
+  EXPECT_FALSE(IsFragmentOf(piece, whole, b));
 }
 
 // A carton seen only at the image border, five times, its top cut off
@@ -1280,6 +1349,35 @@ TEST(IdentityResolution, AStaticSceneSeenFromAMovingCameraKeepsEveryIdentity) {
   EXPECT_GE(identities_of_truth.size(), 4u);
   for (const auto& [truth, ids] : identities_of_truth) EXPECT_EQ(ids.size(), 1u) << truth;
   for (const auto& [id, truths] : truths_of_identity) EXPECT_EQ(truths.size(), 1u) << id;
+}
+
+// Real frames of a still scene (a Kinect, 0.25 s apart): every object of
+// a thousand points or more in the last frame is one the first frame saw.
+// The segmentation splits one of them differently in each frame (a 0.23
+// and a 0.25 m piece, then the whole object, 0.31 m), and the whole view
+// became a second identity when the pieces' tops counted as its top.
+TEST(IdentityResolution, RealFramesOfAStillSceneKeepTheirIdentitiesThroughPieces) {
+  PERCAS_REQUIRE_SHARED(dir, "real/pcl/grabber_sequences/pcd");
+  Registry registry;
+  registry.LoadDefaultPlugins();
+  Engine engine(LoadPipeline(test::SourceDir() + "/pipelines/tabletop.yaml", registry), registry);
+  PcdSource source({dir});
+  ASSERT_EQ(source.size(), 3u);
+  std::set<std::string> first_seen;
+  for (std::size_t f = 0; f < source.size(); ++f) {
+    Cas cas = source.Read(f);
+    engine.Process(cas);
+    int large = 0;
+    for (const auto& h : cas.hypotheses()) {
+      const auto* id = h.Find<ObjectIdentity>();
+      ASSERT_NE(id, nullptr);
+      if (f == 0) first_seen.insert(id->object_id);
+      if (h.indices().size() < 1000) continue;
+      ++large;
+      EXPECT_EQ(first_seen.count(id->object_id), 1u) << "frame " << f << ": " << h.indices().size() << " points";
+    }
+    EXPECT_GE(large, 4) << "frame " << f;
+  }
 }
 
 // A VGA camera orbiting a static table in `frames` frames.
