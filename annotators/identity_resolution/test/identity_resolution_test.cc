@@ -140,47 +140,49 @@ TEST(CutOf, OnlyACutAtItsHighestPointsCutsItsTop) {
 // another view at its depth that rises higher may be its lower piece.
 TEST(CutOf, AViewWhoseTopBordersAHigherViewAtItsDepthHasItsTopCut) {
   const Eigen::Vector3f up(0, -1, 0);  // upwards is up the image
+  // Two views of a scene (the scene's own, then `other`), with the pixel
+  // owners and tops that CutOf is given.
+  struct Views {
+    std::vector<int> owner;
+    std::vector<float> tops;
+    Views(const CutScene& scene, const std::vector<int>& other, const Eigen::Vector3f& up)
+        : owner(scene.cloud.size(), -1) {
+      for (const auto* view : {&scene.view, &other}) {
+        float top = -1e9f;
+        for (int i : *view) {
+          owner[static_cast<std::size_t>(i)] = static_cast<int>(tops.size());
+          top = std::max(top, up.dot(scene.cloud.positions()[static_cast<std::size_t>(i)]));
+        }
+        tops.push_back(top);
+      }
+    }
+    FrameViews Of(int self) const { return FrameViews{&owner, &tops, self}; }
+  };
+  const auto block = [](int u0, int u1, int v0, int v1) {
+    std::vector<int> out;
+    for (int v = v0; v < v1; ++v) {
+      for (int u = u0; u < u1; ++u) out.push_back(v * 40 + u);
+    }
+    return out;
+  };
   CutScene scene;
   scene.Rows(3, 8, 1.0f);  // the object goes on above the view, at its depth
-  std::vector<int> owner(scene.cloud.size(), -1), piece;
-  for (int index : scene.view) owner[static_cast<std::size_t>(index)] = 0;
-  for (int v = 3; v < 8; ++v) {
-    for (int u = 10; u < 20; ++u) {
-      owner[static_cast<std::size_t>(v * 40 + u)] = 1;
-      piece.push_back(v * 40 + u);
-    }
-  }
-  const auto top_of = [&](const std::vector<int>& indices) {
-    float top = -1e9f;
-    for (int i : indices) top = std::max(top, up.dot(scene.cloud.positions()[static_cast<std::size_t>(i)]));
-    return top;
-  };
-  const std::vector<float> tops{top_of(scene.view), top_of(piece)};
-  const ViewCut lower = CutOf(scene.cloud, scene.view, up, {}, FrameViews{&owner, &tops, 0});
+  const std::vector<int> piece = block(10, 20, 3, 8);
+  const Views views(scene, piece, up);
+  const ViewCut lower = CutOf(scene.cloud, scene.view, up, {}, views.Of(0));
   EXPECT_TRUE(lower.top_cut);
   EXPECT_FALSE(lower.cut()) << "nothing hides its sides: its width holds";
   EXPECT_FALSE(CutOf(scene.cloud, scene.view, up).top_cut) << "without the other views nothing tells";
   // The higher piece's top borders nothing higher.
-  EXPECT_FALSE(CutOf(scene.cloud, piece, up, {}, FrameViews{&owner, &tops, 1}).top_cut);
+  EXPECT_FALSE(CutOf(scene.cloud, piece, up, {}, views.Of(1)).top_cut);
   // Two objects of one height side by side at one depth keep their tops.
   CutScene pair;
   pair.Beside(20, 30, 1.0f);
-  std::vector<int> pair_owner(pair.cloud.size(), -1), right;
-  for (int index : pair.view) pair_owner[static_cast<std::size_t>(index)] = 0;
-  for (int v = 8; v < 18; ++v) {
-    for (int u = 20; u < 30; ++u) {
-      pair_owner[static_cast<std::size_t>(v * 40 + u)] = 1;
-      right.push_back(v * 40 + u);
-    }
-  }
-  const std::vector<float> pair_tops{top_of(pair.view), top_of(right)};
-  EXPECT_FALSE(CutOf(pair.cloud, pair.view, up, {}, FrameViews{&pair_owner, &pair_tops, 0}).top_cut);
+  EXPECT_FALSE(CutOf(pair.cloud, pair.view, up, {}, Views(pair, block(20, 30, 8, 18), up).Of(0)).top_cut);
   // Nor is the view's top cut by a higher view farther behind it.
   CutScene behind;
   behind.Rows(3, 8, 1.5f);
-  const std::vector<float> behind_tops{top_of(behind.view), 0.0f};
-  std::vector<int> behind_owner = owner;
-  EXPECT_FALSE(CutOf(behind.cloud, behind.view, up, {}, FrameViews{&behind_owner, &behind_tops, 0}).top_cut);
+  EXPECT_FALSE(CutOf(behind.cloud, behind.view, up, {}, Views(behind, piece, up).Of(0)).top_cut);
 }
 
 TEST(CutOf, AViewOnTheImagesOuterPixelsIsTruncatedAndAnUnorganizedCloudSaysNothing) {
