@@ -1,7 +1,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <limits>
 #include <map>
 #include <memory>
 
@@ -86,25 +85,17 @@ class IdentityResolution final : public Annotator {
     std::vector<Hypothesis*> observed;
     // Which view each pixel shows and how high each view rises, for
     // telling pieces of one object (CutOf).
+    std::vector<const std::vector<int>*> views;
     std::vector<Eigen::Vector3f> ups;
-    std::vector<float> tops;
-    std::vector<int> owner(cloud.organized() ? cloud.size() : 0, -1);
-    for (auto& h : cas.hypotheses()) {
-      const Eigen::Vector3f up = UpOf(h);
-      float top = -std::numeric_limits<float>::infinity();
-      for (int index : h.indices()) {
-        if (static_cast<std::size_t>(index) >= cloud.size()) continue;
-        const Eigen::Vector3f& p = cloud.positions()[static_cast<std::size_t>(index)];
-        if (!owner.empty()) owner[static_cast<std::size_t>(index)] = static_cast<int>(ups.size());
-        if (PointCloud::IsValid(p) && up.squaredNorm() > 0.5f) top = std::max(top, up.dot(p));
-      }
-      ups.push_back(up);
-      tops.push_back(top);
+    for (const auto& h : cas.hypotheses()) {
+      views.push_back(&h.indices());
+      ups.push_back(UpOf(h));
     }
+    const identity::ViewMap view_map = identity::MapViews(cloud, views, ups);
     int k = 0;
     for (auto& h : cas.hypotheses()) {
-      const identity::FrameViews others{&owner, &tops, k};
-      if (auto o = ObservationOf(h, cloud, ups[static_cast<std::size_t>(k++)], others)) {
+      const int self = k++;
+      if (auto o = ObservationOf(h, cloud, ups[static_cast<std::size_t>(self)], view_map.Of(self))) {
         observed.push_back(&h);
         frame.observations.push_back(std::move(*o));
       }

@@ -31,8 +31,9 @@ struct Observation {
   bool truncated = false;
   bool occluded = false;
   bool cut() const { return truncated || occluded; }
-  // Its highest points border the image's edge or a nearer surface: its
-  // height (the top above the support) is only a lower bound too.
+  // Its highest points border the image's edge, a nearer surface or a
+  // higher view at their depth (CutOf): its height (the top above the
+  // support) is only a lower bound too.
   bool top_cut = false;
   // Measured points of the view (0: unknown). A box says little about a
   // piece of a surface; its share of the points says how much of the

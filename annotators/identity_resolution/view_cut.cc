@@ -89,4 +89,24 @@ ViewCut CutOf(const PointCloud& cloud, const std::vector<int>& indices, const Ei
   return out;
 }
 
+ViewMap MapViews(const PointCloud& cloud, const std::vector<const std::vector<int>*>& views,
+                 const std::vector<Eigen::Vector3f>& ups) {
+  ViewMap out;
+  out.owner.assign(cloud.organized() ? cloud.size() : 0, -1);
+  out.tops.reserve(views.size());
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    const Eigen::Vector3f& up = ups.at(k);
+    const bool knows_up = up.squaredNorm() > 0.5f;
+    float top = -std::numeric_limits<float>::infinity();
+    for (int index : *views[k]) {
+      if (index < 0 || static_cast<std::size_t>(index) >= cloud.size()) continue;
+      const Eigen::Vector3f& p = cloud.positions()[static_cast<std::size_t>(index)];
+      if (!out.owner.empty()) out.owner[static_cast<std::size_t>(index)] = static_cast<int>(k);
+      if (knows_up && PointCloud::IsValid(p)) top = std::max(top, up.dot(p));
+    }
+    out.tops.push_back(top);
+  }
+  return out;
+}
+
 }  // namespace percas::annotators::identity

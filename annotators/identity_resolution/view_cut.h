@@ -12,8 +12,9 @@ namespace percas::annotators::identity {
 struct ViewCut {
   bool truncated = false;  // points on the image's outer two pixels
   bool occluded = false;   // a nearer surface borders it in the image
-  // The view's highest points border the image's edge or a nearer
-  // surface: its height (the top above the support) may be short.
+  // The view's highest points border the image's edge, a nearer surface
+  // or a higher view at their depth: its height (the top above the
+  // support) may be short.
   bool top_cut = false;
   bool cut() const { return truncated || occluded; }
 };
@@ -46,6 +47,19 @@ struct FrameViews {
   const std::vector<float>* tops = nullptr;  // per view: its highest point along up
   int self = -1;                             // this view's index
 };
+
+// The pixel owners and tops that FrameViews points into, for one frame.
+struct ViewMap {
+  std::vector<int> owner;
+  std::vector<float> tops;
+  FrameViews Of(int self) const { return FrameViews{&owner, &tops, self}; }
+};
+
+// `views[k]` are view k's points in `cloud` and `ups[k]` its support's
+// normal (zero: unknown, and it rises nowhere). A pixel in two views is the
+// later one's; an unorganized cloud has no owners.
+ViewMap MapViews(const PointCloud& cloud, const std::vector<const std::vector<int>*>& views,
+                 const std::vector<Eigen::Vector3f>& ups);
 
 // `indices` are the view's points in `cloud`; `up` is the support's normal
 // in the cloud's frame (zero: unknown, and any cut may cut the top). An

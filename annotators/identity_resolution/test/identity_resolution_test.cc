@@ -140,23 +140,9 @@ TEST(CutOf, OnlyACutAtItsHighestPointsCutsItsTop) {
 // another view at its depth that rises higher may be its lower piece.
 TEST(CutOf, AViewWhoseTopBordersAHigherViewAtItsDepthHasItsTopCut) {
   const Eigen::Vector3f up(0, -1, 0);  // upwards is up the image
-  // Two views of a scene (the scene's own, then `other`), with the pixel
-  // owners and tops that CutOf is given.
-  struct Views {
-    std::vector<int> owner;
-    std::vector<float> tops;
-    Views(const CutScene& scene, const std::vector<int>& other, const Eigen::Vector3f& up)
-        : owner(scene.cloud.size(), -1) {
-      for (const auto* view : {&scene.view, &other}) {
-        float top = -1e9f;
-        for (int i : *view) {
-          owner[static_cast<std::size_t>(i)] = static_cast<int>(tops.size());
-          top = std::max(top, up.dot(scene.cloud.positions()[static_cast<std::size_t>(i)]));
-        }
-        tops.push_back(top);
-      }
-    }
-    FrameViews Of(int self) const { return FrameViews{&owner, &tops, self}; }
+  // The scene's own view (0) and `other` (1).
+  const auto views = [&](const CutScene& scene, const std::vector<int>& other) {
+    return MapViews(scene.cloud, {&scene.view, &other}, {up, up});
   };
   const auto block = [](int u0, int u1, int v0, int v1) {
     std::vector<int> out;
@@ -168,21 +154,21 @@ TEST(CutOf, AViewWhoseTopBordersAHigherViewAtItsDepthHasItsTopCut) {
   CutScene scene;
   scene.Rows(3, 8, 1.0f);  // the object goes on above the view, at its depth
   const std::vector<int> piece = block(10, 20, 3, 8);
-  const Views views(scene, piece, up);
-  const ViewCut lower = CutOf(scene.cloud, scene.view, up, {}, views.Of(0));
+  const ViewMap map = views(scene, piece);
+  const ViewCut lower = CutOf(scene.cloud, scene.view, up, {}, map.Of(0));
   EXPECT_TRUE(lower.top_cut);
   EXPECT_FALSE(lower.cut()) << "nothing hides its sides: its width holds";
   EXPECT_FALSE(CutOf(scene.cloud, scene.view, up).top_cut) << "without the other views nothing tells";
   // The higher piece's top borders nothing higher.
-  EXPECT_FALSE(CutOf(scene.cloud, piece, up, {}, views.Of(1)).top_cut);
+  EXPECT_FALSE(CutOf(scene.cloud, piece, up, {}, map.Of(1)).top_cut);
   // Two objects of one height side by side at one depth keep their tops.
   CutScene pair;
   pair.Beside(20, 30, 1.0f);
-  EXPECT_FALSE(CutOf(pair.cloud, pair.view, up, {}, Views(pair, block(20, 30, 8, 18), up).Of(0)).top_cut);
+  EXPECT_FALSE(CutOf(pair.cloud, pair.view, up, {}, views(pair, block(20, 30, 8, 18)).Of(0)).top_cut);
   // Nor is the view's top cut by a higher view farther behind it.
   CutScene behind;
   behind.Rows(3, 8, 1.5f);
-  EXPECT_FALSE(CutOf(behind.cloud, behind.view, up, {}, Views(behind, piece, up).Of(0)).top_cut);
+  EXPECT_FALSE(CutOf(behind.cloud, behind.view, up, {}, views(behind, piece).Of(0)).top_cut);
 }
 
 TEST(CutOf, AViewOnTheImagesOuterPixelsIsTruncatedAndAnUnorganizedCloudSaysNothing) {

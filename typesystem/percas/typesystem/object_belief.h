@@ -65,7 +65,8 @@ struct ObjectBelief : FeatureStructureOf<ObjectBelief> {
     v("shape_votes", shape_votes, "summed confidence of each shape class in shape_names");
     v("sightings", sightings, "frames the object was seen in");
     v.Added(2, "tops_seen", tops_seen,
-            "sightings whose top neither the image border nor something nearer cut (0 in version 1 documents)");
+            "sightings whose top neither the image border, something nearer nor a higher piece beside it cut (0 in "
+            "version 1 documents)");
     v("first_seen_ns", first_seen_ns, "stamp of the first sighting, ns since the epoch");
     v("last_seen_ns", last_seen_ns, "stamp of the last sighting, ns since the epoch");
     v("last_frame_index", last_frame_index, "index of the last frame it was seen in");
